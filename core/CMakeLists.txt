@@ -1,0 +1,8 @@
+# What every service links: logging, errors, metrics, process helpers, flags,
+# the typed config and the DDS + protobuf bus.
+add_subdirectory(config)
+add_subdirectory(bus)
+
+pse_library(pse_core
+  SRCS logging.cc metrics.cc bus_metrics.cc process.cc flags.cc
+  DEPS pse_bus pse_config prometheus-cpp::pull spdlog::spdlog Threads::Threads)

@@ -1,0 +1,264 @@
+#include "core/config/validate.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include "core/config/config.h"
+
+namespace pse::config {
+namespace {
+
+using google::protobuf::Descriptor;
+using google::protobuf::FieldDescriptor;
+using google::protobuf::Message;
+using google::protobuf::Reflection;
+using google::protobuf::TextFormat;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// An interval with open or closed ends.
+struct Range {
+  double lo;
+  double hi;
+  bool lo_open;
+  bool hi_open;
+
+  bool Contains(double v) const {
+    if (std::isnan(v)) return false;
+    if (lo_open ? v <= lo : v < lo) return false;
+    if (hi_open ? v >= hi : v > hi) return false;
+    return true;
+  }
+  std::string Describe() const {
+    std::ostringstream out;
+    if (hi == kInf) {
+      out << "must be " << (lo_open ? "> " : ">= ") << lo;
+    } else {
+      out << "must be in " << (lo_open ? "(" : "[") << lo << ", " << hi << (hi_open ? ")" : "]");
+    }
+    return out.str();
+  }
+};
+
+constexpr Range Positive() { return {0, kInf, true, false}; }
+constexpr Range NonNegative() { return {0, kInf, false, false}; }
+constexpr Range AtLeastOne() { return {1, kInf, false, false}; }
+constexpr Range UnitInterval() { return {0, 1, false, false}; }
+constexpr Range Port() { return {0, 65535, false, false}; }
+
+struct Rule {
+  const char* path;  // Dotted field path from ExperimentConfig.
+  Range range;
+};
+
+// Every numeric field with a constraint. Fields not listed accept any value
+// of their type.
+const Rule kRules[] = {
+    {"level", NonNegative()},
+    {"total_env_steps", AtLeastOne()},
+    {"env.num_envs", AtLeastOne()},
+    {"env.wind_strength", NonNegative()},
+    {"env.wind_scale", Positive()},
+    {"symmetry.beta_augment", NonNegative()},
+    {"symmetry.beta_loss", NonNegative()},
+    {"symmetry.d_threshold", UnitInterval()},
+    {"symmetry.fallback_d", UnitInterval()},
+    {"symmetry.se_coefficient", UnitInterval()},
+    {"symmetry.horizon", AtLeastOne()},
+    {"symmetry.window", AtLeastOne()},
+    {"symmetry.publish_period_s", Positive()},
+    {"mappo.actor_lr", Positive()},
+    {"mappo.critic_lr", Positive()},
+    {"mappo.adam_eps", Positive()},
+    {"mappo.gamma", UnitInterval()},
+    {"mappo.gae_lambda", UnitInterval()},
+    {"mappo.clip_param", Positive()},
+    {"mappo.value_clip_param", Positive()},
+    {"mappo.huber_delta", Positive()},
+    {"mappo.entropy_coef", NonNegative()},
+    {"mappo.value_loss_coef", NonNegative()},
+    {"mappo.max_grad_norm", Positive()},
+    {"mappo.ppo_epochs", AtLeastOne()},
+    {"mappo.num_minibatches", AtLeastOne()},
+    {"mappo.chunk_length", AtLeastOne()},
+    {"mappo.rollout_steps", AtLeastOne()},
+    {"mappo.hidden_sizes", AtLeastOne()},
+    {"off_policy.lr", Positive()},
+    {"off_policy.gamma", UnitInterval()},
+    {"off_policy.max_grad_norm", Positive()},
+    {"off_policy.epsilon_start", UnitInterval()},
+    {"off_policy.epsilon_end", UnitInterval()},
+    {"off_policy.buffer_episodes", AtLeastOne()},
+    {"off_policy.batch_episodes", AtLeastOne()},
+    {"off_policy.samples_per_insert", Positive()},
+    {"off_policy.target_update_tau", {0, 1, true, false}},
+    {"services.actors", AtLeastOne()},
+    {"services.replay_metrics_port", Port()},
+    {"services.learner_metrics_port", Port()},
+    {"services.quantifier_metrics_port", Port()},
+    {"services.actor_metrics_port", Port()},
+    {"services.checkpoint_every", AtLeastOne()},
+    {"bus.dds_domain", {0, 230, false, false}},
+    {"bus.stream_max_samples", AtLeastOne()},
+    {"bus.max_blocking_ms", AtLeastOne()},
+};
+
+double NumberAt(const Message& msg, const FieldDescriptor* field, int index) {
+  const Reflection* r = msg.GetReflection();
+  const bool rep = field->is_repeated();
+  switch (field->cpp_type()) {
+    case FieldDescriptor::CPPTYPE_DOUBLE:
+      return rep ? r->GetRepeatedDouble(msg, field, index) : r->GetDouble(msg, field);
+    case FieldDescriptor::CPPTYPE_FLOAT:
+      return rep ? r->GetRepeatedFloat(msg, field, index) : r->GetFloat(msg, field);
+    case FieldDescriptor::CPPTYPE_INT32:
+      return rep ? r->GetRepeatedInt32(msg, field, index) : r->GetInt32(msg, field);
+    case FieldDescriptor::CPPTYPE_INT64:
+      return static_cast<double>(rep ? r->GetRepeatedInt64(msg, field, index)
+                                     : r->GetInt64(msg, field));
+    case FieldDescriptor::CPPTYPE_UINT32:
+      return rep ? r->GetRepeatedUInt32(msg, field, index) : r->GetUInt32(msg, field);
+    case FieldDescriptor::CPPTYPE_UINT64:
+      return static_cast<double>(rep ? r->GetRepeatedUInt64(msg, field, index)
+                                     : r->GetUInt64(msg, field));
+    default:
+      return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+// A field as written in the file: the message holding it, where it was written.
+struct Located {
+  const Message* parent = nullptr;
+  const FieldDescriptor* field = nullptr;
+  const TextFormat::ParseInfoTree* tree = nullptr;  // Of `parent`; may be null.
+};
+
+// Resolves a dotted path; returns false when any part was not set in the file.
+bool Resolve(const Message& root, const TextFormat::ParseInfoTree& root_tree,
+             const std::string& path, Located* out) {
+  const Message* msg = &root;
+  const TextFormat::ParseInfoTree* tree = &root_tree;
+  std::istringstream parts(path);
+  std::string part;
+  std::vector<std::string> names;
+  while (std::getline(parts, part, '.')) names.push_back(part);
+  for (size_t i = 0; i < names.size(); ++i) {
+    const FieldDescriptor* field = msg->GetDescriptor()->FindFieldByName(names[i]);
+    if (field == nullptr) return false;  // A typo in kRules; caught by the config test.
+    const Reflection* r = msg->GetReflection();
+    const bool present = field->is_repeated() ? r->FieldSize(*msg, field) > 0 : r->HasField(*msg, field);
+    if (!present) return false;
+    if (i + 1 == names.size()) {
+      *out = Located{msg, field, tree};
+      return true;
+    }
+    tree = tree ? tree->GetTreeForNested(field, -1) : nullptr;
+    msg = &r->GetMessage(*msg, field);
+  }
+  return false;
+}
+
+int LineOf(const Located& at, int index) {
+  if (at.tree == nullptr) return 0;
+  const auto loc = at.tree->GetLocation(at.field, at.field->is_repeated() ? index : -1);
+  return loc.line < 0 ? 0 : loc.line + 1;
+}
+
+std::string FormatNumber(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+void CheckRule(const proto::ExperimentConfig& config, const TextFormat::ParseInfoTree& tree,
+               const std::string& filename, const Rule& rule) {
+  Located at;
+  if (!Resolve(config, tree, rule.path, &at)) return;
+  const int count = at.field->is_repeated() ? at.parent->GetReflection()->FieldSize(*at.parent, at.field) : 1;
+  for (int i = 0; i < count; ++i) {
+    const double value = NumberAt(*at.parent, at.field, i);
+    if (!rule.range.Contains(value)) {
+      throw ConfigError(filename, LineOf(at, i), rule.path,
+                        rule.range.Describe() + ", got " + FormatNumber(value));
+    }
+  }
+}
+
+void Fail(const proto::ExperimentConfig& config, const TextFormat::ParseInfoTree& tree,
+          const std::string& filename, const std::string& path, const std::string& what) {
+  Located at;
+  const int line = Resolve(config, tree, path, &at) ? LineOf(at, 0) : 0;
+  throw ConfigError(filename, line, path, what);
+}
+
+bool ValidRunId(const std::string& id) {
+  if (id.empty() || id.size() > 64) return false;
+  for (char c : id) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::ParseInfoTree& tree,
+                    const std::string& filename) {
+  if (!ValidRunId(config.run_id())) {
+    Fail(config, tree, filename, "run_id",
+         "must be 1-64 letters, digits, '_' or '-', got '" + config.run_id() + "'");
+  }
+  if (config.task() == proto::TASK_UNSPECIFIED) Fail(config, tree, filename, "task", "must name a task");
+  if (config.algorithm() == proto::ALGORITHM_UNSPECIFIED) {
+    Fail(config, tree, filename, "algorithm", "must name an algorithm");
+  }
+  if (config.variant() == proto::VARIANT_UNSPECIFIED) {
+    Fail(config, tree, filename, "variant", "must be BASELINE, SE or PSE");
+  }
+  for (const Rule& rule : kRules) CheckRule(config, tree, filename, rule);
+  if (config.off_policy().epsilon_end() > config.off_policy().epsilon_start()) {
+    Fail(config, tree, filename, "off_policy.epsilon_end",
+         "must not exceed off_policy.epsilon_start (" +
+             FormatNumber(config.off_policy().epsilon_start()) + ")");
+  }
+  if (config.off_policy().batch_episodes() > config.off_policy().buffer_episodes()) {
+    Fail(config, tree, filename, "off_policy.batch_episodes",
+         "must not exceed off_policy.buffer_episodes (" +
+             std::to_string(config.off_policy().buffer_episodes()) + ")");
+  }
+  if (config.services().has_checkpoint_dir() && config.services().checkpoint_dir().empty()) {
+    Fail(config, tree, filename, "services.checkpoint_dir", "must not be empty");
+  }
+}
+
+bool AllRulePathsExist() {
+  for (const Rule& rule : kRules) {
+    const Descriptor* descriptor = proto::ExperimentConfig::descriptor();
+    const FieldDescriptor* field = nullptr;
+    std::istringstream parts(rule.path);
+    std::string part;
+    while (std::getline(parts, part, '.')) {
+      if (descriptor == nullptr) return false;
+      field = descriptor->FindFieldByName(part);
+      if (field == nullptr) return false;
+      descriptor = field->message_type();
+    }
+    switch (field->cpp_type()) {
+      case FieldDescriptor::CPPTYPE_DOUBLE:
+      case FieldDescriptor::CPPTYPE_FLOAT:
+      case FieldDescriptor::CPPTYPE_INT32:
+      case FieldDescriptor::CPPTYPE_INT64:
+      case FieldDescriptor::CPPTYPE_UINT32:
+      case FieldDescriptor::CPPTYPE_UINT64:
+        break;
+      default:
+        return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace pse::config

@@ -1,0 +1,14 @@
+# GoogleTest unit tests here; multi-process tests in integration/.
+
+add_library(pse_test_util STATIC util/test_util.cc util/messages.cc util/http_get.cc)
+target_include_directories(pse_test_util PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+target_link_libraries(pse_test_util PUBLIC pse_core pse_bench GTest::gtest)
+add_library(pse_test_main STATIC util/test_main.cc)
+target_link_libraries(pse_test_main PUBLIC pse_test_util)
+
+pse_test(config_test SRCS config_test.cc DEPS pse_config)
+pse_test(flags_test SRCS flags_test.cc DEPS pse_core)
+pse_test(bus_test SRCS bus_test.cc DEPS pse_core pse_bench)
+pse_test(metrics_test SRCS metrics_test.cc DEPS pse_core)
+
+add_subdirectory(integration)

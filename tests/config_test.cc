@@ -1,0 +1,129 @@
+#include "core/config/config.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/config/validate.h"
+#include "tests/util/test_util.h"
+
+namespace pse::config {
+namespace {
+
+// Parses `text` and returns the ConfigError it must raise.
+ConfigError ErrorOf(const std::string& text, const std::string& file = "test.pbtxt") {
+  try {
+    ParseConfig(text, file);
+  } catch (const ConfigError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no error for:\n" << text;
+  return ConfigError("", 0, "", "");
+}
+
+TEST(ConfigTest, EveryShippedConfigIsValid) {
+  for (const char* name : {"formation_change", "navigation", "predator_prey", "tiny"}) {
+    const auto config = LoadConfig(testing::SourcePath(std::string("configs/") + name + ".pbtxt"));
+    EXPECT_FALSE(config.run_id().empty()) << name;
+  }
+}
+
+TEST(ConfigTest, DefaultsComeFromTheSchema) {
+  const proto::ExperimentConfig config = ParseConfig("", "empty.pbtxt");
+  EXPECT_EQ(config.run_id(), "local");
+  EXPECT_EQ(config.task(), proto::FORMATION_CHANGE);
+  EXPECT_DOUBLE_EQ(config.mappo().gae_lambda(), 0.95);
+  EXPECT_DOUBLE_EQ(config.mappo().huber_delta(), 10.0);
+  EXPECT_DOUBLE_EQ(config.mappo().adam_eps(), 1e-5);
+  EXPECT_EQ(config.mappo().chunk_length(), 10u);
+  EXPECT_DOUBLE_EQ(config.off_policy().epsilon_end(), 0.05);
+  EXPECT_EQ(config.off_policy().buffer_episodes(), 5000u);
+  EXPECT_DOUBLE_EQ(config.symmetry().se_coefficient(), 0.5);
+}
+
+TEST(ConfigTest, EffectiveTextShowsDefaultsAndParsesBack) {
+  const auto config = ParseConfig("level: 3\nmappo { actor_lr: 0.001 }\n", "x.pbtxt");
+  const std::string text = EffectiveConfigText(config);
+  EXPECT_NE(text.find("gae_lambda: 0.95"), std::string::npos) << text;
+  EXPECT_NE(text.find("level: 3"), std::string::npos) << text;
+  const auto again = ParseConfig(text, "again.pbtxt");
+  EXPECT_EQ(EffectiveConfigText(again), text);
+  EXPECT_DOUBLE_EQ(again.level(), 3.0);
+  EXPECT_DOUBLE_EQ(again.mappo().actor_lr(), 0.001);
+}
+
+TEST(ConfigTest, UnknownFieldNamesFileLineAndField) {
+  const ConfigError e = ErrorOf("run_id: \"a\"\nlevel: 1\nlerning_rate: 3\n", "fc.pbtxt");
+  EXPECT_EQ(e.file(), "fc.pbtxt");
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_EQ(e.field(), "lerning_rate");
+  EXPECT_NE(std::string(e.what()).find("fc.pbtxt:3"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("lerning_rate"), std::string::npos) << e.what();
+}
+
+TEST(ConfigTest, UnknownNestedFieldNamesItsLine) {
+  const ConfigError e = ErrorOf("mappo {\n  actor_lr: 0.1\n  epochs: 3\n}\n");
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_EQ(e.field(), "epochs");
+}
+
+TEST(ConfigTest, WrongTypeNamesTheField) {
+  const ConfigError e = ErrorOf("task: NAVIGATION\nlevel: \"high\"\n");
+  EXPECT_EQ(e.line(), 2);
+  EXPECT_EQ(e.field(), "level");
+}
+
+TEST(ConfigTest, UnknownEnumValueNamesTheField) {
+  const ConfigError e = ErrorOf("\n\ntask: SOCCER\n");
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_EQ(e.field(), "task");
+}
+
+struct RangeCase {
+  const char* text;
+  int line;
+  const char* field;
+};
+
+class ConfigRangeTest : public ::testing::TestWithParam<RangeCase> {};
+
+TEST_P(ConfigRangeTest, OutOfRangeNamesFileLineAndField) {
+  const RangeCase& c = GetParam();
+  const ConfigError e = ErrorOf(c.text, "r.pbtxt");
+  EXPECT_EQ(e.line(), c.line) << e.what();
+  EXPECT_EQ(e.field(), c.field) << e.what();
+  EXPECT_NE(std::string(e.what()).find("r.pbtxt:" + std::to_string(c.line)), std::string::npos)
+      << e.what();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Fields, ConfigRangeTest,
+    ::testing::Values(
+        RangeCase{"task: NAVIGATION\nmappo {\n  actor_lr: -0.001\n}\n", 3, "mappo.actor_lr"},
+        RangeCase{"level: -1\n", 1, "level"},
+        RangeCase{"symmetry { beta_augment: -0.5 }\n", 1, "symmetry.beta_augment"},
+        RangeCase{"\nsymmetry {\n\n  d_threshold: 1.5\n}\n", 4, "symmetry.d_threshold"},
+        RangeCase{"services {\n  actors: 0\n}\n", 2, "services.actors"},
+        RangeCase{"mappo { gamma: 1.2 }\n", 1, "mappo.gamma"},
+        RangeCase{"mappo { hidden_sizes: 64\n hidden_sizes: 0 }\n", 2, "mappo.hidden_sizes"},
+        RangeCase{"bus { dds_domain: 231 }\n", 1, "bus.dds_domain"},
+        RangeCase{"services { replay_metrics_port: 70000 }\n", 1, "services.replay_metrics_port"},
+        RangeCase{"run_id: \"a b\"\n", 1, "run_id"},
+        RangeCase{"variant: VARIANT_UNSPECIFIED\n", 1, "variant"},
+        RangeCase{"off_policy {\n epsilon_start: 0.1\n epsilon_end: 0.5\n}\n", 3, "off_policy.epsilon_end"},
+        RangeCase{"level: nan\n", 1, "level"}));
+
+TEST(ConfigTest, EveryRuleNamesANumericField) { EXPECT_TRUE(AllRulePathsExist()); }
+
+TEST(ConfigTest, MissingFileIsAClearError) {
+  try {
+    LoadConfig("/nonexistent/pse.pbtxt");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/pse.pbtxt"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace pse::config

@@ -1,0 +1,132 @@
+// The other process of the two-process bus tests. Modes:
+//   echo TYPE N        take N messages of TYPE from "<topic>_ping", publish each on "<topic>_pong"
+//   weights V BYTES    publish weights versions 1..V of BYTES each, print "published", then wait
+//   stream N           publish N trajectory chunks back to back (chunk_seq 0..N-1)
+//   garbage            valid / corrupt / mistyped / foreign samples interleaved on trajectories
+// Every mode takes --run RUN --domain D and gives up after 60 s.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+
+#include "core/bus/publisher.h"
+#include "core/bus/subscriber.h"
+#include "core/bus/topics.h"
+#include "core/flags.h"
+#include "tests/util/messages.h"
+
+namespace pse {
+namespace {
+
+using std::chrono::milliseconds;
+constexpr milliseconds kGiveUp(60000);
+
+void Ready(const char* what) {
+  std::printf("%s\n", what);
+  std::fflush(stdout);
+}
+
+template <typename Msg>
+int Echo(bus::Participant& participant, const bus::Topic<Msg>& topic, int count) {
+  const std::string ping = std::string(topic.name) + "_ping";
+  const std::string pong = std::string(topic.name) + "_pong";
+  bus::Subscriber<Msg> in(participant, bus::Topic<Msg>{ping, topic.profile});
+  bus::Publisher<Msg> out(participant, bus::Topic<Msg>{pong, topic.profile});
+  Ready("ready");
+  const auto deadline = std::chrono::steady_clock::now() + kGiveUp;
+  int echoed = 0;
+  while (echoed < count && std::chrono::steady_clock::now() < deadline) {
+    for (const Msg& m : in.Take(milliseconds(50))) {
+      if (!out.WaitForSubscribers(1, kGiveUp) || !out.Publish(m)) return 3;
+      ++echoed;
+    }
+  }
+  // Keep the writer alive until the reader had time to take the last sample.
+  std::this_thread::sleep_for(milliseconds(500));
+  return echoed == count ? 0 : 4;
+}
+
+int RunEcho(bus::Participant& p, const std::string& type, int count) {
+  if (type == "TrajectoryChunk") return Echo(p, bus::topics::kTrajectories, count);
+  if (type == "SampleRequest") return Echo(p, bus::topics::kSampleRequests, count);
+  if (type == "SampleBatch") return Echo(p, bus::topics::kSampleBatches, count);
+  if (type == "WeightsSnapshot") return Echo(p, bus::topics::kWeights, count);
+  if (type == "SymmetryEstimate") return Echo(p, bus::topics::kSymmetry, count);
+  std::fprintf(stderr, "bus_peer: unknown type %s\n", type.c_str());
+  return 2;
+}
+
+int RunWeights(bus::Participant& p, int versions, size_t bytes) {
+  bus::Publisher<proto::WeightsSnapshot> pub(p, bus::topics::kWeights);
+  for (int v = 1; v <= versions; ++v) {
+    if (!pub.Publish(testing::ExampleWeights(static_cast<uint64_t>(v), bytes))) return 3;
+  }
+  Ready("published");
+  std::this_thread::sleep_for(kGiveUp);  // The test stops us by pid.
+  return 0;
+}
+
+int RunStream(bus::Participant& p, int count) {
+  bus::Publisher<proto::TrajectoryChunk> pub(p, bus::topics::kTrajectories);
+  Ready("ready");
+  if (!pub.WaitForSubscribers(1, kGiveUp)) return 3;
+  for (int i = 0; i < count; ++i) {
+    if (!pub.Publish(testing::ExampleChunk(static_cast<uint64_t>(i)))) return 4;
+  }
+  Ready("done");
+  std::this_thread::sleep_for(milliseconds(2000));
+  return 0;
+}
+
+int RunGarbage(bus::Participant& p) {
+  bus::RawPublisher raw(p, bus::topics::kTrajectories.name, bus::topics::kTrajectories.profile);
+  Ready("ready");
+  if (!raw.WaitForSubscribers(1, kGiveUp)) return 3;
+  const std::string& run = p.options().run_id;
+  const std::string type = proto::TrajectoryChunk::descriptor()->full_name();
+  const std::string garbage(1000, '\xee');
+  int seq = 0;
+  auto valid = [&] { return testing::ExampleChunk(static_cast<uint64_t>(seq++)).SerializeAsString(); };
+  auto write = [&](const std::string& r, const std::string& t, const std::string& bytes) {
+    return raw.Write({r, t, reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()});
+  };
+  bool ok = write(run, type, valid()) && write(run, type, garbage) && write(run, type, valid()) &&
+            write(run, "pse.proto.SymmetryEstimate", valid()) && write(run, type, valid()) &&
+            write("another-run", type, valid()) && write(run, "", garbage) && write(run, type, valid());
+  Ready("done");
+  std::this_thread::sleep_for(milliseconds(2000));
+  return ok ? 0 : 4;
+}
+
+}  // namespace
+}  // namespace pse
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  pse::Flags flags("bus_peer MODE ARGS", "Peer process of the bus tests.");
+  flags.String("run", "", "run id").Int("domain", 0, "DDS domain");
+  try {
+    if (!flags.Parse(args)) return 0;
+    const auto& pos = flags.positional();
+    if (pos.empty()) return 2;
+    pse::bus::BusOptions options;
+    options.run_id = flags.GetString("run");
+    options.domain_id = static_cast<uint32_t>(flags.GetInt("domain"));
+    options.max_blocking = std::chrono::milliseconds(20000);
+    pse::bus::Participant participant(options);
+    if (pos[0] == "echo" && pos.size() == 3) return pse::RunEcho(participant, pos[1], std::atoi(pos[2].c_str()));
+    if (pos[0] == "weights" && pos.size() == 3) {
+      return pse::RunWeights(participant, std::atoi(pos[1].c_str()), std::strtoull(pos[2].c_str(), nullptr, 10));
+    }
+    if (pos[0] == "stream" && pos.size() == 2) return pse::RunStream(participant, std::atoi(pos[1].c_str()));
+    if (pos[0] == "garbage") return pse::RunGarbage(participant);
+    std::fprintf(stderr, "bus_peer: bad arguments\n");
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bus_peer: %s\n", e.what());
+    return 1;
+  }
+}

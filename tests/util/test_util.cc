@@ -1,0 +1,61 @@
+#include "tests/util/test_util.h"
+
+#include <spdlog/sinks/base_sink.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <mutex>
+
+#include <cstdlib>
+#include <thread>
+
+namespace pse::testing {
+namespace {
+
+std::atomic<int> g_errors{0};
+std::atomic<int> g_allowed{0};
+
+class CountingSink : public spdlog::sinks::base_sink<std::mutex> {
+ protected:
+  void sink_it_(const spdlog::details::log_msg& msg) override {
+    if (msg.level >= spdlog::level::err) ++g_errors;
+  }
+  void flush_() override {}
+};
+
+}  // namespace
+
+std::shared_ptr<spdlog::sinks::sink> MakeErrorCountingSink() { return std::make_shared<CountingSink>(); }
+int LoggedErrorCount() { return g_errors.load(); }
+int AllowedLoggedErrors() { return g_allowed.load(); }
+ExpectLoggedErrors::ExpectLoggedErrors(int n) : previous_(g_allowed.exchange(n)) {}
+ExpectLoggedErrors::~ExpectLoggedErrors() { g_allowed = previous_; }
+
+bus::BusOptions HermeticBusOptions(const std::string& test_name) {
+  bus::BusOptions options;
+  options.domain_id = 100 + static_cast<uint32_t>(::getpid() % 120);
+  options.run_id = "test-" + test_name + "-" + std::to_string(::getpid());
+  options.max_blocking = std::chrono::milliseconds(20000);
+  return options;
+}
+
+bool WaitUntil(const std::function<bool()>& condition, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+std::string BinaryPath(const std::string& name) {
+  const char* dir = std::getenv("PSE_BIN_DIR");
+  return std::string(dir ? dir : ".") + "/" + name;
+}
+
+std::string SourcePath(const std::string& relative) {
+  const char* dir = std::getenv("PSE_SOURCE_DIR");
+  return std::string(dir ? dir : ".") + "/" + relative;
+}
+
+}  // namespace pse::testing

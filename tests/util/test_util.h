@@ -1,0 +1,47 @@
+// Helpers shared by the tests: hermetic bus options, bounded waits, paths of
+// the built binaries, and strict logging (an error logged during a test fails it).
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "core/bus/participant.h"
+
+namespace spdlog::sinks {
+class sink;
+}
+
+namespace pse::testing {
+
+// A run id and DDS domain of this test process alone, so parallel ctest runs
+// never cross-talk (different partitions, and usually different domains).
+bus::BusOptions HermeticBusOptions(const std::string& test_name);
+
+// Polls `condition` every 10 ms until it is true or `timeout` passes.
+bool WaitUntil(const std::function<bool()>& condition, std::chrono::milliseconds timeout);
+
+// Absolute path of a built binary in the build's bin/ folder.
+std::string BinaryPath(const std::string& name);
+
+// Absolute path of a file in the source tree.
+std::string SourcePath(const std::string& relative);
+
+// Errors logged so far in this process (spdlog, level error or above), counted
+// by the sink MakeErrorCountingSink() returns; test_main installs it.
+int LoggedErrorCount();
+int AllowedLoggedErrors();
+std::shared_ptr<spdlog::sinks::sink> MakeErrorCountingSink();
+
+// Within its scope, up to `n` logged errors are expected and do not fail the test.
+class ExpectLoggedErrors {
+ public:
+  explicit ExpectLoggedErrors(int n);
+  ~ExpectLoggedErrors();
+
+ private:
+  int previous_;
+};
+
+}  // namespace pse::testing

@@ -1,0 +1,2 @@
+# The `pse` command.
+pse_executable(pse SRCS pse_main.cc config_check.cc bench_bus.cc DEPS pse_core pse_bench)

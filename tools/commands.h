@@ -1,0 +1,16 @@
+// The subcommands of `pse`. Each takes the arguments after its name and
+// returns the process exit code; errors are thrown as pse::Error and reported
+// by main().
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace pse::tools {
+
+using Args = std::vector<std::string>;
+
+int ConfigCheck(const Args& args);  // pse config check FILE
+int BenchBus(const Args& args);     // pse bench bus [--json]
+
+}  // namespace pse::tools
