@@ -191,19 +191,24 @@ int RunBusBenchReceiver(const BusBenchOptions& options, const std::string& run_i
   std::printf("ready\n");
   std::fflush(stdout);
   if (!acks.WaitForSubscribers(1, milliseconds(30000))) return 2;
+  uint64_t checksum = 0;
   for (uint32_t round = 0; round < options.rounds; ++round) {
     for (int mode = 0; mode < 2; ++mode) {
       uint64_t received = 0;
       const auto deadline = Clock::now() + milliseconds(120000);
       while (received < options.messages) {
         if (Clock::now() > deadline) return 3;
-        received += mode == 0 ? raw.Take(milliseconds(100)) : chunks.Take(milliseconds(100), 64).size();
+        // The bus side parses every chunk fully and reads it, as a replay service would.
+        received += mode == 0 ? raw.Take(milliseconds(100))
+                              : chunks.TakeEach(milliseconds(100), 64, [&](const proto::TrajectoryChunk& c) {
+                                  checksum += c.chunk_seq() + static_cast<uint64_t>(c.states_size());
+                                });
       }
       const uint64_t tag = round * 2 + mode;
       if (!acks.Write({run_id, kAckType, reinterpret_cast<const uint8_t*>(&tag), sizeof(tag)})) return 4;
     }
   }
-  return 0;
+  return checksum > 0 ? 0 : 5;
 }
 
 }  // namespace pse::bench

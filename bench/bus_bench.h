@@ -11,7 +11,7 @@ namespace pse::bench {
 struct BusBenchOptions {
   uint32_t domain_id = 0;
   uint32_t messages = 2000;  // Per round and mode.
-  uint32_t rounds = 3;       // Each round measures raw, then protobuf; best round counts.
+  uint32_t rounds = 5;       // Each round measures raw, then protobuf; best round counts.
   uint32_t chunk_steps = 100;  // Steps per chunk (one formation-change episode chunk).
 };
 

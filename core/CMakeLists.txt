@@ -4,5 +4,5 @@ add_subdirectory(config)
 add_subdirectory(bus)
 
 pse_library(pse_core
-  SRCS logging.cc metrics.cc bus_metrics.cc process.cc flags.cc
+  SRCS logging.cc memory.cc metrics.cc bus_metrics.cc process.cc flags.cc
   DEPS pse_bus pse_config prometheus-cpp::pull spdlog::spdlog Threads::Threads)

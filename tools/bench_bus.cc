@@ -16,7 +16,7 @@ int BenchBus(const Args& args) {
               "last line is JSON: msgs_per_s, mb_per_s and ratio = bus / raw throughput.");
   flags.Bool("json", "end with one JSON line (always printed; kept for scripts)")
       .Int("messages", 2000, "messages per round and mode")
-      .Int("rounds", 3, "rounds; the best round of each mode counts")
+      .Int("rounds", 5, "rounds; the best round of each mode counts")
       .Int("steps", 100, "environment steps per chunk")
       .Int("domain", 0, "DDS domain id")
       .Bool("receiver", "internal: run as the receiving process")

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/logging.h"
+#include "core/memory.h"
 #include "tools/commands.h"
 
 namespace {
@@ -38,6 +39,7 @@ void PrintHelp() {
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   pse::InitLogging("pse", "-");
+  pse::TuneAllocatorForLargeMessages();
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     PrintHelp();
     return args.empty() ? 2 : 0;

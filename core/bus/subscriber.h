@@ -37,6 +37,18 @@ class Subscriber {
     return out;
   }
 
+  // Like Take, but parses into one reused message and hands each to `handler`:
+  // no allocation per message once buffers have grown (the hot-path form).
+  // Returns the number of messages handled.
+  template <typename Handler>
+  size_t TakeEach(std::chrono::milliseconds timeout, size_t max_messages, Handler&& handler) {
+    return raw_.Take(timeout, max_messages, [this, &handler](const uint8_t* data, size_t size) {
+      if (!scratch_.ParseFromArray(data, static_cast<int>(size))) return false;
+      handler(static_cast<const Msg&>(scratch_));
+      return true;
+    });
+  }
+
   // Waits up to `timeout` for one message; the newest if several are waiting.
   std::optional<Msg> TakeLatest(std::chrono::milliseconds timeout) {
     std::vector<Msg> messages = Take(timeout);
@@ -48,6 +60,7 @@ class Subscriber {
 
  private:
   RawSubscriber raw_;
+  Msg scratch_;  // Reused by TakeEach; Clear() keeps repeated-field capacity.
 };
 
 }  // namespace pse::bus

@@ -124,7 +124,8 @@ void FillDefaults(Message* msg) {
 }  // namespace
 
 ConfigError::ConfigError(std::string file, int line, std::string field, const std::string& what)
-    : Error(FormatWhere(file, line) + ": " + (field.empty() ? "" : "field '" + field + "' ") + what),
+    : Error(FormatWhere(file, line) + ": " +
+            (field.empty() ? "" : "field '" + field + "'" + (what.rfind(":", 0) == 0 ? "" : " ")) + what),
       file_(std::move(file)),
       line_(line),
       field_(std::move(field)) {}
@@ -142,7 +143,7 @@ proto::ExperimentConfig ParseConfig(std::string_view text, std::string_view file
     int line = errors.has_error() ? errors.line() : 0;
     std::string field;
     LocateParseError(text, message, &line, &field);
-    throw ConfigError(file, line + 1, field, message);
+    throw ConfigError(file, line + 1, field, (field.empty() ? "" : ": ") + message);
   }
   ValidateConfig(config, tree, file);
   return config;

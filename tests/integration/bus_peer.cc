@@ -16,6 +16,7 @@
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
 #include "core/flags.h"
+#include "core/memory.h"
 #include "tests/util/messages.h"
 
 namespace pse {
@@ -106,6 +107,7 @@ int RunGarbage(bus::Participant& p) {
 
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
+  pse::TuneAllocatorForLargeMessages();
   pse::Flags flags("bus_peer MODE ARGS", "Peer process of the bus tests.");
   flags.String("run", "", "run id").Int("domain", 0, "DDS domain");
   try {

@@ -1,0 +1,62 @@
+# The two commands of the README, and a few more for developers.
+#   make run    install what is missing, build, run the main job
+#   make test   install what is missing, build, run the whole test suite
+# Works as root (apt-get) or as a user with sudo, on Debian 12.
+
+BUILD_DIR ?= build
+BUILD_TYPE ?= Release
+JOBS ?= $(shell nproc)
+PSE := $(BUILD_DIR)/bin/pse
+
+# Every Debian package the build, the tests and the tools need (DESIGN.md §4).
+DEB_PACKAGES := \
+  build-essential cmake ccache pkg-config \
+  cyclonedds-dev cyclonedds-tools \
+  libprotobuf-dev protobuf-compiler \
+  prometheus-cpp-dev libspdlog-dev \
+  libgtest-dev libgmock-dev \
+  libeigen3-dev libbullet-dev \
+  libtorch-dev libopenblas0-pthread
+
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: all deps configure build run test bench clean
+
+all: build
+
+# Installs only what is missing; `apt-get update` runs once, and only then.
+deps:
+	@missing=""; \
+	for p in $(DEB_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make: installing Debian packages:$$missing"; \
+	  $(SUDO) apt-get update && \
+	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $$missing; \
+	fi
+
+$(BUILD_DIR)/CMakeCache.txt:
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE)
+
+configure: deps $(BUILD_DIR)/CMakeCache.txt
+
+build: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+# The main job. Until the distributed service exists (issue: actor, replay,
+# quantifier, learner), this validates the default config and runs the
+# longest real workload there is: trajectory streaming between two processes
+# over the loopback DDS bus.
+run: build
+	$(PSE) config check configs/formation_change.pbtxt --quiet
+	$(PSE) bench bus
+
+test: build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	$(PSE) bench bus --json
+
+clean:
+	rm -rf $(BUILD_DIR)
