@@ -1,6 +1,6 @@
 # Protobuf schemas (wire, config, checkpoint) and the DDS envelope type.
 
-set(PSE_PROTOS common config trajectory replay weights symmetry checkpoint)
+set(PSE_PROTOS common config trajectory replay weights symmetry checkpoint sim_state)
 set(PSE_PROTO_SRCS)
 foreach(p ${PSE_PROTOS})
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/${p}.proto)

@@ -12,3 +12,7 @@ pse_test(bus_test SRCS bus_test.cc DEPS pse_core pse_bench)
 pse_test(metrics_test SRCS metrics_test.cc DEPS pse_core)
 
 add_subdirectory(integration)
+
+pse_test(symmetry_test SRCS symmetry_test.cc DEPS pse_symmetry)
+pse_test(sim_test SRCS sim_test.cc DEPS pse_sim)
+pse_test(quantify_test SRCS quantify_test.cc DEPS pse_quantify TIMEOUT 300)

@@ -12,5 +12,8 @@ using Args = std::vector<std::string>;
 
 int ConfigCheck(const Args& args);  // pse config check FILE
 int BenchBus(const Args& args);     // pse bench bus [--json]
+int BenchSim(const Args& args);     // pse bench sim [--json]
+int Quantify(const Args& args);     // pse quantify --task T --level L
+int Render(const Args& args);       // pse render --task T --out FILE.png
 
 }  // namespace pse::tools

@@ -23,13 +23,16 @@ struct Command {
 const Command kCommands[] = {
     {"config", "check", "validate a config file and print it with every default", pse::tools::ConfigCheck},
     {"bench", "bus", "trajectory throughput over the bus vs raw DDS, two processes", pse::tools::BenchBus},
+    {"bench", "sim", "environment steps/s vs raw Bullet stepping, per task and level", pse::tools::BenchSim},
+    {"quantify", "", "symmetry degree D of a task at a level (paired rollouts)", pse::tools::Quantify},
+    {"render", "", "top-down PNG of an episode's trajectories", pse::tools::Render},
 };
 
 void PrintHelp() {
   std::printf("usage: pse COMMAND [SUBCOMMAND] [flags]   (pse COMMAND SUBCOMMAND --help for details)\n\n");
   std::printf("PSE multi-robot training service: Partial Symmetry Exploitation over DDS.\n\ncommands:\n");
   for (const Command& c : kCommands) {
-    std::string name = std::string(c.group) + " " + c.name;
+    std::string name = std::string(c.group) + (c.name[0] ? " " : "") + c.name;
     std::printf("  %-18s %s\n", name.c_str(), c.summary);
   }
 }
@@ -46,14 +49,16 @@ int main(int argc, char** argv) {
   }
   for (const Command& c : kCommands) {
     if (args[0] != c.group) continue;
-    if (args.size() < 2 || args[1] != c.name) continue;
+    const bool has_sub = c.name[0] != '\0';
+    if (has_sub && (args.size() < 2 || args[1] != c.name)) continue;
+    const std::string display = std::string("pse ") + c.group + (has_sub ? " " : "") + c.name;
     try {
-      return c.run(pse::tools::Args(args.begin() + 2, args.end()));
+      return c.run(pse::tools::Args(args.begin() + (has_sub ? 2 : 1), args.end()));
     } catch (const pse::Error& e) {
-      std::fprintf(stderr, "pse %s %s: %s\n", c.group, c.name, e.what());
+      std::fprintf(stderr, "%s: %s\n", display.c_str(), e.what());
       return 1;
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "pse %s %s: unexpected error: %s\n", c.group, c.name, e.what());
+      std::fprintf(stderr, "%s: unexpected error: %s\n", display.c_str(), e.what());
       return 1;
     }
   }

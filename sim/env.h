@@ -1,0 +1,98 @@
+// One multi-agent environment instance: a Bullet world stepped by a task,
+// with the symmetry-breaking fields of its level.
+//
+//   auto env = MakeEnv(proto::NAVIGATION, EnvOptions{.level = 2});
+//   env->Reset(seed);
+//   StepResult r = env->Step(actions);   // actions: num_agents × action.dim
+//
+// Exact save/restore: Save() captures bodies, task points, the episode step and
+// the random stream; Restore() into any Env of the same task and options steps
+// bit-identically. Thread-compatible: one thread per Env.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "proto/sim_state.pb.h"
+#include "sim/task.h"
+
+namespace pse::sim {
+
+struct EnvOptions {
+  double level = 0.0;          // Symmetry-breaking intensity.
+  double wind_strength = 0.0;  // N at the field's peak; 0 = no wind.
+  double wind_scale = 1.0;     // m, spatial period of the wind.
+  int episode_length = 0;      // 0 = the task's default.
+  uint64_t terrain_seed = 1;   // The terrain is part of the environment, not the episode.
+  bool mpe_self_collision = true;  // Navigation: count each agent colliding with itself (MPE quirk).
+};
+
+struct StepResult {
+  Eigen::VectorXf rewards;  // Per agent.
+  bool done = false;        // Time limit or task end; call Reset next.
+  StepInfo info;
+};
+
+class Env {
+ public:
+  Env(std::shared_ptr<const Task> task, const EnvOptions& options);
+
+  const TaskSpec& spec() const { return task_->spec(); }
+  const EnvOptions& options() const { return options_; }
+  int episode_length() const { return episode_length_; }
+  int episode_step() const { return step_; }
+
+  void Reset(uint64_t seed);
+  // Throws pse::Error for actions of the wrong shape, NaN or out-of-range indices.
+  StepResult Step(const Eigen::MatrixXf& actions);
+
+  void Observe(Eigen::MatrixXf* obs) const;  // num_agents × obs_dim.
+  Eigen::MatrixXf Observations() const;
+  void State(Eigen::VectorXf* state) const;  // state_dim.
+  Eigen::VectorXf State() const;
+
+  // The dynamic state the symmetry degree is measured on: every robot's
+  // position (relative to the arena centre) and velocity, agents first, laid
+  // out as dynamic_layout(). Static task points (goals, landmarks) are left
+  // out: they are transformed exactly and would only dilute D.
+  Eigen::VectorXf DynamicState() const;
+  const symmetry::Layout& dynamic_layout() const { return dynamic_layout_; }
+
+  proto::SimStateData Save() const;
+  // Throws pse::Error if the state does not fit this task.
+  void Restore(const proto::SimStateData& state);
+  // Gives the random stream a new seed, keeping everything else (paired
+  // rollouts use independent noise on their two sides).
+  void ReseedNoise(uint64_t seed) { rng_.seed(seed); }
+
+  // The task's hand-written policy at the current state.
+  Eigen::MatrixXf ScriptedActions() const { return task_->ScriptedActions(*world_, points_); }
+  const TaskPoints& points() const { return points_; }
+
+  // Uniformly random joint actions (for random-policy rollouts).
+  Eigen::MatrixXf RandomActions(std::mt19937_64& rng) const;
+
+  // Raw physics for the benchmark baseline: the same sub-steps, nothing else.
+  void StepPhysicsOnly() { world_->StepPhysicsOnly(); }
+  const World& world() const { return *world_; }
+  World& mutable_world() { return *world_; }
+
+ private:
+  void ApplyFields();
+
+  std::shared_ptr<const Task> task_;
+  EnvOptions options_;
+  int episode_length_;
+  std::unique_ptr<World> world_;
+  TaskPoints points_;
+  std::mt19937_64 rng_;
+  int step_ = 0;
+  std::vector<Eigen::Vector2d> before_;  // Reused per step.
+  symmetry::Layout dynamic_layout_;
+};
+
+}  // namespace pse::sim

@@ -1,0 +1,50 @@
+#include "sim/make_env.h"
+
+#include "core/error.h"
+#include "sim/tasks/formation_change.h"
+#include "sim/tasks/navigation.h"
+#include "sim/tasks/predator_prey.h"
+
+namespace pse::sim {
+
+std::shared_ptr<const Task> MakeTask(proto::Task task, const EnvOptions& options) {
+  switch (task) {
+    case proto::FORMATION_CHANGE: return std::make_shared<FormationChangeTask>();
+    case proto::NAVIGATION: return std::make_shared<NavigationTask>(NavigationOptions{options.mpe_self_collision});
+    case proto::PREDATOR_PREY: return std::make_shared<PredatorPreyTask>();
+    default: throw Error("sim: no such task (" + std::to_string(static_cast<int>(task)) + ")");
+  }
+}
+
+std::unique_ptr<Env> MakeEnv(proto::Task task, const EnvOptions& options) {
+  return std::make_unique<Env>(MakeTask(task, options), options);
+}
+
+EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config) {
+  EnvOptions o;
+  o.level = config.level();
+  o.wind_strength = config.env().wind_strength();
+  o.wind_scale = config.env().wind_scale();
+  o.episode_length = static_cast<int>(config.env().episode_length());
+  o.terrain_seed = config.seed();
+  o.mpe_self_collision = config.env().mpe_self_collision();
+  return o;
+}
+
+proto::Task ParseTaskName(const std::string& name) {
+  if (name == "formation_change") return proto::FORMATION_CHANGE;
+  if (name == "navigation") return proto::NAVIGATION;
+  if (name == "predator_prey") return proto::PREDATOR_PREY;
+  throw Error("unknown task '" + name + "' (choose formation_change, navigation or predator_prey)");
+}
+
+std::string TaskName(proto::Task task) {
+  switch (task) {
+    case proto::FORMATION_CHANGE: return "formation_change";
+    case proto::NAVIGATION: return "navigation";
+    case proto::PREDATOR_PREY: return "predator_prey";
+    default: return "unspecified";
+  }
+}
+
+}  // namespace pse::sim

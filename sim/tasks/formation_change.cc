@@ -1,0 +1,185 @@
+#include "sim/tasks/formation_change.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+#include "sim/arena.h"
+#include "sim/geometry.h"
+
+namespace pse::sim {
+namespace {
+
+using symmetry::Slot;
+
+constexpr double kMass = 0.15;           // kg, e-puck.
+constexpr double kFormationHalf = 0.4;   // m, half side of the start square.
+constexpr double kArenaHalf = 0.6;       // m, inner face of the walls.
+constexpr double kObstacleHalf = 0.04;   // m, square-footprint boxes.
+constexpr double kVelocityGain = 10.0;   // 1/s: reaches the commanded speed in one 0.1 s step.
+constexpr double kYawGain = 10.0;        // 1/s.
+constexpr double kProgressWeight = 100.0, kObstaclePenalty = 0.35;  // Supplement §3.
+
+}  // namespace
+
+FormationChangeTask::FormationChangeTask(int robots) {
+  if (robots < 8 || robots % 8 != 0) throw Error("formation change: robots must be a multiple of 8, got " + std::to_string(robots));
+  TaskSpec& s = spec_;
+  s.task = proto::FORMATION_CHANGE;
+  s.name = "formation_change";
+  s.num_agents = robots;
+  s.num_robots = robots;
+  // Observation (supplement §3): heading, nearest obstacle, own goal, nearest robot.
+  s.obs_layout.shared = symmetry::Repeat(Slot::kVec2, 4);
+  s.obs_dim = s.obs_layout.size();
+  // State per robot: position, velocity, heading, goal, yaw rate.
+  s.state_layout.agents = robots;
+  s.state_layout.agent_block = symmetry::Concat({symmetry::Repeat(Slot::kVec2, 4), {Slot::kScalar}});
+  s.state_dim = s.state_layout.size();
+  s.points_layout.agents = robots;  // Each robot's goal moves with it under permutations.
+  s.points_layout.agent_block = {Slot::kVec2};
+  s.action.kind = symmetry::ActionKind::kBodyFrame;  // Wheel speeds: unchanged by rotations.
+  s.action.agents = robots;
+  s.action.dim = 2;
+  s.episode_length = 200;
+  s.world.planar = false;
+  s.arena_half_size = kArenaHalf;
+  s.robot_radius = kRobotRadius;
+  s.breaking = SymmetryBreaking::kTerrain;
+  s.terrain_height_per_level = 0.005;
+  s.terrain_feature_size = 0.3;
+
+  // Robots on the perimeter of a square, rings of 8 (corners and edge midpoints),
+  // counter-clockwise; the set is C4-symmetric.
+  for (int ring = 0; ring < robots / 8; ++ring) {
+    const double half = kFormationHalf - 0.09 * ring;
+    for (int k = 0; k < 8; ++k) {
+      const double a = k * M_PI / 4;
+      const double c = std::round(std::cos(a)), sn = std::round(std::sin(a));
+      starts_.emplace_back(half * c, half * sn);
+    }
+  }
+  // Four obstacles at quarter turns of one chiral point.
+  const Eigen::Vector2d p0(0.2, 0.08);
+  for (int q = 0; q < 4; ++q) {
+    obstacles_.push_back(q == 0 ? p0 : Eigen::Vector2d(-obstacles_.back().y(), obstacles_.back().x()));
+  }
+}
+
+void FormationChangeTask::Build(World& world) const {
+  for (int i = 0; i < spec_.num_agents; ++i) {
+    BodyOptions b;
+    b.radius = kRobotRadius;
+    b.mass = kMass;
+    b.friction = 0.3;  // Against each other; the ground has none (wheels are modelled as forces).
+    b.yaw_only = true;
+    world.AddBody(b);
+  }
+  for (const auto& o : obstacles_) {
+    BodyOptions b;
+    b.shape = BodyOptions::Shape::kBox;
+    b.mass = 0;
+    b.friction = 0;
+    b.half_extents = {kObstacleHalf, kObstacleHalf, 0.05};
+    b.position = {o.x(), o.y(), 0.05};
+    world.AddBody(b);
+  }
+  AddSquareWalls(world, kArenaHalf);
+}
+
+void FormationChangeTask::Reset(World& world, TaskPoints& points, std::mt19937_64& rng) const {
+  std::uniform_real_distribution<double> jitter(-0.02, 0.02), yaw_jitter(-0.3, 0.3);
+  points.resize(2 * spec_.num_agents);
+  for (int i = 0; i < spec_.num_agents; ++i) {
+    const Eigen::Vector2d start = starts_[static_cast<size_t>(i)] + Eigen::Vector2d(jitter(rng), jitter(rng));
+    const Eigen::Vector2d goal = -starts_[static_cast<size_t>(i)];
+    points(2 * i) = goal.x();
+    points(2 * i + 1) = goal.y();
+    const double yaw = std::atan2(goal.y() - start.y(), goal.x() - start.x()) + yaw_jitter(rng);
+    const double z = world.GroundHeight(start.x(), start.y()) + kRobotRadius + 1e-3;
+    world.Place(i, {start.x(), start.y(), z}, yaw);
+  }
+}
+
+void FormationChangeTask::ApplyActions(World& world, const TaskPoints&, const Eigen::MatrixXf& actions) const {
+  const double inertia = 0.4 * kMass * kRobotRadius * kRobotRadius;
+  for (int i = 0; i < spec_.num_agents; ++i) {
+    const double left = std::clamp<double>(actions(i, 0), -1, 1) * kMaxWheelSpeed;
+    const double right = std::clamp<double>(actions(i, 1), -1, 1) * kMaxWheelSpeed;
+    const double speed = 0.5 * (left + right), yaw_rate = (right - left) / kAxle;
+    // The wheels as a velocity controller: a force towards the commanded
+    // body-frame velocity and a torque towards the commanded turn rate.
+    const Eigen::Vector2d target = speed * world.Heading(i);
+    world.SetForce(i, kMass * kVelocityGain * (target - world.Velocity2(i)));
+    world.SetYawTorque(i, inertia * kYawGain * (yaw_rate - world.YawRate(i)));
+  }
+}
+
+void FormationChangeTask::Observe(const World& world, const TaskPoints& points, Eigen::MatrixXf* obs) const {
+  const int n = spec_.num_agents;
+  obs->resize(n, spec_.obs_dim);
+  const auto pos = Positions(world, 0, n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d& p = pos[static_cast<size_t>(i)];
+    float row[8];
+    int k = 0;
+    Put2(world.Heading(i), row, k);
+    Put2(obstacles_[static_cast<size_t>(ByDistance(obstacles_, p).front())] - p, row, k);
+    Put2(Goal(points, i) - p, row, k);
+    Put2(pos[static_cast<size_t>(ByDistance(pos, p, i).front())] - p, row, k);
+    obs->row(i) = Eigen::Map<Eigen::RowVectorXf>(row, k);
+  }
+}
+
+void FormationChangeTask::State(const World& world, const TaskPoints& points, Eigen::VectorXf* state) const {
+  state->resize(spec_.state_dim);
+  int k = 0;
+  for (int i = 0; i < spec_.num_agents; ++i) {
+    Put2(world.Position2(i), state->data(), k);
+    Put2(world.Velocity2(i), state->data(), k);
+    Put2(world.Heading(i), state->data(), k);
+    Put2(Goal(points, i), state->data(), k);
+    (*state)(k++) = static_cast<float>(world.YawRate(i));
+  }
+}
+
+bool FormationChangeTask::Rewards(const World& world, const TaskPoints& points,
+                                  const std::vector<Eigen::Vector2d>& before, Eigen::VectorXf* rewards,
+                                  StepInfo* info) const {
+  const int n = spec_.num_agents;
+  const auto pos = Positions(world, 0, n);
+  rewards->resize(n);
+  bool all_at_goal = true;
+  double team = 0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d goal = Goal(points, i), p = pos[static_cast<size_t>(i)];
+    double r = kProgressWeight * ((before[static_cast<size_t>(i)] - goal).norm() - (p - goal).norm());
+    double nearest_obstacle = std::numeric_limits<double>::infinity();
+    for (const auto& o : obstacles_) nearest_obstacle = std::min(nearest_obstacle, (p - o).norm());
+    if (nearest_obstacle < kObstaclePenaltyRadius) r -= kObstaclePenalty;
+    (*rewards)(i) = static_cast<float>(r);
+    team += r;
+    all_at_goal &= (p - goal).norm() < kGoalTolerance;
+  }
+  info->team_reward = team;
+  info->collisions = PairsCloserThan(pos, 2 * kRobotRadius + spec_.collision_margin);
+  info->risky_pairs = PairsCloserThan(pos, 2 * kRobotRadius + kRiskyGap);
+  info->success = all_at_goal;
+  return all_at_goal;
+}
+
+Eigen::MatrixXf FormationChangeTask::ScriptedActions(const World& world, const TaskPoints& points) const {
+  Eigen::MatrixXf a(spec_.num_agents, 2);
+  for (int i = 0; i < spec_.num_agents; ++i) {  // Turn towards the goal, drive when roughly facing it.
+    const Eigen::Vector2d h = world.Heading(i), d = Goal(points, i) - world.Position2(i);
+    const double error = std::atan2(h.x() * d.y() - h.y() * d.x(), h.dot(d));
+    const double forward = std::clamp(d.norm() / 0.1, 0.0, 1.0) * std::max(0.0, std::cos(error));
+    const double turn = std::clamp(error, -1.0, 1.0) * 0.5;
+    a(i, 0) = static_cast<float>(std::clamp(forward - turn, -1.0, 1.0));
+    a(i, 1) = static_cast<float>(std::clamp(forward + turn, -1.0, 1.0));
+  }
+  return a;
+}
+
+}  // namespace pse::sim

@@ -1,0 +1,43 @@
+// Formation change (the paper's headline task): e-puck-sized robots start in a
+// square formation and drive, by wheel speeds, to the antipodal points, past
+// obstacles placed C4-symmetrically; uneven terrain breaks the symmetry.
+#pragma once
+
+#include "sim/task.h"
+
+namespace pse::sim {
+
+class FormationChangeTask : public Task {
+ public:
+  // `robots`: 8 in the paper; 16 and 32 for scaling benchmarks (a multiple of 8).
+  explicit FormationChangeTask(int robots = 8);
+
+  const TaskSpec& spec() const override { return spec_; }
+  void Build(World& world) const override;
+  void Reset(World& world, TaskPoints& points, std::mt19937_64& rng) const override;
+  void ApplyActions(World& world, const TaskPoints& points, const Eigen::MatrixXf& actions) const override;
+  void Observe(const World& world, const TaskPoints& points, Eigen::MatrixXf* obs) const override;
+  void State(const World& world, const TaskPoints& points, Eigen::VectorXf* state) const override;
+  bool Rewards(const World& world, const TaskPoints& points, const std::vector<Eigen::Vector2d>& before,
+               Eigen::VectorXf* rewards, StepInfo* info) const override;
+  Eigen::MatrixXf ScriptedActions(const World& world, const TaskPoints& points) const override;
+
+  // Robot start positions (goals are their negatives) and obstacle centres.
+  const std::vector<Eigen::Vector2d>& starts() const { return starts_; }
+  const std::vector<Eigen::Vector2d>& obstacles() const { return obstacles_; }
+
+  static constexpr double kRobotRadius = 0.037;       // e-puck, m.
+  static constexpr double kMaxWheelSpeed = 0.15;      // m/s at action 1.
+  static constexpr double kAxle = 0.053;              // m between wheels.
+  static constexpr double kGoalTolerance = 0.03;      // m: "at the goal".
+  static constexpr double kRiskyGap = 0.05;           // m between robot surfaces (paper: 5 cm).
+  static constexpr double kObstaclePenaltyRadius = 0.12;  // m from an obstacle centre.
+
+ private:
+  Eigen::Vector2d Goal(const TaskPoints& points, int i) const { return {points(2 * i), points(2 * i + 1)}; }
+  TaskSpec spec_;
+  std::vector<Eigen::Vector2d> starts_;
+  std::vector<Eigen::Vector2d> obstacles_;
+};
+
+}  // namespace pse::sim

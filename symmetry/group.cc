@@ -1,0 +1,176 @@
+#include "symmetry/group.h"
+
+#include <numeric>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace pse::symmetry {
+namespace {
+
+// Rotates (x, y) in place by q quarter turns: exact in floating point.
+template <typename T>
+void RotateInPlace(int q, T* x, T* y) {
+  const T a = *x, b = *y;
+  switch (q) {
+    case 1: *x = -b; *y = a; break;
+    case 2: *x = -a; *y = -b; break;
+    case 3: *x = b; *y = -a; break;
+    default: break;
+  }
+}
+
+// Copies `slots` from `in` to `out` (same offsets), rotating 2-D slots.
+template <typename T>
+void TransformSlots(int q, const std::vector<Slot>& slots, const T* in, T* out) {
+  int k = 0;
+  for (Slot s : slots) {
+    if (s == Slot::kScalar) {
+      out[k] = in[k];
+      k += 1;
+    } else {
+      out[k] = in[k];
+      out[k + 1] = in[k + 1];
+      RotateInPlace(q, &out[k], &out[k + 1]);
+      k += 2;
+    }
+  }
+}
+
+template <typename Vec>
+Vec ApplyImpl(const GroupElement& g, const Layout& layout, const Eigen::Ref<const Vec>& v) {
+  if (v.size() != layout.size()) {
+    throw Error("symmetry: vector of size " + std::to_string(v.size()) + " does not match its layout of size " +
+                std::to_string(layout.size()));
+  }
+  if (layout.agents != 0 && layout.agents != g.agents()) {
+    throw Error("symmetry: layout has " + std::to_string(layout.agents) + " agents, group element " +
+                std::to_string(g.agents()));
+  }
+  Vec out(v.size());
+  const int block = layout.agent_block_size();
+  for (int i = 0; i < layout.agents; ++i) {
+    const int to = g.permutation()[static_cast<size_t>(i)];
+    TransformSlots(g.quarter_turns(), layout.agent_block, v.data() + i * block, out.data() + to * block);
+  }
+  const int shared = layout.agents * block;
+  TransformSlots(g.quarter_turns(), layout.shared, v.data() + shared, out.data() + shared);
+  return out;
+}
+
+}  // namespace
+
+GroupElement GroupElement::Identity(int agents) { return Rotation(0, agents); }
+
+GroupElement GroupElement::Rotation(int quarter_turns, int agents) {
+  std::vector<int> identity(static_cast<size_t>(agents));
+  std::iota(identity.begin(), identity.end(), 0);
+  return GroupElement(quarter_turns, std::move(identity));
+}
+
+GroupElement::GroupElement(int quarter_turns, std::vector<int> permutation)
+    : quarter_turns_(((quarter_turns % 4) + 4) % 4), permutation_(std::move(permutation)) {
+  std::vector<bool> seen(permutation_.size(), false);
+  for (int p : permutation_) {
+    if (p < 0 || p >= agents() || seen[static_cast<size_t>(p)]) {
+      throw Error("symmetry: not a permutation of 0.." + std::to_string(agents() - 1));
+    }
+    seen[static_cast<size_t>(p)] = true;
+  }
+}
+
+bool GroupElement::is_identity() const {
+  if (quarter_turns_ != 0) return false;
+  for (int i = 0; i < agents(); ++i) {
+    if (permutation_[static_cast<size_t>(i)] != i) return false;
+  }
+  return true;
+}
+
+GroupElement GroupElement::Compose(const GroupElement& h) const {
+  if (h.agents() != agents()) throw Error("symmetry: composing elements of different agent counts");
+  std::vector<int> p(permutation_.size());
+  for (size_t i = 0; i < p.size(); ++i) p[i] = permutation_[static_cast<size_t>(h.permutation_[i])];
+  return GroupElement(quarter_turns_ + h.quarter_turns_, std::move(p));
+}
+
+GroupElement GroupElement::Inverse() const {
+  std::vector<int> p(permutation_.size());
+  for (size_t i = 0; i < p.size(); ++i) p[static_cast<size_t>(permutation_[i])] = static_cast<int>(i);
+  return GroupElement(4 - quarter_turns_, std::move(p));
+}
+
+Eigen::VectorXf GroupElement::Apply(const Layout& layout, const Eigen::Ref<const Eigen::VectorXf>& v) const {
+  return ApplyImpl<Eigen::VectorXf>(*this, layout, v);
+}
+
+Eigen::VectorXd GroupElement::Apply(const Layout& layout, const Eigen::Ref<const Eigen::VectorXd>& v) const {
+  return ApplyImpl<Eigen::VectorXd>(*this, layout, v);
+}
+
+Eigen::MatrixXf GroupElement::ApplyRows(const Layout& row_layout, const Eigen::Ref<const Eigen::MatrixXf>& rows) const {
+  if (rows.rows() != agents() || rows.cols() != row_layout.size()) {
+    throw Error("symmetry: observation matrix is " + std::to_string(rows.rows()) + "×" + std::to_string(rows.cols()) +
+                ", expected " + std::to_string(agents()) + "×" + std::to_string(row_layout.size()));
+  }
+  Eigen::MatrixXf out(rows.rows(), rows.cols());
+  for (int i = 0; i < agents(); ++i) {
+    const Eigen::VectorXf row = rows.row(i).transpose();
+    out.row(permutation_[static_cast<size_t>(i)]) = ApplyImpl<Eigen::VectorXf>(*this, row_layout, row).transpose();
+  }
+  return out;
+}
+
+int GroupElement::RotateDiscreteAction(const ActionLayout& layout, int action) const {
+  if (layout.kind != ActionKind::kDiscreteDirections) return action;
+  for (int k = 0; k < quarter_turns_; ++k) action = layout.quarter_turn_map[static_cast<size_t>(action)];
+  return action;
+}
+
+Eigen::MatrixXf GroupElement::ApplyActions(const ActionLayout& layout, const Eigen::Ref<const Eigen::MatrixXf>& actions) const {
+  if (actions.rows() != agents() || actions.cols() != layout.dim) {
+    throw Error("symmetry: action matrix is " + std::to_string(actions.rows()) + "×" + std::to_string(actions.cols()) +
+                ", expected " + std::to_string(agents()) + "×" + std::to_string(layout.dim));
+  }
+  Eigen::MatrixXf out(actions.rows(), actions.cols());
+  for (int i = 0; i < agents(); ++i) {
+    Eigen::VectorXf a = actions.row(i).transpose();
+    switch (layout.kind) {
+      case ActionKind::kDiscreteDirections:
+        a(0) = static_cast<float>(RotateDiscreteAction(layout, static_cast<int>(a(0))));
+        break;
+      case ActionKind::kVec2:
+        RotateInPlace(quarter_turns_, &a(0), &a(1));
+        break;
+      case ActionKind::kBodyFrame:
+        break;
+    }
+    out.row(permutation_[static_cast<size_t>(i)]) = a.transpose();
+  }
+  return out;
+}
+
+Eigen::Vector2d GroupElement::Rotate(const Eigen::Vector2d& v) const {
+  Eigen::Vector2d out = v;
+  RotateInPlace(quarter_turns_, &out(0), &out(1));
+  return out;
+}
+
+std::string GroupElement::ToString() const {
+  std::ostringstream out;
+  out << "rot" << 90 * quarter_turns_;
+  bool identity_perm = true;
+  for (int i = 0; i < agents(); ++i) identity_perm &= permutation_[static_cast<size_t>(i)] == i;
+  if (!identity_perm) {
+    out << " perm[";
+    for (int i = 0; i < agents(); ++i) out << (i ? "," : "") << permutation_[static_cast<size_t>(i)];
+    out << "]";
+  }
+  return out.str();
+}
+
+std::vector<GroupElement> NonIdentityRotations(int agents) {
+  return {GroupElement::Rotation(1, agents), GroupElement::Rotation(2, agents), GroupElement::Rotation(3, agents)};
+}
+
+}  // namespace pse::symmetry

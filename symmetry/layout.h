@@ -1,0 +1,55 @@
+// What a vector means to the symmetry group: which slots are 2-D world-frame
+// vectors (they rotate), which are scalars (invariant), and which blocks belong
+// to agents (they move under agent permutations).
+//
+// A vector with layout L is `agents` blocks of `agent_block`, then `shared`:
+//   [agent 0 block][agent 1 block]…[agent N−1 block][shared]
+// Every environment declares layouts for its state, observation and action
+// vectors; group actions (group.h) are computed from them only, so no task
+// writes rotation code. Plain data; thread-compatible.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace pse::symmetry {
+
+enum class Slot {
+  kScalar,  // One value, unchanged by rotation (a distance, an angular speed).
+  kVec2,    // Two values (x, y), rotated about the arena centre. Headings are
+            // unit vectors (cos θ, sin θ), so they are kVec2 as well.
+};
+
+struct Layout {
+  int agents = 0;                 // Number of agent blocks (0 = none).
+  std::vector<Slot> agent_block;  // Layout of one agent's block.
+  std::vector<Slot> shared;       // Slots after the agent blocks.
+
+  int agent_block_size() const;
+  int shared_size() const;
+  int size() const { return agents * agent_block_size() + shared_size(); }
+};
+
+// A layout that is `count` copies of `slot`, for building blocks:
+//   Repeat(Slot::kVec2, 3) = three 2-D vectors.
+std::vector<Slot> Repeat(Slot slot, int count);
+// Concatenation of slot lists.
+std::vector<Slot> Concat(std::vector<std::vector<Slot>> parts);
+
+// How actions transform (DESIGN.md §1).
+enum class ActionKind {
+  kDiscreteDirections,  // One index per agent naming a world-frame direction;
+                        // a quarter turn maps index i to quarter_turn_map[i].
+  kVec2,                // A world-frame 2-D vector per agent; it rotates.
+  kBodyFrame,           // Body-frame commands (wheel speeds): unchanged.
+};
+
+struct ActionLayout {
+  ActionKind kind = ActionKind::kBodyFrame;
+  int agents = 0;
+  int dim = 1;                        // Values per agent (1 for discrete indices).
+  int num_actions = 0;                // Discrete: size of the action set.
+  std::vector<int> quarter_turn_map;  // Discrete directions: image of each index under +90°.
+};
+
+}  // namespace pse::symmetry

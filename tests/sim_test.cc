@@ -1,0 +1,190 @@
+// The simulation: equivariance at level 0, exact save/restore, determinism.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+
+#include "core/error.h"
+#include "sim/make_env.h"
+#include "sim/transform_state.h"
+
+namespace pse::sim {
+namespace {
+
+using symmetry::GroupElement;
+
+const proto::Task kTasks[] = {proto::FORMATION_CHANGE, proto::NAVIGATION, proto::PREDATOR_PREY};
+
+std::string Name(proto::Task t) { return TaskName(t); }
+
+// A state reached by a random policy from a seeded reset.
+proto::SimStateData ReachableState(Env& env, std::mt19937_64& rng, uint64_t seed) {
+  env.Reset(seed);
+  const int steps = std::uniform_int_distribution<int>(0, env.episode_length() - 2)(rng);
+  for (int t = 0; t < steps; ++t) env.Step(env.RandomActions(rng));
+  return env.Save();
+}
+
+// Largest deviation between g·step(s, a) and step(g·s, g·a) over states,
+// observations and rewards.
+double EquivarianceError(proto::Task task, double level, const GroupElement& g, int samples, uint64_t seed) {
+  EnvOptions options;
+  options.level = level;
+  auto t = MakeTask(task, options);
+  Env roller(t, options), a(t, options), b(t, options);
+  const TaskSpec& spec = roller.spec();
+  std::mt19937_64 rng(seed);
+  double worst = 0;
+  for (int s = 0; s < samples; ++s) {
+    const proto::SimStateData state = ReachableState(roller, rng, seed * 1000 + s);
+    const Eigen::MatrixXf act = roller.RandomActions(rng);
+    a.Restore(state);
+    b.Restore(TransformSimState(spec, g, state));
+    const uint64_t noise = rng();
+    a.ReseedNoise(noise);
+    b.ReseedNoise(noise);
+    const StepResult ra = a.Step(act);
+    const StepResult rb = b.Step(g.ApplyActions(spec.action, act));
+    const Eigen::VectorXf gs = g.Apply(spec.state_layout, a.State());
+    worst = std::max(worst, double((gs - b.State()).cwiseAbs().maxCoeff()));
+    Eigen::MatrixXf go(spec.num_agents, spec.obs_dim);
+    go = g.ApplyRows(spec.obs_layout, a.Observations());
+    worst = std::max(worst, double((go - b.Observations()).cwiseAbs().maxCoeff()));
+    for (int i = 0; i < spec.num_agents; ++i) {
+      worst = std::max(worst, double(std::abs(ra.rewards(i) - rb.rewards(g.permutation()[static_cast<size_t>(i)]))));
+    }
+  }
+  return worst;
+}
+
+TEST(SimTest, LevelZeroIsExactlyEquivariantForEveryTaskAndRotation) {
+  for (proto::Task task : kTasks) {
+    const int n = MakeTask(task)->spec().num_agents;
+    for (int q = 1; q < 4; ++q) {
+      const double err = EquivarianceError(task, 0.0, GroupElement::Rotation(q, n), 100, 11 + q);
+      EXPECT_LE(err, 1e-5) << Name(task) << " rotation " << 90 * q;
+      std::printf("%s, rotation %d°: largest deviation %.3g over 100 states\n", Name(task).c_str(), 90 * q, err);
+    }
+  }
+}
+
+TEST(SimTest, LevelZeroIsEquivariantUnderRotationWithAgentPermutation) {
+  for (proto::Task task : kTasks) {
+    const int n = MakeTask(task)->spec().num_agents;
+    std::vector<int> perm(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) perm[static_cast<size_t>(i)] = (i + 1) % n;  // A cycle of all agents.
+    EXPECT_LE(EquivarianceError(task, 0.0, GroupElement(1, perm), 30, 5), 1e-5) << Name(task);
+  }
+}
+
+TEST(SimTest, SymmetryBreakingLevelsAreNotEquivariant) {
+  for (proto::Task task : kTasks) {
+    const int n = MakeTask(task)->spec().num_agents;
+    EXPECT_GT(EquivarianceError(task, 8.0, GroupElement::Rotation(1, n), 30, 3), 1e-3) << Name(task);
+  }
+}
+
+TEST(SimTest, WindBreaksSymmetryForAnyTask) {
+  EnvOptions options;
+  options.wind_strength = 3.0;
+  auto t = MakeTask(proto::NAVIGATION, options);
+  Env a(t, options), b(t, options);
+  std::mt19937_64 rng(1);
+  const auto g = GroupElement::Rotation(1, 3);
+  a.Reset(4);
+  a.Step(a.RandomActions(rng));
+  const auto state = a.Save();
+  b.Restore(TransformSimState(a.spec(), g, state));
+  const Eigen::MatrixXf act = a.RandomActions(rng);
+  a.Step(act);
+  b.Step(g.ApplyActions(a.spec().action, act));
+  EXPECT_GT((g.Apply(a.spec().state_layout, a.State()) - b.State()).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+TEST(SimTest, SaveRestoreStepIsBitIdentical) {
+  for (proto::Task task : kTasks) {
+    for (double level : {0.0, 4.0}) {
+      EnvOptions options;
+      options.level = level;
+      auto original = MakeEnv(task, options);
+      std::mt19937_64 rng(21);
+      ReachableState(*original, rng, 99);
+      const proto::SimStateData saved = original->Save();
+      std::vector<Eigen::MatrixXf> actions;
+      for (int t = 0; t < 5; ++t) actions.push_back(original->RandomActions(rng));
+      auto restored = MakeEnv(task, options);  // A fresh instance.
+      restored->Restore(saved);
+      for (const auto& act : actions) {
+        const StepResult r1 = original->Step(act);
+        const StepResult r2 = restored->Step(act);
+        ASSERT_EQ(original->State(), restored->State()) << Name(task) << " level " << level;  // Bitwise.
+        ASSERT_EQ(original->Observations(), restored->Observations());
+        ASSERT_EQ(r1.rewards, r2.rewards);
+        ASSERT_EQ(r1.done, r2.done);
+        if (r1.done) break;
+      }
+      EXPECT_EQ(original->Save().SerializeAsString(), restored->Save().SerializeAsString());
+    }
+  }
+}
+
+TEST(SimTest, SameSeedSameEpisodeDifferentSeedDifferentEpisode) {
+  for (proto::Task task : kTasks) {
+    EnvOptions options;
+    options.level = 2.0;
+    auto a = MakeEnv(task, options), b = MakeEnv(task, options);
+    a->Reset(5);
+    b->Reset(5);
+    std::mt19937_64 ra(1), rb(1);
+    for (int t = 0; t < 20; ++t) {
+      a->Step(a->RandomActions(ra));
+      b->Step(b->RandomActions(rb));
+    }
+    EXPECT_EQ(a->State(), b->State()) << Name(task);
+    auto c = MakeEnv(task, options);
+    c->Reset(6);
+    a->Reset(5);
+    EXPECT_NE(a->State(), c->State()) << Name(task);
+  }
+}
+
+TEST(SimTest, RobotsMoveByPhysicsNotTeleporting) {
+  auto env = MakeEnv(proto::FORMATION_CHANGE, EnvOptions{});
+  env->Reset(3);
+  const Eigen::Vector2d start = env->world().Position2(0), heading = env->world().Heading(0);
+  Eigen::MatrixXf forward = Eigen::MatrixXf::Ones(8, 2);
+  env->Step(forward);
+  const Eigen::Vector2d moved = env->world().Position2(0) - start;
+  // Accelerating from rest with the velocity controller: less than full speed × 0.1 s, along the heading.
+  EXPECT_GT(moved.dot(heading), 0.003);
+  EXPECT_LT(moved.norm(), 0.15 * 0.1 + 1e-6);
+}
+
+TEST(SimTest, ScriptedPolicyBeatsRandomOnNavigation) {
+  auto env = MakeEnv(proto::NAVIGATION, EnvOptions{});
+  std::mt19937_64 rng(2);
+  double scripted = 0, random = 0;
+  for (int e = 0; e < 10; ++e) {
+    env->Reset(100 + e);
+    for (int t = 0; t < env->episode_length(); ++t) scripted += env->Step(env->ScriptedActions()).info.team_reward;
+    env->Reset(100 + e);
+    for (int t = 0; t < env->episode_length(); ++t) random += env->Step(env->RandomActions(rng)).info.team_reward;
+  }
+  EXPECT_GT(scripted / 10, random / 10 + 30) << "scripted " << scripted / 10 << ", random " << random / 10;
+  EXPECT_LT(random / 10, -75.0) << "below the MPE self-collision floor";
+}
+
+TEST(SimTest, BadInputIsAClearError) {
+  auto nav = MakeEnv(proto::NAVIGATION, EnvOptions{});
+  EXPECT_THROW(nav->Step(Eigen::MatrixXf::Zero(2, 1)), pse::Error);                     // Wrong shape.
+  EXPECT_THROW(nav->Step(Eigen::MatrixXf::Constant(3, 1, 5.0f)), pse::Error);           // Not an action index.
+  EXPECT_THROW(nav->Step(Eigen::MatrixXf::Constant(3, 1, std::nanf(""))), pse::Error);  // NaN.
+  auto fc = MakeEnv(proto::FORMATION_CHANGE, EnvOptions{});
+  EXPECT_THROW(fc->Restore(nav->Save()), pse::Error);  // Another task's state.
+  proto::SimStateData corrupt = fc->Save();
+  corrupt.set_rng_state("not a random stream");
+  EXPECT_THROW(fc->Restore(corrupt), pse::Error);
+}
+
+}  // namespace
+}  // namespace pse::sim

@@ -1,0 +1,137 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "core/error.h"
+#include "symmetry/degree.h"
+#include "symmetry/group.h"
+
+namespace pse::symmetry {
+namespace {
+
+Layout MixedLayout(int agents) {
+  Layout l;
+  l.agents = agents;
+  l.agent_block = {Slot::kVec2, Slot::kScalar, Slot::kVec2};
+  l.shared = {Slot::kScalar, Slot::kVec2};
+  return l;
+}
+
+Eigen::VectorXd RandomVector(int n, std::mt19937_64& rng) {
+  std::normal_distribution<double> d;
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v(i) = d(rng);
+  return v;
+}
+
+std::vector<GroupElement> AllElements(int agents) {
+  std::vector<int> p(static_cast<size_t>(agents));
+  std::iota(p.begin(), p.end(), 0);
+  std::vector<GroupElement> out;
+  do {
+    for (int q = 0; q < 4; ++q) out.emplace_back(q, p);
+  } while (std::next_permutation(p.begin(), p.end()));
+  return out;
+}
+
+TEST(GroupTest, EveryElementComposedWithItsInverseIsTheIdentityOnEveryLayout) {
+  std::mt19937_64 rng(3);
+  const std::vector<Layout> layouts = {MixedLayout(3), Layout{0, {}, {Slot::kVec2, Slot::kScalar}},
+                                       Layout{3, {Slot::kScalar}, {}}};
+  for (const GroupElement& g : AllElements(3)) {
+    const GroupElement e = g.Compose(g.Inverse());
+    EXPECT_TRUE(e.is_identity()) << g.ToString();
+    EXPECT_TRUE(g.Inverse().Compose(g).is_identity()) << g.ToString();
+    for (const Layout& layout : layouts) {
+      for (int trial = 0; trial < 5; ++trial) {
+        const Eigen::VectorXd v = RandomVector(layout.size(), rng);
+        EXPECT_EQ(g.Inverse().Apply(layout, g.Apply(layout, v)), v) << g.ToString();  // Exact.
+      }
+    }
+  }
+}
+
+TEST(GroupTest, QuarterTurnToTheFourthIsTheIdentity) {
+  const GroupElement r = GroupElement::Rotation(1, 3);
+  const GroupElement r4 = r.Compose(r).Compose(r).Compose(r);
+  EXPECT_TRUE(r4.is_identity());
+  EXPECT_FALSE(r.Compose(r).is_identity());
+  std::mt19937_64 rng(5);
+  const Layout layout = MixedLayout(3);
+  const Eigen::VectorXd v = RandomVector(layout.size(), rng);
+  EXPECT_EQ(r.Apply(layout, r.Apply(layout, r.Apply(layout, r.Apply(layout, v)))), v);
+}
+
+TEST(GroupTest, ApplyIsAGroupAction) {
+  std::mt19937_64 rng(9);
+  const Layout layout = MixedLayout(3);
+  const auto all = AllElements(3);
+  for (int trial = 0; trial < 50; ++trial) {
+    const GroupElement& g = all[rng() % all.size()];
+    const GroupElement& h = all[rng() % all.size()];
+    const Eigen::VectorXd v = RandomVector(layout.size(), rng);
+    EXPECT_EQ(g.Compose(h).Apply(layout, v), g.Apply(layout, h.Apply(layout, v)));
+  }
+}
+
+TEST(GroupTest, RotationAndPermutationActAsDeclared) {
+  Layout layout;
+  layout.agents = 2;
+  layout.agent_block = {Slot::kVec2, Slot::kScalar};
+  layout.shared = {Slot::kVec2};
+  Eigen::VectorXd v(8);
+  v << 1, 2, 7, 3, 4, 8, 5, 6;
+  const GroupElement g(1, {1, 0});  // +90°, swap the agents.
+  Eigen::VectorXd expected(8);
+  expected << -4, 3, 8, -2, 1, 7, -6, 5;
+  EXPECT_EQ(g.Apply(layout, v), expected);
+}
+
+TEST(GroupTest, DiscreteActionsPermuteAsMpeDirections) {
+  ActionLayout a;
+  a.kind = ActionKind::kDiscreteDirections;
+  a.agents = 1;
+  a.num_actions = 5;
+  a.quarter_turn_map = {0, 3, 4, 2, 1};
+  const GroupElement r = GroupElement::Rotation(1, 1);
+  EXPECT_EQ(r.RotateDiscreteAction(a, 1), 3);  // +x -> +y
+  EXPECT_EQ(r.RotateDiscreteAction(a, 3), 2);  // +y -> −x
+  EXPECT_EQ(GroupElement::Rotation(2, 1).RotateDiscreteAction(a, 1), 2);  // +x -> −x
+  EXPECT_EQ(GroupElement::Rotation(3, 1).RotateDiscreteAction(a, 4), 2);  // −y -> −x
+  EXPECT_EQ(r.RotateDiscreteAction(a, 0), 0);
+}
+
+TEST(GroupTest, RejectsBadInput) {
+  EXPECT_THROW(GroupElement(1, {0, 0, 2}), pse::Error);
+  const Layout layout = MixedLayout(3);
+  EXPECT_THROW(GroupElement::Rotation(1, 3).Apply(layout, Eigen::VectorXd::Zero(3)), pse::Error);
+  EXPECT_THROW(GroupElement::Rotation(1, 2).Apply(layout, Eigen::VectorXd::Zero(layout.size())), pse::Error);
+}
+
+TEST(DegreeTest, MatchesEquationThree) {
+  Eigen::VectorXd a(2), b(2);
+  a << 1, 0;
+  b << 0, 1;
+  EXPECT_DOUBLE_EQ(SymmetryDegree(a, a), 1.0);
+  EXPECT_DOUBLE_EQ(SymmetryDegree(a, b), 1.0 - 0.5 * 2.0 / 2.0);
+  EXPECT_DOUBLE_EQ(SymmetryDegree(a, -a), 0.0);
+  EXPECT_DOUBLE_EQ(SymmetryDegree(Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2)), 1.0);
+}
+
+TEST(DegreeTest, MmdIsZeroForOneSampleAndPositiveForShiftedOnes) {
+  std::mt19937_64 rng(1);
+  Eigen::MatrixXd x(20, 2), y(20, 2);
+  std::normal_distribution<double> d;
+  for (int i = 0; i < 20; ++i) {
+    x.row(i) << d(rng), d(rng);
+    y.row(i) << d(rng) + 3, d(rng);
+  }
+  EXPECT_GT(GaussianMmd2(x, y, 1.0), 0.5);
+  EXPECT_LT(GaussianMmd2(x, x, 1.0), 1e-12);
+  EXPECT_DOUBLE_EQ(Proposition1Bound(0.1, 0.2, 0.9), 0.1 / 0.1 + 0.9 * 0.2 / 0.1);
+}
+
+}  // namespace
+}  // namespace pse::symmetry
