@@ -45,17 +45,19 @@ build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 # The main job. Until the distributed service exists (issue: actor, replay,
-# quantifier, learner), this validates the default config and runs the
-# longest real workload there is: trajectory streaming between two processes
-# over the loopback DDS bus.
+# quantifier, learner), this validates the default config, measures its
+# symmetry degree, and runs the longest real workload there is: trajectory
+# streaming between two processes over the loopback DDS bus.
 run: build
 	$(PSE) config check configs/formation_change.pbtxt --quiet
+	$(PSE) quantify --config configs/formation_change.pbtxt
 	$(PSE) bench bus
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 bench: build
+	$(PSE) bench sim --json
 	$(PSE) bench bus --json
 
 clean:

@@ -3,6 +3,7 @@
 add_library(pse_test_util STATIC util/test_util.cc util/messages.cc util/http_get.cc)
 target_include_directories(pse_test_util PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 target_link_libraries(pse_test_util PUBLIC pse_core pse_bench GTest::gtest)
+target_compile_definitions(pse_test_util PRIVATE PSE_DEFAULT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_library(pse_test_main STATIC util/test_main.cc)
 target_link_libraries(pse_test_main PUBLIC pse_test_util)
 

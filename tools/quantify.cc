@@ -1,6 +1,7 @@
 // pse quantify: the symmetry degree D of a task at a level (paper Eq. 3).
 #include <cstdio>
 
+#include "core/config/config.h"
 #include "core/error.h"
 #include "core/flags.h"
 #include "quantifier/estimator.h"
@@ -18,7 +19,8 @@ int Quantify(const Args& args) {
               "rotation, the reward asymmetry ε, the transition asymmetry δ (Gaussian-kernel\n"
               "MMD) and the Proposition-1 bound. H = 1 (the default) is Eq. 3 as written and\n"
               "separates the levels best; longer horizons saturate near D = 0.5.");
-  flags.String("task", "formation_change", "formation_change | navigation | predator_prey")
+  flags.String("config", "", "take task, level, wind, seed and horizon from this config (flags given override it)")
+      .String("task", "formation_change", "formation_change | navigation | predator_prey")
       .Double("level", 0.0, "symmetry-breaking intensity")
       .Int("samples", 200, "states to evaluate (each against 3 rotations)")
       .Int("seed", 1, "random seed (states, actions, noise)")
@@ -27,17 +29,29 @@ int Quantify(const Args& args) {
       .Bool("json", "end with one JSON line");
   if (!flags.Parse(args)) return 0;
   quantifier::QuantifyOptions options;
-  options.task = sim::ParseTaskName(flags.GetString("task"));
-  options.env.level = flags.GetDouble("level");
-  options.env.wind_strength = flags.GetDouble("wind");
-  options.env.terrain_seed = static_cast<uint64_t>(flags.GetInt("seed"));
   options.samples = static_cast<int>(flags.GetInt("samples"));
-  options.seed = static_cast<uint64_t>(flags.GetInt("seed"));
-  options.horizon = static_cast<int>(flags.GetInt("horizon"));
+  if (!flags.GetString("config").empty()) {
+    const proto::ExperimentConfig config = config::LoadConfig(flags.GetString("config"));
+    options.task = config.task();
+    options.env = sim::EnvOptionsFromConfig(config);
+    options.seed = config.seed();
+    options.horizon = static_cast<int>(config.symmetry().horizon());
+    options.gamma = config.mappo().gamma();
+  } else {
+    options.task = sim::ParseTaskName(flags.GetString("task"));
+  }
+  if (flags.WasSet("task")) options.task = sim::ParseTaskName(flags.GetString("task"));
+  if (flags.WasSet("level") || flags.GetString("config").empty()) options.env.level = flags.GetDouble("level");
+  if (flags.WasSet("wind") || flags.GetString("config").empty()) options.env.wind_strength = flags.GetDouble("wind");
+  if (flags.WasSet("seed") || flags.GetString("config").empty()) {
+    options.seed = static_cast<uint64_t>(flags.GetInt("seed"));
+    options.env.terrain_seed = options.seed;
+  }
+  if (flags.WasSet("horizon") || flags.GetString("config").empty()) options.horizon = static_cast<int>(flags.GetInt("horizon"));
   if (options.env.level < 0) throw Error("--level must be ≥ 0");
   if (options.samples < 1 || options.horizon < 1) throw Error("--samples and --horizon must be ≥ 1");
   const quantifier::QuantifyResult r = quantifier::Quantify(options);
-  const std::string task = flags.GetString("task");
+  const std::string task = sim::TaskName(options.task);
   std::printf("%s level %g: D = %.6f ± %.6f over %zu samples × 3 rotations (H = %d)\n", task.c_str(),
               options.env.level, r.d.mean, r.d.std, r.per_rotation[0].n, options.horizon);
   std::printf("  per rotation: 90° %.6f, 180° %.6f, 270° %.6f\n", r.per_rotation[0].mean, r.per_rotation[1].mean,

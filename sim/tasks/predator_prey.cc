@@ -41,7 +41,7 @@ PredatorPreyTask::PredatorPreyTask() {
   s.action = MpeDiscreteActions(kPredators);
   s.episode_length = 25;
   s.world.planar = true;
-  s.arena_half_size = 1.0;
+  s.arena_half_size = kWallAt;
   s.robot_radius = kPredatorRadius;
   s.breaking = SymmetryBreaking::kForceNoise;
 }

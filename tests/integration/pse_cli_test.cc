@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -52,10 +53,14 @@ TEST(PseCliTest, HelpListsCommandsAndEverySubcommandHasHelp) {
   const Outcome top = RunPse({"--help"});
   EXPECT_EQ(top.exit_code, 0);
   EXPECT_NE(top.output.find("config check"), std::string::npos) << top.output;
-  for (const auto& sub : std::vector<std::vector<std::string>>{{"config", "check"}, {"bench", "bus"}}) {
-    const Outcome help = RunPse({sub[0], sub[1], "--help"});
-    EXPECT_EQ(help.exit_code, 0) << sub[0] << " " << sub[1];
-    EXPECT_NE(help.output.find("usage: pse " + sub[0] + " " + sub[1]), std::string::npos) << help.output;
+  for (const std::string sub : {"config check", "bench bus", "bench sim", "quantify", "render"}) {
+    std::vector<std::string> args;
+    std::istringstream words(sub);
+    for (std::string w; words >> w;) args.push_back(w);
+    args.push_back("--help");
+    const Outcome help = RunPse(args);
+    EXPECT_EQ(help.exit_code, 0) << sub;
+    EXPECT_NE(help.output.find("usage: pse " + sub), std::string::npos) << help.output;
   }
   EXPECT_NE(RunPse({"frobnicate"}).exit_code, 0);
 }
@@ -98,6 +103,62 @@ TEST(PseCliTest, BusBenchPrintsJsonWithRatio) {
   }
   const double ratio = std::stod(json.substr(json.find("\"ratio\": ") + 9));
   EXPECT_GT(ratio, 0.0) << json;
+}
+
+// The value of `"key": number` in a one-line JSON object.
+double JsonNumber(const std::string& json, const std::string& key) {
+  const size_t at = json.find("\"" + key + "\": ");
+  EXPECT_NE(at, std::string::npos) << key << " in " << json;
+  return at == std::string::npos ? -1 : std::stod(json.substr(at + key.size() + 4));
+}
+
+std::string LastLine(const std::string& output) {
+  const size_t end = output.find_last_not_of('\n');
+  const size_t begin = output.rfind('\n', end);
+  return output.substr(begin == std::string::npos ? 0 : begin + 1, end - (begin == std::string::npos ? 0 : begin + 1) + 1);
+}
+
+TEST(PseCliTest, QuantifyFormationChangeAtLevelZeroIsSymmetric) {
+  const Outcome q = RunPse({"quantify", "--task", "formation_change", "--level", "0", "--json"});
+  ASSERT_EQ(q.exit_code, 0) << q.output;
+  const std::string json = LastLine(q.output);
+  EXPECT_GE(JsonNumber(json, "D_mean"), 0.999) << json;
+  EXPECT_EQ(JsonNumber(json, "samples"), 200) << json;
+  for (const char* key : {"\"task\": \"formation_change\"", "\"level\"", "\"D_std\"", "\"D_per_rotation\": ["}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+  }
+}
+
+TEST(PseCliTest, QuantifyRejectsAnUnknownTask) {
+  const Outcome q = RunPse({"quantify", "--task", "soccer"});
+  EXPECT_NE(q.exit_code, 0);
+  EXPECT_NE(q.output.find("unknown task 'soccer'"), std::string::npos) << q.output;
+}
+
+TEST(PseCliTest, BenchSimPrintsEveryTaskAndTheWorstRatio) {
+  const Outcome b = RunPse({"bench", "sim", "--json", "--steps", "100", "--rounds", "1"}, milliseconds(120000));
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  const std::string json = LastLine(b.output);
+  for (const char* task : {"formation_change", "navigation", "predator_prey"}) {
+    EXPECT_NE(json.find(task), std::string::npos) << json;
+  }
+  const double worst = JsonNumber(json, "worst_ratio");
+  EXPECT_GT(worst, 0.0);
+  EXPECT_LE(worst, 1.0);
+  EXPECT_NE(b.output.find("32 robots"), std::string::npos) << b.output;
+}
+
+TEST(PseCliTest, RenderWritesAPng) {
+  const std::string out = ::testing::TempDir() + "/fc.png";
+  std::remove(out.c_str());
+  const Outcome r = RunPse({"render", "--task", "formation_change", "--level", "2", "--size", "200", "--out", out});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream png(out, std::ios::binary);
+  std::string head(8, '\0');
+  png.read(&head[0], 8);
+  EXPECT_EQ(head, std::string("\x89PNG\r\n\x1a\n", 8));
+  png.seekg(0, std::ios::end);
+  EXPECT_GT(static_cast<long>(png.tellg()), 200 * 200 * 3);  // Uncompressed RGB rows.
 }
 
 }  // namespace

@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <thread>
 
+#include "core/process.h"
+
 namespace pse::testing {
 namespace {
 
@@ -49,13 +51,16 @@ bool WaitUntil(const std::function<bool()>& condition, std::chrono::milliseconds
 }
 
 std::string BinaryPath(const std::string& name) {
+  // Tests and the binaries they start share bin/; ctest also sets PSE_BIN_DIR.
   const char* dir = std::getenv("PSE_BIN_DIR");
-  return std::string(dir ? dir : ".") + "/" + name;
+  if (dir != nullptr) return std::string(dir) + "/" + name;
+  const std::string self = SelfExecutable();
+  return self.substr(0, self.rfind('/')) + "/" + name;
 }
 
 std::string SourcePath(const std::string& relative) {
   const char* dir = std::getenv("PSE_SOURCE_DIR");
-  return std::string(dir ? dir : ".") + "/" + relative;
+  return std::string(dir ? dir : PSE_DEFAULT_SOURCE_DIR) + "/" + relative;
 }
 
 }  // namespace pse::testing
