@@ -87,7 +87,7 @@ StepResult Env::Step(const Eigen::MatrixXf& actions) {
                 std::to_string(actions.cols()));
   }
   if (!actions.allFinite()) throw Error("sim: " + s.name + " got a non-finite action");
-  if (s.action.kind == symmetry::ActionKind::kDiscreteDirections) {
+  if (s.action.num_actions > 0) {  // Discrete: an index per agent.
     for (int i = 0; i < s.num_agents; ++i) {
       const float a = actions(i, 0);
       if (a < 0 || a >= s.action.num_actions || a != std::floor(a)) {
@@ -179,7 +179,7 @@ void Env::Restore(const proto::SimStateData& state) {
 Eigen::MatrixXf Env::RandomActions(std::mt19937_64& rng) const {
   const TaskSpec& s = spec();
   Eigen::MatrixXf a(s.num_agents, s.action.dim);
-  if (s.action.kind == symmetry::ActionKind::kDiscreteDirections) {
+  if (s.action.num_actions > 0) {
     std::uniform_int_distribution<int> pick(0, s.action.num_actions - 1);
     for (int i = 0; i < s.num_agents; ++i) a(i, 0) = static_cast<float>(pick(rng));
   } else {

@@ -29,6 +29,7 @@ struct EnvOptions {
   int episode_length = 0;      // 0 = the task's default.
   uint64_t terrain_seed = 1;   // The terrain is part of the environment, not the episode.
   bool mpe_self_collision = true;  // Navigation: count each agent colliding with itself (MPE quirk).
+  bool discrete_wheels = false;    // Formation change: 121 discrete wheel-speed pairs (value-based learners).
 };
 
 struct StepResult {

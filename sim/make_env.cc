@@ -9,7 +9,7 @@ namespace pse::sim {
 
 std::shared_ptr<const Task> MakeTask(proto::Task task, const EnvOptions& options) {
   switch (task) {
-    case proto::FORMATION_CHANGE: return std::make_shared<FormationChangeTask>();
+    case proto::FORMATION_CHANGE: return std::make_shared<FormationChangeTask>(8, options.discrete_wheels);
     case proto::NAVIGATION: return std::make_shared<NavigationTask>(NavigationOptions{options.mpe_self_collision});
     case proto::PREDATOR_PREY: return std::make_shared<PredatorPreyTask>();
     default: throw Error("sim: no such task (" + std::to_string(static_cast<int>(task)) + ")");
@@ -28,6 +28,7 @@ EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.episode_length = static_cast<int>(config.env().episode_length());
   o.terrain_seed = config.seed();
   o.mpe_self_collision = config.env().mpe_self_collision();
+  o.discrete_wheels = config.algorithm() == proto::QMIX;  // QMIX needs discrete actions.
   return o;
 }
 

@@ -48,7 +48,7 @@ struct ActionLayout {
   ActionKind kind = ActionKind::kBodyFrame;
   int agents = 0;
   int dim = 1;                        // Values per agent (1 for discrete indices).
-  int num_actions = 0;                // Discrete: size of the action set.
+  int num_actions = 0;                // Discrete: size of the action set; 0 = continuous.
   std::vector<int> quarter_turn_map;  // Discrete directions: image of each index under +90°.
 };
 

@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "sim/make_env.h"
+#include "sim/tasks/formation_change.h"
 #include "sim/transform_state.h"
 
 namespace pse::sim {
@@ -27,9 +28,7 @@ proto::SimStateData ReachableState(Env& env, std::mt19937_64& rng, uint64_t seed
 
 // Largest deviation between g·step(s, a) and step(g·s, g·a) over states,
 // observations and rewards.
-double EquivarianceError(proto::Task task, double level, const GroupElement& g, int samples, uint64_t seed) {
-  EnvOptions options;
-  options.level = level;
+double EquivarianceError(proto::Task task, EnvOptions options, const GroupElement& g, int samples, uint64_t seed) {
   auto t = MakeTask(task, options);
   Env roller(t, options), a(t, options), b(t, options);
   const TaskSpec& spec = roller.spec();
@@ -61,7 +60,7 @@ TEST(SimTest, LevelZeroIsExactlyEquivariantForEveryTaskAndRotation) {
   for (proto::Task task : kTasks) {
     const int n = MakeTask(task)->spec().num_agents;
     for (int q = 1; q < 4; ++q) {
-      const double err = EquivarianceError(task, 0.0, GroupElement::Rotation(q, n), 100, 11 + q);
+      const double err = EquivarianceError(task, EnvOptions{}, GroupElement::Rotation(q, n), 100, 11 + q);
       EXPECT_LE(err, 1e-5) << Name(task) << " rotation " << 90 * q;
       std::printf("%s, rotation %d°: largest deviation %.3g over 100 states\n", Name(task).c_str(), 90 * q, err);
     }
@@ -73,14 +72,14 @@ TEST(SimTest, LevelZeroIsEquivariantUnderRotationWithAgentPermutation) {
     const int n = MakeTask(task)->spec().num_agents;
     std::vector<int> perm(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) perm[static_cast<size_t>(i)] = (i + 1) % n;  // A cycle of all agents.
-    EXPECT_LE(EquivarianceError(task, 0.0, GroupElement(1, perm), 30, 5), 1e-5) << Name(task);
+    EXPECT_LE(EquivarianceError(task, EnvOptions{}, GroupElement(1, perm), 30, 5), 1e-5) << Name(task);
   }
 }
 
 TEST(SimTest, SymmetryBreakingLevelsAreNotEquivariant) {
   for (proto::Task task : kTasks) {
     const int n = MakeTask(task)->spec().num_agents;
-    EXPECT_GT(EquivarianceError(task, 8.0, GroupElement::Rotation(1, n), 30, 3), 1e-3) << Name(task);
+    EXPECT_GT(EquivarianceError(task, EnvOptions{8.0}, GroupElement::Rotation(1, n), 30, 3), 1e-3) << Name(task);
   }
 }
 
@@ -172,6 +171,24 @@ TEST(SimTest, ScriptedPolicyBeatsRandomOnNavigation) {
   }
   EXPECT_GT(scripted / 10, random / 10 + 30) << "scripted " << scripted / 10 << ", random " << random / 10;
   EXPECT_LT(random / 10, -75.0) << "below the MPE self-collision floor";
+}
+
+TEST(SimTest, DiscreteWheelVariantMapsIndicesToTheSpeedGrid) {
+  EnvOptions options;
+  options.discrete_wheels = true;
+  auto env = MakeEnv(proto::FORMATION_CHANGE, options);
+  EXPECT_EQ(env->spec().action.dim, 1);
+  EXPECT_EQ(env->spec().action.num_actions, 121);
+  EXPECT_EQ(FormationChangeTask::WheelsOfAction(0), Eigen::Vector2d(-1, -1));
+  EXPECT_TRUE(FormationChangeTask::WheelsOfAction(120).isApprox(Eigen::Vector2d(1, 1)));
+  EXPECT_TRUE(FormationChangeTask::WheelsOfAction(5 * 11 + 10).isApprox(Eigen::Vector2d(0, 1)));
+  env->Reset(2);
+  const Eigen::Vector2d start = env->world().Position2(0), heading = env->world().Heading(0);
+  env->Step(Eigen::MatrixXf::Constant(8, 1, 120.f));  // Both wheels forward.
+  EXPECT_GT((env->world().Position2(0) - start).dot(heading), 0.003);
+  EXPECT_THROW(env->Step(Eigen::MatrixXf::Constant(8, 1, 121.f)), pse::Error);
+  // Rotations leave body-frame actions alone, so the discrete variant is equivariant too.
+  EXPECT_LE(EquivarianceError(proto::FORMATION_CHANGE, options, GroupElement::Rotation(1, 8), 10, 4), 1e-5);
 }
 
 TEST(SimTest, BadInputIsAClearError) {

@@ -23,7 +23,7 @@ constexpr double kProgressWeight = 100.0, kObstaclePenalty = 0.35;  // Supplemen
 
 }  // namespace
 
-FormationChangeTask::FormationChangeTask(int robots) {
+FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels) {
   if (robots < 8 || robots % 8 != 0) throw Error("formation change: robots must be a multiple of 8, got " + std::to_string(robots));
   TaskSpec& s = spec_;
   s.task = proto::FORMATION_CHANGE;
@@ -41,7 +41,8 @@ FormationChangeTask::FormationChangeTask(int robots) {
   s.points_layout.agent_block = {Slot::kVec2};
   s.action.kind = symmetry::ActionKind::kBodyFrame;  // Wheel speeds: unchanged by rotations.
   s.action.agents = robots;
-  s.action.dim = 2;
+  s.action.dim = discrete_wheels ? 1 : 2;
+  s.action.num_actions = discrete_wheels ? kWheelLevels * kWheelLevels : 0;
   s.episode_length = 200;
   s.world.planar = false;
   s.arena_half_size = kArenaHalf;
@@ -104,9 +105,12 @@ void FormationChangeTask::Reset(World& world, TaskPoints& points, std::mt19937_6
 
 void FormationChangeTask::ApplyActions(World& world, const TaskPoints&, const Eigen::MatrixXf& actions) const {
   const double inertia = 0.4 * kMass * kRobotRadius * kRobotRadius;
+  const bool discrete = spec_.action.num_actions > 0;
   for (int i = 0; i < spec_.num_agents; ++i) {
-    const double left = std::clamp<double>(actions(i, 0), -1, 1) * kMaxWheelSpeed;
-    const double right = std::clamp<double>(actions(i, 1), -1, 1) * kMaxWheelSpeed;
+    const Eigen::Vector2d wheels = discrete ? WheelsOfAction(static_cast<int>(actions(i, 0)))
+                                            : Eigen::Vector2d(actions(i, 0), actions(i, 1));
+    const double left = std::clamp(wheels.x(), -1.0, 1.0) * kMaxWheelSpeed;
+    const double right = std::clamp(wheels.y(), -1.0, 1.0) * kMaxWheelSpeed;
     const double speed = 0.5 * (left + right), yaw_rate = (right - left) / kAxle;
     // The wheels as a velocity controller: a force towards the commanded
     // body-frame velocity and a torque towards the commanded turn rate.
@@ -114,6 +118,10 @@ void FormationChangeTask::ApplyActions(World& world, const TaskPoints&, const Ei
     world.SetForce(i, kMass * kVelocityGain * (target - world.Velocity2(i)));
     world.SetYawTorque(i, inertia * kYawGain * (yaw_rate - world.YawRate(i)));
   }
+}
+
+Eigen::Vector2d FormationChangeTask::WheelsOfAction(int action) {
+  return {-1.0 + 0.2 * (action / kWheelLevels), -1.0 + 0.2 * (action % kWheelLevels)};
 }
 
 void FormationChangeTask::Observe(const World& world, const TaskPoints& points, Eigen::MatrixXf* obs) const {
@@ -179,7 +187,13 @@ Eigen::MatrixXf FormationChangeTask::ScriptedActions(const World& world, const T
     a(i, 0) = static_cast<float>(std::clamp(forward - turn, -1.0, 1.0));
     a(i, 1) = static_cast<float>(std::clamp(forward + turn, -1.0, 1.0));
   }
-  return a;
+  if (spec_.action.num_actions == 0) return a;
+  Eigen::MatrixXf indices(spec_.num_agents, 1);  // The nearest point of the wheel-speed grid.
+  for (int i = 0; i < spec_.num_agents; ++i) {
+    const int l = static_cast<int>(std::lround((a(i, 0) + 1.0) / 0.2)), r = static_cast<int>(std::lround((a(i, 1) + 1.0) / 0.2));
+    indices(i, 0) = static_cast<float>(l * kWheelLevels + r);
+  }
+  return indices;
 }
 
 }  // namespace pse::sim

@@ -10,7 +10,13 @@ namespace pse::sim {
 class FormationChangeTask : public Task {
  public:
   // `robots`: 8 in the paper; 16 and 32 for scaling benchmarks (a multiple of 8).
-  explicit FormationChangeTask(int robots = 8);
+  // `discrete_wheels`: one action index per robot naming a pair of wheel speeds
+  // on a 0.2 grid in [−1, 1]² (11 × 11 = 121 actions), for value-based learners.
+  explicit FormationChangeTask(int robots = 8, bool discrete_wheels = false);
+
+  // Wheel speeds of a discrete action index.
+  static Eigen::Vector2d WheelsOfAction(int action);
+  static constexpr int kWheelLevels = 11;
 
   const TaskSpec& spec() const override { return spec_; }
   void Build(World& world) const override;
