@@ -15,5 +15,6 @@ int BenchBus(const Args& args);     // pse bench bus [--json]
 int BenchSim(const Args& args);     // pse bench sim [--json]
 int Quantify(const Args& args);     // pse quantify --task T --level L
 int Render(const Args& args);       // pse render --task T --out FILE.png
+int Train(const Args& args);        // pse train --config FILE
 
 }  // namespace pse::tools

@@ -26,6 +26,7 @@ const Command kCommands[] = {
     {"bench", "sim", "environment steps/s vs raw Bullet stepping, per task and level", pse::tools::BenchSim},
     {"quantify", "", "symmetry degree D of a task at a level (paired rollouts)", pse::tools::Quantify},
     {"render", "", "top-down PNG of an episode's trajectories", pse::tools::Render},
+    {"train", "", "single-process MAPPO training (baseline, se, pse)", pse::tools::Train},
 };
 
 void PrintHelp() {

@@ -1,0 +1,308 @@
+#include "learner/mappo.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <numeric>
+#include <sstream>
+
+#include "core/error.h"
+#include "learner/augment.h"
+#include "learner/gae.h"
+#include "learner/ppo_terms.h"
+#include "nn/networks.h"
+
+namespace pse::learner {
+namespace {
+
+torch::Tensor ToTensor(const Eigen::MatrixXf& m) {
+  // Eigen is column-major; torch wants row-major.
+  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMajor r = m;
+  return torch::from_blob(r.data(), {r.rows(), r.cols()}, torch::kFloat32).clone();
+}
+
+torch::Tensor ToTensor(const Eigen::VectorXf& v) {
+  return torch::from_blob(const_cast<float*>(v.data()), {v.size()}, torch::kFloat32).clone();
+}
+
+Eigen::VectorXf ToVector(const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().to(torch::kFloat32).contiguous().view({-1});
+  return Eigen::Map<const Eigen::VectorXf>(c.data_ptr<float>(), c.numel());
+}
+
+// Gaussian means carried through a rotation: world-frame 2-D actions rotate,
+// body-frame commands stay.
+torch::Tensor CarryMeans(const sim::TaskSpec& spec, int q, const torch::Tensor& mean) {
+  if (spec.action.kind != symmetry::ActionKind::kVec2) return mean;
+  const torch::Tensor x = mean.select(1, 0), y = mean.select(1, 1);
+  switch (q) {
+    case 1: return torch::stack({-y, x}, 1);
+    case 2: return torch::stack({-x, -y}, 1);
+    case 3: return torch::stack({y, -x}, 1);
+    default: return mean;
+  }
+}
+
+}  // namespace
+
+void SetLearnerThreads(int threads) {
+  torch::set_num_threads(std::max(1, threads));
+}
+
+proto::ModelSpec MakeModelSpec(const proto::ExperimentConfig& config, const sim::TaskSpec& spec) {
+  proto::ModelSpec m;
+  m.set_obs_dim(static_cast<uint32_t>(spec.obs_dim));
+  m.set_state_dim(static_cast<uint32_t>(spec.state_dim));
+  const bool discrete = spec.action.num_actions > 0;
+  m.set_discrete_actions(discrete);
+  m.set_action_dim(static_cast<uint32_t>(discrete ? spec.action.num_actions : spec.action.dim));
+  m.set_num_agents(static_cast<uint32_t>(spec.num_agents));
+  if (config.mappo().hidden_sizes_size() == 0) {
+    m.add_hidden_sizes(64);
+    m.add_hidden_sizes(64);
+  } else {
+    for (uint32_t h : config.mappo().hidden_sizes()) m.add_hidden_sizes(h);
+  }
+  m.set_activation("relu");
+  m.set_feature_norm(config.mappo().use_feature_norm());
+  return m;
+}
+
+struct MappoLearner::Impl {
+  proto::MappoConfig cfg;
+  sim::TaskSpec spec;
+  proto::ModelSpec model;
+  nn::Actor actor{nullptr};
+  nn::Critic critic{nullptr};
+  std::unique_ptr<torch::optim::Adam> actor_opt, critic_opt;
+  ValueNormalizer value_norm;
+  uint64_t iteration = 0;
+  bool discrete = true;
+
+  torch::Tensor LogProb(const torch::Tensor& out, const torch::Tensor& actions) {
+    return discrete ? CategoricalLogProb(out, actions.view({-1})) : GaussianLogProb(out, actor->log_std(), actions);
+  }
+  torch::Tensor Entropy(const torch::Tensor& out) {
+    return discrete ? CategoricalEntropy(out).mean() : GaussianEntropy(actor->log_std());
+  }
+};
+
+MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::TaskSpec& spec)
+    : impl_(std::make_unique<Impl>()) {
+  if (config.algorithm() != proto::MAPPO) throw Error("learner: only MAPPO is implemented so far");
+  Impl& m = *impl_;
+  m.cfg = config.mappo();
+  m.spec = spec;
+  m.model = MakeModelSpec(config, spec);
+  m.discrete = m.model.discrete_actions();
+  torch::manual_seed(config.seed());  // Orthogonal initialisation.
+  m.actor = nn::Actor(m.model);
+  m.critic = nn::Critic(m.model);
+  m.actor_opt = std::make_unique<torch::optim::Adam>(
+      m.actor->parameters(), torch::optim::AdamOptions(m.cfg.actor_lr()).eps(m.cfg.adam_eps()));
+  m.critic_opt = std::make_unique<torch::optim::Adam>(
+      m.critic->parameters(), torch::optim::AdamOptions(m.cfg.critic_lr()).eps(m.cfg.adam_eps()));
+}
+
+MappoLearner::~MappoLearner() = default;
+
+uint64_t MappoLearner::iteration() const { return impl_->iteration; }
+
+UpdateStats MappoLearner::Update(const RolloutBatch& b, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) {
+  Impl& m = *impl_;
+  const int T = b.steps, E = b.envs, N = b.agents, S = T * E;
+  if (b.obs.rows() != S * N || b.obs.cols() != m.spec.obs_dim || b.states.cols() != m.spec.state_dim) {
+    throw Error("learner: batch shapes do not match the task");
+  }
+  if (!b.obs.allFinite() || !b.states.allFinite() || !b.rewards.allFinite()) {
+    throw Error("learner: batch holds NaN or infinite values");
+  }
+  UpdateStats stats;
+  const bool value_norm = m.cfg.use_value_norm();
+
+  // Values of every state and of the states after the rollout, in return units.
+  torch::Tensor states = ToTensor(b.states);
+  Eigen::VectorXf state_values, next_values;
+  {
+    torch::NoGradGuard no_grad;
+    state_values = ToVector(m.critic(states));
+    next_values = ToVector(m.critic(ToTensor(b.next_states)));
+  }
+  const Eigen::VectorXf old_values_norm = state_values;  // The critic's own (normalised) outputs.
+  if (value_norm) {
+    state_values = m.value_norm.Denormalize(state_values);
+    next_values = m.value_norm.Denormalize(next_values);
+  }
+  // The centralised critic gives one value per state; every agent uses it.
+  Eigen::VectorXf agent_values(S * N), agent_next(E * N);
+  for (int r = 0; r < S * N; ++r) agent_values(r) = state_values(r / N);
+  for (int r = 0; r < E * N; ++r) agent_next(r) = next_values(r / N);
+  const Eigen::VectorXf adv = ComputeGae(b.rewards, agent_values, b.dones, agent_next, T, E, N, m.cfg.gamma(),
+                                         m.cfg.gae_lambda());
+  Eigen::VectorXf returns = adv + agent_values;
+  if (value_norm) {
+    m.value_norm.Update(returns);
+    returns = m.value_norm.Normalize(returns);
+  }
+  const float adv_mean = adv.mean();
+  const float adv_std = std::sqrt((adv.array() - adv_mean).square().mean());
+  const Eigen::VectorXf adv_norm = (adv.array() - adv_mean) / (adv_std + 1e-5f);
+
+  // Symmetry: draw the augmentation decision and g for this iteration.
+  const double draw = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+  int q = 1 + static_cast<int>(rng() % 3);
+  stats.augmented = draw < lambdas.augment;
+  if (forced_quarter_turns_ != 0) {
+    stats.augmented = true;
+    q = forced_quarter_turns_;
+  }
+  const bool consistency = lambdas.loss > 0;
+  const bool transformed = stats.augmented || consistency;
+  stats.augment_quarter_turns = stats.augmented ? q : 0;
+
+  torch::Tensor obs = ToTensor(b.obs), actions = ToTensor(b.actions);
+  torch::Tensor obs_g, states_g, actions_g;
+  std::vector<int64_t> action_map;
+  if (transformed) {
+    obs_g = ToTensor(TransformObservations(m.spec, q, b.obs));
+    states_g = ToTensor(TransformStates(m.spec, q, b.states));
+    actions_g = ToTensor(TransformActions(m.spec, q, b.actions));
+    action_map = DiscreteActionMap(m.spec, q);
+  }
+  const torch::Tensor old_logp = ToTensor(b.log_probs), adv_t = ToTensor(adv_norm);
+  const torch::Tensor returns_t = ToTensor(returns), old_v = ToTensor(old_values_norm);
+
+  // Minibatches over states (env steps), each with all of its agents.
+  std::vector<int64_t> order(static_cast<size_t>(S));
+  const int minibatches = std::max(1, std::min<int>(static_cast<int>(m.cfg.num_minibatches()), S));
+  int updates = 0;
+  for (uint32_t epoch = 0; epoch < m.cfg.ppo_epochs(); ++epoch) {
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    for (int mb = 0; mb < minibatches; ++mb) {
+      const int begin = mb * S / minibatches, end = (mb + 1) * S / minibatches;
+      std::vector<int64_t> state_rows(order.begin() + begin, order.begin() + end), agent_rows;
+      for (int64_t s : state_rows)
+        for (int i = 0; i < N; ++i) agent_rows.push_back(s * N + i);
+      const torch::Tensor si = torch::tensor(state_rows, torch::kLong), ai = torch::tensor(agent_rows, torch::kLong);
+      const int64_t na = static_cast<int64_t>(agent_rows.size()), ns = static_cast<int64_t>(state_rows.size());
+
+      // One actor pass and one critic pass over [original; transformed].
+      torch::Tensor obs_in = obs.index_select(0, ai), state_in = states.index_select(0, si);
+      if (transformed) {
+        obs_in = torch::cat({obs_in, obs_g.index_select(0, ai)});
+        state_in = torch::cat({state_in, states_g.index_select(0, si)});
+      }
+      const torch::Tensor out = m.actor(obs_in);
+      const torch::Tensor values = m.critic(state_in).view({-1});
+      const torch::Tensor out_o = out.narrow(0, 0, na), v_o = values.narrow(0, 0, ns);
+
+      torch::Tensor act_in = actions.index_select(0, ai);
+      torch::Tensor logp = m.LogProb(out_o, act_in);
+      torch::Tensor mb_old_logp = old_logp.index_select(0, ai), mb_adv = adv_t.index_select(0, ai);
+      torch::Tensor mb_ret = returns_t.index_select(0, ai);
+      // Per-agent targets against the per-state value: repeat each value N times.
+      torch::Tensor v_agents = v_o.repeat_interleave(N);
+      torch::Tensor old_v_agents = old_v.index_select(0, si).repeat_interleave(N);
+      torch::Tensor entropy = m.Entropy(out_o);
+      if (stats.augmented) {
+        // Augmented ratio π(g·a | g·o) / π_old(a | o) with the original advantage (supplement Eq. 5).
+        const torch::Tensor out_g = out.narrow(0, na, na), v_g = values.narrow(0, ns, ns);
+        logp = torch::cat({logp, m.LogProb(out_g, actions_g.index_select(0, ai))});
+        mb_old_logp = torch::cat({mb_old_logp, mb_old_logp});
+        mb_adv = torch::cat({mb_adv, mb_adv});
+        mb_ret = torch::cat({mb_ret, mb_ret});
+        v_agents = torch::cat({v_agents, v_g.repeat_interleave(N)});
+        old_v_agents = torch::cat({old_v_agents, old_v_agents});
+        entropy = 0.5 * (entropy + m.Entropy(out_g));
+      }
+      const torch::Tensor ratio = torch::exp(logp - mb_old_logp);
+      const torch::Tensor policy_loss = ClippedSurrogateLoss(ratio, mb_adv, m.cfg.clip_param());
+      const torch::Tensor value_loss =
+          ClippedValueLoss(v_agents, old_v_agents, mb_ret, m.cfg.value_clip_param(), m.cfg.huber_delta());
+      torch::Tensor actor_loss = policy_loss - m.cfg.entropy_coef() * entropy;
+      torch::Tensor critic_loss = m.cfg.value_loss_coef() * value_loss;
+      torch::Tensor s_pi, s_v;
+      if (consistency) {
+        const torch::Tensor out_g = out.narrow(0, na, na), v_g = values.narrow(0, ns, ns);
+        if (m.discrete) {
+          s_pi = CategoricalConsistency(out_g, out_o, action_map);
+        } else {
+          s_pi = GaussianConsistency(out_g, CarryMeans(m.spec, q, out_o), m.actor->log_std());
+        }
+        s_v = ValueConsistency(v_o, v_g);
+        actor_loss = actor_loss + lambdas.loss * s_pi;
+        critic_loss = critic_loss + lambdas.loss * s_v;
+      }
+      m.actor_opt->zero_grad();
+      m.critic_opt->zero_grad();
+      (actor_loss + critic_loss).backward();
+      torch::nn::utils::clip_grad_norm_(m.actor->parameters(), m.cfg.max_grad_norm());
+      torch::nn::utils::clip_grad_norm_(m.critic->parameters(), m.cfg.max_grad_norm());
+      m.actor_opt->step();
+      m.critic_opt->step();
+
+      torch::NoGradGuard no_grad;
+      stats.policy_loss += policy_loss.item<double>();
+      stats.value_loss += value_loss.item<double>();
+      stats.entropy += entropy.item<double>();
+      if (consistency) {
+        stats.consistency_policy += s_pi.item<double>();
+        stats.consistency_value += s_v.item<double>();
+      }
+      stats.approx_kl += (mb_old_logp - logp).mean().item<double>();
+      stats.clip_fraction += ((ratio - 1.0).abs() > m.cfg.clip_param()).to(torch::kFloat32).mean().item<double>();
+      ++updates;
+    }
+  }
+  for (double* v : {&stats.policy_loss, &stats.value_loss, &stats.entropy, &stats.consistency_policy,
+                    &stats.consistency_value, &stats.approx_kl, &stats.clip_fraction}) {
+    *v /= std::max(1, updates);
+  }
+  stats.samples = S * N * (stats.augmented ? 2 : 1);
+  ++m.iteration;
+  return stats;
+}
+
+proto::WeightsSnapshot MappoLearner::Snapshot() const {
+  proto::WeightsSnapshot s = nn::ToSnapshot(impl_->actor, impl_->critic, impl_->model);
+  s.set_version(impl_->iteration);
+  s.set_learner_iteration(impl_->iteration);
+  s.set_algorithm(proto::MAPPO);
+  return s;
+}
+
+void MappoLearner::Save(proto::Checkpoint* c) const {
+  *c->mutable_weights() = Snapshot();
+  c->set_iteration(impl_->iteration);
+  torch::serialize::OutputArchive archive, actor_archive, critic_archive;
+  impl_->actor_opt->save(actor_archive);
+  impl_->critic_opt->save(critic_archive);
+  archive.write("actor", actor_archive);
+  archive.write("critic", critic_archive);
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  c->set_optimizer_archive(bytes.str());
+  c->clear_value_norm_state();
+  for (double v : impl_->value_norm.State()) c->add_value_norm_state(v);
+}
+
+void MappoLearner::Load(const proto::Checkpoint& c) {
+  nn::LoadSnapshot(c.weights(), impl_->actor, impl_->critic);
+  impl_->iteration = c.iteration();
+  try {
+    std::istringstream bytes(c.optimizer_archive());
+    torch::serialize::InputArchive archive, actor_archive, critic_archive;
+    archive.load_from(bytes);
+    archive.read("actor", actor_archive);
+    archive.read("critic", critic_archive);
+    impl_->actor_opt->load(actor_archive);
+    impl_->critic_opt->load(critic_archive);
+  } catch (const c10::Error& e) {
+    throw Error(std::string("checkpoint: optimiser state does not load: ") + e.what_without_backtrace());
+  }
+  impl_->value_norm.SetState(std::vector<double>(c.value_norm_state().begin(), c.value_norm_state().end()));
+}
+
+}  // namespace pse::learner

@@ -1,0 +1,64 @@
+// MAPPO with PSE (DESIGN.md §1): GAE(λ), PPO clipping, value clipping, Huber
+// value loss, value and advantage normalisation, entropy bonus, epochs ×
+// minibatches, grad-norm clipping, Adam; plus symmetry augmentation with
+// probability λ1 and the consistency loss λ2·(S_π + S_V).
+//
+// The consistency loss reuses the forward passes of the transformed copies:
+// one actor pass over [o; g·o] and one critic pass over [s; g·s] give the PPO
+// terms of both halves and S_π, S_V together. LibTorch stays behind this
+// header (pimpl). Construction throws pse::Error for a config it cannot run.
+// Not thread-safe.
+#pragma once
+
+#include <memory>
+#include <random>
+
+#include "learner/rollout.h"
+#include "proto/checkpoint.pb.h"
+#include "proto/config.pb.h"
+#include "symmetry/schedule.h"
+
+namespace pse::learner {
+
+struct UpdateStats {
+  double policy_loss = 0, value_loss = 0, entropy = 0;
+  double consistency_policy = 0;  // S_π (0 when λ2 = 0).
+  double consistency_value = 0;   // S_V.
+  double approx_kl = 0, clip_fraction = 0;
+  bool augmented = false;         // Augmentation fired this iteration.
+  int augment_quarter_turns = 0;
+  int samples = 0;                // Agent-sample rows trained on (augmented copies included).
+};
+
+class MappoLearner {
+ public:
+  MappoLearner(const proto::ExperimentConfig& config, const sim::TaskSpec& spec);
+  ~MappoLearner();
+
+  // One iteration on fresh on-policy data; advances the iteration counter k.
+  UpdateStats Update(const RolloutBatch& batch, const symmetry::Lambdas& lambdas, std::mt19937_64& rng);
+
+  // Weights for actors (version = iteration).
+  proto::WeightsSnapshot Snapshot() const;
+  uint64_t iteration() const;
+
+  // Networks, optimisers, normaliser and k into / out of a checkpoint.
+  void Save(proto::Checkpoint* checkpoint) const;
+  void Load(const proto::Checkpoint& checkpoint);
+
+  // Test hooks: force the augmentation decision and its group element.
+  void set_forced_augmentation(int quarter_turns) { forced_quarter_turns_ = quarter_turns; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  int forced_quarter_turns_ = 0;  // 0: draw as the method says.
+};
+
+// Threads LibTorch may use for updates (results are reproducible for a fixed count).
+void SetLearnerThreads(int threads);
+
+// The model spec of a task and config (hidden sizes default to 64, 64).
+proto::ModelSpec MakeModelSpec(const proto::ExperimentConfig& config, const sim::TaskSpec& spec);
+
+}  // namespace pse::learner

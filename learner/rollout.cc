@@ -1,0 +1,97 @@
+#include "learner/rollout.h"
+
+#include "core/error.h"
+#include "sim/make_env.h"
+
+namespace pse::learner {
+
+RolloutCollector::RolloutCollector(proto::Task task, const sim::EnvOptions& options, int num_envs, uint64_t seed)
+    : seed_(seed) {
+  if (num_envs < 1) throw Error("rollout: needs at least one environment");
+  auto shared_task = sim::MakeTask(task, options);
+  for (int e = 0; e < num_envs; ++e) envs_.push_back(std::make_unique<sim::Env>(shared_task, options));
+  running_return_.assign(static_cast<size_t>(num_envs), 0.0);
+  episodes_.assign(static_cast<size_t>(num_envs), 0);
+  for (int e = 0; e < num_envs; ++e) ResetEnv(e);
+}
+
+void RolloutCollector::ResetEnv(int e) {
+  // seed + env index for the first episode (STYLE.md §7), then a fresh seed per episode.
+  const uint64_t n = episodes_[static_cast<size_t>(e)]++;
+  envs_[static_cast<size_t>(e)]->Reset(seed_ + static_cast<uint64_t>(e) + n * 1000003u);
+  running_return_[static_cast<size_t>(e)] = 0.0;
+}
+
+RolloutBatch RolloutCollector::Collect(const nn::EigenPolicy& policy, int steps, std::mt19937_64& rng,
+                                       EpisodeStats* stats) {
+  const sim::TaskSpec& s = spec();
+  const int E = num_envs(), N = s.num_agents;
+  RolloutBatch b;
+  b.steps = steps;
+  b.envs = E;
+  b.agents = N;
+  b.obs.resize(steps * E * N, s.obs_dim);
+  b.states.resize(steps * E, s.state_dim);
+  b.actions.resize(steps * E * N, s.action.dim);
+  b.log_probs.resize(steps * E * N);
+  b.rewards.resize(steps * E * N);
+  b.dones.resize(steps * E);
+  b.next_states.resize(E, s.state_dim);
+  Eigen::MatrixXf obs;
+  Eigen::VectorXf state;
+  for (int t = 0; t < steps; ++t) {
+    for (int e = 0; e < E; ++e) {
+      sim::Env& env = *envs_[static_cast<size_t>(e)];
+      const int row = (t * E + e) * N;
+      env.Observe(&obs);
+      env.State(&state);
+      b.obs.middleRows(row, N) = obs;
+      b.states.row(t * E + e) = state.transpose();
+      const nn::ActResult act = policy.Act(obs, rng);
+      b.actions.middleRows(row, N) = act.actions;
+      b.log_probs.segment(row, N) = act.log_probs;
+      const sim::StepResult r = env.Step(act.actions);
+      b.rewards.segment(row, N) = r.rewards;
+      b.dones(t * E + e) = r.done ? 1.f : 0.f;
+      running_return_[static_cast<size_t>(e)] += r.info.team_reward;
+      stats->collisions += r.info.collisions;
+      stats->risky_pairs += r.info.risky_pairs;
+      ++stats->steps;
+      if (r.done) {
+        stats->returns.push_back(running_return_[static_cast<size_t>(e)]);
+        stats->success.push_back(r.info.success ? 1.0 : 0.0);
+        ResetEnv(e);
+      }
+    }
+  }
+  for (int e = 0; e < E; ++e) {
+    envs_[static_cast<size_t>(e)]->State(&state);
+    b.next_states.row(e) = state.transpose();
+  }
+  return b;
+}
+
+void RolloutCollector::Save(proto::Checkpoint* checkpoint) const {
+  auto* rollout = checkpoint->mutable_rollout();
+  rollout->Clear();
+  for (size_t e = 0; e < envs_.size(); ++e) {
+    *rollout->add_env_states() = envs_[e]->Save();
+    rollout->add_running_returns(running_return_[e]);
+    rollout->add_episodes(episodes_[e]);
+  }
+}
+
+void RolloutCollector::Restore(const proto::Checkpoint& checkpoint) {
+  const auto& rollout = checkpoint.rollout();
+  if (rollout.env_states_size() != num_envs()) {
+    throw Error("checkpoint: has " + std::to_string(rollout.env_states_size()) + " environments, the run has " +
+                std::to_string(num_envs()));
+  }
+  for (int e = 0; e < num_envs(); ++e) {
+    envs_[static_cast<size_t>(e)]->Restore(rollout.env_states(e));
+    running_return_[static_cast<size_t>(e)] = rollout.running_returns(e);
+    episodes_[static_cast<size_t>(e)] = rollout.episodes(e);
+  }
+}
+
+}  // namespace pse::learner

@@ -1,0 +1,65 @@
+// On-policy data: what a vector of environments produced under one policy
+// version, and the collector that steps them with the Eigen policy.
+//
+// Rows are ordered (t, env, agent): agent-sample row ((t·E + e)·N + i), state
+// row t·E + e. The collector keeps its environments between calls (episodes
+// run across iterations) and resets an environment when its episode ends,
+// seeding it from (seed, env index, episode count). Thread-compatible.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "nn/eigen_policy.h"
+#include "proto/checkpoint.pb.h"
+#include "sim/env.h"
+
+namespace pse::learner {
+
+struct RolloutBatch {
+  int steps = 0, envs = 0, agents = 0;
+  Eigen::MatrixXf obs;          // T·E·N × obs_dim.
+  Eigen::MatrixXf states;       // T·E × state_dim.
+  Eigen::MatrixXf actions;      // T·E·N × action.dim.
+  Eigen::VectorXf log_probs;    // T·E·N, behaviour policy.
+  Eigen::VectorXf rewards;      // T·E·N.
+  Eigen::VectorXf dones;        // T·E, 1 where the episode ended after step t.
+  Eigen::MatrixXf next_states;  // E × state_dim: the states after the last step.
+
+  int samples() const { return steps * envs * agents; }
+};
+
+struct EpisodeStats {
+  std::vector<double> returns;  // Team returns of episodes that ended (task's reported scale).
+  std::vector<double> success;  // 1/0 per ended episode.
+  int collisions = 0;
+  int risky_pairs = 0;
+  int steps = 0;
+};
+
+class RolloutCollector {
+ public:
+  RolloutCollector(proto::Task task, const sim::EnvOptions& options, int num_envs, uint64_t seed);
+
+  // Steps every environment `steps` times with `policy`.
+  RolloutBatch Collect(const nn::EigenPolicy& policy, int steps, std::mt19937_64& rng, EpisodeStats* stats);
+
+  const sim::TaskSpec& spec() const { return envs_.front()->spec(); }
+  int num_envs() const { return static_cast<int>(envs_.size()); }
+
+  // Everything needed to continue exactly: env states, running returns, counters.
+  void Save(proto::Checkpoint* checkpoint) const;
+  void Restore(const proto::Checkpoint& checkpoint);
+
+ private:
+  void ResetEnv(int e);
+  std::vector<std::unique_ptr<sim::Env>> envs_;
+  std::vector<double> running_return_;
+  std::vector<uint64_t> episodes_;
+  uint64_t seed_;
+};
+
+}  // namespace pse::learner

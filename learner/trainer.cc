@@ -1,0 +1,215 @@
+#include "learner/trainer.h"
+
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+#include "core/error.h"
+#include "learner/mappo.h"
+#include "learner/rollout.h"
+#include "nn/eigen_policy.h"
+#include "sim/make_env.h"
+
+namespace pse::learner {
+namespace fs = std::filesystem;
+
+const char* const kTrainCsvHeader =
+    "iteration,env_steps,episodes,mean_return,D,lambda_augment,lambda_loss,augmented,policy_loss,value_loss,"
+    "entropy,s_pi,s_v,approx_kl,clip_fraction,steps_per_s,wall_s";
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr size_t kReturnWindow = 100;
+
+std::string CheckpointName(uint64_t iteration) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "ckpt-%08llu.pb", static_cast<unsigned long long>(iteration));
+  return name;
+}
+
+// The newest checkpoint file in `dir`, or "" if there is none.
+std::string NewestCheckpoint(const fs::path& dir) {
+  std::string newest;
+  if (!fs::exists(dir)) return newest;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("ckpt-", 0) == 0 && entry.path().extension() == ".pb" && name > fs::path(newest).filename().string()) {
+      newest = entry.path().string();
+    }
+  }
+  return newest;
+}
+
+void WriteAtomically(const fs::path& path, const std::string& bytes) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!out) throw Error("train: cannot write " + tmp.string());
+  }
+  fs::rename(tmp, path);
+}
+
+// Keeps the CSV's header and the rows of iterations ≤ `iteration` (resume).
+void TruncateCsv(const fs::path& csv, uint64_t iteration) {
+  std::ifstream in(csv);
+  std::ostringstream kept;
+  std::string line;
+  for (int n = 0; std::getline(in, line); ++n) {
+    if (n == 0 || (!line.empty() && std::stoull(line.substr(0, line.find(','))) <= iteration)) kept << line << "\n";
+  }
+  in.close();
+  std::ofstream(csv) << kept.str();
+}
+
+std::string FormatDuration(double s) {
+  char buf[32];
+  if (s >= 3600) {
+    std::snprintf(buf, sizeof(buf), "%dh%02dm", int(s / 3600), int(s / 60) % 60);
+  } else if (s >= 60) {
+    std::snprintf(buf, sizeof(buf), "%dm%02ds", int(s / 60), int(s) % 60);
+  } else {
+    std::snprintf(buf, sizeof(buf), "%ds", int(s));
+  }
+  return buf;
+}
+
+}  // namespace
+
+double RandomPolicyReturn(const proto::ExperimentConfig& config, int episodes) {
+  auto env = sim::MakeEnv(config.task(), sim::EnvOptionsFromConfig(config));
+  std::mt19937_64 rng(config.seed() + 17);
+  double total = 0;
+  for (int e = 0; e < episodes; ++e) {
+    env->Reset(config.seed() * 7 + static_cast<uint64_t>(e));
+    for (int t = 0; t < env->episode_length(); ++t) {
+      const sim::StepResult r = env->Step(env->RandomActions(rng));
+      total += r.info.team_reward;
+      if (r.done) break;
+    }
+  }
+  return total / std::max(1, episodes);
+}
+
+TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
+  const proto::ExperimentConfig& config = options.config;
+  const fs::path out(options.out_dir), ckpt_dir = out / "checkpoints", csv_path = out / "train.csv";
+  std::error_code ec;
+  fs::create_directories(ckpt_dir, ec);
+  if (ec) throw Error("train: cannot create " + ckpt_dir.string() + ": " + ec.message());
+  SetLearnerThreads(options.threads);
+
+  const proto::MappoConfig& mappo = config.mappo();
+  RolloutCollector collector(config.task(), sim::EnvOptionsFromConfig(config), static_cast<int>(config.env().num_envs()),
+                             config.seed());
+  MappoLearner learner(config, collector.spec());
+  std::mt19937_64 rng(config.seed() * 7919u + 1);
+  uint64_t env_steps = 0, episodes = 0;
+  std::deque<double> recent;
+
+  if (options.resume) {
+    const std::string path = NewestCheckpoint(ckpt_dir);
+    if (path.empty()) throw Error("train: --resume: no checkpoint in " + ckpt_dir.string());
+    std::ifstream in(path, std::ios::binary);
+    proto::Checkpoint c;
+    if (!c.ParseFromIstream(&in)) throw Error("train: checkpoint " + path + " does not parse");
+    learner.Load(c);
+    collector.Restore(c);
+    std::istringstream rng_state(c.trainer_rng_state());
+    rng_state >> rng;
+    if (rng_state.fail()) throw Error("train: checkpoint " + path + " has a corrupt random stream");
+    env_steps = c.env_steps();
+    episodes = c.episodes();
+    recent.assign(c.recent_returns().begin(), c.recent_returns().end());
+    TruncateCsv(csv_path, learner.iteration());
+    if (!options.quiet) std::printf("[train] resumed from %s: iteration %llu, %llu env steps\n", path.c_str(),
+                                    static_cast<unsigned long long>(learner.iteration()),
+                                    static_cast<unsigned long long>(env_steps));
+  } else {
+    std::ofstream(csv_path) << kTrainCsvHeader << "\n";
+  }
+  std::ofstream csv(csv_path, std::ios::app);
+  if (!csv) throw Error("train: cannot write " + csv_path.string());
+
+  symmetry::ScheduleParams schedule;
+  schedule.variant = config.variant();
+  schedule.beta_augment = config.symmetry().beta_augment();
+  schedule.beta_loss = config.symmetry().beta_loss();
+  schedule.d_threshold = config.symmetry().d_threshold();
+  schedule.se_coefficient = config.symmetry().se_coefficient();
+  const double d = symmetry.D();
+  if (!options.quiet) {
+    std::printf("[train] %s level %g, %s, seed %llu: %u envs × %u steps per iteration, budget %llu env steps; %s (%.4f)\n",
+                sim::TaskName(config.task()).c_str(), config.level(), proto::Variant_Name(config.variant()).c_str(),
+                static_cast<unsigned long long>(config.seed()), config.env().num_envs(), mappo.rollout_steps(),
+                static_cast<unsigned long long>(config.total_env_steps()), symmetry.Describe().c_str(), d);
+  }
+
+  const auto start = Clock::now();
+  auto last_print = start - std::chrono::hours(1);
+  const uint64_t start_steps = env_steps;
+  const uint64_t per_iteration = uint64_t(mappo.rollout_steps()) * config.env().num_envs();
+  while (env_steps < config.total_env_steps()) {
+    const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(learner.Snapshot());
+    EpisodeStats ep;
+    const RolloutBatch batch = collector.Collect(policy, static_cast<int>(mappo.rollout_steps()), rng, &ep);
+    const symmetry::Lambdas lambdas = symmetry::ComputeLambdas(schedule, d, learner.iteration());
+    const UpdateStats u = learner.Update(batch, lambdas, rng);
+    env_steps += per_iteration;
+    episodes += ep.returns.size();
+    for (double r : ep.returns) {
+      recent.push_back(r);
+      if (recent.size() > kReturnWindow) recent.pop_front();
+    }
+    const double mean_return = recent.empty() ? 0.0 : std::accumulate(recent.begin(), recent.end(), 0.0) / recent.size();
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    const double rate = (env_steps - start_steps) / std::max(wall, 1e-9);
+    csv << learner.iteration() << ',' << env_steps << ',' << episodes << ',' << mean_return << ',' << d << ','
+        << lambdas.augment << ',' << lambdas.loss << ',' << (u.augmented ? 1 : 0) << ',' << u.policy_loss << ','
+        << u.value_loss << ',' << u.entropy << ',' << u.consistency_policy << ',' << u.consistency_value << ','
+        << u.approx_kl << ',' << u.clip_fraction << ',' << rate << ',' << wall << '\n';
+    csv.flush();
+
+    const bool last = env_steps >= config.total_env_steps();
+    if (learner.iteration() % std::max(1u, config.services().checkpoint_every()) == 0 || last) {
+      proto::Checkpoint c;
+      *c.mutable_config() = config;
+      learner.Save(&c);
+      collector.Save(&c);
+      std::ostringstream rng_state;
+      rng_state << rng;
+      c.set_trainer_rng_state(rng_state.str());
+      c.set_env_steps(env_steps);
+      c.set_episodes(episodes);
+      for (double r : recent) c.add_recent_returns(r);
+      c.set_created_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                std::chrono::system_clock::now().time_since_epoch()).count());
+      WriteAtomically(ckpt_dir / CheckpointName(learner.iteration()), c.SerializeAsString());
+    }
+    if (!options.quiet && (last || std::chrono::duration<double>(Clock::now() - last_print).count() >= options.progress_period_s)) {
+      last_print = Clock::now();
+      const double eta = (config.total_env_steps() - std::min(env_steps, config.total_env_steps())) / std::max(rate, 1e-9);
+      std::printf("[train] it %llu | %llu steps | %.0f steps/s | return %.2f | D %.3f λ1 %.3f λ2 %.3f%s | "
+                  "pi %.4f v %.4f ent %.3f Sπ %.4f SV %.4f | ETA %s\n",
+                  static_cast<unsigned long long>(learner.iteration()), static_cast<unsigned long long>(env_steps),
+                  rate, mean_return, d, lambdas.augment, lambdas.loss, u.augmented ? " (aug)" : "", u.policy_loss,
+                  u.value_loss, u.entropy, u.consistency_policy, u.consistency_value, FormatDuration(eta).c_str());
+      std::fflush(stdout);
+    }
+  }
+  TrainSummary summary;
+  summary.env_steps = env_steps;
+  summary.iterations = learner.iteration();
+  summary.episodes = episodes;
+  summary.mean_return = recent.empty() ? 0.0 : std::accumulate(recent.begin(), recent.end(), 0.0) / recent.size();
+  summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  summary.csv_path = csv_path.string();
+  return summary;
+}
+
+}  // namespace pse::learner

@@ -1,0 +1,43 @@
+// Synchronous single-process training: a vector of environments stepped with
+// the Eigen policy, then one MAPPO(+PSE) update, repeated until the step
+// budget; no DDS. Prints progress, writes a CSV per iteration and checkpoints
+// every K iterations; `resume` continues from the newest checkpoint with the
+// same results as an uninterrupted run (same seed, same thread count).
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "learner/symmetry_source.h"
+#include "proto/config.pb.h"
+
+namespace pse::learner {
+
+struct TrainOptions {
+  proto::ExperimentConfig config;   // Validated; task, level, variant, seed, budget, hyper-parameters.
+  std::string out_dir = "runs/train";
+  bool resume = false;
+  double progress_period_s = 2.0;   // Seconds between progress lines (0: every iteration).
+  int threads = 2;                  // LibTorch threads for updates.
+  bool quiet = false;               // No progress lines (the summary is still returned).
+};
+
+struct TrainSummary {
+  uint64_t env_steps = 0;
+  uint64_t iterations = 0;
+  uint64_t episodes = 0;
+  double mean_return = 0;   // Over the last 100 finished episodes (team return, task's scale).
+  double seconds = 0;
+  std::string csv_path;
+};
+
+// Throws pse::Error for an unusable output folder or a checkpoint that does not fit.
+TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry);
+
+// Mean team return of a uniformly random policy over `episodes` episodes.
+double RandomPolicyReturn(const proto::ExperimentConfig& config, int episodes);
+
+// The CSV columns, in order (the first ones are deterministic for a seed).
+extern const char* const kTrainCsvHeader;
+
+}  // namespace pse::learner

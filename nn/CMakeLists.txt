@@ -1,0 +1,6 @@
+# Models: the Eigen inference path (no LibTorch) and the LibTorch networks.
+pse_library(pse_eigen_policy SRCS eigen_policy.cc DEPS pse_proto Eigen3::Eigen)
+
+# Only this target and the learner get LibTorch's flags and headers.
+pse_library(pse_networks SRCS networks.cc DEPS pse_proto ${TORCH_LIBRARIES})
+target_compile_options(pse_networks PRIVATE -Wno-unused-parameter)

@@ -1,0 +1,138 @@
+#include "nn/eigen_policy.h"
+
+#include <cmath>
+#include <map>
+
+#include "core/error.h"
+
+namespace pse::nn {
+namespace {
+
+const proto::NamedTensor& Find(const std::map<std::string, const proto::NamedTensor*>& tensors, const std::string& name,
+                               std::vector<int64_t> shape) {
+  auto it = tensors.find(name);
+  if (it == tensors.end()) throw Error("weights: snapshot has no tensor '" + name + "'");
+  const proto::NamedTensor& t = *it->second;
+  int64_t n = 1;
+  for (int64_t d : shape) n *= d;
+  if (std::vector<int64_t>(t.shape().begin(), t.shape().end()) != shape || t.data_size() != n) {
+    throw Error("weights: tensor '" + name + "' has the wrong shape or size");
+  }
+  return t;
+}
+
+Eigen::RowVectorXf Vector(const proto::NamedTensor& t) {
+  return Eigen::Map<const Eigen::RowVectorXf>(t.data().data(), t.data_size());
+}
+
+void Activate(const std::string& activation, Eigen::MatrixXf* x) {
+  if (activation == "tanh") {
+    *x = x->array().tanh();
+  } else {
+    *x = x->cwiseMax(0.f);
+  }
+}
+
+}  // namespace
+
+void LayerNormRows(Eigen::MatrixXf* x, const Eigen::RowVectorXf& gain, const Eigen::RowVectorXf& bias) {
+  const float n = static_cast<float>(x->cols());
+  for (Eigen::Index r = 0; r < x->rows(); ++r) {
+    auto row = x->row(r);
+    const float mean = row.sum() / n;
+    const float var = (row.array() - mean).square().sum() / n;
+    row = ((row.array() - mean) / std::sqrt(var + 1e-5f)).matrix().cwiseProduct(gain) + bias;
+  }
+}
+
+EigenPolicy EigenPolicy::FromSnapshot(const proto::WeightsSnapshot& snapshot) {
+  std::map<std::string, const proto::NamedTensor*> tensors;
+  for (const auto& t : snapshot.tensors()) tensors[t.name()] = &t;
+  EigenPolicy p;
+  p.spec_ = snapshot.spec();
+  p.version_ = snapshot.version();
+  const int obs = static_cast<int>(p.spec_.obs_dim());
+  const int out = static_cast<int>(p.spec_.action_dim());
+  if (obs <= 0 || out <= 0) throw Error("weights: model spec has no observation or action size");
+  if (p.spec_.feature_norm()) {
+    p.input_gain_ = Vector(Find(tensors, "actor.input_norm.weight", {obs}));
+    p.input_bias_ = Vector(Find(tensors, "actor.input_norm.bias", {obs}));
+  }
+  int in = obs;
+  for (int i = 0; i < p.spec_.hidden_sizes_size(); ++i) {
+    const int h = static_cast<int>(p.spec_.hidden_sizes(i));
+    const std::string prefix = "actor.fc" + std::to_string(i);
+    Layer layer;
+    const auto& w = Find(tensors, prefix + ".weight", {h, in});
+    layer.weight_t = Eigen::Map<const RowMatrix>(w.data().data(), h, in).transpose();
+    layer.bias = Vector(Find(tensors, prefix + ".bias", {h}));
+    layer.norm_gain = Vector(Find(tensors, "actor.ln" + std::to_string(i) + ".weight", {h}));
+    layer.norm_bias = Vector(Find(tensors, "actor.ln" + std::to_string(i) + ".bias", {h}));
+    p.hidden_.push_back(std::move(layer));
+    in = h;
+  }
+  const auto& w = Find(tensors, "actor.head.weight", {out, in});
+  p.head_.weight_t = Eigen::Map<const RowMatrix>(w.data().data(), out, in).transpose();
+  p.head_.bias = Vector(Find(tensors, "actor.head.bias", {out}));
+  if (!p.spec_.discrete_actions()) p.log_std_ = Vector(Find(tensors, "actor.log_std", {out}));
+  return p;
+}
+
+Eigen::MatrixXf EigenPolicy::Forward(const Eigen::Ref<const Eigen::MatrixXf>& obs) const {
+  if (obs.cols() != static_cast<Eigen::Index>(spec_.obs_dim())) {
+    throw Error("policy: observation has " + std::to_string(obs.cols()) + " values, the network takes " +
+                std::to_string(spec_.obs_dim()));
+  }
+  Eigen::MatrixXf x = obs;
+  if (input_gain_.size() > 0) LayerNormRows(&x, input_gain_, input_bias_);
+  for (const Layer& layer : hidden_) {
+    Eigen::MatrixXf y = x * layer.weight_t;
+    y.rowwise() += layer.bias;
+    Activate(spec_.activation(), &y);
+    LayerNormRows(&y, layer.norm_gain, layer.norm_bias);
+    x = std::move(y);
+  }
+  Eigen::MatrixXf out = x * head_.weight_t;
+  out.rowwise() += head_.bias;
+  return out;
+}
+
+ActResult EigenPolicy::Act(const Eigen::Ref<const Eigen::MatrixXf>& obs, std::mt19937_64& rng, bool deterministic) const {
+  const Eigen::MatrixXf out = Forward(obs);
+  ActResult r;
+  r.log_probs.resize(out.rows());
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  if (spec_.discrete_actions()) {
+    r.actions.resize(out.rows(), 1);
+    for (Eigen::Index i = 0; i < out.rows(); ++i) {
+      const float m = out.row(i).maxCoeff();
+      const Eigen::RowVectorXd p = (out.row(i).array() - m).exp().cast<double>();
+      const double z = p.sum();
+      int a = 0;
+      if (deterministic) {
+        out.row(i).maxCoeff(&a);
+      } else {
+        double u = uniform(rng) * z;
+        for (a = 0; a + 1 < p.size() && u >= p(a); ++a) u -= p(a);
+      }
+      r.actions(i, 0) = static_cast<float>(a);
+      r.log_probs(i) = static_cast<float>(std::log(p(a) / z));
+    }
+  } else {
+    r.actions.resize(out.rows(), out.cols());
+    std::normal_distribution<double> normal(0.0, 1.0);
+    for (Eigen::Index i = 0; i < out.rows(); ++i) {
+      double lp = 0;
+      for (Eigen::Index j = 0; j < out.cols(); ++j) {
+        const double sd = std::exp(double(log_std_(j)));
+        const double eps = deterministic ? 0.0 : normal(rng);
+        r.actions(i, j) = static_cast<float>(out(i, j) + sd * eps);
+        lp += -0.5 * eps * eps - std::log(sd) - 0.5 * std::log(2 * M_PI);
+      }
+      r.log_probs(i) = static_cast<float>(lp);
+    }
+  }
+  return r;
+}
+
+}  // namespace pse::nn

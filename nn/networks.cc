@@ -1,0 +1,113 @@
+#include "nn/networks.h"
+
+#include <cmath>
+#include <map>
+
+#include "core/error.h"
+
+namespace pse::nn {
+namespace {
+
+void OrthogonalInit(torch::nn::Linear layer, double gain) {
+  torch::NoGradGuard no_grad;
+  torch::nn::init::orthogonal_(layer->weight, gain);
+  torch::nn::init::zeros_(layer->bias);
+}
+
+std::vector<int> Hidden(const proto::ModelSpec& spec) {
+  std::vector<int> h(spec.hidden_sizes().begin(), spec.hidden_sizes().end());
+  return h;
+}
+
+}  // namespace
+
+MlpTrunkImpl::MlpTrunkImpl(int input, const std::vector<int>& hidden, bool feature_norm, const std::string& activation)
+    : tanh_(activation == "tanh"), output_(input) {
+  if (feature_norm) input_norm_ = register_module("input_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({input})));
+  int in = input;
+  for (size_t i = 0; i < hidden.size(); ++i) {
+    auto fc = register_module("fc" + std::to_string(i), torch::nn::Linear(in, hidden[i]));
+    OrthogonalInit(fc, std::sqrt(2.0));
+    fc_.push_back(fc);
+    ln_.push_back(register_module("ln" + std::to_string(i), torch::nn::LayerNorm(torch::nn::LayerNormOptions({hidden[i]}))));
+    in = hidden[i];
+  }
+  output_ = in;
+}
+
+torch::Tensor MlpTrunkImpl::forward(torch::Tensor x) {
+  if (!input_norm_.is_empty()) x = input_norm_(x);
+  for (size_t i = 0; i < fc_.size(); ++i) {
+    x = fc_[i](x);
+    x = tanh_ ? torch::tanh(x) : torch::relu(x);
+    x = ln_[i](x);
+  }
+  return x;
+}
+
+ActorImpl::ActorImpl(const proto::ModelSpec& spec) : spec_(spec) {
+  // The trunk's layers are registered flat ("fc0", "ln0", "head", …), so the
+  // parameter names are the snapshot's and the Eigen policy's.
+  const std::vector<int> hidden = Hidden(spec);
+  trunk_ = MlpTrunk(static_cast<int>(spec.obs_dim()), hidden, spec.feature_norm(), spec.activation());
+  for (auto& item : trunk_->named_children()) register_module(item.key(), item.value());
+  head_ = register_module("head", torch::nn::Linear(trunk_->output_size(), static_cast<int>(spec.action_dim())));
+  OrthogonalInit(head_, 0.01);
+  if (!spec.discrete_actions()) log_std_ = register_parameter("log_std", torch::zeros({static_cast<int64_t>(spec.action_dim())}));
+}
+
+torch::Tensor ActorImpl::forward(torch::Tensor obs) { return head_(trunk_(obs)); }
+
+CriticImpl::CriticImpl(const proto::ModelSpec& spec) {
+  trunk_ = MlpTrunk(static_cast<int>(spec.state_dim()), Hidden(spec), spec.feature_norm(), spec.activation());
+  for (auto& item : trunk_->named_children()) register_module(item.key(), item.value());
+  head_ = register_module("head", torch::nn::Linear(trunk_->output_size(), 1));
+  OrthogonalInit(head_, 1.0);
+}
+
+torch::Tensor CriticImpl::forward(torch::Tensor state) { return head_(trunk_(state)); }
+
+proto::NamedTensor ToNamedTensor(const std::string& name, const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().to(torch::kFloat32).contiguous();
+  proto::NamedTensor out;
+  out.set_name(name);
+  for (int64_t d : c.sizes()) out.add_shape(d);
+  out.mutable_data()->Add(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+  return out;
+}
+
+torch::Tensor FromNamedTensor(const proto::NamedTensor& t) {
+  std::vector<int64_t> shape(t.shape().begin(), t.shape().end());
+  int64_t n = 1;
+  for (int64_t d : shape) n *= d;
+  if (n != t.data_size()) throw Error("weights: tensor '" + t.name() + "' has " + std::to_string(t.data_size()) +
+                                      " values for its shape");
+  return torch::from_blob(const_cast<float*>(t.data().data()), shape, torch::kFloat32).clone();
+}
+
+proto::WeightsSnapshot ToSnapshot(Actor& actor, Critic& critic, const proto::ModelSpec& spec) {
+  proto::WeightsSnapshot s;
+  *s.mutable_spec() = spec;
+  for (const auto& p : actor->named_parameters()) *s.add_tensors() = ToNamedTensor("actor." + p.key(), p.value());
+  for (const auto& p : critic->named_parameters()) *s.add_tensors() = ToNamedTensor("critic." + p.key(), p.value());
+  return s;
+}
+
+void LoadSnapshot(const proto::WeightsSnapshot& snapshot, Actor& actor, Critic& critic) {
+  std::map<std::string, const proto::NamedTensor*> tensors;
+  for (const auto& t : snapshot.tensors()) tensors[t.name()] = &t;
+  torch::NoGradGuard no_grad;
+  auto load = [&](torch::nn::Module& module, const std::string& prefix) {
+    for (auto& p : module.named_parameters()) {
+      auto it = tensors.find(prefix + p.key());
+      if (it == tensors.end()) throw Error("weights: snapshot has no tensor '" + prefix + p.key() + "'");
+      const torch::Tensor value = FromNamedTensor(*it->second);
+      if (value.sizes() != p.value().sizes()) throw Error("weights: tensor '" + prefix + p.key() + "' has the wrong shape");
+      p.value().copy_(value);
+    }
+  };
+  load(*actor, "actor.");
+  load(*critic, "critic.");
+}
+
+}  // namespace pse::nn

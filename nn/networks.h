@@ -1,0 +1,74 @@
+// The shared actor and the centralised critic as LibTorch modules, and their
+// conversion to and from WeightsSnapshot. Includes LibTorch: only learner code
+// and tests include this header.
+//
+// Actor: parameter sharing across homogeneous agents (one network, one row per
+// agent). Layout mirrors nn/eigen_policy.h exactly; tensor names are the
+// snapshot names ("actor.fc0.weight", …). Orthogonal initialisation (gain √2
+// for hidden layers, 0.01 for the policy head, 1 for the value head), as the
+// reference MAPPO. Not thread-safe.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+#include "proto/weights.pb.h"
+
+namespace pse::nn {
+
+// Input LayerNorm (optional), then Linear → activation → LayerNorm per hidden size.
+class MlpTrunkImpl : public torch::nn::Module {
+ public:
+  MlpTrunkImpl(int input, const std::vector<int>& hidden, bool feature_norm, const std::string& activation);
+  torch::Tensor forward(torch::Tensor x);
+  int output_size() const { return output_; }
+
+ private:
+  torch::nn::LayerNorm input_norm_{nullptr};
+  std::vector<torch::nn::Linear> fc_;
+  std::vector<torch::nn::LayerNorm> ln_;
+  bool tanh_;
+  int output_;
+};
+TORCH_MODULE(MlpTrunk);
+
+class ActorImpl : public torch::nn::Module {
+ public:
+  explicit ActorImpl(const proto::ModelSpec& spec);
+  // Logits (discrete) or means (continuous), one row per observation row.
+  torch::Tensor forward(torch::Tensor obs);
+  torch::Tensor log_std() const { return log_std_; }  // Undefined for discrete actions.
+  const proto::ModelSpec& spec() const { return spec_; }
+
+ private:
+  proto::ModelSpec spec_;
+  MlpTrunk trunk_{nullptr};
+  torch::nn::Linear head_{nullptr};
+  torch::Tensor log_std_;
+};
+TORCH_MODULE(Actor);
+
+class CriticImpl : public torch::nn::Module {
+ public:
+  explicit CriticImpl(const proto::ModelSpec& spec);
+  torch::Tensor forward(torch::Tensor state);  // batch × 1.
+
+ private:
+  MlpTrunk trunk_{nullptr};
+  torch::nn::Linear head_{nullptr};
+};
+TORCH_MODULE(Critic);
+
+// Every parameter of both networks, named "actor.*" / "critic.*".
+proto::WeightsSnapshot ToSnapshot(Actor& actor, Critic& critic, const proto::ModelSpec& spec);
+// Copies snapshot tensors into the networks; throws pse::Error naming a
+// missing tensor or a shape mismatch.
+void LoadSnapshot(const proto::WeightsSnapshot& snapshot, Actor& actor, Critic& critic);
+
+// A tensor as NamedTensor (contiguous float32) and back.
+proto::NamedTensor ToNamedTensor(const std::string& name, const torch::Tensor& t);
+torch::Tensor FromNamedTensor(const proto::NamedTensor& t);
+
+}  // namespace pse::nn

@@ -1,0 +1,163 @@
+// Eigen inference against LibTorch, snapshots, and learner checkpoints.
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "learner/mappo.h"
+#include "learner/rollout.h"
+#include "nn/eigen_policy.h"
+#include "nn/networks.h"
+#include "sim/make_env.h"
+
+namespace pse {
+namespace {
+
+proto::ModelSpec Spec(bool discrete, bool feature_norm) {
+  proto::ModelSpec m;
+  m.set_obs_dim(14);
+  m.set_state_dim(18);
+  m.set_discrete_actions(discrete);
+  m.set_action_dim(discrete ? 5 : 2);
+  m.add_hidden_sizes(64);
+  m.add_hidden_sizes(32);
+  m.set_activation("relu");
+  m.set_feature_norm(feature_norm);
+  return m;
+}
+
+// Non-trivial weights everywhere (LayerNorm gains and biases included).
+void Randomize(nn::Actor& actor, nn::Critic& critic) {
+  torch::NoGradGuard no_grad;
+  for (auto& p : actor->parameters()) p.copy_(torch::randn_like(p) * 0.5);
+  for (auto& p : critic->parameters()) p.copy_(torch::randn_like(p) * 0.5);
+}
+
+TEST(EigenPolicyTest, MatchesLibTorchOnRandomWeightsAndInputs) {
+  torch::manual_seed(4);
+  for (bool discrete : {true, false}) {
+    for (bool norm : {true, false}) {
+      const proto::ModelSpec spec = Spec(discrete, norm);
+      nn::Actor actor(spec);
+      nn::Critic critic(spec);
+      Randomize(actor, critic);
+      const nn::EigenPolicy eigen = nn::EigenPolicy::FromSnapshot(nn::ToSnapshot(actor, critic, spec));
+      const torch::Tensor obs = torch::randn({32, 14}) * 3;
+      const torch::Tensor expected = actor(obs).detach().contiguous();
+      Eigen::MatrixXf in(32, 14);
+      for (int r = 0; r < 32; ++r)
+        for (int c = 0; c < 14; ++c) in(r, c) = obs[r][c].item<float>();
+      const Eigen::MatrixXf got = eigen.Forward(in);
+      ASSERT_EQ(got.cols(), expected.size(1));
+      float worst = 0;
+      for (int r = 0; r < 32; ++r)
+        for (int c = 0; c < got.cols(); ++c) worst = std::max(worst, std::abs(got(r, c) - expected[r][c].item<float>()));
+      EXPECT_LE(worst, 1e-5f) << "discrete " << discrete << " feature_norm " << norm;
+    }
+  }
+}
+
+TEST(EigenPolicyTest, SampledLogProbsAreTheDistributionsOwn) {
+  torch::manual_seed(5);
+  const proto::ModelSpec spec = Spec(true, true);
+  nn::Actor actor(spec);
+  nn::Critic critic(spec);
+  Randomize(actor, critic);
+  const nn::EigenPolicy eigen = nn::EigenPolicy::FromSnapshot(nn::ToSnapshot(actor, critic, spec));
+  const Eigen::MatrixXf obs = Eigen::MatrixXf::Random(8, 14);
+  std::mt19937_64 rng(1);
+  const nn::ActResult act = eigen.Act(obs, rng);
+  const Eigen::MatrixXf logits = eigen.Forward(obs);
+  for (int r = 0; r < 8; ++r) {
+    const int a = static_cast<int>(act.actions(r, 0));
+    ASSERT_GE(a, 0);
+    ASSERT_LT(a, 5);
+    const float lse = std::log((logits.row(r).array() - logits.row(r).maxCoeff()).exp().sum()) + logits.row(r).maxCoeff();
+    EXPECT_NEAR(act.log_probs(r), logits(r, a) - lse, 1e-5);
+  }
+}
+
+TEST(EigenPolicyTest, MissingOrMisshapenTensorsAreClearErrors) {
+  const proto::ModelSpec spec = Spec(true, false);
+  nn::Actor actor(spec);
+  nn::Critic critic(spec);
+  proto::WeightsSnapshot s = nn::ToSnapshot(actor, critic, spec);
+  proto::WeightsSnapshot missing = s;
+  missing.mutable_tensors()->RemoveLast();
+  for (auto& t : *missing.mutable_tensors()) {
+    if (t.name() == "actor.head.bias") t.set_name("actor.head.bias_renamed");
+  }
+  EXPECT_THROW(nn::EigenPolicy::FromSnapshot(missing), Error);
+  proto::WeightsSnapshot wrong = s;
+  wrong.mutable_tensors(0)->add_shape(2);
+  EXPECT_THROW(nn::EigenPolicy::FromSnapshot(wrong), Error);
+  EXPECT_THROW(nn::LoadSnapshot(wrong, actor, critic), Error);
+  const nn::EigenPolicy ok = nn::EigenPolicy::FromSnapshot(s);
+  EXPECT_THROW(ok.Forward(Eigen::MatrixXf::Zero(2, 13)), Error);  // Wrong observation width.
+}
+
+TEST(MappoLearnerTest, CheckpointRoundTripContinuesIdentically) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  config.mutable_mappo()->set_ppo_epochs(2);
+  config.mutable_mappo()->add_hidden_sizes(16);
+  learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
+  learner::MappoLearner a(config, collector.spec());
+  std::mt19937_64 rng(9);
+  symmetry::Lambdas lambdas{0.7, 0.5, true};
+  learner::EpisodeStats stats;
+  for (int i = 0; i < 2; ++i) {
+    const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(a.Snapshot()), 25, rng, &stats);
+    a.Update(batch, lambdas, rng);
+  }
+  proto::Checkpoint c;
+  a.Save(&c);
+  config.set_seed(1234);  // Different initial weights: the checkpoint must overwrite them.
+  learner::MappoLearner b(config, collector.spec());
+  b.Load(c);
+  EXPECT_EQ(b.iteration(), 2u);
+  const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(a.Snapshot()), 25, rng, &stats);
+  std::mt19937_64 rng_a = rng, rng_b = rng;
+  const auto ua = a.Update(batch, lambdas, rng_a);
+  const auto ub = b.Update(batch, lambdas, rng_b);
+  EXPECT_EQ(ua.policy_loss, ub.policy_loss);
+  EXPECT_EQ(a.Snapshot().SerializeAsString(), b.Snapshot().SerializeAsString());
+}
+
+TEST(MappoLearnerTest, ForcedAugmentationDoublesTheSamplesAndTrainsOnBothHalves) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  config.mutable_mappo()->set_ppo_epochs(1);
+  learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
+  learner::MappoLearner learner(config, collector.spec());
+  std::mt19937_64 rng(1);
+  learner::EpisodeStats stats;
+  const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(learner.Snapshot()), 25, rng, &stats);
+  const auto plain = learner.Update(batch, symmetry::Lambdas{0, 0, true}, rng);
+  EXPECT_FALSE(plain.augmented);
+  EXPECT_EQ(plain.samples, 2 * 25 * 3);
+  EXPECT_EQ(plain.consistency_policy, 0.0);
+  learner.set_forced_augmentation(2);
+  const auto aug = learner.Update(batch, symmetry::Lambdas{1, 1, true}, rng);
+  EXPECT_TRUE(aug.augmented);
+  EXPECT_EQ(aug.augment_quarter_turns, 2);
+  EXPECT_EQ(aug.samples, 2 * 2 * 25 * 3);
+  EXPECT_GT(aug.consistency_policy, 0.0);
+  EXPECT_GT(aug.consistency_value, 0.0);
+}
+
+TEST(MappoLearnerTest, NonFiniteBatchIsRejected) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
+  learner::MappoLearner learner(config, collector.spec());
+  std::mt19937_64 rng(1);
+  learner::EpisodeStats stats;
+  auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(learner.Snapshot()), 5, rng, &stats);
+  batch.rewards(3) = std::nanf("");
+  EXPECT_THROW(learner.Update(batch, symmetry::Lambdas{}, rng), Error);
+}
+
+}  // namespace
+}  // namespace pse

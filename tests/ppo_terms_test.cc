@@ -1,0 +1,146 @@
+#include <gtest/gtest.h>
+
+#include "learner/augment.h"
+#include "learner/ppo_terms.h"
+#include "nn/networks.h"
+#include "sim/make_env.h"
+
+namespace pse::learner {
+namespace {
+
+torch::Tensor T(std::vector<float> v) { return torch::tensor(v); }
+
+TEST(PpoTermsTest, HuberMatchesHandValues) {
+  const torch::Tensor h = Huber(T({0.5f, -2.0f, 12.0f}), 10.0);
+  EXPECT_FLOAT_EQ(h[0].item<float>(), 0.125f);
+  EXPECT_FLOAT_EQ(h[1].item<float>(), 2.0f);
+  EXPECT_FLOAT_EQ(h[2].item<float>(), 10.0f * (12.0f - 5.0f));
+}
+
+TEST(PpoTermsTest, ClippedSurrogateMatchesHandValues) {
+  // ratio 1.5 with A = 1 is clipped to 1.2; ratio 0.5 with A = −1 is clipped to 0.8 (min picks −0.8).
+  const torch::Tensor loss = ClippedSurrogateLoss(T({1.5f, 0.5f, 1.0f}), T({1.0f, -1.0f, 2.0f}), 0.2);
+  EXPECT_NEAR(loss.item<float>(), -(1.2 + -0.8 + 2.0) / 3.0, 1e-6);
+}
+
+TEST(PpoTermsTest, ValueClippingTakesTheWorseOfClippedAndUnclipped) {
+  // V = 2, V_old = 0, R = 3: clipped V = 0.2, errors −1 and −2.8 → max Huber = 0.5·2.8².
+  const torch::Tensor loss = ClippedValueLoss(T({2.0f}), T({0.0f}), T({3.0f}), 0.2, 10.0);
+  EXPECT_NEAR(loss.item<float>(), 0.5 * 2.8 * 2.8, 1e-5);
+  // V = 0.1, V_old = 0, R = 3: inside the clip range both errors are −2.9.
+  EXPECT_NEAR(ClippedValueLoss(T({0.1f}), T({0.0f}), T({3.0f}), 0.2, 10.0).item<float>(), 0.5 * 2.9 * 2.9, 1e-5);
+}
+
+// An MPE observation's 2-D slots summed: a vector that rotates with g.
+torch::Tensor SumOfVectors(const torch::Tensor& obs) {
+  return torch::stack({obs.slice(1, 0, obs.size(1), 2).sum(1), obs.slice(1, 1, obs.size(1), 2).sum(1)}, 1);
+}
+
+TEST(PpoTermsTest, ConsistencyIsZeroForAnEquivariantPolicyAndPositiveForARandomOne) {
+  const sim::TaskSpec spec = sim::MakeTask(proto::NAVIGATION)->spec();
+  torch::manual_seed(1);
+  const torch::Tensor obs = torch::randn({16, spec.obs_dim});
+  Eigen::MatrixXf obs_e(16, spec.obs_dim);
+  for (int r = 0; r < 16; ++r)
+    for (int c = 0; c < spec.obs_dim; ++c) obs_e(r, c) = obs[r][c].item<float>();
+  for (int q = 1; q < 4; ++q) {
+    Eigen::MatrixXf g_obs_e = TransformObservations(spec, q, obs_e);
+    const torch::Tensor g_obs = torch::from_blob(Eigen::Matrix<float, -1, -1, Eigen::RowMajor>(g_obs_e).data(),
+                                                 {16, spec.obs_dim}).clone();
+    // logits_j = dir_j · v(o): equivariant by construction (dir of no-op, +x, −x, +y, −y).
+    const torch::Tensor dirs = torch::tensor({0.f, 0.f, 1.f, 0.f, -1.f, 0.f, 0.f, 1.f, 0.f, -1.f}).view({5, 2});
+    auto equivariant = [&](const torch::Tensor& o) { return SumOfVectors(o).matmul(dirs.t()); };
+    const auto map = DiscreteActionMap(spec, q);
+    EXPECT_LT(CategoricalConsistency(equivariant(g_obs), equivariant(obs), map).item<float>(), 1e-6) << q;
+    const torch::Tensor w = torch::randn({spec.obs_dim, 5});
+    EXPECT_GT(CategoricalConsistency(g_obs.matmul(w), obs.matmul(w), map).item<float>(), 1e-3) << q;
+    // V(s) = ‖s‖² is invariant; a random linear V is not.
+    EXPECT_LT(ValueConsistency(obs.pow(2).sum(1), g_obs.pow(2).sum(1)).item<float>(), 1e-6);
+    const torch::Tensor u = torch::randn({spec.obs_dim});
+    EXPECT_GT(ValueConsistency(obs.matmul(u), g_obs.matmul(u)).item<float>(), 1e-3);
+  }
+}
+
+TEST(PpoTermsTest, GaussianConsistencyIsTheClosedFormKl) {
+  const torch::Tensor mu_g = T({1.0f, 2.0f}).view({1, 2}), mu = T({0.0f, 0.0f}).view({1, 2});
+  const torch::Tensor log_std = T({0.0f, std::log(2.0f)});
+  EXPECT_NEAR(GaussianConsistency(mu_g, mu, log_std).item<float>(), 1.0 / 2.0 + 4.0 / (2.0 * 4.0), 1e-6);
+  EXPECT_NEAR(GaussianConsistency(mu, mu, log_std).item<float>(), 0.0, 1e-9);
+}
+
+TEST(PpoTermsTest, GradientsReachEveryParameterThroughTheConsistencyLoss) {
+  for (proto::Task task : {proto::NAVIGATION, proto::FORMATION_CHANGE}) {
+    const sim::TaskSpec spec = sim::MakeTask(task)->spec();
+    proto::ModelSpec m;
+    m.set_obs_dim(spec.obs_dim);
+    m.set_state_dim(spec.state_dim);
+    m.set_discrete_actions(spec.action.num_actions > 0);
+    m.set_action_dim(spec.action.num_actions > 0 ? spec.action.num_actions : spec.action.dim);
+    m.add_hidden_sizes(16);
+    m.add_hidden_sizes(16);
+    m.set_activation("relu");
+    m.set_feature_norm(true);
+    nn::Actor actor(m);
+    nn::Critic critic(m);
+    torch::manual_seed(2);
+    const torch::Tensor obs = torch::randn({8, spec.obs_dim}), obs_g = torch::randn({8, spec.obs_dim});
+    const torch::Tensor s = torch::randn({4, spec.state_dim}), s_g = torch::randn({4, spec.state_dim});
+    torch::Tensor s_pi;
+    if (m.discrete_actions()) {
+      s_pi = CategoricalConsistency(actor(obs_g), actor(obs), DiscreteActionMap(spec, 1));
+    } else {
+      // Shift the transformed means so the KL also depends on σ.
+      s_pi = GaussianConsistency(actor(obs_g) + 0.1, actor(obs), actor->log_std());
+    }
+    const torch::Tensor loss = s_pi + ValueConsistency(critic(s), critic(s_g));
+    loss.backward();
+    // A difference of two outputs of the same network cancels a constant added
+    // at its output: the head bias and the last LayerNorm's bias (which only
+    // shifts the head's output) get exactly zero gradient from S_V and from a
+    // Gaussian S_π. Softmax over permuted logits does not cancel them.
+    auto cancels = [](const std::string& name) { return name == "head.bias" || name == "ln1.bias"; };
+    for (auto& p : actor->named_parameters()) {
+      ASSERT_TRUE(p.value().grad().defined()) << p.key();
+      const float g = p.value().grad().abs().sum().item<float>();
+      if (!m.discrete_actions() && cancels(p.key())) {
+        EXPECT_LT(g, 1e-6f) << p.key();
+      } else {
+        EXPECT_GT(g, 0.f) << sim::TaskName(task) << " actor." << p.key();
+      }
+    }
+    for (auto& p : critic->named_parameters()) {
+      ASSERT_TRUE(p.value().grad().defined()) << p.key();
+      const float g = p.value().grad().abs().sum().item<float>();
+      if (cancels(p.key())) {
+        EXPECT_LT(g, 1e-6f) << p.key();
+      } else {
+        EXPECT_GT(g, 0.f) << "critic." << p.key();
+      }
+    }
+  }
+}
+
+TEST(AugmentTest, TransformedSamplesCarryPermutedActionsAndRotatedObservations) {
+  const sim::TaskSpec spec = sim::MakeTask(proto::NAVIGATION)->spec();
+  Eigen::MatrixXf obs = Eigen::MatrixXf::Zero(2, spec.obs_dim);
+  obs(0, 0) = 1;    // Velocity +x.
+  obs(0, 2) = 0.5;  // Position x.
+  obs(1, 3) = -2;   // Position −y.
+  const Eigen::MatrixXf g = TransformObservations(spec, 1, obs);
+  EXPECT_FLOAT_EQ(g(0, 1), 1);      // +x velocity -> +y.
+  EXPECT_FLOAT_EQ(g(0, 3), 0.5);    // x position -> y.
+  EXPECT_FLOAT_EQ(g(1, 2), 2);      // −y -> +x.
+  Eigen::MatrixXf actions(5, 1);
+  actions << 0, 1, 2, 3, 4;
+  const Eigen::MatrixXf ga = TransformActions(spec, 1, actions);
+  EXPECT_EQ(ga(1, 0), 3);  // +x -> +y
+  EXPECT_EQ(ga(2, 0), 4);  // −x -> −y
+  EXPECT_EQ(ga(3, 0), 2);  // +y -> −x
+  EXPECT_EQ(ga(4, 0), 1);  // −y -> +x
+  const sim::TaskSpec fc = sim::MakeTask(proto::FORMATION_CHANGE)->spec();
+  const Eigen::MatrixXf wheels = Eigen::MatrixXf::Random(3, 2);
+  EXPECT_EQ(TransformActions(fc, 1, wheels), wheels);  // Body-frame commands do not rotate.
+}
+
+}  // namespace
+}  // namespace pse::learner

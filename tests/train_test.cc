@@ -1,0 +1,77 @@
+// The synchronous trainer: it learns, and a resumed run equals an uninterrupted one.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/config/config.h"
+#include "core/error.h"
+#include "learner/trainer.h"
+#include "tests/util/test_util.h"
+
+namespace pse::learner {
+namespace {
+
+std::vector<std::string> DeterministicColumns(const std::string& csv) {
+  std::ifstream in(csv);
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(in, line);) {
+    // Drop the last two columns (steps_per_s, wall_s): wall-clock time.
+    for (int k = 0; k < 2; ++k) line = line.substr(0, line.rfind(','));
+    rows.push_back(line);
+  }
+  return rows;
+}
+
+proto::ExperimentConfig TinyConfig() {
+  proto::ExperimentConfig c = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
+  return c;
+}
+
+TEST(TrainTest, ResumedRunEqualsAnUninterruptedOne) {
+  const std::string dir = ::testing::TempDir() + "/resume";
+  std::filesystem::remove_all(dir);
+  auto d = FixedSymmetry(1.0);
+  TrainOptions full;
+  full.config = TinyConfig();
+  full.config.set_total_env_steps(6 * 2 * 25);  // 6 iterations of 2 envs × 25 steps.
+  full.config.mutable_services()->set_checkpoint_every(3);
+  full.out_dir = dir + "/full";
+  full.quiet = true;
+  full.threads = 1;
+  Train(full, *d);
+
+  TrainOptions first = full;
+  first.out_dir = dir + "/split";
+  first.config.set_total_env_steps(3 * 2 * 25);
+  Train(first, *d);
+  TrainOptions second = full;
+  second.out_dir = dir + "/split";
+  second.resume = true;
+  const TrainSummary s = Train(second, *d);
+  EXPECT_EQ(s.iterations, 6u);
+  const auto a = DeterministicColumns(dir + "/full/train.csv");
+  const auto b = DeterministicColumns(dir + "/split/train.csv");
+  ASSERT_EQ(a.size(), 7u);  // Header + 6 iterations.
+  EXPECT_EQ(a, b);
+}
+
+TEST(TrainTest, ResumeWithoutACheckpointIsAClearError) {
+  TrainOptions o;
+  o.config = TinyConfig();
+  o.out_dir = ::testing::TempDir() + "/empty-resume";
+  std::filesystem::remove_all(o.out_dir);
+  o.resume = true;
+  o.quiet = true;
+  auto d = FixedSymmetry(1.0);
+  try {
+    Train(o, *d);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no checkpoint"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace pse::learner

@@ -1,0 +1,81 @@
+// pse train: synchronous single-process MAPPO(+PSE) training (learner/trainer.h).
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+
+#include "core/config/config.h"
+#include "core/error.h"
+#include "core/flags.h"
+#include "learner/trainer.h"
+#include "tools/commands.h"
+
+namespace pse::tools {
+namespace {
+
+proto::Variant ParseVariant(std::string name) {
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::toupper(c); });
+  proto::Variant v;
+  if (!proto::Variant_Parse(name, &v) || v == proto::VARIANT_UNSPECIFIED) {
+    throw Error("unknown variant '" + name + "' (choose baseline, se or pse)");
+  }
+  return v;
+}
+
+}  // namespace
+
+int Train(const Args& args) {
+  Flags flags("pse train",
+              "Trains MAPPO with the chosen symmetry variant in one process: a vector of\n"
+              "environments (env.num_envs) stepped with the Eigen policy, then one update per\n"
+              "iteration. Prints progress every few seconds, writes OUT/train.csv (one row per\n"
+              "iteration) and checkpoints to OUT/checkpoints every services.checkpoint_every\n"
+              "iterations. --resume continues from the newest checkpoint and gives the same\n"
+              "results as an uninterrupted run (same seed, same --threads). D for the pse\n"
+              "variant is estimated in process from paired rollouts unless --d is given.");
+  flags.String("config", "", "experiment config (required)")
+      .String("variant", "", "baseline | se | pse (overrides the config)")
+      .Double("level", -1, "symmetry-breaking level (overrides the config)")
+      .Int("steps", 0, "environment-step budget (overrides total_env_steps)")
+      .Int("seed", -1, "seed (overrides the config)")
+      .String("out", "runs/train", "output folder")
+      .Bool("resume", "continue from the newest checkpoint in OUT")
+      .Double("d", -1, "use this symmetry degree instead of estimating it")
+      .Int("d-samples", 100, "paired rollouts for the in-process D estimate")
+      .Int("threads", 2, "LibTorch threads")
+      .Bool("quiet", "no progress lines");
+  if (!flags.Parse(args)) return 0;
+  if (flags.GetString("config").empty()) throw Error("--config is required (see --help)");
+  learner::TrainOptions options;
+  options.config = config::LoadConfig(flags.GetString("config"));
+  proto::ExperimentConfig& c = options.config;
+  if (!flags.GetString("variant").empty()) c.set_variant(ParseVariant(flags.GetString("variant")));
+  if (flags.WasSet("level")) {
+    if (flags.GetDouble("level") < 0) throw Error("--level must be ≥ 0");
+    c.set_level(flags.GetDouble("level"));
+  }
+  if (flags.WasSet("steps")) {
+    if (flags.GetInt("steps") <= 0) throw Error("--steps must be positive");
+    c.set_total_env_steps(static_cast<uint64_t>(flags.GetInt("steps")));
+  }
+  if (flags.WasSet("seed")) c.set_seed(static_cast<uint64_t>(flags.GetInt("seed")));
+  options.out_dir = flags.GetString("out");
+  options.resume = flags.GetBool("resume");
+  options.threads = static_cast<int>(flags.GetInt("threads"));
+  options.quiet = flags.GetBool("quiet");
+  std::unique_ptr<learner::SymmetrySource> d;
+  if (flags.WasSet("d")) {
+    if (flags.GetDouble("d") < 0 || flags.GetDouble("d") > 1) throw Error("--d must be in [0, 1]");
+    d = learner::FixedSymmetry(flags.GetDouble("d"));
+  } else if (c.variant() == proto::PSE) {
+    d = learner::EstimatedSymmetry(c, static_cast<int>(flags.GetInt("d-samples")));
+  } else {
+    d = learner::FixedSymmetry(c.symmetry().fallback_d());
+  }
+  const learner::TrainSummary s = learner::Train(options, *d);
+  std::printf("[train] done: %llu env steps, %llu iterations, %llu episodes in %.1f s; mean return (last 100 episodes) %.2f; %s\n",
+              static_cast<unsigned long long>(s.env_steps), static_cast<unsigned long long>(s.iterations),
+              static_cast<unsigned long long>(s.episodes), s.seconds, s.mean_return, s.csv_path.c_str());
+  return 0;
+}
+
+}  // namespace pse::tools
