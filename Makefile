@@ -16,7 +16,8 @@ DEB_PACKAGES := \
   prometheus-cpp-dev libspdlog-dev \
   libgtest-dev libgmock-dev \
   libeigen3-dev libbullet-dev \
-  libtorch-dev libopenblas0-pthread
+  libtorch-dev libopenblas0-pthread \
+  gnuplot-nox
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 

@@ -132,7 +132,7 @@ BusBenchResult RunBusBench(const BusBenchOptions& options) {
       {SelfExecutable(), "bench", "bus", "--receiver", "--run", run_id, "--domain",
        std::to_string(options.domain_id), "--messages", std::to_string(options.messages),
        "--rounds", std::to_string(options.rounds), "--steps", std::to_string(options.chunk_steps)},
-      SpawnOptions{/*capture_stdout=*/true, {}});
+      SpawnOptions::CapturingStdout());
 
   bus::Participant participant(BenchBusOptions(options.domain_id, run_id));
   bus::Publisher<proto::TrajectoryChunk> chunks(participant, kBenchChunks);

@@ -47,6 +47,11 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const SpawnOpti
   if (options.capture_stdout && ::pipe2(pipe_fds, O_CLOEXEC) != 0) {
     throw Error(std::string("ChildProcess: pipe failed: ") + std::strerror(errno));
   }
+  int log_fd = -1;
+  if (!options.capture_stdout && !options.stdout_file.empty()) {
+    log_fd = ::open(options.stdout_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (log_fd < 0) throw Error("ChildProcess: cannot open " + options.stdout_file + ": " + std::strerror(errno));
+  }
   const pid_t parent = ::getpid();
   pid_ = ::fork();
   if (pid_ < 0) throw Error(std::string("ChildProcess: fork failed: ") + std::strerror(errno));
@@ -54,6 +59,10 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const SpawnOpti
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(127);  // Parent died before prctl took effect.
     if (options.capture_stdout) ::dup2(pipe_fds[1], STDOUT_FILENO);
+    if (log_fd >= 0) {
+      ::dup2(log_fd, STDOUT_FILENO);
+      ::dup2(log_fd, STDERR_FILENO);
+    }
     ::execve(args[0], args.data(), env.data());
     ::_exit(127);
   }
@@ -61,6 +70,7 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const SpawnOpti
     ::close(pipe_fds[1]);
     stdout_fd_ = pipe_fds[0];
   }
+  if (log_fd >= 0) ::close(log_fd);
 }
 
 ChildProcess::ChildProcess(ChildProcess&& other) noexcept

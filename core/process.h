@@ -17,7 +17,14 @@ namespace pse {
 
 struct SpawnOptions {
   bool capture_stdout = false;                 // Read it with ReadLine().
+  std::string stdout_file;                     // Else, if set: stdout and stderr go to this file.
   std::vector<std::string> extra_env;          // "NAME=value" entries added to ours.
+
+  static SpawnOptions CapturingStdout() {
+    SpawnOptions o;
+    o.capture_stdout = true;
+    return o;
+  }
 };
 
 class ChildProcess {

@@ -1,6 +1,7 @@
 // The synchronous trainer: it learns, and a resumed run equals an uninterrupted one.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -71,6 +72,32 @@ TEST(TrainTest, ResumeWithoutACheckpointIsAClearError) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no checkpoint"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace pse::learner
+
+namespace pse::learner {
+namespace {
+
+// A small budget on navigation at level 0, fixed seed: the trained policy's
+// return must beat a random policy's by a clear margin (team return, MPE scale).
+TEST(TrainTest, NavigationLearnsBeyondARandomPolicy) {
+  TrainOptions o;
+  o.config = config::LoadConfig(testing::SourcePath("configs/navigation.pbtxt"));
+  o.config.set_variant(proto::BASELINE);
+  o.config.set_total_env_steps(300000);
+  o.config.set_seed(1);
+  o.out_dir = ::testing::TempDir() + "/learn";
+  std::filesystem::remove_all(o.out_dir);
+  o.quiet = true;
+  o.threads = 1;
+  auto d = FixedSymmetry(1.0);
+  const TrainSummary s = Train(o, *d);
+  const double random = RandomPolicyReturn(o.config, 200);
+  std::printf("navigation: random policy %.1f, trained %.1f after %llu steps (%.0f s)\n", random, s.mean_return,
+              static_cast<unsigned long long>(s.env_steps), s.seconds);
+  EXPECT_GT(s.mean_return, random + 10.0);
 }
 
 }  // namespace

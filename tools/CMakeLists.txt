@@ -1,4 +1,4 @@
 # The `pse` command.
 pse_executable(pse
-  SRCS pse_main.cc config_check.cc bench_bus.cc bench_sim.cc quantify.cc render.cc canvas.cc train.cc
-  DEPS pse_core pse_bench pse_quantify pse_trainer)
+  SRCS pse_main.cc config_check.cc bench_bus.cc bench_sim.cc quantify.cc render.cc canvas.cc train.cc bench_learn.cc experiment.cc plots.cc
+  DEPS pse_core pse_bench pse_quantify pse_trainer pse_torch_bench)

@@ -13,8 +13,11 @@ using Args = std::vector<std::string>;
 int ConfigCheck(const Args& args);  // pse config check FILE
 int BenchBus(const Args& args);     // pse bench bus [--json]
 int BenchSim(const Args& args);     // pse bench sim [--json]
+int BenchInference(const Args& args);  // pse bench inference [--json]
+int BenchLearner(const Args& args);    // pse bench learner [--json]
 int Quantify(const Args& args);     // pse quantify --task T --level L
 int Render(const Args& args);       // pse render --task T --out FILE.png
 int Train(const Args& args);        // pse train --config FILE
+int Experiment(const Args& args);   // pse experiment --config FILE --variants … --levels … --seeds N
 
 }  // namespace pse::tools

@@ -24,9 +24,12 @@ const Command kCommands[] = {
     {"config", "check", "validate a config file and print it with every default", pse::tools::ConfigCheck},
     {"bench", "bus", "trajectory throughput over the bus vs raw DDS, two processes", pse::tools::BenchBus},
     {"bench", "sim", "environment steps/s vs raw Bullet stepping, per task and level", pse::tools::BenchSim},
+    {"bench", "inference", "actor forward: Eigen path vs LibTorch, batch 1/8/32", pse::tools::BenchInference},
+    {"bench", "learner", "MAPPO update samples/s and the pse/baseline cost ratio", pse::tools::BenchLearner},
     {"quantify", "", "symmetry degree D of a task at a level (paired rollouts)", pse::tools::Quantify},
     {"render", "", "top-down PNG of an episode's trajectories", pse::tools::Render},
     {"train", "", "single-process MAPPO training (baseline, se, pse)", pse::tools::Train},
+    {"experiment", "", "grid of train runs over variants × levels × seeds, with plots", pse::tools::Experiment},
 };
 
 void PrintHelp() {

@@ -31,7 +31,7 @@ class TwoProcessBusTest : public ::testing::Test {
     std::vector<std::string> argv = {testing::BinaryPath("bus_peer")};
     argv.insert(argv.end(), mode_args.begin(), mode_args.end());
     argv.insert(argv.end(), {"--run", options_.run_id, "--domain", std::to_string(options_.domain_id)});
-    return ChildProcess(argv, SpawnOptions{/*capture_stdout=*/true, {}});
+    return ChildProcess(argv, SpawnOptions::CapturingStdout());
   }
 
   template <typename Msg>

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -25,7 +26,7 @@ Outcome RunPse(const std::vector<std::string>& args, milliseconds timeout = mill
   std::string command = "exec '" + testing::BinaryPath("pse") + "'";
   for (const auto& a : args) command += " '" + a + "'";
   command += " 2>&1";
-  ChildProcess child({"/bin/sh", "-c", command}, SpawnOptions{/*capture_stdout=*/true, {}});
+  ChildProcess child({"/bin/sh", "-c", command}, SpawnOptions::CapturingStdout());
   Outcome outcome;
   std::string line;
   const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -53,7 +54,8 @@ TEST(PseCliTest, HelpListsCommandsAndEverySubcommandHasHelp) {
   const Outcome top = RunPse({"--help"});
   EXPECT_EQ(top.exit_code, 0);
   EXPECT_NE(top.output.find("config check"), std::string::npos) << top.output;
-  for (const std::string sub : {"config check", "bench bus", "bench sim", "quantify", "render"}) {
+  for (const std::string sub : {"config check", "bench bus", "bench sim", "bench inference", "bench learner", "quantify",
+                                "render", "train", "experiment"}) {
     std::vector<std::string> args;
     std::istringstream words(sub);
     for (std::string w; words >> w;) args.push_back(w);
@@ -159,6 +161,37 @@ TEST(PseCliTest, RenderWritesAPng) {
   EXPECT_EQ(head, std::string("\x89PNG\r\n\x1a\n", 8));
   png.seekg(0, std::ios::end);
   EXPECT_GT(static_cast<long>(png.tellg()), 200 * 200 * 3);  // Uncompressed RGB rows.
+}
+
+TEST(PseCliTest, BenchInferenceAndLearnerPrintTheirRatios) {
+  const Outcome inf = RunPse({"bench", "inference", "--json", "--calls", "200"});
+  ASSERT_EQ(inf.exit_code, 0) << inf.output;
+  const std::string a = LastLine(inf.output);
+  for (const char* key : {"eigen_us", "torch_us", "ratio_b1", "ratio_b32"}) EXPECT_GT(JsonNumber(a, key), 0.0) << key;
+  EXPECT_LT(JsonNumber(a, "max_abs_diff"), 1e-5);
+  const Outcome learn = RunPse({"bench", "learner", "--json", "--rounds", "1"}, milliseconds(120000));
+  ASSERT_EQ(learn.exit_code, 0) << learn.output;
+  const std::string b = LastLine(learn.output);
+  EXPECT_GT(JsonNumber(b, "samples_per_s"), 0.0);
+  EXPECT_GT(JsonNumber(b, "pse_overhead"), 0.5);
+}
+
+TEST(PseCliTest, TrainWritesCsvAndCheckpointsAndResumes) {
+  const std::string out = ::testing::TempDir() + "/cli-train";
+  std::filesystem::remove_all(out);
+  const std::string config = testing::SourcePath("configs/tiny.pbtxt");
+  const Outcome first = RunPse({"train", "--config", config, "--steps", "200", "--out", out, "--d", "0.9"});
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_NE(first.output.find("[train] it 4 |"), std::string::npos) << first.output;
+  EXPECT_TRUE(std::filesystem::exists(out + "/train.csv"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/checkpoints/ckpt-00000004.pb"));
+  const Outcome again = RunPse({"train", "--config", config, "--steps", "300", "--out", out, "--d", "0.9", "--resume"});
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("resumed from"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("6 iterations"), std::string::npos) << again.output;
+  const Outcome bad = RunPse({"train", "--steps", "10"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--config is required"), std::string::npos) << bad.output;
 }
 
 }  // namespace

@@ -1,0 +1,55 @@
+#include "bench/learner_bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+
+#include "learner/mappo.h"
+#include "learner/rollout.h"
+
+namespace pse::bench {
+
+std::string LearnerBenchResult::Json() const {
+  std::ostringstream out;
+  out.precision(5);
+  out << "{\"bench\": \"learner\", \"samples\": " << samples << ", \"samples_per_s\": " << baseline_samples_per_s
+      << ", \"pse_samples_per_s\": " << pse_samples_per_s << ", \"pse_overhead\": " << pse_overhead << "}";
+  return out.str();
+}
+
+LearnerBenchResult RunLearnerBench(int rounds, int threads) {
+  using Clock = std::chrono::steady_clock;
+  learner::SetLearnerThreads(threads);
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 32, 1);
+  learner::MappoLearner baseline(config, collector.spec()), pse(config, collector.spec());
+  pse.set_forced_augmentation(1);  // Augmentation fires every time.
+  std::mt19937_64 rng(5);
+  learner::EpisodeStats stats;
+  // One batch, the shape of the navigation config: 32 envs × 50 steps × 3 agents.
+  const learner::RolloutBatch batch = collector.Collect(nn::EigenPolicy::FromSnapshot(baseline.Snapshot()), 50, rng, &stats);
+  LearnerBenchResult r;
+  r.samples = batch.samples();
+  double base_best = 1e30, pse_best = 1e30;
+  for (int round = 0; round < rounds; ++round) {  // Interleaved; the best of each counts.
+    std::mt19937_64 a = rng, b = rng;
+    auto start = Clock::now();
+    baseline.Update(batch, symmetry::Lambdas{0, 0, true}, a);
+    base_best = std::min(base_best, std::chrono::duration<double>(Clock::now() - start).count());
+    start = Clock::now();
+    pse.Update(batch, symmetry::Lambdas{1, 1, true}, b);
+    pse_best = std::min(pse_best, std::chrono::duration<double>(Clock::now() - start).count());
+    std::printf("  round %d: baseline %.1f ms, pse %.1f ms per update (%u epochs)\n", round + 1, base_best * 1e3,
+                pse_best * 1e3, config.mappo().ppo_epochs());
+    std::fflush(stdout);
+  }
+  r.baseline_samples_per_s = r.samples / base_best;
+  r.pse_samples_per_s = r.samples / pse_best;
+  r.pse_overhead = pse_best / base_best;
+  return r;
+}
+
+}  // namespace pse::bench

@@ -1,0 +1,20 @@
+// The learner benchmark: MAPPO update throughput, and the cost of PSE — a
+// `pse` update (augmentation firing, consistency loss on) against a
+// `baseline` update on the same batch, timed in the same run.
+#pragma once
+
+#include <string>
+
+namespace pse::bench {
+
+struct LearnerBenchResult {
+  double baseline_samples_per_s = 0;  // Agent-sample rows of the batch per second of update.
+  double pse_samples_per_s = 0;       // Same rows (the augmented copies not counted).
+  double pse_overhead = 0;            // pse update time / baseline update time.
+  int samples = 0;
+  std::string Json() const;
+};
+
+LearnerBenchResult RunLearnerBench(int rounds, int threads);
+
+}  // namespace pse::bench

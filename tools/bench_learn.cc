@@ -1,0 +1,45 @@
+// pse bench inference / pse bench learner: the LibTorch-side benchmarks.
+#include <cstdio>
+
+#include "bench/inference_bench.h"
+#include "bench/learner_bench.h"
+#include "core/error.h"
+#include "core/flags.h"
+#include "tools/commands.h"
+
+namespace pse::tools {
+
+int BenchInference(const Args& args) {
+  Flags flags("pse bench inference",
+              "Times the formation-change actor (8 → 64 → 64 → 2, LayerNorms) through the Eigen\n"
+              "path that actors use and through LibTorch (OpenBLAS, inference mode, one thread)\n"
+              "on the same weights and inputs, at batch 1, 8 and 32. The last line is JSON with\n"
+              "eigen_us and torch_us per call, ratio_b1 = torch/eigen at batch 1 (target >= 3)\n"
+              "and ratio_b32 (target >= 1).");
+  flags.Bool("json", "end with one JSON line (always printed)").Int("calls", 20000, "calls per measurement");
+  if (!flags.Parse(args)) return 0;
+  if (flags.GetInt("calls") < 10) throw Error("--calls must be ≥ 10");
+  const bench::InferenceResult r = bench::RunInferenceBench(static_cast<int>(flags.GetInt("calls")));
+  std::printf("inference: outputs agree to %.2g\n%s\n", r.max_abs_diff, r.Json().c_str());
+  return 0;
+}
+
+int BenchLearner(const Args& args) {
+  Flags flags("pse bench learner",
+              "Times MAPPO updates on one navigation batch (32 envs × 50 steps × 3 agents,\n"
+              "10 epochs): a baseline update against a pse update with augmentation firing and\n"
+              "the consistency loss on, interleaved in the same run. The last line is JSON with\n"
+              "samples_per_s and pse_overhead = pse time / baseline time (target <= 2.0).");
+  flags.Bool("json", "end with one JSON line (always printed)")
+      .Int("rounds", 3, "interleaved rounds; the best of each counts")
+      .Int("threads", 1, "LibTorch threads");
+  if (!flags.Parse(args)) return 0;
+  if (flags.GetInt("rounds") < 1) throw Error("--rounds must be ≥ 1");
+  const bench::LearnerBenchResult r =
+      bench::RunLearnerBench(static_cast<int>(flags.GetInt("rounds")), static_cast<int>(flags.GetInt("threads")));
+  std::printf("learner: %.0f samples/s baseline, pse overhead %.2f (target <= 2.0)\n%s\n", r.baseline_samples_per_s,
+              r.pse_overhead, r.Json().c_str());
+  return 0;
+}
+
+}  // namespace pse::tools

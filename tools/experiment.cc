@@ -1,0 +1,133 @@
+// pse experiment: a grid of `pse train` runs (variants × levels × seeds), a
+// summary, and the learning-curve and final-return-vs-level plots.
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <list>
+#include <memory>
+#include <sstream>
+
+#include "core/config/config.h"
+#include "core/error.h"
+#include "core/flags.h"
+#include "core/process.h"
+#include "tools/commands.h"
+#include "tools/plots.h"
+
+namespace pse::tools {
+namespace {
+
+std::vector<std::string> Split(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+struct Job {
+  GridRun run;
+  std::string dir;
+};
+
+}  // namespace
+
+int Experiment(const Args& args) {
+  Flags flags("pse experiment",
+              "Runs `pse train` for every variant × level × seed (seeds 1..N), --jobs at a time\n"
+              "as child processes, each into OUT/VARIANT-lLEVEL-sSEED/. Then writes OUT/summary.csv\n"
+              "(final mean return per run) and, with gnuplot, OUT/curves.png (mean ± std over\n"
+              "seeds, one panel per level) and OUT/final_vs_level.png (the paper's Fig. 7 form).");
+  flags.String("config", "", "experiment config (required)")
+      .String("variants", "baseline,se,pse", "comma-separated variants")
+      .String("levels", "0,4,8", "comma-separated levels")
+      .Int("seeds", 3, "seeds per cell (1..N)")
+      .Int("steps", 0, "environment steps per run (0: the config's total_env_steps)")
+      .Int("jobs", 1, "runs at a time")
+      .Int("threads", 1, "LibTorch threads per run")
+      .String("out", "runs/experiment", "output folder");
+  if (!flags.Parse(args)) return 0;
+  const std::string config_path = flags.GetString("config");
+  if (config_path.empty()) throw Error("--config is required (see --help)");
+  const proto::ExperimentConfig config = config::LoadConfig(config_path);  // Fail early on a bad config.
+  const auto variants = Split(flags.GetString("variants")), levels = Split(flags.GetString("levels"));
+  const int seeds = static_cast<int>(flags.GetInt("seeds")), jobs = static_cast<int>(flags.GetInt("jobs"));
+  if (variants.empty() || levels.empty() || seeds < 1 || jobs < 1) throw Error("empty grid (see --help)");
+  const std::string out = flags.GetString("out");
+  std::filesystem::create_directories(out);
+
+  std::deque<Job> pending;
+  for (const auto& v : variants)
+    for (const auto& l : levels)
+      for (int s = 1; s <= seeds; ++s) {
+        Job j;
+        j.run.variant = v;
+        j.run.level = std::stod(l);
+        j.run.seed = s;
+        j.dir = out + "/" + v + "-l" + l + "-s" + std::to_string(s);
+        pending.push_back(j);
+      }
+  const size_t total = pending.size();
+  std::printf("[experiment] %zu runs (%zu variants × %zu levels × %d seeds), %d at a time -> %s\n", total,
+              variants.size(), levels.size(), seeds, jobs, out.c_str());
+  std::fflush(stdout);
+  std::list<std::pair<Job, std::unique_ptr<ChildProcess>>> running;
+  std::vector<Job> finished;
+  const std::string self = SelfExecutable();
+  int failures = 0;
+  while (!pending.empty() || !running.empty()) {
+    while (!pending.empty() && static_cast<int>(running.size()) < jobs) {
+      Job j = pending.front();
+      pending.pop_front();
+      std::vector<std::string> argv = {self, "train", "--config", config_path, "--variant", j.run.variant, "--level",
+                                       std::to_string(j.run.level), "--seed", std::to_string(j.run.seed), "--out",
+                                       j.dir, "--quiet", "--threads", std::to_string(flags.GetInt("threads"))};
+      if (flags.GetInt("steps") > 0) argv.insert(argv.end(), {"--steps", std::to_string(flags.GetInt("steps"))});
+      std::filesystem::create_directories(j.dir);
+      SpawnOptions spawn;
+      spawn.stdout_file = j.dir + "/train.log";
+      running.emplace_back(j, std::make_unique<ChildProcess>(argv, spawn));
+    }
+    for (auto it = running.begin(); it != running.end();) {
+      auto code = it->second->Wait(std::chrono::milliseconds(100));
+      if (!code) {
+        ++it;
+        continue;
+      }
+      Job j = it->first;
+      it = running.erase(it);
+      if (*code != 0) {
+        ++failures;
+        std::printf("[experiment] FAILED (exit %d): %s level %g seed %d, see %s/train.log\n", *code,
+                    j.run.variant.c_str(), j.run.level, j.run.seed, j.dir.c_str());
+        continue;
+      }
+      j.run.curve = ReadCurve(j.dir + "/train.csv");
+      finished.push_back(j);
+      std::printf("[experiment] %zu/%zu %s level %g seed %d: final return %.2f\n", finished.size(), total,
+                  j.run.variant.c_str(), j.run.level, j.run.seed, j.run.curve.empty() ? 0.0 : j.run.curve.back().second);
+      std::fflush(stdout);
+    }
+  }
+  std::ofstream summary(out + "/summary.csv");
+  summary << "variant,level,seed,env_steps,final_return\n";
+  std::vector<GridRun> runs;
+  for (const auto& j : finished) {
+    summary << j.run.variant << ',' << j.run.level << ',' << j.run.seed << ','
+            << (j.run.curve.empty() ? 0 : j.run.curve.back().first) << ','
+            << (j.run.curve.empty() ? 0 : j.run.curve.back().second) << '\n';
+    runs.push_back(j.run);
+  }
+  summary.close();
+  std::ostringstream title;
+  title << proto::Task_Name(config.task()) << ", " << seeds << " seeds";
+  if (PlotGrid(runs, out, title.str())) {
+    std::printf("[experiment] plots: %s/curves.png, %s/final_vs_level.png\n", out.c_str(), out.c_str());
+  }
+  std::printf("[experiment] summary: %s/summary.csv (%d failed)\n", out.c_str(), failures);
+  return failures == 0 ? 0 : 1;
+}
+
+}  // namespace pse::tools

@@ -1,0 +1,129 @@
+#include "tools/plots.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace pse::tools {
+namespace {
+
+struct MeanStd {
+  double mean = 0, std = 0;
+};
+
+MeanStd Stats(const std::vector<double>& v) {
+  MeanStd s;
+  if (v.empty()) return s;
+  for (double x : v) s.mean += x;
+  s.mean /= v.size();
+  for (double x : v) s.std += (x - s.mean) * (x - s.mean);
+  s.std = std::sqrt(s.std / v.size());
+  return s;
+}
+
+std::string Tag(const std::string& variant, double level) {
+  std::ostringstream t;
+  t << variant << "_l" << level;
+  return t.str();
+}
+
+}  // namespace
+
+Curve ReadCurve(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot read " + path);
+  Curve c;
+  std::string line;
+  std::getline(in, line);  // Header.
+  while (std::getline(in, line)) {
+    std::vector<std::string> cols;
+    std::istringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cols.push_back(cell);
+    if (cols.size() > 3) c.emplace_back(std::stod(cols[1]), std::stod(cols[3]));
+  }
+  return c;
+}
+
+bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out, const std::string& title) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
+    std::fprintf(stderr, "experiment: gnuplot not found (Debian package gnuplot-nox); skipping the plots\n");
+    return false;
+  }
+  std::set<std::string> variants;
+  std::set<double> levels;
+  for (const auto& r : runs) {
+    variants.insert(r.variant);
+    levels.insert(r.level);
+  }
+  // Curves: mean ± std over seeds, row by row (every run of a cell has the same iterations).
+  std::ofstream finals(out + "/final_vs_level.dat");
+  finals << "# variant level mean std\n";
+  for (const auto& v : variants) {
+    for (double l : levels) {
+      std::vector<const GridRun*> cell;
+      for (const auto& r : runs) {
+        if (r.variant == v && r.level == l && !r.curve.empty()) cell.push_back(&r);
+      }
+      if (cell.empty()) continue;
+      size_t rows = cell.front()->curve.size();
+      for (const auto* r : cell) rows = std::min(rows, r->curve.size());
+      std::ofstream dat(out + "/curve_" + Tag(v, l) + ".dat");
+      dat << "# env_steps mean std\n";
+      for (size_t i = 0; i < rows; ++i) {
+        std::vector<double> ys;
+        for (const auto* r : cell) ys.push_back(r->curve[i].second);
+        const MeanStd s = Stats(ys);
+        dat << cell.front()->curve[i].first << ' ' << s.mean << ' ' << s.std << '\n';
+      }
+      std::vector<double> last;
+      for (const auto* r : cell) last.push_back(r->curve[rows - 1].second);
+      const MeanStd s = Stats(last);
+      finals << v << ' ' << l << ' ' << s.mean << ' ' << s.std << '\n';
+    }
+  }
+  finals.close();
+  const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
+  std::ofstream gp(out + "/plots.gp");
+  gp << "set terminal pngcairo size " << 420 * levels.size() << ",360 font 'Sans,10'\n"
+     << "set output '" << out << "/curves.png'\n"
+     << "set multiplot layout 1," << levels.size() << " title '" << title << "'\n"
+     << "set xlabel 'environment steps'\nset ylabel 'mean episode return'\nset key bottom right\nset grid\n";
+  for (double l : levels) {
+    gp << "set title 'level " << l << "'\nplot ";
+    int k = 0;
+    for (const auto& v : variants) {
+      const std::string file = out + "/curve_" + Tag(v, l) + ".dat";
+      const char* c = colors[k % 4];
+      gp << (k ? ", " : "") << "'" << file << "' using 1:($2-$3):($2+$3) with filledcurves fs transparent solid 0.2 lc rgb '"
+         << c << "' notitle, '" << file << "' using 1:2 with lines lw 2 lc rgb '" << c << "' title '" << v << "'";
+      ++k;
+    }
+    gp << "\n";
+  }
+  gp << "unset multiplot\n"
+     << "set terminal pngcairo size 520,380 font 'Sans,10'\nset output '" << out << "/final_vs_level.png'\n"
+     << "set title 'final return against symmetry-breaking level (mean ± std over seeds)'\n"
+     << "set xlabel 'level'\nset ylabel 'final mean episode return'\nset key bottom left\nset offsets 0.3,0.3,0,0\nplot ";
+  int k = 0;
+  for (const auto& v : variants) {
+    gp << (k ? ", " : "") << "'< grep \"^" << v << " \" " << out << "/final_vs_level.dat' using 2:3:4 with yerrorlines lw 2 lc rgb '"
+       << colors[k % 4] << "' title '" << v << "'";
+    ++k;
+  }
+  gp << "\n";
+  gp.close();
+  const std::string cmd = "gnuplot '" + out + "/plots.gp' 2> '" + out + "/gnuplot.log'";
+  if (std::system(cmd.c_str()) != 0) {
+    std::fprintf(stderr, "experiment: gnuplot failed, see %s/gnuplot.log\n", out.c_str());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace pse::tools
