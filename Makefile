@@ -47,12 +47,14 @@ build: configure
 
 # The main job. Until the distributed service exists (issue: actor, replay,
 # quantifier, learner), this validates the default config, measures its
-# symmetry degree, and runs the longest real workload there is: trajectory
-# streaming between two processes over the loopback DDS bus.
+# symmetry degree, and trains on it in one process (MAPPO + PSE, progress
+# every few seconds, CSV and checkpoints in runs/formation_change; Ctrl-C
+# stops, `make run` again resumes from the newest checkpoint).
+RUN_DIR ?= runs/formation_change
 run: build
 	$(PSE) config check configs/formation_change.pbtxt --quiet
 	$(PSE) quantify --config configs/formation_change.pbtxt
-	$(PSE) bench bus
+	$(PSE) train --config configs/formation_change.pbtxt --out $(RUN_DIR) $$([ -d $(RUN_DIR)/checkpoints ] && ls $(RUN_DIR)/checkpoints | grep -q ckpt && echo --resume)
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
@@ -60,6 +62,8 @@ test: build
 bench: build
 	$(PSE) bench sim --json
 	$(PSE) bench bus --json
+	$(PSE) bench inference --json
+	$(PSE) bench learner --json
 
 clean:
 	rm -rf $(BUILD_DIR)

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "nn/eigen_policy.h"
+#include "nn/model_spec.h"
 #include "nn/networks.h"
 
 namespace pse::bench {
@@ -38,15 +39,7 @@ InferenceResult RunInferenceBench(int calls) {
   torch::set_num_threads(1);
   torch::manual_seed(3);
   // The formation-change actor: 8 observation values, 2 Gaussian means, 64-64 hidden.
-  proto::ModelSpec spec;
-  spec.set_obs_dim(8);
-  spec.set_state_dim(72);
-  spec.set_action_dim(2);
-  spec.set_discrete_actions(false);
-  spec.add_hidden_sizes(64);
-  spec.add_hidden_sizes(64);
-  spec.set_activation("relu");
-  spec.set_feature_norm(true);
+  const proto::ModelSpec spec = nn::MlpSpec(8, 72, 2, /*discrete=*/false, {64, 64}, /*feature_norm=*/true);
   nn::Actor actor(spec);
   nn::Critic critic(spec);
   const nn::EigenPolicy eigen = nn::EigenPolicy::FromSnapshot(nn::ToSnapshot(actor, critic, spec));

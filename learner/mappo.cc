@@ -10,6 +10,7 @@
 #include "learner/augment.h"
 #include "learner/gae.h"
 #include "learner/ppo_terms.h"
+#include "nn/model_spec.h"
 #include "nn/networks.h"
 
 namespace pse::learner {
@@ -51,21 +52,12 @@ void SetLearnerThreads(int threads) {
 }
 
 proto::ModelSpec MakeModelSpec(const proto::ExperimentConfig& config, const sim::TaskSpec& spec) {
-  proto::ModelSpec m;
-  m.set_obs_dim(static_cast<uint32_t>(spec.obs_dim));
-  m.set_state_dim(static_cast<uint32_t>(spec.state_dim));
   const bool discrete = spec.action.num_actions > 0;
-  m.set_discrete_actions(discrete);
-  m.set_action_dim(static_cast<uint32_t>(discrete ? spec.action.num_actions : spec.action.dim));
+  std::vector<int> hidden(config.mappo().hidden_sizes().begin(), config.mappo().hidden_sizes().end());
+  if (hidden.empty()) hidden = {64, 64};
+  proto::ModelSpec m = nn::MlpSpec(spec.obs_dim, spec.state_dim, discrete ? spec.action.num_actions : spec.action.dim,
+                                   discrete, hidden, config.mappo().use_feature_norm());
   m.set_num_agents(static_cast<uint32_t>(spec.num_agents));
-  if (config.mappo().hidden_sizes_size() == 0) {
-    m.add_hidden_sizes(64);
-    m.add_hidden_sizes(64);
-  } else {
-    for (uint32_t h : config.mappo().hidden_sizes()) m.add_hidden_sizes(h);
-  }
-  m.set_activation("relu");
-  m.set_feature_norm(config.mappo().use_feature_norm());
   return m;
 }
 
@@ -77,6 +69,7 @@ struct MappoLearner::Impl {
   nn::Critic critic{nullptr};
   std::unique_ptr<torch::optim::Adam> actor_opt, critic_opt;
   ValueNormalizer value_norm;
+  ValueNormalizer reward_norm;  // Only its standard deviation is used (rewards are scaled, not shifted).
   uint64_t iteration = 0;
   bool discrete = true;
 
@@ -138,7 +131,12 @@ UpdateStats MappoLearner::Update(const RolloutBatch& b, const symmetry::Lambdas&
   Eigen::VectorXf agent_values(S * N), agent_next(E * N);
   for (int r = 0; r < S * N; ++r) agent_values(r) = state_values(r / N);
   for (int r = 0; r < E * N; ++r) agent_next(r) = next_values(r / N);
-  const Eigen::VectorXf adv = ComputeGae(b.rewards, agent_values, b.dones, agent_next, T, E, N, m.cfg.gamma(),
+  Eigen::VectorXf rewards = b.rewards;
+  if (m.cfg.use_reward_norm()) {
+    m.reward_norm.Update(rewards);
+    rewards /= static_cast<float>(m.reward_norm.stddev());
+  }
+  const Eigen::VectorXf adv = ComputeGae(rewards, agent_values, b.dones, agent_next, T, E, N, m.cfg.gamma(),
                                          m.cfg.gae_lambda());
   Eigen::VectorXf returns = adv + agent_values;
   if (value_norm) {
@@ -286,6 +284,7 @@ void MappoLearner::Save(proto::Checkpoint* c) const {
   c->set_optimizer_archive(bytes.str());
   c->clear_value_norm_state();
   for (double v : impl_->value_norm.State()) c->add_value_norm_state(v);
+  for (double v : impl_->reward_norm.State()) c->add_value_norm_state(v);
 }
 
 void MappoLearner::Load(const proto::Checkpoint& c) {
@@ -302,7 +301,10 @@ void MappoLearner::Load(const proto::Checkpoint& c) {
   } catch (const c10::Error& e) {
     throw Error(std::string("checkpoint: optimiser state does not load: ") + e.what_without_backtrace());
   }
-  impl_->value_norm.SetState(std::vector<double>(c.value_norm_state().begin(), c.value_norm_state().end()));
+  if (c.value_norm_state_size() != 6) throw Error("checkpoint: normaliser state needs 6 values");
+  const auto& n = c.value_norm_state();
+  impl_->value_norm.SetState({n.Get(0), n.Get(1), n.Get(2)});
+  impl_->reward_norm.SetState({n.Get(3), n.Get(4), n.Get(5)});
 }
 
 }  // namespace pse::learner

@@ -5,6 +5,7 @@
 #include "learner/mappo.h"
 #include "learner/rollout.h"
 #include "nn/eigen_policy.h"
+#include "nn/model_spec.h"
 #include "nn/networks.h"
 #include "sim/make_env.h"
 
@@ -12,16 +13,7 @@ namespace pse {
 namespace {
 
 proto::ModelSpec Spec(bool discrete, bool feature_norm) {
-  proto::ModelSpec m;
-  m.set_obs_dim(14);
-  m.set_state_dim(18);
-  m.set_discrete_actions(discrete);
-  m.set_action_dim(discrete ? 5 : 2);
-  m.add_hidden_sizes(64);
-  m.add_hidden_sizes(32);
-  m.set_activation("relu");
-  m.set_feature_norm(feature_norm);
-  return m;
+  return nn::MlpSpec(14, 18, discrete ? 5 : 2, discrete, {64, 32}, feature_norm);
 }
 
 // Non-trivial weights everywhere (LayerNorm gains and biases included).
@@ -100,6 +92,7 @@ TEST(MappoLearnerTest, CheckpointRoundTripContinuesIdentically) {
   config.set_algorithm(proto::MAPPO);
   config.mutable_mappo()->set_ppo_epochs(2);
   config.mutable_mappo()->add_hidden_sizes(16);
+  config.mutable_mappo()->set_use_reward_norm(true);  // Its state must round-trip too.
   learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
   learner::MappoLearner a(config, collector.spec());
   std::mt19937_64 rng(9);

@@ -2,6 +2,7 @@
 
 #include "learner/augment.h"
 #include "learner/ppo_terms.h"
+#include "nn/model_spec.h"
 #include "nn/networks.h"
 #include "sim/make_env.h"
 
@@ -71,15 +72,9 @@ TEST(PpoTermsTest, GaussianConsistencyIsTheClosedFormKl) {
 TEST(PpoTermsTest, GradientsReachEveryParameterThroughTheConsistencyLoss) {
   for (proto::Task task : {proto::NAVIGATION, proto::FORMATION_CHANGE}) {
     const sim::TaskSpec spec = sim::MakeTask(task)->spec();
-    proto::ModelSpec m;
-    m.set_obs_dim(spec.obs_dim);
-    m.set_state_dim(spec.state_dim);
-    m.set_discrete_actions(spec.action.num_actions > 0);
-    m.set_action_dim(spec.action.num_actions > 0 ? spec.action.num_actions : spec.action.dim);
-    m.add_hidden_sizes(16);
-    m.add_hidden_sizes(16);
-    m.set_activation("relu");
-    m.set_feature_norm(true);
+    const bool discrete = spec.action.num_actions > 0;
+    const proto::ModelSpec m = nn::MlpSpec(spec.obs_dim, spec.state_dim, discrete ? spec.action.num_actions : spec.action.dim,
+                                           discrete, {16, 16}, /*feature_norm=*/true);
     nn::Actor actor(m);
     nn::Critic critic(m);
     torch::manual_seed(2);
