@@ -54,7 +54,11 @@ RUN_DIR ?= runs/formation_change
 run: build
 	$(PSE) config check configs/formation_change.pbtxt --quiet
 	$(PSE) quantify --config configs/formation_change.pbtxt
-	$(PSE) train --config configs/formation_change.pbtxt --out $(RUN_DIR) $$([ -d $(RUN_DIR)/checkpoints ] && ls $(RUN_DIR)/checkpoints | grep -q ckpt && echo --resume)
+	if ls $(RUN_DIR)/checkpoints/ckpt-*.pb > /dev/null 2>&1; then \
+	  $(PSE) train --config configs/formation_change.pbtxt --resume $(RUN_DIR); \
+	else \
+	  $(PSE) train --config configs/formation_change.pbtxt --out $(RUN_DIR); \
+	fi
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)

@@ -29,7 +29,7 @@ int Train(const Args& args) {
               "environments (env.num_envs) stepped with the Eigen policy, then one update per\n"
               "iteration. Prints progress every few seconds, writes OUT/train.csv (one row per\n"
               "iteration) and checkpoints to OUT/checkpoints every services.checkpoint_every\n"
-              "iterations. --resume continues from the newest checkpoint and gives the same\n"
+              "iterations. --resume DIR continues from DIR's newest checkpoint and gives the same\n"
               "results as an uninterrupted run (same seed, same --threads). D for the pse\n"
               "variant is estimated in process from paired rollouts unless --d is given.");
   flags.String("config", "", "experiment config (required)")
@@ -38,7 +38,7 @@ int Train(const Args& args) {
       .Int("steps", 0, "environment-step budget (overrides total_env_steps)")
       .Int("seed", -1, "seed (overrides the config)")
       .String("out", "runs/train", "output folder")
-      .Bool("resume", "continue from the newest checkpoint in OUT")
+      .String("resume", "", "DIR: continue the run in DIR from its newest checkpoint (DIR is then the output folder)")
       .Double("d", -1, "use this symmetry degree instead of estimating it")
       .Int("d-samples", 100, "paired rollouts for the in-process D estimate")
       .Int("threads", 2, "LibTorch threads")
@@ -59,7 +59,10 @@ int Train(const Args& args) {
   }
   if (flags.WasSet("seed")) c.set_seed(static_cast<uint64_t>(flags.GetInt("seed")));
   options.out_dir = flags.GetString("out");
-  options.resume = flags.GetBool("resume");
+  if (!flags.GetString("resume").empty()) {
+    options.resume = true;
+    options.out_dir = flags.GetString("resume");
+  }
   options.threads = static_cast<int>(flags.GetInt("threads"));
   options.quiet = flags.GetBool("quiet");
   std::unique_ptr<learner::SymmetrySource> d;

@@ -185,7 +185,7 @@ TEST(PseCliTest, TrainWritesCsvAndCheckpointsAndResumes) {
   EXPECT_NE(first.output.find("[train] it 4 |"), std::string::npos) << first.output;
   EXPECT_TRUE(std::filesystem::exists(out + "/train.csv"));
   EXPECT_TRUE(std::filesystem::exists(out + "/checkpoints/ckpt-00000004.pb"));
-  const Outcome again = RunPse({"train", "--config", config, "--steps", "300", "--out", out, "--d", "0.9", "--resume"});
+  const Outcome again = RunPse({"train", "--config", config, "--steps", "300", "--d", "0.9", "--resume", out});
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_NE(again.output.find("resumed from"), std::string::npos) << again.output;
   EXPECT_NE(again.output.find("6 iterations"), std::string::npos) << again.output;

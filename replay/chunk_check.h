@@ -1,0 +1,39 @@
+// Validation of trajectory chunks arriving at the replay service: a chunk of
+// another run or task, with arrays that do not match its declared sizes or the
+// task's, with NaN or infinite values, or with out-of-range actions is
+// rejected with a reason (counted by the service) instead of reaching a learner.
+// Pure functions; thread-safe.
+#pragma once
+
+#include <string>
+
+#include "proto/config.pb.h"
+#include "proto/trajectory.pb.h"
+#include "sim/task.h"
+
+namespace pse::replay {
+
+// What every chunk of a run must look like.
+struct ChunkSpec {
+  std::string run_id;
+  proto::Task task = proto::TASK_UNSPECIFIED;
+  int agents = 0, obs_dim = 0, state_dim = 0, action_dim = 0;
+  int num_actions = 0;  // Discrete: indices must be in [0, num_actions); 0 = continuous.
+};
+
+ChunkSpec ChunkSpecFor(const std::string& run_id, const sim::TaskSpec& task);
+
+// Why a chunk is rejected (the `reason` label of the service's drop counter).
+namespace reject {
+inline constexpr const char* kForeignRun = "foreign_run";
+inline constexpr const char* kUnknownTask = "unknown_task";
+inline constexpr const char* kBadShape = "bad_shape";
+inline constexpr const char* kNonFinite = "non_finite";
+inline constexpr const char* kBadAction = "bad_action";
+}  // namespace reject
+
+// Empty if the chunk is acceptable; otherwise a reject:: reason, with a
+// human-readable explanation in *detail.
+std::string CheckChunk(const proto::TrajectoryChunk& chunk, const ChunkSpec& spec, std::string* detail);
+
+}  // namespace pse::replay

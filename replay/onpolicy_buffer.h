@@ -1,0 +1,58 @@
+// The replay service's store for on-policy learners: a FIFO of fresh chunks.
+// A chunk produced by a policy more than `max_policy_lag` versions behind the
+// learner is dropped (and counted) when it arrives or when a batch is taken;
+// accepted data is never lost otherwise. Thread-safe; Close() wakes waiters.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include "proto/trajectory.pb.h"
+
+namespace pse::replay {
+
+struct OnPolicyStats {
+  uint64_t inserted = 0;
+  uint64_t dropped_stale = 0;
+  uint64_t served_chunks = 0;
+  uint64_t size_chunks = 0;  // Now.
+  uint64_t size_steps = 0;   // Now.
+};
+
+class OnPolicyBuffer {
+ public:
+  explicit OnPolicyBuffer(uint32_t max_policy_lag) : max_lag_(max_policy_lag) {}
+
+  // Stores a validated chunk (false if it was already stale for `learner_version`).
+  bool Insert(proto::TrajectoryChunk chunk, uint64_t learner_version);
+
+  // Waits up to `timeout` until the fresh chunks add up to at least `min_steps`
+  // environment steps, then takes the oldest ones that do, in arrival order.
+  // nullopt on timeout or after Close().
+  std::optional<std::vector<proto::TrajectoryChunk>> TakeBatch(uint32_t min_steps, uint64_t learner_version,
+                                                               std::chrono::milliseconds timeout);
+
+  void Close();
+  OnPolicyStats stats() const;
+
+ private:
+  bool Stale(const proto::TrajectoryChunk& c, uint64_t learner_version) const {
+    return c.policy_version() + max_lag_ < learner_version;
+  }
+  void DropStaleLocked(uint64_t learner_version);
+
+  const uint32_t max_lag_;
+  mutable std::mutex mu_;
+  std::condition_variable changed_;
+  std::deque<proto::TrajectoryChunk> chunks_;
+  uint64_t steps_ = 0;
+  bool closed_ = false;
+  OnPolicyStats stats_;
+};
+
+}  // namespace pse::replay

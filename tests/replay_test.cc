@@ -1,0 +1,143 @@
+// Replay-side pieces: chunk validation, the on-policy FIFO, chunk <-> batch.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "core/error.h"
+#include "learner/chunks.h"
+#include "replay/chunk_check.h"
+#include "replay/onpolicy_buffer.h"
+#include "sim/make_env.h"
+
+namespace pse {
+namespace {
+
+learner::RolloutBatch SmallBatch(int envs, int steps) {
+  std::mt19937_64 rng(3);
+  // Random actions through a real environment, packed as a batch.
+  learner::RolloutBatch b;
+  auto env = sim::MakeEnv(proto::NAVIGATION, sim::EnvOptions{});
+  const auto& spec = env->spec();
+  b.steps = steps;
+  b.envs = envs;
+  b.agents = spec.num_agents;
+  b.obs.resize(steps * envs * spec.num_agents, spec.obs_dim);
+  b.actions.resize(steps * envs * spec.num_agents, 1);
+  b.states.resize(steps * envs, spec.state_dim);
+  b.log_probs = Eigen::VectorXf::Constant(steps * envs * spec.num_agents, -1.6f);
+  b.rewards.resize(steps * envs * spec.num_agents);
+  b.dones.resize(steps * envs);
+  b.next_states.resize(envs, spec.state_dim);
+  for (int t = 0; t < steps; ++t)
+    for (int e = 0; e < envs; ++e) {
+      const int row = t * envs + e;
+      b.obs.middleRows(row * spec.num_agents, spec.num_agents) = env->Observations();
+      b.states.row(row) = env->State().transpose();
+      const Eigen::MatrixXf a = env->RandomActions(rng);
+      b.actions.middleRows(row * spec.num_agents, spec.num_agents) = a;
+      const auto r = env->Step(a);
+      b.rewards.segment(row * spec.num_agents, spec.num_agents) = r.rewards;
+      b.dones(row) = r.done ? 1.f : 0.f;
+    }
+  for (int e = 0; e < envs; ++e) b.next_states.row(e) = env->State().transpose();
+  return b;
+}
+
+learner::ChunkOrigin Origin() {
+  learner::ChunkOrigin o;
+  o.run_id = "r1";
+  o.actor_id = "actor-1";
+  o.policy_version = 7;
+  o.task = proto::NAVIGATION;
+  return o;
+}
+
+TEST(ChunksTest, BatchToChunksAndBackIsExact) {
+  const learner::RolloutBatch b = SmallBatch(3, 6);
+  const auto chunks = learner::ChunksFromBatch(b, Origin());
+  ASSERT_EQ(chunks.size(), 3u);
+  EXPECT_EQ(chunks[2].chunk_seq(), 2u);
+  EXPECT_EQ(chunks[1].num_steps(), 6u);
+  const learner::RolloutBatch back = learner::BatchFromChunks(chunks);
+  EXPECT_EQ(back.obs, b.obs);
+  EXPECT_EQ(back.states, b.states);
+  EXPECT_EQ(back.actions, b.actions);
+  EXPECT_EQ(back.rewards, b.rewards);
+  EXPECT_EQ(back.dones, b.dones);
+  EXPECT_EQ(back.next_states, b.next_states);
+  auto uneven = chunks;
+  uneven[1].mutable_rewards()->RemoveLast();
+  EXPECT_THROW(learner::BatchFromChunks(uneven), Error);
+}
+
+TEST(ChunkCheckTest, AcceptsGoodChunksAndNamesWhatIsWrongWithBadOnes) {
+  const auto spec = replay::ChunkSpecFor("r1", sim::MakeTask(proto::NAVIGATION)->spec());
+  const auto good = learner::ChunksFromBatch(SmallBatch(1, 4), Origin()).front();
+  std::string detail;
+  EXPECT_EQ(replay::CheckChunk(good, spec, &detail), "");
+  auto foreign = good;
+  foreign.set_run_id("r2");
+  EXPECT_EQ(replay::CheckChunk(foreign, spec, &detail), replay::reject::kForeignRun);
+  auto task = good;
+  task.set_task(proto::PREDATOR_PREY);
+  EXPECT_EQ(replay::CheckChunk(task, spec, &detail), replay::reject::kUnknownTask);
+  auto shape = good;
+  shape.mutable_observations()->RemoveLast();
+  EXPECT_EQ(replay::CheckChunk(shape, spec, &detail), replay::reject::kBadShape);
+  EXPECT_NE(detail.find("obs 14"), std::string::npos) << detail;
+  auto nan = good;
+  nan.set_rewards(2, std::nanf(""));
+  EXPECT_EQ(replay::CheckChunk(nan, spec, &detail), replay::reject::kNonFinite);
+  auto action = good;
+  action.set_actions(0, 7);
+  EXPECT_EQ(replay::CheckChunk(action, spec, &detail), replay::reject::kBadAction);
+}
+
+proto::TrajectoryChunk Chunk(uint64_t version, uint32_t steps, uint64_t seq) {
+  proto::TrajectoryChunk c;
+  c.set_policy_version(version);
+  c.set_num_steps(steps);
+  c.set_chunk_seq(seq);
+  return c;
+}
+
+TEST(OnPolicyBufferTest, ServesOldestFreshChunksAndDropsStaleOnes) {
+  replay::OnPolicyBuffer buffer(/*max_policy_lag=*/2);
+  EXPECT_TRUE(buffer.Insert(Chunk(5, 10, 0), 5));
+  EXPECT_TRUE(buffer.Insert(Chunk(5, 10, 1), 5));
+  EXPECT_FALSE(buffer.Insert(Chunk(1, 10, 2), 5));  // 4 versions behind: stale on arrival.
+  EXPECT_TRUE(buffer.Insert(Chunk(6, 10, 3), 6));
+  auto batch = buffer.TakeBatch(15, 6, std::chrono::milliseconds(100));
+  ASSERT_TRUE(batch.has_value());
+  ASSERT_EQ(batch->size(), 2u);  // 20 ≥ 15 steps, oldest first.
+  EXPECT_EQ((*batch)[0].chunk_seq(), 0u);
+  EXPECT_EQ((*batch)[1].chunk_seq(), 1u);
+  // The learner moved to version 9: the version-6 chunk is now stale.
+  EXPECT_FALSE(buffer.TakeBatch(5, 9, std::chrono::milliseconds(50)).has_value());
+  const auto stats = buffer.stats();
+  EXPECT_EQ(stats.inserted, 3u);
+  EXPECT_EQ(stats.dropped_stale, 2u);
+  EXPECT_EQ(stats.served_chunks, 2u);
+  EXPECT_EQ(stats.size_chunks, 0u);
+}
+
+TEST(OnPolicyBufferTest, TakeWaitsForDataAndCloseWakesIt) {
+  replay::OnPolicyBuffer buffer(4);
+  std::thread producer([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    buffer.Insert(Chunk(1, 25, 0), 1);
+  });
+  auto batch = buffer.TakeBatch(20, 1, std::chrono::milliseconds(5000));
+  producer.join();
+  ASSERT_TRUE(batch.has_value());
+  EXPECT_EQ(batch->size(), 1u);
+  std::thread closer([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    buffer.Close();
+  });
+  EXPECT_FALSE(buffer.TakeBatch(20, 1, std::chrono::milliseconds(5000)).has_value());
+  closer.join();
+}
+
+}  // namespace
+}  // namespace pse
