@@ -1,0 +1,66 @@
+#include "actor/actor_loop.h"
+
+#include <spdlog/spdlog.h>
+
+#include <numeric>
+
+#include "core/error.h"
+
+namespace pse::actor {
+
+ActorLoop::ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource* weights)
+    : options_(options),
+      sink_(sink),
+      weights_(weights),
+      collector_(options.task, options.env, options.num_envs, options.seed),
+      rng_(options.seed * 2654435761u + 11) {}
+
+void ActorLoop::PollWeights() {
+  std::optional<proto::WeightsSnapshot> snapshot = weights_->Poll();
+  if (!snapshot) return;
+  if (policy_ && snapshot->version() <= stats_.policy_version) return;  // Not newer.
+  const sim::TaskSpec& spec = collector_.spec();
+  try {
+    nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(*snapshot);
+    if (static_cast<int>(policy.spec().obs_dim()) != spec.obs_dim) {
+      throw Error("weights for observations of size " + std::to_string(policy.spec().obs_dim()) + ", the task has " +
+                  std::to_string(spec.obs_dim));
+    }
+    policy_ = std::move(policy);
+    stats_.policy_version = snapshot->version();
+  } catch (const Error& e) {
+    if (stats_.weights_rejected++ == 0) spdlog::warn("actor: ignoring weights version {}: {}", snapshot->version(), e.what());
+  }
+}
+
+bool ActorLoop::RunRound() {
+  PollWeights();
+  if (!policy_) return false;
+  learner::EpisodeStats episodes;
+  const learner::RolloutBatch batch = collector_.Collect(*policy_, options_.chunk_steps, rng_, &episodes);
+  learner::ChunkOrigin origin;
+  origin.run_id = options_.run_id;
+  origin.actor_id = options_.actor_id;
+  origin.first_chunk_seq = next_seq_;
+  origin.policy_version = stats_.policy_version;
+  origin.task = options_.task;
+  origin.level = options_.level;
+  origin.env_seed = options_.seed;
+  for (const auto& chunk : learner::ChunksFromBatch(batch, origin)) {
+    if (sink_->Send(chunk)) {
+      ++stats_.chunks_sent;
+    } else {
+      ++stats_.chunks_failed;
+    }
+  }
+  next_seq_ += static_cast<uint64_t>(batch.envs);
+  stats_.env_steps += static_cast<uint64_t>(batch.steps) * batch.envs;
+  stats_.episodes += episodes.returns.size();
+  if (!episodes.returns.empty()) {
+    stats_.last_mean_return =
+        std::accumulate(episodes.returns.begin(), episodes.returns.end(), 0.0) / episodes.returns.size();
+  }
+  return true;
+}
+
+}  // namespace pse::actor

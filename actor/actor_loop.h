@@ -1,0 +1,82 @@
+// The actor's work, without any transport: step environments with the newest
+// Eigen policy, cut the experience into one trajectory chunk per environment
+// and hand the chunks to a sink. New weights are swapped in between rounds and
+// never waited for once a first policy exists. The DDS service (later) plugs a
+// bus publisher and subscriber into the two interfaces; tests plug fakes.
+// Not thread-safe: one thread runs the loop.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+
+#include "learner/chunks.h"
+#include "learner/rollout.h"
+#include "nn/eigen_policy.h"
+#include "proto/trajectory.pb.h"
+#include "proto/weights.pb.h"
+
+namespace pse::actor {
+
+class ChunkSink {
+ public:
+  virtual ~ChunkSink() = default;
+  // False if the chunk could not be delivered (counted; the actor goes on).
+  virtual bool Send(const proto::TrajectoryChunk& chunk) = 0;
+};
+
+class WeightsSource {
+ public:
+  virtual ~WeightsSource() = default;
+  // The newest snapshot that arrived since the last call, if any; never blocks.
+  virtual std::optional<proto::WeightsSnapshot> Poll() = 0;
+};
+
+struct ActorOptions {
+  std::string run_id = "local";
+  std::string actor_id = "actor-0";
+  proto::Task task = proto::NAVIGATION;
+  sim::EnvOptions env;
+  double level = 0;
+  int num_envs = 4;
+  int chunk_steps = 25;  // Steps per chunk (the learner's rollout length).
+  uint64_t seed = 1;     // Environments get seed + index; actions their own stream.
+};
+
+struct ActorStats {
+  uint64_t env_steps = 0;
+  uint64_t chunks_sent = 0;
+  uint64_t chunks_failed = 0;
+  uint64_t episodes = 0;
+  double last_mean_return = 0;  // Over the episodes that ended in the last round.
+  uint64_t policy_version = 0;  // In use.
+  uint64_t weights_rejected = 0;  // Snapshots that did not load (wrong task, corrupt).
+};
+
+class ActorLoop {
+ public:
+  ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource* weights);
+
+  // Polls for weights, then, if a policy exists, steps every environment
+  // chunk_steps times and sends one chunk per environment. Returns false when
+  // there is no policy yet (nothing was stepped).
+  bool RunRound();
+
+  const ActorStats& stats() const { return stats_; }
+
+ private:
+  void PollWeights();
+
+  ActorOptions options_;
+  ChunkSink* sink_;
+  WeightsSource* weights_;
+  learner::RolloutCollector collector_;
+  std::optional<nn::EigenPolicy> policy_;
+  std::mt19937_64 rng_;
+  uint64_t next_seq_ = 0;
+  ActorStats stats_;
+};
+
+}  // namespace pse::actor
