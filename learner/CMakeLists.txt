@@ -4,4 +4,4 @@ pse_library(pse_rollout SRCS rollout.cc gae.cc augment.cc chunks.cc DEPS pse_sim
 pse_library(pse_mappo SRCS mappo.cc ppo_terms.cc DEPS pse_rollout pse_networks ${TORCH_LIBRARIES})
 target_compile_options(pse_mappo PRIVATE -Wno-unused-parameter)
 
-pse_library(pse_trainer SRCS trainer.cc symmetry_source.cc DEPS pse_mappo pse_quantify)
+pse_library(pse_trainer SRCS trainer.cc symmetry_source.cc checkpoint_files.cc DEPS pse_mappo pse_quantify)

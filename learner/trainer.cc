@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "learner/checkpoint_files.h"
 #include "learner/mappo.h"
 #include "learner/rollout.h"
 #include "nn/eigen_policy.h"
@@ -25,35 +26,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr size_t kReturnWindow = 100;
-
-std::string CheckpointName(uint64_t iteration) {
-  char name[64];
-  std::snprintf(name, sizeof(name), "ckpt-%08llu.pb", static_cast<unsigned long long>(iteration));
-  return name;
-}
-
-// The newest checkpoint file in `dir`, or "" if there is none.
-std::string NewestCheckpoint(const fs::path& dir) {
-  std::string newest;
-  if (!fs::exists(dir)) return newest;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("ckpt-", 0) == 0 && entry.path().extension() == ".pb" && name > fs::path(newest).filename().string()) {
-      newest = entry.path().string();
-    }
-  }
-  return newest;
-}
-
-void WriteAtomically(const fs::path& path, const std::string& bytes) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw Error("train: cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
-}
 
 // Keeps the CSV's header and the rows of iterations ≤ `iteration` (resume).
 void TruncateCsv(const fs::path& csv, uint64_t iteration) {
@@ -113,11 +85,9 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   std::deque<double> recent;
 
   if (options.resume) {
-    const std::string path = NewestCheckpoint(ckpt_dir);
+    const std::string path = NewestCheckpoint(ckpt_dir.string());
     if (path.empty()) throw Error("train: --resume: no checkpoint in " + ckpt_dir.string());
-    std::ifstream in(path, std::ios::binary);
-    proto::Checkpoint c;
-    if (!c.ParseFromIstream(&in)) throw Error("train: checkpoint " + path + " does not parse");
+    const proto::Checkpoint c = ReadCheckpoint(path);
     learner.Load(c);
     collector.Restore(c);
     std::istringstream rng_state(c.trainer_rng_state());
@@ -189,7 +159,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
       for (double r : recent) c.add_recent_returns(r);
       c.set_created_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(
                                 std::chrono::system_clock::now().time_since_epoch()).count());
-      WriteAtomically(ckpt_dir / CheckpointName(learner.iteration()), c.SerializeAsString());
+      WriteCheckpoint(ckpt_dir.string(), learner.iteration(), c);
     }
     if (!options.quiet && (last || std::chrono::duration<double>(Clock::now() - last_print).count() >= options.progress_period_s)) {
       last_print = Clock::now();
