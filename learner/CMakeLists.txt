@@ -5,3 +5,4 @@ pse_library(pse_mappo SRCS mappo.cc ppo_terms.cc DEPS pse_rollout pse_networks $
 target_compile_options(pse_mappo PRIVATE -Wno-unused-parameter)
 
 pse_library(pse_trainer SRCS trainer.cc symmetry_source.cc checkpoint_files.cc DEPS pse_mappo pse_quantify)
+pse_library(pse_learner_loop SRCS learner_loop.cc DEPS pse_trainer spdlog::spdlog)

@@ -1,0 +1,102 @@
+#include "learner/learner_loop.h"
+
+#include <spdlog/spdlog.h>
+
+#include <sstream>
+
+#include "core/error.h"
+#include "learner/checkpoint_files.h"
+#include "learner/chunks.h"
+#include "sim/make_env.h"
+
+namespace pse::learner {
+
+LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::string& checkpoint_dir, BatchSource* batches,
+                         WeightsSink* weights, SymmetryFeed* symmetry)
+    : config_(config),
+      checkpoint_dir_(checkpoint_dir),
+      batches_(batches),
+      weights_(weights),
+      symmetry_(symmetry),
+      rng_(config.seed() * 104729u + 3) {
+  const auto task = sim::MakeTask(config.task(), sim::EnvOptionsFromConfig(config));
+  learner_ = std::make_unique<MappoLearner>(config, task->spec());
+  const std::string newest = NewestCheckpoint(checkpoint_dir_);
+  if (!newest.empty()) {
+    const proto::Checkpoint c = ReadCheckpoint(newest);
+    learner_->Load(c);
+    std::istringstream rng(c.trainer_rng_state());
+    rng >> rng_;
+    resumed_ = true;
+    spdlog::info("learner: resumed from {} at version {}", newest, learner_->iteration());
+  }
+  Publish();
+}
+
+LearnerLoop::~LearnerLoop() = default;
+
+void LearnerLoop::Publish() {
+  if (!weights_->Publish(learner_->Snapshot())) spdlog::warn("learner: publishing weights version {} timed out", version());
+}
+
+void LearnerLoop::Checkpoint() {
+  proto::Checkpoint c;
+  *c.mutable_config() = config_;
+  learner_->Save(&c);
+  std::ostringstream rng;
+  rng << rng_;
+  c.set_trainer_rng_state(rng.str());
+  WriteCheckpoint(checkpoint_dir_, learner_->iteration(), c);
+}
+
+bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
+  if (auto e = symmetry_->Poll()) {
+    if (!estimate_) spdlog::info("learner: first symmetry estimate: D = {:.4f}", e->d_mean());
+    estimate_ = std::move(e);
+  }
+  const uint32_t min_steps = config_.mappo().rollout_steps() * config_.env().num_envs();
+  auto chunks = batches_->Next(min_steps, version(), timeout);
+  if (!chunks) return false;
+  RolloutBatch batch;
+  try {
+    batch = BatchFromChunks(*chunks);
+  } catch (const Error& e) {
+    if (stats_.batches_rejected++ == 0) spdlog::warn("learner: dropping a batch: {}", e.what());
+    return false;
+  }
+  symmetry::Lambdas lambdas;
+  if (estimate_) {
+    lambdas.augment = estimate_->lambda_augment();
+    lambdas.loss = estimate_->lambda_loss();
+    lambdas.partial_symmetry = estimate_->regime() != proto::C2_NONE;
+  } else {
+    symmetry::ScheduleParams p;
+    p.variant = config_.variant();
+    p.beta_augment = config_.symmetry().beta_augment();
+    p.beta_loss = config_.symmetry().beta_loss();
+    p.d_threshold = config_.symmetry().d_threshold();
+    p.se_coefficient = config_.symmetry().se_coefficient();
+    lambdas = symmetry::ComputeLambdas(p, config_.symmetry().fallback_d(), version());
+    if (stats_.iterations == 0) {
+      spdlog::info("learner: no symmetry estimate yet; using fallback D = {} (λ1 {:.3f}, λ2 {:.3f})",
+                   config_.symmetry().fallback_d(), lambdas.augment, lambdas.loss);
+    }
+  }
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    stats_.last_update = learner_->Update(batch, lambdas, rng_);
+  } catch (const Error& e) {
+    if (stats_.batches_rejected++ == 0) spdlog::warn("learner: dropping a batch: {}", e.what());
+    return false;
+  }
+  stats_.last_update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats_.lambda_augment = lambdas.augment;
+  stats_.lambda_loss = lambdas.loss;
+  stats_.using_fallback = !estimate_.has_value();
+  ++stats_.iterations;
+  Publish();
+  if (version() % std::max(1u, config_.services().checkpoint_every()) == 0) Checkpoint();
+  return true;
+}
+
+}  // namespace pse::learner

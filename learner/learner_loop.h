@@ -1,0 +1,85 @@
+// The learner service's work, without any transport: take a batch of chunks,
+// apply the MAPPO+PSE update with the newest λ, publish the new versioned
+// weights, checkpoint every K iterations, and resume from the newest
+// checkpoint when started again. The DDS service (later) plugs bus endpoints
+// into the three interfaces; tests plug fakes. Not thread-safe.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "learner/mappo.h"
+#include "proto/config.pb.h"
+#include "proto/symmetry.pb.h"
+#include "proto/trajectory.pb.h"
+#include "proto/weights.pb.h"
+
+namespace pse::learner {
+
+class BatchSource {
+ public:
+  virtual ~BatchSource() = default;
+  // Chunks adding up to at least `min_steps` env steps for a learner at
+  // `learner_version`, or nullopt after `timeout`.
+  virtual std::optional<std::vector<proto::TrajectoryChunk>> Next(uint32_t min_steps, uint64_t learner_version,
+                                                                  std::chrono::milliseconds timeout) = 0;
+};
+
+class WeightsSink {
+ public:
+  virtual ~WeightsSink() = default;
+  virtual bool Publish(const proto::WeightsSnapshot& weights) = 0;
+};
+
+class SymmetryFeed {
+ public:
+  virtual ~SymmetryFeed() = default;
+  // The newest estimate that arrived since the last call, if any; never blocks.
+  virtual std::optional<proto::SymmetryEstimate> Poll() = 0;
+};
+
+struct LearnerLoopStats {
+  uint64_t iterations = 0;        // Done by this process.
+  uint64_t batches_rejected = 0;  // Chunks that did not form a batch.
+  double lambda_augment = 0, lambda_loss = 0;  // In use.
+  bool using_fallback = true;     // No symmetry estimate yet.
+  double last_update_seconds = 0;
+  UpdateStats last_update;
+};
+
+class LearnerLoop {
+ public:
+  // Resumes from the newest checkpoint in `checkpoint_dir` if there is one,
+  // and publishes the current weights at once (actors start from them).
+  LearnerLoop(const proto::ExperimentConfig& config, const std::string& checkpoint_dir, BatchSource* batches,
+              WeightsSink* weights, SymmetryFeed* symmetry);
+  ~LearnerLoop();
+
+  // One iteration; false if no batch came within `timeout`.
+  bool RunIteration(std::chrono::milliseconds timeout);
+
+  uint64_t version() const { return learner_->iteration(); }
+  bool resumed() const { return resumed_; }
+  const LearnerLoopStats& stats() const { return stats_; }
+
+ private:
+  void Publish();
+  void Checkpoint();
+
+  proto::ExperimentConfig config_;
+  std::string checkpoint_dir_;
+  BatchSource* batches_;
+  WeightsSink* weights_;
+  SymmetryFeed* symmetry_;
+  std::unique_ptr<MappoLearner> learner_;
+  std::mt19937_64 rng_;
+  std::optional<proto::SymmetryEstimate> estimate_;
+  bool resumed_ = false;
+  LearnerLoopStats stats_;
+};
+
+}  // namespace pse::learner

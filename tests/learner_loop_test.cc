@@ -1,0 +1,116 @@
+// The learner loop with fakes: batches in, versioned weights out, checkpoints, resume.
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <filesystem>
+
+#include "actor/actor_loop.h"
+#include "core/config/config.h"
+#include "learner/learner_loop.h"
+#include "tests/util/test_util.h"
+
+namespace pse::learner {
+namespace {
+
+// Chunks come from a real actor loop fed with the learner's own weights.
+class Pipe : public BatchSource, public WeightsSink, public SymmetryFeed, public actor::ChunkSink {
+ public:
+  std::optional<std::vector<proto::TrajectoryChunk>> Next(uint32_t min_steps, uint64_t,
+                                                          std::chrono::milliseconds) override {
+    uint32_t steps = 0;
+    std::vector<proto::TrajectoryChunk> out;
+    while (steps < min_steps && !chunks.empty()) {
+      steps += chunks.front().num_steps();
+      out.push_back(chunks.front());
+      chunks.pop_front();
+    }
+    if (steps < min_steps) return std::nullopt;
+    return out;
+  }
+  bool Publish(const proto::WeightsSnapshot& w) override {
+    published.push_back(w.version());
+    latest = w;
+    return true;
+  }
+  std::optional<proto::SymmetryEstimate> Poll() override {
+    auto e = estimate;
+    estimate.reset();
+    return e;
+  }
+  bool Send(const proto::TrajectoryChunk& c) override {
+    chunks.push_back(c);
+    return true;
+  }
+  std::deque<proto::TrajectoryChunk> chunks;
+  std::vector<uint64_t> published;
+  std::optional<proto::WeightsSnapshot> latest;
+  std::optional<proto::SymmetryEstimate> estimate;
+};
+
+class ActorWeights : public actor::WeightsSource {
+ public:
+  explicit ActorWeights(Pipe* pipe) : pipe_(pipe) {}
+  std::optional<proto::WeightsSnapshot> Poll() override { return pipe_->latest; }
+
+ private:
+  Pipe* pipe_;
+};
+
+TEST(LearnerLoopTest, PublishesAVersionPerUpdateCheckpointsAndResumes) {
+  proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
+  const std::string dir = ::testing::TempDir() + "/learner-loop";
+  std::filesystem::remove_all(dir);
+  Pipe pipe;
+  ActorWeights actor_weights(&pipe);
+  actor::ActorOptions ao;
+  ao.run_id = config.run_id();
+  ao.task = config.task();
+  ao.num_envs = static_cast<int>(config.env().num_envs());
+  ao.chunk_steps = static_cast<int>(config.mappo().rollout_steps());
+  actor::ActorLoop actor(ao, &pipe, &actor_weights);
+  {
+    LearnerLoop loop(config, dir, &pipe, &pipe, &pipe);
+    EXPECT_FALSE(loop.resumed());
+    ASSERT_EQ(pipe.published, (std::vector<uint64_t>{0}));  // Weights at once, before any update.
+    EXPECT_FALSE(loop.RunIteration(std::chrono::milliseconds(10)));  // No data yet.
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_TRUE(actor.RunRound());
+      ASSERT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
+    }
+    EXPECT_EQ(pipe.published, (std::vector<uint64_t>{0, 1, 2, 3}));
+    EXPECT_TRUE(loop.stats().using_fallback);
+    proto::SymmetryEstimate e;
+    e.set_d_mean(0.9);
+    e.set_lambda_augment(0.25);
+    e.set_lambda_loss(0.5);
+    e.set_regime(proto::C1_PARTIAL);
+    pipe.estimate = e;
+    ASSERT_TRUE(actor.RunRound());
+    ASSERT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
+    EXPECT_FALSE(loop.stats().using_fallback);
+    EXPECT_EQ(loop.stats().lambda_loss, 0.5);
+    EXPECT_EQ(actor.stats().policy_version, 3u);  // The actor ran on what the learner published.
+  }
+  // tiny.pbtxt checkpoints every 2 iterations: the newest is version 4.
+  LearnerLoop restarted(config, dir, &pipe, &pipe, &pipe);
+  EXPECT_TRUE(restarted.resumed());
+  EXPECT_EQ(restarted.version(), 4u);
+  EXPECT_EQ(pipe.published.back(), 4u);
+}
+
+TEST(LearnerLoopTest, AMalformedBatchIsDroppedAndTheLearnerGoesOn) {
+  proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
+  const std::string dir = ::testing::TempDir() + "/learner-loop-bad";
+  std::filesystem::remove_all(dir);
+  Pipe pipe;
+  LearnerLoop loop(config, dir, &pipe, &pipe, &pipe);
+  proto::TrajectoryChunk bad;
+  bad.set_num_steps(100);  // Claims steps, carries nothing.
+  pipe.chunks.push_back(bad);
+  EXPECT_FALSE(loop.RunIteration(std::chrono::milliseconds(10)));
+  EXPECT_EQ(loop.stats().batches_rejected, 1u);
+  EXPECT_EQ(loop.version(), 0u);
+}
+
+}  // namespace
+}  // namespace pse::learner
