@@ -13,7 +13,9 @@ ActorLoop::ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource
       sink_(sink),
       weights_(weights),
       collector_(options.task, options.env, options.num_envs, options.seed),
-      rng_(options.seed * 2654435761u + 11) {}
+      rng_(options.seed * 2654435761u + 11) {
+  collector_.set_record_start_states(options.record_sim_states);
+}
 
 void ActorLoop::PollWeights() {
   std::optional<proto::WeightsSnapshot> snapshot = weights_->Poll();

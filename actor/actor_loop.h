@@ -43,6 +43,7 @@ struct ActorOptions {
   int num_envs = 4;
   int chunk_steps = 25;  // Steps per chunk (the learner's rollout length).
   uint64_t seed = 1;     // Environments get seed + index; actions their own stream.
+  bool record_sim_states = true;  // Each chunk carries its environment's state before step 0.
 };
 
 struct ActorStats {

@@ -6,3 +6,5 @@ target_compile_options(pse_mappo PRIVATE -Wno-unused-parameter)
 
 pse_library(pse_trainer SRCS trainer.cc symmetry_source.cc checkpoint_files.cc DEPS pse_mappo pse_quantify)
 pse_library(pse_learner_loop SRCS learner_loop.cc DEPS pse_trainer spdlog::spdlog)
+pse_library(pse_learner_service SRCS learner_service.cc DEPS pse_learner_loop pse_core)
+pse_executable(pse-learner SRCS main.cc DEPS pse_learner_service)

@@ -43,6 +43,11 @@ std::vector<proto::TrajectoryChunk> ChunksFromBatch(const RolloutBatch& b, const
       c.add_dones(b.dones(row) > 0.5f);
     }
     Append(c.mutable_next_state(), ns.row(e).data(), state);
+    if (static_cast<int>(b.start_states.size()) == E) {
+      proto::SavedSimState* saved = c.add_sim_states();
+      saved->set_step(0);
+      saved->set_data(b.start_states[static_cast<size_t>(e)].SerializeAsString());
+    }
   }
   return chunks;
 }

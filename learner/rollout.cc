@@ -37,6 +37,9 @@ RolloutBatch RolloutCollector::Collect(const nn::EigenPolicy& policy, int steps,
   b.rewards.resize(steps * E * N);
   b.dones.resize(steps * E);
   b.next_states.resize(E, s.state_dim);
+  if (record_start_states_) {
+    for (const auto& env : envs_) b.start_states.push_back(env->Save());
+  }
   Eigen::MatrixXf obs;
   Eigen::VectorXf state;
   for (int t = 0; t < steps; ++t) {

@@ -28,6 +28,7 @@ struct RolloutBatch {
   Eigen::VectorXf rewards;      // T·E·N.
   Eigen::VectorXf dones;        // T·E, 1 where the episode ended after step t.
   Eigen::MatrixXf next_states;  // E × state_dim: the states after the last step.
+  std::vector<proto::SimStateData> start_states;  // Per env, before step 0 (if recorded).
 
   int samples() const { return steps * envs * agents; }
 };
@@ -47,6 +48,10 @@ class RolloutCollector {
   // Steps every environment `steps` times with `policy`.
   RolloutBatch Collect(const nn::EigenPolicy& policy, int steps, std::mt19937_64& rng, EpisodeStats* stats);
 
+  // Also save each environment's exact state before a rollout (for the
+  // quantifier, which replays (s, a) pairs from the trajectory stream).
+  void set_record_start_states(bool on) { record_start_states_ = on; }
+
   const sim::TaskSpec& spec() const { return envs_.front()->spec(); }
   int num_envs() const { return static_cast<int>(envs_.size()); }
 
@@ -60,6 +65,7 @@ class RolloutCollector {
   std::vector<double> running_return_;
   std::vector<uint64_t> episodes_;
   uint64_t seed_;
+  bool record_start_states_ = false;
 };
 
 }  // namespace pse::learner

@@ -1,2 +1,4 @@
-# The replay service's parts (the service itself comes with the distributed-service issue).
+# The replay service: its parts, the service loop, and the pse-replay binary.
 pse_library(pse_replay SRCS chunk_check.cc onpolicy_buffer.cc DEPS pse_sim Threads::Threads)
+pse_library(pse_replay_service SRCS replay_service.cc DEPS pse_replay pse_core)
+pse_executable(pse-replay SRCS main.cc DEPS pse_replay_service)

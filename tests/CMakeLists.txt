@@ -1,6 +1,6 @@
 # GoogleTest unit tests here; multi-process tests in integration/.
 
-add_library(pse_test_util STATIC util/test_util.cc util/messages.cc util/http_get.cc)
+add_library(pse_test_util STATIC util/test_util.cc util/messages.cc)
 target_include_directories(pse_test_util PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 target_link_libraries(pse_test_util PUBLIC pse_core pse_bench GTest::gtest)
 target_compile_definitions(pse_test_util PRIVATE PSE_DEFAULT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,7 +5,7 @@
 
 #include "core/bus_metrics.h"
 #include "core/error.h"
-#include "tests/util/http_get.h"
+#include "core/http_get.h"
 
 namespace pse {
 namespace {
@@ -21,7 +21,7 @@ TEST(MetricsTest, PortZeroPicksAFreePortAndServesRegistryAndBusStats) {
   stats->RecordSent("pse_weights", 3);
   server.Add(std::make_shared<BusMetrics>(stats));
 
-  const std::string body = testing::HttpGet("127.0.0.1", server.port(), "/metrics");
+  const std::string body = HttpGet("127.0.0.1", server.port(), "/metrics");
   EXPECT_NE(body.find("pse_test_things_total 5"), std::string::npos) << body;
   EXPECT_NE(body.find("pse_bus_dropped_total{topic=\"pse_trajectories\",reason=\"parse_error\"} 2"),
             std::string::npos)

@@ -1,4 +1,4 @@
-#include "tests/util/http_get.h"
+#include "core/http_get.h"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -6,7 +6,9 @@
 #include <sys/time.h>
 #include <unistd.h>
 
-namespace pse::testing {
+#include <cstdlib>
+
+namespace pse {
 
 std::string HttpGet(const std::string& host, uint16_t port, const std::string& path) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -36,4 +38,18 @@ std::string HttpGet(const std::string& host, uint16_t port, const std::string& p
   return body == std::string::npos ? "" : response.substr(body + 4);
 }
 
-}  // namespace pse::testing
+std::optional<double> PrometheusValue(const std::string& body, const std::string& series) {
+  size_t at = 0;
+  while ((at = body.find(series, at)) != std::string::npos) {
+    const bool line_start = at == 0 || body[at - 1] == '\n';
+    const size_t after = at + series.size();
+    if (line_start && after < body.size() && (body[after] == ' ' || body[after] == '{')) {
+      const size_t space = body.find(' ', after);
+      if (space != std::string::npos) return std::strtod(body.c_str() + space + 1, nullptr);
+    }
+    at = after;
+  }
+  return std::nullopt;
+}
+
+}  // namespace pse

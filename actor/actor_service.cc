@@ -1,0 +1,126 @@
+#include "actor/actor_service.h"
+
+#include <prometheus/counter.h>
+#include <prometheus/gauge.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+
+#include "actor/actor_loop.h"
+#include "core/bus/publisher.h"
+#include "core/bus/subscriber.h"
+#include "core/bus/topics.h"
+#include "sim/make_env.h"
+
+namespace pse::actor {
+namespace {
+
+class BusChunkSink : public ChunkSink {
+ public:
+  explicit BusChunkSink(bus::Participant& p) : publisher_(p, bus::topics::kTrajectories) {}
+  bool Send(const proto::TrajectoryChunk& chunk) override { return publisher_.Publish(chunk); }
+
+ private:
+  bus::Publisher<proto::TrajectoryChunk> publisher_;
+};
+
+class BusWeightsSource : public WeightsSource {
+ public:
+  explicit BusWeightsSource(bus::Participant& p) : subscriber_(p, bus::topics::kWeights) {}
+  std::optional<proto::WeightsSnapshot> Poll() override {
+    auto w = subscriber_.TakeLatest(std::chrono::milliseconds(0));
+    if (w) newest_seen_ = std::max(newest_seen_, w->version());
+    return w;
+  }
+  // Blocks up to `ms` for the first weights (before them there is nothing to run).
+  std::optional<proto::WeightsSnapshot> Wait(int ms) {
+    auto w = subscriber_.TakeLatest(std::chrono::milliseconds(ms));
+    if (w) newest_seen_ = std::max(newest_seen_, w->version());
+    return w;
+  }
+  uint64_t newest_seen() const { return newest_seen_; }
+
+ private:
+  bus::Subscriber<proto::WeightsSnapshot> subscriber_;
+  uint64_t newest_seen_ = 0;
+};
+
+// Hands a pre-fetched snapshot to the loop once, then reads the bus.
+class FirstThenBus : public WeightsSource {
+ public:
+  explicit FirstThenBus(BusWeightsSource* bus) : bus_(bus) {}
+  std::optional<proto::WeightsSnapshot> first;
+  std::optional<proto::WeightsSnapshot> Poll() override {
+    if (first) {
+      auto f = std::move(first);
+      first.reset();
+      return f;
+    }
+    return bus_->Poll();
+  }
+
+ private:
+  BusWeightsSource* bus_;
+};
+
+}  // namespace
+
+void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
+  const proto::ExperimentConfig& config = ctx.config();
+  if (actor_id.empty()) {
+    char host[256] = "host";
+    ::gethostname(host, sizeof(host) - 1);
+    actor_id = std::string(host) + "-" + std::to_string(::getpid());
+  }
+  const uint16_t base = static_cast<uint16_t>(config.services().actor_metrics_port());
+  ctx.StartMetrics(base == 0 ? 0 : static_cast<uint16_t>(base + index));
+  auto& registry = ctx.metrics().registry();
+  const prometheus::Labels labels{{"actor", actor_id}};
+  auto& steps = prometheus::BuildCounter().Name("pse_env_steps_total").Help("Environment steps.").Register(registry).Add(labels);
+  auto& rate = prometheus::BuildGauge().Name("pse_env_steps_per_second").Help("Environment steps per second.").Register(registry).Add(labels);
+  auto& ret = prometheus::BuildGauge().Name("pse_episode_return").Help("Mean team return of the last round's episodes.").Register(registry).Add(labels);
+  auto& version = prometheus::BuildGauge().Name("pse_policy_version").Help("Weights version in use.").Register(registry).Add(labels);
+  auto& lag = prometheus::BuildGauge().Name("pse_policy_lag").Help("Newest version seen minus version in use.").Register(registry).Add(labels);
+  auto& failed = prometheus::BuildCounter().Name("pse_actor_chunks_failed_total").Help("Chunks the bus did not take.").Register(registry).Add(labels);
+
+  ActorOptions options;
+  options.run_id = config.run_id();
+  options.actor_id = actor_id;
+  options.task = config.task();
+  options.env = sim::EnvOptionsFromConfig(config);
+  options.level = config.level();
+  options.num_envs = static_cast<int>(config.env().num_envs());
+  options.chunk_steps = static_cast<int>(config.mappo().rollout_steps());
+  options.seed = config.seed() + 1000003u * static_cast<uint64_t>(index + 1);
+  BusChunkSink sink(ctx.bus());
+  BusWeightsSource bus_weights(ctx.bus());
+  FirstThenBus weights(&bus_weights);
+  ActorLoop loop(options, &sink, &weights);
+  spdlog::info("actor {}: {} envs of {}, waiting for weights", actor_id, options.num_envs, sim::TaskName(options.task));
+  while (!ctx.stopping() && !weights.first) weights.first = bus_weights.Wait(200);
+
+  uint64_t last_steps = 0, last_failed = 0;
+  auto last_time = std::chrono::steady_clock::now();
+  while (!ctx.stopping()) {
+    if (!loop.RunRound()) {
+      ctx.SleepFor(50);
+      continue;
+    }
+    const ActorStats& s = loop.stats();
+    steps.Increment(static_cast<double>(s.env_steps - last_steps));
+    failed.Increment(static_cast<double>(s.chunks_failed - last_failed));
+    last_steps = s.env_steps;
+    last_failed = s.chunks_failed;
+    const auto now = std::chrono::steady_clock::now();
+    const double dt = std::chrono::duration<double>(now - last_time).count();
+    if (dt > 0) rate.Set(options.chunk_steps * options.num_envs / dt);
+    last_time = now;
+    ret.Set(s.last_mean_return);
+    version.Set(static_cast<double>(s.policy_version));
+    lag.Set(static_cast<double>(std::max(bus_weights.newest_seen(), s.policy_version) - s.policy_version));
+  }
+  spdlog::info("actor {}: stopping after {} env steps", actor_id, loop.stats().env_steps);
+}
+
+}  // namespace pse::actor

@@ -1,0 +1,114 @@
+#include "learner/learner_service.h"
+
+#include <prometheus/gauge.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+
+#include "core/bus/publisher.h"
+#include "core/bus/subscriber.h"
+#include "core/bus/topics.h"
+#include "learner/learner_loop.h"
+
+namespace pse::learner {
+namespace {
+
+using std::chrono::milliseconds;
+
+class BusBatches : public BatchSource {
+ public:
+  BusBatches(bus::Participant& p, std::string learner_id)
+      : id_(std::move(learner_id)), requests_(p, bus::topics::kSampleRequests), batches_(p, bus::topics::kSampleBatches) {}
+
+  std::optional<std::vector<proto::TrajectoryChunk>> Next(uint32_t min_steps, uint64_t version,
+                                                          milliseconds timeout) override {
+    proto::SampleRequest request;
+    request.set_learner_id(id_);
+    request.set_request_id(++request_id_);
+    request.set_min_steps(min_steps);
+    request.set_learner_version(version);
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    auto next_send = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (std::chrono::steady_clock::now() >= next_send) {  // Re-ask now and then: a replay may have restarted.
+        if (!requests_.Publish(request)) spdlog::warn("learner: sample request timed out on the bus");
+        next_send = std::chrono::steady_clock::now() + milliseconds(1000);
+      }
+      for (auto& b : batches_.Take(milliseconds(20))) {
+        if (b.learner_id() != id_ || b.request_id() != request_id_) continue;  // Another learner's, or stale.
+        std::vector<proto::TrajectoryChunk> chunks(b.chunks().begin(), b.chunks().end());
+        return chunks;
+      }
+    }
+    return std::nullopt;
+  }
+
+ private:
+  std::string id_;
+  uint64_t request_id_ = 0;
+  bus::Publisher<proto::SampleRequest> requests_;
+  bus::Subscriber<proto::SampleBatch> batches_;
+};
+
+class BusWeights : public WeightsSink {
+ public:
+  BusWeights(bus::Participant& p, std::string run_id) : run_id_(std::move(run_id)), publisher_(p, bus::topics::kWeights) {}
+  bool Publish(const proto::WeightsSnapshot& w) override {
+    proto::WeightsSnapshot out = w;
+    out.set_run_id(run_id_);
+    out.set_created_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                std::chrono::system_clock::now().time_since_epoch()).count());
+    return publisher_.Publish(out);
+  }
+
+ private:
+  std::string run_id_;
+  bus::Publisher<proto::WeightsSnapshot> publisher_;
+};
+
+class BusSymmetry : public SymmetryFeed {
+ public:
+  explicit BusSymmetry(bus::Participant& p) : subscriber_(p, bus::topics::kSymmetry) {}
+  std::optional<proto::SymmetryEstimate> Poll() override { return subscriber_.TakeLatest(milliseconds(0)); }
+
+ private:
+  bus::Subscriber<proto::SymmetryEstimate> subscriber_;
+};
+
+}  // namespace
+
+void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir) {
+  const proto::ExperimentConfig& config = ctx.config();
+  ctx.StartMetrics(static_cast<uint16_t>(config.services().learner_metrics_port()));
+  auto& registry = ctx.metrics().registry();
+  auto& iteration = prometheus::BuildGauge().Name("pse_learner_iteration").Help("Updates done (the weights version).").Register(registry).Add({});
+  auto& loss = prometheus::BuildGauge().Name("pse_learner_loss").Help("Losses of the last update.").Register(registry);
+  auto& update_s = prometheus::BuildGauge().Name("pse_learner_update_seconds").Help("Duration of the last update.").Register(registry).Add({});
+  auto& rate = prometheus::BuildGauge().Name("pse_learner_samples_per_second").Help("Agent samples per second of update.").Register(registry).Add({});
+  auto& lambda = prometheus::BuildGauge().Name("pse_learner_lambda").Help("PSE coefficient in use.").Register(registry);
+
+  BusBatches batches(ctx.bus(), "learner-" + std::to_string(::getpid()));
+  BusWeights weights(ctx.bus(), config.run_id());
+  BusSymmetry symmetry(ctx.bus());
+  LearnerLoop loop(config, checkpoint_dir, &batches, &weights, &symmetry);
+  spdlog::info("learner: {} at version {}, checkpoints in {}", loop.resumed() ? "resumed" : "starting", loop.version(),
+               checkpoint_dir);
+  while (!ctx.stopping()) {
+    if (!loop.RunIteration(milliseconds(500))) continue;
+    const LearnerLoopStats& s = loop.stats();
+    iteration.Set(static_cast<double>(loop.version()));
+    loss.Add({{"term", "policy"}}).Set(s.last_update.policy_loss);
+    loss.Add({{"term", "value"}}).Set(s.last_update.value_loss);
+    loss.Add({{"term", "entropy"}}).Set(s.last_update.entropy);
+    loss.Add({{"term", "s_pi"}}).Set(s.last_update.consistency_policy);
+    loss.Add({{"term", "s_v"}}).Set(s.last_update.consistency_value);
+    update_s.Set(s.last_update_seconds);
+    if (s.last_update_seconds > 0) rate.Set(s.last_update.samples / s.last_update_seconds);
+    lambda.Add({{"schedule", "augment"}}).Set(s.lambda_augment);
+    lambda.Add({{"schedule", "loss"}}).Set(s.lambda_loss);
+  }
+  spdlog::info("learner: stopping at version {}", loop.version());
+}
+
+}  // namespace pse::learner

@@ -1,0 +1,21 @@
+// pse-learner: the learner service (learner/learner_service.h).
+#include <cstdio>
+
+#include "learner/learner_service.h"
+
+int main(int argc, char** argv) {
+  try {
+    pse::Flags flags("pse-learner --config FILE [--checkpoint-dir DIR]",
+                     "Trains on batches from the replay service and publishes versioned weights.");
+    flags.String("checkpoint-dir", "", "checkpoint folder (default: services.checkpoint_dir/RUN)");
+    pse::ServiceContext ctx("learner", std::vector<std::string>(argv + 1, argv + argc), flags);
+    if (ctx.help_shown()) return 0;
+    std::string dir = ctx.flags().GetString("checkpoint-dir");
+    if (dir.empty()) dir = ctx.config().services().checkpoint_dir() + "/" + ctx.config().run_id();
+    pse::learner::RunLearnerService(ctx, dir);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pse-learner: %s\n", e.what());
+    return 1;
+  }
+}

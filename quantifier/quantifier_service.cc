@@ -1,0 +1,168 @@
+#include "quantifier/quantifier_service.h"
+
+#include <prometheus/counter.h>
+#include <prometheus/gauge.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <random>
+
+#include "core/bus/publisher.h"
+#include "core/bus/subscriber.h"
+#include "core/bus/topics.h"
+#include "quantifier/estimator.h"
+#include "sim/make_env.h"
+#include "symmetry/schedule.h"
+
+namespace pse::quantifier {
+namespace {
+
+using std::chrono::milliseconds;
+
+struct Sample {
+  proto::SimStateData state;
+  std::vector<Eigen::MatrixXf> actions;
+};
+
+// The first `horizon` joint actions of a chunk, or none if it is too short.
+std::vector<Eigen::MatrixXf> ChunkActions(const proto::TrajectoryChunk& c, int horizon) {
+  std::vector<Eigen::MatrixXf> out;
+  const int n = static_cast<int>(c.num_agents()), d = static_cast<int>(c.action_dim());
+  if (static_cast<int>(c.num_steps()) < horizon || c.actions_size() < horizon * n * d) return out;
+  for (int t = 0; t < horizon; ++t) {
+    Eigen::MatrixXf a(n, d);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < d; ++k) a(i, k) = c.actions((t * n + i) * d + k);
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+}  // namespace
+
+void RunQuantifierService(ServiceContext& ctx) {
+  const proto::ExperimentConfig& config = ctx.config();
+  ctx.StartMetrics(static_cast<uint16_t>(config.services().quantifier_metrics_port()));
+  auto& registry = ctx.metrics().registry();
+  auto& degree = prometheus::BuildGauge().Name("pse_symmetry_degree").Help("Windowed mean symmetry degree D (paper Eq. 3).").Register(registry);
+  auto& degree_std = prometheus::BuildGauge().Name("pse_symmetry_degree_std").Help("Spread of D over the window.").Register(registry).Add({});
+  auto& lambda = prometheus::BuildGauge().Name("pse_lambda").Help("PSE coefficients published.").Register(registry);
+  auto& bound = prometheus::BuildGauge().Name("pse_symmetry_bound").Help("Proposition-1 bound.").Register(registry).Add({});
+  auto& regime = prometheus::BuildGauge().Name("pse_symmetry_regime").Help("1 = partial symmetry (C1), 2 = none (C2).").Register(registry).Add({});
+  auto& evaluated = prometheus::BuildCounter().Name("pse_quantifier_samples_total").Help("(s, a) samples evaluated.").Register(registry).Add({});
+  auto& rejected = prometheus::BuildCounter().Name("pse_quantifier_rejected_total").Help("Samples that could not be replayed.").Register(registry);
+
+  const sim::EnvOptions env_options = sim::EnvOptionsFromConfig(config);
+  auto task = sim::MakeTask(config.task(), env_options);
+  PairedRollout pair(task, env_options);
+  const auto rotations = symmetry::NonIdentityRotations(task->spec().num_agents);
+  const int horizon = static_cast<int>(config.symmetry().horizon());
+  const size_t window = config.symmetry().window();
+  symmetry::ScheduleParams schedule;
+  schedule.variant = config.variant();
+  schedule.beta_augment = config.symmetry().beta_augment();
+  schedule.beta_loss = config.symmetry().beta_loss();
+  schedule.d_threshold = config.symmetry().d_threshold();
+  schedule.se_coefficient = config.symmetry().se_coefficient();
+
+  bus::Subscriber<proto::TrajectoryChunk> chunks(ctx.bus(), bus::topics::kTrajectories);
+  bus::Subscriber<proto::WeightsSnapshot> weights(ctx.bus(), bus::topics::kWeights);
+  bus::Publisher<proto::SymmetryEstimate> out(ctx.bus(), bus::topics::kSymmetry);
+  std::deque<Sample> pending;
+  std::array<std::deque<double>, 3> d_window;
+  std::deque<double> gaps, deltas;
+  std::mt19937_64 rng(config.seed() * 31337u + 7);
+  uint64_t k = 0, total = 0;
+  bool warned = false;
+  auto next_publish = std::chrono::steady_clock::now();
+  spdlog::info("quantifier: {} level {}, horizon {}, window {}", task->spec().name, config.level(), horizon, window);
+
+  while (!ctx.stopping()) {
+    chunks.TakeEach(milliseconds(5), 256, [&](const proto::TrajectoryChunk& c) {
+      if (c.sim_states_size() == 0 || c.sim_states(0).step() != 0) return;
+      Sample s;
+      if (!s.state.ParseFromString(c.sim_states(0).data())) {
+        rejected.Add({{"reason", "bad_state"}}).Increment();
+        return;
+      }
+      s.actions = ChunkActions(c, horizon);
+      if (s.actions.empty()) return;
+      pending.push_back(std::move(s));
+      if (pending.size() > 16) pending.pop_front();  // Keep the newest: never fall behind the stream.
+    });
+    if (auto w = weights.TakeLatest(milliseconds(0))) k = w->learner_iteration();
+    for (int n = 0; n < 2 && !pending.empty(); ++n) {
+      Sample s = std::move(pending.back());
+      pending.pop_back();
+      try {
+        for (size_t r = 0; r < rotations.size(); ++r) {
+          const PairOutcome o = pair.Evaluate(s.state, s.actions, rotations[r], rng(), rng());
+          d_window[r].push_back(o.d);
+          if (d_window[r].size() > window) d_window[r].pop_front();
+          gaps.push_back(o.reward_gap);
+          if (gaps.size() > window) gaps.pop_front();
+          if (config.level() > 0) {  // δ: MMD between 4 draws of each side (as pse quantify does).
+            Eigen::MatrixXd x(4, o.transformed_next.size()), y(4, o.transformed_next.size());
+            for (int j = 0; j < 4; ++j) {
+              const PairOutcome draw = pair.Evaluate(s.state, s.actions, rotations[r], rng(), rng());
+              x.row(j) = draw.transformed_next.transpose();
+              y.row(j) = draw.paired_next.transpose();
+            }
+            const double sigma = std::sqrt(0.5 * (x.rowwise().squaredNorm().mean() + y.rowwise().squaredNorm().mean()));
+            deltas.push_back(std::sqrt(symmetry::GaussianMmd2(x, y, sigma > 0 ? sigma : 1.0)));
+            if (deltas.size() > window) deltas.pop_front();
+          }
+        }
+        evaluated.Increment();
+        ++total;
+      } catch (const std::exception& e) {
+        rejected.Add({{"reason", "replay_failed"}}).Increment();
+        if (!warned) spdlog::warn("quantifier: cannot replay a sample: {}; further ones are only counted", e.what());
+        warned = true;
+      }
+    }
+    if (total == 0 || std::chrono::steady_clock::now() < next_publish) continue;
+    next_publish = std::chrono::steady_clock::now() + milliseconds(static_cast<int>(1000 * config.symmetry().publish_period_s()));
+    std::vector<double> all;
+    proto::SymmetryEstimate e;
+    e.set_run_id(config.run_id());
+    for (size_t r = 0; r < 3; ++r) {
+      const std::vector<double> v(d_window[r].begin(), d_window[r].end());
+      all.insert(all.end(), v.begin(), v.end());
+      const symmetry::MeanStd m = symmetry::Summarize(v);
+      auto* el = e.add_per_element();
+      el->set_quarter_turns(static_cast<uint32_t>(r + 1));
+      el->set_d_mean(m.mean);
+      el->set_d_std(m.std);
+      el->set_samples(m.n);
+      degree.Add({{"element", "rot" + std::to_string(90 * (r + 1))}}).Set(m.mean);
+    }
+    const symmetry::MeanStd m = symmetry::Summarize(all);
+    const symmetry::Lambdas lam = symmetry::ComputeLambdas(schedule, m.mean, k);
+    e.set_d_mean(m.mean);
+    e.set_d_std(m.std);
+    e.set_sample_count(m.n);
+    e.set_lambda_augment(lam.augment);
+    e.set_lambda_loss(lam.loss);
+    e.set_learner_iteration(k);
+    e.set_regime(lam.partial_symmetry ? proto::C1_PARTIAL : proto::C2_NONE);
+    e.set_epsilon(symmetry::Summarize(std::vector<double>(gaps.begin(), gaps.end())).mean);
+    e.set_delta(deltas.empty() ? 0.0 : symmetry::Summarize(std::vector<double>(deltas.begin(), deltas.end())).mean);
+    e.set_bound(symmetry::Proposition1Bound(e.epsilon(), e.delta(), config.mappo().gamma()));
+    e.set_horizon(static_cast<uint32_t>(horizon));
+    e.set_created_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(
+                              std::chrono::system_clock::now().time_since_epoch()).count());
+    if (!out.Publish(e)) spdlog::warn("quantifier: publishing an estimate timed out");
+    degree.Add({{"element", "all"}}).Set(m.mean);
+    degree_std.Set(m.std);
+    lambda.Add({{"schedule", "augment"}}).Set(lam.augment);
+    lambda.Add({{"schedule", "loss"}}).Set(lam.loss);
+    bound.Set(e.bound());
+    regime.Set(lam.partial_symmetry ? 1 : 2);
+  }
+  spdlog::info("quantifier: stopping after {} samples", total);
+}
+
+}  // namespace pse::quantifier

@@ -1,0 +1,91 @@
+#include "replay/replay_service.h"
+
+#include <prometheus/counter.h>
+#include <prometheus/gauge.h>
+#include <spdlog/spdlog.h>
+
+#include <optional>
+#include <set>
+
+#include "core/bus/publisher.h"
+#include "core/bus/subscriber.h"
+#include "core/bus/topics.h"
+#include "replay/chunk_check.h"
+#include "replay/onpolicy_buffer.h"
+#include "sim/make_env.h"
+
+namespace pse::replay {
+
+void RunReplayService(ServiceContext& ctx) {
+  using std::chrono::milliseconds;
+  const proto::ExperimentConfig& config = ctx.config();
+  ctx.StartMetrics(static_cast<uint16_t>(config.services().replay_metrics_port()));
+  auto& registry = ctx.metrics().registry();
+  auto& dropped = prometheus::BuildCounter().Name("pse_replay_dropped_total").Help("Chunks not stored, by reason.").Register(registry);
+  auto& inserts = prometheus::BuildCounter().Name("pse_replay_inserts_total").Help("Chunks stored.").Register(registry).Add({});
+  auto& served = prometheus::BuildCounter().Name("pse_replay_samples_total").Help("Chunks served to learners.").Register(registry).Add({});
+  auto& batches = prometheus::BuildCounter().Name("pse_replay_batches_total").Help("Batches served.").Register(registry).Add({});
+  auto& size = prometheus::BuildGauge().Name("pse_replay_size").Help("Stored data.").Register(registry);
+  auto& size_chunks = size.Add({{"unit", "chunks"}});
+  auto& size_steps = size.Add({{"unit", "steps"}});
+
+  const auto task = sim::MakeTask(config.task(), sim::EnvOptionsFromConfig(config));
+  const ChunkSpec spec = ChunkSpecFor(config.run_id(), task->spec());
+  OnPolicyBuffer buffer(config.services().max_policy_lag());
+  bus::Subscriber<proto::TrajectoryChunk> chunks(ctx.bus(), bus::topics::kTrajectories);
+  bus::Subscriber<proto::SampleRequest> requests(ctx.bus(), bus::topics::kSampleRequests);
+  bus::Publisher<proto::SampleBatch> out(ctx.bus(), bus::topics::kSampleBatches);
+  std::set<std::string> logged_reasons;
+  std::optional<proto::SampleRequest> pending;
+  uint64_t learner_version = 0;
+  spdlog::info("replay: serving {} (max policy lag {})", task->spec().name, config.services().max_policy_lag());
+
+  while (!ctx.stopping()) {
+    chunks.TakeEach(milliseconds(5), 256, [&](const proto::TrajectoryChunk& c) {
+      std::string detail;
+      const std::string reason = CheckChunk(c, spec, &detail);
+      if (!reason.empty()) {
+        dropped.Add({{"reason", reason}}).Increment();
+        if (logged_reasons.insert(reason).second) {
+          spdlog::warn("replay: rejected a chunk from '{}' ({}): {}; further ones are only counted", c.actor_id(), reason, detail);
+        }
+        return;
+      }
+      if (buffer.Insert(c, learner_version)) {
+        inserts.Increment();
+      } else {
+        dropped.Add({{"reason", "stale"}}).Increment();
+      }
+    });
+    for (auto& r : requests.Take(milliseconds(0))) pending = std::move(r);  // The newest request wins.
+    if (pending) {
+      learner_version = std::max(learner_version, pending->learner_version());
+      const uint64_t stale_before = buffer.stats().dropped_stale;
+      auto taken = buffer.TakeBatch(pending->min_steps(), learner_version, milliseconds(0));
+      const uint64_t stale_now = buffer.stats().dropped_stale;
+      if (stale_now > stale_before) dropped.Add({{"reason", "stale"}}).Increment(static_cast<double>(stale_now - stale_before));
+      if (taken) {
+        proto::SampleBatch batch;
+        batch.set_run_id(config.run_id());
+        batch.set_learner_id(pending->learner_id());
+        batch.set_request_id(pending->request_id());
+        batch.set_dropped_stale(stale_now);
+        for (auto& c : *taken) *batch.add_chunks() = std::move(c);
+        if (out.Publish(batch)) {
+          served.Increment(static_cast<double>(batch.chunks_size()));
+          batches.Increment();
+          pending.reset();
+        } else {
+          spdlog::warn("replay: a batch for '{}' timed out on the bus", pending->learner_id());
+        }
+      }
+    }
+    const OnPolicyStats s = buffer.stats();
+    size_chunks.Set(static_cast<double>(s.size_chunks));
+    size_steps.Set(static_cast<double>(s.size_steps));
+  }
+  buffer.Close();
+  spdlog::info("replay: stopping");
+}
+
+}  // namespace pse::replay
