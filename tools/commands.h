@@ -18,6 +18,8 @@ int BenchLearner(const Args& args);    // pse bench learner [--json]
 int Quantify(const Args& args);     // pse quantify --task T --level L
 int Render(const Args& args);       // pse render --task T --out FILE.png
 int Train(const Args& args);        // pse train --config FILE
+int Up(const Args& args);           // pse up --config FILE [--actors N] [--duration S]
+int Status(const Args& args);       // pse status --run RUN
 int Experiment(const Args& args);   // pse experiment --config FILE --variants … --levels … --seeds N
 
 }  // namespace pse::tools

@@ -30,6 +30,8 @@ const Command kCommands[] = {
     {"render", "", "top-down PNG of an episode's trajectories", pse::tools::Render},
     {"train", "", "single-process MAPPO training (baseline, se, pse)", pse::tools::Train},
     {"experiment", "", "grid of train runs over variants × levels × seeds, with plots", pse::tools::Experiment},
+    {"up", "", "the local training cluster: replay, quantifier, learner, N actors", pse::tools::Up},
+    {"status", "", "a run's newest weights version and symmetry estimate", pse::tools::Status},
 };
 
 void PrintHelp() {

@@ -6,3 +6,6 @@ add_dependencies(bus_two_process_test bus_peer)
 
 pse_test(pse_cli_test SRCS pse_cli_test.cc DEPS pse_core LABELS integration TIMEOUT 300)
 add_dependencies(pse_cli_test pse)
+
+pse_test(up_test SRCS up_test.cc DEPS pse_core LABELS integration TIMEOUT 400)
+add_dependencies(up_test pse bus_peer)

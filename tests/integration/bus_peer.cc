@@ -3,6 +3,7 @@
 //   weights V BYTES    publish weights versions 1..V of BYTES each, print "published", then wait
 //   stream N           publish N trajectory chunks back to back (chunk_seq 0..N-1)
 //   garbage            valid / corrupt / mistyped / foreign samples interleaved on trajectories
+//   inject TOPIC N     N rounds of corrupt, mistyped and foreign samples on TOPIC, one round per 100 ms
 // Every mode takes --run RUN --domain D and gives up after 60 s.
 #include <spdlog/spdlog.h>
 
@@ -102,6 +103,30 @@ int RunGarbage(bus::Participant& p) {
   return ok ? 0 : 4;
 }
 
+int RunInject(bus::Participant& p, const std::string& topic, int rounds) {
+  bus::RawPublisher raw(p, topic, topic == "pse_weights" || topic == "pse_symmetry" ? bus::QosProfile::kLatest
+                                                                                     : bus::QosProfile::kStream);
+  Ready("ready");
+  if (!raw.WaitForSubscribers(1, kGiveUp)) return 3;
+  const std::string garbage(300, '\x9c');
+  const std::string& run = p.options().run_id;
+  for (int r = 0; r < rounds; ++r) {
+    const auto* bytes = reinterpret_cast<const uint8_t*>(garbage.data());
+    // The right type name with a payload that is no such message, a foreign type, a foreign run.
+    const char* types[] = {"pse.proto.TrajectoryChunk", "pse.proto.SampleRequest", "pse.proto.SampleBatch",
+                           "pse.proto.WeightsSnapshot", "pse.proto.SymmetryEstimate"};
+    for (const char* type : types) {
+      if (!raw.Write({run, type, bytes, garbage.size()})) return 4;
+    }
+    if (!raw.Write({run, "not.a.Type", bytes, garbage.size()}) || !raw.Write({"someone-else", types[0], bytes, garbage.size()})) {
+      return 4;
+    }
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+  Ready("done");
+  return 0;
+}
+
 }  // namespace
 }  // namespace pse
 
@@ -125,6 +150,7 @@ int main(int argc, char** argv) {
     }
     if (pos[0] == "stream" && pos.size() == 2) return pse::RunStream(participant, std::atoi(pos[1].c_str()));
     if (pos[0] == "garbage") return pse::RunGarbage(participant);
+    if (pos[0] == "inject" && pos.size() == 3) return pse::RunInject(participant, pos[1], std::atoi(pos[2].c_str()));
     std::fprintf(stderr, "bus_peer: bad arguments\n");
     return 2;
   } catch (const std::exception& e) {

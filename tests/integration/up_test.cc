@@ -1,0 +1,187 @@
+// `pse up` end to end: a real cluster of child processes on the loopback bus.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "core/config/config.h"
+#include "core/http_get.h"
+#include "core/process.h"
+#include "tests/util/test_util.h"
+
+namespace pse {
+namespace {
+
+using std::chrono::milliseconds;
+
+struct Cluster {
+  std::unique_ptr<ChildProcess> up;
+  std::string out, run;
+  std::vector<std::string> lines;
+  std::map<std::string, pid_t> pids;  // Newest pid per service name.
+  std::vector<pid_t> all_pids;
+
+  // Reads pse up's output until a line contains `needle` (true) or the timeout.
+  bool WaitFor(const std::string& needle, milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    std::string line;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (!up->ReadLine(&line, milliseconds(200))) continue;
+      Record(line);
+      if (line.find(needle) != std::string::npos) return true;
+    }
+    return false;
+  }
+  void Record(const std::string& line) {
+    lines.push_back(line);
+    static const std::regex started(R"(\[up\] started (\S+) \(pid (\d+)\))");
+    std::smatch m;
+    if (std::regex_search(line, m, started)) {
+      pids[m[1]] = std::stoi(m[2]);
+      all_pids.push_back(std::stoi(m[2]));
+    }
+  }
+  void Drain(milliseconds timeout) { WaitFor("\x01never", timeout); }
+  std::string Output() const {
+    std::string s;
+    for (const auto& l : lines) s += l + "\n";
+    return s;
+  }
+};
+
+Cluster StartCluster(const std::string& name, int duration_s) {
+  Cluster c;
+  c.run = "up-" + name + "-" + std::to_string(::getpid());
+  c.out = ::testing::TempDir() + "/" + c.run;
+  std::filesystem::remove_all(c.out);
+  c.up = std::make_unique<ChildProcess>(
+      std::vector<std::string>{testing::BinaryPath("pse"), "up", "--config", testing::SourcePath("configs/tiny.pbtxt"),
+                               "--actors", "2", "--duration", std::to_string(duration_s), "--out", c.out, "--run", c.run,
+                               "--status-period", "1"},
+      SpawnOptions::CapturingStdout());
+  return c;
+}
+
+std::vector<std::map<std::string, double>> ReadStatus(const std::string& path) {
+  std::ifstream in(path);
+  std::string header;
+  std::getline(in, header);
+  std::vector<std::string> names;
+  std::istringstream h(header);
+  for (std::string n; std::getline(h, n, ',');) names.push_back(n);
+  std::vector<std::map<std::string, double>> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream r(line);
+    std::map<std::string, double> row;
+    size_t i = 0;
+    for (std::string cell; std::getline(r, cell, ',') && i < names.size(); ++i) row[names[i]] = std::stod(cell);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+bool Alive(pid_t pid) { return ::kill(pid, 0) == 0; }
+
+TEST(UpTest, ClusterTrainsPublishesSymmetryAndStopsEverything) {
+  Cluster c = StartCluster("basic", 30);
+  ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
+  EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0) << c.Output();
+  const auto rows = ReadStatus(c.out + "/status.csv");
+  ASSERT_GE(rows.size(), 5u) << c.Output();
+  std::set<double> versions;
+  for (const auto& r : rows) versions.insert(r.at("learner_version"));
+  EXPECT_GE(versions.size(), 4u) << "the learner's version advanced at least 3 times";
+  const auto& last = rows.back();
+  EXPECT_GT(last.at("min_actor_version"), 0) << "every actor ran on a published version";
+  const double d = last.at("D"), l1 = last.at("lambda_augment"), l2 = last.at("lambda_loss");
+  EXPECT_GT(d, 0.0);
+  EXPECT_LE(d, 1.0);
+  const proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
+  // λ = D·exp(−βk) for some k between 0 and the learner's version (+ the status lag).
+  const double k1 = -std::log(l1 / d) / config.symmetry().beta_augment();
+  const double k2 = -std::log(l2 / d) / config.symmetry().beta_loss();
+  EXPECT_GE(k1, -1e-6);
+  EXPECT_LE(k1, last.at("learner_version") + 5);
+  EXPECT_NEAR(k1, k2, 1.0) << "both schedules at the same learner iteration";
+  EXPECT_EQ(last.at("replay_ok") + last.at("quantifier_ok") + last.at("learner_ok"), 3) << "every /metrics answered";
+  EXPECT_EQ(last.at("actors_ok"), 2);
+  ASSERT_EQ(c.all_pids.size(), 5u) << c.Output();
+  for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
+}
+
+TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {
+  Cluster c = StartCluster("kill", 40);
+  ASSERT_TRUE(c.WaitFor("learner v", milliseconds(30000))) << c.Output();
+  // Wait until a checkpoint exists, then SIGKILL the learner.
+  ASSERT_TRUE(testing::WaitUntil([&] { return std::filesystem::exists(c.out + "/checkpoints/ckpt-00000004.pb"); },
+                                 milliseconds(30000)));
+  const pid_t learner = c.pids.at("learner");
+  ASSERT_EQ(::kill(learner, SIGKILL), 0);
+  ASSERT_TRUE(c.WaitFor("restarting learner from its newest checkpoint", milliseconds(10000))) << c.Output();
+  const pid_t actor = c.pids.at("actor-1");
+  ASSERT_EQ(::kill(actor, SIGKILL), 0);
+  ASSERT_TRUE(c.WaitFor("restarting actor-1", milliseconds(10000))) << c.Output();
+  ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
+  EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0);
+  // The restarted learner resumed at a version ≥ the checkpoint's.
+  std::ifstream log(c.out + "/logs/learner.1.log");
+  std::stringstream text;
+  text << log.rdbuf();
+  std::smatch m;
+  const std::string s = text.str();
+  ASSERT_TRUE(std::regex_search(s, m, std::regex(R"(resumed from .*ckpt-(\d+)\.pb at version (\d+))"))) << s;
+  EXPECT_GE(std::stoi(m[2]), 4);
+  EXPECT_EQ(std::stoi(m[1]), std::stoi(m[2]));
+  // Actors went on stepping throughout: env steps never stalled for long.
+  const auto rows = ReadStatus(c.out + "/status.csv");
+  ASSERT_GE(rows.size(), 10u);
+  EXPECT_GT(rows.back().at("learner_version"), std::stod(m[2]));
+  int stalled = 0;
+  for (size_t i = 1; i < rows.size(); ++i) stalled += rows[i].at("steps_per_s") <= 0 ? 1 : 0;
+  EXPECT_LE(stalled, 2) << "env steps stopped growing";
+  for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
+}
+
+TEST(UpTest, MalformedAndForeignMessagesOnEveryTopicAreCountedAndTheRunGoesOn) {
+  Cluster c = StartCluster("inject", 30);
+  ASSERT_TRUE(c.WaitFor("learner v", milliseconds(30000))) << c.Output();
+  const proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
+  std::vector<std::unique_ptr<ChildProcess>> injectors;
+  for (const char* topic : {"pse_trajectories", "pse_sample_requests", "pse_sample_batches", "pse_weights", "pse_symmetry"}) {
+    injectors.push_back(std::make_unique<ChildProcess>(
+        std::vector<std::string>{testing::BinaryPath("bus_peer"), "inject", topic, "30", "--run", c.run, "--domain",
+                                 std::to_string(config.bus().dds_domain())},
+        SpawnOptions::CapturingStdout()));
+  }
+  for (auto& i : injectors) EXPECT_EQ(i->Wait(milliseconds(30000)).value_or(-1), 0);
+  // The replay service saw the junk on the topics it reads, counted by reason.
+  const std::string replay_log = c.out + "/logs/replay.log";
+  uint16_t port = 0;
+  {
+    std::ifstream in(replay_log);
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("metrics_port=", 0) == 0) port = static_cast<uint16_t>(std::stoi(line.substr(13)));
+  }
+  ASSERT_GT(port, 0);
+  const std::string body = HttpGet("127.0.0.1", port, "/metrics");
+  EXPECT_GT(PrometheusValue(body, "pse_bus_dropped_total{topic=\"pse_trajectories\",reason=\"parse_error\"}").value_or(0), 0) << body;
+  EXPECT_GT(PrometheusValue(body, "pse_bus_dropped_total{topic=\"pse_trajectories\",reason=\"wrong_type\"}").value_or(0), 0);
+  EXPECT_GT(PrometheusValue(body, "pse_bus_dropped_total{topic=\"pse_sample_requests\",reason=\"parse_error\"}").value_or(0), 0);
+  ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
+  EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0) << c.Output();
+  const auto rows = ReadStatus(c.out + "/status.csv");
+  ASSERT_GE(rows.size(), 3u);
+  EXPECT_EQ(rows.back().at("learner_ok") + rows.back().at("replay_ok") + rows.back().at("quantifier_ok"), 3);
+  EXPECT_GT(rows.back().at("learner_version"), rows[rows.size() / 2].at("learner_version")) << "training went on";
+  EXPECT_EQ(c.Output().find("exited with status"), std::string::npos) << "no service died:\n" << c.Output();
+}
+
+}  // namespace
+}  // namespace pse

@@ -1,0 +1,226 @@
+// pse up: the one-command local cluster — replay, quantifier, learner and N
+// actors as supervised child processes on the loopback bus, with a live status
+// line and a status CSV. pse status: the newest weights and symmetry estimate
+// of a run, from any terminal.
+#include <signal.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "core/bus/subscriber.h"
+#include "core/bus/topics.h"
+#include "core/config/config.h"
+#include "core/error.h"
+#include "core/flags.h"
+#include "core/http_get.h"
+#include "core/process.h"
+#include "core/service.h"
+#include "tools/commands.h"
+
+namespace pse::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+struct Child {
+  Child(std::string n, std::string b, std::vector<std::string> e, bool r)
+      : name(std::move(n)), binary(std::move(b)), extra(std::move(e)), restart(r) {}
+  std::string name;     // replay, quantifier, learner, actor-0, …
+  std::string binary;   // pse-replay, …
+  std::vector<std::string> extra;
+  bool restart = true;  // Actors, replay, quantifier: yes. Learner: only from a checkpoint.
+  std::unique_ptr<ChildProcess> process;
+  uint16_t metrics_port = 0;
+  std::string log;
+  int restarts = 0;
+  std::string body;     // Last scrape.
+  bool healthy = false;
+};
+
+// The port a service printed ("metrics_port=P") into its log, 0 if not yet.
+uint16_t PortFromLog(const std::string& log) {
+  std::ifstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("metrics_port=", 0) == 0) return static_cast<uint16_t>(std::stoi(line.substr(13)));
+  }
+  return 0;
+}
+
+double Value(const std::string& body, const std::string& series, double fallback = 0) {
+  return PrometheusValue(body, series).value_or(fallback);
+}
+
+}  // namespace
+
+int Up(const Args& args) {
+  Flags flags("pse up",
+              "Starts a local training cluster: pse-replay, pse-quantifier, pse-learner and N pse-actor\n"
+              "processes on the loopback DDS bus, and supervises them: an actor, the replay or the\n"
+              "quantifier that dies is reported and restarted; a learner that dies is restarted from\n"
+              "its newest checkpoint, or the run stops if it has none. Prints a status line every few\n"
+              "seconds (env steps, steps/s, mean return, D, λ1, λ2, learner version, policy lag,\n"
+              "health) and writes it to OUT/status.csv; logs go to OUT/logs/. Ctrl-C, or the end of\n"
+              "--duration, stops every child and exits 0.");
+  flags.String("config", "configs/formation_change.pbtxt", "experiment config")
+      .Int("actors", -1, "actor processes (default: services.actors)")
+      .Double("duration", 0, "seconds to run (0: until Ctrl-C)")
+      .String("out", "", "output folder (default: runs/up-RUN)")
+      .String("run", "", "run id (default: the config's run_id)")
+      .Double("status-period", 2.0, "seconds between status lines");
+  if (!flags.Parse(args)) return 0;
+  const std::string config_path = flags.GetString("config");
+  const proto::ExperimentConfig config = config::LoadConfig(config_path);
+  const std::string run = flags.GetString("run").empty() ? config.run_id() : flags.GetString("run");
+  const int actors = flags.GetInt("actors") >= 0 ? static_cast<int>(flags.GetInt("actors")) : static_cast<int>(config.services().actors());
+  const std::string out = flags.GetString("out").empty() ? "runs/up-" + run : flags.GetString("out");
+  fs::create_directories(out + "/logs");
+  const std::string bin = fs::path(SelfExecutable()).parent_path().string();
+  const std::vector<std::string> common = {"--config", config_path, "--run", run};
+
+  std::vector<Child> children;
+  children.emplace_back("replay", "pse-replay", std::vector<std::string>{}, true);
+  children.emplace_back("quantifier", "pse-quantifier", std::vector<std::string>{}, true);
+  children.emplace_back("learner", "pse-learner", std::vector<std::string>{"--checkpoint-dir", out + "/checkpoints"}, false);
+  for (int i = 0; i < actors; ++i) {
+    children.emplace_back("actor-" + std::to_string(i), "pse-actor",
+                          std::vector<std::string>{"--index", std::to_string(i), "--id", "actor-" + std::to_string(i)}, true);
+  }
+  auto start = [&](Child& c) {
+    std::vector<std::string> argv = {bin + "/" + c.binary};
+    argv.insert(argv.end(), common.begin(), common.end());
+    argv.insert(argv.end(), c.extra.begin(), c.extra.end());
+    c.log = out + "/logs/" + c.name + (c.restarts ? "." + std::to_string(c.restarts) : "") + ".log";
+    SpawnOptions spawn;
+    spawn.stdout_file = c.log;
+    c.process = std::make_unique<ChildProcess>(argv, spawn);
+    c.metrics_port = 0;
+    std::printf("[up] started %s (pid %d), log %s\n", c.name.c_str(), c.process->pid(), c.log.c_str());
+  };
+  InstallStopHandlers();
+  std::printf("[up] run '%s' on DDS domain %u: replay, quantifier, learner, %d actors; %s\n", run.c_str(),
+              config.bus().dds_domain(), actors, flags.GetDouble("duration") > 0 ? ("for " + std::to_string(int(flags.GetDouble("duration"))) + " s").c_str() : "Ctrl-C to stop");
+  for (auto& c : children) start(c);
+  std::fflush(stdout);
+
+  std::ofstream csv(out + "/status.csv");
+  csv << "seconds,env_steps,steps_per_s,mean_return,D,lambda_augment,lambda_loss,learner_version,min_actor_version,"
+         "max_policy_lag,replay_ok,quantifier_ok,learner_ok,actors_ok\n";
+  const auto begin = Clock::now();
+  auto next_status = begin + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
+  double last_steps = 0, last_time = 0;
+  int exit_code = 0;
+  bool stop = false;
+  while (!stop) {
+    std::this_thread::sleep_for(milliseconds(100));
+    const double elapsed = std::chrono::duration<double>(Clock::now() - begin).count();
+    if (StopRequested() || (flags.GetDouble("duration") > 0 && elapsed >= flags.GetDouble("duration"))) break;
+    for (auto& c : children) {
+      const auto code = c.process->Wait(milliseconds(0));
+      if (!code) continue;
+      const bool has_checkpoint = fs::exists(out + "/checkpoints") && !fs::is_empty(out + "/checkpoints");
+      std::printf("[up] %s (pid %d) exited with status %d\n", c.name.c_str(), c.process->pid(), *code);
+      if (c.restart || has_checkpoint) {
+        ++c.restarts;
+        std::printf("[up] restarting %s%s\n", c.name.c_str(), c.restart ? "" : " from its newest checkpoint");
+        start(c);
+      } else {
+        std::printf("[up] stopping the run: the learner died before writing a checkpoint (see %s)\n", c.log.c_str());
+        exit_code = 1;
+        stop = true;
+      }
+      std::fflush(stdout);
+    }
+    if (Clock::now() < next_status) continue;
+    next_status = Clock::now() + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
+    double steps = 0, returns = 0, min_version = 1e18, max_lag = 0;
+    int actors_ok = 0;
+    for (auto& c : children) {
+      if (c.metrics_port == 0) c.metrics_port = PortFromLog(c.log);
+      c.body = c.metrics_port ? HttpGet("127.0.0.1", c.metrics_port, "/metrics") : "";
+      c.healthy = c.body.find("pse_bus_") != std::string::npos || c.body.find("# TYPE") != std::string::npos;
+      if (c.name.rfind("actor", 0) == 0) {
+        actors_ok += c.healthy ? 1 : 0;
+        steps += Value(c.body, "pse_env_steps_total");
+        returns += Value(c.body, "pse_episode_return");
+        min_version = std::min(min_version, Value(c.body, "pse_policy_version"));
+        max_lag = std::max(max_lag, Value(c.body, "pse_policy_lag"));
+      }
+    }
+    const Child& replay = children[0];
+    const Child& quantifier = children[1];
+    const Child& learner = children[2];
+    const double d = Value(quantifier.body, "pse_symmetry_degree{element=\"all\"}", -1);
+    const double l1 = Value(quantifier.body, "pse_lambda{schedule=\"augment\"}", -1);
+    const double l2 = Value(quantifier.body, "pse_lambda{schedule=\"loss\"}", -1);
+    const double version = Value(learner.body, "pse_learner_iteration", 0);
+    const double rate = elapsed > last_time ? (steps - last_steps) / (elapsed - last_time) : 0;
+    last_steps = steps;
+    last_time = elapsed;
+    if (actors == 0) min_version = 0;
+    std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s | return %.2f | D %.4f λ1 %.3f λ2 %.3f | learner v%.0f | "
+                "lag %.0f | replay %s quantifier %s learner %s actors %d/%d\n",
+                elapsed, steps, rate, actors ? returns / actors : 0.0, d, l1, l2, version, max_lag,
+                replay.healthy ? "ok" : "--", quantifier.healthy ? "ok" : "--", learner.healthy ? "ok" : "--", actors_ok,
+                actors);
+    std::fflush(stdout);
+    csv << elapsed << ',' << steps << ',' << rate << ',' << (actors ? returns / actors : 0.0) << ',' << d << ',' << l1
+        << ',' << l2 << ',' << version << ',' << min_version << ',' << max_lag << ',' << replay.healthy << ','
+        << quantifier.healthy << ',' << learner.healthy << ',' << actors_ok << '\n';
+    csv.flush();
+  }
+  std::printf("[up] stopping %zu processes\n", children.size());
+  for (auto& c : children) c.process->Signal(SIGTERM);
+  for (auto& c : children) {
+    const int code = c.process->Stop(milliseconds(8000));
+    std::printf("[up] %s (pid %d) stopped, status %d\n", c.name.c_str(), c.process->pid(), code);
+  }
+  std::printf("[up] done; status in %s/status.csv\n", out.c_str());
+  return exit_code;
+}
+
+int Status(const Args& args) {
+  Flags flags("pse status",
+              "Joins a run's weights and symmetry topics (late joiners get the newest sample at once)\n"
+              "and prints the learner's version and the quantifier's estimate.");
+  flags.String("config", "configs/formation_change.pbtxt", "experiment config (for the DDS domain)")
+      .String("run", "", "run id (default: the config's)")
+      .Double("wait", 5.0, "seconds to wait for the topics");
+  if (!flags.Parse(args)) return 0;
+  proto::ExperimentConfig config = config::LoadConfig(flags.GetString("config"));
+  if (!flags.GetString("run").empty()) config.set_run_id(flags.GetString("run"));
+  bus::Participant participant(bus::BusOptionsFromConfig(config));
+  bus::Subscriber<proto::WeightsSnapshot> weights(participant, bus::topics::kWeights);
+  bus::Subscriber<proto::SymmetryEstimate> symmetry(participant, bus::topics::kSymmetry);
+  std::optional<proto::WeightsSnapshot> w;
+  std::optional<proto::SymmetryEstimate> s;
+  const auto deadline = Clock::now() + milliseconds(static_cast<int>(1000 * flags.GetDouble("wait")));
+  while (Clock::now() < deadline && (!w || !s)) {
+    if (auto x = weights.TakeLatest(milliseconds(50))) w = x;
+    if (auto x = symmetry.TakeLatest(milliseconds(50))) s = x;
+  }
+  std::printf("run '%s': ", config.run_id().c_str());
+  if (w) {
+    std::printf("learner version %llu", static_cast<unsigned long long>(w->version()));
+  } else {
+    std::printf("no weights yet");
+  }
+  if (s) {
+    std::printf(" | D %.4f ± %.4f (%llu samples) λ1 %.3f λ2 %.3f at k %llu, %s, bound %.3g\n", s->d_mean(), s->d_std(),
+                static_cast<unsigned long long>(s->sample_count()), s->lambda_augment(), s->lambda_loss(),
+                static_cast<unsigned long long>(s->learner_iteration()), proto::SymmetryRegime_Name(s->regime()).c_str(),
+                s->bound());
+  } else {
+    std::printf(" | no symmetry estimate yet\n");
+  }
+  return w || s ? 0 : 1;
+}
+
+}  // namespace pse::tools
