@@ -45,20 +45,14 @@ configure: deps $(BUILD_DIR)/CMakeCache.txt
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
-# The main job. Until the distributed service exists (issue: actor, replay,
-# quantifier, learner), this validates the default config, measures its
-# symmetry degree, and trains on it in one process (MAPPO + PSE, progress
-# every few seconds, CSV and checkpoints in runs/formation_change; Ctrl-C
-# stops, `make run` again resumes from the newest checkpoint).
+# The main job: a local training cluster on the default config — replay,
+# quantifier, learner and the config's actors as supervised processes on the
+# loopback DDS bus, with a live status line (Ctrl-C stops everything; run it
+# again and the learner resumes from its newest checkpoint in RUN_DIR).
 RUN_DIR ?= runs/formation_change
 run: build
 	$(PSE) config check configs/formation_change.pbtxt --quiet
-	$(PSE) quantify --config configs/formation_change.pbtxt
-	if ls $(RUN_DIR)/checkpoints/ckpt-*.pb > /dev/null 2>&1; then \
-	  $(PSE) train --config configs/formation_change.pbtxt --resume $(RUN_DIR); \
-	else \
-	  $(PSE) train --config configs/formation_change.pbtxt --out $(RUN_DIR); \
-	fi
+	$(PSE) up --config configs/formation_change.pbtxt --out $(RUN_DIR)
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
@@ -68,6 +62,7 @@ bench: build
 	$(PSE) bench bus --json
 	$(PSE) bench inference --json
 	$(PSE) bench learner --json
+	$(PSE) bench pipeline --json
 
 clean:
 	rm -rf $(BUILD_DIR)
