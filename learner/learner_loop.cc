@@ -70,13 +70,7 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
     lambdas.loss = estimate_->lambda_loss();
     lambdas.partial_symmetry = estimate_->regime() != proto::C2_NONE;
   } else {
-    symmetry::ScheduleParams p;
-    p.variant = config_.variant();
-    p.beta_augment = config_.symmetry().beta_augment();
-    p.beta_loss = config_.symmetry().beta_loss();
-    p.d_threshold = config_.symmetry().d_threshold();
-    p.se_coefficient = config_.symmetry().se_coefficient();
-    lambdas = symmetry::ComputeLambdas(p, config_.symmetry().fallback_d(), version());
+    lambdas = symmetry::ComputeLambdas(symmetry::ScheduleFromConfig(config_), config_.symmetry().fallback_d(), version());
     if (stats_.iterations == 0) {
       spdlog::info("learner: no symmetry estimate yet; using fallback D = {} (λ1 {:.3f}, λ2 {:.3f})",
                    config_.symmetry().fallback_d(), lambdas.augment, lambdas.loss);

@@ -106,12 +106,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   std::ofstream csv(csv_path, std::ios::app);
   if (!csv) throw Error("train: cannot write " + csv_path.string());
 
-  symmetry::ScheduleParams schedule;
-  schedule.variant = config.variant();
-  schedule.beta_augment = config.symmetry().beta_augment();
-  schedule.beta_loss = config.symmetry().beta_loss();
-  schedule.d_threshold = config.symmetry().d_threshold();
-  schedule.se_coefficient = config.symmetry().se_coefficient();
+  const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
   const double d = symmetry.D();
   if (!options.quiet) {
     std::printf("[train] %s level %g, %s, seed %llu: %u envs × %u steps per iteration, budget %llu env steps; %s (%.4f)\n",

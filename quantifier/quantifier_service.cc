@@ -60,12 +60,7 @@ void RunQuantifierService(ServiceContext& ctx) {
   const auto rotations = symmetry::NonIdentityRotations(task->spec().num_agents);
   const int horizon = static_cast<int>(config.symmetry().horizon());
   const size_t window = config.symmetry().window();
-  symmetry::ScheduleParams schedule;
-  schedule.variant = config.variant();
-  schedule.beta_augment = config.symmetry().beta_augment();
-  schedule.beta_loss = config.symmetry().beta_loss();
-  schedule.d_threshold = config.symmetry().d_threshold();
-  schedule.se_coefficient = config.symmetry().se_coefficient();
+  const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
 
   bus::Subscriber<proto::TrajectoryChunk> chunks(ctx.bus(), bus::topics::kTrajectories);
   bus::Subscriber<proto::WeightsSnapshot> weights(ctx.bus(), bus::topics::kWeights);

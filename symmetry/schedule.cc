@@ -4,6 +4,16 @@
 
 namespace pse::symmetry {
 
+ScheduleParams ScheduleFromConfig(const proto::ExperimentConfig& config) {
+  ScheduleParams p;
+  p.variant = config.variant();
+  p.beta_augment = config.symmetry().beta_augment();
+  p.beta_loss = config.symmetry().beta_loss();
+  p.d_threshold = config.symmetry().d_threshold();
+  p.se_coefficient = config.symmetry().se_coefficient();
+  return p;
+}
+
 Lambdas ComputeLambdas(const ScheduleParams& p, double d, uint64_t k) {
   Lambdas out;
   out.partial_symmetry = d >= p.d_threshold;

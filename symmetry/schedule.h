@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "proto/common.pb.h"
+#include "proto/config.pb.h"
 
 namespace pse::symmetry {
 
@@ -21,6 +22,9 @@ struct Lambdas {
   double loss = 0;     // λ2: weight of the consistency loss.
   bool partial_symmetry = true;  // Regime C1 (false: C2).
 };
+
+// The schedule of a run: its variant and symmetry settings.
+ScheduleParams ScheduleFromConfig(const proto::ExperimentConfig& config);
 
 // λ for symmetry degree `d` at learner iteration `k`.
 //   baseline: 0, 0.   se: the fixed coefficient, D ignored.
