@@ -30,6 +30,7 @@ void ActorLoop::PollWeights() {
     }
     policy_ = std::move(policy);
     stats_.policy_version = snapshot->version();
+    rounds_on_version_ = 0;
   } catch (const Error& e) {
     if (stats_.weights_rejected++ == 0) spdlog::warn("actor: ignoring weights version {}: {}", snapshot->version(), e.what());
   }
@@ -38,6 +39,8 @@ void ActorLoop::PollWeights() {
 bool ActorLoop::RunRound() {
   PollWeights();
   if (!policy_) return false;
+  if (options_.max_rounds_per_version > 0 && rounds_on_version_ >= options_.max_rounds_per_version) return false;
+  ++rounds_on_version_;
   learner::EpisodeStats episodes;
   const learner::RolloutBatch batch = collector_.Collect(*policy_, options_.chunk_steps, rng_, &episodes);
   learner::ChunkOrigin origin;

@@ -44,6 +44,7 @@ struct ActorOptions {
   int chunk_steps = 25;  // Steps per chunk (the learner's rollout length).
   uint64_t seed = 1;     // Environments get seed + index; actions their own stream.
   bool record_sim_states = true;  // Each chunk carries its environment's state before step 0.
+  int max_rounds_per_version = 0;  // Then wait for newer weights (0 = never wait).
 };
 
 struct ActorStats {
@@ -62,7 +63,8 @@ class ActorLoop {
 
   // Polls for weights, then, if a policy exists, steps every environment
   // chunk_steps times and sends one chunk per environment. Returns false when
-  // there is no policy yet (nothing was stepped).
+  // there is no policy yet, or the current one has had its rounds (nothing was
+  // stepped; call again after a short wait).
   bool RunRound();
 
   const ActorStats& stats() const { return stats_; }
@@ -77,6 +79,7 @@ class ActorLoop {
   std::optional<nn::EigenPolicy> policy_;
   std::mt19937_64 rng_;
   uint64_t next_seq_ = 0;
+  int rounds_on_version_ = 0;
   ActorStats stats_;
 };
 

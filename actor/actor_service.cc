@@ -93,6 +93,7 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   options.num_envs = static_cast<int>(config.env().num_envs());
   options.chunk_steps = static_cast<int>(config.mappo().rollout_steps());
   options.seed = config.seed() + 1000003u * static_cast<uint64_t>(index + 1);
+  options.max_rounds_per_version = static_cast<int>(config.services().actor_rounds_per_version());
   BusChunkSink sink(ctx.bus());
   BusWeightsSource bus_weights(ctx.bus());
   FirstThenBus weights(&bus_weights);
@@ -104,7 +105,7 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   auto last_time = std::chrono::steady_clock::now();
   while (!ctx.stopping()) {
     if (!loop.RunRound()) {
-      ctx.SleepFor(50);
+      ctx.SleepFor(2);  // No policy yet, or waiting for a newer one.
       continue;
     }
     const ActorStats& s = loop.stats();

@@ -72,6 +72,12 @@ void RunQuantifierService(ServiceContext& ctx) {
   uint64_t k = 0, total = 0;
   bool warned = false;
   auto next_publish = std::chrono::steady_clock::now();
+  // Rate limit: the window turns over once every ten publish periods, which
+  // takes window / (10 · period) samples per second; the rest of the CPU
+  // belongs to the actors and the learner.
+  const double samples_per_s = std::max(1.0, window / (10.0 * config.symmetry().publish_period_s()));
+  const auto sample_interval = std::chrono::duration<double>(1.0 / samples_per_s);
+  auto next_sample = std::chrono::steady_clock::now();
   spdlog::info("quantifier: {} level {}, horizon {}, window {}", task->spec().name, config.level(), horizon, window);
 
   while (!ctx.stopping()) {
@@ -88,7 +94,10 @@ void RunQuantifierService(ServiceContext& ctx) {
       if (pending.size() > 16) pending.pop_front();  // Keep the newest: never fall behind the stream.
     });
     if (auto w = weights.TakeLatest(milliseconds(0))) k = w->learner_iteration();
-    for (int n = 0; n < 2 && !pending.empty(); ++n) {
+    if (std::chrono::steady_clock::now() < next_sample) ctx.SleepFor(5);
+    while (!pending.empty() && std::chrono::steady_clock::now() >= next_sample) {
+      next_sample += std::chrono::duration_cast<std::chrono::steady_clock::duration>(sample_interval);
+      if (next_sample < std::chrono::steady_clock::now()) next_sample = std::chrono::steady_clock::now();
       Sample s = std::move(pending.back());
       pending.pop_back();
       try {

@@ -40,23 +40,27 @@ void RunReplayService(ServiceContext& ctx) {
   uint64_t learner_version = 0;
   spdlog::info("replay: serving {} (max policy lag {})", task->spec().name, config.services().max_policy_lag());
 
+  // Chunks are always taken at once: a full KEEP_ALL reader would stall Cyclone's
+  // delivery to this whole process, sample requests included. Actors pace
+  // themselves instead (services.actor_rounds_per_version).
+  auto on_chunk = [&](const proto::TrajectoryChunk& c) {
+    std::string detail;
+    const std::string reason = CheckChunk(c, spec, &detail);
+    if (!reason.empty()) {
+      dropped.Add({{"reason", reason}}).Increment();
+      if (logged_reasons.insert(reason).second) {
+        spdlog::warn("replay: rejected a chunk from '{}' ({}): {}; further ones are only counted", c.actor_id(), reason, detail);
+      }
+      return;
+    }
+    if (buffer.Insert(c, learner_version)) {
+      inserts.Increment();
+    } else {
+      dropped.Add({{"reason", "stale"}}).Increment();
+    }
+  };
   while (!ctx.stopping()) {
-    chunks.TakeEach(milliseconds(5), 256, [&](const proto::TrajectoryChunk& c) {
-      std::string detail;
-      const std::string reason = CheckChunk(c, spec, &detail);
-      if (!reason.empty()) {
-        dropped.Add({{"reason", reason}}).Increment();
-        if (logged_reasons.insert(reason).second) {
-          spdlog::warn("replay: rejected a chunk from '{}' ({}): {}; further ones are only counted", c.actor_id(), reason, detail);
-        }
-        return;
-      }
-      if (buffer.Insert(c, learner_version)) {
-        inserts.Increment();
-      } else {
-        dropped.Add({{"reason", "stale"}}).Increment();
-      }
-    });
+    chunks.TakeEach(milliseconds(5), 256, on_chunk);
     for (auto& r : requests.Take(milliseconds(0))) pending = std::move(r);  // The newest request wins.
     if (pending) {
       learner_version = std::max(learner_version, pending->learner_version());

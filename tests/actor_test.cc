@@ -91,6 +91,22 @@ TEST(ActorLoopTest, WaitsForAPolicyThenStreamsValidChunksWithTheVersionInUse) {
   EXPECT_EQ(loop.stats().policy_version, 5u);
 }
 
+TEST(ActorLoopTest, WaitsForNewerWeightsAfterItsRoundsPerVersion) {
+  FakeSink sink;
+  FakeWeights weights;
+  ActorOptions options = Options();
+  options.max_rounds_per_version = 2;
+  ActorLoop loop(options, &sink, &weights);
+  weights.queue.push_back(Weights(1, 14));
+  EXPECT_TRUE(loop.RunRound());
+  EXPECT_TRUE(loop.RunRound());
+  EXPECT_FALSE(loop.RunRound());  // Two rounds on version 1: wait.
+  EXPECT_EQ(sink.chunks.size(), 4u);
+  weights.queue.push_back(Weights(2, 14));
+  EXPECT_TRUE(loop.RunRound());
+  EXPECT_EQ(sink.chunks.back().policy_version(), 2u);
+}
+
 TEST(ActorLoopTest, BadWeightsAreIgnoredAndTheOldPolicyKeepsRunning) {
   FakeSink sink;
   FakeWeights weights;

@@ -47,7 +47,8 @@ int Experiment(const Args& args) {
       .Int("steps", 0, "environment steps per run (0: the config's total_env_steps)")
       .Int("jobs", 1, "runs at a time")
       .Int("threads", 1, "LibTorch threads per run")
-      .String("out", "runs/experiment", "output folder");
+      .String("out", "runs/experiment", "output folder")
+      .Bool("replot", "do not train: summarise and plot the runs already in OUT");
   if (!flags.Parse(args)) return 0;
   const std::string config_path = flags.GetString("config");
   if (config_path.empty()) throw Error("--config is required (see --help)");
@@ -77,6 +78,14 @@ int Experiment(const Args& args) {
   std::vector<Job> finished;
   const std::string self = SelfExecutable();
   int failures = 0;
+  if (flags.GetBool("replot")) {
+    for (Job& j : pending) {
+      if (!std::filesystem::exists(j.dir + "/train.csv")) continue;
+      j.run.curve = ReadCurve(j.dir + "/train.csv");
+      finished.push_back(j);
+    }
+    pending.clear();
+  }
   while (!pending.empty() || !running.empty()) {
     while (!pending.empty() && static_cast<int>(running.size()) < jobs) {
       Job j = pending.front();

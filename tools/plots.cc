@@ -93,15 +93,16 @@ bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out, const st
   gp << "set terminal pngcairo size " << 420 * levels.size() << ",360 font 'Sans,10'\n"
      << "set output '" << out << "/curves.png'\n"
      << "set multiplot layout 1," << levels.size() << " title '" << title << "'\n"
-     << "set xlabel 'environment steps'\nset ylabel 'mean episode return'\nset key bottom right\nset grid\n";
+     << "set xlabel 'environment steps (millions)'\nset ylabel 'mean episode return (last 100 episodes)'\n"
+     << "set key bottom right\nset grid\n";
   for (double l : levels) {
     gp << "set title 'level " << l << "'\nplot ";
     int k = 0;
     for (const auto& v : variants) {
       const std::string file = out + "/curve_" + Tag(v, l) + ".dat";
       const char* c = colors[k % 4];
-      gp << (k ? ", " : "") << "'" << file << "' using 1:($2-$3):($2+$3) with filledcurves fs transparent solid 0.2 lc rgb '"
-         << c << "' notitle, '" << file << "' using 1:2 with lines lw 2 lc rgb '" << c << "' title '" << v << "'";
+      gp << (k ? ", " : "") << "'" << file << "' using ($1/1e6):($2-$3):($2+$3) with filledcurves fs transparent solid 0.2 lc rgb '"
+         << c << "' notitle, '" << file << "' using ($1/1e6):2 with lines lw 2 lc rgb '" << c << "' title '" << v << "'";
       ++k;
     }
     gp << "\n";
