@@ -39,8 +39,13 @@ void ActorLoop::PollWeights() {
 bool ActorLoop::RunRound() {
   PollWeights();
   if (!policy_) return false;
-  if (options_.max_rounds_per_version > 0 && rounds_on_version_ >= options_.max_rounds_per_version) return false;
+  const auto now = std::chrono::steady_clock::now();
+  if (options_.max_rounds_per_version > 0 && rounds_on_version_ >= options_.max_rounds_per_version &&
+      std::chrono::duration<double>(now - last_round_).count() < options_.stalled_round_period_s) {
+    return false;
+  }
   ++rounds_on_version_;
+  last_round_ = now;
   learner::EpisodeStats episodes;
   const learner::RolloutBatch batch = collector_.Collect(*policy_, options_.chunk_steps, rng_, &episodes);
   learner::ChunkOrigin origin;

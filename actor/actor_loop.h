@@ -6,6 +6,7 @@
 // Not thread-safe: one thread runs the loop.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -44,7 +45,8 @@ struct ActorOptions {
   int chunk_steps = 25;  // Steps per chunk (the learner's rollout length).
   uint64_t seed = 1;     // Environments get seed + index; actions their own stream.
   bool record_sim_states = true;  // Each chunk carries its environment's state before step 0.
-  int max_rounds_per_version = 0;  // Then wait for newer weights (0 = never wait).
+  int max_rounds_per_version = 0;  // Then wait for newer weights (0 = never wait)…
+  double stalled_round_period_s = 0.5;  // …but while none come (a learner restarting), still step one round this often.
 };
 
 struct ActorStats {
@@ -80,6 +82,7 @@ class ActorLoop {
   std::mt19937_64 rng_;
   uint64_t next_seq_ = 0;
   int rounds_on_version_ = 0;
+  std::chrono::steady_clock::time_point last_round_{};
   ActorStats stats_;
 };
 

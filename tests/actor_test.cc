@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <deque>
+#include <thread>
 
 #include "actor/actor_loop.h"
 #include "nn/model_spec.h"
@@ -96,6 +97,7 @@ TEST(ActorLoopTest, WaitsForNewerWeightsAfterItsRoundsPerVersion) {
   FakeWeights weights;
   ActorOptions options = Options();
   options.max_rounds_per_version = 2;
+  options.stalled_round_period_s = 60;  // Do not step on while the test runs.
   ActorLoop loop(options, &sink, &weights);
   weights.queue.push_back(Weights(1, 14));
   EXPECT_TRUE(loop.RunRound());
@@ -105,6 +107,20 @@ TEST(ActorLoopTest, WaitsForNewerWeightsAfterItsRoundsPerVersion) {
   weights.queue.push_back(Weights(2, 14));
   EXPECT_TRUE(loop.RunRound());
   EXPECT_EQ(sink.chunks.back().policy_version(), 2u);
+}
+
+TEST(ActorLoopTest, KeepsSteppingSlowlyWhileNoNewerWeightsCome) {
+  FakeSink sink;
+  FakeWeights weights;
+  ActorOptions options = Options();
+  options.max_rounds_per_version = 1;
+  options.stalled_round_period_s = 0.05;
+  ActorLoop loop(options, &sink, &weights);
+  weights.queue.push_back(Weights(1, 14));
+  EXPECT_TRUE(loop.RunRound());
+  EXPECT_FALSE(loop.RunRound());
+  std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  EXPECT_TRUE(loop.RunRound());  // The learner is away: one more round after the period.
 }
 
 TEST(ActorLoopTest, BadWeightsAreIgnoredAndTheOldPolicyKeepsRunning) {
