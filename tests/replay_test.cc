@@ -1,11 +1,13 @@
 // Replay-side pieces: chunk validation, the on-policy FIFO, chunk <-> batch.
 #include <gtest/gtest.h>
 
+#include <map>
 #include <thread>
 
 #include "core/error.h"
 #include "learner/chunks.h"
 #include "replay/chunk_check.h"
+#include "replay/offpolicy_table.h"
 #include "replay/onpolicy_buffer.h"
 #include "sim/make_env.h"
 
@@ -141,3 +143,60 @@ TEST(OnPolicyBufferTest, TakeWaitsForDataAndCloseWakesIt) {
 
 }  // namespace
 }  // namespace pse
+
+namespace pse::replay {
+namespace {
+
+proto::TrajectoryChunk Seq(uint64_t seq) {
+  proto::TrajectoryChunk c;
+  c.set_chunk_seq(seq);
+  c.set_num_steps(10);
+  return c;
+}
+
+TEST(OffPolicyTableTest, EvictsOldestAndSamplesUniformly) {
+  RateLimiterOptions limiter;
+  limiter.samples_per_insert = 1000;  // Never limits sampling here.
+  limiter.tolerance = 1e9;
+  OffPolicyTable table(/*capacity=*/4, limiter, 1);
+  for (uint64_t i = 0; i < 6; ++i) ASSERT_TRUE(table.Insert(Seq(i), std::chrono::milliseconds(10)));
+  EXPECT_EQ(table.size(), 4u);  // 0 and 1 evicted.
+  std::map<uint64_t, int> counts;
+  auto batch = table.Sample(4000, std::chrono::milliseconds(10));
+  ASSERT_TRUE(batch.has_value());
+  for (const auto& c : *batch) ++counts[c.chunk_seq()];
+  ASSERT_EQ(counts.size(), 4u);
+  for (const auto& [seq, n] : counts) {
+    EXPECT_GE(seq, 2u);
+    EXPECT_NEAR(n, 1000, 150) << seq;
+  }
+}
+
+TEST(OffPolicyTableTest, RateLimiterHoldsSamplesPerInsert) {
+  RateLimiterOptions limiter;
+  limiter.samples_per_insert = 2;
+  limiter.tolerance = 4;
+  limiter.min_size = 2;
+  OffPolicyTable table(100, limiter, 1);
+  EXPECT_TRUE(table.Insert(Seq(0), std::chrono::milliseconds(10)));
+  EXPECT_FALSE(table.Sample(1, std::chrono::milliseconds(10)).has_value());  // Below min_size.
+  EXPECT_TRUE(table.Insert(Seq(1), std::chrono::milliseconds(10)));
+  // 2 inserts × 2 = 4 allowed, + tolerance 4 = 8 samples; the 9th must wait.
+  EXPECT_TRUE(table.Sample(8, std::chrono::milliseconds(10)).has_value());
+  EXPECT_FALSE(table.Sample(1, std::chrono::milliseconds(10)).has_value());
+  EXPECT_TRUE(table.Insert(Seq(2), std::chrono::milliseconds(10)));  // Makes room for 2 more.
+  EXPECT_TRUE(table.Sample(2, std::chrono::milliseconds(10)).has_value());
+  // Inserting far ahead of sampling waits too: 3 inserts, 10 samples; excess after
+  // one more insert needs 10 − 2·(inserts + 1) ≥ −4, so from 3 inserts at most 4 more.
+  int accepted = 0;
+  for (int i = 0; i < 10; ++i) accepted += table.Insert(Seq(10 + i), std::chrono::milliseconds(5)) ? 1 : 0;
+  EXPECT_EQ(accepted, 4);
+  std::thread sampler([&] { table.Sample(4, std::chrono::milliseconds(1000)); });
+  EXPECT_TRUE(table.Insert(Seq(99), std::chrono::milliseconds(2000)));  // Unblocked by the sampler.
+  sampler.join();
+  table.Close();
+  EXPECT_FALSE(table.Insert(Seq(100), std::chrono::milliseconds(1000)));
+}
+
+}  // namespace
+}  // namespace pse::replay

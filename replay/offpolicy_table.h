@@ -1,0 +1,64 @@
+// The replay service's store for off-policy learners (QMIX, MADDPG): a bounded
+// table of chunks (oldest evicted first), sampled uniformly, guarded by a
+// samples-per-insert rate limiter in the style of Reverb's: sampling waits
+// while it would run more than `tolerance` samples ahead of
+// samples_per_insert × inserts, and inserting waits while it would run that
+// far behind — so neither actors nor learners outrun the ratio. Before
+// `min_size` items nothing is sampled. Thread-safe; Close() wakes all waiters.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "proto/trajectory.pb.h"
+
+namespace pse::replay {
+
+struct RateLimiterOptions {
+  double samples_per_insert = 4.0;
+  double tolerance = 64.0;  // Samples the ratio may drift either way.
+  size_t min_size = 1;      // Items before the first sample.
+};
+
+class OffPolicyTable {
+ public:
+  OffPolicyTable(size_t capacity, const RateLimiterOptions& limiter, uint64_t seed);
+
+  // Waits up to `timeout` for the limiter; false on timeout or after Close().
+  bool Insert(proto::TrajectoryChunk chunk, std::chrono::milliseconds timeout);
+
+  // `n` chunks drawn uniformly with replacement; nullopt on timeout or Close().
+  std::optional<std::vector<proto::TrajectoryChunk>> Sample(size_t n, std::chrono::milliseconds timeout);
+
+  void Close();
+  size_t size() const;
+  uint64_t inserts() const;
+  uint64_t samples() const;
+
+ private:
+  // Distance from the target: > 0 when sampling is ahead of the ratio.
+  double Excess(double extra_samples, double extra_inserts) const {
+    return (samples_ + extra_samples) - limiter_.samples_per_insert * (inserts_ + extra_inserts);
+  }
+  bool CanSample(size_t n) const {
+    return items_.size() >= limiter_.min_size && Excess(double(n), 0) <= limiter_.tolerance;
+  }
+  bool CanInsert() const { return items_.size() < limiter_.min_size || Excess(0, 1) >= -limiter_.tolerance; }
+
+  const size_t capacity_;
+  const RateLimiterOptions limiter_;
+  mutable std::mutex mu_;
+  std::condition_variable changed_;
+  std::deque<proto::TrajectoryChunk> items_;
+  std::mt19937_64 rng_;
+  uint64_t inserts_ = 0, samples_ = 0;
+  bool closed_ = false;
+};
+
+}  // namespace pse::replay
