@@ -33,35 +33,11 @@ class BusWeightsSource : public WeightsSource {
     if (w) newest_seen_ = std::max(newest_seen_, w->version());
     return w;
   }
-  // Blocks up to `ms` for the first weights (before them there is nothing to run).
-  std::optional<proto::WeightsSnapshot> Wait(int ms) {
-    auto w = subscriber_.TakeLatest(std::chrono::milliseconds(ms));
-    if (w) newest_seen_ = std::max(newest_seen_, w->version());
-    return w;
-  }
   uint64_t newest_seen() const { return newest_seen_; }
 
  private:
   bus::Subscriber<proto::WeightsSnapshot> subscriber_;
   uint64_t newest_seen_ = 0;
-};
-
-// Hands a pre-fetched snapshot to the loop once, then reads the bus.
-class FirstThenBus : public WeightsSource {
- public:
-  explicit FirstThenBus(BusWeightsSource* bus) : bus_(bus) {}
-  std::optional<proto::WeightsSnapshot> first;
-  std::optional<proto::WeightsSnapshot> Poll() override {
-    if (first) {
-      auto f = std::move(first);
-      first.reset();
-      return f;
-    }
-    return bus_->Poll();
-  }
-
- private:
-  BusWeightsSource* bus_;
 };
 
 }  // namespace
@@ -96,16 +72,14 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   options.max_rounds_per_version = static_cast<int>(config.services().actor_rounds_per_version());
   BusChunkSink sink(ctx.bus());
   BusWeightsSource bus_weights(ctx.bus());
-  FirstThenBus weights(&bus_weights);
-  ActorLoop loop(options, &sink, &weights);
+  ActorLoop loop(options, &sink, &bus_weights);
   spdlog::info("actor {}: {} envs of {}, waiting for weights", actor_id, options.num_envs, sim::TaskName(options.task));
-  while (!ctx.stopping() && !weights.first) weights.first = bus_weights.Wait(200);
 
   uint64_t last_steps = 0, last_failed = 0;
   auto last_time = std::chrono::steady_clock::now();
   while (!ctx.stopping()) {
     if (!loop.RunRound()) {
-      ctx.SleepFor(2);  // No policy yet, or waiting for a newer one.
+      ctx.SleepFor(2);  // No policy yet, or waiting for a newer one: the loop polls the bus again.
       continue;
     }
     const ActorStats& s = loop.stats();

@@ -43,6 +43,23 @@ PairOutcome PairedRollout::Evaluate(const proto::SimStateData& state, const std:
   return out;
 }
 
+double TransitionMmd(PairedRollout& pair, const proto::SimStateData& state, const std::vector<Eigen::MatrixXf>& actions,
+                     const symmetry::GroupElement& g, int draws, std::mt19937_64& rng) {
+  if (draws < 2) throw Error("quantifier: δ needs at least 2 draws per side");
+  Eigen::MatrixXd x, y;
+  for (int k = 0; k < draws; ++k) {
+    const PairOutcome draw = pair.Evaluate(state, actions, g, rng(), rng());
+    if (k == 0) {
+      x.resize(draws, draw.transformed_next.size());
+      y.resize(draws, draw.paired_next.size());
+    }
+    x.row(k) = draw.transformed_next.transpose();
+    y.row(k) = draw.paired_next.transpose();
+  }
+  const double sigma = std::sqrt(0.5 * (x.rowwise().squaredNorm().mean() + y.rowwise().squaredNorm().mean()));
+  return std::sqrt(symmetry::GaussianMmd2(x, y, sigma > 0 ? sigma : 1.0));
+}
+
 QuantifyResult Quantify(const QuantifyOptions& options) {
   if (options.samples < 1 || options.horizon < 1) throw Error("quantify: samples and horizon must be ≥ 1");
   auto task = sim::MakeTask(options.task, options.env);
@@ -71,18 +88,7 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
       per_rotation[r].push_back(o.d);
       gaps.push_back(o.reward_gap);
       if (options.mmd_draws >= 2 && options.env.level > 0) {
-        // δ: MMD between the distributions of g·s' and s̄' (fresh noise per draw).
-        const Eigen::Index dim = roller.dynamic_layout().size();
-        Eigen::MatrixXd x(options.mmd_draws, dim), y(options.mmd_draws, dim);
-        for (int k = 0; k < options.mmd_draws; ++k) {
-          const PairOutcome draw = pair.Evaluate(state, actions, rotations[r], rng(), rng());
-          x.row(k) = draw.transformed_next.transpose();
-          y.row(k) = draw.paired_next.transpose();
-        }
-        // Bandwidth: the RMS state norm, so δ measures differences relative to
-        // the state's own scale (a median heuristic would make δ scale-free).
-        const double sigma = std::sqrt(0.5 * (x.rowwise().squaredNorm().mean() + y.rowwise().squaredNorm().mean()));
-        deltas.push_back(std::sqrt(symmetry::GaussianMmd2(x, y, sigma > 0 ? sigma : 1.0)));
+        deltas.push_back(TransitionMmd(pair, state, actions, rotations[r], options.mmd_draws, rng));
       }
     }
   }

@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,13 @@ class PairedRollout {
   sim::Env side_a_;
   sim::Env side_b_;
 };
+
+// δ for one (s, a, g): the MMD between `draws` samples of g·s' and of s̄',
+// fresh noise per draw, Gaussian kernel with the RMS state norm as bandwidth
+// (so δ measures differences relative to the state's own scale; a median
+// heuristic would make it scale-free). Needs draws ≥ 2.
+double TransitionMmd(PairedRollout& pair, const proto::SimStateData& state, const std::vector<Eigen::MatrixXf>& actions,
+                     const symmetry::GroupElement& g, int draws, std::mt19937_64& rng);
 
 struct QuantifyOptions {
   proto::Task task = proto::NAVIGATION;

@@ -107,15 +107,8 @@ void RunQuantifierService(ServiceContext& ctx) {
           if (d_window[r].size() > window) d_window[r].pop_front();
           gaps.push_back(o.reward_gap);
           if (gaps.size() > window) gaps.pop_front();
-          if (config.level() > 0) {  // δ: MMD between 4 draws of each side (as pse quantify does).
-            Eigen::MatrixXd x(4, o.transformed_next.size()), y(4, o.transformed_next.size());
-            for (int j = 0; j < 4; ++j) {
-              const PairOutcome draw = pair.Evaluate(s.state, s.actions, rotations[r], rng(), rng());
-              x.row(j) = draw.transformed_next.transpose();
-              y.row(j) = draw.paired_next.transpose();
-            }
-            const double sigma = std::sqrt(0.5 * (x.rowwise().squaredNorm().mean() + y.rowwise().squaredNorm().mean()));
-            deltas.push_back(std::sqrt(symmetry::GaussianMmd2(x, y, sigma > 0 ? sigma : 1.0)));
+          if (config.level() > 0) {  // δ as pse quantify computes it.
+            deltas.push_back(TransitionMmd(pair, s.state, s.actions, rotations[r], 4, rng));
             if (deltas.size() > window) deltas.pop_front();
           }
         }

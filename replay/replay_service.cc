@@ -28,6 +28,8 @@ void RunReplayService(ServiceContext& ctx) {
   auto& size = prometheus::BuildGauge().Name("pse_replay_size").Help("Stored data.").Register(registry);
   auto& size_chunks = size.Add({{"unit", "chunks"}});
   auto& size_steps = size.Add({{"unit", "steps"}});
+  auto& stale = dropped.Add({{"reason", "stale"}});
+  uint64_t stale_reported = 0;
 
   const auto task = sim::MakeTask(config.task(), sim::EnvOptionsFromConfig(config));
   const ChunkSpec spec = ChunkSpecFor(config.run_id(), task->spec());
@@ -53,27 +55,20 @@ void RunReplayService(ServiceContext& ctx) {
       }
       return;
     }
-    if (buffer.Insert(c, learner_version)) {
-      inserts.Increment();
-    } else {
-      dropped.Add({{"reason", "stale"}}).Increment();
-    }
+    if (buffer.Insert(c, learner_version)) inserts.Increment();  // Stale ones are counted by the buffer.
   };
   while (!ctx.stopping()) {
     chunks.TakeEach(milliseconds(5), 256, on_chunk);
     for (auto& r : requests.Take(milliseconds(0))) pending = std::move(r);  // The newest request wins.
     if (pending) {
       learner_version = std::max(learner_version, pending->learner_version());
-      const uint64_t stale_before = buffer.stats().dropped_stale;
       auto taken = buffer.TakeBatch(pending->min_steps(), learner_version, milliseconds(0));
-      const uint64_t stale_now = buffer.stats().dropped_stale;
-      if (stale_now > stale_before) dropped.Add({{"reason", "stale"}}).Increment(static_cast<double>(stale_now - stale_before));
       if (taken) {
         proto::SampleBatch batch;
         batch.set_run_id(config.run_id());
         batch.set_learner_id(pending->learner_id());
         batch.set_request_id(pending->request_id());
-        batch.set_dropped_stale(stale_now);
+        batch.set_dropped_stale(buffer.stats().dropped_stale);
         for (auto& c : *taken) *batch.add_chunks() = std::move(c);
         if (out.Publish(batch)) {
           served.Increment(static_cast<double>(batch.chunks_size()));
@@ -85,6 +80,8 @@ void RunReplayService(ServiceContext& ctx) {
       }
     }
     const OnPolicyStats s = buffer.stats();
+    stale.Increment(static_cast<double>(s.dropped_stale - stale_reported));  // The buffer's count is the truth.
+    stale_reported = s.dropped_stale;
     size_chunks.Set(static_cast<double>(s.size_chunks));
     size_steps.Set(static_cast<double>(s.size_steps));
   }

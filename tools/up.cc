@@ -21,6 +21,7 @@
 #include "core/http_get.h"
 #include "core/process.h"
 #include "core/service.h"
+#include "learner/checkpoint_files.h"
 #include "tools/commands.h"
 
 namespace pse::tools {
@@ -125,7 +126,7 @@ int Up(const Args& args) {
     for (auto& c : children) {
       const auto code = c.process->Wait(milliseconds(0));
       if (!code) continue;
-      const bool has_checkpoint = fs::exists(out + "/checkpoints") && !fs::is_empty(out + "/checkpoints");
+      const bool has_checkpoint = !learner::NewestCheckpoint(out + "/checkpoints").empty();
       std::printf("[up] %s (pid %d) exited with status %d\n", c.name.c_str(), c.process->pid(), *code);
       if (c.restart || has_checkpoint) {
         ++c.restarts;
