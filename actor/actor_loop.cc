@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "learner/policy_eval.h"
 
 namespace pse::actor {
 
@@ -24,10 +25,7 @@ void ActorLoop::PollWeights() {
   const sim::TaskSpec& spec = collector_.spec();
   try {
     nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(*snapshot);
-    if (static_cast<int>(policy.spec().obs_dim()) != spec.obs_dim) {
-      throw Error("weights for observations of size " + std::to_string(policy.spec().obs_dim()) + ", the task has " +
-                  std::to_string(spec.obs_dim));
-    }
+    learner::CheckPolicyFitsTask(policy.spec(), spec);
     policy_ = std::move(policy);
     stats_.policy_version = snapshot->version();
     rounds_on_version_ = 0;

@@ -1,5 +1,5 @@
 # MAPPO + PSE. Only mappo.cc and ppo_terms.cc include LibTorch.
-pse_library(pse_rollout SRCS rollout.cc gae.cc augment.cc chunks.cc DEPS pse_sim pse_eigen_policy)
+pse_library(pse_rollout SRCS rollout.cc gae.cc augment.cc chunks.cc policy_eval.cc DEPS pse_sim pse_eigen_policy)
 
 pse_library(pse_mappo SRCS mappo.cc ppo_terms.cc DEPS pse_rollout pse_networks ${TORCH_LIBRARIES})
 target_compile_options(pse_mappo PRIVATE -Wno-unused-parameter)

@@ -46,6 +46,7 @@ struct TaskSpec {
   double terrain_height_per_level = 0.0;  // m per unit of level (terrain).
   double terrain_feature_size = 0.3;      // m, Perlin lattice spacing.
   double collision_margin = 0.005;        // m; closer than r_i + r_j + margin counts as contact.
+  double risky_gap = 0.0;  // m between robot surfaces counted as a risky state; 0: the task defines none.
 };
 
 // Per-episode positions that are not bodies (goals, landmarks), laid out as
@@ -56,7 +57,7 @@ using TaskPoints = Eigen::VectorXd;
 struct StepInfo {
   double team_reward = 0;   // The task's reported per-step return (DESIGN.md §1 scale).
   int collisions = 0;       // Robot–robot contacts this step.
-  int risky_pairs = 0;      // Robot pairs closer than the risky gap (formation change).
+  int risky_pairs = 0;      // Robot pairs closer than spec.risky_gap (tasks that define one).
   bool success = false;     // Task solved (formation change: all at goals).
 };
 

@@ -5,9 +5,11 @@
 #include <thread>
 
 #include "actor/actor_loop.h"
-#include "nn/model_spec.h"
+#include "core/error.h"
+#include "learner/policy_eval.h"
 #include "replay/chunk_check.h"
 #include "sim/make_env.h"
+#include "tests/util/messages.h"
 #include "tests/util/test_util.h"
 
 namespace pse::actor {
@@ -34,30 +36,7 @@ class FakeWeights : public WeightsSource {
   std::deque<proto::WeightsSnapshot> queue;
 };
 
-// Zero weights make a uniform policy; only the shapes matter here.
-proto::WeightsSnapshot Weights(uint64_t version, int obs_dim) {
-  const proto::ModelSpec spec = nn::MlpSpec(obs_dim, 18, 5, true, {8}, false);
-  proto::WeightsSnapshot s;
-  *s.mutable_spec() = spec;
-  s.set_version(version);
-  auto add = [&](const std::string& name, std::vector<int64_t> shape) {
-    auto* t = s.add_tensors();
-    t->set_name(name);
-    int64_t n = 1;
-    for (int64_t d : shape) {
-      t->add_shape(d);
-      n *= d;
-    }
-    for (int64_t i = 0; i < n; ++i) t->add_data(name.find("ln0.weight") != std::string::npos ? 1.f : 0.f);
-  };
-  add("actor.fc0.weight", {8, obs_dim});
-  add("actor.fc0.bias", {8});
-  add("actor.ln0.weight", {8});
-  add("actor.ln0.bias", {8});
-  add("actor.head.weight", {5, 8});
-  add("actor.head.bias", {5});
-  return s;
-}
+proto::WeightsSnapshot Weights(uint64_t version, int obs_dim) { return testing::ConstantPolicyWeights(version, obs_dim); }
 
 ActorOptions Options() {
   ActorOptions o;
@@ -136,6 +115,54 @@ TEST(ActorLoopTest, BadWeightsAreIgnoredAndTheOldPolicyKeepsRunning) {
   sink.accept = false;  // The stream refuses: counted, the actor goes on.
   ASSERT_TRUE(loop.RunRound());
   EXPECT_EQ(loop.stats().chunks_failed, 2u);
+}
+
+TEST(PolicyEvalTest, RunsWholeEpisodesReproducibly) {
+  const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(Weights(1, 14));
+  learner::EvalOptions options;
+  options.episodes = 3;
+  options.deterministic = false;
+  const learner::EvalResult a = learner::EvaluatePolicy(policy, proto::NAVIGATION, {}, options);
+  const learner::EvalResult b = learner::EvaluatePolicy(policy, proto::NAVIGATION, {}, options);
+  EXPECT_EQ(a.episodes, 3);
+  EXPECT_EQ(a.steps, 3 * sim::MakeEnv(proto::NAVIGATION, {})->episode_length());
+  EXPECT_EQ(a.mean_return, b.mean_return) << "same seed, same episodes";
+  EXPECT_GT(a.std_return, 0);
+  options.seed = 2;
+  EXPECT_NE(learner::EvaluatePolicy(policy, proto::NAVIGATION, {}, options).mean_return, a.mean_return);
+  EXPECT_FALSE(a.defines_risky);
+  EXPECT_EQ(a.risky_state_rate, 0);
+}
+
+// Robots that stand still keep their start spacing: every step is risky, or none is.
+TEST(PolicyEvalTest, RiskyStateRateCountsRobotsCloserThanTheRiskyGap) {
+  const auto env = sim::MakeEnv(proto::FORMATION_CHANGE, {});
+  const sim::TaskSpec& spec = env->spec();
+  ASSERT_GT(spec.risky_gap, 0);
+  const nn::EigenPolicy still =
+      nn::EigenPolicy::FromSnapshot(testing::ConstantPolicyWeights(1, spec.obs_dim, spec.action.dim, false, 0.f));
+  learner::EvalOptions options;
+  options.episodes = 1;
+  options.seed = 3;
+  const learner::EvalResult r = learner::EvaluatePolicy(still, proto::FORMATION_CHANGE, {}, options);
+  env->Reset(options.seed);
+  double closest = 1e9;
+  for (int i = 0; i < spec.num_robots; ++i)
+    for (int j = i + 1; j < spec.num_robots; ++j)
+      closest = std::min(closest, (env->world().Position2(i) - env->world().Position2(j)).norm() - 2 * spec.robot_radius);
+  EXPECT_TRUE(r.defines_risky);
+  EXPECT_EQ(r.risky_state_rate, closest < spec.risky_gap ? 1.0 : 0.0) << "closest gap at the start " << closest;
+  EXPECT_EQ(r.success_rate, 0) << "standing robots do not reach their goals";
+}
+
+TEST(PolicyEvalTest, WeightsOfAnotherTaskAreAClearError) {
+  const nn::EigenPolicy navigation = nn::EigenPolicy::FromSnapshot(Weights(1, 14));
+  try {
+    learner::EvaluatePolicy(navigation, proto::FORMATION_CHANGE, {}, {});
+    FAIL() << "evaluated navigation weights on formation change";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("observations of size 14"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // Eigen inference against LibTorch, snapshots, and learner checkpoints.
 #include <gtest/gtest.h>
+#include <torch/script.h>
 
 #include "core/error.h"
 #include "learner/mappo.h"
@@ -7,6 +8,7 @@
 #include "nn/eigen_policy.h"
 #include "nn/model_spec.h"
 #include "nn/networks.h"
+#include "nn/torchscript_export.h"
 #include "sim/make_env.h"
 
 namespace pse {
@@ -84,6 +86,64 @@ TEST(EigenPolicyTest, MissingOrMisshapenTensorsAreClearErrors) {
   EXPECT_THROW(nn::LoadSnapshot(wrong, actor, critic), Error);
   const nn::EigenPolicy ok = nn::EigenPolicy::FromSnapshot(s);
   EXPECT_THROW(ok.Forward(Eigen::MatrixXf::Zero(2, 13)), Error);  // Wrong observation width.
+}
+
+// The exported module is the Eigen path, loaded by plain LibTorch.
+TEST(TorchScriptExportTest, LoadedModuleMatchesTheEigenPolicyAndCarriesTheSpec) {
+  torch::manual_seed(5);
+  for (bool discrete : {true, false}) {
+    for (bool norm : {true, false}) {
+      const proto::ModelSpec spec = Spec(discrete, norm);
+      nn::Actor actor(spec);
+      nn::Critic critic(spec);
+      Randomize(actor, critic);
+      proto::WeightsSnapshot snapshot = nn::ToSnapshot(actor, critic, spec);
+      snapshot.set_version(42);
+      const std::string path = ::testing::TempDir() + "/policy-" + std::to_string(discrete) + std::to_string(norm) + ".pt";
+      nn::ExportTorchScript(snapshot, path);
+      torch::jit::ExtraFilesMap extra{{"pse_spec.txt", ""}};
+      torch::jit::Module module = torch::jit::load(path, c10::nullopt, extra);
+      EXPECT_NE(extra["pse_spec.txt"].find("version: 42"), std::string::npos) << extra["pse_spec.txt"];
+      const nn::EigenPolicy eigen = nn::EigenPolicy::FromSnapshot(snapshot);
+      Eigen::MatrixXf in = Eigen::MatrixXf::Random(16, 14) * 3;
+      const Eigen::MatrixXf expected = eigen.Forward(in);
+      torch::Tensor obs = torch::empty({16, 14});
+      for (int r = 0; r < 16; ++r)
+        for (int c = 0; c < 14; ++c) obs[r][c] = in(r, c);
+      const torch::Tensor got = module.forward({obs}).toTensor();
+      ASSERT_EQ(got.size(0), 16);
+      ASSERT_EQ(got.size(1), expected.cols());
+      float worst = 0;
+      for (int r = 0; r < 16; ++r)
+        for (int c = 0; c < expected.cols(); ++c) worst = std::max(worst, std::abs(got[r][c].item<float>() - expected(r, c)));
+      EXPECT_LE(worst, 1e-5f) << "discrete " << discrete << " feature_norm " << norm;
+      const torch::Tensor action = module.get_method("act")({obs[3]}).toTensor();  // One robot's observation.
+      std::mt19937_64 rng(1);
+      const Eigen::MatrixXf mode = eigen.Act(in.row(3), rng, /*deterministic=*/true).actions;
+      if (discrete) {
+        EXPECT_EQ(action.item<int64_t>(), static_cast<int64_t>(mode(0, 0)));
+      } else {
+        ASSERT_EQ(action.numel(), mode.cols());
+        for (int c = 0; c < mode.cols(); ++c) EXPECT_NEAR(action[c].item<float>(), mode(0, c), 1e-5f);
+      }
+    }
+  }
+}
+
+TEST(TorchScriptExportTest, MalformedSnapshotIsAClearError) {
+  const proto::ModelSpec spec = Spec(true, true);
+  nn::Actor actor(spec);
+  nn::Critic critic(spec);
+  proto::WeightsSnapshot snapshot = nn::ToSnapshot(actor, critic, spec);
+  for (auto& t : *snapshot.mutable_tensors()) {
+    if (t.name() == "actor.head.weight") t.mutable_data()->RemoveLast();
+  }
+  try {
+    nn::ExportTorchScript(snapshot, ::testing::TempDir() + "/bad.pt");
+    FAIL() << "exported a malformed snapshot";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("actor.head.weight"), std::string::npos) << e.what();
+  }
 }
 
 TEST(MappoLearnerTest, CheckpointRoundTripContinuesIdentically) {

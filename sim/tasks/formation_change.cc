@@ -47,6 +47,7 @@ FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels) {
   s.world.planar = false;
   s.arena_half_size = kArenaHalf;
   s.robot_radius = kRobotRadius;
+  s.risky_gap = kRiskyGap;
   s.breaking = SymmetryBreaking::kTerrain;
   s.terrain_height_per_level = 0.005;
   s.terrain_feature_size = 0.3;

@@ -1,6 +1,10 @@
 #include "tests/util/messages.h"
 
+#include <string>
+#include <vector>
+
 #include "bench/chunk_fixture.h"
+#include "nn/model_spec.h"
 
 namespace pse::testing {
 
@@ -78,6 +82,31 @@ proto::WeightsSnapshot ExampleWeights(uint64_t version, size_t bytes) {
     }
   }
   return weights;
+}
+
+proto::WeightsSnapshot ConstantPolicyWeights(uint64_t version, int obs_dim, int action_dim, bool discrete,
+                                             float head_bias) {
+  proto::WeightsSnapshot s;
+  *s.mutable_spec() = nn::MlpSpec(obs_dim, 18, action_dim, discrete, {8}, false);
+  s.set_version(version);
+  auto add = [&](const std::string& name, std::vector<int64_t> shape, float value) {
+    auto* t = s.add_tensors();
+    t->set_name(name);
+    int64_t n = 1;
+    for (int64_t d : shape) {
+      t->add_shape(d);
+      n *= d;
+    }
+    for (int64_t i = 0; i < n; ++i) t->add_data(value);
+  };
+  add("actor.fc0.weight", {8, obs_dim}, 0.f);
+  add("actor.fc0.bias", {8}, 0.f);
+  add("actor.ln0.weight", {8}, 1.f);
+  add("actor.ln0.bias", {8}, 0.f);
+  add("actor.head.weight", {action_dim, 8}, 0.f);
+  add("actor.head.bias", {action_dim}, head_bias);
+  if (!discrete) add("actor.log_std", {action_dim}, -1.f);
+  return s;
 }
 
 }  // namespace pse::testing

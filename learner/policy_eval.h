@@ -1,0 +1,40 @@
+// Running a trained policy for whole episodes and measuring it the way the
+// paper reports real-robot runs: mean team return, success rate and the rate
+// of risky states (two robots closer than the task's risky gap, 5 cm for the
+// e-puck formation change). What `pse eval` prints.
+//
+//   EvalResult r = EvaluatePolicy(policy, proto::FORMATION_CHANGE, env_options, {.episodes = 20});
+#pragma once
+
+#include <cstdint>
+
+#include "nn/eigen_policy.h"
+#include "sim/env.h"
+
+namespace pse::learner {
+
+// Throws pse::Error naming the mismatch if the policy cannot act in the task
+// (observation size, action size or kind, number of agents).
+void CheckPolicyFitsTask(const proto::ModelSpec& policy, const sim::TaskSpec& task);
+
+struct EvalOptions {
+  int episodes = 10;
+  uint64_t seed = 1;         // Episode e resets with seed + e: runs are reproducible.
+  bool deterministic = true;  // The policy's mode (argmax / mean), as deployed on a robot.
+};
+
+struct EvalResult {
+  int episodes = 0;
+  int steps = 0;
+  double mean_return = 0, std_return = 0;  // Team return, the task's reported scale.
+  double success_rate = 0;                 // Episodes that ended solved.
+  bool defines_risky = false;              // False: the task has no risky gap (rate stays 0).
+  double risky_state_rate = 0;             // Steps with at least one risky pair / all steps.
+  double collisions_per_episode = 0;
+};
+
+// Throws pse::Error if the policy does not fit the task.
+EvalResult EvaluatePolicy(const nn::EigenPolicy& policy, proto::Task task, const sim::EnvOptions& env,
+                          const EvalOptions& options);
+
+}  // namespace pse::learner
