@@ -40,6 +40,14 @@ class BusWeightsSource : public WeightsSource {
   uint64_t newest_seen_ = 0;
 };
 
+// Stable across builds and machines (std::hash is not), so a replica's seed
+// is reproducible from its id.
+uint64_t Fnv1a64(const std::string& s) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ULL;
+  return h;
+}
+
 }  // namespace
 
 void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
@@ -49,8 +57,11 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
     ::gethostname(host, sizeof(host) - 1);
     actor_id = std::string(host) + "-" + std::to_string(::getpid());
   }
+  // index < 0: a replica (compose --scale, a Kubernetes Deployment), alone in
+  // its network namespace: the base port, and a seed from its unique id.
+  const bool replica = index < 0;
   const uint16_t base = static_cast<uint16_t>(config.services().actor_metrics_port());
-  ctx.StartMetrics(base == 0 ? 0 : static_cast<uint16_t>(base + index));
+  ctx.StartMetrics(base == 0 || replica ? base : static_cast<uint16_t>(base + index));
   auto& registry = ctx.metrics().registry();
   const prometheus::Labels labels{{"actor", actor_id}};
   auto& steps = prometheus::BuildCounter().Name("pse_env_steps_total").Help("Environment steps.").Register(registry).Add(labels);
@@ -68,12 +79,13 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   options.level = config.level();
   options.num_envs = static_cast<int>(config.env().num_envs());
   options.chunk_steps = static_cast<int>(config.mappo().rollout_steps());
-  options.seed = config.seed() + 1000003u * static_cast<uint64_t>(index + 1);
+  options.seed = config.seed() + (replica ? Fnv1a64(actor_id) : 1000003u * static_cast<uint64_t>(index + 1));
   options.max_rounds_per_version = static_cast<int>(config.services().actor_rounds_per_version());
   BusChunkSink sink(ctx.bus());
   BusWeightsSource bus_weights(ctx.bus());
   ActorLoop loop(options, &sink, &bus_weights);
-  spdlog::info("actor {}: {} envs of {}, waiting for weights", actor_id, options.num_envs, sim::TaskName(options.task));
+  spdlog::info("actor {}: {} envs of {}, seed {}, waiting for weights", actor_id, options.num_envs,
+               sim::TaskName(options.task), options.seed);
 
   uint64_t last_steps = 0, last_failed = 0;
   auto last_time = std::chrono::steady_clock::now();

@@ -9,8 +9,11 @@
 
 namespace pse::actor {
 
-// `actor_id`: from --id, or hostname-pid when empty. `index` offsets the
-// metrics port and the seed, so actors can be added at any time.
+// `actor_id`: from --id, or hostname-pid when empty. `index` ≥ 0 offsets the
+// metrics port and the seed, so actors can be added at any time on one host;
+// index −1 marks a replica in its own container (compose --scale, Kubernetes):
+// it takes the configured port as is and seeds from a hash of its id (the
+// container's hostname is unique, so replicas step different episodes).
 void RunActorService(ServiceContext& ctx, std::string actor_id, int index);
 
 }  // namespace pse::actor

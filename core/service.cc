@@ -3,6 +3,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <fstream>
 #include <thread>
 
 #include "core/bus_metrics.h"
@@ -57,6 +58,14 @@ void ServiceContext::StartMetrics(uint16_t configured) {
   // Machine-readable for `pse up` and tests: the port actually bound.
   std::printf("metrics_port=%u\n", static_cast<unsigned>(metrics_->port()));
   std::fflush(stdout);
+}
+
+uint16_t MetricsPortFromLog(const std::string& log_path) {
+  std::ifstream in(log_path);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("metrics_port=", 0) == 0) return static_cast<uint16_t>(std::stoi(line.substr(13)));
+  }
+  return 0;
 }
 
 bool ServiceContext::stopping() const { return StopRequested(); }

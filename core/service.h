@@ -51,6 +51,10 @@ class ServiceContext {
   std::unique_ptr<MetricsServer> metrics_;
 };
 
+// The metrics port a service printed into its log ("metrics_port=P", see
+// StartMetrics), 0 if the line is not there yet. For supervisors and tests.
+uint16_t MetricsPortFromLog(const std::string& log_path);
+
 // Installs the SIGTERM/SIGINT handlers that raise the process-wide stop flag.
 void InstallStopHandlers();
 bool StopRequested();

@@ -21,6 +21,8 @@ int Render(const Args& args);       // pse render --task T --out FILE.png
 int Train(const Args& args);        // pse train --config FILE
 int Up(const Args& args);           // pse up --config FILE [--actors N] [--duration S]
 int Status(const Args& args);       // pse status --run RUN
-int Experiment(const Args& args);   // pse experiment --config FILE --variants … --levels … --seeds N
+int Experiment(const Args& args);
+int PullWeights(const Args& args);  // pse pull-weights --run RUN [--out FILE] [--wait S] [--export FILE.pt]
+int Eval(const Args& args);         // pse eval --weights FILE --task T --level L --episodes N   // pse experiment --config FILE --variants … --levels … --seeds N
 
 }  // namespace pse::tools

@@ -33,6 +33,8 @@ const Command kCommands[] = {
     {"experiment", "", "grid of train runs over variants × levels × seeds, with plots", pse::tools::Experiment},
     {"up", "", "the local training cluster: replay, quantifier, learner, N actors", pse::tools::Up},
     {"status", "", "a run's newest weights version and symmetry estimate", pse::tools::Status},
+    {"pull-weights", "", "the newest weights of a run to a file (and a TorchScript module)", pse::tools::PullWeights},
+    {"eval", "", "a weights file's return, success and risky-state rate over N episodes", pse::tools::Eval},
 };
 
 void PrintHelp() {

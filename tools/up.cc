@@ -46,15 +46,6 @@ struct Child {
   bool healthy = false;
 };
 
-// The port a service printed ("metrics_port=P") into its log, 0 if not yet.
-uint16_t PortFromLog(const std::string& log) {
-  std::ifstream in(log);
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("metrics_port=", 0) == 0) return static_cast<uint16_t>(std::stoi(line.substr(13)));
-  }
-  return 0;
-}
-
 double Value(const std::string& body, const std::string& series, double fallback = 0) {
   return PrometheusValue(body, series).value_or(fallback);
 }
@@ -144,7 +135,7 @@ int Up(const Args& args) {
     double steps = 0, returns = 0, min_version = 1e18, max_lag = 0;
     int actors_ok = 0;
     for (auto& c : children) {
-      if (c.metrics_port == 0) c.metrics_port = PortFromLog(c.log);
+      if (c.metrics_port == 0) c.metrics_port = MetricsPortFromLog(c.log);
       c.body = c.metrics_port ? HttpGet("127.0.0.1", c.metrics_port, "/metrics") : "";
       c.healthy = c.body.find("pse_bus_") != std::string::npos || c.body.find("# TYPE") != std::string::npos;
       if (c.name.rfind("actor", 0) == 0) {

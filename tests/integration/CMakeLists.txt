@@ -9,3 +9,6 @@ add_dependencies(pse_cli_test pse)
 
 pse_test(up_test SRCS up_test.cc DEPS pse_core LABELS integration TIMEOUT 400)
 add_dependencies(up_test pse bus_peer)
+
+pse_test(weights_cli_test SRCS weights_cli_test.cc DEPS pse_core LABELS integration TIMEOUT 300)
+add_dependencies(weights_cli_test pse)

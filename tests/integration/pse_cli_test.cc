@@ -16,29 +16,7 @@ namespace {
 
 using std::chrono::milliseconds;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together.
-};
-
-Outcome RunPse(const std::vector<std::string>& args, milliseconds timeout = milliseconds(60000)) {
-  // Through sh so that stderr joins stdout in the captured pipe.
-  std::string command = "exec '" + testing::BinaryPath("pse") + "'";
-  for (const auto& a : args) command += " '" + a + "'";
-  command += " 2>&1";
-  ChildProcess child({"/bin/sh", "-c", command}, SpawnOptions::CapturingStdout());
-  Outcome outcome;
-  std::string line;
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  // Until EOF (the child closed stdout) or the deadline.
-  while (std::chrono::steady_clock::now() < deadline) {
-    const auto left = std::chrono::duration_cast<milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (!child.ReadLine(&line, left)) break;
-    outcome.output += line + "\n";
-  }
-  outcome.exit_code = child.Wait(milliseconds(5000)).value_or(-1);
-  return outcome;
-}
+using testing::RunPse;
 
 std::string TempCopyWithLine(const std::string& source, int line_number, const std::string& new_line) {
   std::ifstream in(source);
@@ -51,7 +29,7 @@ std::string TempCopyWithLine(const std::string& source, int line_number, const s
 }
 
 TEST(PseCliTest, HelpListsCommandsAndEverySubcommandHasHelp) {
-  const Outcome top = RunPse({"--help"});
+  const testing::CommandOutcome top = RunPse({"--help"});
   EXPECT_EQ(top.exit_code, 0);
   EXPECT_NE(top.output.find("config check"), std::string::npos) << top.output;
   for (const std::string sub : {"config check", "bench bus", "bench sim", "bench inference", "bench learner", "quantify",
@@ -60,7 +38,7 @@ TEST(PseCliTest, HelpListsCommandsAndEverySubcommandHasHelp) {
     std::istringstream words(sub);
     for (std::string w; words >> w;) args.push_back(w);
     args.push_back("--help");
-    const Outcome help = RunPse(args);
+    const testing::CommandOutcome help = RunPse(args);
     EXPECT_EQ(help.exit_code, 0) << sub;
     EXPECT_NE(help.output.find("usage: pse " + sub), std::string::npos) << help.output;
   }
@@ -68,7 +46,7 @@ TEST(PseCliTest, HelpListsCommandsAndEverySubcommandHasHelp) {
 }
 
 TEST(PseCliTest, ConfigCheckAcceptsTheShippedConfig) {
-  const Outcome ok = RunPse({"config", "check", testing::SourcePath("configs/formation_change.pbtxt")});
+  const testing::CommandOutcome ok = RunPse({"config", "check", testing::SourcePath("configs/formation_change.pbtxt")});
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_NE(ok.output.find("task: FORMATION_CHANGE"), std::string::npos) << ok.output;
   EXPECT_NE(ok.output.find("gae_lambda: 0.95"), std::string::npos) << "defaults are printed too";
@@ -77,7 +55,7 @@ TEST(PseCliTest, ConfigCheckAcceptsTheShippedConfig) {
 TEST(PseCliTest, ConfigCheckNamesFileLineAndMisspelledField) {
   const std::string path =
       TempCopyWithLine(testing::SourcePath("configs/formation_change.pbtxt"), 7, "levle: 2.0");
-  const Outcome bad = RunPse({"config", "check", path});
+  const testing::CommandOutcome bad = RunPse({"config", "check", path});
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("formation_change.pbtxt:7"), std::string::npos) << bad.output;
   EXPECT_NE(bad.output.find("levle"), std::string::npos) << bad.output;
@@ -86,7 +64,7 @@ TEST(PseCliTest, ConfigCheckNamesFileLineAndMisspelledField) {
 TEST(PseCliTest, ConfigCheckNamesAnOutOfRangeValue) {
   const std::string path =
       TempCopyWithLine(testing::SourcePath("configs/formation_change.pbtxt"), 7, "level: -2.0");
-  const Outcome bad = RunPse({"config", "check", path});
+  const testing::CommandOutcome bad = RunPse({"config", "check", path});
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("formation_change.pbtxt:7: field 'level' must be >= 0"), std::string::npos)
       << bad.output;
@@ -94,7 +72,7 @@ TEST(PseCliTest, ConfigCheckNamesAnOutOfRangeValue) {
 
 TEST(PseCliTest, BusBenchPrintsJsonWithRatio) {
   const std::string domain = std::to_string(100 + ::getpid() % 120);
-  const Outcome bench = RunPse({"bench", "bus", "--json", "--messages", "200", "--rounds", "1", "--domain", domain},
+  const testing::CommandOutcome bench = RunPse({"bench", "bus", "--json", "--messages", "200", "--rounds", "1", "--domain", domain},
                                milliseconds(120000));
   ASSERT_EQ(bench.exit_code, 0) << bench.output;
   const size_t last = bench.output.rfind('{');
@@ -121,7 +99,7 @@ std::string LastLine(const std::string& output) {
 }
 
 TEST(PseCliTest, QuantifyFormationChangeAtLevelZeroIsSymmetric) {
-  const Outcome q = RunPse({"quantify", "--task", "formation_change", "--level", "0", "--json"});
+  const testing::CommandOutcome q = RunPse({"quantify", "--task", "formation_change", "--level", "0", "--json"});
   ASSERT_EQ(q.exit_code, 0) << q.output;
   const std::string json = LastLine(q.output);
   EXPECT_GE(JsonNumber(json, "D_mean"), 0.999) << json;
@@ -132,13 +110,13 @@ TEST(PseCliTest, QuantifyFormationChangeAtLevelZeroIsSymmetric) {
 }
 
 TEST(PseCliTest, QuantifyRejectsAnUnknownTask) {
-  const Outcome q = RunPse({"quantify", "--task", "soccer"});
+  const testing::CommandOutcome q = RunPse({"quantify", "--task", "soccer"});
   EXPECT_NE(q.exit_code, 0);
   EXPECT_NE(q.output.find("unknown task 'soccer'"), std::string::npos) << q.output;
 }
 
 TEST(PseCliTest, BenchSimPrintsEveryTaskAndTheWorstRatio) {
-  const Outcome b = RunPse({"bench", "sim", "--json", "--steps", "100", "--rounds", "1"}, milliseconds(120000));
+  const testing::CommandOutcome b = RunPse({"bench", "sim", "--json", "--steps", "100", "--rounds", "1"}, milliseconds(120000));
   ASSERT_EQ(b.exit_code, 0) << b.output;
   const std::string json = LastLine(b.output);
   for (const char* task : {"formation_change", "navigation", "predator_prey"}) {
@@ -153,7 +131,7 @@ TEST(PseCliTest, BenchSimPrintsEveryTaskAndTheWorstRatio) {
 TEST(PseCliTest, RenderWritesAPng) {
   const std::string out = ::testing::TempDir() + "/fc.png";
   std::remove(out.c_str());
-  const Outcome r = RunPse({"render", "--task", "formation_change", "--level", "2", "--size", "200", "--out", out});
+  const testing::CommandOutcome r = RunPse({"render", "--task", "formation_change", "--level", "2", "--size", "200", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream png(out, std::ios::binary);
   std::string head(8, '\0');
@@ -164,12 +142,12 @@ TEST(PseCliTest, RenderWritesAPng) {
 }
 
 TEST(PseCliTest, BenchInferenceAndLearnerPrintTheirRatios) {
-  const Outcome inf = RunPse({"bench", "inference", "--json", "--calls", "200"});
+  const testing::CommandOutcome inf = RunPse({"bench", "inference", "--json", "--calls", "200"});
   ASSERT_EQ(inf.exit_code, 0) << inf.output;
   const std::string a = LastLine(inf.output);
   for (const char* key : {"eigen_us", "torch_us", "ratio_b1", "ratio_b32"}) EXPECT_GT(JsonNumber(a, key), 0.0) << key;
   EXPECT_LT(JsonNumber(a, "max_abs_diff"), 1e-5);
-  const Outcome learn = RunPse({"bench", "learner", "--json", "--rounds", "1"}, milliseconds(120000));
+  const testing::CommandOutcome learn = RunPse({"bench", "learner", "--json", "--rounds", "1"}, milliseconds(120000));
   ASSERT_EQ(learn.exit_code, 0) << learn.output;
   const std::string b = LastLine(learn.output);
   EXPECT_GT(JsonNumber(b, "samples_per_s"), 0.0);
@@ -180,16 +158,16 @@ TEST(PseCliTest, TrainWritesCsvAndCheckpointsAndResumes) {
   const std::string out = ::testing::TempDir() + "/cli-train";
   std::filesystem::remove_all(out);
   const std::string config = testing::SourcePath("configs/tiny.pbtxt");
-  const Outcome first = RunPse({"train", "--config", config, "--steps", "200", "--out", out, "--d", "0.9"});
+  const testing::CommandOutcome first = RunPse({"train", "--config", config, "--steps", "200", "--out", out, "--d", "0.9"});
   ASSERT_EQ(first.exit_code, 0) << first.output;
   EXPECT_NE(first.output.find("[train] it 4 |"), std::string::npos) << first.output;
   EXPECT_TRUE(std::filesystem::exists(out + "/train.csv"));
   EXPECT_TRUE(std::filesystem::exists(out + "/checkpoints/ckpt-00000004.pb"));
-  const Outcome again = RunPse({"train", "--config", config, "--steps", "300", "--d", "0.9", "--resume", out});
+  const testing::CommandOutcome again = RunPse({"train", "--config", config, "--steps", "300", "--d", "0.9", "--resume", out});
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_NE(again.output.find("resumed from"), std::string::npos) << again.output;
   EXPECT_NE(again.output.find("6 iterations"), std::string::npos) << again.output;
-  const Outcome bad = RunPse({"train", "--steps", "10"});
+  const testing::CommandOutcome bad = RunPse({"train", "--steps", "10"});
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("--config is required"), std::string::npos) << bad.output;
 }

@@ -14,6 +14,7 @@
 #include "core/config/config.h"
 #include "core/http_get.h"
 #include "core/process.h"
+#include "core/service.h"
 #include "tests/util/test_util.h"
 
 namespace pse {
@@ -163,12 +164,7 @@ TEST(UpTest, MalformedAndForeignMessagesOnEveryTopicAreCountedAndTheRunGoesOn) {
   for (auto& i : injectors) EXPECT_EQ(i->Wait(milliseconds(30000)).value_or(-1), 0);
   // The replay service saw the junk on the topics it reads, counted by reason.
   const std::string replay_log = c.out + "/logs/replay.log";
-  uint16_t port = 0;
-  {
-    std::ifstream in(replay_log);
-    for (std::string line; std::getline(in, line);)
-      if (line.rfind("metrics_port=", 0) == 0) port = static_cast<uint16_t>(std::stoi(line.substr(13)));
-  }
+  const uint16_t port = MetricsPortFromLog(replay_log);
   ASSERT_GT(port, 0);
   const std::string body = HttpGet("127.0.0.1", port, "/metrics");
   EXPECT_GT(PrometheusValue(body, "pse_bus_dropped_total{topic=\"pse_trajectories\",reason=\"parse_error\"}").value_or(0), 0) << body;

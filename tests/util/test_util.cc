@@ -50,6 +50,26 @@ bool WaitUntil(const std::function<bool()>& condition, std::chrono::milliseconds
   return true;
 }
 
+CommandOutcome RunPse(const std::vector<std::string>& args, std::chrono::milliseconds timeout) {
+  using std::chrono::milliseconds;
+  // Through sh so that stderr joins stdout in the captured pipe.
+  std::string command = "exec '" + BinaryPath("pse") + "'";
+  for (const auto& a : args) command += " '" + a + "'";
+  command += " 2>&1";
+  ChildProcess child({"/bin/sh", "-c", command}, SpawnOptions::CapturingStdout());
+  CommandOutcome outcome;
+  std::string line;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  // Until EOF (the child closed stdout) or the deadline.
+  while (std::chrono::steady_clock::now() < deadline) {
+    const auto left = std::chrono::duration_cast<milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (!child.ReadLine(&line, left)) break;
+    outcome.output += line + "\n";
+  }
+  outcome.exit_code = child.Wait(milliseconds(5000)).value_or(-1);
+  return outcome;
+}
+
 std::string BinaryPath(const std::string& name) {
   // Tests and the binaries they start share bin/; ctest also sets PSE_BIN_DIR.
   const char* dir = std::getenv("PSE_BIN_DIR");

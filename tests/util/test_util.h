@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/bus/participant.h"
 
@@ -27,6 +28,15 @@ std::string BinaryPath(const std::string& name);
 
 // Absolute path of a file in the source tree.
 std::string SourcePath(const std::string& relative);
+
+// Runs the built `pse` with `args` until it exits or `timeout` passes (then
+// it is killed); stdout and stderr together.
+struct CommandOutcome {
+  int exit_code = -1;
+  std::string output;
+};
+CommandOutcome RunPse(const std::vector<std::string>& args,
+                      std::chrono::milliseconds timeout = std::chrono::milliseconds(60000));
 
 // Errors logged so far in this process (spdlog, level error or above), counted
 // by the sink MakeErrorCountingSink() returns; test_main installs it.

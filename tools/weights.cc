@@ -1,0 +1,184 @@
+// pse pull-weights: the newest policy snapshot of a run, from the weights
+// topic to a file (and, with --export, to a TorchScript module) — what a robot
+// does before it drives. pse eval: that file's policy run for N episodes with
+// the paper's real-robot metrics.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+#include "core/bus/subscriber.h"
+#include "core/bus/topics.h"
+#include "core/config/config.h"
+#include "core/error.h"
+#include "core/flags.h"
+#include "core/sha256.h"
+#include "learner/policy_eval.h"
+#include "nn/torchscript_export.h"
+#include "sim/make_env.h"
+#include "tools/commands.h"
+
+namespace pse::tools {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The config named by --config, or every default (a robot has no config file).
+proto::ExperimentConfig ConfigOrDefaults(const std::string& path) {
+  return path.empty() ? proto::ExperimentConfig() : config::LoadConfig(path);
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& bytes) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!out.good()) throw Error("cannot write " + tmp);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+}
+
+proto::WeightsSnapshot ReadWeightsFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error("cannot read weights file '" + path + "' (pse pull-weights writes one)");
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  proto::WeightsSnapshot snapshot;
+  if (!snapshot.ParseFromString(bytes.str()) || snapshot.tensors_size() == 0) {
+    throw Error("'" + path + "' is not a weights snapshot (pse pull-weights writes one)");
+  }
+  return snapshot;
+}
+
+}  // namespace
+
+int PullWeights(const Args& args) {
+  Flags flags("pse pull-weights --run RUN [--out FILE] [--wait S] [--min-version V] [--export FILE.pt]",
+              "Joins a run's weights topic and writes the newest snapshot to a file. The topic keeps\n"
+              "its last sample for late joiners, so a running learner's newest weights arrive at once.\n"
+              "Prints the version, algorithm and the file's SHA-256 (compare with sha256sum). The\n"
+              "file is a serialized pse.proto.WeightsSnapshot: pse eval runs it without DDS;\n"
+              "--export also writes a TorchScript module of the actor (torch.jit.load; see\n"
+              "nn/torchscript_export.h). Exits 1 if no snapshot arrives within --wait.");
+  flags.String("run", "", "run id (default: the config's run_id)")
+      .String("config", "", "config for the DDS domain and run id (default: built-in defaults)")
+      .String("out", "", "output file (default: weights-RUN-vVERSION.pb)")
+      .Double("wait", 10.0, "seconds to wait for a snapshot")
+      .Int("min-version", 1, "wait for at least this version")
+      .String("export", "", "also write a TorchScript module to this file")
+      .Bool("json", "print one JSON object");
+  if (!flags.Parse(args)) return 0;
+  proto::ExperimentConfig config = ConfigOrDefaults(flags.GetString("config"));
+  if (!flags.GetString("run").empty()) config.set_run_id(flags.GetString("run"));
+  const uint64_t min_version = static_cast<uint64_t>(std::max<int64_t>(0, flags.GetInt("min-version")));
+  const double wait_s = flags.GetDouble("wait");
+  const bool json = flags.GetBool("json");
+  if (!json) {
+    std::printf("waiting up to %.0f s for weights ≥ v%llu of run '%s' on DDS domain %u\n", wait_s,
+                static_cast<unsigned long long>(min_version), config.run_id().c_str(), config.bus().dds_domain());
+    std::fflush(stdout);
+  }
+  bus::Participant participant(bus::BusOptionsFromConfig(config));
+  bus::Subscriber<proto::WeightsSnapshot> weights(participant, bus::topics::kWeights);
+  std::optional<proto::WeightsSnapshot> newest;
+  const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<int64_t>(1000 * wait_s));
+  while (Clock::now() < deadline && !(newest && newest->version() >= min_version)) {
+    auto w = weights.TakeLatest(std::chrono::milliseconds(100));
+    if (w && (!newest || w->version() > newest->version())) newest = std::move(w);
+  }
+  if (!newest || newest->version() < min_version) {
+    std::fprintf(stderr,
+                 "pse pull-weights: no weights ≥ v%llu on run '%s' (DDS domain %u) within %.0f s%s; is a learner "
+                 "running with --run %s?\n",
+                 static_cast<unsigned long long>(min_version), config.run_id().c_str(), config.bus().dds_domain(),
+                 wait_s,
+                 newest ? (", newest seen v" + std::to_string(newest->version())).c_str() : "",
+                 config.run_id().c_str());
+    return 1;
+  }
+  const std::string out = flags.GetString("out").empty()
+                              ? "weights-" + config.run_id() + "-v" + std::to_string(newest->version()) + ".pb"
+                              : flags.GetString("out");
+  const std::string bytes = newest->SerializeAsString();
+  WriteFileAtomically(out, bytes);
+  const std::string sha = Sha256Hex(bytes);
+  if (!flags.GetString("export").empty()) nn::ExportTorchScript(*newest, flags.GetString("export"));
+  const std::string algorithm = proto::Algorithm_Name(newest->algorithm());
+  if (json) {
+    std::printf("{\"run\": \"%s\", \"version\": %llu, \"algorithm\": \"%s\", \"learner_iteration\": %llu, "
+                "\"bytes\": %zu, \"sha256\": \"%s\", \"file\": \"%s\", \"export\": \"%s\"}\n",
+                config.run_id().c_str(), static_cast<unsigned long long>(newest->version()), algorithm.c_str(),
+                static_cast<unsigned long long>(newest->learner_iteration()), bytes.size(), sha.c_str(), out.c_str(),
+                flags.GetString("export").c_str());
+  } else {
+    std::printf("version %llu | algorithm %s | learner iteration %llu | %d tensors, %zu bytes\nsha256 %s  %s\n",
+                static_cast<unsigned long long>(newest->version()), algorithm.c_str(),
+                static_cast<unsigned long long>(newest->learner_iteration()), newest->tensors_size(), bytes.size(),
+                sha.c_str(), out.c_str());
+    if (!flags.GetString("export").empty()) std::printf("TorchScript module: %s\n", flags.GetString("export").c_str());
+  }
+  return 0;
+}
+
+int Eval(const Args& args) {
+  Flags flags("pse eval --weights FILE --task T [--level L] [--episodes N] [--json]",
+              "Runs a weights file's policy (its mode, as on a robot; --stochastic samples) for N\n"
+              "episodes and prints the mean team return, the success rate and the risky-state rate:\n"
+              "the share of steps with two robots closer than the task's risky gap (formation change:\n"
+              "5 cm between e-puck surfaces, the paper's real-robot metric; other tasks define none).\n"
+              "Episode e starts from seed + e: the same flags give the same numbers. --config takes\n"
+              "the task, level, wind and terrain from a run's config instead.");
+  flags.String("weights", "", "weights file from pse pull-weights")
+      .String("task", "", "formation_change, navigation or predator_prey (default: the config's)")
+      .Double("level", -1, "symmetry-breaking level (default: the config's, else 0)")
+      .Int("episodes", 10, "episodes to run")
+      .Int("seed", 1, "first episode's seed")
+      .String("config", "", "take task, level and fields from this config")
+      .Bool("stochastic", "sample actions instead of taking the mode")
+      .Bool("json", "print one JSON object");
+  if (!flags.Parse(args)) return 0;
+  if (flags.GetString("weights").empty()) throw Error("give --weights FILE (pse pull-weights writes one)");
+  const proto::WeightsSnapshot snapshot = ReadWeightsFile(flags.GetString("weights"));
+  const proto::ExperimentConfig config = ConfigOrDefaults(flags.GetString("config"));
+  if (flags.GetString("task").empty() && flags.GetString("config").empty()) throw Error("give --task T (or --config)");
+  const proto::Task task = flags.GetString("task").empty() ? config.task() : sim::ParseTaskName(flags.GetString("task"));
+  sim::EnvOptions env = sim::EnvOptionsFromConfig(config);
+  if (flags.GetDouble("level") >= 0) env.level = flags.GetDouble("level");
+  env.discrete_wheels = task == proto::FORMATION_CHANGE && snapshot.spec().discrete_actions();
+  learner::EvalOptions options;
+  options.episodes = static_cast<int>(flags.GetInt("episodes"));
+  options.seed = static_cast<uint64_t>(flags.GetInt("seed"));
+  options.deterministic = !flags.GetBool("stochastic");
+  const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(snapshot);
+  const auto start = Clock::now();
+  const learner::EvalResult r = learner::EvaluatePolicy(policy, task, env, options);
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  const std::string name = sim::TaskName(task);
+  if (flags.GetBool("json")) {
+    std::printf("{\"task\": \"%s\", \"level\": %g, \"version\": %llu, \"episodes\": %d, \"steps\": %d, "
+                "\"mean_return\": %.6g, \"std_return\": %.6g, \"success_rate\": %.6g, \"risky_state_rate\": %s, "
+                "\"collisions_per_episode\": %.6g, \"seconds\": %.3g}\n",
+                name.c_str(), env.level, static_cast<unsigned long long>(snapshot.version()), r.episodes, r.steps,
+                r.mean_return, r.std_return, r.success_rate,
+                r.defines_risky ? std::to_string(r.risky_state_rate).c_str() : "null", r.collisions_per_episode,
+                seconds);
+  } else {
+    std::printf("%s level %g, weights v%llu, %d episodes (%d steps, %.1f s)\n", name.c_str(), env.level,
+                static_cast<unsigned long long>(snapshot.version()), r.episodes, r.steps, seconds);
+    std::printf("  mean return       %.3f ± %.3f\n  success rate      %.3f\n", r.mean_return, r.std_return,
+                r.success_rate);
+    if (r.defines_risky) {
+      std::printf("  risky-state rate  %.4f  (steps with two robots closer than the risky gap)\n", r.risky_state_rate);
+    } else {
+      std::printf("  risky-state rate  n/a   (%s defines no risky gap)\n", name.c_str());
+    }
+    std::printf("  collisions/ep     %.2f\n", r.collisions_per_episode);
+  }
+  return 0;
+}
+
+}  // namespace pse::tools
