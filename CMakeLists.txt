@@ -24,6 +24,7 @@ find_package(CycloneDDS REQUIRED)
 find_package(prometheus-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(GTest REQUIRED)
+find_package(yaml-cpp REQUIRED)  # Tests only: the deployment manifests.
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Torch REQUIRED)
 

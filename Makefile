@@ -8,27 +8,32 @@ BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 PSE := $(BUILD_DIR)/bin/pse
 
-# Every Debian package the build, the tests and the tools need (DESIGN.md §4).
-DEB_PACKAGES := \
+# Every Debian package the build needs (DESIGN.md §4; deploy/Dockerfile's
+# build stage installs exactly these with `make deps-build`) …
+BUILD_PACKAGES := \
   build-essential cmake ccache pkg-config \
   cyclonedds-dev cyclonedds-tools \
   libprotobuf-dev protobuf-compiler \
   prometheus-cpp-dev libspdlog-dev \
-  libgtest-dev libgmock-dev \
+  libgtest-dev libgmock-dev libyaml-cpp-dev \
   libeigen3-dev libbullet-dev \
-  libtorch-dev libopenblas0-pthread \
-  gnuplot-nox
+  libtorch-dev libopenblas0-pthread
+# … and the programs the tools and tests run: gnuplot (pse experiment's
+# plots), docker-compose (validates deploy/docker-compose.yml; no Docker
+# engine needed), prometheus (the scrape integration test's real server).
+TOOL_PACKAGES := gnuplot-nox docker-compose prometheus
+DEB_PACKAGES := $(BUILD_PACKAGES) $(TOOL_PACKAGES)
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps configure build run test bench clean
+.PHONY: all deps deps-build configure build run test bench clean
 
 all: build
 
 # Installs only what is missing; `apt-get update` runs once, and only then.
-deps:
+define install_missing
 	@missing=""; \
-	for p in $(DEB_PACKAGES); do \
+	for p in $(1); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
@@ -36,6 +41,13 @@ deps:
 	  $(SUDO) apt-get update && \
 	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $$missing; \
 	fi
+endef
+
+deps:
+	$(call install_missing,$(DEB_PACKAGES))
+
+deps-build:
+	$(call install_missing,$(BUILD_PACKAGES))
 
 $(BUILD_DIR)/CMakeCache.txt:
 	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE)

@@ -79,8 +79,9 @@ void MetricsServer::Serve() {
     if (n > 0) {
       buf[n] = '\0';
       const bool metrics = std::strncmp(buf, "GET /metrics", 12) == 0;
-      const std::string body = metrics ? Scrape() : "not found: try /metrics\n";
-      response = std::string(metrics ? "HTTP/1.1 200 OK" : "HTTP/1.1 404 Not Found") +
+      const bool health = std::strncmp(buf, "GET /healthz", 12) == 0;  // Liveness: the process serves.
+      const std::string body = metrics ? Scrape() : health ? "ok\n" : "not found: try /metrics or /healthz\n";
+      response = std::string(metrics || health ? "HTTP/1.1 200 OK" : "HTTP/1.1 404 Not Found") +
                  "\r\nContent-Type: text/plain; version=0.0.4\r\nContent-Length: " + std::to_string(body.size()) +
                  "\r\nConnection: close\r\n\r\n" + body;
       for (size_t sent = 0; sent < response.size();) {

@@ -12,6 +12,7 @@ pse_test(flags_test SRCS flags_test.cc DEPS pse_core)
 pse_test(bus_test SRCS bus_test.cc DEPS pse_core pse_bench)
 pse_test(metrics_test SRCS metrics_test.cc DEPS pse_core)
 pse_test(sha256_test SRCS sha256_test.cc DEPS pse_core)
+pse_test(deploy_test SRCS deploy_test.cc DEPS pse_core yaml-cpp)
 
 add_subdirectory(integration)
 

@@ -31,6 +31,12 @@ TEST(MetricsTest, PortZeroPicksAFreePortAndServesRegistryAndBusStats) {
       << body;
 }
 
+TEST(MetricsTest, HealthzAnswersOkAndOtherPathsAreNotFound) {
+  MetricsServer server("127.0.0.1", 0);
+  EXPECT_EQ(HttpGet("127.0.0.1", server.port(), "/healthz"), "ok\n");
+  EXPECT_NE(HttpGet("127.0.0.1", server.port(), "/nothing").find("not found"), std::string::npos);
+}
+
 TEST(MetricsTest, BusyPortIsAClearError) {
   MetricsServer first("127.0.0.1", 0);
   EXPECT_THROW(MetricsServer("127.0.0.1", first.port()), Error);

@@ -51,10 +51,16 @@ bool WaitUntil(const std::function<bool()>& condition, std::chrono::milliseconds
 }
 
 CommandOutcome RunPse(const std::vector<std::string>& args, std::chrono::milliseconds timeout) {
+  std::vector<std::string> argv = {BinaryPath("pse")};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return RunCommand(argv, timeout);
+}
+
+CommandOutcome RunCommand(const std::vector<std::string>& argv, std::chrono::milliseconds timeout) {
   using std::chrono::milliseconds;
   // Through sh so that stderr joins stdout in the captured pipe.
-  std::string command = "exec '" + BinaryPath("pse") + "'";
-  for (const auto& a : args) command += " '" + a + "'";
+  std::string command = "exec";
+  for (const auto& a : argv) command += " '" + a + "'";
   command += " 2>&1";
   ChildProcess child({"/bin/sh", "-c", command}, SpawnOptions::CapturingStdout());
   CommandOutcome outcome;

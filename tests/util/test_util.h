@@ -29,12 +29,15 @@ std::string BinaryPath(const std::string& name);
 // Absolute path of a file in the source tree.
 std::string SourcePath(const std::string& relative);
 
-// Runs the built `pse` with `args` until it exits or `timeout` passes (then
-// it is killed); stdout and stderr together.
+// Runs argv[0] (a path, or a name on PATH) until it exits or `timeout`
+// passes (then it is killed); stdout and stderr together. RunPse runs the
+// built `pse` with `args`.
 struct CommandOutcome {
   int exit_code = -1;
   std::string output;
 };
+CommandOutcome RunCommand(const std::vector<std::string>& argv,
+                          std::chrono::milliseconds timeout = std::chrono::milliseconds(60000));
 CommandOutcome RunPse(const std::vector<std::string>& args,
                       std::chrono::milliseconds timeout = std::chrono::milliseconds(60000));
 

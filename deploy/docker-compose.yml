@@ -1,0 +1,109 @@
+# The training service on one machine, one container per process:
+#
+#   docker compose -f deploy/docker-compose.yml up --build        (from the repository root)
+#   docker compose -f deploy/docker-compose.yml up --scale actor=8
+#
+# Grafana: http://127.0.0.1:3000 (dashboard "PSE training", no login needed to
+# view), Prometheus: http://127.0.0.1:9090. Checkpoints live in the volume
+# "checkpoints": stop and start again and the learner resumes. Another config:
+# PSE_CONFIG=navigation.pbtxt docker compose -f deploy/docker-compose.yml up
+# (any file in configs/, which is mounted read-only). Metrics ports are fixed
+# here (9101–9110) whatever the config says; prometheus/prometheus.yml scrapes them.
+version: "3.8"
+
+x-pse-service: &pse-service
+  image: pse:latest
+  build:
+    context: ..
+    dockerfile: deploy/Dockerfile
+    target: runtime
+  environment:
+    CYCLONEDDS_URI: file:///etc/pse/cyclonedds/compose.xml
+    PSE_DDS_PEERS: replay quantifier learner
+  volumes:
+    - ../configs:/etc/pse/configs:ro
+    - ./cyclonedds:/etc/pse/cyclonedds:ro
+  restart: unless-stopped
+  stop_grace_period: 30s
+
+services:
+  replay:
+    <<: *pse-service
+    command: ["pse-replay", "--config", "/etc/pse/configs/${PSE_CONFIG:-formation_change.pbtxt}",
+              "--metrics-bind", "0.0.0.0", "--metrics-port", "9101"]
+    healthcheck:
+      test: ["CMD-SHELL", "bash -c 'exec 3<>/dev/tcp/127.0.0.1/9101'"]
+      interval: 10s
+      timeout: 3s
+      retries: 3
+
+  quantifier:
+    <<: *pse-service
+    command: ["pse-quantifier", "--config", "/etc/pse/configs/${PSE_CONFIG:-formation_change.pbtxt}",
+              "--metrics-bind", "0.0.0.0", "--metrics-port", "9103"]
+    depends_on: [replay]
+    healthcheck:
+      test: ["CMD-SHELL", "bash -c 'exec 3<>/dev/tcp/127.0.0.1/9103'"]
+      interval: 10s
+      timeout: 3s
+      retries: 3
+
+  learner:
+    <<: *pse-service
+    command: ["pse-learner", "--config", "/etc/pse/configs/${PSE_CONFIG:-formation_change.pbtxt}",
+              "--metrics-bind", "0.0.0.0", "--metrics-port", "9102",
+              "--checkpoint-dir", "/var/lib/pse/checkpoints"]
+    depends_on: [replay, quantifier]
+    volumes:
+      - ../configs:/etc/pse/configs:ro
+      - ./cyclonedds:/etc/pse/cyclonedds:ro
+      - checkpoints:/var/lib/pse/checkpoints
+    healthcheck:
+      test: ["CMD-SHELL", "bash -c 'exec 3<>/dev/tcp/127.0.0.1/9102'"]
+      interval: 10s
+      timeout: 3s
+      retries: 3
+
+  # Scalable: replicas are identical; --index -1 seeds each from its container
+  # hostname, and each serves metrics on 9110 in its own network namespace.
+  actor:
+    <<: *pse-service
+    command: ["pse-actor", "--config", "/etc/pse/configs/${PSE_CONFIG:-formation_change.pbtxt}",
+              "--metrics-bind", "0.0.0.0", "--metrics-port", "9110", "--index", "-1"]
+    depends_on: [replay, quantifier, learner]
+    healthcheck:
+      test: ["CMD-SHELL", "bash -c 'exec 3<>/dev/tcp/127.0.0.1/9110'"]
+      interval: 10s
+      timeout: 3s
+      retries: 3
+
+  prometheus:
+    image: pse-prometheus:latest
+    build:
+      context: ..
+      dockerfile: deploy/Dockerfile
+      target: prometheus
+    volumes:
+      - ./prometheus/prometheus.yml:/etc/prometheus/prometheus.yml:ro
+      - prometheus-data:/prometheus
+    ports:
+      - "127.0.0.1:9090:9090"
+    restart: unless-stopped
+
+  grafana:
+    image: grafana/grafana-oss:10.4.2
+    environment:
+      GF_AUTH_ANONYMOUS_ENABLED: "true"
+      GF_AUTH_ANONYMOUS_ORG_ROLE: Viewer
+      GF_DASHBOARDS_DEFAULT_HOME_DASHBOARD_PATH: /var/lib/grafana/dashboards/pse.json
+    volumes:
+      - ./grafana/provisioning:/etc/grafana/provisioning:ro
+      - ./grafana/dashboards:/var/lib/grafana/dashboards:ro
+    ports:
+      - "127.0.0.1:3000:3000"
+    depends_on: [prometheus]
+    restart: unless-stopped
+
+volumes:
+  checkpoints:
+  prometheus-data:

@@ -1,0 +1,53 @@
+# The run config every pse pod reads (/etc/pse/run/run.pbtxt): a copy of
+# configs/formation_change.pbtxt (the deploy test keeps the two identical).
+# For another experiment: kubectl -n pse create configmap pse-config \
+#   --from-file=run.pbtxt=configs/navigation.pbtxt -o yaml --dry-run=client | kubectl apply -f -
+# then restart the pods (kubectl -n pse rollout restart deployment,statefulset).
+apiVersion: v1
+kind: ConfigMap
+metadata:
+  name: pse-config
+  namespace: pse
+  labels:
+    app.kubernetes.io/part-of: pse
+data:
+  run.pbtxt: |
+    # Formation change (the paper's headline task): 8 e-puck robots in a square
+    # formation swap to the antipodal points among C4-symmetric obstacles.
+    # Defaults of every field not written here: proto/config.proto.
+    # Check with: pse config check configs/formation_change.pbtxt
+    run_id: "formation-change"
+    task: FORMATION_CHANGE
+    level: 2.0            # Perlin heightfield amplitude grows with level; 0 = flat.
+    algorithm: MAPPO
+    variant: PSE
+    seed: 1
+    total_env_steps: 2000000
+
+    env {
+      num_envs: 8         # Per actor process.
+    }
+
+    symmetry {
+      beta_augment: 0.001 # λ1 = D·exp(−0.001·k)
+      beta_loss: 0.0005   # λ2 = D·exp(−0.0005·k)
+      d_threshold: 0.6    # Below: regime C2, symmetry switched off.
+      horizon: 1          # Paired rollouts of one step: paper Eq. 3 as written.
+    }
+
+    mappo {
+      actor_lr: 7e-4
+      critic_lr: 7e-4
+      ppo_epochs: 10
+      num_minibatches: 1
+      chunk_length: 10
+      rollout_steps: 50
+    }
+
+    services {
+      actors: 2
+    }
+
+    bus {
+      dds_domain: 0
+    }

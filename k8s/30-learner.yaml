@@ -1,0 +1,108 @@
+# The learner: a StatefulSet so that its checkpoint volume follows it; a restarted pod
+# resumes from the newest checkpoint in the claim.
+apiVersion: apps/v1
+kind: StatefulSet
+metadata:
+  name: pse-learner
+  namespace: pse
+  labels:
+    app.kubernetes.io/name: pse
+    app.kubernetes.io/component: learner
+    app.kubernetes.io/part-of: pse
+spec:
+  replicas: 1
+  serviceName: pse-learner
+  selector:
+    matchLabels:
+      app.kubernetes.io/name: pse
+      app.kubernetes.io/component: learner
+  template:
+    metadata:
+      labels:
+        app.kubernetes.io/name: pse
+        app.kubernetes.io/component: learner
+        app.kubernetes.io/part-of: pse
+      annotations:
+        prometheus.io/scrape: "true"
+        prometheus.io/port: "9102"
+        prometheus.io/path: /metrics
+    spec:
+      terminationGracePeriodSeconds: 30
+      containers:
+        - name: learner
+          image: pse:latest
+          imagePullPolicy: IfNotPresent
+          command:
+            - wait-for-peers
+            - pse-learner
+          args:
+            - "--config"
+            - "/etc/pse/run/run.pbtxt"
+            - "--metrics-bind"
+            - "0.0.0.0"
+            - "--metrics-port"
+            - "9102"
+            - "--checkpoint-dir"
+            - "/var/lib/pse/checkpoints"
+          env:
+            - name: CYCLONEDDS_URI
+              value: file:///etc/pse/cyclonedds/cyclonedds.xml
+            - name: PSE_DDS_PEERS
+              value: pse-replay pse-quantifier pse-learner
+            - name: OMP_NUM_THREADS
+              value: "2"
+          ports:
+            - name: metrics
+              containerPort: 9102
+              protocol: TCP
+          resources:
+            requests:
+              cpu: "2"
+              memory: 2Gi
+            limits:
+              cpu: "2"
+              memory: 4Gi
+          livenessProbe:
+            httpGet:
+              path: /healthz
+              port: metrics
+            initialDelaySeconds: 10
+            periodSeconds: 10
+            failureThreshold: 3
+          readinessProbe:
+            httpGet:
+              path: /metrics
+              port: metrics
+            periodSeconds: 5
+          startupProbe:
+            httpGet:
+              path: /healthz
+              port: metrics
+            periodSeconds: 5
+            failureThreshold: 60
+          volumeMounts:
+            - name: run-config
+              mountPath: /etc/pse/run
+              readOnly: true
+            - name: cyclonedds
+              mountPath: /etc/pse/cyclonedds
+              readOnly: true
+            - name: checkpoints
+              mountPath: /var/lib/pse/checkpoints
+      volumes:
+        - name: run-config
+          configMap:
+            name: pse-config
+        - name: cyclonedds
+          configMap:
+            name: pse-cyclonedds
+  volumeClaimTemplates:
+    - metadata:
+        name: checkpoints
+        labels:
+          app.kubernetes.io/part-of: pse
+      spec:
+        accessModes: ["ReadWriteOnce"]
+        resources:
+          requests:
+            storage: 1Gi
