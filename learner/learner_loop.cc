@@ -24,6 +24,13 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
   const std::string newest = NewestCheckpoint(checkpoint_dir_);
   if (!newest.empty()) {
     const proto::Checkpoint c = ReadCheckpoint(newest);
+    // A kept volume (compose, Kubernetes) may hold another run's checkpoints:
+    // continuing them under this config would be silently wrong.
+    if (c.config().run_id() != config.run_id() || c.config().task() != config.task()) {
+      throw Error("learner: " + newest + " belongs to run '" + c.config().run_id() + "' (" +
+                  sim::TaskName(c.config().task()) + "), this learner runs '" + config.run_id() + "' (" +
+                  sim::TaskName(config.task()) + "): use another --checkpoint-dir, or remove that one to start afresh");
+    }
     learner_->Load(c);
     std::istringstream rng(c.trainer_rng_state());
     rng >> rng_;

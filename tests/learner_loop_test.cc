@@ -6,6 +6,7 @@
 
 #include "actor/actor_loop.h"
 #include "core/config/config.h"
+#include "core/error.h"
 #include "learner/learner_loop.h"
 #include "tests/util/test_util.h"
 
@@ -96,6 +97,16 @@ TEST(LearnerLoopTest, PublishesAVersionPerUpdateCheckpointsAndResumes) {
   EXPECT_TRUE(restarted.resumed());
   EXPECT_EQ(restarted.version(), 4u);
   EXPECT_EQ(pipe.published.back(), 4u);
+  // Another run pointed at the same folder refuses, naming both runs.
+  proto::ExperimentConfig other = config;
+  other.set_run_id("someone-else");
+  try {
+    LearnerLoop wrong(other, dir, &pipe, &pipe, &pipe);
+    FAIL() << "resumed another run's checkpoint";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("belongs to run 'tiny'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'someone-else'"), std::string::npos) << e.what();
+  }
 }
 
 TEST(LearnerLoopTest, AMalformedBatchIsDroppedAndTheLearnerGoesOn) {
