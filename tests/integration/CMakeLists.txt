@@ -12,3 +12,6 @@ add_dependencies(up_test pse bus_peer)
 
 pse_test(weights_cli_test SRCS weights_cli_test.cc DEPS pse_core LABELS integration TIMEOUT 300)
 add_dependencies(weights_cli_test pse)
+
+pse_test(prometheus_test SRCS prometheus_test.cc DEPS pse_core yaml-cpp LABELS integration TIMEOUT 300)
+add_dependencies(prometheus_test pse)
