@@ -161,6 +161,26 @@ TEST_F(ComposeTest, PrometheusScrapesEveryServiceOnItsPortAndPortsAgreeWithTheCo
   EXPECT_EQ(jobs, (std::set<std::string>{"replay", "quantifier", "learner", "actor"}));
 }
 
+// The scrape config for `make run` on one machine: the same jobs, on the
+// ports pse up gives the default config's services (actor i: base + i).
+TEST(LocalScrapeConfigTest, TargetsTheDefaultConfigsPortsOnLoopback) {
+  const YAML::Node local = YAML::LoadFile(testing::SourcePath("deploy/prometheus/local.yml"));
+  const std::map<std::string, int> configured = ConfiguredPorts();
+  const proto::ExperimentConfig c = config::LoadConfig(testing::SourcePath("configs/formation_change.pbtxt"));
+  std::set<std::string> jobs;
+  for (const auto& job : local["scrape_configs"]) {
+    const std::string name = job["job_name"].as<std::string>();
+    jobs.insert(name);
+    const YAML::Node targets = job["static_configs"][0]["targets"];
+    const size_t expected = name == "actor" ? c.services().actors() : 1;
+    ASSERT_EQ(targets.size(), expected) << name;
+    for (size_t i = 0; i < targets.size(); ++i) {
+      EXPECT_EQ(targets[i].as<std::string>(), "127.0.0.1:" + std::to_string(configured.at(name) + static_cast<int>(i)));
+    }
+  }
+  EXPECT_EQ(jobs, (std::set<std::string>{"replay", "quantifier", "learner", "actor"}));
+}
+
 // ---------------------------------------------------------------- Grafana
 
 TEST(GrafanaTest, DashboardParsesAndChartsSymmetryLambdaAndTheDataPath) {

@@ -25,6 +25,15 @@ void Randomize(nn::Actor& actor, nn::Critic& critic) {
   for (auto& p : critic->parameters()) p.copy_(torch::randn_like(p) * 0.5);
 }
 
+// A snapshot of randomised networks, as a learner would publish it.
+proto::WeightsSnapshot RandomSnapshot(bool discrete, bool feature_norm) {
+  const proto::ModelSpec spec = Spec(discrete, feature_norm);
+  nn::Actor actor(spec);
+  nn::Critic critic(spec);
+  Randomize(actor, critic);
+  return nn::ToSnapshot(actor, critic, spec);
+}
+
 TEST(EigenPolicyTest, MatchesLibTorchOnRandomWeightsAndInputs) {
   torch::manual_seed(4);
   for (bool discrete : {true, false}) {
@@ -93,11 +102,7 @@ TEST(TorchScriptExportTest, LoadedModuleMatchesTheEigenPolicyAndCarriesTheSpec) 
   torch::manual_seed(5);
   for (bool discrete : {true, false}) {
     for (bool norm : {true, false}) {
-      const proto::ModelSpec spec = Spec(discrete, norm);
-      nn::Actor actor(spec);
-      nn::Critic critic(spec);
-      Randomize(actor, critic);
-      proto::WeightsSnapshot snapshot = nn::ToSnapshot(actor, critic, spec);
+      proto::WeightsSnapshot snapshot = RandomSnapshot(discrete, norm);
       snapshot.set_version(42);
       const std::string path = ::testing::TempDir() + "/policy-" + std::to_string(discrete) + std::to_string(norm) + ".pt";
       nn::ExportTorchScript(snapshot, path);
@@ -131,10 +136,7 @@ TEST(TorchScriptExportTest, LoadedModuleMatchesTheEigenPolicyAndCarriesTheSpec) 
 }
 
 TEST(TorchScriptExportTest, MalformedSnapshotIsAClearError) {
-  const proto::ModelSpec spec = Spec(true, true);
-  nn::Actor actor(spec);
-  nn::Critic critic(spec);
-  proto::WeightsSnapshot snapshot = nn::ToSnapshot(actor, critic, spec);
+  proto::WeightsSnapshot snapshot = RandomSnapshot(true, true);
   for (auto& t : *snapshot.mutable_tensors()) {
     if (t.name() == "actor.head.weight") t.mutable_data()->RemoveLast();
   }
