@@ -37,7 +37,9 @@ ENTRYPOINT ["wait-for-peers"]
 CMD ["pse", "--help"]
 
 FROM debian:bookworm-slim AS prometheus
-RUN apt-get update && apt-get install -y --no-install-recommends prometheus && rm -rf /var/lib/apt/lists/*
+RUN apt-get update && apt-get install -y --no-install-recommends prometheus && rm -rf /var/lib/apt/lists/* \
+ && mkdir -p /prometheus && chown prometheus:prometheus /prometheus
+# A fresh named volume on /prometheus takes this ownership.
 USER prometheus
 ENTRYPOINT ["/usr/bin/prometheus"]
 CMD ["--config.file=/etc/prometheus/prometheus.yml", "--storage.tsdb.path=/prometheus"]

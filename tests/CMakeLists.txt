@@ -13,6 +13,7 @@ pse_test(bus_test SRCS bus_test.cc DEPS pse_core pse_bench)
 pse_test(metrics_test SRCS metrics_test.cc DEPS pse_core)
 pse_test(sha256_test SRCS sha256_test.cc DEPS pse_core)
 pse_test(deploy_test SRCS deploy_test.cc DEPS pse_core yaml-cpp)
+add_dependencies(deploy_test pse)  # Checks what the image must carry for the binaries.
 
 add_subdirectory(integration)
 

@@ -181,6 +181,57 @@ TEST(LocalScrapeConfigTest, TargetsTheDefaultConfigsPortsOnLoopback) {
   EXPECT_EQ(jobs, (std::set<std::string>{"replay", "quantifier", "learner", "actor"}));
 }
 
+// ---------------------------------------------------------------- Dockerfile
+
+// The Debian package that owns a shared library file, "" if none does.
+std::string OwningPackage(const std::string& path) {
+  std::vector<std::string> candidates = {path, fs::canonical(path).string()};
+  for (const std::string& c : std::vector<std::string>(candidates)) {
+    if (c.rfind("/usr/lib/", 0) == 0) candidates.push_back(c.substr(4));  // Merged /usr: dpkg may know /lib/….
+  }
+  for (const std::string& c : candidates) {
+    const testing::CommandOutcome r = testing::RunCommand({"dpkg-query", "-S", c});
+    if (r.exit_code == 0) return r.output.substr(0, r.output.find_first_of(":,"));
+  }
+  return "";
+}
+
+// No Docker engine here, so the runtime stage is checked against what the
+// built binaries really link: every library they need directly must come
+// from a package that stage installs (or from the base image).
+TEST(DockerfileTest, RuntimeStageInstallsThePackageOfEveryLibraryTheBinariesLink) {
+  const std::string dockerfile = ReadFile(testing::SourcePath("deploy/Dockerfile"));
+  const size_t runtime = dockerfile.find(" AS runtime");
+  ASSERT_NE(runtime, std::string::npos);
+  const std::string stage = dockerfile.substr(runtime, dockerfile.find("\nFROM ", runtime) - runtime);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(stage, m, std::regex(R"(--no-install-recommends([^&]*)&&)")));
+  std::set<std::string> installed = {"libc6", "libgcc-s1", "libstdc++6"};  // In debian:bookworm-slim already.
+  std::istringstream words(std::regex_replace(m[1].str(), std::regex(R"(\\)"), " "));
+  for (std::string w; words >> w;) installed.insert(w);
+  EXPECT_NE(dockerfile.find("make deps-build"), std::string::npos) << "the build stage installs the Makefile's packages";
+  for (const char* binary : {"pse", "pse-replay", "pse-quantifier", "pse-learner", "pse-actor"}) {
+    const std::string path = testing::BinaryPath(binary);
+    EXPECT_NE(dockerfile.find("/src/build/bin/" + std::string(binary) + " "), std::string::npos) << binary << " is not copied";
+    const testing::CommandOutcome needed = testing::RunCommand({"readelf", "-d", path});
+    const testing::CommandOutcome resolved = testing::RunCommand({"ldd", path});
+    ASSERT_EQ(needed.exit_code, 0) << needed.output;
+    const std::regex needed_line(R"(\(NEEDED\)\s+Shared library: \[([^\]]+)\])");
+    for (auto it = std::sregex_iterator(needed.output.begin(), needed.output.end(), needed_line); it != std::sregex_iterator(); ++it) {
+      const std::string lib = (*it)[1];
+      std::smatch where;
+      ASSERT_TRUE(std::regex_search(resolved.output, where, std::regex(std::regex_replace(lib, std::regex(R"([.+])"), R"(\$&)") + R"( => (\S+))")))
+          << binary << ": ldd does not resolve " << lib;
+      static std::map<std::string, std::string> owner;  // The binaries share most libraries.
+      if (!owner.count(lib)) owner[lib] = OwningPackage(where[1]);
+      const std::string package = owner[lib];
+      ASSERT_FALSE(package.empty()) << lib << " at " << where[1] << " belongs to no package";
+      EXPECT_TRUE(installed.count(package)) << binary << " links " << lib << " from " << package
+                                            << ", which the runtime stage of deploy/Dockerfile does not install";
+    }
+  }
+}
+
 // ---------------------------------------------------------------- Grafana
 
 TEST(GrafanaTest, DashboardParsesAndChartsSymmetryLambdaAndTheDataPath) {
