@@ -1,12 +1,13 @@
 # The training service on one machine, one container per process:
 #
-#   docker compose -f deploy/docker-compose.yml up --build        (from the repository root)
-#   docker compose -f deploy/docker-compose.yml up --scale actor=8
+#   cd deploy && docker compose up                 (builds the images the first time)
+#   docker compose up --scale actor=8               (more actors)
+#   docker compose -f deploy/docker-compose.yml up  (the same, from the repository root)
 #
 # Grafana: http://127.0.0.1:3000 (dashboard "PSE training", no login needed to
 # view), Prometheus: http://127.0.0.1:9090. Checkpoints live in the volume
-# "checkpoints": stop and start again and the learner resumes. Another config:
-# PSE_CONFIG=navigation.pbtxt docker compose -f deploy/docker-compose.yml up
+# "checkpoints", a folder per config: stop and start again and the learner
+# resumes. Another config: PSE_CONFIG=navigation.pbtxt docker compose up
 # (any file in configs/, which is mounted read-only). Metrics ports are fixed
 # here (9101–9110) whatever the config says; prometheus/prometheus.yml scrapes them.
 version: "3.8"
@@ -52,7 +53,7 @@ services:
     <<: *pse-service
     command: ["pse-learner", "--config", "/etc/pse/configs/${PSE_CONFIG:-formation_change.pbtxt}",
               "--metrics-bind", "0.0.0.0", "--metrics-port", "9102",
-              "--checkpoint-dir", "/var/lib/pse/checkpoints"]
+              "--checkpoint-dir", "/var/lib/pse/checkpoints/${PSE_CONFIG:-formation_change.pbtxt}"]
     depends_on: [replay, quantifier]
     volumes:
       - ../configs:/etc/pse/configs:ro

@@ -132,9 +132,10 @@ TEST_F(ComposeTest, ServicesReadMountedConfigsAndTheComposeCycloneConfig) {
   bool on_volume = false;
   for (const auto& v : learner["volumes"]) {
     const Mount mount = ParseMount(v);
-    on_volume |= mount.named_volume && mount.target == dir;
+    on_volume |= mount.named_volume && dir.rfind(mount.target + "/", 0) == 0;
   }
   EXPECT_TRUE(on_volume) << "the learner's checkpoints (" << dir << ") must live on a named volume";
+  EXPECT_EQ(dir, "/var/lib/pse/checkpoints/formation_change.pbtxt") << "a folder per config: runs never share checkpoints";
 }
 
 TEST_F(ComposeTest, PrometheusScrapesEveryServiceOnItsPortAndPortsAgreeWithTheConfig) {
