@@ -2,9 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
-#include <sstream>
 
 #include "core/error.h"
+#include "core/random_text.h"
 #include "learner/checkpoint_files.h"
 #include "learner/chunks.h"
 #include "sim/make_env.h"
@@ -32,8 +32,7 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
                   sim::TaskName(config.task()) + "): use another --checkpoint-dir, or remove that one to start afresh");
     }
     learner_->Load(c);
-    std::istringstream rng(c.trainer_rng_state());
-    rng >> rng_;
+    RestoreRandomState(c.trainer_rng_state(), "learner: checkpoint " + newest, &rng_);
     resumed_ = true;
     spdlog::info("learner: resumed from {} at version {}", newest, learner_->iteration());
   }
@@ -50,9 +49,7 @@ void LearnerLoop::Checkpoint() {
   proto::Checkpoint c;
   *c.mutable_config() = config_;
   learner_->Save(&c);
-  std::ostringstream rng;
-  rng << rng_;
-  c.set_trainer_rng_state(rng.str());
+  c.set_trainer_rng_state(RandomStateText(rng_));
   WriteCheckpoint(checkpoint_dir_, learner_->iteration(), c);
 }
 

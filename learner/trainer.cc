@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/random_text.h"
 #include "learner/checkpoint_files.h"
 #include "learner/mappo.h"
 #include "learner/rollout.h"
@@ -90,9 +91,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     const proto::Checkpoint c = ReadCheckpoint(path);
     learner.Load(c);
     collector.Restore(c);
-    std::istringstream rng_state(c.trainer_rng_state());
-    rng_state >> rng;
-    if (rng_state.fail()) throw Error("train: checkpoint " + path + " has a corrupt random stream");
+    RestoreRandomState(c.trainer_rng_state(), "train: checkpoint " + path, &rng);
     env_steps = c.env_steps();
     episodes = c.episodes();
     recent.assign(c.recent_returns().begin(), c.recent_returns().end());
@@ -146,9 +145,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
       *c.mutable_config() = config;
       learner.Save(&c);
       collector.Save(&c);
-      std::ostringstream rng_state;
-      rng_state << rng;
-      c.set_trainer_rng_state(rng_state.str());
+      c.set_trainer_rng_state(RandomStateText(rng));
       c.set_env_steps(env_steps);
       c.set_episodes(episodes);
       for (double r : recent) c.add_recent_returns(r);

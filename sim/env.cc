@@ -1,9 +1,9 @@
 #include "sim/env.h"
 
 #include <cmath>
-#include <sstream>
 
 #include "core/error.h"
+#include "core/random_text.h"
 #include "sim/perlin.h"
 
 namespace pse::sim {
@@ -144,9 +144,7 @@ proto::SimStateData Env::Save() const {
     for (float v : st.values) out.add_bodies(v);
   }
   for (int k = 0; k < points_.size(); ++k) out.add_points(points_(k));
-  std::ostringstream rng;
-  rng << rng_;
-  out.set_rng_state(rng.str());
+  out.set_rng_state(RandomStateText(rng_));
   return out;
 }
 
@@ -161,11 +159,7 @@ void Env::Restore(const proto::SimStateData& state) {
   for (float v : state.bodies()) {
     if (!std::isfinite(v)) throw Error("sim: saved state of " + spec().name + " holds a non-finite value");
   }
-  std::istringstream rng(state.rng_state());
-  std::mt19937_64 restored;
-  rng >> restored;
-  if (rng.fail()) throw Error("sim: saved state of " + spec().name + " has a corrupt random stream");
-  rng_ = restored;
+  RestoreRandomState(state.rng_state(), "sim: saved state of " + spec().name, &rng_);
   for (int b = 0; b < bodies; ++b) {
     BodyState st;
     for (int k = 0; k < kBodyScalars; ++k) st.values[k] = state.bodies(b * kBodyScalars + k);

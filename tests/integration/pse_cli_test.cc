@@ -33,7 +33,7 @@ TEST(PseCliTest, HelpListsCommandsAndEverySubcommandHasHelp) {
   EXPECT_EQ(top.exit_code, 0);
   EXPECT_NE(top.output.find("config check"), std::string::npos) << top.output;
   for (const std::string sub : {"config check", "bench bus", "bench sim", "bench inference", "bench learner", "quantify",
-                                "render", "train", "experiment", "up", "status", "bench pipeline"}) {
+                                "render", "train", "experiment", "up", "status", "bench pipeline", "pull-weights", "eval"}) {
     std::vector<std::string> args;
     std::istringstream words(sub);
     for (std::string w; words >> w;) args.push_back(w);
