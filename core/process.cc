@@ -39,7 +39,16 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const SpawnOpti
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   std::vector<char*> env;
-  for (char** e = environ; *e != nullptr; ++e) env.push_back(*e);
+  auto overridden = [&](const char* inherited) {
+    for (const auto& e : options.extra_env) {
+      const size_t name = e.find('=');
+      if (name != std::string::npos && std::strncmp(inherited, e.c_str(), name + 1) == 0) return true;
+    }
+    return false;
+  };
+  for (char** e = environ; *e != nullptr; ++e) {
+    if (!overridden(*e)) env.push_back(*e);
+  }
   for (const auto& e : options.extra_env) env.push_back(const_cast<char*>(e.c_str()));
   env.push_back(nullptr);
 

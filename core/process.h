@@ -18,7 +18,7 @@ namespace pse {
 struct SpawnOptions {
   bool capture_stdout = false;                 // Read it with ReadLine().
   std::string stdout_file;                     // Else, if set: stdout and stderr go to this file.
-  std::vector<std::string> extra_env;          // "NAME=value" entries added to ours.
+  std::vector<std::string> extra_env;          // "NAME=value" entries added to ours (replacing a NAME we have).
 
   static SpawnOptions CapturingStdout() {
     SpawnOptions o;

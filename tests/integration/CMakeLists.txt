@@ -15,3 +15,6 @@ add_dependencies(weights_cli_test pse)
 
 pse_test(prometheus_test SRCS prometheus_test.cc DEPS pse_core yaml-cpp LABELS integration TIMEOUT 300)
 add_dependencies(prometheus_test pse)
+
+pse_test(unicast_discovery_test SRCS unicast_discovery_test.cc DEPS pse_core LABELS integration TIMEOUT 200)
+add_dependencies(unicast_discovery_test pse-replay pse-quantifier pse-learner pse-actor)
