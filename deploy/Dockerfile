@@ -28,8 +28,7 @@ COPY configs /etc/pse/configs
 COPY deploy/cyclonedds /etc/pse/cyclonedds
 COPY deploy/wait-for-peers.sh /opt/pse/bin/wait-for-peers
 ENV PATH=/opt/pse/bin:$PATH \
-    CYCLONEDDS_URI=file:///etc/pse/cyclonedds/compose.xml \
-    OMP_NUM_THREADS=1
+    CYCLONEDDS_URI=file:///etc/pse/cyclonedds/compose.xml
 # Services stop cleanly on SIGTERM (docker stop, Kubernetes).
 STOPSIGNAL SIGTERM
 WORKDIR /var/lib/pse

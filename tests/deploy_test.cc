@@ -92,7 +92,7 @@ class ComposeTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     const testing::CommandOutcome r =
-        testing::RunCommand({"docker-compose", "-f", testing::SourcePath("deploy/docker-compose.yml"), "config"});
+        testing::RunCommand({"docker-compose", "--log-level", "ERROR", "-f", testing::SourcePath("deploy/docker-compose.yml"), "config"});
     ASSERT_EQ(r.exit_code, 0) << "docker-compose (Debian package docker-compose) rejects the file:\n" << r.output;
     resolved_ = new YAML::Node(YAML::Load(r.output));
   }
