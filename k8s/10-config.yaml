@@ -2,7 +2,7 @@
 # configs/formation_change.pbtxt (the deploy test keeps the two identical).
 # For another experiment: kubectl -n pse create configmap pse-config \
 #   --from-file=run.pbtxt=configs/navigation.pbtxt -o yaml --dry-run=client | kubectl apply -f -
-# then restart the pods (kubectl -n pse rollout restart deployment,statefulset).
+# then restart the pods: kubectl -n pse rollout restart deployment; kubectl -n pse rollout restart statefulset.
 apiVersion: v1
 kind: ConfigMap
 metadata:
