@@ -4,7 +4,8 @@
 // actor's address from the actor's own discovery message. Here the three
 // services take participant indices 0–2 and the peer list names exactly their
 // three discovery ports, so two replica actors (--index -1) are in nobody's
-// list; the run must still train and the actors must get weights.
+// list; the run must still train and the actors must get weights. (With the
+// list pointing at other ports, nothing is discovered and this test fails.)
 #include <google/protobuf/text_format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -27,12 +28,16 @@ using std::chrono::milliseconds;
 // Cyclone's default port mapping: unicast discovery of participant i in domain d.
 int DiscoveryPort(int domain, int participant) { return 7400 + 250 * domain + 10 + 2 * participant; }
 
-std::string LoopbackPeersConfig(int domain) {
+// compose.xml on loopback, with the peers at the services' discovery ports and
+// this process's participant index ("auto" for actors).
+std::string LoopbackPeersConfig(int domain, const std::string& participant_index) {
   std::ifstream in(testing::SourcePath("deploy/cyclonedds/compose.xml"));
   std::stringstream text;
   text << in.rdbuf();
   std::string xml = std::regex_replace(text.str(), std::regex(R"(<NetworkInterface autodetermine="true"/>)"),
                                        R"(<NetworkInterface name="lo"/>)");
+  xml = std::regex_replace(xml, std::regex("<ParticipantIndex>auto</ParticipantIndex>"),
+                           "<ParticipantIndex>" + participant_index + "</ParticipantIndex>");
   int index = 0;
   for (const char* name : {"replay", "quantifier", "learner"}) {
     const std::string peer = "<Peer address=\"" + std::string(name) + "\"/>";
@@ -50,11 +55,13 @@ struct Service {
 };
 
 TEST(UnicastDiscoveryTest, ActorsOutsideThePeerListAreFoundByTheServicesTheyList) {
-  const int domain = 100 + ::getpid() % 100;  // Alone in its domain: the indices 0–2 are the services'.
+  // Above HermeticBusOptions' domains (100–219): alone in its domain. The
+  // services' indices are explicit, so a stranger there would make one fail
+  // to start rather than shift the indices silently.
+  const int domain = 220 + ::getpid() % 10;
   const std::string dir = ::testing::TempDir() + "/unicast-" + std::to_string(::getpid());
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  std::ofstream(dir + "/cyclonedds.xml") << LoopbackPeersConfig(domain);
   proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
   config.mutable_bus()->set_dds_domain(static_cast<uint32_t>(domain));
   config.set_run_id("unicast");
@@ -62,9 +69,11 @@ TEST(UnicastDiscoveryTest, ActorsOutsideThePeerListAreFoundByTheServicesTheyList
   google::protobuf::TextFormat::PrintToString(config, &text);
   std::ofstream(dir + "/run.pbtxt") << text;
 
-  SpawnOptions spawn = SpawnOptions::CapturingStdout();
-  spawn.extra_env = {"CYCLONEDDS_URI=file://" + dir + "/cyclonedds.xml"};
-  auto start = [&](const std::string& binary, std::vector<std::string> extra) {
+  auto start = [&](const std::string& binary, const std::string& participant_index, std::vector<std::string> extra) {
+    const std::string xml = dir + "/cyclonedds-" + participant_index + ".xml";
+    std::ofstream(xml) << LoopbackPeersConfig(domain, participant_index);
+    SpawnOptions spawn = SpawnOptions::CapturingStdout();
+    spawn.extra_env = {"CYCLONEDDS_URI=file://" + xml};
     std::vector<std::string> argv = {testing::BinaryPath(binary), "--config", dir + "/run.pbtxt"};
     argv.insert(argv.end(), extra.begin(), extra.end());
     Service s;
@@ -74,13 +83,12 @@ TEST(UnicastDiscoveryTest, ActorsOutsideThePeerListAreFoundByTheServicesTheyList
     s.port = line.size() > 13 ? static_cast<uint16_t>(std::stoi(line.substr(13))) : 0;
     return s;
   };
-  // One after the other, so that each takes the next participant index.
   std::vector<Service> services;
-  services.push_back(start("pse-replay", {}));
-  services.push_back(start("pse-quantifier", {}));
-  services.push_back(start("pse-learner", {"--checkpoint-dir", dir + "/checkpoints"}));
+  services.push_back(start("pse-replay", "0", {}));
+  services.push_back(start("pse-quantifier", "1", {}));
+  services.push_back(start("pse-learner", "2", {"--checkpoint-dir", dir + "/checkpoints"}));
   std::vector<Service> actors;
-  for (const char* id : {"replica-a", "replica-b"}) actors.push_back(start("pse-actor", {"--index", "-1", "--id", id}));
+  for (const char* id : {"replica-a", "replica-b"}) actors.push_back(start("pse-actor", "auto", {"--index", "-1", "--id", id}));
   for (const auto& s : services) ASSERT_GT(s.port, 0);
 
   auto value = [](const Service& s, const std::string& series) {
