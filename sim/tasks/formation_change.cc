@@ -173,7 +173,7 @@ bool FormationChangeTask::Rewards(const World& world, const TaskPoints& points,
   }
   info->team_reward = team;
   info->collisions = PairsCloserThan(pos, 2 * kRobotRadius + spec_.collision_margin);
-  info->risky_pairs = PairsCloserThan(pos, 2 * kRobotRadius + kRiskyGap);
+  info->risky_pairs = PairsCloserThan(pos, 2 * kRobotRadius + spec_.risky_gap);
   info->success = all_at_goal;
   return all_at_goal;
 }
