@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "core/file_io.h"
 
 namespace pse::learner {
 namespace fs = std::filesystem;
@@ -15,14 +16,13 @@ std::string WriteCheckpoint(const std::string& dir, uint64_t iteration, const pr
   if (ec) throw Error("checkpoint: cannot create " + dir + ": " + ec.message());
   char name[64];
   std::snprintf(name, sizeof(name), "ckpt-%08llu.pb", static_cast<unsigned long long>(iteration));
-  const fs::path path = fs::path(dir) / name, tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!checkpoint.SerializeToOstream(&out) || !out.flush()) throw Error("checkpoint: cannot write " + tmp.string());
+  const std::string path = (fs::path(dir) / name).string();
+  try {
+    WriteFileAtomically(path, checkpoint.SerializeAsString());
+  } catch (const Error& e) {
+    throw Error(std::string("checkpoint: ") + e.what());
   }
-  fs::rename(tmp, path, ec);
-  if (ec) throw Error("checkpoint: cannot rename " + tmp.string() + ": " + ec.message());
-  return path.string();
+  return path;
 }
 
 std::string NewestCheckpoint(const std::string& dir) {

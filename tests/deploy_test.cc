@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "core/config/config.h"
+#include "core/file_io.h"
 #include "tests/util/test_util.h"
 
 namespace pse {
@@ -23,12 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string ReadFile(const std::string& path) { return ReadWholeFile(path).value_or(""); }
 
 // The config every deployment runs by default, and its metrics ports by role.
 std::map<std::string, int> ConfiguredPorts() {

@@ -4,15 +4,13 @@
 // the paper's real-robot metrics.
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <optional>
-#include <sstream>
 
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
 #include "core/config/config.h"
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/flags.h"
 #include "core/sha256.h"
 #include "learner/policy_eval.h"
@@ -30,25 +28,11 @@ proto::ExperimentConfig ConfigOrDefaults(const std::string& path) {
   return path.empty() ? proto::ExperimentConfig() : config::LoadConfig(path);
 }
 
-void WriteFileAtomically(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out.good()) throw Error("cannot write " + tmp);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
-}
-
 proto::WeightsSnapshot ReadWeightsFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("cannot read weights file '" + path + "' (pse pull-weights writes one)");
-  std::stringstream bytes;
-  bytes << in.rdbuf();
+  const std::optional<std::string> bytes = ReadWholeFile(path);
+  if (!bytes) throw Error("cannot read weights file '" + path + "' (pse pull-weights writes one)");
   proto::WeightsSnapshot snapshot;
-  if (!snapshot.ParseFromString(bytes.str()) || snapshot.tensors_size() == 0) {
+  if (!snapshot.ParseFromString(*bytes) || snapshot.tensors_size() == 0) {
     throw Error("'" + path + "' is not a weights snapshot (pse pull-weights writes one)");
   }
   return snapshot;

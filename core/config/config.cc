@@ -5,11 +5,11 @@
 
 #include <algorithm>
 #include <cctype>
-#include <fstream>
 #include <sstream>
 #include <vector>
 
 #include "core/config/validate.h"
+#include "core/file_io.h"
 
 namespace pse::config {
 namespace {
@@ -150,11 +150,9 @@ proto::ExperimentConfig ParseConfig(std::string_view text, std::string_view file
 }
 
 proto::ExperimentConfig LoadConfig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path, 0, "", "cannot open the config file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseConfig(text.str(), path);
+  const std::optional<std::string> text = ReadWholeFile(path);
+  if (!text) throw ConfigError(path, 0, "", "cannot open the config file");
+  return ParseConfig(*text, path);
 }
 
 proto::ExperimentConfig DefaultConfig() {

@@ -17,8 +17,8 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 
+#include "core/file_io.h"
 #include "core/http_get.h"
 #include "core/process.h"
 #include "core/service.h"
@@ -113,11 +113,10 @@ class PrometheusApi {
 };
 
 std::vector<std::string> DashboardQueries() {
-  std::ifstream in(testing::SourcePath("deploy/grafana/dashboards/pse.json"));
-  std::stringstream text;
-  text << in.rdbuf();
   Struct dashboard;
-  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(text.str(), &dashboard).ok());
+  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(
+                  ReadWholeFile(testing::SourcePath("deploy/grafana/dashboards/pse.json")).value_or(""), &dashboard)
+                  .ok());
   std::vector<std::string> queries;
   for (const auto& p : dashboard.fields().at("panels").list_value().values()) {
     const auto& panel = p.struct_value().fields();

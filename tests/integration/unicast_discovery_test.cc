@@ -13,9 +13,9 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
-#include <sstream>
 
 #include "core/config/config.h"
+#include "core/file_io.h"
 #include "core/http_get.h"
 #include "core/process.h"
 #include "tests/util/test_util.h"
@@ -31,10 +31,7 @@ int DiscoveryPort(int domain, int participant) { return 7400 + 250 * domain + 10
 // compose.xml on loopback, with the peers at the services' discovery ports and
 // this process's participant index ("auto" for actors).
 std::string LoopbackPeersConfig(int domain, const std::string& participant_index) {
-  std::ifstream in(testing::SourcePath("deploy/cyclonedds/compose.xml"));
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string xml = std::regex_replace(text.str(), std::regex(R"(<NetworkInterface autodetermine="true"/>)"),
+  std::string xml = std::regex_replace(ReadWholeFile(testing::SourcePath("deploy/cyclonedds/compose.xml")).value_or(""), std::regex(R"(<NetworkInterface autodetermine="true"/>)"),
                                        R"(<NetworkInterface name="lo"/>)");
   xml = std::regex_replace(xml, std::regex("<ParticipantIndex>auto</ParticipantIndex>"),
                            "<ParticipantIndex>" + participant_index + "</ParticipantIndex>");

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "core/config/config.h"
+#include "core/file_io.h"
 #include "core/http_get.h"
 #include "core/process.h"
 #include "core/service.h"
@@ -132,11 +133,8 @@ TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {
   ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
   EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0);
   // The restarted learner resumed at a version ≥ the checkpoint's.
-  std::ifstream log(c.out + "/logs/learner.1.log");
-  std::stringstream text;
-  text << log.rdbuf();
   std::smatch m;
-  const std::string s = text.str();
+  const std::string s = ReadWholeFile(c.out + "/logs/learner.1.log").value_or("");
   ASSERT_TRUE(std::regex_search(s, m, std::regex(R"(resumed from .*ckpt-(\d+)\.pb at version (\d+))"))) << s;
   EXPECT_GE(std::stoi(m[2]), 4);
   EXPECT_EQ(std::stoi(m[1]), std::stoi(m[2]));

@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
-#include <sstream>
 
+#include "core/file_io.h"
 #include "core/process.h"
 #include "core/sha256.h"
 #include "tests/util/test_util.h"
@@ -19,12 +19,7 @@ namespace {
 
 using std::chrono::milliseconds;
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string ReadFile(const std::string& path) { return ReadWholeFile(path).value_or(""); }
 
 std::string JsonField(const std::string& json, const std::string& key) {
   std::smatch m;
