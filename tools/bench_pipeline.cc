@@ -4,8 +4,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <unistd.h>
 
 #include "core/config/config.h"
@@ -13,28 +11,11 @@
 #include "core/flags.h"
 #include "core/process.h"
 #include "tools/commands.h"
+#include "tools/status_csv.h"
 
 namespace pse::tools {
-namespace {
 
 namespace fs = std::filesystem;
-
-// (seconds, learner version) rows of a pse up status CSV.
-std::vector<std::pair<double, double>> Versions(const std::string& csv) {
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::pair<double, double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cols;
-    std::istringstream r(line);
-    for (std::string c; std::getline(r, c, ',');) cols.push_back(c);
-    if (cols.size() > 7) rows.emplace_back(std::stod(cols[0]), std::stod(cols[7]));
-  }
-  return rows;
-}
-
-}  // namespace
 
 int BenchPipeline(const Args& args) {
   Flags flags("pse bench pipeline",
@@ -69,11 +50,12 @@ int BenchPipeline(const Args& args) {
                     spawn);
     const auto code = up.Wait(std::chrono::milliseconds(static_cast<int>(1000 * (seconds + 60))));
     if (!code || *code != 0) throw Error("pse up failed; see " + spawn.stdout_file);
-    const auto rows = Versions(out + "/status.csv");
+    // (seconds, learner version) of the first row after the warm-up and of the last row.
     std::pair<double, double> first{-1, 0}, last{-1, 0};
-    for (const auto& r : rows) {
-      if (r.first >= warmup && first.first < 0) first = r;
-      last = r;
+    for (const StatusRow& r : ReadStatusCsv(out + "/status.csv")) {
+      const std::pair<double, double> row{r.at("seconds"), r.at("learner_version")};
+      if (row.first >= warmup && first.first < 0) first = row;
+      last = row;
     }
     if (first.first < 0 || last.first <= first.first) throw Error("pse up produced too few status rows");
     service[actors] = (last.second - first.second) * per_update / (last.first - first.first);

@@ -5,11 +5,9 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <regex>
 #include <set>
-#include <sstream>
 
 #include "core/config/config.h"
 #include "core/file_io.h"
@@ -17,6 +15,7 @@
 #include "core/process.h"
 #include "core/service.h"
 #include "tests/util/test_util.h"
+#include "tools/status_csv.h"
 
 namespace pse {
 namespace {
@@ -71,23 +70,7 @@ Cluster StartCluster(const std::string& name, int duration_s) {
   return c;
 }
 
-std::vector<std::map<std::string, double>> ReadStatus(const std::string& path) {
-  std::ifstream in(path);
-  std::string header;
-  std::getline(in, header);
-  std::vector<std::string> names;
-  std::istringstream h(header);
-  for (std::string n; std::getline(h, n, ',');) names.push_back(n);
-  std::vector<std::map<std::string, double>> rows;
-  for (std::string line; std::getline(in, line);) {
-    std::istringstream r(line);
-    std::map<std::string, double> row;
-    size_t i = 0;
-    for (std::string cell; std::getline(r, cell, ',') && i < names.size(); ++i) row[names[i]] = std::stod(cell);
-    rows.push_back(row);
-  }
-  return rows;
-}
+using tools::ReadStatusCsv;
 
 bool Alive(pid_t pid) { return ::kill(pid, 0) == 0; }
 
@@ -95,7 +78,7 @@ TEST(UpTest, ClusterTrainsPublishesSymmetryAndStopsEverything) {
   Cluster c = StartCluster("basic", 30);
   ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
   EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0) << c.Output();
-  const auto rows = ReadStatus(c.out + "/status.csv");
+  const auto rows = ReadStatusCsv(c.out + "/status.csv");
   ASSERT_GE(rows.size(), 5u) << c.Output();
   std::set<double> versions;
   for (const auto& r : rows) versions.insert(r.at("learner_version"));
@@ -139,7 +122,7 @@ TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {
   EXPECT_GE(std::stoi(m[2]), 4);
   EXPECT_EQ(std::stoi(m[1]), std::stoi(m[2]));
   // Actors went on stepping throughout: env steps never stalled for long.
-  const auto rows = ReadStatus(c.out + "/status.csv");
+  const auto rows = ReadStatusCsv(c.out + "/status.csv");
   ASSERT_GE(rows.size(), 10u);
   EXPECT_GT(rows.back().at("learner_version"), std::stod(m[2]));
   int stalled = 0;
@@ -170,7 +153,7 @@ TEST(UpTest, MalformedAndForeignMessagesOnEveryTopicAreCountedAndTheRunGoesOn) {
   EXPECT_GT(PrometheusValue(body, "pse_bus_dropped_total{topic=\"pse_sample_requests\",reason=\"parse_error\"}").value_or(0), 0);
   ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
   EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0) << c.Output();
-  const auto rows = ReadStatus(c.out + "/status.csv");
+  const auto rows = ReadStatusCsv(c.out + "/status.csv");
   ASSERT_GE(rows.size(), 3u);
   EXPECT_EQ(rows.back().at("learner_ok") + rows.back().at("replay_ok") + rows.back().at("quantifier_ok"), 3);
   EXPECT_GT(rows.back().at("learner_version"), rows[rows.size() / 2].at("learner_version")) << "training went on";
