@@ -85,18 +85,8 @@ TEST(PseCliTest, BusBenchPrintsJsonWithRatio) {
   EXPECT_GT(ratio, 0.0) << json;
 }
 
-// The value of `"key": number` in a one-line JSON object.
-double JsonNumber(const std::string& json, const std::string& key) {
-  const size_t at = json.find("\"" + key + "\": ");
-  EXPECT_NE(at, std::string::npos) << key << " in " << json;
-  return at == std::string::npos ? -1 : std::stod(json.substr(at + key.size() + 4));
-}
-
-std::string LastLine(const std::string& output) {
-  const size_t end = output.find_last_not_of('\n');
-  const size_t begin = output.rfind('\n', end);
-  return output.substr(begin == std::string::npos ? 0 : begin + 1, end - (begin == std::string::npos ? 0 : begin + 1) + 1);
-}
+using testing::JsonNumber;
+using testing::LastLine;
 
 TEST(PseCliTest, QuantifyFormationChangeAtLevelZeroIsSymmetric) {
   const testing::CommandOutcome q = RunPse({"quantify", "--task", "formation_change", "--level", "0", "--json"});

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 
 #include "core/file_io.h"
 #include "core/process.h"
@@ -21,11 +20,7 @@ using std::chrono::milliseconds;
 
 std::string ReadFile(const std::string& path) { return ReadWholeFile(path).value_or(""); }
 
-std::string JsonField(const std::string& json, const std::string& key) {
-  std::smatch m;
-  const std::regex field("\"" + key + "\": (\"[^\"]*\"|[^,}]+)");
-  return std::regex_search(json, m, field) ? m[1].str() : "";
-}
+using testing::JsonNumber;
 
 TEST(WeightsCliTest, PullsTheNewestWeightsFromARunningClusterAndEvaluatesThem) {
   const std::string run = "weights-" + std::to_string(::getpid());
@@ -43,9 +38,10 @@ TEST(WeightsCliTest, PullsTheNewestWeightsFromARunningClusterAndEvaluatesThem) {
       milliseconds(60000));
   up.Signal(SIGTERM);
   ASSERT_EQ(pulled.exit_code, 0) << pulled.output;
-  EXPECT_GE(std::stoll(JsonField(pulled.output, "version")), 1) << pulled.output;
-  EXPECT_EQ(JsonField(pulled.output, "algorithm"), "\"MAPPO\"");
-  EXPECT_EQ(JsonField(pulled.output, "sha256"), "\"" + Sha256Hex(ReadFile(file)) + "\"") << "checksum of the file";
+  EXPECT_GE(JsonNumber(pulled.output, "version"), 1) << pulled.output;
+  EXPECT_NE(pulled.output.find("\"algorithm\": \"MAPPO\""), std::string::npos) << pulled.output;
+  EXPECT_NE(pulled.output.find("\"sha256\": \"" + Sha256Hex(ReadFile(file)) + "\""), std::string::npos)
+      << "checksum of the file: " << pulled.output;
   EXPECT_EQ(ReadFile(module).substr(0, 2), "PK") << "a TorchScript archive (zip)";
   EXPECT_EQ(up.Wait(milliseconds(30000)).value_or(-1), 0) << "pse up stops cleanly on SIGTERM";
 
@@ -53,16 +49,16 @@ TEST(WeightsCliTest, PullsTheNewestWeightsFromARunningClusterAndEvaluatesThem) {
   const testing::CommandOutcome json =
       testing::RunPse({"eval", "--weights", file, "--task", "navigation", "--level", "1", "--episodes", "4", "--json"});
   ASSERT_EQ(json.exit_code, 0) << json.output;
-  EXPECT_EQ(JsonField(json.output, "episodes"), "4");
-  EXPECT_EQ(JsonField(json.output, "steps"), "100") << "4 whole episodes of tiny's 25 steps";
-  EXPECT_TRUE(std::isfinite(std::stod(JsonField(json.output, "mean_return")))) << json.output;
-  const double success = std::stod(JsonField(json.output, "success_rate"));
+  EXPECT_EQ(JsonNumber(json.output, "episodes"), 4);
+  EXPECT_EQ(JsonNumber(json.output, "steps"), 100) << "4 whole episodes of tiny's 25 steps";
+  EXPECT_TRUE(std::isfinite(JsonNumber(json.output, "mean_return"))) << json.output;
+  const double success = JsonNumber(json.output, "success_rate");
   EXPECT_GE(success, 0);
   EXPECT_LE(success, 1);
-  EXPECT_EQ(JsonField(json.output, "risky_state_rate"), "null") << "navigation defines no risky gap";
+  EXPECT_NE(json.output.find("\"risky_state_rate\": null"), std::string::npos) << "navigation defines no risky gap";
   const testing::CommandOutcome again =
       testing::RunPse({"eval", "--weights", file, "--task", "navigation", "--level", "1", "--episodes", "4", "--json"});
-  EXPECT_EQ(JsonField(again.output, "mean_return"), JsonField(json.output, "mean_return")) << "reproducible";
+  EXPECT_EQ(JsonNumber(again.output, "mean_return"), JsonNumber(json.output, "mean_return")) << "reproducible";
 
   const testing::CommandOutcome text = testing::RunPse({"eval", "--weights", file, "--task", "navigation", "--episodes", "2"});
   ASSERT_EQ(text.exit_code, 0) << text.output;

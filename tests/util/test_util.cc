@@ -1,5 +1,6 @@
 #include "tests/util/test_util.h"
 
+#include <gtest/gtest.h>
 #include <spdlog/sinks/base_sink.h>
 #include <unistd.h>
 
@@ -74,6 +75,18 @@ CommandOutcome RunCommand(const std::vector<std::string>& argv, std::chrono::mil
   }
   outcome.exit_code = child.Wait(milliseconds(5000)).value_or(-1);
   return outcome;
+}
+
+std::string LastLine(const std::string& output) {
+  const size_t end = output.find_last_not_of('\n');
+  const size_t begin = output.rfind('\n', end);
+  return output.substr(begin == std::string::npos ? 0 : begin + 1, end - (begin == std::string::npos ? 0 : begin + 1) + 1);
+}
+
+double JsonNumber(const std::string& json, const std::string& key) {
+  const size_t at = json.find("\"" + key + "\": ");
+  EXPECT_NE(at, std::string::npos) << key << " in " << json;
+  return at == std::string::npos ? -1 : std::stod(json.substr(at + key.size() + 4));
 }
 
 std::string BinaryPath(const std::string& name) {

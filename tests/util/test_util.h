@@ -41,6 +41,12 @@ CommandOutcome RunCommand(const std::vector<std::string>& argv,
 CommandOutcome RunPse(const std::vector<std::string>& args,
                       std::chrono::milliseconds timeout = std::chrono::milliseconds(60000));
 
+// What `pse … --json` prints: the last line of `output`, and the value of
+// `"key": number` in a one-line JSON object (a failed expectation, and −1,
+// when the key is absent).
+std::string LastLine(const std::string& output);
+double JsonNumber(const std::string& json, const std::string& key);
+
 // Errors logged so far in this process (spdlog, level error or above), counted
 // by the sink MakeErrorCountingSink() returns; test_main installs it.
 int LoggedErrorCount();
