@@ -56,7 +56,8 @@ proto::ModelSpec MakeModelSpec(const proto::ExperimentConfig& config, const sim:
   std::vector<int> hidden(config.mappo().hidden_sizes().begin(), config.mappo().hidden_sizes().end());
   if (hidden.empty()) hidden = {64, 64};
   proto::ModelSpec m = nn::MlpSpec(spec.obs_dim, spec.state_dim, discrete ? spec.action.num_actions : spec.action.dim,
-                                   discrete, hidden, config.mappo().use_feature_norm());
+                                   discrete, hidden, config.mappo().use_feature_norm(),
+                                   config.mappo().activation() == proto::MappoConfig::TANH ? "tanh" : "relu");
   m.set_num_agents(static_cast<uint32_t>(spec.num_agents));
   return m;
 }

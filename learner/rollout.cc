@@ -1,9 +1,18 @@
 #include "learner/rollout.h"
 
+#include <chrono>
+
 #include "core/error.h"
 #include "sim/make_env.h"
 
 namespace pse::learner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point from, Clock::time_point to) { return std::chrono::duration<double>(to - from).count(); }
+
+}  // namespace
 
 RolloutCollector::RolloutCollector(proto::Task task, const sim::EnvOptions& options, int num_envs, uint64_t seed)
     : seed_(seed) {
@@ -46,11 +55,14 @@ RolloutBatch RolloutCollector::Collect(const nn::EigenPolicy& policy, int steps,
     for (int e = 0; e < E; ++e) {
       sim::Env& env = *envs_[static_cast<size_t>(e)];
       const int row = (t * E + e) * N;
+      const Clock::time_point observe = Clock::now();
       env.Observe(&obs);
       env.State(&state);
       b.obs.middleRows(row, N) = obs;
       b.states.row(t * E + e) = state.transpose();
+      const Clock::time_point act_start = Clock::now();
       const nn::ActResult act = policy.Act(obs, rng);
+      const Clock::time_point step_start = Clock::now();
       b.actions.middleRows(row, N) = act.actions;
       b.log_probs.segment(row, N) = act.log_probs;
       const sim::StepResult r = env.Step(act.actions);
@@ -65,6 +77,9 @@ RolloutBatch RolloutCollector::Collect(const nn::EigenPolicy& policy, int steps,
         stats->success.push_back(r.info.success ? 1.0 : 0.0);
         ResetEnv(e);
       }
+      const Clock::time_point done = Clock::now();
+      timing_.env_seconds += Seconds(observe, act_start) + Seconds(step_start, done);
+      timing_.inference_seconds += Seconds(act_start, step_start);
     }
   }
   for (int e = 0; e < E; ++e) {

@@ -41,6 +41,12 @@ struct EpisodeStats {
   int steps = 0;
 };
 
+// Where a collector's time went, summed over its Collect calls.
+struct CollectTiming {
+  double inference_seconds = 0;  // policy.Act.
+  double env_seconds = 0;        // Observe, State, Step, resets.
+};
+
 class RolloutCollector {
  public:
   RolloutCollector(proto::Task task, const sim::EnvOptions& options, int num_envs, uint64_t seed);
@@ -53,6 +59,7 @@ class RolloutCollector {
   void set_record_start_states(bool on) { record_start_states_ = on; }
 
   const sim::TaskSpec& spec() const { return envs_.front()->spec(); }
+  const CollectTiming& timing() const { return timing_; }
   int num_envs() const { return static_cast<int>(envs_.size()); }
 
   // Everything needed to continue exactly: env states, running returns, counters.
@@ -66,6 +73,7 @@ class RolloutCollector {
   std::vector<uint64_t> episodes_;
   uint64_t seed_;
   bool record_start_states_ = false;
+  CollectTiming timing_;
 };
 
 }  // namespace pse::learner

@@ -59,7 +59,7 @@ double RandomPolicyReturn(const proto::ExperimentConfig& config, int episodes) {
   std::mt19937_64 rng(config.seed() + 17);
   double total = 0;
   for (int e = 0; e < episodes; ++e) {
-    env->Reset(config.seed() * 7 + static_cast<uint64_t>(e));
+    env->Reset(config.seed() * 1000003u + static_cast<uint64_t>(e));  // Seeds share no episode.
     for (int t = 0; t < env->episode_length(); ++t) {
       const sim::StepResult r = env->Step(env->RandomActions(rng));
       total += r.info.team_reward;
@@ -117,13 +117,18 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   const auto start = Clock::now();
   auto last_print = start - std::chrono::hours(1);
   const uint64_t start_steps = env_steps;
+  double update_seconds = 0;
+  uint64_t update_samples = 0;
   const uint64_t per_iteration = uint64_t(mappo.rollout_steps()) * config.env().num_envs();
   while (env_steps < config.total_env_steps()) {
     const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(learner.Snapshot());
     EpisodeStats ep;
     const RolloutBatch batch = collector.Collect(policy, static_cast<int>(mappo.rollout_steps()), rng, &ep);
     const symmetry::Lambdas lambdas = symmetry::ComputeLambdas(schedule, d, learner.iteration());
+    const auto update_start = Clock::now();
     const UpdateStats u = learner.Update(batch, lambdas, rng);
+    update_seconds += std::chrono::duration<double>(Clock::now() - update_start).count();
+    update_samples += static_cast<uint64_t>(u.samples);
     env_steps += per_iteration;
     episodes += ep.returns.size();
     for (double r : ep.returns) {
@@ -170,6 +175,10 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   summary.episodes = episodes;
   summary.mean_return = recent.empty() ? 0.0 : std::accumulate(recent.begin(), recent.end(), 0.0) / recent.size();
   summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  summary.env_seconds = collector.timing().env_seconds;
+  summary.inference_seconds = collector.timing().inference_seconds;
+  summary.update_seconds = update_seconds;
+  summary.update_samples = update_samples;
   summary.csv_path = csv_path.string();
   return summary;
 }

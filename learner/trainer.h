@@ -28,6 +28,11 @@ struct TrainSummary {
   uint64_t episodes = 0;
   double mean_return = 0;   // Over the last 100 finished episodes (team return, task's scale).
   double seconds = 0;
+  // Where the time went (this run's part, without checkpoint writes).
+  double env_seconds = 0;        // Stepping, observing, resetting.
+  double inference_seconds = 0;  // The Eigen policy acting.
+  double update_seconds = 0;     // MAPPO updates.
+  uint64_t update_samples = 0;   // Agent-sample rows trained on (augmented copies included), per epoch pass.
   std::string csv_path;
 };
 

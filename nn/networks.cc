@@ -27,7 +27,7 @@ MlpTrunkImpl::MlpTrunkImpl(int input, const std::vector<int>& hidden, bool featu
   int in = input;
   for (size_t i = 0; i < hidden.size(); ++i) {
     auto fc = register_module("fc" + std::to_string(i), torch::nn::Linear(in, hidden[i]));
-    OrthogonalInit(fc, std::sqrt(2.0));
+    OrthogonalInit(fc, tanh_ ? 5.0 / 3.0 : std::sqrt(2.0));  // torch.nn.init.calculate_gain.
     fc_.push_back(fc);
     ln_.push_back(register_module("ln" + std::to_string(i), torch::nn::LayerNorm(torch::nn::LayerNormOptions({hidden[i]}))));
     in = hidden[i];

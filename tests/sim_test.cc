@@ -159,6 +159,28 @@ TEST(SimTest, RobotsMoveByPhysicsNotTeleporting) {
   EXPECT_LT(moved.norm(), 0.15 * 0.1 + 1e-6);
 }
 
+// MPE's point-mass update, v ← 0.75·v + F·dt (mass 1, dt 0.1): a force
+// applied for one step from rest, then one coasting step.
+TEST(SimTest, MpeTasksGainMpesVelocityPerStep) {
+  struct Case {
+    proto::Task task;
+    double force;  // Of action 1 (+x): MPE's sensitivity (navigation) or accel² (predator-prey).
+  };
+  for (const Case& c : {Case{proto::NAVIGATION, 5.0}, Case{proto::PREDATOR_PREY, 9.0}}) {
+    auto env = MakeEnv(c.task, EnvOptions{});
+    env->Reset(1);
+    Eigen::MatrixXf a = Eigen::MatrixXf::Zero(env->spec().num_agents, 1);
+    a(0, 0) = 1;
+    env->Step(a);
+    const double v1 = std::min(c.force * 0.1, c.task == proto::PREDATOR_PREY ? 1.0 : 1e9);  // Predators: max speed 1.
+    EXPECT_NEAR(env->world().Velocity2(0).x(), v1, 1e-4) << Name(c.task);
+    EXPECT_NEAR(env->world().Velocity2(0).y(), 0.0, 1e-9) << Name(c.task);
+    a(0, 0) = 0;
+    env->Step(a);
+    EXPECT_NEAR(env->world().Velocity2(0).x(), 0.75 * v1, 1e-3) << Name(c.task);
+  }
+}
+
 TEST(SimTest, ScriptedPolicyBeatsRandomOnNavigation) {
   auto env = MakeEnv(proto::NAVIGATION, EnvOptions{});
   std::mt19937_64 rng(2);

@@ -80,6 +80,21 @@ TEST(TrainTest, ResumeWithoutACheckpointIsAClearError) {
 namespace pse::learner {
 namespace {
 
+// Fidelity to MPE simple_spread: a uniformly random policy's team return.
+// The reference's own environment gives −220.1 (seed 1) and −218.0 (seed 2)
+// over 200 episodes and −219.1 over 4000 episodes of a point-mass re-run of
+// its update. One episode's return spreads by ≈ 40, so 200 episodes read ±3
+// by chance alone; 1000 episodes per seed resolve the ±3 window.
+TEST(TrainTest, RandomNavigationReturnMatchesMpe) {
+  proto::ExperimentConfig c = config::LoadConfig(testing::SourcePath("configs/navigation.pbtxt"));
+  for (uint64_t seed : {1u, 2u}) {
+    c.set_seed(seed);
+    const double r = RandomPolicyReturn(c, 1000);
+    std::printf("navigation: random policy, seed %llu: %.2f over 1000 episodes\n", static_cast<unsigned long long>(seed), r);
+    EXPECT_NEAR(r, -219.0, 3.0) << "seed " << seed;
+  }
+}
+
 // A small budget on navigation at level 0, fixed seed: the trained policy's
 // return must beat a random policy's by a clear margin (team return, MPE scale).
 TEST(TrainTest, NavigationLearnsBeyondARandomPolicy) {

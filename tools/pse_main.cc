@@ -26,6 +26,7 @@ const Command kCommands[] = {
     {"bench", "sim", "environment steps/s vs raw Bullet stepping, per task and level", pse::tools::BenchSim},
     {"bench", "inference", "actor forward: Eigen path vs LibTorch, batch 1/8/32", pse::tools::BenchInference},
     {"bench", "learner", "MAPPO update samples/s and the pse/baseline cost ratio", pse::tools::BenchLearner},
+    {"bench", "train", "pse train's env steps/s and its time split: env, inference, update", pse::tools::BenchTrain},
     {"bench", "pipeline", "trained env steps/s through pse up vs single-process pse train", pse::tools::BenchPipeline},
     {"quantify", "", "symmetry degree D of a task at a level (paired rollouts)", pse::tools::Quantify},
     {"render", "", "top-down PNG of an episode's trajectories", pse::tools::Render},

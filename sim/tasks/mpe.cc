@@ -14,7 +14,14 @@ symmetry::ActionLayout MpeDiscreteActions(int agents) {
   return a;
 }
 
+double MpeForceGain() {
+  constexpr double kMpeDeltaV = 0.1;           // Per unit force per step (dt, mass 1).
+  constexpr double kWorldDeltaV = 0.08900148;  // Measured: one 0.1 s step of 6 damped sub-steps.
+  return kMpeDeltaV / kWorldDeltaV;
+}
+
 Eigen::Vector2d MpeActionForce(int action, double accel) {
+  accel *= MpeForceGain();
   switch (action) {
     case 1: return {accel, 0};
     case 2: return {-accel, 0};

@@ -13,6 +13,7 @@ using symmetry::Slot;
 
 constexpr double kAgentRadius = 0.15;    // MPE agent size.
 constexpr double kAgentAccel = 5.0;      // MPE sensitivity with accel unset.
+constexpr double kLandmarkSpread = 0.8;  // MPE simple_spread: landmarks at 0.8·U(−1, 1), agents at U(−1, 1).
 
 }  // namespace
 
@@ -58,7 +59,7 @@ void NavigationTask::Reset(World& world, TaskPoints& points, std::mt19937_64& rn
     world.Place(i, {x, y, 0}, 0);
   }
   points.resize(2 * spec_.num_agents);
-  for (int l = 0; l < 2 * spec_.num_agents; ++l) points(l) = u(rng);
+  for (int l = 0; l < 2 * spec_.num_agents; ++l) points(l) = kLandmarkSpread * u(rng);
 }
 
 void NavigationTask::ApplyActions(World& world, const TaskPoints&, const Eigen::MatrixXf& actions) const {

@@ -14,8 +14,10 @@ using symmetry::Slot;
 // MPE simple_tag constants.
 constexpr int kPredators = 3;
 constexpr int kObstacles = 2;
-constexpr double kPredatorRadius = 0.075, kPredatorAccel = 3.0, kPredatorMaxSpeed = 1.0;
-constexpr double kPreyRadius = 0.05, kPreyAccel = 4.0, kPreyMaxSpeed = 1.3;
+// MPE scales a tag agent's action by its accel twice (environment.py's
+// _set_action, then core.py's apply_action_force): the force is accel².
+constexpr double kPredatorRadius = 0.075, kPredatorAccel = 3.0 * 3.0, kPredatorMaxSpeed = 1.0;
+constexpr double kPreyRadius = 0.05, kPreyAccel = 4.0 * 4.0, kPreyMaxSpeed = 1.3;
 constexpr double kObstacleRadius = 0.2;
 constexpr double kCatchReward = 10.0;
 // Walls keep the fleeing prey in play (MPE has none; it penalises the prey instead).
@@ -66,7 +68,7 @@ void PredatorPreyTask::Build(World& world) const {
 }
 
 void PredatorPreyTask::Reset(World& world, TaskPoints& points, std::mt19937_64& rng) const {
-  std::uniform_real_distribution<double> u(-1.0, 1.0), o(-0.9, 0.9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), o(-0.8, 0.8);  // MPE: landmarks at 0.8·U(−1, 1).
   for (int i = 0; i < spec_.num_robots; ++i) {
     const double x = u(rng), y = u(rng);
     world.Place(i, {x, y, 0}, 0);
@@ -86,7 +88,7 @@ void PredatorPreyTask::ApplyActions(World& world, const TaskPoints&, const Eigen
   const int nearest = ByDistance(predators, me).front();
   Eigen::Vector2d away = me - predators[static_cast<size_t>(nearest)];
   const double n = away.norm();
-  world.SetForce(prey(), n > 0 ? Eigen::Vector2d(away / n * kPreyAccel) : Eigen::Vector2d::Zero());
+  world.SetForce(prey(), n > 0 ? Eigen::Vector2d(away / n * kPreyAccel * MpeForceGain()) : Eigen::Vector2d::Zero());
 }
 
 void PredatorPreyTask::AfterPhysics(World& world) const {
