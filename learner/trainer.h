@@ -18,7 +18,7 @@ struct TrainOptions {
   std::string out_dir = "runs/train";
   bool resume = false;
   double progress_period_s = 2.0;   // Seconds between progress lines (0: every iteration).
-  int threads = 2;                  // LibTorch threads for updates.
+  int threads = 1;                  // LibTorch threads for updates.
   bool quiet = false;               // No progress lines (the summary is still returned).
 };
 

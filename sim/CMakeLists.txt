@@ -8,5 +8,5 @@ target_link_libraries(pse_bullet_world PRIVATE PkgConfig::BULLET)
 
 pse_library(pse_sim
   SRCS perlin.cc geometry.cc arena.cc env.cc make_env.cc transform_state.cc
-       tasks/mpe.cc tasks/navigation.cc tasks/predator_prey.cc tasks/formation_change.cc
+       tasks/mpe.cc tasks/navigation.cc tasks/predator_prey.cc tasks/formation_change.cc tasks/episode_progress.cc
   DEPS pse_bullet_world pse_symmetry pse_proto)

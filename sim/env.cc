@@ -117,7 +117,12 @@ Eigen::MatrixXf Env::Observations() const {
   return obs;
 }
 
-void Env::State(Eigen::VectorXf* state) const { task_->State(*world_, points_, state); }
+void Env::State(Eigen::VectorXf* state) const {
+  task_->State(*world_, points_, state);
+  if (spec().state_has_episode_progress) {
+    (*state)(state->size() - 1) = static_cast<float>(step_) / static_cast<float>(episode_length_);
+  }
+}
 
 Eigen::VectorXf Env::State() const {
   Eigen::VectorXf state;

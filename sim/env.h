@@ -30,6 +30,7 @@ struct EnvOptions {
   uint64_t terrain_seed = 1;   // The terrain is part of the environment, not the episode.
   bool mpe_self_collision = true;  // Navigation: count each agent colliding with itself (MPE quirk).
   bool discrete_wheels = false;    // Formation change: 121 discrete wheel-speed pairs (value-based learners).
+  bool state_episode_progress = false;  // Append t / T to the global state (tasks/episode_progress.h).
 };
 
 struct StepResult {

@@ -1,19 +1,30 @@
 #include "sim/make_env.h"
 
 #include "core/error.h"
+#include "sim/tasks/episode_progress.h"
 #include "sim/tasks/formation_change.h"
 #include "sim/tasks/navigation.h"
 #include "sim/tasks/predator_prey.h"
 
 namespace pse::sim {
 
-std::shared_ptr<const Task> MakeTask(proto::Task task, const EnvOptions& options) {
+namespace {
+
+std::shared_ptr<const Task> MakeBareTask(proto::Task task, const EnvOptions& options) {
   switch (task) {
     case proto::FORMATION_CHANGE: return std::make_shared<FormationChangeTask>(8, options.discrete_wheels);
     case proto::NAVIGATION: return std::make_shared<NavigationTask>(NavigationOptions{options.mpe_self_collision});
     case proto::PREDATOR_PREY: return std::make_shared<PredatorPreyTask>();
     default: throw Error("sim: no such task (" + std::to_string(static_cast<int>(task)) + ")");
   }
+}
+
+}  // namespace
+
+std::shared_ptr<const Task> MakeTask(proto::Task task, const EnvOptions& options) {
+  std::shared_ptr<const Task> bare = MakeBareTask(task, options);
+  if (!options.state_episode_progress) return bare;
+  return std::make_shared<EpisodeProgressTask>(std::move(bare));
 }
 
 std::unique_ptr<Env> MakeEnv(proto::Task task, const EnvOptions& options) {
@@ -29,6 +40,7 @@ EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.terrain_seed = config.seed();
   o.mpe_self_collision = config.env().mpe_self_collision();
   o.discrete_wheels = config.algorithm() == proto::QMIX;  // QMIX needs discrete actions.
+  o.state_episode_progress = config.env().state_episode_progress();
   return o;
 }
 

@@ -47,6 +47,7 @@ struct TaskSpec {
   double terrain_feature_size = 0.3;      // m, Perlin lattice spacing.
   double collision_margin = 0.005;        // m; closer than r_i + r_j + margin counts as contact.
   double risky_gap = 0.0;  // m between robot surfaces counted as a risky state; 0: the task defines none.
+  bool state_has_episode_progress = false;  // The state's last slot is t / T (tasks/episode_progress.h).
 };
 
 // Per-episode positions that are not bodies (goals, landmarks), laid out as

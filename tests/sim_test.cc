@@ -181,6 +181,31 @@ TEST(SimTest, MpeTasksGainMpesVelocityPerStep) {
   }
 }
 
+TEST(SimTest, EpisodeProgressEndsTheStateAndLeavesTheRestAlone) {
+  EnvOptions with;
+  with.state_episode_progress = true;
+  for (proto::Task task : kTasks) {
+    auto bare = MakeEnv(task, EnvOptions{});
+    auto timed = MakeEnv(task, with);
+    ASSERT_EQ(timed->spec().state_dim, bare->spec().state_dim + 1) << Name(task);
+    EXPECT_EQ(timed->spec().state_layout.shared.back(), symmetry::Slot::kScalar) << Name(task);
+    bare->Reset(5);
+    timed->Reset(5);
+    std::mt19937_64 rng(1);
+    for (int t = 0; t < 3; ++t) {
+      const Eigen::MatrixXf a = bare->RandomActions(rng);
+      bare->Step(a);
+      timed->Step(a);
+    }
+    const Eigen::VectorXf s = timed->State();
+    EXPECT_EQ(s.head(bare->spec().state_dim), bare->State()) << Name(task);
+    EXPECT_FLOAT_EQ(s(s.size() - 1), 3.0f / static_cast<float>(timed->episode_length())) << Name(task);
+    // A quarter turn leaves the progress where it is.
+    const GroupElement g = GroupElement::Rotation(1, timed->spec().num_agents);
+    EXPECT_EQ(g.Apply(timed->spec().state_layout, s)(s.size() - 1), s(s.size() - 1)) << Name(task);
+  }
+}
+
 TEST(SimTest, ScriptedPolicyBeatsRandomOnNavigation) {
   auto env = MakeEnv(proto::NAVIGATION, EnvOptions{});
   std::mt19937_64 rng(2);

@@ -115,5 +115,26 @@ TEST(TrainTest, NavigationLearnsBeyondARandomPolicy) {
   EXPECT_GT(s.mean_return, random + 10.0);
 }
 
+// The reference MAPPO's own rollout shape (8 envs × 25 steps, 10 epochs, one
+// minibatch): its return climbs to ≈ −181…−190 by 100k env steps. Before the
+// MPE fidelity fixes ours stayed at random level there (≈ −216 against a
+// random −226) while its entropy collapsed; this keeps that stall visible.
+TEST(TrainTest, ReferenceRolloutShapeLearnsWithin100kSteps) {
+  TrainOptions o;
+  o.config = config::LoadConfig(testing::SourcePath("configs/navigation_reference.pbtxt"));
+  o.config.set_total_env_steps(100000);
+  o.config.set_seed(1);
+  o.out_dir = ::testing::TempDir() + "/learn-reference";
+  std::filesystem::remove_all(o.out_dir);
+  o.quiet = true;
+  o.threads = 1;
+  auto d = FixedSymmetry(1.0);
+  const TrainSummary s = Train(o, *d);
+  const double random = RandomPolicyReturn(o.config, 200);
+  std::printf("navigation, reference shape: random policy %.1f, trained %.1f after %llu steps (%.0f s)\n", random,
+              s.mean_return, static_cast<unsigned long long>(s.env_steps), s.seconds);
+  EXPECT_GT(s.mean_return, random + 15.0);
+}
+
 }  // namespace
 }  // namespace pse::learner

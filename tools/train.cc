@@ -41,7 +41,7 @@ int Train(const Args& args) {
       .String("resume", "", "DIR: continue the run in DIR from its newest checkpoint (DIR is then the output folder)")
       .Double("d", -1, "use this symmetry degree instead of estimating it")
       .Int("d-samples", 100, "paired rollouts for the in-process D estimate")
-      .Int("threads", 2, "LibTorch threads")
+      .Int("threads", 1, "LibTorch threads (1 ran fastest on 2 cores: the update's matrices are small)")
       .Bool("quiet", "no progress lines");
   if (!flags.Parse(args)) return 0;
   if (flags.GetString("config").empty()) throw Error("--config is required (see --help)");

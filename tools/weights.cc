@@ -13,6 +13,7 @@
 #include "core/file_io.h"
 #include "core/flags.h"
 #include "core/sha256.h"
+#include "proto/checkpoint.pb.h"
 #include "learner/policy_eval.h"
 #include "nn/torchscript_export.h"
 #include "sim/make_env.h"
@@ -32,10 +33,10 @@ proto::WeightsSnapshot ReadWeightsFile(const std::string& path) {
   const std::optional<std::string> bytes = ReadWholeFile(path);
   if (!bytes) throw Error("cannot read weights file '" + path + "' (pse pull-weights writes one)");
   proto::WeightsSnapshot snapshot;
-  if (!snapshot.ParseFromString(*bytes) || snapshot.tensors_size() == 0) {
-    throw Error("'" + path + "' is not a weights snapshot (pse pull-weights writes one)");
-  }
-  return snapshot;
+  if (snapshot.ParseFromString(*bytes) && snapshot.tensors_size() > 0) return snapshot;
+  proto::Checkpoint checkpoint;  // A trainer's or learner's checkpoint holds one too.
+  if (checkpoint.ParseFromString(*bytes) && checkpoint.weights().tensors_size() > 0) return checkpoint.weights();
+  throw Error("'" + path + "' is neither a weights snapshot (pse pull-weights writes one) nor a checkpoint");
 }
 
 }  // namespace
@@ -116,7 +117,7 @@ int Eval(const Args& args) {
               "5 cm between e-puck surfaces, the paper's real-robot metric; other tasks define none).\n"
               "Episode e starts from seed + e: the same flags give the same numbers. --config takes\n"
               "the task, level, wind and terrain from a run's config instead.");
-  flags.String("weights", "", "weights file from pse pull-weights")
+  flags.String("weights", "", "weights file from pse pull-weights, or a checkpoint from pse train / the learner")
       .String("task", "", "formation_change, navigation or predator_prey (default: the config's)")
       .Double("level", -1, "symmetry-breaking level (default: the config's, else 0)")
       .Int("episodes", 10, "episodes to run")

@@ -33,7 +33,7 @@ TEST(PseCliTest, HelpListsCommandsAndEverySubcommandHasHelp) {
   EXPECT_EQ(top.exit_code, 0);
   EXPECT_NE(top.output.find("config check"), std::string::npos) << top.output;
   for (const std::string sub : {"config check", "bench bus", "bench sim", "bench inference", "bench learner", "quantify",
-                                "render", "train", "experiment", "up", "status", "bench pipeline", "pull-weights", "eval"}) {
+                                "render", "train", "experiment", "up", "status", "bench pipeline", "bench train", "pull-weights", "eval"}) {
     std::vector<std::string> args;
     std::istringstream words(sub);
     for (std::string w; words >> w;) args.push_back(w);
@@ -144,6 +144,22 @@ TEST(PseCliTest, BenchInferenceAndLearnerPrintTheirRatios) {
   EXPECT_GT(JsonNumber(b, "pse_overhead"), 0.5);
 }
 
+TEST(PseCliTest, BenchTrainSplitsTheWallTime) {
+  const testing::CommandOutcome r =
+      RunPse({"bench", "train", "--config", testing::SourcePath("configs/tiny.pbtxt"), "--steps", "2000", "--json"},
+             milliseconds(120000));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string j = LastLine(r.output);
+  EXPECT_EQ(JsonNumber(j, "env_steps"), 2000.0) << j;
+  for (const char* key : {"env_steps_per_s", "env_share", "inference_share", "update_share", "update_samples_per_s"}) {
+    EXPECT_GT(JsonNumber(j, key), 0.0) << key << " in " << j;
+  }
+  const double shares = JsonNumber(j, "env_share") + JsonNumber(j, "inference_share") + JsonNumber(j, "update_share") +
+                        JsonNumber(j, "other_share");
+  EXPECT_NEAR(shares, 1.0, 1e-3) << j;
+  EXPECT_GE(JsonNumber(j, "other_share"), -1e-3) << "the parts add up to more than the wall time: " << j;
+}
+
 TEST(PseCliTest, TrainWritesCsvAndCheckpointsAndResumes) {
   const std::string out = ::testing::TempDir() + "/cli-train";
   std::filesystem::remove_all(out);
@@ -157,6 +173,11 @@ TEST(PseCliTest, TrainWritesCsvAndCheckpointsAndResumes) {
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_NE(again.output.find("resumed from"), std::string::npos) << again.output;
   EXPECT_NE(again.output.find("6 iterations"), std::string::npos) << again.output;
+  // pse eval takes a checkpoint as well as a pulled weights file.
+  const testing::CommandOutcome eval = RunPse(
+      {"eval", "--weights", out + "/checkpoints/ckpt-00000006.pb", "--task", "navigation", "--episodes", "2", "--json"});
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  EXPECT_LT(JsonNumber(LastLine(eval.output), "mean_return"), 0.0) << eval.output;
   const testing::CommandOutcome bad = RunPse({"train", "--steps", "10"});
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("--config is required"), std::string::npos) << bad.output;

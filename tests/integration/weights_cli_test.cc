@@ -86,7 +86,7 @@ TEST(WeightsCliTest, MissingOrForeignWeightsFileIsAClearError) {
   std::ofstream(junk) << "this is not a snapshot";
   const testing::CommandOutcome foreign = testing::RunPse({"eval", "--weights", junk, "--task", "navigation"});
   EXPECT_EQ(foreign.exit_code, 1);
-  EXPECT_NE(foreign.output.find("is not a weights snapshot"), std::string::npos) << foreign.output;
+  EXPECT_NE(foreign.output.find("is neither a weights snapshot"), std::string::npos) << foreign.output;
 }
 
 }  // namespace

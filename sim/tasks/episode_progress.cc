@@ -1,0 +1,20 @@
+#include "sim/tasks/episode_progress.h"
+
+namespace pse::sim {
+
+EpisodeProgressTask::EpisodeProgressTask(std::shared_ptr<const Task> inner)
+    : inner_(std::move(inner)), spec_(inner_->spec()) {
+  spec_.state_layout.shared.push_back(symmetry::Slot::kScalar);
+  spec_.state_dim = spec_.state_layout.size();
+  spec_.state_has_episode_progress = true;
+}
+
+void EpisodeProgressTask::State(const World& world, const TaskPoints& points, Eigen::VectorXf* state) const {
+  Eigen::VectorXf inner;
+  inner_->State(world, points, &inner);
+  state->resize(spec_.state_dim);
+  state->head(inner.size()) = inner;
+  (*state)(spec_.state_dim - 1) = 0.f;
+}
+
+}  // namespace pse::sim
