@@ -28,10 +28,13 @@ void CheckPolicyFitsTask(const proto::ModelSpec& policy, const sim::TaskSpec& ta
   }
 }
 
-EvalResult EvaluatePolicy(const nn::EigenPolicy& policy, proto::Task task, const sim::EnvOptions& env_options,
-                          const EvalOptions& options) {
+namespace {
+
+// `policy` null: uniformly random joint actions.
+EvalResult Evaluate(const nn::EigenPolicy* policy, proto::Task task, const sim::EnvOptions& env_options,
+                    const EvalOptions& options) {
   std::unique_ptr<sim::Env> env = sim::MakeEnv(task, env_options);
-  CheckPolicyFitsTask(policy.spec(), env->spec());
+  if (policy != nullptr) CheckPolicyFitsTask(policy->spec(), env->spec());
   if (options.episodes <= 0) throw Error("eval: --episodes must be positive, got " + std::to_string(options.episodes));
   std::mt19937_64 rng(options.seed * 0x9e3779b97f4a7c15ULL + 3);
   EvalResult result;
@@ -45,7 +48,8 @@ EvalResult EvaluatePolicy(const nn::EigenPolicy& policy, proto::Task task, const
     bool solved = false;
     for (bool done = false; !done;) {
       env->Observe(&obs);
-      const sim::StepResult step = env->Step(policy.Act(obs, rng, options.deterministic).actions);
+      const sim::StepResult step = env->Step(policy != nullptr ? policy->Act(obs, rng, options.deterministic).actions
+                                                               : env->RandomActions(rng));
       team_return += step.info.team_reward;
       risky_steps += step.info.risky_pairs > 0 ? 1 : 0;
       collisions += step.info.collisions;
@@ -66,6 +70,17 @@ EvalResult EvaluatePolicy(const nn::EigenPolicy& policy, proto::Task task, const
   result.risky_state_rate = static_cast<double>(risky_steps) / result.steps;
   result.collisions_per_episode = static_cast<double>(collisions) / result.episodes;
   return result;
+}
+
+}  // namespace
+
+EvalResult EvaluatePolicy(const nn::EigenPolicy& policy, proto::Task task, const sim::EnvOptions& env,
+                          const EvalOptions& options) {
+  return Evaluate(&policy, task, env, options);
+}
+
+EvalResult EvaluateRandomPolicy(proto::Task task, const sim::EnvOptions& env, const EvalOptions& options) {
+  return Evaluate(nullptr, task, env, options);
 }
 
 }  // namespace pse::learner

@@ -37,4 +37,8 @@ struct EvalResult {
 EvalResult EvaluatePolicy(const nn::EigenPolicy& policy, proto::Task task, const sim::EnvOptions& env,
                           const EvalOptions& options);
 
+// The same measures for uniformly random joint actions: the floor a trained
+// policy is compared with.
+EvalResult EvaluateRandomPolicy(proto::Task task, const sim::EnvOptions& env, const EvalOptions& options);
+
 }  // namespace pse::learner

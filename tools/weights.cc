@@ -110,13 +110,14 @@ int PullWeights(const Args& args) {
 }
 
 int Eval(const Args& args) {
-  Flags flags("pse eval --weights FILE --task T [--level L] [--episodes N] [--json]",
+  Flags flags("pse eval --weights FILE | --random --task T [--level L] [--episodes N] [--json]",
               "Runs a weights file's policy (its mode, as on a robot; --stochastic samples) for N\n"
               "episodes and prints the mean team return, the success rate and the risky-state rate:\n"
               "the share of steps with two robots closer than the task's risky gap (formation change:\n"
               "5 cm between e-puck surfaces, the paper's real-robot metric; other tasks define none).\n"
               "Episode e starts from seed + e: the same flags give the same numbers. --config takes\n"
-              "the task, level, wind and terrain from a run's config instead.");
+              "the task, level, wind and terrain from a run's config instead. --random measures\n"
+              "uniformly random actions instead of a policy: the floor to compare with.");
   flags.String("weights", "", "weights file from pse pull-weights, or a checkpoint from pse train / the learner")
       .String("task", "", "formation_change, navigation or predator_prey (default: the config's)")
       .Double("level", -1, "symmetry-breaking level (default: the config's, else 0)")
@@ -124,10 +125,14 @@ int Eval(const Args& args) {
       .Int("seed", 1, "first episode's seed")
       .String("config", "", "take task, level and fields from this config")
       .Bool("stochastic", "sample actions instead of taking the mode")
+      .Bool("random", "uniformly random actions instead of a weights file")
       .Bool("json", "print one JSON object");
   if (!flags.Parse(args)) return 0;
-  if (flags.GetString("weights").empty()) throw Error("give --weights FILE (pse pull-weights writes one)");
-  const proto::WeightsSnapshot snapshot = ReadWeightsFile(flags.GetString("weights"));
+  const bool random = flags.GetBool("random");
+  if (random == !flags.GetString("weights").empty()) {
+    throw Error("give --weights FILE (pse pull-weights writes one) or --random, not both");
+  }
+  const proto::WeightsSnapshot snapshot = random ? proto::WeightsSnapshot() : ReadWeightsFile(flags.GetString("weights"));
   const proto::ExperimentConfig config = ConfigOrDefaults(flags.GetString("config"));
   if (flags.GetString("task").empty() && flags.GetString("config").empty()) throw Error("give --task T (or --config)");
   const proto::Task task = flags.GetString("task").empty() ? config.task() : sim::ParseTaskName(flags.GetString("task"));
@@ -138,9 +143,10 @@ int Eval(const Args& args) {
   options.episodes = static_cast<int>(flags.GetInt("episodes"));
   options.seed = static_cast<uint64_t>(flags.GetInt("seed"));
   options.deterministic = !flags.GetBool("stochastic");
-  const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(snapshot);
   const auto start = Clock::now();
-  const learner::EvalResult r = learner::EvaluatePolicy(policy, task, env, options);
+  const learner::EvalResult r =
+      random ? learner::EvaluateRandomPolicy(task, env, options)
+             : learner::EvaluatePolicy(nn::EigenPolicy::FromSnapshot(snapshot), task, env, options);
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const std::string name = sim::TaskName(task);
   if (flags.GetBool("json")) {
@@ -152,8 +158,9 @@ int Eval(const Args& args) {
                 r.defines_risky ? std::to_string(r.risky_state_rate).c_str() : "null", r.collisions_per_episode,
                 seconds);
   } else {
-    std::printf("%s level %g, weights v%llu, %d episodes (%d steps, %.1f s)\n", name.c_str(), env.level,
-                static_cast<unsigned long long>(snapshot.version()), r.episodes, r.steps, seconds);
+    const std::string who = random ? std::string("random policy") : "weights v" + std::to_string(snapshot.version());
+    std::printf("%s level %g, %s, %d episodes (%d steps, %.1f s)\n", name.c_str(), env.level, who.c_str(), r.episodes,
+                r.steps, seconds);
     std::printf("  mean return       %.3f ± %.3f\n  success rate      %.3f\n", r.mean_return, r.std_return,
                 r.success_rate);
     if (r.defines_risky) {

@@ -144,6 +144,16 @@ TEST(PseCliTest, BenchInferenceAndLearnerPrintTheirRatios) {
   EXPECT_GT(JsonNumber(b, "pse_overhead"), 0.5);
 }
 
+TEST(PseCliTest, EvalMeasuresARandomPolicy) {
+  const testing::CommandOutcome r = RunPse({"eval", "--random", "--task", "navigation", "--episodes", "100", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const double mean = JsonNumber(LastLine(r.output), "mean_return");
+  EXPECT_NEAR(mean, -219.0, 12.0) << r.output;  // MPE's random floor; 100 episodes read ±4 by chance.
+  const testing::CommandOutcome both = RunPse({"eval", "--random", "--weights", "x.pb", "--task", "navigation"});
+  EXPECT_NE(both.exit_code, 0);
+  EXPECT_NE(both.output.find("not both"), std::string::npos) << both.output;
+}
+
 TEST(PseCliTest, BenchTrainSplitsTheWallTime) {
   const testing::CommandOutcome r =
       RunPse({"bench", "train", "--config", testing::SourcePath("configs/tiny.pbtxt"), "--steps", "2000", "--json"},
