@@ -145,10 +145,10 @@ TEST(PseCliTest, BenchInferenceAndLearnerPrintTheirRatios) {
 }
 
 TEST(PseCliTest, EvalMeasuresARandomPolicy) {
-  const testing::CommandOutcome r = RunPse({"eval", "--random", "--task", "navigation", "--episodes", "100", "--json"});
+  const testing::CommandOutcome r = RunPse({"eval", "--random", "--task", "navigation", "--episodes", "1000", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const double mean = JsonNumber(LastLine(r.output), "mean_return");
-  EXPECT_NEAR(mean, -219.0, 12.0) << r.output;  // MPE's random floor; 100 episodes read ±4 by chance.
+  EXPECT_NEAR(mean, -219.0, 5.0) << r.output;  // MPE's random floor; 1000 episodes read ±1.4 (1 σ) by chance.
   const testing::CommandOutcome both = RunPse({"eval", "--random", "--weights", "x.pb", "--task", "navigation"});
   EXPECT_NE(both.exit_code, 0);
   EXPECT_NE(both.output.find("not both"), std::string::npos) << both.output;
