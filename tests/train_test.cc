@@ -95,24 +95,30 @@ TEST(TrainTest, RandomNavigationReturnMatchesMpe) {
   }
 }
 
-// A small budget on navigation at level 0, fixed seed: the trained policy's
-// return must beat a random policy's by a clear margin (team return, MPE scale).
-TEST(TrainTest, NavigationLearnsBeyondARandomPolicy) {
+// Trains a navigation config's baseline from seed 1 for `steps` and returns
+// how far its return ends above a random policy's (200 episodes).
+double MarginOverRandom(const std::string& config, uint64_t steps, const std::string& name) {
   TrainOptions o;
-  o.config = config::LoadConfig(testing::SourcePath("configs/navigation.pbtxt"));
+  o.config = config::LoadConfig(testing::SourcePath(config));
   o.config.set_variant(proto::BASELINE);
-  o.config.set_total_env_steps(300000);
+  o.config.set_total_env_steps(steps);
   o.config.set_seed(1);
-  o.out_dir = ::testing::TempDir() + "/learn";
+  o.out_dir = ::testing::TempDir() + "/learn-" + name;
   std::filesystem::remove_all(o.out_dir);
   o.quiet = true;
   o.threads = 1;
   auto d = FixedSymmetry(1.0);
   const TrainSummary s = Train(o, *d);
   const double random = RandomPolicyReturn(o.config, 200);
-  std::printf("navigation: random policy %.1f, trained %.1f after %llu steps (%.0f s)\n", random, s.mean_return,
-              static_cast<unsigned long long>(s.env_steps), s.seconds);
-  EXPECT_GT(s.mean_return, random + 10.0);
+  std::printf("%s: random policy %.1f, trained %.1f after %llu steps (%.0f s)\n", config.c_str(), random,
+              s.mean_return, static_cast<unsigned long long>(s.env_steps), s.seconds);
+  return s.mean_return - random;
+}
+
+// A small budget on navigation at level 0, fixed seed: the trained policy's
+// return must beat a random policy's by a clear margin (team return, MPE scale).
+TEST(TrainTest, NavigationLearnsBeyondARandomPolicy) {
+  EXPECT_GT(MarginOverRandom("configs/navigation.pbtxt", 300000, "fast"), 10.0);
 }
 
 // The reference MAPPO's own rollout shape (8 envs × 25 steps, 10 epochs, one
@@ -120,20 +126,7 @@ TEST(TrainTest, NavigationLearnsBeyondARandomPolicy) {
 // MPE fidelity fixes ours stayed at random level there (≈ −216 against a
 // random −226) while its entropy collapsed; this keeps that stall visible.
 TEST(TrainTest, ReferenceRolloutShapeLearnsWithin100kSteps) {
-  TrainOptions o;
-  o.config = config::LoadConfig(testing::SourcePath("configs/navigation_reference.pbtxt"));
-  o.config.set_total_env_steps(100000);
-  o.config.set_seed(1);
-  o.out_dir = ::testing::TempDir() + "/learn-reference";
-  std::filesystem::remove_all(o.out_dir);
-  o.quiet = true;
-  o.threads = 1;
-  auto d = FixedSymmetry(1.0);
-  const TrainSummary s = Train(o, *d);
-  const double random = RandomPolicyReturn(o.config, 200);
-  std::printf("navigation, reference shape: random policy %.1f, trained %.1f after %llu steps (%.0f s)\n", random,
-              s.mean_return, static_cast<unsigned long long>(s.env_steps), s.seconds);
-  EXPECT_GT(s.mean_return, random + 15.0);
+  EXPECT_GT(MarginOverRandom("configs/navigation_reference.pbtxt", 100000, "reference"), 15.0);
 }
 
 }  // namespace
