@@ -92,7 +92,7 @@ bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out, const st
   std::ofstream gp(out + "/plots.gp");
   gp << "set terminal pngcairo size " << 420 * levels.size() << ",360 font 'Sans,10'\n"
      << "set output '" << out << "/curves.png'\n"
-     << "set multiplot layout 1," << levels.size() << " title '" << title << "'\n"
+     << "set multiplot layout 1," << levels.size() << " title '" << title << "' noenhanced\n"
      << "set xlabel 'environment steps (millions)'\nset ylabel 'mean episode return (last 100 episodes)'\n"
      << "set key bottom right\nset grid\n";
   for (double l : levels) {
