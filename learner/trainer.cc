@@ -12,6 +12,7 @@
 #include "core/random_text.h"
 #include "learner/checkpoint_files.h"
 #include "learner/mappo.h"
+#include "learner/policy_eval.h"
 #include "learner/rollout.h"
 #include "nn/eigen_policy.h"
 #include "sim/make_env.h"
@@ -55,18 +56,10 @@ std::string FormatDuration(double s) {
 }  // namespace
 
 double RandomPolicyReturn(const proto::ExperimentConfig& config, int episodes) {
-  auto env = sim::MakeEnv(config.task(), sim::EnvOptionsFromConfig(config));
-  std::mt19937_64 rng(config.seed() + 17);
-  double total = 0;
-  for (int e = 0; e < episodes; ++e) {
-    env->Reset(config.seed() * 1000003u + static_cast<uint64_t>(e));  // Seeds share no episode.
-    for (int t = 0; t < env->episode_length(); ++t) {
-      const sim::StepResult r = env->Step(env->RandomActions(rng));
-      total += r.info.team_reward;
-      if (r.done) break;
-    }
-  }
-  return total / std::max(1, episodes);
+  EvalOptions options;
+  options.episodes = std::max(1, episodes);
+  options.seed = config.seed() * 1000003u;  // Seeds share no episode.
+  return EvaluateRandomPolicy(config.task(), sim::EnvOptionsFromConfig(config), options).mean_return;
 }
 
 TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
