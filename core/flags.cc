@@ -1,5 +1,6 @@
 #include "core/flags.h"
 
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -120,6 +121,11 @@ std::string Flags::Usage() const {
   help.resize(28, ' ');
   out << help << " show this help\n";
   return out.str();
+}
+
+std::string EnumFlagName(std::string value) {
+  for (char& c : value) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return value;
 }
 
 }  // namespace pse

@@ -53,4 +53,8 @@ class Flags {
   std::vector<std::string> positional_;
 };
 
+// The proto enum name a lower-case flag value stands for: "state_change" →
+// "STATE_CHANGE" (pass it to the enum's _Parse).
+std::string EnumFlagName(std::string value);
+
 }  // namespace pse

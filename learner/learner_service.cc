@@ -10,6 +10,7 @@
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
 #include "learner/learner_loop.h"
+#include "learner/mappo.h"
 
 namespace pse::learner {
 namespace {
@@ -81,6 +82,7 @@ class BusSymmetry : public SymmetryFeed {
 void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir) {
   const proto::ExperimentConfig& config = ctx.config();
   ctx.StartMetrics(static_cast<uint16_t>(config.services().learner_metrics_port()));
+  SetLearnerThreads(static_cast<int>(config.services().learner_threads()));
   auto& registry = ctx.metrics().registry();
   auto& iteration = prometheus::BuildGauge().Name("pse_learner_iteration").Help("Updates done (the weights version).").Register(registry).Add({});
   auto& loss = prometheus::BuildGauge().Name("pse_learner_loss").Help("Losses of the last update.").Register(registry);

@@ -1,5 +1,6 @@
 #include "learner/mappo.h"
 
+#include <dlfcn.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -48,7 +49,14 @@ torch::Tensor CarryMeans(const sim::TaskSpec& spec, int q, const torch::Tensor& 
 }  // namespace
 
 void SetLearnerThreads(int threads) {
-  torch::set_num_threads(std::max(1, threads));
+  threads = std::max(1, threads);
+  torch::set_num_threads(threads);
+  // LibTorch's matrix products go to the system BLAS. Debian's OpenBLAS keeps
+  // its own pool (one thread per core) whose idle workers spin in
+  // sched_yield: on 2 cores that took 40 % of the CPU and slowed a second
+  // process beside it by a third. torch::set_num_threads does not reach it.
+  using SetBlasThreads = void (*)(int);
+  if (auto set = reinterpret_cast<SetBlasThreads>(::dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(threads);
 }
 
 proto::ModelSpec MakeModelSpec(const proto::ExperimentConfig& config, const sim::TaskSpec& spec) {

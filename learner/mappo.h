@@ -55,7 +55,8 @@ class MappoLearner {
   int forced_quarter_turns_ = 0;  // 0: draw as the method says.
 };
 
-// Threads LibTorch may use for updates (results are reproducible for a fixed count).
+// Threads LibTorch and the BLAS under it may use for updates (results are
+// reproducible for a fixed count).
 void SetLearnerThreads(int threads);
 
 // The model spec of a task and config (hidden sizes default to 64, 64).

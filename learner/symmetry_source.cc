@@ -3,7 +3,6 @@
 #include <cstdio>
 
 #include "quantifier/estimator.h"
-#include "sim/make_env.h"
 
 namespace pse::learner {
 namespace {
@@ -23,12 +22,8 @@ class Fixed : public SymmetrySource {
 std::unique_ptr<SymmetrySource> FixedSymmetry(double d) { return std::make_unique<Fixed>(d); }
 
 std::unique_ptr<SymmetrySource> EstimatedSymmetry(const proto::ExperimentConfig& config, int samples) {
-  quantifier::QuantifyOptions o;
-  o.task = config.task();
-  o.env = sim::EnvOptionsFromConfig(config);
+  quantifier::QuantifyOptions o = quantifier::QuantifyOptionsFromConfig(config);
   o.samples = samples;
-  o.horizon = static_cast<int>(config.symmetry().horizon());
-  o.seed = config.seed();
   o.mmd_draws = 0;
   const double d = quantifier::Quantify(o).d.mean;
   class Estimated : public Fixed {

@@ -18,14 +18,30 @@ Eigen::VectorXd ToDouble(const Eigen::VectorXf& v) { return v.cast<double>(); }
 PairedRollout::PairedRollout(std::shared_ptr<const sim::Task> task, const sim::EnvOptions& options)
     : side_a_(task, options), side_b_(task, options) {}
 
+std::string DegreeDefinition::Name() const {
+  return std::string(quantity == proto::SymmetryConfig::NEXT_STATE ? "next_state" : "state_change") + "/" +
+         (noise == proto::SymmetryConfig::SHARED ? "shared" : "independent");
+}
+
 PairOutcome PairedRollout::Evaluate(const proto::SimStateData& state, const std::vector<Eigen::MatrixXf>& actions,
-                                    const symmetry::GroupElement& g, uint64_t noise_seed_a, uint64_t noise_seed_b) {
+                                    const symmetry::GroupElement& g, TwinNoise noise, uint64_t noise_seed_a,
+                                    uint64_t noise_seed_b) {
   if (actions.empty()) throw Error("quantifier: a paired rollout needs at least one action");
   const sim::TaskSpec& spec = side_a_.spec();
+  const bool shared = noise == proto::SymmetryConfig::SHARED;
   side_a_.Restore(state);
   side_b_.Restore(sim::TransformSimState(spec, g, state));
   side_a_.ReseedNoise(noise_seed_a);
-  side_b_.ReseedNoise(noise_seed_b);
+  side_b_.ReseedNoise(shared ? noise_seed_a : noise_seed_b);
+  // Side B borrows g only for this call, whatever Step throws.
+  struct Carry {
+    sim::Env& env;
+    ~Carry() { env.CarryNoiseThrough(nullptr); }
+  } carry{side_b_};
+  side_b_.CarryNoiseThrough(shared ? &g : nullptr);
+  const symmetry::Layout& layout = side_a_.dynamic_layout();
+  const Eigen::VectorXd transformed_start = g.Apply(layout, ToDouble(side_a_.DynamicState()));
+  const Eigen::VectorXd paired_start = ToDouble(side_b_.DynamicState());
   PairOutcome out;
   for (size_t t = 0; t < actions.size(); ++t) {
     const sim::StepResult ra = side_a_.Step(actions[t]);
@@ -37,9 +53,25 @@ PairOutcome PairedRollout::Evaluate(const proto::SimStateData& state, const std:
       }
     }
   }
-  out.transformed_next = g.Apply(side_a_.dynamic_layout(), ToDouble(side_a_.DynamicState()));
+  out.transformed_next = g.Apply(layout, ToDouble(side_a_.DynamicState()));
   out.paired_next = ToDouble(side_b_.DynamicState());
-  out.d = symmetry::SymmetryDegree(out.transformed_next, out.paired_next);
+  out.d_next = symmetry::SymmetryDegree(out.transformed_next, out.paired_next);
+  out.d_change = symmetry::SymmetryDegree(out.transformed_next - transformed_start, out.paired_next - paired_start);
+  return out;
+}
+
+PairedRollout::Degrees PairedRollout::Measure(const proto::SimStateData& state,
+                                              const std::vector<Eigen::MatrixXf>& actions,
+                                              const symmetry::GroupElement& g, const DegreeDefinition& definition,
+                                              std::mt19937_64& rng) {
+  const uint64_t seed_a = rng(), seed_b = rng();
+  const PairOutcome eq3 = Evaluate(state, actions, g, proto::SymmetryConfig::INDEPENDENT, seed_a, seed_b);
+  Degrees out{eq3.d_next, eq3.d_next, eq3.reward_gap};
+  if (definition.noise == proto::SymmetryConfig::INDEPENDENT) {
+    out.d = eq3.Degree(definition.quantity);
+  } else {
+    out.d = Evaluate(state, actions, g, definition.noise, seed_a, seed_b).Degree(definition.quantity);
+  }
   return out;
 }
 
@@ -48,7 +80,7 @@ double TransitionMmd(PairedRollout& pair, const proto::SimStateData& state, cons
   if (draws < 2) throw Error("quantifier: δ needs at least 2 draws per side");
   Eigen::MatrixXd x, y;
   for (int k = 0; k < draws; ++k) {
-    const PairOutcome draw = pair.Evaluate(state, actions, g, rng(), rng());
+    const PairOutcome draw = pair.Evaluate(state, actions, g, proto::SymmetryConfig::INDEPENDENT, rng(), rng());
     if (k == 0) {
       x.resize(draws, draw.transformed_next.size());
       y.resize(draws, draw.paired_next.size());
@@ -60,6 +92,17 @@ double TransitionMmd(PairedRollout& pair, const proto::SimStateData& state, cons
   return std::sqrt(symmetry::GaussianMmd2(x, y, sigma > 0 ? sigma : 1.0));
 }
 
+QuantifyOptions QuantifyOptionsFromConfig(const proto::ExperimentConfig& config) {
+  QuantifyOptions o;
+  o.task = config.task();
+  o.env = sim::EnvOptionsFromConfig(config);
+  o.horizon = static_cast<int>(config.symmetry().horizon());
+  o.degree = DegreeDefinition::FromConfig(config.symmetry());
+  o.seed = config.seed();
+  o.gamma = config.mappo().gamma();
+  return o;
+}
+
 QuantifyResult Quantify(const QuantifyOptions& options) {
   if (options.samples < 1 || options.horizon < 1) throw Error("quantify: samples and horizon must be ≥ 1");
   auto task = sim::MakeTask(options.task, options.env);
@@ -68,8 +111,10 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
   const sim::TaskSpec& spec = roller.spec();
   const auto rotations = symmetry::NonIdentityRotations(spec.num_agents);
   std::mt19937_64 rng(options.seed);
+  const DegreeDefinition& chosen = options.degree;
 
-  std::vector<double> all, gaps, deltas;
+  std::vector<double> gaps, deltas;
+  std::array<std::array<std::vector<double>, 2>, 2> by_definition;
   std::array<std::vector<double>, 3> per_rotation;
   const int last_start = std::max(0, roller.episode_length() - options.horizon - 1);
   for (int s = 0; s < options.samples; ++s) {
@@ -83,17 +128,25 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
 
     for (size_t r = 0; r < rotations.size(); ++r) {
       const uint64_t seed_a = rng(), seed_b = rng();
-      const PairOutcome o = pair.Evaluate(state, actions, rotations[r], seed_a, seed_b);
-      all.push_back(o.d);
-      per_rotation[r].push_back(o.d);
-      gaps.push_back(o.reward_gap);
+      // Both twin-noise pairings from the same side-A draws, each read both ways.
+      for (TwinNoise noise : {proto::SymmetryConfig::INDEPENDENT, proto::SymmetryConfig::SHARED}) {
+        const PairOutcome o = pair.Evaluate(state, actions, rotations[r], noise, seed_a, seed_b);
+        for (Quantity q : {proto::SymmetryConfig::NEXT_STATE, proto::SymmetryConfig::STATE_CHANGE}) {
+          by_definition[q][noise].push_back(o.Degree(q));
+          if (q == chosen.quantity && noise == chosen.noise) per_rotation[r].push_back(o.Degree(q));
+        }
+        if (noise == proto::SymmetryConfig::INDEPENDENT) gaps.push_back(o.reward_gap);
+      }
       if (options.mmd_draws >= 2 && options.env.level > 0) {
         deltas.push_back(TransitionMmd(pair, state, actions, rotations[r], options.mmd_draws, rng));
       }
     }
   }
   QuantifyResult result;
-  result.d = symmetry::Summarize(all);
+  result.definition = chosen;
+  for (int q = 0; q < 2; ++q)
+    for (int n = 0; n < 2; ++n) result.by_definition[q][n] = symmetry::Summarize(by_definition[q][n]);
+  result.d = result.by_definition[chosen.quantity][chosen.noise];
   for (size_t r = 0; r < 3; ++r) result.per_rotation[r] = symmetry::Summarize(per_rotation[r]);
   result.epsilon = symmetry::Summarize(gaps).mean;
   result.delta = deltas.empty() ? 0.0 : symmetry::Summarize(deltas).mean;
@@ -105,9 +158,17 @@ std::string QuantifyResult::Json(const std::string& task, double level) const {
   std::ostringstream out;
   out.precision(6);
   out << "{\"task\": \"" << task << "\", \"level\": " << level << ", \"samples\": " << per_rotation[0].n
-      << ", \"D_mean\": " << d.mean << ", \"D_std\": " << d.std << ", \"D_per_rotation\": [" << per_rotation[0].mean
-      << ", " << per_rotation[1].mean << ", " << per_rotation[2].mean << "], \"epsilon\": " << epsilon
-      << ", \"delta\": " << delta << ", \"bound\": " << bound << "}";
+      << ", \"definition\": \"" << definition.Name() << "\", \"D_mean\": " << d.mean << ", \"D_std\": " << d.std
+      << ", \"D_per_rotation\": [" << per_rotation[0].mean << ", " << per_rotation[1].mean << ", "
+      << per_rotation[2].mean << "], \"D_eq3\": " << d_eq3().mean << ", \"D_by_definition\": {";
+  const char* sep = "";
+  for (Quantity q : {proto::SymmetryConfig::NEXT_STATE, proto::SymmetryConfig::STATE_CHANGE}) {
+    for (TwinNoise n : {proto::SymmetryConfig::INDEPENDENT, proto::SymmetryConfig::SHARED}) {
+      out << sep << "\"" << DegreeDefinition{q, n}.Name() << "\": " << by_definition[q][n].mean;
+      sep = ", ";
+    }
+  }
+  out << "}, \"epsilon\": " << epsilon << ", \"delta\": " << delta << ", \"bound\": " << bound << "}";
   return out.str();
 }
 

@@ -3,8 +3,14 @@
 // quantifier service calls PairedRollout on states from the trajectory stream.
 //
 // For a state s and actions a_1..a_H: side A restores s and steps a_1..a_H to
-// s'; side B restores g·s and steps g·a_1..g·a_H to s̄'; D = 1 − ½‖g·s' − s̄'‖² /
-// (‖g·s'‖² + ‖s̄'‖²) on the global state. The two sides draw independent noise.
+// s'; side B restores g·s and steps g·a_1..g·a_H to s̄'. The paper's Eq. 3,
+// D_eq3 = 1 − ½‖g·s' − s̄'‖² / (‖g·s'‖² + ‖s̄'‖²) on the dynamic state, with
+// independent noise on the two sides, is always reported. The D that sets λ
+// is by default Eq. 3 on the state *changes* g·(s' − s) and s̄' − g·s with the
+// twin given side A's noise draws carried through g: positions that a step
+// hardly moves no longer swamp the comparison, and zero-mean noise (a world
+// symmetric in distribution) no longer reads as asymmetry, while a biased
+// noise still does (README, "The symmetry degree").
 // Thread-compatible: one thread per PairedRollout.
 #pragma once
 
@@ -17,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "proto/config.pb.h"
 #include "proto/sim_state.pb.h"
 #include "sim/env.h"
 #include "symmetry/degree.h"
@@ -24,21 +31,49 @@
 
 namespace pse::quantifier {
 
+using Quantity = proto::SymmetryConfig::Estimator;
+using TwinNoise = proto::SymmetryConfig::TwinNoise;
+
+// What a symmetry degree compares (SymmetryConfig.estimator, .twin_noise).
+struct DegreeDefinition {
+  Quantity quantity = proto::SymmetryConfig::STATE_CHANGE;
+  TwinNoise noise = proto::SymmetryConfig::SHARED;
+
+  static DegreeDefinition Eq3() { return {proto::SymmetryConfig::NEXT_STATE, proto::SymmetryConfig::INDEPENDENT}; }
+  static DegreeDefinition FromConfig(const proto::SymmetryConfig& c) { return {c.estimator(), c.twin_noise()}; }
+  bool is_eq3() const { return quantity == Eq3().quantity && noise == Eq3().noise; }
+  std::string Name() const;  // "state_change/shared".
+};
+
 // One evaluated pair.
 struct PairOutcome {
-  double d = 1;             // Eq. 3 on the states after H steps.
+  double d_next = 1;        // Eq. 3 on the states after H steps.
+  double d_change = 1;      // Eq. 3 on the state changes over the H steps.
   double reward_gap = 0;    // max_i |r_i(s, a) − r̄_σ(i)(g·s, g·a)| over the first step.
   Eigen::VectorXd transformed_next;  // g·s'.
   Eigen::VectorXd paired_next;       // s̄'.
+
+  double Degree(Quantity q) const { return q == proto::SymmetryConfig::NEXT_STATE ? d_next : d_change; }
 };
 
 class PairedRollout {
  public:
   PairedRollout(std::shared_ptr<const sim::Task> task, const sim::EnvOptions& options);
 
-  // Throws pse::Error if the state or the actions do not fit the task.
+  // Throws pse::Error if the state or the actions do not fit the task. With
+  // SHARED noise side B replays side A's draws (noise_seed_b is unused).
   PairOutcome Evaluate(const proto::SimStateData& state, const std::vector<Eigen::MatrixXf>& actions,
-                       const symmetry::GroupElement& g, uint64_t noise_seed_a, uint64_t noise_seed_b);
+                       const symmetry::GroupElement& g, TwinNoise noise, uint64_t noise_seed_a, uint64_t noise_seed_b);
+
+  // D of `definition` for one pair, and D_eq3 beside it (one rollout pair
+  // when the definition is Eq. 3 itself, two otherwise).
+  struct Degrees {
+    double d = 1;
+    double d_eq3 = 1;
+    double reward_gap = 0;
+  };
+  Degrees Measure(const proto::SimStateData& state, const std::vector<Eigen::MatrixXf>& actions,
+                  const symmetry::GroupElement& g, const DegreeDefinition& definition, std::mt19937_64& rng);
 
   const sim::TaskSpec& spec() const { return side_a_.spec(); }
 
@@ -48,7 +83,7 @@ class PairedRollout {
 };
 
 // δ for one (s, a, g): the MMD between `draws` samples of g·s' and of s̄',
-// fresh noise per draw, Gaussian kernel with the RMS state norm as bandwidth
+// fresh independent noise per draw, Gaussian kernel with the RMS state norm as bandwidth
 // (so δ measures differences relative to the state's own scale; a median
 // heuristic would make it scale-free). Needs draws ≥ 2.
 double TransitionMmd(PairedRollout& pair, const proto::SimStateData& state, const std::vector<Eigen::MatrixXf>& actions,
@@ -59,14 +94,24 @@ struct QuantifyOptions {
   sim::EnvOptions env;
   int samples = 200;     // States drawn from random-policy rollouts.
   int horizon = 1;       // H: steps of each paired rollout (H = 1 is Eq. 3 literally).
+  DegreeDefinition degree;  // What D compares; every definition is reported too.
   uint64_t seed = 1;
   int mmd_draws = 4;     // Next-state draws per side for δ (0 skips δ).
   double gamma = 0.99;   // For the Proposition-1 bound.
 };
 
+// Task, environment, horizon, seed, degree definition and γ of a config.
+QuantifyOptions QuantifyOptionsFromConfig(const proto::ExperimentConfig& config);
+
 struct QuantifyResult {
-  symmetry::MeanStd d;                          // Over all samples and rotations.
-  std::array<symmetry::MeanStd, 3> per_rotation;  // 90°, 180°, 270°.
+  DegreeDefinition definition;
+  symmetry::MeanStd d;                            // D of `definition`, over all samples and rotations.
+  std::array<symmetry::MeanStd, 3> per_rotation;  // The same per rotation: 90°, 180°, 270°.
+  // Every definition: [quantity][twin noise]; [NEXT_STATE][INDEPENDENT] is D_eq3.
+  std::array<std::array<symmetry::MeanStd, 2>, 2> by_definition;
+  const symmetry::MeanStd& d_eq3() const {
+    return by_definition[proto::SymmetryConfig::NEXT_STATE][proto::SymmetryConfig::INDEPENDENT];
+  }
   double epsilon = 0;  // Mean reward asymmetry.
   double delta = 0;    // Mean MMD between g·s' and s̄' samples.
   double bound = 0;    // Proposition 1.

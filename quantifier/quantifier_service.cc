@@ -46,7 +46,8 @@ void RunQuantifierService(ServiceContext& ctx) {
   const proto::ExperimentConfig& config = ctx.config();
   ctx.StartMetrics(static_cast<uint16_t>(config.services().quantifier_metrics_port()));
   auto& registry = ctx.metrics().registry();
-  auto& degree = prometheus::BuildGauge().Name("pse_symmetry_degree").Help("Windowed mean symmetry degree D (paper Eq. 3).").Register(registry);
+  auto& degree = prometheus::BuildGauge().Name("pse_symmetry_degree").Help("Windowed mean symmetry degree D (the one λ follows).").Register(registry);
+  auto& degree_eq3 = prometheus::BuildGauge().Name("pse_symmetry_degree_eq3").Help("Windowed mean of the paper's Eq. 3 (next states, independent noise).").Register(registry).Add({});
   auto& degree_std = prometheus::BuildGauge().Name("pse_symmetry_degree_std").Help("Spread of D over the window.").Register(registry).Add({});
   auto& lambda = prometheus::BuildGauge().Name("pse_lambda").Help("PSE coefficients published.").Register(registry);
   auto& bound = prometheus::BuildGauge().Name("pse_symmetry_bound").Help("Proposition-1 bound.").Register(registry).Add({});
@@ -61,13 +62,14 @@ void RunQuantifierService(ServiceContext& ctx) {
   const int horizon = static_cast<int>(config.symmetry().horizon());
   const size_t window = config.symmetry().window();
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
+  const DegreeDefinition definition = DegreeDefinition::FromConfig(config.symmetry());
 
   bus::Subscriber<proto::TrajectoryChunk> chunks(ctx.bus(), bus::topics::kTrajectories);
   bus::Subscriber<proto::WeightsSnapshot> weights(ctx.bus(), bus::topics::kWeights);
   bus::Publisher<proto::SymmetryEstimate> out(ctx.bus(), bus::topics::kSymmetry);
   std::deque<Sample> pending;
   std::array<std::deque<double>, 3> d_window;
-  std::deque<double> gaps, deltas;
+  std::deque<double> d_eq3, gaps, deltas;
   std::mt19937_64 rng(config.seed() * 31337u + 7);
   uint64_t k = 0, total = 0;
   bool warned = false;
@@ -78,7 +80,8 @@ void RunQuantifierService(ServiceContext& ctx) {
   const double samples_per_s = std::max(1.0, window / (10.0 * config.symmetry().publish_period_s()));
   const auto sample_interval = std::chrono::duration<double>(1.0 / samples_per_s);
   auto next_sample = std::chrono::steady_clock::now();
-  spdlog::info("quantifier: {} level {}, horizon {}, window {}", task->spec().name, config.level(), horizon, window);
+  spdlog::info("quantifier: {} level {}, D = {}, horizon {}, window {}", task->spec().name, config.level(),
+               definition.Name(), horizon, window);
 
   while (!ctx.stopping()) {
     chunks.TakeEach(milliseconds(5), 256, [&](const proto::TrajectoryChunk& c) {
@@ -102,9 +105,11 @@ void RunQuantifierService(ServiceContext& ctx) {
       pending.pop_back();
       try {
         for (size_t r = 0; r < rotations.size(); ++r) {
-          const PairOutcome o = pair.Evaluate(s.state, s.actions, rotations[r], rng(), rng());
+          const PairedRollout::Degrees o = pair.Measure(s.state, s.actions, rotations[r], definition, rng);
           d_window[r].push_back(o.d);
           if (d_window[r].size() > window) d_window[r].pop_front();
+          d_eq3.push_back(o.d_eq3);
+          if (d_eq3.size() > window) d_eq3.pop_front();
           gaps.push_back(o.reward_gap);
           if (gaps.size() > window) gaps.pop_front();
           if (config.level() > 0) {  // δ as pse quantify computes it.
@@ -140,6 +145,8 @@ void RunQuantifierService(ServiceContext& ctx) {
     const symmetry::Lambdas lam = symmetry::ComputeLambdas(schedule, m.mean, k);
     e.set_d_mean(m.mean);
     e.set_d_std(m.std);
+    e.set_d_eq3_mean(symmetry::Summarize(std::vector<double>(d_eq3.begin(), d_eq3.end())).mean);
+    e.set_definition(definition.Name());
     e.set_sample_count(m.n);
     e.set_lambda_augment(lam.augment);
     e.set_lambda_loss(lam.loss);
@@ -153,6 +160,7 @@ void RunQuantifierService(ServiceContext& ctx) {
                               std::chrono::system_clock::now().time_since_epoch()).count());
     if (!out.Publish(e)) spdlog::warn("quantifier: publishing an estimate timed out");
     degree.Add({{"element", "all"}}).Set(m.mean);
+    degree_eq3.Set(e.d_eq3_mean());
     degree_std.Set(m.std);
     lambda.Add({{"schedule", "augment"}}).Set(lam.augment);
     lambda.Add({{"schedule", "loss"}}).Set(lam.loss);

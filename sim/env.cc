@@ -60,14 +60,21 @@ void Env::Reset(uint64_t seed) {
 
 void Env::ApplyFields() {
   const TaskSpec& s = spec();
+  const bool noise = s.breaking == SymmetryBreaking::kForceNoise && options_.level > 0;
+  if (noise) {
+    // Mean noise_bias·level along +x like a slope, variance level. Fresh
+    // distributions per draw: no cached value outside rng_ (exact restore).
+    noise_draws_.resize(static_cast<size_t>(s.num_robots));
+    for (Eigen::Vector2d& z : noise_draws_) {
+      z.x() = std::normal_distribution<double>(0.0, 1.0)(rng_);
+      z.y() = std::normal_distribution<double>(0.0, 1.0)(rng_);
+    }
+  }
   for (int i = 0; i < s.num_robots; ++i) {
     Eigen::Vector2d f = Eigen::Vector2d::Zero();
-    if (s.breaking == SymmetryBreaking::kForceNoise && options_.level > 0) {
-      // Mean and variance both `level`; the mean points along +x like a slope.
-      // A fresh distribution per draw: no cached value outside rng_ (exact restore).
+    if (noise) {
       const double sd = std::sqrt(options_.level);
-      f.x() = std::normal_distribution<double>(options_.level, sd)(rng_);
-      f.y() = std::normal_distribution<double>(0.0, sd)(rng_);
+      f = Eigen::Vector2d(options_.noise_bias * options_.level, 0.0) + sd * NoiseDraw(i);
       f *= s.noise_force_scale;
     }
     if (options_.wind_strength > 0) {
@@ -77,6 +84,16 @@ void Env::ApplyFields() {
     }
     if (!f.isZero()) world_->AddForce(i, f);
   }
+}
+
+Eigen::Vector2d Env::NoiseDraw(int robot) const {
+  if (noise_carrier_ == nullptr) return noise_draws_[static_cast<size_t>(robot)];
+  // Robot σ(i) takes g·z_i; scripted robots (beyond the agents) keep their index.
+  int source = robot;
+  const std::vector<int>& sigma = noise_carrier_->permutation();
+  for (size_t i = 0; i < sigma.size(); ++i)
+    if (sigma[i] == robot) source = static_cast<int>(i);
+  return noise_carrier_->Rotate(noise_draws_[static_cast<size_t>(source)]);
 }
 
 StepResult Env::Step(const Eigen::MatrixXf& actions) {

@@ -19,6 +19,7 @@
 
 #include "proto/sim_state.pb.h"
 #include "sim/task.h"
+#include "symmetry/group.h"
 
 namespace pse::sim {
 
@@ -31,6 +32,7 @@ struct EnvOptions {
   bool mpe_self_collision = true;  // Navigation: count each agent colliding with itself (MPE quirk).
   bool discrete_wheels = false;    // Formation change: 121 discrete wheel-speed pairs (value-based learners).
   bool state_episode_progress = false;  // Append t / T to the global state (tasks/episode_progress.h).
+  double noise_bias = 1.0;  // Force-noise mean as a multiple of level (0: zero-mean, symmetric in distribution).
 };
 
 struct StepResult {
@@ -70,6 +72,12 @@ class Env {
   // Gives the random stream a new seed, keeping everything else (paired
   // rollouts use independent noise on their two sides).
   void ReseedNoise(uint64_t seed) { rng_.seed(seed); }
+  // Common random numbers for a paired rollout: while `g` is set, robot σ(i)
+  // takes robot i's standard-normal noise draw carried through g, so with the
+  // twin's seed this env sees the twin's noise transformed and only the
+  // noise's bias (a property of the world, not of the draw) stays untransformed.
+  // nullptr restores independent draws. `g` must outlive its use.
+  void CarryNoiseThrough(const symmetry::GroupElement* g) { noise_carrier_ = g; }
 
   // The task's hand-written policy at the current state.
   Eigen::MatrixXf ScriptedActions() const { return task_->ScriptedActions(*world_, points_); }
@@ -85,6 +93,7 @@ class Env {
 
  private:
   void ApplyFields();
+  Eigen::Vector2d NoiseDraw(int robot) const;  // This step's standard-normal draw for `robot`.
 
   std::shared_ptr<const Task> task_;
   EnvOptions options_;
@@ -93,7 +102,9 @@ class Env {
   TaskPoints points_;
   std::mt19937_64 rng_;
   int step_ = 0;
-  std::vector<Eigen::Vector2d> before_;  // Reused per step.
+  std::vector<Eigen::Vector2d> before_;       // Reused per step.
+  std::vector<Eigen::Vector2d> noise_draws_;  // Standard normal, per robot; reused per step.
+  const symmetry::GroupElement* noise_carrier_ = nullptr;
   symmetry::Layout dynamic_layout_;
 };
 

@@ -41,6 +41,7 @@ EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.mpe_self_collision = config.env().mpe_self_collision();
   o.discrete_wheels = config.algorithm() == proto::QMIX;  // QMIX needs discrete actions.
   o.state_episode_progress = config.env().state_episode_progress();
+  o.noise_bias = config.env().noise_bias();
   return o;
 }
 

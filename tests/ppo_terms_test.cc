@@ -1,6 +1,8 @@
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include "learner/augment.h"
+#include "learner/mappo.h"
 #include "learner/ppo_terms.h"
 #include "nn/model_spec.h"
 #include "nn/networks.h"
@@ -139,3 +141,16 @@ TEST(AugmentTest, TransformedSamplesCarryPermutedActionsAndRotatedObservations) 
 
 }  // namespace
 }  // namespace pse::learner
+
+TEST(LearnerThreadsTest, ReachTheBlasUnderLibTorch) {
+  // Debian's OpenBLAS keeps a spinning thread per core unless told otherwise.
+  using GetBlasThreads = int (*)();
+  const auto get = reinterpret_cast<GetBlasThreads>(::dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  if (get == nullptr) GTEST_SKIP() << "the BLAS under LibTorch is not OpenBLAS";
+  pse::learner::SetLearnerThreads(1);
+  EXPECT_EQ(get(), 1);
+  EXPECT_EQ(torch::get_num_threads(), 1);
+  pse::learner::SetLearnerThreads(2);
+  EXPECT_EQ(get(), 2);
+  pse::learner::SetLearnerThreads(1);
+}

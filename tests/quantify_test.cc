@@ -44,6 +44,49 @@ TEST(QuantifyTest, DegreeFallsWithTheLevelForEveryTask) {
   }
 }
 
+QuantifyResult EstimateNavigation(double level, double noise_bias) {
+  QuantifyOptions o;
+  o.task = proto::NAVIGATION;
+  o.env.level = level;
+  o.env.noise_bias = noise_bias;
+  o.samples = 60;
+  o.seed = 5;
+  o.mmd_draws = 0;
+  return Quantify(o);
+}
+
+double Of(const QuantifyResult& r, Quantity q, TwinNoise n) { return r.by_definition[q][n].mean; }
+
+TEST(QuantifyTest, EveryDefinitionIsOneAtLevelZero) {
+  for (proto::Task task : {proto::FORMATION_CHANGE, proto::NAVIGATION, proto::PREDATOR_PREY}) {
+    const QuantifyResult r = Estimate(task, 0.0, 30);
+    for (int q = 0; q < 2; ++q)
+      for (int n = 0; n < 2; ++n) EXPECT_GE(r.by_definition[q][n].mean, 1.0 - 1e-9) << sim::TaskName(task) << q << n;
+  }
+}
+
+TEST(QuantifyTest, ZeroMeanNoiseIsSymmetricOnlyWhenTheTwinSharesTheDraws) {
+  // Isotropic zero-mean noise: the world is symmetric in distribution. With
+  // independent draws the two sides still differ (the trap); with the draws
+  // carried through g they agree to floating point.
+  const QuantifyResult r = EstimateNavigation(4.0, 0.0);
+  EXPECT_GE(Of(r, proto::SymmetryConfig::STATE_CHANGE, proto::SymmetryConfig::SHARED), 1.0 - 1e-9);
+  EXPECT_GE(Of(r, proto::SymmetryConfig::NEXT_STATE, proto::SymmetryConfig::SHARED), 1.0 - 1e-9);
+  EXPECT_LT(Of(r, proto::SymmetryConfig::STATE_CHANGE, proto::SymmetryConfig::INDEPENDENT), 0.95);
+}
+
+TEST(QuantifyTest, TheDefaultDegreeSeesABiasedNoiseThatEq3Hardly) {
+  // The slope-like bias along +x breaks the world; the state change shows it
+  // far more than the next state, which positions dominate.
+  const QuantifyResult r = EstimateNavigation(4.0, 1.0);
+  EXPECT_EQ(r.definition.Name(), "state_change/shared");
+  EXPECT_LT(r.d.mean, 0.9);
+  EXPECT_GT(r.d_eq3().mean, r.d.mean + 0.03);
+  // A 180° turn reverses the bias: it breaks the world more than a quarter turn.
+  EXPECT_LT(r.per_rotation[1].mean, r.per_rotation[0].mean);
+  EXPECT_LT(r.per_rotation[1].mean, r.per_rotation[2].mean);
+}
+
 TEST(QuantifyTest, LongerHorizonsAreAccepted) {
   QuantifyOptions o;
   o.task = proto::NAVIGATION;

@@ -1,5 +1,6 @@
 // pse quantify: the symmetry degree D of a task at a level (paper Eq. 3).
 #include <cstdio>
+#include <string>
 
 #include "core/config/config.h"
 #include "core/error.h"
@@ -14,29 +15,31 @@ int Quantify(const Args& args) {
   Flags flags("pse quantify",
               "Estimates the symmetry degree D (paper Eq. 3) of a task at a noise level from\n"
               "paired transformed rollouts: states from random-policy episodes, each stepped\n"
-              "as (s, a) and as (g·s, g·a) for the three non-identity rotations g, with\n"
-              "independent noise on the two sides. Prints D's mean, spread and value per\n"
-              "rotation, the reward asymmetry ε, the transition asymmetry δ (Gaussian-kernel\n"
-              "MMD) and the Proposition-1 bound. H = 1 (the default) is Eq. 3 as written and\n"
-              "separates the levels best; longer horizons saturate near D = 0.5.");
-  flags.String("config", "", "take task, level, wind, seed and horizon from this config (flags given override it)")
+              "as (s, a) and as (g·s, g·a) for the three non-identity rotations g. D compares\n"
+              "the state changes g·(s' − s) and s̄' − g·s with the twin replaying side A's\n"
+              "noise draws carried through g (the default, what λ follows), or the next\n"
+              "states with independent noise (Eq. 3 as the paper writes it, always printed\n"
+              "as D_eq3). Prints D's mean, spread and value per rotation, every definition,\n"
+              "the reward asymmetry ε, the transition asymmetry δ (Gaussian-kernel MMD) and\n"
+              "the Proposition-1 bound.");
+  flags.String("config", "", "take task, level, wind, seed, horizon and D's definition from this config (flags given override it)")
       .String("task", "formation_change", "formation_change | navigation | predator_prey")
       .Double("level", 0.0, "symmetry-breaking intensity")
       .Int("samples", 200, "states to evaluate (each against 3 rotations)")
       .Int("seed", 1, "random seed (states, actions, noise)")
       .Int("horizon", 1, "steps of each paired rollout (H)")
       .Double("wind", 0.0, "wind strength (0 = none)")
+      .Double("noise-bias", 1.0, "force-noise mean as a multiple of the level (0 = zero-mean noise)")
+      .String("estimator", "state_change", "what D compares: state_change | next_state (Eq. 3 as written)")
+      .String("twin-noise", "shared", "the twin's noise: shared (side A's draws carried through g) | independent")
       .Bool("json", "end with one JSON line");
   if (!flags.Parse(args)) return 0;
   quantifier::QuantifyOptions options;
   options.samples = static_cast<int>(flags.GetInt("samples"));
   if (!flags.GetString("config").empty()) {
-    const proto::ExperimentConfig config = config::LoadConfig(flags.GetString("config"));
-    options.task = config.task();
-    options.env = sim::EnvOptionsFromConfig(config);
-    options.seed = config.seed();
-    options.horizon = static_cast<int>(config.symmetry().horizon());
-    options.gamma = config.mappo().gamma();
+    const int samples = options.samples;
+    options = quantifier::QuantifyOptionsFromConfig(config::LoadConfig(flags.GetString("config")));
+    options.samples = samples;
   } else {
     options.task = sim::ParseTaskName(flags.GetString("task"));
   }
@@ -48,14 +51,31 @@ int Quantify(const Args& args) {
     options.env.terrain_seed = options.seed;
   }
   if (flags.WasSet("horizon") || flags.GetString("config").empty()) options.horizon = static_cast<int>(flags.GetInt("horizon"));
+  if (flags.WasSet("noise-bias") || flags.GetString("config").empty()) options.env.noise_bias = flags.GetDouble("noise-bias");
+  if (flags.WasSet("estimator") || flags.GetString("config").empty()) {
+    if (!proto::SymmetryConfig::Estimator_Parse(EnumFlagName(flags.GetString("estimator")), &options.degree.quantity)) {
+      throw Error("--estimator must be state_change or next_state, not '" + flags.GetString("estimator") + "'");
+    }
+  }
+  if (flags.WasSet("twin-noise") || flags.GetString("config").empty()) {
+    if (!proto::SymmetryConfig::TwinNoise_Parse(EnumFlagName(flags.GetString("twin-noise")), &options.degree.noise)) {
+      throw Error("--twin-noise must be shared or independent, not '" + flags.GetString("twin-noise") + "'");
+    }
+  }
   if (options.env.level < 0) throw Error("--level must be ≥ 0");
   if (options.samples < 1 || options.horizon < 1) throw Error("--samples and --horizon must be ≥ 1");
   const quantifier::QuantifyResult r = quantifier::Quantify(options);
   const std::string task = sim::TaskName(options.task);
-  std::printf("%s level %g: D = %.6f ± %.6f over %zu samples × 3 rotations (H = %d)\n", task.c_str(),
-              options.env.level, r.d.mean, r.d.std, r.per_rotation[0].n, options.horizon);
+  std::printf("%s level %g: D = %.6f ± %.6f (%s) over %zu samples × 3 rotations (H = %d); D_eq3 = %.6f\n",
+              task.c_str(), options.env.level, r.d.mean, r.d.std, r.definition.Name().c_str(), r.per_rotation[0].n,
+              options.horizon, r.d_eq3().mean);
   std::printf("  per rotation: 90° %.6f, 180° %.6f, 270° %.6f\n", r.per_rotation[0].mean, r.per_rotation[1].mean,
               r.per_rotation[2].mean);
+  std::printf("  by definition: next_state/independent (Eq. 3) %.6f, next_state/shared %.6f, "
+              "state_change/independent %.6f, state_change/shared %.6f\n",
+              r.d_eq3().mean, r.by_definition[proto::SymmetryConfig::NEXT_STATE][proto::SymmetryConfig::SHARED].mean,
+              r.by_definition[proto::SymmetryConfig::STATE_CHANGE][proto::SymmetryConfig::INDEPENDENT].mean,
+              r.by_definition[proto::SymmetryConfig::STATE_CHANGE][proto::SymmetryConfig::SHARED].mean);
   std::printf("  epsilon (reward asymmetry) %.6g, delta (MMD) %.6g, Proposition-1 bound (γ=0.99) %.6g\n", r.epsilon,
               r.delta, r.bound);
   if (flags.GetBool("json")) std::printf("%s\n", r.Json(task, options.env.level).c_str());

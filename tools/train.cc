@@ -1,6 +1,4 @@
 // pse train: synchronous single-process MAPPO(+PSE) training (learner/trainer.h).
-#include <algorithm>
-#include <cctype>
 #include <cstdio>
 
 #include "core/config/config.h"
@@ -12,10 +10,9 @@
 namespace pse::tools {
 namespace {
 
-proto::Variant ParseVariant(std::string name) {
-  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::toupper(c); });
+proto::Variant ParseVariant(const std::string& name) {
   proto::Variant v;
-  if (!proto::Variant_Parse(name, &v) || v == proto::VARIANT_UNSPECIFIED) {
+  if (!proto::Variant_Parse(EnumFlagName(name), &v) || v == proto::VARIANT_UNSPECIFIED) {
     throw Error("unknown variant '" + name + "' (choose baseline, se or pse)");
   }
   return v;
