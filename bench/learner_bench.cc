@@ -37,10 +37,10 @@ LearnerBenchResult RunLearnerBench(int rounds, int threads) {
   for (int round = 0; round < rounds; ++round) {  // Interleaved; the best of each counts.
     std::mt19937_64 a = rng, b = rng;
     auto start = Clock::now();
-    baseline.Update(batch, symmetry::Lambdas{0, 0, true}, a);
+    baseline.Update(batch, symmetry::Lambdas::Same(0, 0), a);
     base_best = std::min(base_best, std::chrono::duration<double>(Clock::now() - start).count());
     start = Clock::now();
-    pse.Update(batch, symmetry::Lambdas{1, 1, true}, b);
+    pse.Update(batch, symmetry::Lambdas::Same(1, 1), b);
     pse_best = std::min(pse_best, std::chrono::duration<double>(Clock::now() - start).count());
     std::printf("  round %d: baseline %.1f ms, pse %.1f ms per update (%u epochs)\n", round + 1, base_best * 1e3,
                 pse_best * 1e3, config.mappo().ppo_epochs());

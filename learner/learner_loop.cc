@@ -2,7 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-
 #include "core/error.h"
 #include "core/random_text.h"
 #include "learner/checkpoint_files.h"
@@ -10,6 +9,25 @@
 #include "sim/make_env.h"
 
 namespace pse::learner {
+namespace {
+
+// The quantifier's per-element λ, in NonIdentityRotations order (quarter
+// turns 1..3); `overall` unchanged if the estimate does not carry all three.
+symmetry::Lambdas ElementLambdasOf(const proto::SymmetryEstimate& e, symmetry::Lambdas overall) {
+  std::vector<double> augment(3, -1), loss(3, -1);
+  for (const proto::GroupElementEstimate& el : e.per_element()) {
+    if (el.quarter_turns() < 1 || el.quarter_turns() > 3 || !el.has_lambda_augment()) continue;
+    augment[el.quarter_turns() - 1] = el.lambda_augment();
+    loss[el.quarter_turns() - 1] = el.lambda_loss();
+  }
+  for (double a : augment)
+    if (a < 0) return overall;
+  overall.element_augment = augment;
+  overall.element_loss = loss;
+  return overall;
+}
+
+}  // namespace
 
 LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::string& checkpoint_dir, BatchSource* batches,
                          WeightsSink* weights, SymmetryFeed* symmetry)
@@ -73,6 +91,7 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
     lambdas.augment = estimate_->lambda_augment();
     lambdas.loss = estimate_->lambda_loss();
     lambdas.partial_symmetry = estimate_->regime() != proto::C2_NONE;
+    if (config_.symmetry().per_element_lambda()) lambdas = ElementLambdasOf(*estimate_, lambdas);
   } else {
     lambdas = symmetry::ComputeLambdas(symmetry::ScheduleFromConfig(config_), config_.symmetry().fallback_d(), version());
     if (stats_.iterations == 0) {

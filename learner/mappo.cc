@@ -157,14 +157,13 @@ UpdateStats MappoLearner::Update(const RolloutBatch& b, const symmetry::Lambdas&
   const Eigen::VectorXf adv_norm = (adv.array() - adv_mean) / (adv_std + 1e-5f);
 
   // Symmetry: draw the augmentation decision and g for this iteration.
+  // Each element g takes its own λ_g when λ is per element (schedule.h).
   const double draw = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
   int q = 1 + static_cast<int>(rng() % 3);
-  stats.augmented = draw < lambdas.augment;
-  if (forced_quarter_turns_ != 0) {
-    stats.augmented = true;
-    q = forced_quarter_turns_;
-  }
-  const bool consistency = lambdas.loss > 0;
+  if (forced_quarter_turns_ != 0) q = forced_quarter_turns_;
+  stats.augmented = forced_quarter_turns_ != 0 || draw < lambdas.AugmentFor(static_cast<size_t>(q - 1));
+  const double loss_weight = lambdas.LossFor(static_cast<size_t>(q - 1));
+  const bool consistency = loss_weight > 0;
   const bool transformed = stats.augmented || consistency;
   stats.augment_quarter_turns = stats.augmented ? q : 0;
 
@@ -239,8 +238,8 @@ UpdateStats MappoLearner::Update(const RolloutBatch& b, const symmetry::Lambdas&
           s_pi = GaussianConsistency(out_g, CarryMeans(m.spec, q, out_o), m.actor->log_std());
         }
         s_v = ValueConsistency(v_o, v_g);
-        actor_loss = actor_loss + lambdas.loss * s_pi;
-        critic_loss = critic_loss + lambdas.loss * s_v;
+        actor_loss = actor_loss + loss_weight * s_pi;
+        critic_loss = critic_loss + loss_weight * s_v;
       }
       m.actor_opt->zero_grad();
       m.critic_opt->zero_grad();

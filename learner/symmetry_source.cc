@@ -1,6 +1,7 @@
 #include "learner/symmetry_source.h"
 
 #include <cstdio>
+#include <utility>
 
 #include "quantifier/estimator.h"
 
@@ -25,18 +26,22 @@ std::unique_ptr<SymmetrySource> EstimatedSymmetry(const proto::ExperimentConfig&
   quantifier::QuantifyOptions o = quantifier::QuantifyOptionsFromConfig(config);
   o.samples = samples;
   o.mmd_draws = 0;
-  const double d = quantifier::Quantify(o).d.mean;
+  const quantifier::QuantifyResult r = quantifier::Quantify(o);
+  std::vector<double> per_element;
+  for (const symmetry::MeanStd& m : r.per_rotation) per_element.push_back(m.mean);
   class Estimated : public Fixed {
    public:
-    Estimated(double d, int n) : Fixed(d), n_(n) {}
+    Estimated(double d, std::vector<double> per_element, int n) : Fixed(d), per_element_(std::move(per_element)), n_(n) {}
+    std::vector<double> DPerElement() override { return per_element_; }
     std::string Describe() const override {
       return "D estimated in process from " + std::to_string(n_) + " paired rollouts";
     }
 
    private:
+    std::vector<double> per_element_;
     int n_;
   };
-  return std::make_unique<Estimated>(d, samples);
+  return std::make_unique<Estimated>(r.d.mean, std::move(per_element), samples);
 }
 
 }  // namespace pse::learner

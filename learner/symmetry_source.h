@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "proto/config.pb.h"
 
@@ -14,6 +15,8 @@ class SymmetrySource {
  public:
   virtual ~SymmetrySource() = default;
   virtual double D() = 0;
+  // D per non-identity element (NonIdentityRotations order); empty if unknown.
+  virtual std::vector<double> DPerElement() { return {}; }
   virtual std::string Describe() const = 0;
 };
 
@@ -21,7 +24,8 @@ class SymmetrySource {
 std::unique_ptr<SymmetrySource> FixedSymmetry(double d);
 
 // Estimates D once, in process, with paired rollouts of the run's task and
-// level (`samples` states × 3 rotations), then keeps it.
+// level (`samples` states × 3 rotations), then keeps it and its value per
+// rotation.
 std::unique_ptr<SymmetrySource> EstimatedSymmetry(const proto::ExperimentConfig& config, int samples);
 
 }  // namespace pse::learner

@@ -100,11 +100,16 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
 
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
   const double d = symmetry.D();
+  const std::vector<double> d_per_element = symmetry.DPerElement();
   if (!options.quiet) {
     std::printf("[train] %s level %g, %s, seed %llu: %u envs × %u steps per iteration, budget %llu env steps; %s (%.4f)\n",
                 sim::TaskName(config.task()).c_str(), config.level(), proto::Variant_Name(config.variant()).c_str(),
                 static_cast<unsigned long long>(config.seed()), config.env().num_envs(), mappo.rollout_steps(),
                 static_cast<unsigned long long>(config.total_env_steps()), symmetry.Describe().c_str(), d);
+    if (!d_per_element.empty()) {
+      std::printf("[train] D per rotation 90°/180°/270°: %.4f / %.4f / %.4f%s\n", d_per_element[0], d_per_element[1],
+                  d_per_element[2], schedule.per_element ? " (λ per element)" : "");
+    }
   }
 
   const auto start = Clock::now();
@@ -117,7 +122,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(learner.Snapshot());
     EpisodeStats ep;
     const RolloutBatch batch = collector.Collect(policy, static_cast<int>(mappo.rollout_steps()), rng, &ep);
-    const symmetry::Lambdas lambdas = symmetry::ComputeLambdas(schedule, d, learner.iteration());
+    const symmetry::Lambdas lambdas = symmetry::ComputeElementLambdas(schedule, d, d_per_element, learner.iteration());
     const auto update_start = Clock::now();
     const UpdateStats u = learner.Update(batch, lambdas, rng);
     update_seconds += std::chrono::duration<double>(Clock::now() - update_start).count();

@@ -50,6 +50,7 @@ void RunQuantifierService(ServiceContext& ctx) {
   auto& degree_eq3 = prometheus::BuildGauge().Name("pse_symmetry_degree_eq3").Help("Windowed mean of the paper's Eq. 3 (next states, independent noise).").Register(registry).Add({});
   auto& degree_std = prometheus::BuildGauge().Name("pse_symmetry_degree_std").Help("Spread of D over the window.").Register(registry).Add({});
   auto& lambda = prometheus::BuildGauge().Name("pse_lambda").Help("PSE coefficients published.").Register(registry);
+  auto& lambda_element = prometheus::BuildGauge().Name("pse_lambda_element").Help("PSE coefficients per group element.").Register(registry);
   auto& bound = prometheus::BuildGauge().Name("pse_symmetry_bound").Help("Proposition-1 bound.").Register(registry).Add({});
   auto& regime = prometheus::BuildGauge().Name("pse_symmetry_regime").Help("1 = partial symmetry (C1), 2 = none (C2).").Register(registry).Add({});
   auto& evaluated = prometheus::BuildCounter().Name("pse_quantifier_samples_total").Help("(s, a) samples evaluated.").Register(registry).Add({});
@@ -127,7 +128,7 @@ void RunQuantifierService(ServiceContext& ctx) {
     }
     if (total == 0 || std::chrono::steady_clock::now() < next_publish) continue;
     next_publish = std::chrono::steady_clock::now() + milliseconds(static_cast<int>(1000 * config.symmetry().publish_period_s()));
-    std::vector<double> all;
+    std::vector<double> all, d_per_element;
     proto::SymmetryEstimate e;
     e.set_run_id(config.run_id());
     for (size_t r = 0; r < 3; ++r) {
@@ -139,10 +140,19 @@ void RunQuantifierService(ServiceContext& ctx) {
       el->set_d_mean(m.mean);
       el->set_d_std(m.std);
       el->set_samples(m.n);
+      d_per_element.push_back(m.mean);
       degree.Add({{"element", "rot" + std::to_string(90 * (r + 1))}}).Set(m.mean);
     }
     const symmetry::MeanStd m = symmetry::Summarize(all);
-    const symmetry::Lambdas lam = symmetry::ComputeLambdas(schedule, m.mean, k);
+    const symmetry::Lambdas lam = symmetry::ComputeElementLambdas(schedule, m.mean, d_per_element, k);
+    for (int r = 0; r < e.per_element_size(); ++r) {
+      auto* el = e.mutable_per_element(r);
+      el->set_lambda_augment(lam.AugmentFor(static_cast<size_t>(r)));
+      el->set_lambda_loss(lam.LossFor(static_cast<size_t>(r)));
+      const std::string element = "rot" + std::to_string(90 * (r + 1));
+      lambda_element.Add({{"schedule", "augment"}, {"element", element}}).Set(el->lambda_augment());
+      lambda_element.Add({{"schedule", "loss"}, {"element", element}}).Set(el->lambda_loss());
+    }
     e.set_d_mean(m.mean);
     e.set_d_std(m.std);
     e.set_d_eq3_mean(symmetry::Summarize(std::vector<double>(d_eq3.begin(), d_eq3.end())).mean);

@@ -69,5 +69,28 @@ TEST(ScheduleTest, LambdasFollowEquationFourAndTheRegimes) {
   EXPECT_EQ(symmetry::ComputeLambdas(p, 1.0, 0).loss, 0.0);
 }
 
+TEST(ScheduleTest, PerElementLambdasUseEachElementsOwnDegree) {
+  symmetry::ScheduleParams p;
+  p.beta_augment = 0.01;
+  p.beta_loss = 0.001;
+  p.d_threshold = 0.6;
+  const std::vector<double> d = {0.9, 0.5, 0.8};  // The half turn is in C2.
+  const auto off = symmetry::ComputeElementLambdas(p, 0.733, d, 100);  // per_element off: the mean D.
+  EXPECT_TRUE(off.element_augment.empty());
+  EXPECT_NEAR(off.augment, 0.733 * std::exp(-1.0), 1e-12);
+  EXPECT_EQ(off.AugmentFor(1), off.augment);
+  p.per_element = true;
+  const auto l = symmetry::ComputeElementLambdas(p, 0.733, d, 100);
+  ASSERT_EQ(l.element_augment.size(), 3u);
+  EXPECT_NEAR(l.AugmentFor(0), 0.9 * std::exp(-1.0), 1e-12);
+  EXPECT_EQ(l.AugmentFor(1), 0.0);
+  EXPECT_EQ(l.LossFor(1), 0.0);
+  EXPECT_NEAR(l.LossFor(2), 0.8 * std::exp(-0.1), 1e-12);
+  EXPECT_NEAR(l.augment, (0.9 + 0.8) * std::exp(-1.0) / 3, 1e-12);
+  EXPECT_TRUE(l.partial_symmetry);
+  EXPECT_FALSE(symmetry::ComputeElementLambdas(p, 0.5, {0.5, 0.4, 0.5}, 0).partial_symmetry);
+  EXPECT_EQ(symmetry::ComputeElementLambdas(p, 0.733, {}, 100).augment, off.augment);  // No per-element D yet.
+}
+
 }  // namespace
 }  // namespace pse::learner

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 #include <torch/script.h>
 
+#include <set>
+
 #include "core/error.h"
 #include "learner/mappo.h"
 #include "learner/rollout.h"
@@ -158,7 +160,7 @@ TEST(MappoLearnerTest, CheckpointRoundTripContinuesIdentically) {
   learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
   learner::MappoLearner a(config, collector.spec());
   std::mt19937_64 rng(9);
-  symmetry::Lambdas lambdas{0.7, 0.5, true};
+  symmetry::Lambdas lambdas = symmetry::Lambdas::Same(0.7, 0.5);
   learner::EpisodeStats stats;
   for (int i = 0; i < 2; ++i) {
     const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(a.Snapshot()), 25, rng, &stats);
@@ -188,17 +190,47 @@ TEST(MappoLearnerTest, ForcedAugmentationDoublesTheSamplesAndTrainsOnBothHalves)
   std::mt19937_64 rng(1);
   learner::EpisodeStats stats;
   const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(learner.Snapshot()), 25, rng, &stats);
-  const auto plain = learner.Update(batch, symmetry::Lambdas{0, 0, true}, rng);
+  const auto plain = learner.Update(batch, symmetry::Lambdas::Same(0, 0), rng);
   EXPECT_FALSE(plain.augmented);
   EXPECT_EQ(plain.samples, 2 * 25 * 3);
   EXPECT_EQ(plain.consistency_policy, 0.0);
   learner.set_forced_augmentation(2);
-  const auto aug = learner.Update(batch, symmetry::Lambdas{1, 1, true}, rng);
+  const auto aug = learner.Update(batch, symmetry::Lambdas::Same(1, 1), rng);
   EXPECT_TRUE(aug.augmented);
   EXPECT_EQ(aug.augment_quarter_turns, 2);
   EXPECT_EQ(aug.samples, 2 * 2 * 25 * 3);
   EXPECT_GT(aug.consistency_policy, 0.0);
   EXPECT_GT(aug.consistency_value, 0.0);
+}
+
+TEST(MappoLearnerTest, AnElementWithoutLambdaIsNeverUsed) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  config.mutable_mappo()->set_ppo_epochs(1);
+  config.mutable_mappo()->add_hidden_sizes(16);
+  learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
+  learner::MappoLearner learner(config, collector.spec());
+  std::mt19937_64 rng(4);
+  learner::EpisodeStats stats;
+  const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(learner.Snapshot()), 10, rng, &stats);
+  symmetry::Lambdas lambdas = symmetry::Lambdas::Same(2.0 / 3, 1.0 / 3);
+  lambdas.element_augment = {1, 0, 1};  // The half turn (element 1) is in C2.
+  lambdas.element_loss = {0.5, 0, 0.5};
+  std::set<int> used;
+  int plain = 0;
+  for (int i = 0; i < 24; ++i) {
+    const auto u = learner.Update(batch, lambdas, rng);
+    used.insert(u.augment_quarter_turns);
+    if (!u.augmented) {
+      ++plain;
+      EXPECT_EQ(u.consistency_policy, 0.0);  // Only the half turn is drawn without augmenting.
+    } else {
+      EXPECT_GT(u.consistency_policy, 0.0);
+    }
+  }
+  EXPECT_EQ(used, (std::set<int>{0, 1, 3}));
+  EXPECT_GT(plain, 0);
 }
 
 TEST(MappoLearnerTest, NonFiniteBatchIsRejected) {
