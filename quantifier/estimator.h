@@ -41,7 +41,6 @@ struct DegreeDefinition {
 
   static DegreeDefinition Eq3() { return {proto::SymmetryConfig::NEXT_STATE, proto::SymmetryConfig::INDEPENDENT}; }
   static DegreeDefinition FromConfig(const proto::SymmetryConfig& c) { return {c.estimator(), c.twin_noise()}; }
-  bool is_eq3() const { return quantity == Eq3().quantity && noise == Eq3().noise; }
   std::string Name() const;  // "state_change/shared".
 };
 
@@ -65,8 +64,8 @@ class PairedRollout {
   PairOutcome Evaluate(const proto::SimStateData& state, const std::vector<Eigen::MatrixXf>& actions,
                        const symmetry::GroupElement& g, TwinNoise noise, uint64_t noise_seed_a, uint64_t noise_seed_b);
 
-  // D of `definition` for one pair, and D_eq3 beside it (one rollout pair
-  // when the definition is Eq. 3 itself, two otherwise).
+  // D of `definition` for one pair, and D_eq3 beside it, from the same side-A
+  // noise (one rollout pair for an INDEPENDENT definition, two for SHARED).
   struct Degrees {
     double d = 1;
     double d_eq3 = 1;

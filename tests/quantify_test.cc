@@ -87,6 +87,26 @@ TEST(QuantifyTest, TheDefaultDegreeSeesABiasedNoiseThatEq3Hardly) {
   EXPECT_LT(r.per_rotation[1].mean, r.per_rotation[2].mean);
 }
 
+TEST(QuantifyTest, MeasureGivesTheDefinitionsDegreeAndEq3Beside) {
+  sim::EnvOptions env;
+  env.level = 4.0;
+  auto task = sim::MakeTask(proto::NAVIGATION, env);
+  sim::Env roller(task, env);
+  PairedRollout pair(task, env);
+  std::mt19937_64 rng(2);
+  roller.Reset(7);
+  for (int t = 0; t < 5; ++t) roller.Step(roller.RandomActions(rng));
+  const proto::SimStateData state = roller.Save();
+  const std::vector<Eigen::MatrixXf> actions = {roller.RandomActions(rng)};
+  const auto g = symmetry::GroupElement::Rotation(2, task->spec().num_agents);
+  std::mt19937_64 a(11), b(11);
+  const auto eq3 = pair.Measure(state, actions, g, DegreeDefinition::Eq3(), a);
+  const auto chosen = pair.Measure(state, actions, g, DegreeDefinition{}, b);
+  EXPECT_EQ(eq3.d, eq3.d_eq3);
+  EXPECT_EQ(chosen.d_eq3, eq3.d_eq3);  // Same side-A draws.
+  EXPECT_LT(chosen.d, chosen.d_eq3);   // The half turn reverses the bias: the change shows it.
+}
+
 TEST(QuantifyTest, LongerHorizonsAreAccepted) {
   QuantifyOptions o;
   o.task = proto::NAVIGATION;
