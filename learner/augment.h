@@ -13,15 +13,15 @@
 
 namespace pse::learner {
 
-// Rotates every agent-sample row (the permutation part is the identity: with a
-// shared actor and observations invariant to relabelling, a permutation only
-// reorders rows).
-Eigen::MatrixXf TransformObservations(const sim::TaskSpec& spec, int quarter_turns, const Eigen::MatrixXf& obs);
-Eigen::MatrixXf TransformStates(const sim::TaskSpec& spec, int quarter_turns, const Eigen::MatrixXf& states);
-Eigen::MatrixXf TransformActions(const sim::TaskSpec& spec, int quarter_turns, const Eigen::MatrixXf& actions);
+// Transforms every agent-sample row by g's spatial part (rotation and
+// reflection; the permutation part is left out: with a shared actor and
+// observations invariant to relabelling, a permutation only reorders rows).
+Eigen::MatrixXf TransformObservations(const sim::TaskSpec& spec, const symmetry::GroupElement& g, const Eigen::MatrixXf& obs);
+Eigen::MatrixXf TransformStates(const sim::TaskSpec& spec, const symmetry::GroupElement& g, const Eigen::MatrixXf& states);
+Eigen::MatrixXf TransformActions(const sim::TaskSpec& spec, const symmetry::GroupElement& g, const Eigen::MatrixXf& actions);
 
 // For discrete actions: index map m with π_g(m[j]) = π(j) carried through g,
-// i.e. the action a quarter-turned `quarter_turns` times. Empty otherwise.
-std::vector<int64_t> DiscreteActionMap(const sim::TaskSpec& spec, int quarter_turns);
+// i.e. m[j] is the image of action j under g. Empty otherwise.
+std::vector<int64_t> DiscreteActionMap(const sim::TaskSpec& spec, const symmetry::GroupElement& g);
 
 }  // namespace pse::learner

@@ -11,14 +11,19 @@
 namespace pse::learner {
 namespace {
 
-// The quantifier's per-element λ, in NonIdentityRotations order (quarter
-// turns 1..3); `overall` unchanged if the estimate does not carry all three.
-symmetry::Lambdas ElementLambdasOf(const proto::SymmetryEstimate& e, symmetry::Lambdas overall) {
-  std::vector<double> augment(3, -1), loss(3, -1);
+// The quantifier's per-element λ in `elements` order; `overall` unchanged if
+// the estimate does not carry every element.
+symmetry::Lambdas ElementLambdasOf(const proto::SymmetryEstimate& e, const std::vector<symmetry::GroupElement>& elements,
+                                   symmetry::Lambdas overall) {
+  std::vector<double> augment(elements.size(), -1), loss(elements.size(), -1);
   for (const proto::GroupElementEstimate& el : e.per_element()) {
-    if (el.quarter_turns() < 1 || el.quarter_turns() > 3 || !el.has_lambda_augment()) continue;
-    augment[el.quarter_turns() - 1] = el.lambda_augment();
-    loss[el.quarter_turns() - 1] = el.lambda_loss();
+    if (!el.has_lambda_augment()) continue;
+    for (size_t k = 0; k < elements.size(); ++k) {
+      if (static_cast<int>(el.quarter_turns()) == elements[k].quarter_turns() && el.reflected() == elements[k].reflected()) {
+        augment[k] = el.lambda_augment();
+        loss[k] = el.lambda_loss();
+      }
+    }
   }
   for (double a : augment)
     if (a < 0) return overall;
@@ -91,7 +96,9 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
     lambdas.augment = estimate_->lambda_augment();
     lambdas.loss = estimate_->lambda_loss();
     lambdas.partial_symmetry = estimate_->regime() != proto::C2_NONE;
-    if (config_.symmetry().per_element_lambda()) lambdas = ElementLambdasOf(*estimate_, lambdas);
+    if (config_.symmetry().per_element_lambda()) {
+      lambdas = ElementLambdasOf(*estimate_, learner_->elements(), lambdas);
+    }
   } else {
     lambdas = symmetry::ComputeLambdas(symmetry::ScheduleFromConfig(config_), config_.symmetry().fallback_d(), version());
     if (stats_.iterations == 0) {

@@ -33,16 +33,23 @@ Eigen::VectorXf ToVector(const torch::Tensor& t) {
   return Eigen::Map<const Eigen::VectorXf>(c.data_ptr<float>(), c.numel());
 }
 
-// Gaussian means carried through a rotation: world-frame 2-D actions rotate,
-// body-frame commands stay.
-torch::Tensor CarryMeans(const sim::TaskSpec& spec, int q, const torch::Tensor& mean) {
-  if (spec.action.kind != symmetry::ActionKind::kVec2) return mean;
-  const torch::Tensor x = mean.select(1, 0), y = mean.select(1, 1);
-  switch (q) {
-    case 1: return torch::stack({-y, x}, 1);
-    case 2: return torch::stack({-x, -y}, 1);
-    case 3: return torch::stack({y, -x}, 1);
-    default: return mean;
+// Gaussian means carried through g: world-frame 2-D actions transform, wheel
+// commands swap under a reflection.
+torch::Tensor CarryMeans(const sim::TaskSpec& spec, const symmetry::GroupElement& g, const torch::Tensor& mean) {
+  torch::Tensor x = mean.select(1, 0), y = mean.select(1, 1);
+  switch (spec.action.kind) {
+    case symmetry::ActionKind::kBodyFrame:
+      return g.reflected() ? torch::stack({y, x}, 1) : mean;
+    case symmetry::ActionKind::kVec2:
+      if (g.reflected()) y = -y;
+      switch (g.quarter_turns()) {
+        case 1: return torch::stack({-y, x}, 1);
+        case 2: return torch::stack({-x, -y}, 1);
+        case 3: return torch::stack({y, -x}, 1);
+        default: return torch::stack({x, y}, 1);
+      }
+    default:
+      return mean;
   }
 }
 
@@ -81,6 +88,7 @@ struct MappoLearner::Impl {
   ValueNormalizer reward_norm;  // Only its standard deviation is used (rewards are scaled, not shifted).
   uint64_t iteration = 0;
   bool discrete = true;
+  std::vector<symmetry::GroupElement> elements;  // Non-identity, spatial part only.
 
   torch::Tensor LogProb(const torch::Tensor& out, const torch::Tensor& actions) {
     return discrete ? CategoricalLogProb(out, actions.view({-1})) : GaussianLogProb(out, actor->log_std(), actions);
@@ -98,6 +106,9 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
   m.spec = spec;
   m.model = MakeModelSpec(config, spec);
   m.discrete = m.model.discrete_actions();
+  // The se variant keeps the paper's rotations; pse may use the dihedral group.
+  m.elements = symmetry::NonIdentityElements(
+      config.variant() == proto::PSE && config.symmetry().group() == proto::SymmetryConfig::D4, 1);
   torch::manual_seed(config.seed());  // Orthogonal initialisation.
   m.actor = nn::Actor(m.model);
   m.critic = nn::Critic(m.model);
@@ -110,6 +121,8 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
 MappoLearner::~MappoLearner() = default;
 
 uint64_t MappoLearner::iteration() const { return impl_->iteration; }
+
+const std::vector<symmetry::GroupElement>& MappoLearner::elements() const { return impl_->elements; }
 
 UpdateStats MappoLearner::Update(const RolloutBatch& b, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) {
   Impl& m = *impl_;
@@ -159,22 +172,23 @@ UpdateStats MappoLearner::Update(const RolloutBatch& b, const symmetry::Lambdas&
   // Symmetry: draw the augmentation decision and g for this iteration.
   // Each element g takes its own λ_g when λ is per element (schedule.h).
   const double draw = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
-  int q = 1 + static_cast<int>(rng() % 3);
-  if (forced_quarter_turns_ != 0) q = forced_quarter_turns_;
-  stats.augmented = forced_quarter_turns_ != 0 || draw < lambdas.AugmentFor(static_cast<size_t>(q - 1));
-  const double loss_weight = lambdas.LossFor(static_cast<size_t>(q - 1));
+  size_t element = static_cast<size_t>(rng() % m.elements.size());
+  if (forced_element_ != 0) element = static_cast<size_t>(forced_element_ - 1);
+  const symmetry::GroupElement& g = m.elements.at(element);
+  stats.augmented = forced_element_ != 0 || draw < lambdas.AugmentFor(element);
+  const double loss_weight = lambdas.LossFor(element);
   const bool consistency = loss_weight > 0;
   const bool transformed = stats.augmented || consistency;
-  stats.augment_quarter_turns = stats.augmented ? q : 0;
+  stats.augment_element = stats.augmented ? static_cast<int>(element) + 1 : 0;
 
   torch::Tensor obs = ToTensor(b.obs), actions = ToTensor(b.actions);
   torch::Tensor obs_g, states_g, actions_g;
   std::vector<int64_t> action_map;
   if (transformed) {
-    obs_g = ToTensor(TransformObservations(m.spec, q, b.obs));
-    states_g = ToTensor(TransformStates(m.spec, q, b.states));
-    actions_g = ToTensor(TransformActions(m.spec, q, b.actions));
-    action_map = DiscreteActionMap(m.spec, q);
+    obs_g = ToTensor(TransformObservations(m.spec, g, b.obs));
+    states_g = ToTensor(TransformStates(m.spec, g, b.states));
+    actions_g = ToTensor(TransformActions(m.spec, g, b.actions));
+    action_map = DiscreteActionMap(m.spec, g);
   }
   const torch::Tensor old_logp = ToTensor(b.log_probs), adv_t = ToTensor(adv_norm);
   const torch::Tensor returns_t = ToTensor(returns), old_v = ToTensor(old_values_norm);
@@ -235,7 +249,7 @@ UpdateStats MappoLearner::Update(const RolloutBatch& b, const symmetry::Lambdas&
         if (m.discrete) {
           s_pi = CategoricalConsistency(out_g, out_o, action_map);
         } else {
-          s_pi = GaussianConsistency(out_g, CarryMeans(m.spec, q, out_o), m.actor->log_std());
+          s_pi = GaussianConsistency(out_g, CarryMeans(m.spec, g, out_o), m.actor->log_std());
         }
         s_v = ValueConsistency(v_o, v_g);
         actor_loss = actor_loss + loss_weight * s_pi;

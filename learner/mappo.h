@@ -12,10 +12,12 @@
 
 #include <memory>
 #include <random>
+#include <vector>
 
 #include "learner/rollout.h"
 #include "proto/checkpoint.pb.h"
 #include "proto/config.pb.h"
+#include "symmetry/group.h"
 #include "symmetry/schedule.h"
 
 namespace pse::learner {
@@ -26,7 +28,7 @@ struct UpdateStats {
   double consistency_value = 0;   // S_V.
   double approx_kl = 0, clip_fraction = 0;
   bool augmented = false;         // Augmentation fired this iteration.
-  int augment_quarter_turns = 0;
+  int augment_element = 0;        // 1-based index into the learner's group elements (NonIdentityElements order); 0: none.
   int samples = 0;                // Agent-sample rows trained on (augmented copies included).
 };
 
@@ -46,13 +48,18 @@ class MappoLearner {
   void Save(proto::Checkpoint* checkpoint) const;
   void Load(const proto::Checkpoint& checkpoint);
 
-  // Test hooks: force the augmentation decision and its group element.
-  void set_forced_augmentation(int quarter_turns) { forced_quarter_turns_ = quarter_turns; }
+  // The non-identity group elements augmentation draws from, in the order
+  // per-element λ are given (symmetry::NonIdentityElements).
+  const std::vector<symmetry::GroupElement>& elements() const;
+
+  // Test hooks: force the augmentation decision and its group element
+  // (1-based, NonIdentityElements order: for C4 the number of quarter turns).
+  void set_forced_augmentation(int element) { forced_element_ = element; }
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  int forced_quarter_turns_ = 0;  // 0: draw as the method says.
+  int forced_element_ = 0;  // 0: draw as the method says.
 };
 
 // Threads LibTorch and the BLAS under it may use for updates (results are

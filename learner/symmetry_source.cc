@@ -28,7 +28,7 @@ std::unique_ptr<SymmetrySource> EstimatedSymmetry(const proto::ExperimentConfig&
   o.mmd_draws = 0;
   const quantifier::QuantifyResult r = quantifier::Quantify(o);
   std::vector<double> per_element;
-  for (const symmetry::MeanStd& m : r.per_rotation) per_element.push_back(m.mean);
+  for (const symmetry::MeanStd& m : r.per_element) per_element.push_back(m.mean);
   class Estimated : public Fixed {
    public:
     Estimated(double d, std::vector<double> per_element, int n) : Fixed(d), per_element_(std::move(per_element)), n_(n) {}

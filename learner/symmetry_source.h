@@ -15,7 +15,7 @@ class SymmetrySource {
  public:
   virtual ~SymmetrySource() = default;
   virtual double D() = 0;
-  // D per non-identity element (NonIdentityRotations order); empty if unknown.
+  // D per non-identity element (NonIdentityElements order); empty if unknown.
   virtual std::vector<double> DPerElement() { return {}; }
   virtual std::string Describe() const = 0;
 };
@@ -24,8 +24,8 @@ class SymmetrySource {
 std::unique_ptr<SymmetrySource> FixedSymmetry(double d);
 
 // Estimates D once, in process, with paired rollouts of the run's task and
-// level (`samples` states × 3 rotations), then keeps it and its value per
-// rotation.
+// level (`samples` states × every non-identity element of the config's
+// group), then keeps it and its value per element.
 std::unique_ptr<SymmetrySource> EstimatedSymmetry(const proto::ExperimentConfig& config, int samples);
 
 }  // namespace pse::learner

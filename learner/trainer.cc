@@ -107,8 +107,11 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
                 static_cast<unsigned long long>(config.seed()), config.env().num_envs(), mappo.rollout_steps(),
                 static_cast<unsigned long long>(config.total_env_steps()), symmetry.Describe().c_str(), d);
     if (!d_per_element.empty()) {
-      std::printf("[train] D per rotation 90°/180°/270°: %.4f / %.4f / %.4f%s\n", d_per_element[0], d_per_element[1],
-                  d_per_element[2], schedule.per_element ? " (λ per element)" : "");
+      std::printf("[train] D per element:");
+      for (size_t k = 0; k < d_per_element.size(); ++k) {
+        std::printf(" %s %.4f", learner.elements().at(k).Label().c_str(), d_per_element[k]);
+      }
+      std::printf("%s\n", schedule.per_element ? " (λ per element)" : "");
     }
   }
 

@@ -98,6 +98,7 @@ QuantifyOptions QuantifyOptionsFromConfig(const proto::ExperimentConfig& config)
   o.env = sim::EnvOptionsFromConfig(config);
   o.horizon = static_cast<int>(config.symmetry().horizon());
   o.degree = DegreeDefinition::FromConfig(config.symmetry());
+  o.dihedral = config.symmetry().group() == proto::SymmetryConfig::D4;
   o.seed = config.seed();
   o.gamma = config.mappo().gamma();
   return o;
@@ -109,13 +110,13 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
   sim::Env roller(task, options.env);
   PairedRollout pair(task, options.env);
   const sim::TaskSpec& spec = roller.spec();
-  const auto rotations = symmetry::NonIdentityRotations(spec.num_agents);
+  const auto elements = symmetry::NonIdentityElements(options.dihedral, spec.num_agents);
   std::mt19937_64 rng(options.seed);
   const DegreeDefinition& chosen = options.degree;
 
   std::vector<double> gaps, deltas;
   std::array<std::array<std::vector<double>, 2>, 2> by_definition;
-  std::array<std::vector<double>, 3> per_rotation;
+  std::vector<std::vector<double>> per_element(elements.size());
   const int last_start = std::max(0, roller.episode_length() - options.horizon - 1);
   for (int s = 0; s < options.samples; ++s) {
     // A reachable state: a random-policy prefix of a fresh episode.
@@ -126,19 +127,19 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
     std::vector<Eigen::MatrixXf> actions;
     for (int h = 0; h < options.horizon; ++h) actions.push_back(roller.RandomActions(rng));
 
-    for (size_t r = 0; r < rotations.size(); ++r) {
+    for (size_t r = 0; r < elements.size(); ++r) {
       const uint64_t seed_a = rng(), seed_b = rng();
       // Both twin-noise pairings from the same side-A draws, each read both ways.
       for (TwinNoise noise : {proto::SymmetryConfig::INDEPENDENT, proto::SymmetryConfig::SHARED}) {
-        const PairOutcome o = pair.Evaluate(state, actions, rotations[r], noise, seed_a, seed_b);
+        const PairOutcome o = pair.Evaluate(state, actions, elements[r], noise, seed_a, seed_b);
         for (Quantity q : {proto::SymmetryConfig::NEXT_STATE, proto::SymmetryConfig::STATE_CHANGE}) {
           by_definition[q][noise].push_back(o.Degree(q));
-          if (q == chosen.quantity && noise == chosen.noise) per_rotation[r].push_back(o.Degree(q));
+          if (q == chosen.quantity && noise == chosen.noise) per_element[r].push_back(o.Degree(q));
         }
         if (noise == proto::SymmetryConfig::INDEPENDENT) gaps.push_back(o.reward_gap);
       }
       if (options.mmd_draws >= 2 && options.env.level > 0) {
-        deltas.push_back(TransitionMmd(pair, state, actions, rotations[r], options.mmd_draws, rng));
+        deltas.push_back(TransitionMmd(pair, state, actions, elements[r], options.mmd_draws, rng));
       }
     }
   }
@@ -147,7 +148,10 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
   for (int q = 0; q < 2; ++q)
     for (int n = 0; n < 2; ++n) result.by_definition[q][n] = symmetry::Summarize(by_definition[q][n]);
   result.d = result.by_definition[chosen.quantity][chosen.noise];
-  for (size_t r = 0; r < 3; ++r) result.per_rotation[r] = symmetry::Summarize(per_rotation[r]);
+  for (size_t r = 0; r < elements.size(); ++r) {
+    result.per_element.push_back(symmetry::Summarize(per_element[r]));
+    result.element_labels.push_back(elements[r].Label());
+  }
   result.epsilon = symmetry::Summarize(gaps).mean;
   result.delta = deltas.empty() ? 0.0 : symmetry::Summarize(deltas).mean;
   result.bound = symmetry::Proposition1Bound(result.epsilon, result.delta, options.gamma);
@@ -157,10 +161,14 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
 std::string QuantifyResult::Json(const std::string& task, double level) const {
   std::ostringstream out;
   out.precision(6);
-  out << "{\"task\": \"" << task << "\", \"level\": " << level << ", \"samples\": " << per_rotation[0].n
+  out << "{\"task\": \"" << task << "\", \"level\": " << level << ", \"samples\": " << per_element[0].n
       << ", \"definition\": \"" << definition.Name() << "\", \"D_mean\": " << d.mean << ", \"D_std\": " << d.std
-      << ", \"D_per_rotation\": [" << per_rotation[0].mean << ", " << per_rotation[1].mean << ", "
-      << per_rotation[2].mean << "], \"D_eq3\": " << d_eq3().mean << ", \"D_by_definition\": {";
+      << ", \"D_per_rotation\": [" << per_element[0].mean << ", " << per_element[1].mean << ", "
+      << per_element[2].mean << "], \"D_per_element\": {";
+  for (size_t r = 0; r < per_element.size(); ++r) {
+    out << (r ? ", " : "") << "\"" << element_labels[r] << "\": " << per_element[r].mean;
+  }
+  out << "}, \"D_eq3\": " << d_eq3().mean << ", \"D_by_definition\": {";
   const char* sep = "";
   for (Quantity q : {proto::SymmetryConfig::NEXT_STATE, proto::SymmetryConfig::STATE_CHANGE}) {
     for (TwinNoise n : {proto::SymmetryConfig::INDEPENDENT, proto::SymmetryConfig::SHARED}) {

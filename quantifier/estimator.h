@@ -94,6 +94,7 @@ struct QuantifyOptions {
   int samples = 200;     // States drawn from random-policy rollouts.
   int horizon = 1;       // H: steps of each paired rollout (H = 1 is Eq. 3 literally).
   DegreeDefinition degree;  // What D compares; every definition is reported too.
+  bool dihedral = false;    // Also the four reflections (symmetry.group D4).
   uint64_t seed = 1;
   int mmd_draws = 4;     // Next-state draws per side for δ (0 skips δ).
   double gamma = 0.99;   // For the Proposition-1 bound.
@@ -104,8 +105,9 @@ QuantifyOptions QuantifyOptionsFromConfig(const proto::ExperimentConfig& config)
 
 struct QuantifyResult {
   DegreeDefinition definition;
-  symmetry::MeanStd d;                            // D of `definition`, over all samples and rotations.
-  std::array<symmetry::MeanStd, 3> per_rotation;  // The same per rotation: 90°, 180°, 270°.
+  symmetry::MeanStd d;                      // D of `definition`, over all samples and elements.
+  std::vector<symmetry::MeanStd> per_element;  // The same per element, NonIdentityElements order
+  std::vector<std::string> element_labels;     // (rot90, rot180, rot270[, flip, flip_rot90, …]).
   // Every definition: [quantity][twin noise]; [NEXT_STATE][INDEPENDENT] is D_eq3.
   std::array<std::array<symmetry::MeanStd, 2>, 2> by_definition;
   const symmetry::MeanStd& d_eq3() const {
@@ -118,7 +120,7 @@ struct QuantifyResult {
 };
 
 // Draws `samples` states from random-policy episodes and evaluates every
-// non-identity rotation on each.
+// non-identity element (rotations, and reflections if dihedral) on each.
 QuantifyResult Quantify(const QuantifyOptions& options);
 
 }  // namespace pse::quantifier

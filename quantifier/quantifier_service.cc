@@ -59,7 +59,8 @@ void RunQuantifierService(ServiceContext& ctx) {
   const sim::EnvOptions env_options = sim::EnvOptionsFromConfig(config);
   auto task = sim::MakeTask(config.task(), env_options);
   PairedRollout pair(task, env_options);
-  const auto rotations = symmetry::NonIdentityRotations(task->spec().num_agents);
+  const auto elements =
+      symmetry::NonIdentityElements(config.symmetry().group() == proto::SymmetryConfig::D4, task->spec().num_agents);
   const int horizon = static_cast<int>(config.symmetry().horizon());
   const size_t window = config.symmetry().window();
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
@@ -69,7 +70,7 @@ void RunQuantifierService(ServiceContext& ctx) {
   bus::Subscriber<proto::WeightsSnapshot> weights(ctx.bus(), bus::topics::kWeights);
   bus::Publisher<proto::SymmetryEstimate> out(ctx.bus(), bus::topics::kSymmetry);
   std::deque<Sample> pending;
-  std::array<std::deque<double>, 3> d_window;
+  std::vector<std::deque<double>> d_window(elements.size());
   std::deque<double> d_eq3, gaps, deltas;
   std::mt19937_64 rng(config.seed() * 31337u + 7);
   uint64_t k = 0, total = 0;
@@ -105,8 +106,8 @@ void RunQuantifierService(ServiceContext& ctx) {
       Sample s = std::move(pending.back());
       pending.pop_back();
       try {
-        for (size_t r = 0; r < rotations.size(); ++r) {
-          const PairedRollout::Degrees o = pair.Measure(s.state, s.actions, rotations[r], definition, rng);
+        for (size_t r = 0; r < elements.size(); ++r) {
+          const PairedRollout::Degrees o = pair.Measure(s.state, s.actions, elements[r], definition, rng);
           d_window[r].push_back(o.d);
           if (d_window[r].size() > window) d_window[r].pop_front();
           d_eq3.push_back(o.d_eq3);
@@ -114,7 +115,7 @@ void RunQuantifierService(ServiceContext& ctx) {
           gaps.push_back(o.reward_gap);
           if (gaps.size() > window) gaps.pop_front();
           if (config.level() > 0) {  // δ as pse quantify computes it.
-            deltas.push_back(TransitionMmd(pair, s.state, s.actions, rotations[r], 4, rng));
+            deltas.push_back(TransitionMmd(pair, s.state, s.actions, elements[r], 4, rng));
             if (deltas.size() > window) deltas.pop_front();
           }
         }
@@ -131,17 +132,18 @@ void RunQuantifierService(ServiceContext& ctx) {
     std::vector<double> all, d_per_element;
     proto::SymmetryEstimate e;
     e.set_run_id(config.run_id());
-    for (size_t r = 0; r < 3; ++r) {
+    for (size_t r = 0; r < elements.size(); ++r) {
       const std::vector<double> v(d_window[r].begin(), d_window[r].end());
       all.insert(all.end(), v.begin(), v.end());
       const symmetry::MeanStd m = symmetry::Summarize(v);
       auto* el = e.add_per_element();
-      el->set_quarter_turns(static_cast<uint32_t>(r + 1));
+      el->set_quarter_turns(static_cast<uint32_t>(elements[r].quarter_turns()));
+      el->set_reflected(elements[r].reflected());
       el->set_d_mean(m.mean);
       el->set_d_std(m.std);
       el->set_samples(m.n);
       d_per_element.push_back(m.mean);
-      degree.Add({{"element", "rot" + std::to_string(90 * (r + 1))}}).Set(m.mean);
+      degree.Add({{"element", elements[r].Label()}}).Set(m.mean);
     }
     const symmetry::MeanStd m = symmetry::Summarize(all);
     const symmetry::Lambdas lam = symmetry::ComputeElementLambdas(schedule, m.mean, d_per_element, k);
@@ -149,7 +151,7 @@ void RunQuantifierService(ServiceContext& ctx) {
       auto* el = e.mutable_per_element(r);
       el->set_lambda_augment(lam.AugmentFor(static_cast<size_t>(r)));
       el->set_lambda_loss(lam.LossFor(static_cast<size_t>(r)));
-      const std::string element = "rot" + std::to_string(90 * (r + 1));
+      const std::string element = elements[static_cast<size_t>(r)].Label();
       lambda_element.Add({{"schedule", "augment"}, {"element", element}}).Set(el->lambda_augment());
       lambda_element.Add({{"schedule", "loss"}, {"element", element}}).Set(el->lambda_loss());
     }

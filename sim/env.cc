@@ -93,7 +93,7 @@ Eigen::Vector2d Env::NoiseDraw(int robot) const {
   const std::vector<int>& sigma = noise_carrier_->permutation();
   for (size_t i = 0; i < sigma.size(); ++i)
     if (sigma[i] == robot) source = static_cast<int>(i);
-  return noise_carrier_->Rotate(noise_draws_[static_cast<size_t>(source)]);
+  return noise_carrier_->Transform2(noise_draws_[static_cast<size_t>(source)]);
 }
 
 StepResult Env::Step(const Eigen::MatrixXf& actions) {

@@ -7,19 +7,28 @@ namespace {
 
 constexpr int kBodyScalars = 18;
 
-// Rotates one body's 18 scalars: origin xy, every basis column's xy (Rz·B),
-// linear and angular velocity xy.
-void RotateBody(const symmetry::GroupElement& g, const float* in, float* out) {
-  auto rot = [&g](float x, float y, float* ox, float* oy) {
-    const Eigen::Vector2d r = g.Rotate(Eigen::Vector2d(x, y));
+// Transforms one body's 18 scalars by g's spatial part S = R^q·F^r: origin
+// S·p, basis S·B·F^r (a reflected body frame stays a proper rotation: for a
+// body turning about z, heading θ → −θ), linear velocity S·v, angular
+// velocity det(S)·S·ω (a pseudo-vector). Layout: origin xyz, basis rows
+// 0..2 (row-major), linear then angular velocity xyz.
+void TransformBody(const symmetry::GroupElement& g, const float* in, float* out) {
+  auto apply = [&g](float x, float y, float* ox, float* oy) {
+    const Eigen::Vector2d r = g.Transform2(Eigen::Vector2d(x, y));
     *ox = static_cast<float>(r.x());
     *oy = static_cast<float>(r.y());
   };
-  for (int k = 0; k < kBodyScalars; ++k) out[k] = in[k];
-  rot(in[0], in[1], &out[0], &out[1]);
-  for (int c = 0; c < 3; ++c) rot(in[3 + c], in[6 + c], &out[3 + c], &out[6 + c]);  // Rows 0 and 1 of column c.
-  rot(in[12], in[13], &out[12], &out[13]);
-  rot(in[15], in[16], &out[15], &out[16]);
+  float body[kBodyScalars];
+  for (int k = 0; k < kBodyScalars; ++k) body[k] = in[k];
+  if (g.reflected()) {
+    for (int r = 0; r < 3; ++r) body[3 + 3 * r + 1] = -body[3 + 3 * r + 1];  // B·F: negate the basis' column 1.
+    for (int k : {15, 16, 17}) body[k] = -body[k];                          // det(F) = −1 on ω.
+  }
+  for (int k = 0; k < kBodyScalars; ++k) out[k] = body[k];
+  apply(body[0], body[1], &out[0], &out[1]);
+  for (int c = 0; c < 3; ++c) apply(body[3 + c], body[6 + c], &out[3 + c], &out[6 + c]);  // Rows 0 and 1 of column c.
+  apply(body[12], body[13], &out[12], &out[13]);
+  apply(body[15], body[16], &out[15], &out[16]);
 }
 
 }  // namespace
@@ -34,7 +43,7 @@ proto::SimStateData TransformSimState(const TaskSpec& spec, const symmetry::Grou
   proto::SimStateData out = state;
   for (int b = 0; b < bodies; ++b) {
     const int to = b < spec.num_agents ? g.permutation()[static_cast<size_t>(b)] : b;
-    RotateBody(g, state.bodies().data() + b * kBodyScalars, out.mutable_bodies()->mutable_data() + to * kBodyScalars);
+    TransformBody(g, state.bodies().data() + b * kBodyScalars, out.mutable_bodies()->mutable_data() + to * kBodyScalars);
   }
   if (state.points_size() > 0) {
     Eigen::VectorXd points(state.points_size());

@@ -2,6 +2,7 @@
 
 #include <numeric>
 #include <sstream>
+#include <utility>
 
 #include "core/error.h"
 
@@ -20,19 +21,34 @@ void RotateInPlace(int q, T* x, T* y) {
   }
 }
 
-// Copies `slots` from `in` to `out` (same offsets), rotating 2-D slots.
+// The spatial part R^q·F^r on one (x, y) in place.
 template <typename T>
-void TransformSlots(int q, const std::vector<Slot>& slots, const T* in, T* out) {
+void TransformInPlace(int q, bool reflected, T* x, T* y) {
+  if (reflected) *y = -*y;
+  RotateInPlace(q, x, y);
+}
+
+// Copies `slots` from `in` to `out` (same offsets), transforming 2-D slots and
+// negating pseudo-scalars under a reflection.
+template <typename T>
+void TransformSlots(int q, bool reflected, const std::vector<Slot>& slots, const T* in, T* out) {
   int k = 0;
   for (Slot s : slots) {
-    if (s == Slot::kScalar) {
-      out[k] = in[k];
-      k += 1;
-    } else {
-      out[k] = in[k];
-      out[k + 1] = in[k + 1];
-      RotateInPlace(q, &out[k], &out[k + 1]);
-      k += 2;
+    switch (s) {
+      case Slot::kScalar:
+        out[k] = in[k];
+        k += 1;
+        break;
+      case Slot::kPseudoScalar:
+        out[k] = reflected ? -in[k] : in[k];
+        k += 1;
+        break;
+      case Slot::kVec2:
+        out[k] = in[k];
+        out[k + 1] = in[k + 1];
+        TransformInPlace(q, reflected, &out[k], &out[k + 1]);
+        k += 2;
+        break;
     }
   }
 }
@@ -51,10 +67,10 @@ Vec ApplyImpl(const GroupElement& g, const Layout& layout, const Eigen::Ref<cons
   const int block = layout.agent_block_size();
   for (int i = 0; i < layout.agents; ++i) {
     const int to = g.permutation()[static_cast<size_t>(i)];
-    TransformSlots(g.quarter_turns(), layout.agent_block, v.data() + i * block, out.data() + to * block);
+    TransformSlots(g.quarter_turns(), g.reflected(), layout.agent_block, v.data() + i * block, out.data() + to * block);
   }
   const int shared = layout.agents * block;
-  TransformSlots(g.quarter_turns(), layout.shared, v.data() + shared, out.data() + shared);
+  TransformSlots(g.quarter_turns(), g.reflected(), layout.shared, v.data() + shared, out.data() + shared);
   return out;
 }
 
@@ -68,8 +84,12 @@ GroupElement GroupElement::Rotation(int quarter_turns, int agents) {
   return GroupElement(quarter_turns, std::move(identity));
 }
 
-GroupElement::GroupElement(int quarter_turns, std::vector<int> permutation)
-    : quarter_turns_(((quarter_turns % 4) + 4) % 4), permutation_(std::move(permutation)) {
+GroupElement GroupElement::Reflection(int quarter_turns, int agents) {
+  return GroupElement(quarter_turns, Rotation(0, agents).permutation(), true);
+}
+
+GroupElement::GroupElement(int quarter_turns, std::vector<int> permutation, bool reflected)
+    : quarter_turns_(((quarter_turns % 4) + 4) % 4), permutation_(std::move(permutation)), reflected_(reflected) {
   std::vector<bool> seen(permutation_.size(), false);
   for (int p : permutation_) {
     if (p < 0 || p >= agents() || seen[static_cast<size_t>(p)]) {
@@ -80,7 +100,7 @@ GroupElement::GroupElement(int quarter_turns, std::vector<int> permutation)
 }
 
 bool GroupElement::is_identity() const {
-  if (quarter_turns_ != 0) return false;
+  if (quarter_turns_ != 0 || reflected_) return false;
   for (int i = 0; i < agents(); ++i) {
     if (permutation_[static_cast<size_t>(i)] != i) return false;
   }
@@ -91,13 +111,16 @@ GroupElement GroupElement::Compose(const GroupElement& h) const {
   if (h.agents() != agents()) throw Error("symmetry: composing elements of different agent counts");
   std::vector<int> p(permutation_.size());
   for (size_t i = 0; i < p.size(); ++i) p[i] = permutation_[static_cast<size_t>(h.permutation_[i])];
-  return GroupElement(quarter_turns_ + h.quarter_turns_, std::move(p));
+  // R^a·F^r · R^b·F^s = R^{a ± b}·F^{r xor s}: F·R^b = R^{−b}·F.
+  const int q = quarter_turns_ + (reflected_ ? -h.quarter_turns_ : h.quarter_turns_);
+  return GroupElement(q, std::move(p), reflected_ != h.reflected_);
 }
 
 GroupElement GroupElement::Inverse() const {
   std::vector<int> p(permutation_.size());
   for (size_t i = 0; i < p.size(); ++i) p[static_cast<size_t>(permutation_[i])] = static_cast<int>(i);
-  return GroupElement(4 - quarter_turns_, std::move(p));
+  // (R^q·F)^{−1} = F·R^{−q} = R^q·F: a reflection is its own inverse.
+  return GroupElement(reflected_ ? quarter_turns_ : 4 - quarter_turns_, std::move(p), reflected_);
 }
 
 Eigen::VectorXf GroupElement::Apply(const Layout& layout, const Eigen::Ref<const Eigen::VectorXf>& v) const {
@@ -121,7 +144,15 @@ Eigen::MatrixXf GroupElement::ApplyRows(const Layout& row_layout, const Eigen::R
   return out;
 }
 
-int GroupElement::RotateDiscreteAction(const ActionLayout& layout, int action) const {
+int GroupElement::MapDiscreteAction(const ActionLayout& layout, int action) const {
+  if (layout.num_actions == 0) return action;
+  if (action < 0 || action >= layout.num_actions) throw Error("symmetry: discrete action out of range");
+  if (reflected_) {
+    if (layout.reflection_map.size() != static_cast<size_t>(layout.num_actions)) {
+      throw Error("symmetry: this task's actions declare no reflection");
+    }
+    action = layout.reflection_map[static_cast<size_t>(action)];
+  }
   if (layout.kind != ActionKind::kDiscreteDirections) return action;
   for (int k = 0; k < quarter_turns_; ++k) action = layout.quarter_turn_map[static_cast<size_t>(action)];
   return action;
@@ -137,12 +168,17 @@ Eigen::MatrixXf GroupElement::ApplyActions(const ActionLayout& layout, const Eig
     Eigen::VectorXf a = actions.row(i).transpose();
     switch (layout.kind) {
       case ActionKind::kDiscreteDirections:
-        a(0) = static_cast<float>(RotateDiscreteAction(layout, static_cast<int>(a(0))));
+        a(0) = static_cast<float>(MapDiscreteAction(layout, static_cast<int>(a(0))));
         break;
       case ActionKind::kVec2:
-        RotateInPlace(quarter_turns_, &a(0), &a(1));
+        TransformInPlace(quarter_turns_, reflected_, &a(0), &a(1));
         break;
       case ActionKind::kBodyFrame:
+        if (layout.num_actions > 0) {
+          a(0) = static_cast<float>(MapDiscreteAction(layout, static_cast<int>(a(0))));
+        } else if (reflected_) {
+          std::swap(a(0), a(1));  // The left wheel is now on the right.
+        }
         break;
     }
     out.row(permutation_[static_cast<size_t>(i)]) = a.transpose();
@@ -150,15 +186,25 @@ Eigen::MatrixXf GroupElement::ApplyActions(const ActionLayout& layout, const Eig
   return out;
 }
 
-Eigen::Vector2d GroupElement::Rotate(const Eigen::Vector2d& v) const {
+Eigen::Vector2d GroupElement::Transform2(const Eigen::Vector2d& v) const {
   Eigen::Vector2d out = v;
-  RotateInPlace(quarter_turns_, &out(0), &out(1));
+  TransformInPlace(quarter_turns_, reflected_, &out(0), &out(1));
   return out;
+}
+
+GroupElement GroupElement::SpatialPart(int agents) const {
+  return GroupElement(quarter_turns_, Rotation(0, agents).permutation(), reflected_);
+}
+
+std::string GroupElement::Label() const {
+  const std::string rot = "rot" + std::to_string(90 * quarter_turns_);
+  if (!reflected_) return rot;
+  return quarter_turns_ == 0 ? "flip" : "flip_" + rot;
 }
 
 std::string GroupElement::ToString() const {
   std::ostringstream out;
-  out << "rot" << 90 * quarter_turns_;
+  out << "rot" << 90 * quarter_turns_ << (reflected_ ? " flip" : "");
   bool identity_perm = true;
   for (int i = 0; i < agents(); ++i) identity_perm &= permutation_[static_cast<size_t>(i)] == i;
   if (!identity_perm) {
@@ -169,8 +215,15 @@ std::string GroupElement::ToString() const {
   return out.str();
 }
 
-std::vector<GroupElement> NonIdentityRotations(int agents) {
-  return {GroupElement::Rotation(1, agents), GroupElement::Rotation(2, agents), GroupElement::Rotation(3, agents)};
+std::vector<GroupElement> NonIdentityRotations(int agents) { return NonIdentityElements(false, agents); }
+
+std::vector<GroupElement> NonIdentityElements(bool dihedral, int agents) {
+  std::vector<GroupElement> out;
+  for (int q = 1; q < 4; ++q) out.push_back(GroupElement::Rotation(q, agents));
+  if (dihedral) {
+    for (int q = 0; q < 4; ++q) out.push_back(GroupElement::Reflection(q, agents));
+  }
+  return out;
 }
 
 }  // namespace pse::symmetry

@@ -15,9 +15,12 @@
 namespace pse::symmetry {
 
 enum class Slot {
-  kScalar,  // One value, unchanged by rotation (a distance, an angular speed).
-  kVec2,    // Two values (x, y), rotated about the arena centre. Headings are
-            // unit vectors (cos θ, sin θ), so they are kVec2 as well.
+  kScalar,        // One value, unchanged by rotations and reflections (a distance).
+  kVec2,          // Two values (x, y), rotated about the arena centre and
+                  // reflected. Headings are unit vectors (cos θ, sin θ), so
+                  // they are kVec2 as well.
+  kPseudoScalar,  // One value, unchanged by rotations, negated by a reflection
+                  // (a yaw rate, a signed turn).
 };
 
 struct Layout {
@@ -39,9 +42,12 @@ std::vector<Slot> Concat(std::vector<std::vector<Slot>> parts);
 // How actions transform (DESIGN.md §1).
 enum class ActionKind {
   kDiscreteDirections,  // One index per agent naming a world-frame direction;
-                        // a quarter turn maps index i to quarter_turn_map[i].
-  kVec2,                // A world-frame 2-D vector per agent; it rotates.
-  kBodyFrame,           // Body-frame commands (wheel speeds): unchanged.
+                        // a quarter turn maps index i to quarter_turn_map[i],
+                        // the reflection y → −y to reflection_map[i].
+  kVec2,                // A world-frame 2-D vector per agent; it rotates and reflects.
+  kBodyFrame,           // Differential-drive commands (left, right wheel speed):
+                        // unchanged by rotations; a reflection swaps the wheels
+                        // (discrete: index i → reflection_map[i]).
 };
 
 struct ActionLayout {
@@ -50,6 +56,7 @@ struct ActionLayout {
   int dim = 1;                        // Values per agent (1 for discrete indices).
   int num_actions = 0;                // Discrete: size of the action set; 0 = continuous.
   std::vector<int> quarter_turn_map;  // Discrete directions: image of each index under +90°.
+  std::vector<int> reflection_map;    // Discrete: image of each index under y → −y.
 };
 
 }  // namespace pse::symmetry

@@ -24,7 +24,7 @@ struct Lambdas {
   double augment = 0;  // λ1: probability of augmenting this iteration.
   double loss = 0;     // λ2: weight of the consistency loss.
   bool partial_symmetry = true;  // Regime C1 (false: C2).
-  // Per non-identity group element, in NonIdentityRotations order, when λ is
+  // Per non-identity group element, in NonIdentityElements order, when λ is
   // computed per element; empty: every element takes `augment` and `loss`.
   // With them, `augment` and `loss` are the means over the elements.
   std::vector<double> element_augment, element_loss;

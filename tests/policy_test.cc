@@ -197,7 +197,7 @@ TEST(MappoLearnerTest, ForcedAugmentationDoublesTheSamplesAndTrainsOnBothHalves)
   learner.set_forced_augmentation(2);
   const auto aug = learner.Update(batch, symmetry::Lambdas::Same(1, 1), rng);
   EXPECT_TRUE(aug.augmented);
-  EXPECT_EQ(aug.augment_quarter_turns, 2);
+  EXPECT_EQ(aug.augment_element, 2);
   EXPECT_EQ(aug.samples, 2 * 2 * 25 * 3);
   EXPECT_GT(aug.consistency_policy, 0.0);
   EXPECT_GT(aug.consistency_value, 0.0);
@@ -221,7 +221,7 @@ TEST(MappoLearnerTest, AnElementWithoutLambdaIsNeverUsed) {
   int plain = 0;
   for (int i = 0; i < 24; ++i) {
     const auto u = learner.Update(batch, lambdas, rng);
-    used.insert(u.augment_quarter_turns);
+    used.insert(u.augment_element);
     if (!u.augmented) {
       ++plain;
       EXPECT_EQ(u.consistency_policy, 0.0);  // Only the half turn is drawn without augmenting.

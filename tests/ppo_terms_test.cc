@@ -46,14 +46,15 @@ TEST(PpoTermsTest, ConsistencyIsZeroForAnEquivariantPolicyAndPositiveForARandomO
   Eigen::MatrixXf obs_e(16, spec.obs_dim);
   for (int r = 0; r < 16; ++r)
     for (int c = 0; c < spec.obs_dim; ++c) obs_e(r, c) = obs[r][c].item<float>();
-  for (int q = 1; q < 4; ++q) {
-    Eigen::MatrixXf g_obs_e = TransformObservations(spec, q, obs_e);
+  for (const symmetry::GroupElement& g : symmetry::NonIdentityElements(true, 1)) {
+    const std::string q = g.Label();
+    Eigen::MatrixXf g_obs_e = TransformObservations(spec, g, obs_e);
     const torch::Tensor g_obs = torch::from_blob(Eigen::Matrix<float, -1, -1, Eigen::RowMajor>(g_obs_e).data(),
                                                  {16, spec.obs_dim}).clone();
     // logits_j = dir_j · v(o): equivariant by construction (dir of no-op, +x, −x, +y, −y).
     const torch::Tensor dirs = torch::tensor({0.f, 0.f, 1.f, 0.f, -1.f, 0.f, 0.f, 1.f, 0.f, -1.f}).view({5, 2});
     auto equivariant = [&](const torch::Tensor& o) { return SumOfVectors(o).matmul(dirs.t()); };
-    const auto map = DiscreteActionMap(spec, q);
+    const auto map = DiscreteActionMap(spec, g);
     EXPECT_LT(CategoricalConsistency(equivariant(g_obs), equivariant(obs), map).item<float>(), 1e-6) << q;
     const torch::Tensor w = torch::randn({spec.obs_dim, 5});
     EXPECT_GT(CategoricalConsistency(g_obs.matmul(w), obs.matmul(w), map).item<float>(), 1e-3) << q;
@@ -84,7 +85,7 @@ TEST(PpoTermsTest, GradientsReachEveryParameterThroughTheConsistencyLoss) {
     const torch::Tensor s = torch::randn({4, spec.state_dim}), s_g = torch::randn({4, spec.state_dim});
     torch::Tensor s_pi;
     if (m.discrete_actions()) {
-      s_pi = CategoricalConsistency(actor(obs_g), actor(obs), DiscreteActionMap(spec, 1));
+      s_pi = CategoricalConsistency(actor(obs_g), actor(obs), DiscreteActionMap(spec, symmetry::GroupElement::Rotation(1, 1)));
     } else {
       // Shift the transformed means so the KL also depends on σ.
       s_pi = GaussianConsistency(actor(obs_g) + 0.1, actor(obs), actor->log_std());
@@ -123,20 +124,28 @@ TEST(AugmentTest, TransformedSamplesCarryPermutedActionsAndRotatedObservations) 
   obs(0, 0) = 1;    // Velocity +x.
   obs(0, 2) = 0.5;  // Position x.
   obs(1, 3) = -2;   // Position −y.
-  const Eigen::MatrixXf g = TransformObservations(spec, 1, obs);
+  const symmetry::GroupElement rot90 = symmetry::GroupElement::Rotation(1, 1);
+  const Eigen::MatrixXf g = TransformObservations(spec, rot90, obs);
   EXPECT_FLOAT_EQ(g(0, 1), 1);      // +x velocity -> +y.
   EXPECT_FLOAT_EQ(g(0, 3), 0.5);    // x position -> y.
   EXPECT_FLOAT_EQ(g(1, 2), 2);      // −y -> +x.
   Eigen::MatrixXf actions(5, 1);
   actions << 0, 1, 2, 3, 4;
-  const Eigen::MatrixXf ga = TransformActions(spec, 1, actions);
+  const Eigen::MatrixXf ga = TransformActions(spec, rot90, actions);
   EXPECT_EQ(ga(1, 0), 3);  // +x -> +y
   EXPECT_EQ(ga(2, 0), 4);  // −x -> −y
   EXPECT_EQ(ga(3, 0), 2);  // +y -> −x
   EXPECT_EQ(ga(4, 0), 1);  // −y -> +x
   const sim::TaskSpec fc = sim::MakeTask(proto::FORMATION_CHANGE)->spec();
   const Eigen::MatrixXf wheels = Eigen::MatrixXf::Random(3, 2);
-  EXPECT_EQ(TransformActions(fc, 1, wheels), wheels);  // Body-frame commands do not rotate.
+  EXPECT_EQ(TransformActions(fc, rot90, wheels), wheels);  // Body-frame commands do not rotate.
+  // A reflection: ±y swap, the wheels swap, a velocity's y flips.
+  const symmetry::GroupElement flip = symmetry::GroupElement::Reflection(0, 1);
+  const Eigen::MatrixXf fa = TransformActions(spec, flip, actions);
+  EXPECT_EQ(fa(3, 0), 4);
+  EXPECT_EQ(fa(1, 0), 1);
+  EXPECT_EQ(TransformActions(fc, flip, wheels).col(0), wheels.col(1));
+  EXPECT_FLOAT_EQ(TransformObservations(spec, flip, obs)(1, 3), 2);  // Position −y -> +y.
 }
 
 }  // namespace

@@ -19,9 +19,9 @@ QuantifyResult Estimate(proto::Task task, double level, int samples) {
 TEST(QuantifyTest, FormationChangeAtLevelZeroIsSymmetric) {
   const QuantifyResult r = Estimate(proto::FORMATION_CHANGE, 0.0, 60);
   EXPECT_GE(r.d.mean, 0.999);
-  for (const auto& rot : r.per_rotation) EXPECT_GE(rot.mean, 0.999);
+  for (const auto& rot : r.per_element) EXPECT_GE(rot.mean, 0.999);
   EXPECT_NEAR(r.epsilon, 0.0, 1e-6);
-  EXPECT_EQ(r.per_rotation[0].n, 60u);
+  EXPECT_EQ(r.per_element[0].n, 60u);
 }
 
 TEST(QuantifyTest, DegreeFallsWithTheLevelForEveryTask) {
@@ -83,8 +83,8 @@ TEST(QuantifyTest, TheDefaultDegreeSeesABiasedNoiseThatEq3Hardly) {
   EXPECT_LT(r.d.mean, 0.9);
   EXPECT_GT(r.d_eq3().mean, r.d.mean + 0.03);
   // A 180° turn reverses the bias: it breaks the world more than a quarter turn.
-  EXPECT_LT(r.per_rotation[1].mean, r.per_rotation[0].mean);
-  EXPECT_LT(r.per_rotation[1].mean, r.per_rotation[2].mean);
+  EXPECT_LT(r.per_element[1].mean, r.per_element[0].mean);
+  EXPECT_LT(r.per_element[1].mean, r.per_element[2].mean);
 }
 
 TEST(QuantifyTest, MeasureGivesTheDefinitionsDegreeAndEq3Beside) {

@@ -56,13 +56,14 @@ double EquivarianceError(proto::Task task, EnvOptions options, const GroupElemen
   return worst;
 }
 
-TEST(SimTest, LevelZeroIsExactlyEquivariantForEveryTaskAndRotation) {
+TEST(SimTest, LevelZeroIsExactlyEquivariantForEveryTaskAndElementOfD4) {
   for (proto::Task task : kTasks) {
     const int n = MakeTask(task)->spec().num_agents;
-    for (int q = 1; q < 4; ++q) {
-      const double err = EquivarianceError(task, EnvOptions{}, GroupElement::Rotation(q, n), 100, 11 + q);
-      EXPECT_LE(err, 1e-5) << Name(task) << " rotation " << 90 * q;
-      std::printf("%s, rotation %d°: largest deviation %.3g over 100 states\n", Name(task).c_str(), 90 * q, err);
+    uint64_t seed = 11;
+    for (const GroupElement& g : symmetry::NonIdentityElements(true, n)) {
+      const double err = EquivarianceError(task, EnvOptions{}, g, 100, ++seed);
+      EXPECT_LE(err, 1e-5) << Name(task) << " " << g.Label();
+      std::printf("%s, %s: largest deviation %.3g over 100 states\n", Name(task).c_str(), g.Label().c_str(), err);
     }
   }
 }
@@ -73,6 +74,7 @@ TEST(SimTest, LevelZeroIsEquivariantUnderRotationWithAgentPermutation) {
     std::vector<int> perm(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) perm[static_cast<size_t>(i)] = (i + 1) % n;  // A cycle of all agents.
     EXPECT_LE(EquivarianceError(task, EnvOptions{}, GroupElement(1, perm), 30, 5), 1e-5) << Name(task);
+    EXPECT_LE(EquivarianceError(task, EnvOptions{}, GroupElement(3, perm, true), 30, 6), 1e-5) << Name(task) << " flip";
   }
 }
 

@@ -14,7 +14,7 @@ namespace {
 Layout MixedLayout(int agents) {
   Layout l;
   l.agents = agents;
-  l.agent_block = {Slot::kVec2, Slot::kScalar, Slot::kVec2};
+  l.agent_block = {Slot::kVec2, Slot::kScalar, Slot::kVec2, Slot::kPseudoScalar};
   l.shared = {Slot::kScalar, Slot::kVec2};
   return l;
 }
@@ -31,7 +31,10 @@ std::vector<GroupElement> AllElements(int agents) {
   std::iota(p.begin(), p.end(), 0);
   std::vector<GroupElement> out;
   do {
-    for (int q = 0; q < 4; ++q) out.emplace_back(q, p);
+    for (int q = 0; q < 4; ++q) {
+      out.emplace_back(q, p);
+      out.emplace_back(q, p, true);  // The dihedral group's reflections.
+    }
   } while (std::next_permutation(p.begin(), p.end()));
   return out;
 }
@@ -96,11 +99,43 @@ TEST(GroupTest, DiscreteActionsPermuteAsMpeDirections) {
   a.num_actions = 5;
   a.quarter_turn_map = {0, 3, 4, 2, 1};
   const GroupElement r = GroupElement::Rotation(1, 1);
-  EXPECT_EQ(r.RotateDiscreteAction(a, 1), 3);  // +x -> +y
-  EXPECT_EQ(r.RotateDiscreteAction(a, 3), 2);  // +y -> −x
-  EXPECT_EQ(GroupElement::Rotation(2, 1).RotateDiscreteAction(a, 1), 2);  // +x -> −x
-  EXPECT_EQ(GroupElement::Rotation(3, 1).RotateDiscreteAction(a, 4), 2);  // −y -> −x
-  EXPECT_EQ(r.RotateDiscreteAction(a, 0), 0);
+  EXPECT_EQ(r.MapDiscreteAction(a, 1), 3);  // +x -> +y
+  EXPECT_EQ(r.MapDiscreteAction(a, 3), 2);  // +y -> −x
+  EXPECT_EQ(GroupElement::Rotation(2, 1).MapDiscreteAction(a, 1), 2);  // +x -> −x
+  EXPECT_EQ(GroupElement::Rotation(3, 1).MapDiscreteAction(a, 4), 2);  // −y -> −x
+  EXPECT_EQ(r.MapDiscreteAction(a, 0), 0);
+}
+
+TEST(GroupTest, ReflectionsActAsDeclared) {
+  Layout layout{0, {}, {Slot::kVec2, Slot::kPseudoScalar, Slot::kScalar}};
+  Eigen::VectorXd v(4);
+  v << 1, 2, 3, 4;
+  Eigen::VectorXd flipped(4), flip_rot90(4);
+  flipped << 1, -2, -3, 4;    // y → −y; a yaw rate reverses; a distance stays.
+  flip_rot90 << 2, 1, -3, 4;  // Then +90°: (1, −2) → (2, 1).
+  EXPECT_EQ(GroupElement::Reflection(0, 1).Apply(layout, v), flipped);
+  EXPECT_EQ(GroupElement::Reflection(1, 1).Apply(layout, v), flip_rot90);
+  // F·R = R³·F, and every reflection is its own inverse.
+  const GroupElement f = GroupElement::Reflection(0, 1), r = GroupElement::Rotation(1, 1);
+  EXPECT_EQ(f.Compose(r).Apply(layout, v), GroupElement::Reflection(3, 1).Apply(layout, v));
+  for (const GroupElement& g : NonIdentityElements(true, 1)) {
+    if (g.reflected()) {
+      EXPECT_TRUE(g.Compose(g).is_identity()) << g.Label();
+    }
+  }
+  EXPECT_EQ(NonIdentityElements(true, 2).size(), 7u);
+  EXPECT_EQ(NonIdentityElements(false, 2).size(), 3u);
+  EXPECT_EQ(NonIdentityElements(true, 2)[4].Label(), "flip_rot90");
+  // MPE directions (no-op, +x, −x, +y, −y) and differential-drive wheels.
+  ActionLayout mpe{ActionKind::kDiscreteDirections, 1, 1, 5, {0, 3, 4, 2, 1}, {0, 1, 2, 4, 3}};
+  EXPECT_EQ(f.MapDiscreteAction(mpe, 3), 4);                           // +y → −y
+  EXPECT_EQ(f.MapDiscreteAction(mpe, 1), 1);                           // +x stays
+  EXPECT_EQ(GroupElement::Reflection(1, 1).MapDiscreteAction(mpe, 1), 3);  // +x → +x → +y
+  ActionLayout wheels{ActionKind::kBodyFrame, 1, 2, 0, {}, {}};
+  Eigen::MatrixXf lr(1, 2);
+  lr << 0.25f, -0.5f;
+  EXPECT_EQ(f.ApplyActions(wheels, lr), (Eigen::MatrixXf(1, 2) << -0.5f, 0.25f).finished());
+  EXPECT_EQ(r.ApplyActions(wheels, lr), lr);
 }
 
 TEST(GroupTest, RejectsBadInput) {

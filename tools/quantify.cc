@@ -15,7 +15,8 @@ int Quantify(const Args& args) {
   Flags flags("pse quantify",
               "Estimates the symmetry degree D (paper Eq. 3) of a task at a noise level from\n"
               "paired transformed rollouts: states from random-policy episodes, each stepped\n"
-              "as (s, a) and as (g·s, g·a) for the three non-identity rotations g. D compares\n"
+              "as (s, a) and as (g·s, g·a) for every non-identity element g (the three\n"
+              "rotations; with --group d4 also the four reflections). D compares\n"
               "the state changes g·(s' − s) and s̄' − g·s with the twin replaying side A's\n"
               "noise draws carried through g (the default, what λ follows), or the next\n"
               "states with independent noise (Eq. 3 as the paper writes it, always printed\n"
@@ -25,7 +26,8 @@ int Quantify(const Args& args) {
   flags.String("config", "", "take task, level, wind, seed, horizon and D's definition from this config (flags given override it)")
       .String("task", "formation_change", "formation_change | navigation | predator_prey")
       .Double("level", 0.0, "symmetry-breaking intensity")
-      .Int("samples", 200, "states to evaluate (each against 3 rotations)")
+      .Int("samples", 200, "states to evaluate (each against every non-identity element)")
+      .String("group", "c4", "c4 (rotations) | d4 (rotations and reflections)")
       .Int("seed", 1, "random seed (states, actions, noise)")
       .Int("horizon", 1, "steps of each paired rollout (H)")
       .Double("wind", 0.0, "wind strength (0 = none)")
@@ -51,6 +53,13 @@ int Quantify(const Args& args) {
     options.env.terrain_seed = options.seed;
   }
   if (flags.WasSet("horizon") || flags.GetString("config").empty()) options.horizon = static_cast<int>(flags.GetInt("horizon"));
+  if (flags.WasSet("group") || flags.GetString("config").empty()) {
+    proto::SymmetryConfig::Group group;
+    if (!proto::SymmetryConfig::Group_Parse(EnumFlagName(flags.GetString("group")), &group)) {
+      throw Error("--group must be c4 or d4, not '" + flags.GetString("group") + "'");
+    }
+    options.dihedral = group == proto::SymmetryConfig::D4;
+  }
   if (flags.WasSet("noise-bias") || flags.GetString("config").empty()) options.env.noise_bias = flags.GetDouble("noise-bias");
   if (flags.WasSet("estimator") || flags.GetString("config").empty()) {
     if (!proto::SymmetryConfig::Estimator_Parse(EnumFlagName(flags.GetString("estimator")), &options.degree.quantity)) {
@@ -66,11 +75,12 @@ int Quantify(const Args& args) {
   if (options.samples < 1 || options.horizon < 1) throw Error("--samples and --horizon must be ≥ 1");
   const quantifier::QuantifyResult r = quantifier::Quantify(options);
   const std::string task = sim::TaskName(options.task);
-  std::printf("%s level %g: D = %.6f ± %.6f (%s) over %zu samples × 3 rotations (H = %d); D_eq3 = %.6f\n",
-              task.c_str(), options.env.level, r.d.mean, r.d.std, r.definition.Name().c_str(), r.per_rotation[0].n,
-              options.horizon, r.d_eq3().mean);
-  std::printf("  per rotation: 90° %.6f, 180° %.6f, 270° %.6f\n", r.per_rotation[0].mean, r.per_rotation[1].mean,
-              r.per_rotation[2].mean);
+  std::printf("%s level %g: D = %.6f ± %.6f (%s) over %zu samples × %zu elements (H = %d); D_eq3 = %.6f\n",
+              task.c_str(), options.env.level, r.d.mean, r.d.std, r.definition.Name().c_str(), r.per_element[0].n,
+              r.per_element.size(), options.horizon, r.d_eq3().mean);
+  std::printf("  per element:");
+  for (size_t k = 0; k < r.per_element.size(); ++k) std::printf(" %s %.6f", r.element_labels[k].c_str(), r.per_element[k].mean);
+  std::printf("\n");
   std::printf("  by definition: next_state/independent (Eq. 3) %.6f, next_state/shared %.6f, "
               "state_change/independent %.6f, state_change/shared %.6f\n",
               r.d_eq3().mean, r.by_definition[proto::SymmetryConfig::NEXT_STATE][proto::SymmetryConfig::SHARED].mean,

@@ -35,7 +35,7 @@ FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels) {
   s.obs_dim = s.obs_layout.size();
   // State per robot: position, velocity, heading, goal, yaw rate.
   s.state_layout.agents = robots;
-  s.state_layout.agent_block = symmetry::Concat({symmetry::Repeat(Slot::kVec2, 4), {Slot::kScalar}});
+  s.state_layout.agent_block = symmetry::Concat({symmetry::Repeat(Slot::kVec2, 4), {Slot::kPseudoScalar}});
   s.state_dim = s.state_layout.size();
   s.points_layout.agents = robots;  // Each robot's goal moves with it under permutations.
   s.points_layout.agent_block = {Slot::kVec2};
@@ -43,6 +43,9 @@ FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels) {
   s.action.agents = robots;
   s.action.dim = discrete_wheels ? 1 : 2;
   s.action.num_actions = discrete_wheels ? kWheelLevels * kWheelLevels : 0;
+  for (int a = 0; a < s.action.num_actions; ++a) {  // A reflection swaps the wheels: (l, r) → (r, l).
+    s.action.reflection_map.push_back((a % kWheelLevels) * kWheelLevels + a / kWheelLevels);
+  }
   s.episode_length = 200;
   s.world.planar = false;
   s.arena_half_size = kArenaHalf;
@@ -62,10 +65,11 @@ FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels) {
       starts_.emplace_back(half * c, half * sn);
     }
   }
-  // Four obstacles at quarter turns of one chiral point.
-  const Eigen::Vector2d p0(0.2, 0.08);
-  for (int q = 0; q < 4; ++q) {
-    obstacles_.push_back(q == 0 ? p0 : Eigen::Vector2d(-obstacles_.back().y(), obstacles_.back().x()));
+  // Eight obstacles: the quarter turns of one point beside the paths and of
+  // its mirror image, so that the flat world has the whole dihedral group.
+  for (const Eigen::Vector2d& p0 : {Eigen::Vector2d(0.2, 0.08), Eigen::Vector2d(0.2, -0.08)}) {
+    Eigen::Vector2d p = p0;
+    for (int q = 0; q < 4; ++q, p = Eigen::Vector2d(-p.y(), p.x())) obstacles_.push_back(p);
   }
 }
 

@@ -10,7 +10,8 @@ symmetry::ActionLayout MpeDiscreteActions(int agents) {
   a.agents = agents;
   a.dim = 1;
   a.num_actions = 5;
-  a.quarter_turn_map = {0, 3, 4, 2, 1};
+  a.quarter_turn_map = {0, 3, 4, 2, 1};  // No-op, +x, −x, +y, −y.
+  a.reflection_map = {0, 1, 2, 4, 3};    // y → −y swaps ±y.
   return a;
 }
 
