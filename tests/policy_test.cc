@@ -233,6 +233,29 @@ TEST(MappoLearnerTest, AnElementWithoutLambdaIsNeverUsed) {
   EXPECT_GT(plain, 0);
 }
 
+TEST(MappoLearnerTest, PseOverD4AugmentsWithReflectionsWhileSeKeepsRotations) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  config.set_variant(proto::PSE);
+  config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+  config.mutable_mappo()->set_ppo_epochs(1);
+  learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
+  learner::MappoLearner pse(config, collector.spec());
+  ASSERT_EQ(pse.elements().size(), 7u);
+  EXPECT_EQ(pse.elements()[3].Label(), "flip");
+  std::mt19937_64 rng(6);
+  learner::EpisodeStats stats;
+  const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(pse.Snapshot()), 10, rng, &stats);
+  pse.set_forced_augmentation(4);  // The reflection y → −y.
+  const auto u = pse.Update(batch, symmetry::Lambdas::Same(1, 1), rng);
+  EXPECT_EQ(u.augment_element, 4);
+  EXPECT_EQ(u.samples, 2 * 10 * 3);
+  EXPECT_GT(u.consistency_policy, 0.0);
+  config.set_variant(proto::SE);
+  EXPECT_EQ(learner::MappoLearner(config, collector.spec()).elements().size(), 3u);
+}
+
 TEST(MappoLearnerTest, NonFiniteBatchIsRejected) {
   proto::ExperimentConfig config;
   config.set_task(proto::NAVIGATION);

@@ -41,7 +41,7 @@ int Experiment(const Args& args) {
               "(final mean return per run) and, with gnuplot, OUT/curves.png (mean ± std over\n"
               "seeds, one panel per level) and OUT/final_vs_level.png (the paper's Fig. 7 form).");
   flags.String("config", "", "experiment config (required)")
-      .String("variants", "baseline,se,pse", "comma-separated variants")
+      .String("variants", "baseline,se,pse", "comma-separated variants: baseline, se, pse, pse-d4")
       .String("levels", "0,4,8", "comma-separated levels")
       .Int("seeds", 3, "seeds per cell (1..N)")
       .Int("steps", 0, "environment steps per run (0: the config's total_env_steps)")

@@ -10,12 +10,19 @@
 namespace pse::tools {
 namespace {
 
-proto::Variant ParseVariant(const std::string& name) {
+// baseline | se | pse, or pse-d4: pse over the dihedral group with λ per element.
+void ApplyVariant(const std::string& name, proto::ExperimentConfig* c) {
+  if (name == "pse-d4") {
+    c->set_variant(proto::PSE);
+    c->mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+    c->mutable_symmetry()->set_per_element_lambda(true);
+    return;
+  }
   proto::Variant v;
   if (!proto::Variant_Parse(EnumFlagName(name), &v) || v == proto::VARIANT_UNSPECIFIED) {
-    throw Error("unknown variant '" + name + "' (choose baseline, se or pse)");
+    throw Error("unknown variant '" + name + "' (choose baseline, se, pse or pse-d4)");
   }
-  return v;
+  c->set_variant(v);
 }
 
 }  // namespace
@@ -30,7 +37,7 @@ int Train(const Args& args) {
               "results as an uninterrupted run (same seed, same --threads). D for the pse\n"
               "variant is estimated in process from paired rollouts unless --d is given.");
   flags.String("config", "", "experiment config (required)")
-      .String("variant", "", "baseline | se | pse (overrides the config)")
+      .String("variant", "", "baseline | se | pse | pse-d4 (pse over D4 with λ per element) (overrides the config)")
       .Double("level", -1, "symmetry-breaking level (overrides the config)")
       .Int("steps", 0, "environment-step budget (overrides total_env_steps)")
       .Int("seed", -1, "seed (overrides the config)")
@@ -45,7 +52,7 @@ int Train(const Args& args) {
   learner::TrainOptions options;
   options.config = config::LoadConfig(flags.GetString("config"));
   proto::ExperimentConfig& c = options.config;
-  if (!flags.GetString("variant").empty()) c.set_variant(ParseVariant(flags.GetString("variant")));
+  if (!flags.GetString("variant").empty()) ApplyVariant(flags.GetString("variant"), &c);
   if (flags.WasSet("level")) {
     if (flags.GetDouble("level") < 0) throw Error("--level must be ≥ 0");
     c.set_level(flags.GetDouble("level"));
