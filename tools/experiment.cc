@@ -13,6 +13,7 @@
 #include "core/flags.h"
 #include "core/process.h"
 #include "tools/commands.h"
+#include "tools/grid_summary.h"
 #include "tools/plots.h"
 
 namespace pse::tools {
@@ -38,7 +39,9 @@ int Experiment(const Args& args) {
   Flags flags("pse experiment",
               "Runs `pse train` for every variant × level × seed (seeds 1..N), --jobs at a time\n"
               "as child processes, each into OUT/VARIANT-lLEVEL-sSEED/. Then writes OUT/summary.csv\n"
-              "(final mean return per run) and, with gnuplot, OUT/curves.png (mean ± std over\n"
+              "(final mean return per run), OUT/summary.json (per level and variant: final return\n"
+              "mean ± std, the difference to the baseline, steps to reach the baseline's final\n"
+              "return, area under the curve) and, with gnuplot, OUT/curves.png (mean ± std over\n"
               "seeds, one panel per level) and OUT/final_vs_level.png (the paper's Fig. 7 form).");
   flags.String("config", "", "experiment config (required)")
       .String("variants", "baseline,se,pse", "comma-separated variants: baseline, se, pse, pse-d4")
@@ -130,12 +133,13 @@ int Experiment(const Args& args) {
     runs.push_back(j.run);
   }
   summary.close();
+  std::ofstream(out + "/summary.json") << GridSummaryJson(runs, proto::Task_Name(config.task()));
   std::ostringstream title;
   title << proto::Task_Name(config.task()) << ", " << seeds << " seeds";
   if (PlotGrid(runs, out, title.str())) {
     std::printf("[experiment] plots: %s/curves.png, %s/final_vs_level.png\n", out.c_str(), out.c_str());
   }
-  std::printf("[experiment] summary: %s/summary.csv (%d failed)\n", out.c_str(), failures);
+  std::printf("[experiment] summary: %s/summary.csv and summary.json (%d failed)\n", out.c_str(), failures);
   return failures == 0 ? 0 : 1;
 }
 

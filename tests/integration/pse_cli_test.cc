@@ -193,5 +193,38 @@ TEST(PseCliTest, TrainWritesCsvAndCheckpointsAndResumes) {
   EXPECT_NE(bad.output.find("--config is required"), std::string::npos) << bad.output;
 }
 
+TEST(PseCliTest, ExperimentSummaryComparesEachVariantWithTheBaseline) {
+  // Fabricated curves (columns as train.csv: iteration, env_steps, episodes, mean_return):
+  // the baseline climbs to −150, "pse" reaches −150 at half the steps and ends at −140.
+  const std::string out = ::testing::TempDir() + "/grid_summary";
+  std::filesystem::remove_all(out);
+  auto write = [&](const std::string& run, const std::vector<std::pair<int, double>>& rows) {
+    std::filesystem::create_directories(out + "/" + run);
+    std::ofstream csv(out + "/" + run + "/train.csv");
+    csv << "iteration,env_steps,episodes,mean_return\n";
+    int it = 0;
+    for (const auto& [steps, ret] : rows) csv << ++it << ',' << steps << ",0," << ret << "\n";
+  };
+  for (const char* seed : {"1", "2"}) {
+    write(std::string("baseline-l0-s") + seed, {{100, -200}, {200, -180}, {300, -160}, {400, -150}});
+    write(std::string("pse-l0-s") + seed, {{100, -180}, {200, -150}, {300, -145}, {400, -140}});
+  }
+  const testing::CommandOutcome r =
+      RunPse({"experiment", "--config", testing::SourcePath("configs/navigation.pbtxt"), "--variants", "baseline,pse",
+              "--levels", "0", "--seeds", "2", "--out", out, "--replot"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out + "/summary.json");
+  std::stringstream json;
+  json << in.rdbuf();
+  const std::string s = json.str();
+  const size_t pse = s.find("\"variant\": \"pse\"");
+  ASSERT_NE(pse, std::string::npos) << s;
+  const std::string cell = s.substr(pse, s.find('}', pse) - pse);
+  for (const char* want : {"\"final_mean\": -140", "\"final_minus_baseline_mean\": 10", "\"steps_to_baseline_final\": 200",
+                           "\"steps_to_baseline_final_ratio\": 0.5", "\"auc\": -153.75"}) {
+    EXPECT_NE(cell.find(want), std::string::npos) << want << " in " << cell;
+  }
+}
+
 }  // namespace
 }  // namespace pse
