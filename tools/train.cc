@@ -10,19 +10,17 @@
 namespace pse::tools {
 namespace {
 
-// baseline | se | pse, or pse-d4: pse over the dihedral group with λ per element.
+// baseline | se | pse (the paper's: C4, one λ from the mean D) | pse-d4 (the
+// dihedral group, λ per element), whatever the config's symmetry settings.
 void ApplyVariant(const std::string& name, proto::ExperimentConfig* c) {
-  if (name == "pse-d4") {
-    c->set_variant(proto::PSE);
-    c->mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
-    c->mutable_symmetry()->set_per_element_lambda(true);
-    return;
-  }
-  proto::Variant v;
-  if (!proto::Variant_Parse(EnumFlagName(name), &v) || v == proto::VARIANT_UNSPECIFIED) {
+  const bool d4 = name == "pse-d4";
+  proto::Variant v = proto::PSE;
+  if (!d4 && (!proto::Variant_Parse(EnumFlagName(name), &v) || v == proto::VARIANT_UNSPECIFIED)) {
     throw Error("unknown variant '" + name + "' (choose baseline, se, pse or pse-d4)");
   }
   c->set_variant(v);
+  c->mutable_symmetry()->set_group(d4 ? proto::SymmetryConfig::D4 : proto::SymmetryConfig::C4);
+  c->mutable_symmetry()->set_per_element_lambda(d4);
 }
 
 }  // namespace
@@ -37,7 +35,7 @@ int Train(const Args& args) {
               "results as an uninterrupted run (same seed, same --threads). D for the pse\n"
               "variant is estimated in process from paired rollouts unless --d is given.");
   flags.String("config", "", "experiment config (required)")
-      .String("variant", "", "baseline | se | pse | pse-d4 (pse over D4 with λ per element) (overrides the config)")
+      .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element); overrides the config's variant, group and per-element λ")
       .Double("level", -1, "symmetry-breaking level (overrides the config)")
       .Int("steps", 0, "environment-step budget (overrides total_env_steps)")
       .Int("seed", -1, "seed (overrides the config)")
