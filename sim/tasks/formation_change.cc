@@ -67,7 +67,7 @@ FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels) {
   }
   // Eight obstacles: the quarter turns of one point beside the paths and of
   // its mirror image, so that the flat world has the whole dihedral group.
-  for (const Eigen::Vector2d& p0 : {Eigen::Vector2d(0.2, 0.08), Eigen::Vector2d(0.2, -0.08)}) {
+  for (const Eigen::Vector2d& p0 : {Eigen::Vector2d(0.27, 0.1), Eigen::Vector2d(0.27, -0.1)}) {
     Eigen::Vector2d p = p0;
     for (int q = 0; q < 4; ++q, p = Eigen::Vector2d(-p.y(), p.x())) obstacles_.push_back(p);
   }
