@@ -215,8 +215,6 @@ std::string GroupElement::ToString() const {
   return out.str();
 }
 
-std::vector<GroupElement> NonIdentityRotations(int agents) { return NonIdentityElements(false, agents); }
-
 std::vector<GroupElement> NonIdentityElements(bool dihedral, int agents) {
   std::vector<GroupElement> out;
   for (int q = 1; q < 4; ++q) out.push_back(GroupElement::Rotation(q, agents));

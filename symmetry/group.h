@@ -67,9 +67,6 @@ class GroupElement {
   bool reflected_ = false;
 };
 
-// The three non-identity rotations (90°, 180°, 270°) with identity permutation.
-std::vector<GroupElement> NonIdentityRotations(int agents);
-
 // The non-identity spatial elements of C4 (the three rotations) or D4 (then
 // the four reflections F, R·F, R²·F, R³·F), identity permutation. Learners
 // and the quantifier index per-element D and λ in this order.
