@@ -16,6 +16,15 @@
 namespace pse {
 namespace {
 
+// A navigation MAPPO config with `epochs` PPO epochs (0: the default).
+proto::ExperimentConfig NavigationMappo(uint32_t epochs) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  if (epochs > 0) config.mutable_mappo()->set_ppo_epochs(epochs);
+  return config;
+}
+
 proto::ModelSpec Spec(bool discrete, bool feature_norm) {
   return nn::MlpSpec(14, 18, discrete ? 5 : 2, discrete, {64, 32}, feature_norm);
 }
@@ -151,10 +160,7 @@ TEST(TorchScriptExportTest, MalformedSnapshotIsAClearError) {
 }
 
 TEST(MappoLearnerTest, CheckpointRoundTripContinuesIdentically) {
-  proto::ExperimentConfig config;
-  config.set_task(proto::NAVIGATION);
-  config.set_algorithm(proto::MAPPO);
-  config.mutable_mappo()->set_ppo_epochs(2);
+  proto::ExperimentConfig config = NavigationMappo(2);
   config.mutable_mappo()->add_hidden_sizes(16);
   config.mutable_mappo()->set_use_reward_norm(true);  // Its state must round-trip too.
   learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
@@ -181,10 +187,7 @@ TEST(MappoLearnerTest, CheckpointRoundTripContinuesIdentically) {
 }
 
 TEST(MappoLearnerTest, ForcedAugmentationDoublesTheSamplesAndTrainsOnBothHalves) {
-  proto::ExperimentConfig config;
-  config.set_task(proto::NAVIGATION);
-  config.set_algorithm(proto::MAPPO);
-  config.mutable_mappo()->set_ppo_epochs(1);
+  proto::ExperimentConfig config = NavigationMappo(1);
   learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
   learner::MappoLearner learner(config, collector.spec());
   std::mt19937_64 rng(1);
@@ -204,10 +207,7 @@ TEST(MappoLearnerTest, ForcedAugmentationDoublesTheSamplesAndTrainsOnBothHalves)
 }
 
 TEST(MappoLearnerTest, AnElementWithoutLambdaIsNeverUsed) {
-  proto::ExperimentConfig config;
-  config.set_task(proto::NAVIGATION);
-  config.set_algorithm(proto::MAPPO);
-  config.mutable_mappo()->set_ppo_epochs(1);
+  proto::ExperimentConfig config = NavigationMappo(1);
   config.mutable_mappo()->add_hidden_sizes(16);
   learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
   learner::MappoLearner learner(config, collector.spec());
@@ -234,12 +234,9 @@ TEST(MappoLearnerTest, AnElementWithoutLambdaIsNeverUsed) {
 }
 
 TEST(MappoLearnerTest, PseOverD4AugmentsWithReflectionsWhileSeKeepsRotations) {
-  proto::ExperimentConfig config;
-  config.set_task(proto::NAVIGATION);
-  config.set_algorithm(proto::MAPPO);
+  proto::ExperimentConfig config = NavigationMappo(1);
   config.set_variant(proto::PSE);
   config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
-  config.mutable_mappo()->set_ppo_epochs(1);
   learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
   learner::MappoLearner pse(config, collector.spec());
   ASSERT_EQ(pse.elements().size(), 7u);
@@ -257,9 +254,7 @@ TEST(MappoLearnerTest, PseOverD4AugmentsWithReflectionsWhileSeKeepsRotations) {
 }
 
 TEST(MappoLearnerTest, NonFiniteBatchIsRejected) {
-  proto::ExperimentConfig config;
-  config.set_task(proto::NAVIGATION);
-  config.set_algorithm(proto::MAPPO);
+  proto::ExperimentConfig config = NavigationMappo(0);
   learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
   learner::MappoLearner learner(config, collector.spec());
   std::mt19937_64 rng(1);

@@ -1,7 +1,6 @@
 #include "tools/plots.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -9,23 +8,10 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "symmetry/degree.h"
 
 namespace pse::tools {
 namespace {
-
-struct MeanStd {
-  double mean = 0, std = 0;
-};
-
-MeanStd Stats(const std::vector<double>& v) {
-  MeanStd s;
-  if (v.empty()) return s;
-  for (double x : v) s.mean += x;
-  s.mean /= v.size();
-  for (double x : v) s.std += (x - s.mean) * (x - s.mean);
-  s.std = std::sqrt(s.std / v.size());
-  return s;
-}
 
 std::string Tag(const std::string& variant, double level) {
   std::ostringstream t;
@@ -78,12 +64,12 @@ bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out, const st
       for (size_t i = 0; i < rows; ++i) {
         std::vector<double> ys;
         for (const auto* r : cell) ys.push_back(r->curve[i].second);
-        const MeanStd s = Stats(ys);
+        const symmetry::MeanStd s = symmetry::Summarize(ys);
         dat << cell.front()->curve[i].first << ' ' << s.mean << ' ' << s.std << '\n';
       }
       std::vector<double> last;
       for (const auto* r : cell) last.push_back(r->curve[rows - 1].second);
-      const MeanStd s = Stats(last);
+      const symmetry::MeanStd s = symmetry::Summarize(last);
       finals << v << ' ' << l << ' ' << s.mean << ' ' << s.std << '\n';
     }
   }
