@@ -101,7 +101,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
   const double d = symmetry.D();
   const std::vector<double> d_per_element = symmetry.DPerElement();
-  if (!options.quiet) {
+  {  // Even when quiet: which D and λ a run used belongs in its log.
     std::printf("[train] %s level %g, %s, seed %llu: %u envs × %u steps per iteration, budget %llu env steps; %s (%.4f)\n",
                 sim::TaskName(config.task()).c_str(), config.level(), proto::Variant_Name(config.variant()).c_str(),
                 static_cast<unsigned long long>(config.seed()), config.env().num_envs(), mappo.rollout_steps(),
@@ -113,6 +113,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
       }
       std::printf("%s\n", schedule.per_element ? " (λ per element)" : "");
     }
+    std::fflush(stdout);
   }
 
   const auto start = Clock::now();

@@ -19,7 +19,7 @@ struct TrainOptions {
   bool resume = false;
   double progress_period_s = 2.0;   // Seconds between progress lines (0: every iteration).
   int threads = 1;                  // LibTorch threads for updates.
-  bool quiet = false;               // No progress lines (the summary is still returned).
+  bool quiet = false;               // No progress lines (the run's header and summary stay).
 };
 
 struct TrainSummary {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "learner/policy_eval.h"
 #include "sim/make_env.h"
 #include "sim/transform_state.h"
 
@@ -118,14 +119,25 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
   std::array<std::array<std::vector<double>, 2>, 2> by_definition;
   std::vector<std::vector<double>> per_element(elements.size());
   const int last_start = std::max(0, roller.episode_length() - options.horizon - 1);
+  if (options.policy != nullptr) learner::CheckPolicyFitsTask(options.policy->spec(), spec);
+  Eigen::MatrixXf obs;
+  const auto act = [&](const sim::Env& env) -> Eigen::MatrixXf {
+    if (options.policy == nullptr) return env.RandomActions(rng);
+    env.Observe(&obs);
+    return options.policy->Act(obs, rng).actions;
+  };
   for (int s = 0; s < options.samples; ++s) {
-    // A reachable state: a random-policy prefix of a fresh episode.
+    // A reachable state: a prefix of a fresh episode, then the H actions the
+    // same behaviour takes from there (side A replays them from the state).
     roller.Reset(options.seed * 100003u + static_cast<uint64_t>(s));
     const int prefix = std::uniform_int_distribution<int>(0, last_start)(rng);
-    for (int t = 0; t < prefix; ++t) roller.Step(roller.RandomActions(rng));
+    for (int t = 0; t < prefix; ++t) roller.Step(act(roller));
     const proto::SimStateData state = roller.Save();
     std::vector<Eigen::MatrixXf> actions;
-    for (int h = 0; h < options.horizon; ++h) actions.push_back(roller.RandomActions(rng));
+    for (int h = 0; h < options.horizon; ++h) {
+      actions.push_back(act(roller));
+      if (options.policy != nullptr) roller.Step(actions.back());
+    }
 
     for (size_t r = 0; r < elements.size(); ++r) {
       const uint64_t seed_a = rng(), seed_b = rng();

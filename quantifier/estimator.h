@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "nn/eigen_policy.h"
 #include "proto/config.pb.h"
 #include "proto/sim_state.pb.h"
 #include "sim/env.h"
@@ -91,13 +92,17 @@ double TransitionMmd(PairedRollout& pair, const proto::SimStateData& state, cons
 struct QuantifyOptions {
   proto::Task task = proto::NAVIGATION;
   sim::EnvOptions env;
-  int samples = 200;     // States drawn from random-policy rollouts.
+  int samples = 200;     // States drawn from rollouts of `policy` (random actions if null).
   int horizon = 1;       // H: steps of each paired rollout (H = 1 is Eq. 3 literally).
   DegreeDefinition degree;  // What D compares; every definition is reported too.
   bool dihedral = false;    // Also the four reflections (symmetry.group D4).
   uint64_t seed = 1;
   int mmd_draws = 4;     // Next-state draws per side for δ (0 skips δ).
   double gamma = 0.99;   // For the Proposition-1 bound.
+  // Draw the states and the H actions from this policy's own (sampled)
+  // rollouts instead of uniformly random ones: D where a trained policy goes.
+  // Not owned; must fit the task.
+  const nn::EigenPolicy* policy = nullptr;
 };
 
 // Task, environment, horizon, seed, degree definition and γ of a config.
@@ -119,7 +124,7 @@ struct QuantifyResult {
   std::string Json(const std::string& task, double level) const;
 };
 
-// Draws `samples` states from random-policy episodes and evaluates every
+// Draws `samples` states from random-policy (or `policy`) episodes and evaluates every
 // non-identity element (rotations, and reflections if dihedral) on each.
 QuantifyResult Quantify(const QuantifyOptions& options);
 

@@ -1,8 +1,11 @@
 // The symmetry-degree estimator over paired transformed rollouts.
 #include <gtest/gtest.h>
 
+#include "core/error.h"
+
 #include "quantifier/estimator.h"
 #include "sim/make_env.h"
+#include "tests/util/messages.h"
 
 namespace pse::quantifier {
 namespace {
@@ -14,6 +17,42 @@ QuantifyResult Estimate(proto::Task task, double level, int samples) {
   o.samples = samples;
   o.seed = 3;
   return Quantify(o);
+}
+
+// A policy that always takes discrete action `action` (MPE: 0 stays, 1 pushes +x, …).
+nn::EigenPolicy AlwaysAction(int obs_dim, int action) {
+  proto::WeightsSnapshot w = testing::ConstantPolicyWeights(1, obs_dim);
+  for (auto& t : *w.mutable_tensors()) {
+    if (t.name() == "actor.head.bias") t.set_data(action, 50.f);
+  }
+  return nn::EigenPolicy::FromSnapshot(w);
+}
+
+TEST(QuantifyTest, APolicysOwnStatesAndActionsAreUsed) {
+  const int obs_dim = sim::MakeEnv(proto::NAVIGATION, {})->spec().obs_dim;
+  const nn::EigenPolicy stay = AlwaysAction(obs_dim, 0);
+  QuantifyOptions o;
+  o.task = proto::NAVIGATION;
+  o.samples = 30;
+  o.dihedral = true;
+  o.policy = &stay;
+  for (const auto& g : Quantify(o).per_element) EXPECT_DOUBLE_EQ(g.mean, 1.0);  // Level 0: any policy.
+  // At level 4 robots that stay still move by the +x-biased noise alone, which no
+  // rotation maps onto itself: D falls well below the random-action estimate.
+  o.env.level = 4;
+  const double staying = Quantify(o).d.mean;
+  o.policy = nullptr;
+  const double random = Quantify(o).d.mean;
+  EXPECT_LT(staying, random - 0.1) << "staying " << staying << ", random " << random;
+  // A policy for another task is refused by name.
+  const nn::EigenPolicy wrong = AlwaysAction(obs_dim + 1, 0);
+  o.policy = &wrong;
+  try {
+    Quantify(o);
+    ADD_FAILURE() << "a policy of the wrong observation size was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("observations of size"), std::string::npos) << e.what();
+  }
 }
 
 TEST(QuantifyTest, FormationChangeAtLevelZeroIsSymmetric) {

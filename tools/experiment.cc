@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/flags.h"
 #include "core/process.h"
+#include "learner/checkpoint_files.h"
 #include "tools/commands.h"
 #include "tools/grid_summary.h"
 #include "tools/plots.h"
@@ -42,7 +43,11 @@ int Experiment(const Args& args) {
               "(final mean return per run), OUT/summary.json (per level and variant: final return\n"
               "mean ± std, the difference to the baseline, steps to reach the baseline's final\n"
               "return, area under the curve) and, with gnuplot, OUT/curves.png (mean ± std over\n"
-              "seeds, one panel per level) and OUT/final_vs_level.png (the paper's Fig. 7 form).");
+              "seeds, one panel per level) and OUT/final_vs_level.png (the paper's Fig. 7 form).\n"
+              "A run whose train.csv already reaches the step budget is reused, and one with a\n"
+              "checkpoint resumes from it: an interrupted grid continues, and adding seeds or\n"
+              "levels to a finished one trains only the new runs. \"Final\" is the mean return\n"
+              "over a run's last 10 % of iterations.");
   flags.String("config", "", "experiment config (required)")
       .String("variants", "baseline,se,pse", "comma-separated variants: baseline, se, pse, pse-d4")
       .String("levels", "0,4,8", "comma-separated levels")
@@ -62,6 +67,8 @@ int Experiment(const Args& args) {
   const std::string out = flags.GetString("out");
   std::filesystem::create_directories(out);
 
+  const uint64_t budget = flags.GetInt("steps") > 0 ? static_cast<uint64_t>(flags.GetInt("steps"))
+                                                   : config.total_env_steps();
   std::deque<Job> pending;
   for (const auto& v : variants)
     for (const auto& l : levels)
@@ -81,21 +88,33 @@ int Experiment(const Args& args) {
   std::vector<Job> finished;
   const std::string self = SelfExecutable();
   int failures = 0;
-  if (flags.GetBool("replot")) {
-    for (Job& j : pending) {
-      if (!std::filesystem::exists(j.dir + "/train.csv")) continue;
-      j.run.curve = ReadCurve(j.dir + "/train.csv");
-      finished.push_back(j);
+  const bool replot = flags.GetBool("replot");
+  for (auto it = pending.begin(); it != pending.end();) {
+    const bool has_curve = std::filesystem::exists(it->dir + "/train.csv");
+    if (has_curve) it->run.curve = ReadCurve(it->dir + "/train.csv");
+    if (has_curve && (replot || (!it->run.curve.empty() && it->run.curve.back().first >= budget))) {
+      finished.push_back(*it);
+      it = pending.erase(it);
+    } else {
+      ++it;
     }
-    pending.clear();
+  }
+  if (replot) pending.clear();
+  if (!finished.empty() && !replot) {
+    std::printf("[experiment] %zu runs already finished in %s: reused\n", finished.size(), out.c_str());
+    std::fflush(stdout);
   }
   while (!pending.empty() || !running.empty()) {
     while (!pending.empty() && static_cast<int>(running.size()) < jobs) {
       Job j = pending.front();
       pending.pop_front();
+      // An interrupted run continues from its newest checkpoint.
+      const bool resume = !learner::NewestCheckpoint(j.dir + "/checkpoints").empty();
       std::vector<std::string> argv = {self, "train", "--config", config_path, "--variant", j.run.variant, "--level",
-                                       std::to_string(j.run.level), "--seed", std::to_string(j.run.seed), "--out",
-                                       j.dir, "--quiet", "--threads", std::to_string(flags.GetInt("threads"))};
+                                       std::to_string(j.run.level), "--seed", std::to_string(j.run.seed),
+                                       resume ? "--resume" : "--out", j.dir, "--quiet", "--threads",
+                                       std::to_string(flags.GetInt("threads"))};
+      if (resume) std::printf("[experiment] resuming %s from its newest checkpoint\n", j.dir.c_str());
       if (flags.GetInt("steps") > 0) argv.insert(argv.end(), {"--steps", std::to_string(flags.GetInt("steps"))});
       std::filesystem::create_directories(j.dir);
       SpawnOptions spawn;
@@ -119,7 +138,7 @@ int Experiment(const Args& args) {
       j.run.curve = ReadCurve(j.dir + "/train.csv");
       finished.push_back(j);
       std::printf("[experiment] %zu/%zu %s level %g seed %d: final return %.2f\n", finished.size(), total,
-                  j.run.variant.c_str(), j.run.level, j.run.seed, j.run.curve.empty() ? 0.0 : j.run.curve.back().second);
+                  j.run.variant.c_str(), j.run.level, j.run.seed, FinalReturn(j.run.curve));
       std::fflush(stdout);
     }
   }
@@ -129,7 +148,7 @@ int Experiment(const Args& args) {
   for (const auto& j : finished) {
     summary << j.run.variant << ',' << j.run.level << ',' << j.run.seed << ','
             << (j.run.curve.empty() ? 0 : j.run.curve.back().first) << ','
-            << (j.run.curve.empty() ? 0 : j.run.curve.back().second) << '\n';
+            << FinalReturn(j.run.curve) << '\n';
     runs.push_back(j.run);
   }
   summary.close();

@@ -1,5 +1,7 @@
 #include "tools/grid_summary.h"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -9,30 +11,32 @@
 namespace pse::tools {
 namespace {
 
-double Final(const Curve& c) { return c.empty() ? 0.0 : c.back().second; }
+// Each curve point is the mean of the last 100 episodes, about one
+// iteration's worth with 128 environments: a single point swings by ±10 on
+// predator-prey. The final return and the crossing below are read from means
+// over a window of the run's last (trailing) 10 % of points instead.
+size_t Window(const Curve& c) { return std::max<size_t>(1, (c.size() + 9) / 10); }
 
-double Auc(const Curve& c) {
+double MeanOf(const Curve& c, size_t begin, size_t end) {
   double sum = 0;
-  for (const auto& [steps, ret] : c) sum += ret;
-  return c.empty() ? 0.0 : sum / static_cast<double>(c.size());
+  for (size_t i = begin; i < end; ++i) sum += c[i].second;
+  return end > begin ? sum / static_cast<double>(end - begin) : 0.0;
 }
 
-std::optional<double> StepsToReach(const Curve& c, double target) {
-  for (const auto& [steps, ret] : c) {
-    if (ret >= target) return steps;
-  }
-  return std::nullopt;
-}
+double Auc(const Curve& c) { return MeanOf(c, 0, c.size()); }
 
-// Mean steps over seeds, or none if a seed never reaches the target.
-std::optional<double> MeanSteps(const std::vector<const GridRun*>& runs, double target) {
-  double sum = 0;
-  for (const GridRun* r : runs) {
-    const auto s = StepsToReach(r->curve, target);
-    if (!s) return std::nullopt;
-    sum += *s;
+// The cell's curve averaged over seeds, point by point (up to the shortest).
+Curve MeanCurve(const std::vector<const GridRun*>& runs) {
+  Curve mean;
+  if (runs.empty()) return mean;
+  size_t points = runs.front()->curve.size();
+  for (const GridRun* r : runs) points = std::min(points, r->curve.size());
+  for (size_t i = 0; i < points; ++i) {
+    double sum = 0;
+    for (const GridRun* r : runs) sum += r->curve[i].second;
+    mean.emplace_back(runs.front()->curve[i].first, sum / static_cast<double>(runs.size()));
   }
-  return runs.empty() ? std::nullopt : std::optional<double>(sum / static_cast<double>(runs.size()));
+  return mean;
 }
 
 std::string Number(std::optional<double> v) {
@@ -45,6 +49,16 @@ std::string Number(std::optional<double> v) {
 
 }  // namespace
 
+double FinalReturn(const Curve& c) { return MeanOf(c, c.size() - std::min(c.size(), Window(c)), c.size()); }
+
+std::optional<double> StepsToReach(const Curve& c, double target) {
+  const size_t w = Window(c);
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (MeanOf(c, i + 1 - std::min(i + 1, w), i + 1) >= target) return c[i].first;
+  }
+  return std::nullopt;
+}
+
 std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string& task, const std::string& baseline) {
   std::map<std::pair<double, std::string>, std::vector<const GridRun*>> cells;
   for (const GridRun& r : runs) cells[{r.level, r.variant}].push_back(&r);
@@ -55,7 +69,7 @@ std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string&
     const auto& [level, variant] = key;
     std::vector<double> finals, aucs;
     for (const GridRun* r : cell) {
-      finals.push_back(Final(r->curve));
+      finals.push_back(FinalReturn(r->curve));
       aucs.push_back(Auc(r->curve));
     }
     const symmetry::MeanStd final_stats = symmetry::Summarize(finals);
@@ -65,12 +79,12 @@ std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string&
       std::map<int, double> base_final;
       std::vector<double> base_finals;
       for (const GridRun* r : base->second) {
-        base_final[r->seed] = Final(r->curve);
-        base_finals.push_back(Final(r->curve));
+        base_final[r->seed] = FinalReturn(r->curve);
+        base_finals.push_back(FinalReturn(r->curve));
       }
       std::vector<double> diffs;
       for (const GridRun* r : cell) {
-        if (base_final.count(r->seed)) diffs.push_back(Final(r->curve) - base_final[r->seed]);
+        if (base_final.count(r->seed)) diffs.push_back(FinalReturn(r->curve) - base_final[r->seed]);
       }
       if (!diffs.empty()) {
         const symmetry::MeanStd d = symmetry::Summarize(diffs);
@@ -78,8 +92,11 @@ std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string&
         diff_std = d.std;
       }
       const double target = symmetry::Summarize(base_finals).mean;
-      steps = MeanSteps(cell, target);
-      const auto base_steps = MeanSteps(base->second, target);
+      // Read on the seed-mean curves, so the baseline reaches its own final
+      // return by its last point at the latest (up to rounding, hence the slack).
+      const double slack = 1e-9 * std::max(1.0, std::abs(target));
+      steps = StepsToReach(MeanCurve(cell), target - slack);
+      const auto base_steps = StepsToReach(MeanCurve(base->second), target - slack);
       if (steps && base_steps && *base_steps > 0) ratio = *steps / *base_steps;
     }
     out << sep << "{\"variant\": \"" << variant << "\", \"level\": " << level << ", \"seeds\": " << cell.size()

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "symmetry/degree.h"
+#include "tools/grid_summary.h"
 
 namespace pse::tools {
 namespace {
@@ -68,7 +69,7 @@ bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out, const st
         dat << cell.front()->curve[i].first << ' ' << s.mean << ' ' << s.std << '\n';
       }
       std::vector<double> last;
-      for (const auto* r : cell) last.push_back(r->curve[rows - 1].second);
+      for (const auto* r : cell) last.push_back(FinalReturn(r->curve));
       const symmetry::MeanStd s = symmetry::Summarize(last);
       finals << v << ' ' << l << ' ' << s.mean << ' ' << s.std << '\n';
     }

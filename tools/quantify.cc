@@ -1,13 +1,16 @@
 // pse quantify: the symmetry degree D of a task at a level (paper Eq. 3).
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "core/config/config.h"
 #include "core/error.h"
 #include "core/flags.h"
 #include "quantifier/estimator.h"
+#include "nn/eigen_policy.h"
 #include "sim/make_env.h"
 #include "tools/commands.h"
+#include "tools/weights_file.h"
 
 namespace pse::tools {
 
@@ -22,7 +25,8 @@ int Quantify(const Args& args) {
               "states with independent noise (Eq. 3 as the paper writes it, always printed\n"
               "as D_eq3). Prints D's mean, spread and value per rotation, every definition,\n"
               "the reward asymmetry ε, the transition asymmetry δ (Gaussian-kernel MMD) and\n"
-              "the Proposition-1 bound.");
+              "the Proposition-1 bound. --policy takes the states and actions from a trained\n"
+              "policy's own (sampled) episodes instead: D where that policy goes.");
   flags.String("config", "", "take task, level, wind, seed, horizon and D's definition from this config (flags given override it)")
       .String("task", "formation_change", "formation_change | navigation | predator_prey")
       .Double("level", 0.0, "symmetry-breaking intensity")
@@ -34,6 +38,7 @@ int Quantify(const Args& args) {
       .Double("noise-bias", 1.0, "force-noise mean as a multiple of the level (0 = zero-mean noise)")
       .String("estimator", "state_change", "what D compares: state_change | next_state (Eq. 3 as written)")
       .String("twin-noise", "shared", "the twin's noise: shared (side A's draws carried through g) | independent")
+      .String("policy", "", "weights file or checkpoint whose sampled actions make the states and actions (default: random)")
       .Bool("json", "end with one JSON line");
   if (!flags.Parse(args)) return 0;
   quantifier::QuantifyOptions options;
@@ -73,6 +78,11 @@ int Quantify(const Args& args) {
   }
   if (options.env.level < 0) throw Error("--level must be ≥ 0");
   if (options.samples < 1 || options.horizon < 1) throw Error("--samples and --horizon must be ≥ 1");
+  std::optional<nn::EigenPolicy> policy;
+  if (!flags.GetString("policy").empty()) {
+    policy = nn::EigenPolicy::FromSnapshot(ReadWeightsFile(flags.GetString("policy")));
+    options.policy = &*policy;
+  }
   const quantifier::QuantifyResult r = quantifier::Quantify(options);
   const std::string task = sim::TaskName(options.task);
   std::printf("%s level %g: D = %.6f ± %.6f (%s) over %zu samples × %zu elements (H = %d); D_eq3 = %.6f\n",

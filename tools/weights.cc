@@ -18,6 +18,7 @@
 #include "nn/torchscript_export.h"
 #include "sim/make_env.h"
 #include "tools/commands.h"
+#include "tools/weights_file.h"
 
 namespace pse::tools {
 namespace {
@@ -27,16 +28,6 @@ using Clock = std::chrono::steady_clock;
 // The config named by --config, or every default (a robot has no config file).
 proto::ExperimentConfig ConfigOrDefaults(const std::string& path) {
   return path.empty() ? proto::ExperimentConfig() : config::LoadConfig(path);
-}
-
-proto::WeightsSnapshot ReadWeightsFile(const std::string& path) {
-  const std::optional<std::string> bytes = ReadWholeFile(path);
-  if (!bytes) throw Error("cannot read weights file '" + path + "' (pse pull-weights writes one)");
-  proto::WeightsSnapshot snapshot;
-  if (snapshot.ParseFromString(*bytes) && snapshot.tensors_size() > 0) return snapshot;
-  proto::Checkpoint checkpoint;  // A trainer's or learner's checkpoint holds one too.
-  if (checkpoint.ParseFromString(*bytes) && checkpoint.weights().tensors_size() > 0) return checkpoint.weights();
-  throw Error("'" + path + "' is neither a weights snapshot (pse pull-weights writes one) nor a checkpoint");
 }
 
 }  // namespace
