@@ -1,11 +1,15 @@
 #include "learner/augment.h"
 
+#include <string>
+#include <utility>
+
+#include "core/error.h"
+
 namespace pse::learner {
 namespace {
 
-Eigen::MatrixXf TransformRows(const symmetry::Layout& row_layout, const symmetry::GroupElement& spatial,
+Eigen::MatrixXf TransformRows(const symmetry::Layout& row_layout, const symmetry::GroupElement& g,
                               const Eigen::MatrixXf& rows) {
-  const symmetry::GroupElement g = spatial.SpatialPart(row_layout.agents);
   Eigen::MatrixXf out(rows.rows(), rows.cols());
   for (Eigen::Index r = 0; r < rows.rows(); ++r) {
     out.row(r) = g.Apply(row_layout, Eigen::VectorXf(rows.row(r).transpose())).transpose();
@@ -13,16 +17,34 @@ Eigen::MatrixXf TransformRows(const symmetry::Layout& row_layout, const symmetry
   return out;
 }
 
+// g's spatial part with the relabelling that keeps agents with fixed roles on
+// their own blocks: σ(i) is the agent whose anchor is g's image of agent i's.
+symmetry::GroupElement Relabelled(const sim::TaskSpec& spec, const symmetry::GroupElement& g) {
+  const int n = spec.state_layout.agents;
+  if (spec.agent_anchors.empty()) return g.SpatialPart(n);
+  std::vector<int> sigma(static_cast<size_t>(n), -1);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d image = g.Transform2(spec.agent_anchors.at(static_cast<size_t>(i)));
+    for (int j = 0; j < n; ++j) {
+      if ((spec.agent_anchors[static_cast<size_t>(j)] - image).norm() < 1e-9) sigma[static_cast<size_t>(i)] = j;
+    }
+    if (sigma[static_cast<size_t>(i)] < 0) {
+      throw Error(spec.name + ": agent " + std::to_string(i) + "'s anchor has no image under " + g.Label());
+    }
+  }
+  return symmetry::GroupElement(g.quarter_turns(), std::move(sigma), g.reflected());
+}
+
 }  // namespace
 
 Eigen::MatrixXf TransformObservations(const sim::TaskSpec& spec, const symmetry::GroupElement& g,
                                       const Eigen::MatrixXf& obs) {
-  return TransformRows(spec.obs_layout, g, obs);
+  return TransformRows(spec.obs_layout, g.SpatialPart(spec.obs_layout.agents), obs);
 }
 
 Eigen::MatrixXf TransformStates(const sim::TaskSpec& spec, const symmetry::GroupElement& g,
                                 const Eigen::MatrixXf& states) {
-  return TransformRows(spec.state_layout, g, states);
+  return TransformRows(spec.state_layout, Relabelled(spec, g), states);
 }
 
 Eigen::MatrixXf TransformActions(const sim::TaskSpec& spec, const symmetry::GroupElement& spatial,

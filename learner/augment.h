@@ -14,9 +14,14 @@
 namespace pse::learner {
 
 // Transforms every agent-sample row by g's spatial part (rotation and
-// reflection; the permutation part is left out: with a shared actor and
+// reflection; g's permutation is left out: with a shared actor and
 // observations invariant to relabelling, a permutation only reorders rows).
 Eigen::MatrixXf TransformObservations(const sim::TaskSpec& spec, const symmetry::GroupElement& g, const Eigen::MatrixXf& obs);
+// Transforms every global-state row by g's spatial part and, for agents with
+// fixed roles (spec.agent_anchors), the relabelling that puts each agent back
+// on its own block: g·s is then a state the task produces (formation change:
+// block i's goal stays slot i's). Throws pse::Error if the anchors are not
+// symmetric under g.
 Eigen::MatrixXf TransformStates(const sim::TaskSpec& spec, const symmetry::GroupElement& g, const Eigen::MatrixXf& states);
 Eigen::MatrixXf TransformActions(const sim::TaskSpec& spec, const symmetry::GroupElement& g, const Eigen::MatrixXf& actions);
 

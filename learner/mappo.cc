@@ -182,6 +182,11 @@ UpdateStats MappoLearner::Update(const RolloutBatch& b, const symmetry::Lambdas&
   }
   const torch::Tensor old_logp = ToTensor(b.log_probs), adv_t = ToTensor(adv_norm);
   const torch::Tensor returns_t = ToTensor(returns), old_v = ToTensor(old_values_norm);
+  torch::Tensor old_v_g;  // The copy's value-clip anchor: the old critic on g·s, not on s.
+  if (stats.augmented) {
+    torch::NoGradGuard no_grad;
+    old_v_g = m.critic(states_g).view({-1});
+  }
 
   // Minibatches over states (env steps), each with all of its agents.
   std::vector<int64_t> order(static_cast<size_t>(S));
@@ -224,7 +229,7 @@ UpdateStats MappoLearner::Update(const RolloutBatch& b, const symmetry::Lambdas&
         mb_adv = torch::cat({mb_adv, mb_adv});
         mb_ret = torch::cat({mb_ret, mb_ret});
         v_agents = torch::cat({v_agents, v_g.repeat_interleave(N)});
-        old_v_agents = torch::cat({old_v_agents, old_v_agents});
+        old_v_agents = torch::cat({old_v_agents, old_v_g.index_select(0, si).repeat_interleave(N)});
         entropy = 0.5 * (entropy + m.Entropy(out_g));
       }
       const torch::Tensor ratio = torch::exp(logp - mb_old_logp);

@@ -32,7 +32,9 @@ torch::Tensor CategoricalConsistency(const torch::Tensor& logits_g, const torch:
 }
 
 torch::Tensor GaussianConsistency(const torch::Tensor& mean_g, const torch::Tensor& mean_carried, const torch::Tensor& log_std) {
-  return ((mean_g - mean_carried).pow(2) / (2.0 * torch::exp(2.0 * log_std))).sum(-1).mean();
+  // σ is detached: through it the KL would only shrink by widening the policy,
+  // an entropy bonus proportional to the equivariance error.
+  return ((mean_g - mean_carried).pow(2) / (2.0 * torch::exp(2.0 * log_std.detach()))).sum(-1).mean();
 }
 
 torch::Tensor ValueConsistency(const torch::Tensor& values, const torch::Tensor& values_g) {

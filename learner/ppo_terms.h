@@ -27,7 +27,8 @@ torch::Tensor CategoricalConsistency(const torch::Tensor& logits_transformed, co
                                      const std::vector<int64_t>& action_map);
 
 // S_π for Gaussian policies with a shared state-independent σ: the closed-form
-// mean KL[N(μ_g, σ) ‖ N(g·μ, σ)] = mean Σ (μ_g − g·μ)² / (2σ²).
+// mean KL[N(μ_g, σ) ‖ N(g·μ, σ)] = mean Σ (μ_g − g·μ)² / (2σ²). It shapes the
+// means only: no gradient reaches log σ (which it would otherwise push up).
 torch::Tensor GaussianConsistency(const torch::Tensor& mean_transformed, const torch::Tensor& mean_original_carried,
                                   const torch::Tensor& log_std);
 

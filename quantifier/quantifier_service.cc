@@ -56,15 +56,15 @@ void RunQuantifierService(ServiceContext& ctx) {
   auto& evaluated = prometheus::BuildCounter().Name("pse_quantifier_samples_total").Help("(s, a) samples evaluated.").Register(registry).Add({});
   auto& rejected = prometheus::BuildCounter().Name("pse_quantifier_rejected_total").Help("Samples that could not be replayed.").Register(registry);
 
-  const sim::EnvOptions env_options = sim::EnvOptionsFromConfig(config);
-  auto task = sim::MakeTask(config.task(), env_options);
-  PairedRollout pair(task, env_options);
-  const auto elements =
-      symmetry::NonIdentityElements(config.symmetry().group() == proto::SymmetryConfig::D4, task->spec().num_agents);
-  const int horizon = static_cast<int>(config.symmetry().horizon());
+  // The same task, group, horizon and D definition as `pse quantify --config`.
+  const QuantifyOptions options = QuantifyOptionsFromConfig(config);
+  auto task = sim::MakeTask(options.task, options.env);
+  PairedRollout pair(task, options.env);
+  const auto elements = symmetry::NonIdentityElements(options.dihedral, task->spec().num_agents);
+  const int horizon = options.horizon;
   const size_t window = config.symmetry().window();
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
-  const DegreeDefinition definition = DegreeDefinition::FromConfig(config.symmetry());
+  const DegreeDefinition definition = options.degree;
 
   bus::Subscriber<proto::TrajectoryChunk> chunks(ctx.bus(), bus::topics::kTrajectories);
   bus::Subscriber<proto::WeightsSnapshot> weights(ctx.bus(), bus::topics::kWeights);

@@ -48,6 +48,11 @@ struct TaskSpec {
   double collision_margin = 0.005;        // m; closer than r_i + r_j + margin counts as contact.
   double risky_gap = 0.0;  // m between robot surfaces counted as a risky state; 0: the task defines none.
   bool state_has_episode_progress = false;  // The state's last slot is t / T (tasks/episode_progress.h).
+  // Agents with fixed roles: where agent i's episodes start (formation change's
+  // slots; its goal is the opposite one). A symmetric copy of the global state
+  // must relabel agents so that block i again holds the agent at anchor i, or
+  // the critic sees states that never occur. Empty: agents are interchangeable.
+  std::vector<Eigen::Vector2d> agent_anchors;
 };
 
 // Per-episode positions that are not bodies (goals, landmarks), laid out as

@@ -253,6 +253,31 @@ TEST(MappoLearnerTest, PseOverD4AugmentsWithReflectionsWhileSeKeepsRotations) {
   EXPECT_EQ(learner::MappoLearner(config, collector.spec()).elements().size(), 3u);
 }
 
+// On the first minibatch the critic still is the old critic, so every clipped
+// value equals the unclipped one — for the transformed copy too, if its clip
+// anchor is V_old(g·s). (It used to be V_old(s), which clipped the copies'
+// value gradient away.)
+TEST(MappoLearnerTest, TheCopysValueClipIsAnchoredAtItsOwnOldValue) {
+  double value_loss[2];
+  for (int k = 0; k < 2; ++k) {
+    proto::ExperimentConfig config = NavigationMappo(1);
+    config.set_task(proto::FORMATION_CHANGE);
+    config.set_variant(proto::PSE);
+    config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+    config.mutable_mappo()->set_num_minibatches(1);
+    config.mutable_mappo()->set_value_clip_param(k == 0 ? 1e-6 : 1e6);
+    learner::RolloutCollector collector(proto::FORMATION_CHANGE, sim::EnvOptions{}, 1, 3);
+    learner::MappoLearner learner(config, collector.spec());
+    learner.set_forced_augmentation(4);  // A reflection: swaps wheels and relabels robots.
+    std::mt19937_64 rng(2);
+    learner::EpisodeStats stats;
+    const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(learner.Snapshot()), 8, rng, &stats);
+    value_loss[k] = learner.Update(batch, symmetry::Lambdas::Same(1, 0), rng).value_loss;
+  }
+  EXPECT_GT(value_loss[0], 0.0);
+  EXPECT_NEAR(value_loss[0], value_loss[1], 1e-6 * value_loss[1]);
+}
+
 TEST(MappoLearnerTest, NonFiniteBatchIsRejected) {
   proto::ExperimentConfig config = NavigationMappo(0);
   learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);

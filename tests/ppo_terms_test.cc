@@ -72,6 +72,15 @@ TEST(PpoTermsTest, GaussianConsistencyIsTheClosedFormKl) {
   EXPECT_NEAR(GaussianConsistency(mu, mu, log_std).item<float>(), 0.0, 1e-9);
 }
 
+TEST(PpoTermsTest, GaussianConsistencyShapesTheMeansOnly) {
+  const torch::Tensor mu_g = T({1.0f, 2.0f}).view({1, 2}).requires_grad_(true), mu = T({0.0f, 0.0f}).view({1, 2});
+  const torch::Tensor log_std = T({0.0f, 0.5f}).requires_grad_(true);
+  GaussianConsistency(mu_g, mu, log_std).backward();
+  EXPECT_GT(mu_g.grad().abs().sum().item<float>(), 0.f);
+  // Through σ the KL would only fall by widening the policy.
+  ASSERT_FALSE(log_std.grad().defined() && log_std.grad().abs().sum().item<float>() != 0.f);
+}
+
 TEST(PpoTermsTest, GradientsReachEveryParameterThroughTheConsistencyLoss) {
   for (proto::Task task : {proto::NAVIGATION, proto::FORMATION_CHANGE}) {
     const sim::TaskSpec spec = sim::MakeTask(task)->spec();
@@ -97,7 +106,13 @@ TEST(PpoTermsTest, GradientsReachEveryParameterThroughTheConsistencyLoss) {
     // shifts the head's output) get exactly zero gradient from S_V and from a
     // Gaussian S_π. Softmax over permuted logits does not cancel them.
     auto cancels = [](const std::string& name) { return name == "head.bias" || name == "ln1.bias"; };
+    // And the Gaussian S_π leaves log σ alone by construction (GaussianConsistencyShapesTheMeansOnly).
+    auto detached = [](const std::string& name) { return name == "log_std"; };
     for (auto& p : actor->named_parameters()) {
+      if (detached(p.key())) {
+        EXPECT_FALSE(p.value().grad().defined() && p.value().grad().abs().sum().item<float>() != 0.f) << p.key();
+        continue;
+      }
       ASSERT_TRUE(p.value().grad().defined()) << p.key();
       const float g = p.value().grad().abs().sum().item<float>();
       if (!m.discrete_actions() && cancels(p.key())) {
@@ -146,6 +161,31 @@ TEST(AugmentTest, TransformedSamplesCarryPermutedActionsAndRotatedObservations) 
   EXPECT_EQ(fa(1, 0), 1);
   EXPECT_EQ(TransformActions(fc, flip, wheels).col(0), wheels.col(1));
   EXPECT_FLOAT_EQ(TransformObservations(spec, flip, obs)(1, 3), 2);  // Position −y -> +y.
+}
+
+// Robot i of formation change always starts at slot i and drives to the
+// opposite one; a symmetric copy of the global state must keep it so (the
+// critic never sees robots on each other's blocks).
+TEST(AugmentTest, FormationChangeCopiesKeepEveryRobotOnItsOwnSlot) {
+  auto env = sim::MakeEnv(proto::FORMATION_CHANGE, {});
+  env->Reset(7);
+  const sim::TaskSpec& spec = env->spec();
+  const Eigen::MatrixXf s = env->State().transpose();
+  const int block = spec.state_layout.agent_block_size();
+  for (const symmetry::GroupElement& g : symmetry::NonIdentityElements(true, 1)) {
+    const Eigen::MatrixXf gs = TransformStates(spec, g, s);
+    for (int i = 0; i < spec.num_agents; ++i) {
+      EXPECT_EQ(gs.block(0, i * block + 6, 1, 2), s.block(0, i * block + 6, 1, 2)) << g.Label() << " robot " << i;
+      EXPECT_LT((gs.block(0, i * block, 1, 2) - s.block(0, i * block, 1, 2)).norm(), 0.05) << g.Label() << " robot " << i;
+    }
+    EXPECT_EQ(TransformStates(spec, g.Inverse(), gs), s) << g.Label();
+  }
+  // Interchangeable agents (random starts) are not relabelled.
+  const sim::TaskSpec nav = sim::MakeTask(proto::NAVIGATION)->spec();
+  ASSERT_TRUE(nav.agent_anchors.empty());
+  const Eigen::MatrixXf x = Eigen::MatrixXf::Random(2, nav.state_dim);
+  const symmetry::GroupElement rot90 = symmetry::GroupElement::Rotation(1, nav.num_agents);
+  EXPECT_EQ(TransformStates(nav, rot90, x).row(0), rot90.Apply(nav.state_layout, Eigen::VectorXf(x.row(0).transpose())).transpose());
 }
 
 }  // namespace

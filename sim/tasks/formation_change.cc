@@ -65,6 +65,7 @@ FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels) {
       starts_.emplace_back(half * c, half * sn);
     }
   }
+  s.agent_anchors = starts_;  // Robot i always starts at slot i and drives to the opposite one.
   // Eight obstacles: the quarter turns of one point beside the paths and of
   // its mirror image, so that the flat world has the whole dihedral group.
   for (const Eigen::Vector2d& p0 : {Eigen::Vector2d(0.27, 0.1), Eigen::Vector2d(0.27, -0.1)}) {
