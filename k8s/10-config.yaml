@@ -31,7 +31,7 @@ data:
     symmetry {
       beta_augment: 0.001 # λ1 = D·exp(−0.001·k)
       beta_loss: 0.0005   # λ2 = D·exp(−0.0005·k)
-      d_threshold: 0.75    # Below: regime C2, symmetry switched off.
+      d_threshold: 0.85    # Below: regime C2, symmetry switched off.
       horizon: 1          # Paired rollouts of one step: paper Eq. 3 as written.
     }
 
