@@ -25,17 +25,10 @@ double MeanOf(const Curve& c, size_t begin, size_t end) {
 
 double Auc(const Curve& c) { return MeanOf(c, 0, c.size()); }
 
-// The cell's curve averaged over seeds, point by point (up to the shortest).
+// The cell's curve averaged over seeds.
 Curve MeanCurve(const std::vector<const GridRun*>& runs) {
   Curve mean;
-  if (runs.empty()) return mean;
-  size_t points = runs.front()->curve.size();
-  for (const GridRun* r : runs) points = std::min(points, r->curve.size());
-  for (size_t i = 0; i < points; ++i) {
-    double sum = 0;
-    for (const GridRun* r : runs) sum += r->curve[i].second;
-    mean.emplace_back(runs.front()->curve[i].first, sum / static_cast<double>(runs.size()));
-  }
+  for (const SeedPoint& p : SeedSummary(runs)) mean.emplace_back(p.steps, p.ret.mean);
   return mean;
 }
 
@@ -48,6 +41,20 @@ std::string Number(std::optional<double> v) {
 }
 
 }  // namespace
+
+std::vector<SeedPoint> SeedSummary(const std::vector<const GridRun*>& runs) {
+  std::vector<SeedPoint> out;
+  if (runs.empty()) return out;
+  size_t points = runs.front()->curve.size();
+  for (const GridRun* r : runs) points = std::min(points, r->curve.size());
+  std::vector<double> ys;
+  for (size_t i = 0; i < points; ++i) {
+    ys.clear();
+    for (const GridRun* r : runs) ys.push_back(r->curve[i].second);
+    out.push_back({runs.front()->curve[i].first, symmetry::Summarize(ys)});
+  }
+  return out;
+}
 
 double FinalReturn(const Curve& c) { return MeanOf(c, c.size() - std::min(c.size(), Window(c)), c.size()); }
 

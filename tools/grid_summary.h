@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "symmetry/degree.h"
 #include "tools/plots.h"
 
 namespace pse::tools {
@@ -24,6 +25,14 @@ namespace pse::tools {
 // reach a return are read from the trailing mean over as many points: one
 // noisy iteration decides neither. Levels without a `baseline` run get nulls
 // for the baseline-relative fields.
+// A cell's runs summarised point by point over seeds, up to the shortest run
+// (every run of a cell has the same iterations): steps and mean ± std.
+struct SeedPoint {
+  double steps = 0;
+  symmetry::MeanStd ret;
+};
+std::vector<SeedPoint> SeedSummary(const std::vector<const GridRun*>& runs);
+
 // The mean of the curve's last 10 % of points (at least one; 0 if empty).
 double FinalReturn(const Curve& curve);
 

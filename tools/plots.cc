@@ -58,16 +58,9 @@ bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out, const st
         if (r.variant == v && r.level == l && !r.curve.empty()) cell.push_back(&r);
       }
       if (cell.empty()) continue;
-      size_t rows = cell.front()->curve.size();
-      for (const auto* r : cell) rows = std::min(rows, r->curve.size());
       std::ofstream dat(out + "/curve_" + Tag(v, l) + ".dat");
       dat << "# env_steps mean std\n";
-      for (size_t i = 0; i < rows; ++i) {
-        std::vector<double> ys;
-        for (const auto* r : cell) ys.push_back(r->curve[i].second);
-        const symmetry::MeanStd s = symmetry::Summarize(ys);
-        dat << cell.front()->curve[i].first << ' ' << s.mean << ' ' << s.std << '\n';
-      }
+      for (const SeedPoint& p : SeedSummary(cell)) dat << p.steps << ' ' << p.ret.mean << ' ' << p.ret.std << '\n';
       std::vector<double> last;
       for (const auto* r : cell) last.push_back(FinalReturn(r->curve));
       const symmetry::MeanStd s = symmetry::Summarize(last);
