@@ -5,7 +5,7 @@
 #include <numeric>
 
 #include "core/error.h"
-#include "learner/policy_eval.h"
+#include "rollout/policy_eval.h"
 
 namespace pse::actor {
 
@@ -25,7 +25,7 @@ void ActorLoop::PollWeights() {
   const sim::TaskSpec& spec = collector_.spec();
   try {
     nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(*snapshot);
-    learner::CheckPolicyFitsTask(policy.spec(), spec);
+    rollout::CheckPolicyFitsTask(policy.spec(), spec);
     policy_ = std::move(policy);
     stats_.policy_version = snapshot->version();
     rounds_on_version_ = 0;
@@ -44,9 +44,9 @@ bool ActorLoop::RunRound() {
   }
   ++rounds_on_version_;
   last_round_ = now;
-  learner::EpisodeStats episodes;
-  const learner::RolloutBatch batch = collector_.Collect(*policy_, options_.chunk_steps, rng_, &episodes);
-  learner::ChunkOrigin origin;
+  rollout::EpisodeStats episodes;
+  const rollout::RolloutBatch batch = collector_.Collect(*policy_, options_.chunk_steps, rng_, &episodes);
+  rollout::ChunkOrigin origin;
   origin.run_id = options_.run_id;
   origin.actor_id = options_.actor_id;
   origin.first_chunk_seq = next_seq_;
@@ -54,7 +54,7 @@ bool ActorLoop::RunRound() {
   origin.task = options_.task;
   origin.level = options_.level;
   origin.env_seed = options_.seed;
-  for (const auto& chunk : learner::ChunksFromBatch(batch, origin)) {
+  for (const auto& chunk : rollout::ChunksFromBatch(batch, origin)) {
     if (sink_->Send(chunk)) {
       ++stats_.chunks_sent;
     } else {

@@ -13,8 +13,8 @@
 #include <random>
 #include <string>
 
-#include "learner/chunks.h"
-#include "learner/rollout.h"
+#include "rollout/chunks.h"
+#include "rollout/rollout.h"
 #include "nn/eigen_policy.h"
 #include "proto/trajectory.pb.h"
 #include "proto/weights.pb.h"
@@ -77,7 +77,7 @@ class ActorLoop {
   ActorOptions options_;
   ChunkSink* sink_;
   WeightsSource* weights_;
-  learner::RolloutCollector collector_;
+  rollout::RolloutCollector collector_;
   std::optional<nn::EigenPolicy> policy_;
   std::mt19937_64 rng_;
   uint64_t next_seq_ = 0;

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "learner/mappo.h"
-#include "learner/rollout.h"
+#include "rollout/rollout.h"
 
 namespace pse::bench {
 
@@ -24,13 +24,13 @@ LearnerBenchResult RunLearnerBench(int rounds, int threads) {
   proto::ExperimentConfig config;
   config.set_task(proto::NAVIGATION);
   config.set_algorithm(proto::MAPPO);
-  learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 32, 1);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 32, 1);
   learner::MappoLearner baseline(config, collector.spec()), pse(config, collector.spec());
   pse.set_forced_augmentation(1);  // Augmentation fires every time.
   std::mt19937_64 rng(5);
-  learner::EpisodeStats stats;
+  rollout::EpisodeStats stats;
   // One batch, the shape of the navigation config: 32 envs × 50 steps × 3 agents.
-  const learner::RolloutBatch batch = collector.Collect(nn::EigenPolicy::FromSnapshot(baseline.Snapshot()), 50, rng, &stats);
+  const rollout::RolloutBatch batch = collector.Collect(nn::EigenPolicy::FromSnapshot(baseline.Snapshot()), 50, rng, &stats);
   LearnerBenchResult r;
   r.samples = batch.samples();
   double base_best = 1e30, pse_best = 1e30;

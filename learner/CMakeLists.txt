@@ -1,10 +1,14 @@
-# MAPPO + PSE. Only mappo.cc and ppo_terms.cc include LibTorch.
-pse_library(pse_rollout SRCS rollout.cc gae.cc augment.cc chunks.cc policy_eval.cc DEPS pse_sim pse_eigen_policy)
+# The learners (MAPPO; QMIX and MADDPG to come) and the PSE module they share
+# (learner/pse/). Only the *_terms, consistency, tensors and learner files
+# include LibTorch.
+pse_library(pse_exploitation SRCS pse/augment.cc pse/element_draw.cc gae.cc DEPS pse_sim)
+pse_library(pse_consistency SRCS pse/consistency.cc tensors.cc DEPS pse_exploitation ${TORCH_LIBRARIES})
+target_compile_options(pse_consistency PRIVATE -Wno-unused-parameter)
 
-pse_library(pse_mappo SRCS mappo.cc ppo_terms.cc DEPS pse_rollout pse_networks ${TORCH_LIBRARIES})
+pse_library(pse_mappo SRCS mappo.cc ppo_terms.cc DEPS pse_rollout pse_consistency pse_networks ${TORCH_LIBRARIES})
 target_compile_options(pse_mappo PRIVATE -Wno-unused-parameter)
 
-pse_library(pse_trainer SRCS trainer.cc symmetry_source.cc checkpoint_files.cc DEPS pse_mappo pse_quantify)
+pse_library(pse_trainer SRCS trainer.cc symmetry_source.cc checkpoint_files.cc DEPS pse_mappo pse_rollout)
 pse_library(pse_learner_loop SRCS learner_loop.cc DEPS pse_trainer spdlog::spdlog)
 pse_library(pse_learner_service SRCS learner_service.cc DEPS pse_learner_loop pse_core)
 pse_executable(pse-learner SRCS main.cc DEPS pse_learner_service)

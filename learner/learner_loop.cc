@@ -5,7 +5,7 @@
 #include "core/error.h"
 #include "core/random_text.h"
 #include "learner/checkpoint_files.h"
-#include "learner/chunks.h"
+#include "rollout/chunks.h"
 #include "sim/make_env.h"
 
 namespace pse::learner {
@@ -84,9 +84,9 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
   const uint32_t min_steps = config_.mappo().rollout_steps() * config_.env().num_envs();
   auto chunks = batches_->Next(min_steps, version(), timeout);
   if (!chunks) return false;
-  RolloutBatch batch;
+  rollout::RolloutBatch batch;
   try {
-    batch = BatchFromChunks(*chunks);
+    batch = rollout::BatchFromChunks(*chunks);
   } catch (const Error& e) {
     if (stats_.batches_rejected++ == 0) spdlog::warn("learner: dropping a batch: {}", e.what());
     return false;

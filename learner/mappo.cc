@@ -8,40 +8,16 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "learner/augment.h"
 #include "learner/gae.h"
 #include "learner/ppo_terms.h"
+#include "learner/pse/augment.h"
+#include "learner/pse/consistency.h"
+#include "learner/pse/element_draw.h"
+#include "learner/tensors.h"
 #include "nn/model_spec.h"
 #include "nn/networks.h"
 
 namespace pse::learner {
-namespace {
-
-torch::Tensor ToTensor(const Eigen::MatrixXf& m) {
-  // Eigen is column-major; torch wants row-major.
-  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  RowMajor r = m;
-  return torch::from_blob(r.data(), {r.rows(), r.cols()}, torch::kFloat32).clone();
-}
-
-torch::Tensor ToTensor(const Eigen::VectorXf& v) {
-  return torch::from_blob(const_cast<float*>(v.data()), {v.size()}, torch::kFloat32).clone();
-}
-
-Eigen::VectorXf ToVector(const torch::Tensor& t) {
-  const torch::Tensor c = t.detach().to(torch::kFloat32).contiguous().view({-1});
-  return Eigen::Map<const Eigen::VectorXf>(c.data_ptr<float>(), c.numel());
-}
-
-// Continuous actions transform linearly under g (world-frame vectors turn and
-// mirror, wheel commands swap), so a Gaussian mean row μ is carried to μ·C,
-// where C's rows are the images of the unit actions under the augmentation's
-// own TransformActions.
-torch::Tensor CarryMatrix(const sim::TaskSpec& spec, const symmetry::GroupElement& g) {
-  return ToTensor(TransformActions(spec, g, Eigen::MatrixXf::Identity(spec.action.dim, spec.action.dim)));
-}
-
-}  // namespace
 
 void SetLearnerThreads(int threads) {
   threads = std::max(1, threads);
@@ -95,8 +71,7 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
   m.model = MakeModelSpec(config, spec);
   m.discrete = m.model.discrete_actions();
   // The se variant keeps the paper's rotations; pse may use the dihedral group.
-  m.elements = symmetry::NonIdentityElements(
-      config.variant() == proto::PSE && config.symmetry().group() == proto::SymmetryConfig::D4, 1);
+  m.elements = LearnerElements(config);
   torch::manual_seed(config.seed());  // Orthogonal initialisation.
   m.actor = nn::Actor(m.model);
   m.critic = nn::Critic(m.model);
@@ -112,7 +87,7 @@ uint64_t MappoLearner::iteration() const { return impl_->iteration; }
 
 const std::vector<symmetry::GroupElement>& MappoLearner::elements() const { return impl_->elements; }
 
-UpdateStats MappoLearner::Update(const RolloutBatch& b, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) {
+UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) {
   Impl& m = *impl_;
   const int T = b.steps, E = b.envs, N = b.agents, S = T * E;
   if (b.obs.rows() != S * N || b.obs.cols() != m.spec.obs_dim || b.states.cols() != m.spec.state_dim) {
@@ -157,17 +132,13 @@ UpdateStats MappoLearner::Update(const RolloutBatch& b, const symmetry::Lambdas&
   const float adv_std = std::sqrt((adv.array() - adv_mean).square().mean());
   const Eigen::VectorXf adv_norm = (adv.array() - adv_mean) / (adv_std + 1e-5f);
 
-  // Symmetry: draw the augmentation decision and g for this iteration.
-  // Each element g takes its own λ_g when λ is per element (schedule.h).
-  const double draw = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
-  size_t element = static_cast<size_t>(rng() % m.elements.size());
-  if (forced_element_ != 0) element = static_cast<size_t>(forced_element_ - 1);
-  const symmetry::GroupElement& g = m.elements.at(element);
-  stats.augmented = forced_element_ != 0 || draw < lambdas.AugmentFor(element);
-  const double loss_weight = lambdas.LossFor(element);
-  const bool consistency = loss_weight > 0;
-  const bool transformed = stats.augmented || consistency;
-  stats.augment_element = stats.augmented ? static_cast<int>(element) + 1 : 0;
+  // Symmetry: the augmentation decision, g and the loss weight of this iteration.
+  const SymmetryDraw draw = DrawSymmetry(m.elements, lambdas, rng, forced_element_);
+  const symmetry::GroupElement& g = m.elements.at(draw.element);
+  stats.augmented = draw.augment;
+  stats.augment_element = draw.augment_element();
+  const double loss_weight = draw.loss_weight;
+  const bool consistency = draw.consistency(), transformed = draw.transformed();
 
   torch::Tensor obs = ToTensor(b.obs), actions = ToTensor(b.actions);
   torch::Tensor obs_g, states_g, actions_g;

@@ -14,7 +14,7 @@
 #include <random>
 #include <vector>
 
-#include "learner/rollout.h"
+#include "rollout/rollout.h"
 #include "proto/checkpoint.pb.h"
 #include "proto/config.pb.h"
 #include "symmetry/group.h"
@@ -38,7 +38,7 @@ class MappoLearner {
   ~MappoLearner();
 
   // One iteration on fresh on-policy data; advances the iteration counter k.
-  UpdateStats Update(const RolloutBatch& batch, const symmetry::Lambdas& lambdas, std::mt19937_64& rng);
+  UpdateStats Update(const rollout::RolloutBatch& batch, const symmetry::Lambdas& lambdas, std::mt19937_64& rng);
 
   // Weights for actors (version = iteration).
   proto::WeightsSnapshot Snapshot() const;

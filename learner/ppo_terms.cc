@@ -21,26 +21,6 @@ torch::Tensor ClippedValueLoss(const torch::Tensor& values, const torch::Tensor&
   return torch::max(Huber(values - returns, huber_delta), Huber(clipped - returns, huber_delta)).mean();
 }
 
-torch::Tensor CategoricalConsistency(const torch::Tensor& logits_g, const torch::Tensor& logits, const std::vector<int64_t>& map) {
-  // carried[:, map[a]] = log π(a | o): the original policy expressed in g's frame.
-  std::vector<int64_t> inverse(map.size());
-  for (size_t a = 0; a < map.size(); ++a) inverse[static_cast<size_t>(map[a])] = static_cast<int64_t>(a);
-  const torch::Tensor log_p = torch::log_softmax(logits, -1);
-  const torch::Tensor carried = log_p.index_select(1, torch::tensor(inverse, torch::kLong));
-  const torch::Tensor log_q = torch::log_softmax(logits_g, -1);
-  return (log_q.exp() * (log_q - carried)).sum(-1).mean();
-}
-
-torch::Tensor GaussianConsistency(const torch::Tensor& mean_g, const torch::Tensor& mean_carried, const torch::Tensor& log_std) {
-  // σ is detached: through it the KL would only shrink by widening the policy,
-  // an entropy bonus proportional to the equivariance error.
-  return ((mean_g - mean_carried).pow(2) / (2.0 * torch::exp(2.0 * log_std.detach()))).sum(-1).mean();
-}
-
-torch::Tensor ValueConsistency(const torch::Tensor& values, const torch::Tensor& values_g) {
-  return (values - values_g).pow(2).mean();
-}
-
 torch::Tensor CategoricalLogProb(const torch::Tensor& logits, const torch::Tensor& actions) {
   return torch::log_softmax(logits, -1).gather(1, actions.to(torch::kLong).view({-1, 1})).squeeze(1);
 }

@@ -1,5 +1,6 @@
-// The loss terms of MAPPO and of PSE's symmetry consistency (DESIGN.md §1),
-// as small LibTorch functions that the tests check on hand-computed tensors.
+// The loss terms of MAPPO (DESIGN.md §1) as small LibTorch functions that the
+// tests check on hand-computed tensors; PSE's consistency terms, shared with
+// the other learners, are in learner/pse/consistency.h.
 // Every function returns a scalar mean over its rows. Includes LibTorch.
 #pragma once
 
@@ -19,21 +20,6 @@ torch::Tensor ClippedSurrogateLoss(const torch::Tensor& ratio, const torch::Tens
 // V_clip = V_old + clip(V − V_old, ±ε).
 torch::Tensor ClippedValueLoss(const torch::Tensor& values, const torch::Tensor& old_values,
                                const torch::Tensor& returns, double clip, double huber_delta);
-
-// S_π for discrete actions: mean KL[π(·|g·o) ‖ π(g⁻¹·|o)] — the distribution at
-// the transformed observation against the original one with its actions
-// carried through g (`action_map[a]` = g·a).
-torch::Tensor CategoricalConsistency(const torch::Tensor& logits_transformed, const torch::Tensor& logits_original,
-                                     const std::vector<int64_t>& action_map);
-
-// S_π for Gaussian policies with a shared state-independent σ: the closed-form
-// mean KL[N(μ_g, σ) ‖ N(g·μ, σ)] = mean Σ (μ_g − g·μ)² / (2σ²). It shapes the
-// means only: no gradient reaches log σ (which it would otherwise push up).
-torch::Tensor GaussianConsistency(const torch::Tensor& mean_transformed, const torch::Tensor& mean_original_carried,
-                                  const torch::Tensor& log_std);
-
-// S_V = mean((V(s) − V(g·s))²).
-torch::Tensor ValueConsistency(const torch::Tensor& values, const torch::Tensor& values_transformed);
 
 // log π(a) of a categorical (logits: batch × A, actions: batch integer) and its entropy.
 torch::Tensor CategoricalLogProb(const torch::Tensor& logits, const torch::Tensor& actions);

@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <utility>
 
-#include "quantifier/estimator.h"
+#include "rollout/symmetry_estimator.h"
 
 namespace pse::learner {
 namespace {
@@ -23,10 +23,10 @@ class Fixed : public SymmetrySource {
 std::unique_ptr<SymmetrySource> FixedSymmetry(double d) { return std::make_unique<Fixed>(d); }
 
 std::unique_ptr<SymmetrySource> EstimatedSymmetry(const proto::ExperimentConfig& config, int samples) {
-  quantifier::QuantifyOptions o = quantifier::QuantifyOptionsFromConfig(config);
+  rollout::QuantifyOptions o = rollout::QuantifyOptionsFromConfig(config);
   o.samples = samples;
   o.mmd_draws = 0;
-  const quantifier::QuantifyResult r = quantifier::Quantify(o);
+  const rollout::QuantifyResult r = rollout::Quantify(o);
   std::vector<double> per_element;
   for (const symmetry::MeanStd& m : r.per_element) per_element.push_back(m.mean);
   class Estimated : public Fixed {

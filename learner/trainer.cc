@@ -12,8 +12,8 @@
 #include "core/random_text.h"
 #include "learner/checkpoint_files.h"
 #include "learner/mappo.h"
-#include "learner/policy_eval.h"
-#include "learner/rollout.h"
+#include "rollout/policy_eval.h"
+#include "rollout/rollout.h"
 #include "nn/eigen_policy.h"
 #include "sim/make_env.h"
 
@@ -56,10 +56,10 @@ std::string FormatDuration(double s) {
 }  // namespace
 
 double RandomPolicyReturn(const proto::ExperimentConfig& config, int episodes) {
-  EvalOptions options;
+  rollout::EvalOptions options;
   options.episodes = std::max(1, episodes);
   options.seed = config.seed() * 1000003u;  // Seeds share no episode.
-  return EvaluateRandomPolicy(config.task(), sim::EnvOptionsFromConfig(config), options).mean_return;
+  return rollout::EvaluateRandomPolicy(config.task(), sim::EnvOptionsFromConfig(config), options).mean_return;
 }
 
 TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
@@ -71,7 +71,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   SetLearnerThreads(options.threads);
 
   const proto::MappoConfig& mappo = config.mappo();
-  RolloutCollector collector(config.task(), sim::EnvOptionsFromConfig(config), static_cast<int>(config.env().num_envs()),
+  rollout::RolloutCollector collector(config.task(), sim::EnvOptionsFromConfig(config), static_cast<int>(config.env().num_envs()),
                              config.seed());
   MappoLearner learner(config, collector.spec());
   std::mt19937_64 rng(config.seed() * 7919u + 1);
@@ -124,8 +124,8 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   const uint64_t per_iteration = uint64_t(mappo.rollout_steps()) * config.env().num_envs();
   while (env_steps < config.total_env_steps()) {
     const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(learner.Snapshot());
-    EpisodeStats ep;
-    const RolloutBatch batch = collector.Collect(policy, static_cast<int>(mappo.rollout_steps()), rng, &ep);
+    rollout::EpisodeStats ep;
+    const rollout::RolloutBatch batch = collector.Collect(policy, static_cast<int>(mappo.rollout_steps()), rng, &ep);
     const symmetry::Lambdas lambdas = symmetry::ComputeElementLambdas(schedule, d, d_per_element, learner.iteration());
     const auto update_start = Clock::now();
     const UpdateStats u = learner.Update(batch, lambdas, rng);

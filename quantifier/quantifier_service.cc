@@ -12,7 +12,7 @@
 #include "core/bus/publisher.h"
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
-#include "quantifier/estimator.h"
+#include "rollout/symmetry_estimator.h"
 #include "sim/make_env.h"
 #include "symmetry/schedule.h"
 
@@ -57,14 +57,14 @@ void RunQuantifierService(ServiceContext& ctx) {
   auto& rejected = prometheus::BuildCounter().Name("pse_quantifier_rejected_total").Help("Samples that could not be replayed.").Register(registry);
 
   // The same task, group, horizon and D definition as `pse quantify --config`.
-  const QuantifyOptions options = QuantifyOptionsFromConfig(config);
+  const rollout::QuantifyOptions options = rollout::QuantifyOptionsFromConfig(config);
   auto task = sim::MakeTask(options.task, options.env);
-  PairedRollout pair(task, options.env);
+  rollout::PairedRollout pair(task, options.env);
   const auto elements = symmetry::NonIdentityElements(options.dihedral, task->spec().num_agents);
   const int horizon = options.horizon;
   const size_t window = config.symmetry().window();
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
-  const DegreeDefinition definition = options.degree;
+  const rollout::DegreeDefinition definition = options.degree;
 
   bus::Subscriber<proto::TrajectoryChunk> chunks(ctx.bus(), bus::topics::kTrajectories);
   bus::Subscriber<proto::WeightsSnapshot> weights(ctx.bus(), bus::topics::kWeights);
@@ -107,7 +107,7 @@ void RunQuantifierService(ServiceContext& ctx) {
       pending.pop_back();
       try {
         for (size_t r = 0; r < elements.size(); ++r) {
-          const PairedRollout::Degrees o = pair.Measure(s.state, s.actions, elements[r], definition, rng);
+          const rollout::PairedRollout::Degrees o = pair.Measure(s.state, s.actions, elements[r], definition, rng);
           d_window[r].push_back(o.d);
           if (d_window[r].size() > window) d_window[r].pop_front();
           d_eq3.push_back(o.d_eq3);
@@ -115,7 +115,7 @@ void RunQuantifierService(ServiceContext& ctx) {
           gaps.push_back(o.reward_gap);
           if (gaps.size() > window) gaps.pop_front();
           if (config.level() > 0) {  // δ as pse quantify computes it.
-            deltas.push_back(TransitionMmd(pair, s.state, s.actions, elements[r], 4, rng));
+            deltas.push_back(rollout::TransitionMmd(pair, s.state, s.actions, elements[r], 4, rng));
             if (deltas.size() > window) deltas.pop_front();
           }
         }

@@ -6,7 +6,7 @@
 
 #include "actor/actor_loop.h"
 #include "core/error.h"
-#include "learner/policy_eval.h"
+#include "rollout/policy_eval.h"
 #include "replay/chunk_check.h"
 #include "sim/make_env.h"
 #include "tests/util/messages.h"
@@ -119,17 +119,17 @@ TEST(ActorLoopTest, BadWeightsAreIgnoredAndTheOldPolicyKeepsRunning) {
 
 TEST(PolicyEvalTest, RunsWholeEpisodesReproducibly) {
   const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(Weights(1, 14));
-  learner::EvalOptions options;
+  rollout::EvalOptions options;
   options.episodes = 3;
   options.deterministic = false;
-  const learner::EvalResult a = learner::EvaluatePolicy(policy, proto::NAVIGATION, {}, options);
-  const learner::EvalResult b = learner::EvaluatePolicy(policy, proto::NAVIGATION, {}, options);
+  const rollout::EvalResult a = rollout::EvaluatePolicy(policy, proto::NAVIGATION, {}, options);
+  const rollout::EvalResult b = rollout::EvaluatePolicy(policy, proto::NAVIGATION, {}, options);
   EXPECT_EQ(a.episodes, 3);
   EXPECT_EQ(a.steps, 3 * sim::MakeEnv(proto::NAVIGATION, {})->episode_length());
   EXPECT_EQ(a.mean_return, b.mean_return) << "same seed, same episodes";
   EXPECT_GT(a.std_return, 0);
   options.seed = 2;
-  EXPECT_NE(learner::EvaluatePolicy(policy, proto::NAVIGATION, {}, options).mean_return, a.mean_return);
+  EXPECT_NE(rollout::EvaluatePolicy(policy, proto::NAVIGATION, {}, options).mean_return, a.mean_return);
   EXPECT_FALSE(a.defines_risky);
   EXPECT_EQ(a.risky_state_rate, 0);
 }
@@ -141,10 +141,10 @@ TEST(PolicyEvalTest, RiskyStateRateCountsRobotsCloserThanTheRiskyGap) {
   ASSERT_GT(spec.risky_gap, 0);
   const nn::EigenPolicy still =
       nn::EigenPolicy::FromSnapshot(testing::ConstantPolicyWeights(1, spec.obs_dim, spec.action.dim, false, 0.f));
-  learner::EvalOptions options;
+  rollout::EvalOptions options;
   options.episodes = 1;
   options.seed = 3;
-  const learner::EvalResult r = learner::EvaluatePolicy(still, proto::FORMATION_CHANGE, {}, options);
+  const rollout::EvalResult r = rollout::EvaluatePolicy(still, proto::FORMATION_CHANGE, {}, options);
   env->Reset(options.seed);
   double closest = 1e9;
   for (int i = 0; i < spec.num_robots; ++i)
@@ -158,7 +158,7 @@ TEST(PolicyEvalTest, RiskyStateRateCountsRobotsCloserThanTheRiskyGap) {
 TEST(PolicyEvalTest, WeightsOfAnotherTaskAreAClearError) {
   const nn::EigenPolicy navigation = nn::EigenPolicy::FromSnapshot(Weights(1, 14));
   try {
-    learner::EvaluatePolicy(navigation, proto::FORMATION_CHANGE, {}, {});
+    rollout::EvaluatePolicy(navigation, proto::FORMATION_CHANGE, {}, {});
     FAIL() << "evaluated navigation weights on formation change";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("observations of size 14"), std::string::npos) << e.what();

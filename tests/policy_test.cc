@@ -6,7 +6,7 @@
 
 #include "core/error.h"
 #include "learner/mappo.h"
-#include "learner/rollout.h"
+#include "rollout/rollout.h"
 #include "nn/eigen_policy.h"
 #include "nn/model_spec.h"
 #include "nn/networks.h"
@@ -163,11 +163,11 @@ TEST(MappoLearnerTest, CheckpointRoundTripContinuesIdentically) {
   proto::ExperimentConfig config = NavigationMappo(2);
   config.mutable_mappo()->add_hidden_sizes(16);
   config.mutable_mappo()->set_use_reward_norm(true);  // Its state must round-trip too.
-  learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
   learner::MappoLearner a(config, collector.spec());
   std::mt19937_64 rng(9);
   symmetry::Lambdas lambdas = symmetry::Lambdas::Same(0.7, 0.5);
-  learner::EpisodeStats stats;
+  rollout::EpisodeStats stats;
   for (int i = 0; i < 2; ++i) {
     const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(a.Snapshot()), 25, rng, &stats);
     a.Update(batch, lambdas, rng);
@@ -188,10 +188,10 @@ TEST(MappoLearnerTest, CheckpointRoundTripContinuesIdentically) {
 
 TEST(MappoLearnerTest, ForcedAugmentationDoublesTheSamplesAndTrainsOnBothHalves) {
   proto::ExperimentConfig config = NavigationMappo(1);
-  learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
   learner::MappoLearner learner(config, collector.spec());
   std::mt19937_64 rng(1);
-  learner::EpisodeStats stats;
+  rollout::EpisodeStats stats;
   const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(learner.Snapshot()), 25, rng, &stats);
   const auto plain = learner.Update(batch, symmetry::Lambdas::Same(0, 0), rng);
   EXPECT_FALSE(plain.augmented);
@@ -209,10 +209,10 @@ TEST(MappoLearnerTest, ForcedAugmentationDoublesTheSamplesAndTrainsOnBothHalves)
 TEST(MappoLearnerTest, AnElementWithoutLambdaIsNeverUsed) {
   proto::ExperimentConfig config = NavigationMappo(1);
   config.mutable_mappo()->add_hidden_sizes(16);
-  learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
   learner::MappoLearner learner(config, collector.spec());
   std::mt19937_64 rng(4);
-  learner::EpisodeStats stats;
+  rollout::EpisodeStats stats;
   const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(learner.Snapshot()), 10, rng, &stats);
   symmetry::Lambdas lambdas = symmetry::Lambdas::Same(2.0 / 3, 1.0 / 3);
   lambdas.element_augment = {1, 0, 1};  // The half turn (element 1) is in C2.
@@ -237,12 +237,12 @@ TEST(MappoLearnerTest, PseOverD4AugmentsWithReflectionsWhileSeKeepsRotations) {
   proto::ExperimentConfig config = NavigationMappo(1);
   config.set_variant(proto::PSE);
   config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
-  learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
   learner::MappoLearner pse(config, collector.spec());
   ASSERT_EQ(pse.elements().size(), 7u);
   EXPECT_EQ(pse.elements()[3].Label(), "flip");
   std::mt19937_64 rng(6);
-  learner::EpisodeStats stats;
+  rollout::EpisodeStats stats;
   const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(pse.Snapshot()), 10, rng, &stats);
   pse.set_forced_augmentation(4);  // The reflection y → −y.
   const auto u = pse.Update(batch, symmetry::Lambdas::Same(1, 1), rng);
@@ -266,11 +266,11 @@ TEST(MappoLearnerTest, TheCopysValueClipIsAnchoredAtItsOwnOldValue) {
     config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
     config.mutable_mappo()->set_num_minibatches(1);
     config.mutable_mappo()->set_value_clip_param(k == 0 ? 1e-6 : 1e6);
-    learner::RolloutCollector collector(proto::FORMATION_CHANGE, sim::EnvOptions{}, 1, 3);
+    rollout::RolloutCollector collector(proto::FORMATION_CHANGE, sim::EnvOptions{}, 1, 3);
     learner::MappoLearner learner(config, collector.spec());
     learner.set_forced_augmentation(4);  // A reflection: swaps wheels and relabels robots.
     std::mt19937_64 rng(2);
-    learner::EpisodeStats stats;
+    rollout::EpisodeStats stats;
     const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(learner.Snapshot()), 8, rng, &stats);
     value_loss[k] = learner.Update(batch, symmetry::Lambdas::Same(1, 0), rng).value_loss;
   }
@@ -280,10 +280,10 @@ TEST(MappoLearnerTest, TheCopysValueClipIsAnchoredAtItsOwnOldValue) {
 
 TEST(MappoLearnerTest, NonFiniteBatchIsRejected) {
   proto::ExperimentConfig config = NavigationMappo(0);
-  learner::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
   learner::MappoLearner learner(config, collector.spec());
   std::mt19937_64 rng(1);
-  learner::EpisodeStats stats;
+  rollout::EpisodeStats stats;
   auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(learner.Snapshot()), 5, rng, &stats);
   batch.rewards(3) = std::nanf("");
   EXPECT_THROW(learner.Update(batch, symmetry::Lambdas{}, rng), Error);

@@ -1,9 +1,10 @@
 #include <dlfcn.h>
 #include <gtest/gtest.h>
 
-#include "learner/augment.h"
 #include "learner/mappo.h"
 #include "learner/ppo_terms.h"
+#include "learner/pse/augment.h"
+#include "learner/pse/consistency.h"
 #include "nn/model_spec.h"
 #include "nn/networks.h"
 #include "sim/make_env.h"

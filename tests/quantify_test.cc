@@ -3,15 +3,15 @@
 
 #include "core/error.h"
 
-#include "quantifier/estimator.h"
+#include "rollout/symmetry_estimator.h"
 #include "sim/make_env.h"
 #include "tests/util/messages.h"
 
-namespace pse::quantifier {
+namespace pse::rollout {
 namespace {
 
-QuantifyResult Estimate(proto::Task task, double level, int samples) {
-  QuantifyOptions o;
+rollout::QuantifyResult Estimate(proto::Task task, double level, int samples) {
+  rollout::QuantifyOptions o;
   o.task = task;
   o.env.level = level;
   o.samples = samples;
@@ -31,7 +31,7 @@ nn::EigenPolicy AlwaysAction(int obs_dim, int action) {
 TEST(QuantifyTest, APolicysOwnStatesAndActionsAreUsed) {
   const int obs_dim = sim::MakeEnv(proto::NAVIGATION, {})->spec().obs_dim;
   const nn::EigenPolicy stay = AlwaysAction(obs_dim, 0);
-  QuantifyOptions o;
+  rollout::QuantifyOptions o;
   o.task = proto::NAVIGATION;
   o.samples = 30;
   o.dihedral = true;
@@ -56,7 +56,7 @@ TEST(QuantifyTest, APolicysOwnStatesAndActionsAreUsed) {
 }
 
 TEST(QuantifyTest, FormationChangeAtLevelZeroIsSymmetric) {
-  const QuantifyResult r = Estimate(proto::FORMATION_CHANGE, 0.0, 60);
+  const rollout::QuantifyResult r = Estimate(proto::FORMATION_CHANGE, 0.0, 60);
   EXPECT_GE(r.d.mean, 0.999);
   for (const auto& rot : r.per_element) EXPECT_GE(rot.mean, 0.999);
   EXPECT_NEAR(r.epsilon, 0.0, 1e-6);
@@ -68,7 +68,7 @@ TEST(QuantifyTest, DegreeFallsWithTheLevelForEveryTask) {
     double previous = 1.0 + 1e-12;
     double at_zero = 0, at_eight = 0;
     for (double level : {0.0, 2.0, 4.0, 8.0}) {
-      const QuantifyResult r = Estimate(task, level, 60);
+      const rollout::QuantifyResult r = Estimate(task, level, 60);
       EXPECT_LE(r.d.mean, previous) << sim::TaskName(task) << " level " << level;
       EXPECT_GT(r.d.mean, 0.0);
       previous = r.d.mean;
@@ -83,8 +83,8 @@ TEST(QuantifyTest, DegreeFallsWithTheLevelForEveryTask) {
   }
 }
 
-QuantifyResult EstimateNavigation(double level, double noise_bias) {
-  QuantifyOptions o;
+rollout::QuantifyResult EstimateNavigation(double level, double noise_bias) {
+  rollout::QuantifyOptions o;
   o.task = proto::NAVIGATION;
   o.env.level = level;
   o.env.noise_bias = noise_bias;
@@ -94,11 +94,11 @@ QuantifyResult EstimateNavigation(double level, double noise_bias) {
   return Quantify(o);
 }
 
-double Of(const QuantifyResult& r, Quantity q, TwinNoise n) { return r.by_definition[q][n].mean; }
+double Of(const rollout::QuantifyResult& r, Quantity q, TwinNoise n) { return r.by_definition[q][n].mean; }
 
 TEST(QuantifyTest, EveryDefinitionIsOneAtLevelZero) {
   for (proto::Task task : {proto::FORMATION_CHANGE, proto::NAVIGATION, proto::PREDATOR_PREY}) {
-    const QuantifyResult r = Estimate(task, 0.0, 30);
+    const rollout::QuantifyResult r = Estimate(task, 0.0, 30);
     for (int q = 0; q < 2; ++q)
       for (int n = 0; n < 2; ++n) EXPECT_GE(r.by_definition[q][n].mean, 1.0 - 1e-9) << sim::TaskName(task) << q << n;
   }
@@ -108,7 +108,7 @@ TEST(QuantifyTest, ZeroMeanNoiseIsSymmetricOnlyWhenTheTwinSharesTheDraws) {
   // Isotropic zero-mean noise: the world is symmetric in distribution. With
   // independent draws the two sides still differ (the trap); with the draws
   // carried through g they agree to floating point.
-  const QuantifyResult r = EstimateNavigation(4.0, 0.0);
+  const rollout::QuantifyResult r = EstimateNavigation(4.0, 0.0);
   EXPECT_GE(Of(r, proto::SymmetryConfig::STATE_CHANGE, proto::SymmetryConfig::SHARED), 1.0 - 1e-9);
   EXPECT_GE(Of(r, proto::SymmetryConfig::NEXT_STATE, proto::SymmetryConfig::SHARED), 1.0 - 1e-9);
   EXPECT_LT(Of(r, proto::SymmetryConfig::STATE_CHANGE, proto::SymmetryConfig::INDEPENDENT), 0.95);
@@ -117,7 +117,7 @@ TEST(QuantifyTest, ZeroMeanNoiseIsSymmetricOnlyWhenTheTwinSharesTheDraws) {
 TEST(QuantifyTest, TheDefaultDegreeSeesABiasedNoiseThatEq3Hardly) {
   // The slope-like bias along +x breaks the world; the state change shows it
   // far more than the next state, which positions dominate.
-  const QuantifyResult r = EstimateNavigation(4.0, 1.0);
+  const rollout::QuantifyResult r = EstimateNavigation(4.0, 1.0);
   EXPECT_EQ(r.definition.Name(), "state_change/shared");
   EXPECT_LT(r.d.mean, 0.9);
   EXPECT_GT(r.d_eq3().mean, r.d.mean + 0.03);
@@ -131,7 +131,7 @@ TEST(QuantifyTest, MeasureGivesTheDefinitionsDegreeAndEq3Beside) {
   env.level = 4.0;
   auto task = sim::MakeTask(proto::NAVIGATION, env);
   sim::Env roller(task, env);
-  PairedRollout pair(task, env);
+  rollout::PairedRollout pair(task, env);
   std::mt19937_64 rng(2);
   roller.Reset(7);
   for (int t = 0; t < 5; ++t) roller.Step(roller.RandomActions(rng));
@@ -139,24 +139,24 @@ TEST(QuantifyTest, MeasureGivesTheDefinitionsDegreeAndEq3Beside) {
   const std::vector<Eigen::MatrixXf> actions = {roller.RandomActions(rng)};
   const auto g = symmetry::GroupElement::Rotation(2, task->spec().num_agents);
   std::mt19937_64 a(11), b(11);
-  const auto eq3 = pair.Measure(state, actions, g, DegreeDefinition::Eq3(), a);
-  const auto chosen = pair.Measure(state, actions, g, DegreeDefinition{}, b);
+  const auto eq3 = pair.Measure(state, actions, g, rollout::DegreeDefinition::Eq3(), a);
+  const auto chosen = pair.Measure(state, actions, g, rollout::DegreeDefinition{}, b);
   EXPECT_EQ(eq3.d, eq3.d_eq3);
   EXPECT_EQ(chosen.d_eq3, eq3.d_eq3);  // Same side-A draws.
   EXPECT_LT(chosen.d, chosen.d_eq3);   // The half turn reverses the bias: the change shows it.
 }
 
 TEST(QuantifyTest, LongerHorizonsAreAccepted) {
-  QuantifyOptions o;
+  rollout::QuantifyOptions o;
   o.task = proto::NAVIGATION;
   o.env.level = 2.0;
   o.samples = 20;
   o.horizon = 3;
-  const QuantifyResult r = Quantify(o);
+  const rollout::QuantifyResult r = Quantify(o);
   EXPECT_GT(r.d.mean, 0.0);
   EXPECT_LT(r.d.mean, 1.0);
   EXPECT_NE(r.Json("navigation", 2.0).find("\"D_per_rotation\": ["), std::string::npos);
 }
 
 }  // namespace
-}  // namespace pse::quantifier
+}  // namespace pse::rollout

@@ -5,7 +5,7 @@
 #include <thread>
 
 #include "core/error.h"
-#include "learner/chunks.h"
+#include "rollout/chunks.h"
 #include "replay/chunk_check.h"
 #include "replay/offpolicy_table.h"
 #include "replay/onpolicy_buffer.h"
@@ -14,10 +14,10 @@
 namespace pse {
 namespace {
 
-learner::RolloutBatch SmallBatch(int envs, int steps) {
+rollout::RolloutBatch SmallBatch(int envs, int steps) {
   std::mt19937_64 rng(3);
   // Random actions through a real environment, packed as a batch.
-  learner::RolloutBatch b;
+  rollout::RolloutBatch b;
   auto env = sim::MakeEnv(proto::NAVIGATION, sim::EnvOptions{});
   const auto& spec = env->spec();
   b.steps = steps;
@@ -45,8 +45,8 @@ learner::RolloutBatch SmallBatch(int envs, int steps) {
   return b;
 }
 
-learner::ChunkOrigin Origin() {
-  learner::ChunkOrigin o;
+rollout::ChunkOrigin Origin() {
+  rollout::ChunkOrigin o;
   o.run_id = "r1";
   o.actor_id = "actor-1";
   o.policy_version = 7;
@@ -55,12 +55,12 @@ learner::ChunkOrigin Origin() {
 }
 
 TEST(ChunksTest, BatchToChunksAndBackIsExact) {
-  const learner::RolloutBatch b = SmallBatch(3, 6);
-  const auto chunks = learner::ChunksFromBatch(b, Origin());
+  const rollout::RolloutBatch b = SmallBatch(3, 6);
+  const auto chunks = rollout::ChunksFromBatch(b, Origin());
   ASSERT_EQ(chunks.size(), 3u);
   EXPECT_EQ(chunks[2].chunk_seq(), 2u);
   EXPECT_EQ(chunks[1].num_steps(), 6u);
-  const learner::RolloutBatch back = learner::BatchFromChunks(chunks);
+  const rollout::RolloutBatch back = rollout::BatchFromChunks(chunks);
   EXPECT_EQ(back.obs, b.obs);
   EXPECT_EQ(back.states, b.states);
   EXPECT_EQ(back.actions, b.actions);
@@ -69,12 +69,12 @@ TEST(ChunksTest, BatchToChunksAndBackIsExact) {
   EXPECT_EQ(back.next_states, b.next_states);
   auto uneven = chunks;
   uneven[1].mutable_rewards()->RemoveLast();
-  EXPECT_THROW(learner::BatchFromChunks(uneven), Error);
+  EXPECT_THROW(rollout::BatchFromChunks(uneven), Error);
 }
 
 TEST(ChunkCheckTest, AcceptsGoodChunksAndNamesWhatIsWrongWithBadOnes) {
   const auto spec = replay::ChunkSpecFor("r1", sim::MakeTask(proto::NAVIGATION)->spec());
-  const auto good = learner::ChunksFromBatch(SmallBatch(1, 4), Origin()).front();
+  const auto good = rollout::ChunksFromBatch(SmallBatch(1, 4), Origin()).front();
   std::string detail;
   EXPECT_EQ(replay::CheckChunk(good, spec, &detail), "");
   auto foreign = good;

@@ -6,7 +6,7 @@
 #include "core/config/config.h"
 #include "core/error.h"
 #include "core/flags.h"
-#include "quantifier/estimator.h"
+#include "rollout/symmetry_estimator.h"
 #include "nn/eigen_policy.h"
 #include "sim/make_env.h"
 #include "tools/commands.h"
@@ -41,11 +41,11 @@ int Quantify(const Args& args) {
       .String("policy", "", "weights file or checkpoint whose sampled actions make the states and actions (default: random)")
       .Bool("json", "end with one JSON line");
   if (!flags.Parse(args)) return 0;
-  quantifier::QuantifyOptions options;
+  rollout::QuantifyOptions options;
   options.samples = static_cast<int>(flags.GetInt("samples"));
   if (!flags.GetString("config").empty()) {
     const int samples = options.samples;
-    options = quantifier::QuantifyOptionsFromConfig(config::LoadConfig(flags.GetString("config")));
+    options = rollout::QuantifyOptionsFromConfig(config::LoadConfig(flags.GetString("config")));
     options.samples = samples;
   } else {
     options.task = sim::ParseTaskName(flags.GetString("task"));
@@ -83,7 +83,7 @@ int Quantify(const Args& args) {
     policy = nn::EigenPolicy::FromSnapshot(ReadWeightsFile(flags.GetString("policy")));
     options.policy = &*policy;
   }
-  const quantifier::QuantifyResult r = quantifier::Quantify(options);
+  const rollout::QuantifyResult r = rollout::Quantify(options);
   const std::string task = sim::TaskName(options.task);
   std::printf("%s level %g: D = %.6f ± %.6f (%s) over %zu samples × %zu elements (H = %d); D_eq3 = %.6f\n",
               task.c_str(), options.env.level, r.d.mean, r.d.std, r.definition.Name().c_str(), r.per_element[0].n,

@@ -14,7 +14,7 @@
 #include "core/flags.h"
 #include "core/sha256.h"
 #include "proto/checkpoint.pb.h"
-#include "learner/policy_eval.h"
+#include "rollout/policy_eval.h"
 #include "nn/torchscript_export.h"
 #include "sim/make_env.h"
 #include "tools/commands.h"
@@ -130,14 +130,14 @@ int Eval(const Args& args) {
   sim::EnvOptions env = sim::EnvOptionsFromConfig(config);
   if (flags.GetDouble("level") >= 0) env.level = flags.GetDouble("level");
   env.discrete_wheels = task == proto::FORMATION_CHANGE && snapshot.spec().discrete_actions();
-  learner::EvalOptions options;
+  rollout::EvalOptions options;
   options.episodes = static_cast<int>(flags.GetInt("episodes"));
   options.seed = static_cast<uint64_t>(flags.GetInt("seed"));
   options.deterministic = !flags.GetBool("stochastic");
   const auto start = Clock::now();
-  const learner::EvalResult r =
-      random ? learner::EvaluateRandomPolicy(task, env, options)
-             : learner::EvaluatePolicy(nn::EigenPolicy::FromSnapshot(snapshot), task, env, options);
+  const rollout::EvalResult r =
+      random ? rollout::EvaluateRandomPolicy(task, env, options)
+             : rollout::EvaluatePolicy(nn::EigenPolicy::FromSnapshot(snapshot), task, env, options);
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const std::string name = sim::TaskName(task);
   if (flags.GetBool("json")) {

@@ -17,7 +17,7 @@
 #include "proto/checkpoint.pb.h"
 #include "sim/env.h"
 
-namespace pse::learner {
+namespace pse::rollout {
 
 struct RolloutBatch {
   int steps = 0, envs = 0, agents = 0;
@@ -76,4 +76,4 @@ class RolloutCollector {
   CollectTiming timing_;
 };
 
-}  // namespace pse::learner
+}  // namespace pse::rollout

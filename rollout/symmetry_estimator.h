@@ -30,7 +30,7 @@
 #include "symmetry/degree.h"
 #include "symmetry/group.h"
 
-namespace pse::quantifier {
+namespace pse::rollout {
 
 using Quantity = proto::SymmetryConfig::Estimator;
 using TwinNoise = proto::SymmetryConfig::TwinNoise;
@@ -128,4 +128,4 @@ struct QuantifyResult {
 // non-identity element (rotations, and reflections if dihedral) on each.
 QuantifyResult Quantify(const QuantifyOptions& options);
 
-}  // namespace pse::quantifier
+}  // namespace pse::rollout

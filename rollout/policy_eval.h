@@ -11,7 +11,7 @@
 #include "nn/eigen_policy.h"
 #include "sim/env.h"
 
-namespace pse::learner {
+namespace pse::rollout {
 
 // Throws pse::Error naming the mismatch if the policy cannot act in the task
 // (observation size, action size or kind, number of agents).
@@ -41,4 +41,4 @@ EvalResult EvaluatePolicy(const nn::EigenPolicy& policy, proto::Task task, const
 // policy is compared with.
 EvalResult EvaluateRandomPolicy(proto::Task task, const sim::EnvOptions& env, const EvalOptions& options);
 
-}  // namespace pse::learner
+}  // namespace pse::rollout

@@ -1,15 +1,15 @@
-#include "quantifier/estimator.h"
+#include "rollout/symmetry_estimator.h"
 
 #include <cmath>
 #include <random>
 #include <sstream>
 
 #include "core/error.h"
-#include "learner/policy_eval.h"
+#include "rollout/policy_eval.h"
 #include "sim/make_env.h"
 #include "sim/transform_state.h"
 
-namespace pse::quantifier {
+namespace pse::rollout {
 namespace {
 
 Eigen::VectorXd ToDouble(const Eigen::VectorXf& v) { return v.cast<double>(); }
@@ -119,7 +119,7 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
   std::array<std::array<std::vector<double>, 2>, 2> by_definition;
   std::vector<std::vector<double>> per_element(elements.size());
   const int last_start = std::max(0, roller.episode_length() - options.horizon - 1);
-  if (options.policy != nullptr) learner::CheckPolicyFitsTask(options.policy->spec(), spec);
+  if (options.policy != nullptr) rollout::CheckPolicyFitsTask(options.policy->spec(), spec);
   Eigen::MatrixXf obs;
   const auto act = [&](const sim::Env& env) -> Eigen::MatrixXf {
     if (options.policy == nullptr) return env.RandomActions(rng);
@@ -192,4 +192,4 @@ std::string QuantifyResult::Json(const std::string& task, double level) const {
   return out.str();
 }
 
-}  // namespace pse::quantifier
+}  // namespace pse::rollout

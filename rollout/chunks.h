@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "learner/rollout.h"
+#include "rollout/rollout.h"
 #include "proto/trajectory.pb.h"
 
-namespace pse::learner {
+namespace pse::rollout {
 
 // What a chunk says about where it came from.
 struct ChunkOrigin {
@@ -28,4 +28,4 @@ std::vector<proto::TrajectoryChunk> ChunksFromBatch(const RolloutBatch& batch, c
 // Throws pse::Error if the chunks differ in length or sizes, or lack next_state.
 RolloutBatch BatchFromChunks(const std::vector<proto::TrajectoryChunk>& chunks);
 
-}  // namespace pse::learner
+}  // namespace pse::rollout

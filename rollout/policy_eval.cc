@@ -1,4 +1,4 @@
-#include "learner/policy_eval.h"
+#include "rollout/policy_eval.h"
 
 #include <cmath>
 #include <random>
@@ -8,7 +8,7 @@
 #include "core/error.h"
 #include "sim/make_env.h"
 
-namespace pse::learner {
+namespace pse::rollout {
 
 void CheckPolicyFitsTask(const proto::ModelSpec& policy, const sim::TaskSpec& task) {
   const bool discrete = task.action.num_actions > 0;
@@ -83,4 +83,4 @@ EvalResult EvaluateRandomPolicy(proto::Task task, const sim::EnvOptions& env, co
   return Evaluate(nullptr, task, env, options);
 }
 
-}  // namespace pse::learner
+}  // namespace pse::rollout

@@ -1,8 +1,8 @@
-#include "learner/chunks.h"
+#include "rollout/chunks.h"
 
 #include "core/error.h"
 
-namespace pse::learner {
+namespace pse::rollout {
 namespace {
 
 void Append(google::protobuf::RepeatedField<float>* out, const float* begin, long n) {
@@ -96,4 +96,4 @@ RolloutBatch BatchFromChunks(const std::vector<proto::TrajectoryChunk>& chunks) 
   return b;
 }
 
-}  // namespace pse::learner
+}  // namespace pse::rollout

@@ -1,4 +1,4 @@
-#include "learner/augment.h"
+#include "learner/pse/augment.h"
 
 #include <string>
 #include <utility>

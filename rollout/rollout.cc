@@ -1,11 +1,11 @@
-#include "learner/rollout.h"
+#include "rollout/rollout.h"
 
 #include <chrono>
 
 #include "core/error.h"
 #include "sim/make_env.h"
 
-namespace pse::learner {
+namespace pse::rollout {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -112,4 +112,4 @@ void RolloutCollector::Restore(const proto::Checkpoint& checkpoint) {
   }
 }
 
-}  // namespace pse::learner
+}  // namespace pse::rollout
