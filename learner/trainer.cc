@@ -11,7 +11,9 @@
 #include "core/error.h"
 #include "core/random_text.h"
 #include "learner/checkpoint_files.h"
+#include "learner/train_log.h"
 #include "learner/mappo.h"
+#include "learner/offpolicy_trainer.h"
 #include "rollout/policy_eval.h"
 #include "rollout/rollout.h"
 #include "nn/eigen_policy.h"
@@ -25,34 +27,7 @@ const char* const kTrainCsvHeader =
     "entropy,s_pi,s_v,approx_kl,clip_fraction,steps_per_s,wall_s";
 
 namespace {
-
 using Clock = std::chrono::steady_clock;
-constexpr size_t kReturnWindow = 100;
-
-// Keeps the CSV's header and the rows of iterations ≤ `iteration` (resume).
-void TruncateCsv(const fs::path& csv, uint64_t iteration) {
-  std::ifstream in(csv);
-  std::ostringstream kept;
-  std::string line;
-  for (int n = 0; std::getline(in, line); ++n) {
-    if (n == 0 || (!line.empty() && std::stoull(line.substr(0, line.find(','))) <= iteration)) kept << line << "\n";
-  }
-  in.close();
-  std::ofstream(csv) << kept.str();
-}
-
-std::string FormatDuration(double s) {
-  char buf[32];
-  if (s >= 3600) {
-    std::snprintf(buf, sizeof(buf), "%dh%02dm", int(s / 3600), int(s / 60) % 60);
-  } else if (s >= 60) {
-    std::snprintf(buf, sizeof(buf), "%dm%02ds", int(s / 60), int(s) % 60);
-  } else {
-    std::snprintf(buf, sizeof(buf), "%ds", int(s));
-  }
-  return buf;
-}
-
 }  // namespace
 
 double RandomPolicyReturn(const proto::ExperimentConfig& config, int episodes) {
@@ -64,6 +39,7 @@ double RandomPolicyReturn(const proto::ExperimentConfig& config, int episodes) {
 
 TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   const proto::ExperimentConfig& config = options.config;
+  if (config.algorithm() != proto::MAPPO) return TrainOffPolicy(options, symmetry);
   const fs::path out(options.out_dir), ckpt_dir = out / "checkpoints", csv_path = out / "train.csv";
   std::error_code ec;
   fs::create_directories(ckpt_dir, ec);
@@ -88,7 +64,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     env_steps = c.env_steps();
     episodes = c.episodes();
     recent.assign(c.recent_returns().begin(), c.recent_returns().end());
-    TruncateCsv(csv_path, learner.iteration());
+    TruncateCsv(csv_path.string(), learner.iteration());
     if (!options.quiet) std::printf("[train] resumed from %s: iteration %llu, %llu env steps\n", path.c_str(),
                                     static_cast<unsigned long long>(learner.iteration()),
                                     static_cast<unsigned long long>(env_steps));
@@ -101,20 +77,10 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
   const double d = symmetry.D();
   const std::vector<double> d_per_element = symmetry.DPerElement();
-  {  // Even when quiet: which D and λ a run used belongs in its log.
-    std::printf("[train] %s level %g, %s, seed %llu: %u envs × %u steps per iteration, budget %llu env steps; %s (%.4f)\n",
-                sim::TaskName(config.task()).c_str(), config.level(), proto::Variant_Name(config.variant()).c_str(),
-                static_cast<unsigned long long>(config.seed()), config.env().num_envs(), mappo.rollout_steps(),
-                static_cast<unsigned long long>(config.total_env_steps()), symmetry.Describe().c_str(), d);
-    if (!d_per_element.empty()) {
-      std::printf("[train] D per element:");
-      for (size_t k = 0; k < d_per_element.size(); ++k) {
-        std::printf(" %s %.4f", learner.elements().at(k).Label().c_str(), d_per_element[k]);
-      }
-      std::printf("%s\n", schedule.per_element ? " (λ per element)" : "");
-    }
-    std::fflush(stdout);
-  }
+  PrintRunHeader(config,
+                 std::to_string(config.env().num_envs()) + " envs × " + std::to_string(mappo.rollout_steps()) +
+                     " steps per iteration",
+                 symmetry.Describe(), d, d_per_element, learner.elements(), schedule.per_element);
 
   const auto start = Clock::now();
   auto last_print = start - std::chrono::hours(1);
@@ -133,11 +99,8 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     update_samples += static_cast<uint64_t>(u.samples);
     env_steps += per_iteration;
     episodes += ep.returns.size();
-    for (double r : ep.returns) {
-      recent.push_back(r);
-      if (recent.size() > kReturnWindow) recent.pop_front();
-    }
-    const double mean_return = recent.empty() ? 0.0 : std::accumulate(recent.begin(), recent.end(), 0.0) / recent.size();
+    for (double r : ep.returns) PushReturn(r, &recent);
+    const double mean_return = MeanOf(recent);
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     const double rate = (env_steps - start_steps) / std::max(wall, 1e-9);
     csv << learner.iteration() << ',' << env_steps << ',' << episodes << ',' << mean_return << ',' << d << ','
@@ -149,15 +112,9 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     const bool last = env_steps >= config.total_env_steps();
     if (learner.iteration() % std::max(1u, config.services().checkpoint_every()) == 0 || last) {
       proto::Checkpoint c;
-      *c.mutable_config() = config;
       learner.Save(&c);
       collector.Save(&c);
-      c.set_trainer_rng_state(RandomStateText(rng));
-      c.set_env_steps(env_steps);
-      c.set_episodes(episodes);
-      for (double r : recent) c.add_recent_returns(r);
-      c.set_created_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(
-                                std::chrono::system_clock::now().time_since_epoch()).count());
+      FillTrainerState(config, RandomStateText(rng), env_steps, episodes, recent, &c);
       WriteCheckpoint(ckpt_dir.string(), learner.iteration(), c);
     }
     if (!options.quiet && (last || std::chrono::duration<double>(Clock::now() - last_print).count() >= options.progress_period_s)) {
@@ -175,7 +132,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   summary.env_steps = env_steps;
   summary.iterations = learner.iteration();
   summary.episodes = episodes;
-  summary.mean_return = recent.empty() ? 0.0 : std::accumulate(recent.begin(), recent.end(), 0.0) / recent.size();
+  summary.mean_return = MeanOf(recent);
   summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   summary.env_seconds = collector.timing().env_seconds;
   summary.inference_seconds = collector.timing().inference_seconds;

@@ -85,29 +85,34 @@ torch::Tensor FromNamedTensor(const proto::NamedTensor& t) {
   return torch::from_blob(const_cast<float*>(t.data().data()), shape, torch::kFloat32).clone();
 }
 
+void AppendModuleTensors(const torch::nn::Module& module, const std::string& prefix, proto::WeightsSnapshot* snapshot) {
+  for (const auto& p : module.named_parameters()) *snapshot->add_tensors() = ToNamedTensor(prefix + p.key(), p.value());
+}
+
+void LoadModuleTensors(const proto::WeightsSnapshot& snapshot, const std::string& prefix, torch::nn::Module& module) {
+  std::map<std::string, const proto::NamedTensor*> tensors;
+  for (const auto& t : snapshot.tensors()) tensors[t.name()] = &t;
+  torch::NoGradGuard no_grad;
+  for (auto& p : module.named_parameters()) {
+    auto it = tensors.find(prefix + p.key());
+    if (it == tensors.end()) throw Error("weights: snapshot has no tensor '" + prefix + p.key() + "'");
+    const torch::Tensor value = FromNamedTensor(*it->second);
+    if (value.sizes() != p.value().sizes()) throw Error("weights: tensor '" + prefix + p.key() + "' has the wrong shape");
+    p.value().copy_(value);
+  }
+}
+
 proto::WeightsSnapshot ToSnapshot(Actor& actor, Critic& critic, const proto::ModelSpec& spec) {
   proto::WeightsSnapshot s;
   *s.mutable_spec() = spec;
-  for (const auto& p : actor->named_parameters()) *s.add_tensors() = ToNamedTensor("actor." + p.key(), p.value());
-  for (const auto& p : critic->named_parameters()) *s.add_tensors() = ToNamedTensor("critic." + p.key(), p.value());
+  AppendModuleTensors(*actor, "actor.", &s);
+  AppendModuleTensors(*critic, "critic.", &s);
   return s;
 }
 
 void LoadSnapshot(const proto::WeightsSnapshot& snapshot, Actor& actor, Critic& critic) {
-  std::map<std::string, const proto::NamedTensor*> tensors;
-  for (const auto& t : snapshot.tensors()) tensors[t.name()] = &t;
-  torch::NoGradGuard no_grad;
-  auto load = [&](torch::nn::Module& module, const std::string& prefix) {
-    for (auto& p : module.named_parameters()) {
-      auto it = tensors.find(prefix + p.key());
-      if (it == tensors.end()) throw Error("weights: snapshot has no tensor '" + prefix + p.key() + "'");
-      const torch::Tensor value = FromNamedTensor(*it->second);
-      if (value.sizes() != p.value().sizes()) throw Error("weights: tensor '" + prefix + p.key() + "' has the wrong shape");
-      p.value().copy_(value);
-    }
-  };
-  load(*actor, "actor.");
-  load(*critic, "critic.");
+  LoadModuleTensors(snapshot, "actor.", *actor);
+  LoadModuleTensors(snapshot, "critic.", *critic);
 }
 
 }  // namespace pse::nn

@@ -67,6 +67,12 @@ proto::WeightsSnapshot ToSnapshot(Actor& actor, Critic& critic, const proto::Mod
 // missing tensor or a shape mismatch.
 void LoadSnapshot(const proto::WeightsSnapshot& snapshot, Actor& actor, Critic& critic);
 
+// Any module's parameters into a snapshot as "<prefix><name>", and back
+// (throws pse::Error naming a missing tensor or a shape mismatch): learners
+// with other networks (QMIX's mixer, target networks) use these.
+void AppendModuleTensors(const torch::nn::Module& module, const std::string& prefix, proto::WeightsSnapshot* snapshot);
+void LoadModuleTensors(const proto::WeightsSnapshot& snapshot, const std::string& prefix, torch::nn::Module& module);
+
 // A tensor as NamedTensor (contiguous float32) and back.
 proto::NamedTensor ToNamedTensor(const std::string& name, const torch::Tensor& t);
 torch::Tensor FromNamedTensor(const proto::NamedTensor& t);

@@ -1,4 +1,4 @@
 # What actors, evaluation, the quantifier and the trainers share: stepping
 # environments with the Eigen policy (rollouts, paired rollouts for D,
 # evaluation) and encoding trajectory chunks. No LibTorch, no learner.
-pse_library(pse_rollout SRCS rollout.cc chunks.cc policy_eval.cc symmetry_estimator.cc DEPS pse_sim pse_eigen_policy)
+pse_library(pse_rollout SRCS rollout.cc episodes.cc chunks.cc policy_eval.cc symmetry_estimator.cc DEPS pse_sim pse_eigen_policy)

@@ -123,6 +123,7 @@ StepResult Env::Step(const Eigen::MatrixXf& actions) {
   StepResult result;
   const bool task_done = task_->Rewards(*world_, points_, before_, &result.rewards, &result.info);
   result.done = task_done || step_ >= episode_length_;
+  result.terminal = task_done;
   return result;
 }
 

@@ -38,6 +38,7 @@ struct EnvOptions {
 struct StepResult {
   Eigen::VectorXf rewards;  // Per agent.
   bool done = false;        // Time limit or task end; call Reset next.
+  bool terminal = false;    // Ended for a task reason (value targets do not bootstrap); false at the time limit.
   StepInfo info;
 };
 

@@ -1,0 +1,34 @@
+#include "learner/offpolicy_terms.h"
+
+#include "core/error.h"
+
+namespace pse::learner {
+
+torch::Tensor DoubleQ(const torch::Tensor& online_next, const torch::Tensor& target_next) {
+  const int64_t last = online_next.dim() - 1;
+  const torch::Tensor best = online_next.detach().argmax(last, /*keepdim=*/true);
+  return target_next.gather(last, best).squeeze(last);
+}
+
+torch::Tensor TdTargets(const torch::Tensor& rewards, const torch::Tensor& terminal, const torch::Tensor& next_values,
+                        double gamma) {
+  return (rewards + gamma * (1.0 - terminal) * next_values).detach();
+}
+
+torch::Tensor MaskedMeanSquare(const torch::Tensor& error, const torch::Tensor& mask) {
+  return (error * mask).pow(2).sum() / mask.sum().clamp_min(1.0);
+}
+
+void PolyakUpdate(const torch::nn::Module& source, torch::nn::Module& target, double tau) {
+  torch::NoGradGuard no_grad;
+  const auto from = source.named_parameters();
+  for (auto& p : target.named_parameters()) {
+    const torch::Tensor* s = from.find(p.key());
+    if (s == nullptr) throw Error("learner: target network has no source parameter '" + p.key() + "'");
+    p.value().mul_(1.0 - tau).add_(*s, tau);
+  }
+}
+
+void HardUpdate(const torch::nn::Module& source, torch::nn::Module& target) { PolyakUpdate(source, target, 1.0); }
+
+}  // namespace pse::learner

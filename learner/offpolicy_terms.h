@@ -1,0 +1,26 @@
+// The loss pieces QMIX and MADDPG share, as small LibTorch functions that the
+// tests check on hand-made tensors: double-Q values, one-step TD targets over
+// masked episodes, and target-network updates. Includes LibTorch.
+#pragma once
+
+#include <torch/torch.h>
+
+namespace pse::learner {
+
+// Double Q (van Hasselt et al.): the target network's value of the online
+// network's greedy action. online_next, target_next: … × A → ….
+torch::Tensor DoubleQ(const torch::Tensor& online_next, const torch::Tensor& target_next);
+
+// y = r + γ·(1 − terminal)·next: no bootstrap after a task's end, a
+// bootstrap at a time limit. Returned without gradient.
+torch::Tensor TdTargets(const torch::Tensor& rewards, const torch::Tensor& terminal, const torch::Tensor& next_values,
+                        double gamma);
+
+// Σ mask·error² / Σ mask (padded steps have mask 0 and count for nothing).
+torch::Tensor MaskedMeanSquare(const torch::Tensor& error, const torch::Tensor& mask);
+
+// target ← source (hard), or target ← τ·source + (1 − τ)·target (Polyak), by parameter name.
+void HardUpdate(const torch::nn::Module& source, torch::nn::Module& target);
+void PolyakUpdate(const torch::nn::Module& source, torch::nn::Module& target, double tau);
+
+}  // namespace pse::learner

@@ -1,0 +1,79 @@
+#include "learner/train_log.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+#include "sim/make_env.h"
+
+namespace pse::learner {
+
+namespace {
+constexpr size_t kReturnWindow = 100;
+}  // namespace
+
+void TruncateCsv(const std::string& csv, uint64_t iteration) {
+  std::ifstream in(csv);
+  std::ostringstream kept;
+  std::string line;
+  for (int n = 0; std::getline(in, line); ++n) {
+    if (n == 0 || (!line.empty() && std::stoull(line.substr(0, line.find(','))) <= iteration)) kept << line << "\n";
+  }
+  in.close();
+  std::ofstream(csv) << kept.str();
+}
+
+std::string FormatDuration(double s) {
+  char buf[32];
+  if (s >= 3600) {
+    std::snprintf(buf, sizeof(buf), "%dh%02dm", int(s / 3600), int(s / 60) % 60);
+  } else if (s >= 60) {
+    std::snprintf(buf, sizeof(buf), "%dm%02ds", int(s / 60), int(s) % 60);
+  } else {
+    std::snprintf(buf, sizeof(buf), "%ds", int(s));
+  }
+  return buf;
+}
+
+void PrintRunHeader(const proto::ExperimentConfig& config, const std::string& shape, const std::string& symmetry,
+                    double d, const std::vector<double>& d_per_element,
+                    const std::vector<symmetry::GroupElement>& elements, bool per_element) {
+  std::printf("[train] %s level %g, %s%s, seed %llu: %s, budget %llu env steps; %s (%.4f)\n",
+              sim::TaskName(config.task()).c_str(), config.level(),
+              config.algorithm() == proto::MAPPO ? "" : (proto::Algorithm_Name(config.algorithm()) + " ").c_str(),
+              proto::Variant_Name(config.variant()).c_str(), static_cast<unsigned long long>(config.seed()),
+              shape.c_str(), static_cast<unsigned long long>(config.total_env_steps()), symmetry.c_str(), d);
+  if (!d_per_element.empty()) {
+    std::printf("[train] D per element:");
+    for (size_t k = 0; k < d_per_element.size() && k < elements.size(); ++k) {
+      std::printf(" %s %.4f", elements[k].Label().c_str(), d_per_element[k]);
+    }
+    std::printf("%s\n", per_element ? " (λ per element)" : "");
+  }
+  std::fflush(stdout);
+}
+
+double MeanOf(const std::deque<double>& w) {
+  return w.empty() ? 0.0 : std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size());
+}
+
+void PushReturn(double ret, std::deque<double>* w) {
+  w->push_back(ret);
+  if (w->size() > kReturnWindow) w->pop_front();
+}
+
+void FillTrainerState(const proto::ExperimentConfig& config, const std::string& rng_text, uint64_t env_steps,
+                      uint64_t episodes, const std::deque<double>& window, proto::Checkpoint* c) {
+  *c->mutable_config() = config;
+  c->set_trainer_rng_state(rng_text);
+  c->set_env_steps(env_steps);
+  c->set_episodes(episodes);
+  c->clear_recent_returns();
+  for (double r : window) c->add_recent_returns(r);
+  c->set_created_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(
+                             std::chrono::system_clock::now().time_since_epoch()).count());
+}
+
+}  // namespace pse::learner

@@ -1,0 +1,39 @@
+// What the synchronous trainers (MAPPO's and the off-policy one) share about
+// a run's files and progress lines: resuming a CSV, durations for ETAs, the
+// run's header, and checkpoint metadata. Not thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "proto/checkpoint.pb.h"
+#include "proto/config.pb.h"
+#include "symmetry/group.h"
+
+namespace pse::learner {
+
+// Keeps the CSV's header and the rows whose first column is ≤ `iteration`.
+void TruncateCsv(const std::string& csv_path, uint64_t iteration);
+
+// "1h02m", "3m05s", "42s".
+std::string FormatDuration(double seconds);
+
+// The run's header lines (printed even when quiet: which D and λ a run used
+// belongs in its log). `shape`: e.g. "128 envs × 25 steps per iteration".
+void PrintRunHeader(const proto::ExperimentConfig& config, const std::string& shape, const std::string& symmetry,
+                    double d, const std::vector<double>& d_per_element,
+                    const std::vector<symmetry::GroupElement>& elements, bool per_element);
+
+// Mean of the trainer's window of returns (0 when empty).
+double MeanOf(const std::deque<double>& window);
+
+// Adds a finished episode's return to the window of the last 100.
+void PushReturn(double ret, std::deque<double>* window);
+
+// Fills the trainer's part of a checkpoint: config, rng, counters, window, time.
+void FillTrainerState(const proto::ExperimentConfig& config, const std::string& rng_text, uint64_t env_steps,
+                      uint64_t episodes, const std::deque<double>& window, proto::Checkpoint* checkpoint);
+
+}  // namespace pse::learner
