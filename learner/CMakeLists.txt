@@ -1,4 +1,4 @@
-# The learners (MAPPO, QMIX; MADDPG to come) and the PSE module they share
+# The learners (MAPPO, QMIX, MADDPG) and the PSE module they share
 # (learner/pse/). Only the *_terms, consistency, tensors and learner files
 # include LibTorch.
 pse_library(pse_exploitation SRCS pse/augment.cc pse/element_draw.cc gae.cc DEPS pse_sim)
@@ -8,7 +8,7 @@ target_compile_options(pse_consistency PRIVATE -Wno-unused-parameter)
 pse_library(pse_mappo SRCS mappo.cc ppo_terms.cc DEPS pse_rollout pse_consistency pse_networks ${TORCH_LIBRARIES})
 target_compile_options(pse_mappo PRIVATE -Wno-unused-parameter)
 
-pse_library(pse_offpolicy SRCS episode_batch.cc offpolicy_learner.cc offpolicy_terms.cc qmix.cc DEPS pse_rollout pse_consistency pse_networks ${TORCH_LIBRARIES})
+pse_library(pse_offpolicy SRCS episode_batch.cc offpolicy_learner.cc offpolicy_terms.cc qmix.cc maddpg.cc DEPS pse_rollout pse_consistency pse_networks ${TORCH_LIBRARIES})
 target_compile_options(pse_offpolicy PRIVATE -Wno-unused-parameter)
 
 pse_library(pse_trainer

@@ -1,6 +1,7 @@
 #include "learner/offpolicy_learner.h"
 
 #include "core/error.h"
+#include "learner/maddpg.h"
 #include "learner/qmix.h"
 #include "nn/model_spec.h"
 
@@ -19,7 +20,7 @@ proto::ModelSpec OffPolicyModelSpec(const proto::ExperimentConfig& config, const
 std::unique_ptr<OffPolicyLearner> MakeOffPolicyLearner(const proto::ExperimentConfig& config, const sim::TaskSpec& spec) {
   switch (config.algorithm()) {
     case proto::QMIX: return MakeQmixLearner(config, spec);
-    case proto::MADDPG: throw Error("learner: MADDPG is not implemented yet");
+    case proto::MADDPG: return MakeMaddpgLearner(config, spec);
     default: throw Error("learner: " + proto::Algorithm_Name(config.algorithm()) + " is not an off-policy algorithm");
   }
 }

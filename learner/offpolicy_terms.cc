@@ -19,6 +19,11 @@ torch::Tensor MaskedMeanSquare(const torch::Tensor& error, const torch::Tensor& 
   return (error * mask).pow(2).sum() / mask.sum().clamp_min(1.0);
 }
 
+torch::Tensor StraightThroughGumbel(const torch::Tensor& logits) {
+  return torch::nn::functional::gumbel_softmax(logits,
+                                               torch::nn::functional::GumbelSoftmaxFuncOptions().tau(1.0).hard(true).dim(-1));
+}
+
 void PolyakUpdate(const torch::nn::Module& source, torch::nn::Module& target, double tau) {
   torch::NoGradGuard no_grad;
   const auto from = source.named_parameters();

@@ -19,6 +19,11 @@ torch::Tensor TdTargets(const torch::Tensor& rewards, const torch::Tensor& termi
 // Σ mask·error² / Σ mask (padded steps have mask 0 and count for nothing).
 torch::Tensor MaskedMeanSquare(const torch::Tensor& error, const torch::Tensor& mask);
 
+// A straight-through Gumbel-softmax sample of `logits` (rows × A): one-hot
+// forward, the relaxed sample's gradient backward (τ = 1). Draws from
+// LibTorch's global generator (seeded by the learner).
+torch::Tensor StraightThroughGumbel(const torch::Tensor& logits);
+
 // target ← source (hard), or target ← τ·source + (1 − τ)·target (Polyak), by parameter name.
 void HardUpdate(const torch::nn::Module& source, torch::nn::Module& target);
 void PolyakUpdate(const torch::nn::Module& source, torch::nn::Module& target, double tau);

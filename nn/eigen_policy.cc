@@ -94,6 +94,7 @@ Eigen::MatrixXf EigenPolicy::Forward(const Eigen::Ref<const Eigen::MatrixXf>& ob
   }
   Eigen::MatrixXf out = x * head_.weight_t;
   out.rowwise() += head_.bias;
+  if (spec_.squash_means() && !spec_.discrete_actions()) out = out.array().tanh().matrix();
   return out;
 }
 

@@ -5,9 +5,11 @@
 // Network (nn/networks.h builds the same in LibTorch): optional LayerNorm on
 // the input, then per hidden layer Linear → activation → LayerNorm, then a
 // Linear head giving logits (discrete) or means (Gaussian, with a learned
-// state-independent log standard deviation). Loading throws pse::Error for a
-// snapshot that lacks a tensor or has a wrong shape. Thread-compatible; Act
-// takes the caller's random stream.
+// state-independent log standard deviation). With spec.squash_means the means
+// pass through tanh (MADDPG's deterministic actors; their σ is the
+// exploration noise). Loading throws pse::Error for a snapshot that lacks a
+// tensor or has a wrong shape. Thread-compatible; Act takes the caller's
+// random stream.
 #pragma once
 
 #include <Eigen/Core>

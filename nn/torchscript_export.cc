@@ -34,7 +34,9 @@ std::string ActorSource(const proto::ModelSpec& spec) {
   }
   s << "    return torch.matmul(x, self.head_weight.t()) + self.head_bias\n\n"
     << "def act(self, obs: Tensor) -> Tensor:\n";
-  s << (spec.discrete_actions() ? "    return torch.argmax(self.forward(obs), dim=-1)\n" : "    return self.forward(obs)\n");
+  s << (spec.discrete_actions() ? "    return torch.argmax(self.forward(obs), dim=-1)\n"
+        : spec.squash_means()   ? "    return torch.tanh(self.forward(obs))\n"
+                                : "    return self.forward(obs)\n");
   return s.str();
 }
 

@@ -27,10 +27,11 @@ proto::ExperimentConfig QmixConfig(proto::Variant variant = proto::BASELINE) {
   return c;
 }
 
-std::vector<proto::TrajectoryChunk> RandomEpisodes(proto::Task task, int n, uint64_t seed, int episode_length = 0) {
+std::vector<proto::TrajectoryChunk> RandomEpisodes(proto::Task task, int n, uint64_t seed, int episode_length = 0,
+                                                   bool discrete_wheels = true) {
   sim::EnvOptions options;
   options.episode_length = episode_length;
-  options.discrete_wheels = true;
+  options.discrete_wheels = discrete_wheels;
   rollout::EpisodeCollector collector(task, options, n, seed);
   std::mt19937_64 rng(seed);
   rollout::EpisodeStats stats;
@@ -240,6 +241,91 @@ TEST(QmixLearnerTest, ContinuousActionsAreRefusedClearly) {
   config.set_task(proto::FORMATION_CHANGE);
   const sim::TaskSpec spec = sim::MakeTask(proto::FORMATION_CHANGE)->spec();  // Wheel speeds, not discretised.
   EXPECT_THROW(MakeOffPolicyLearner(config, spec), Error);
+}
+
+}  // namespace
+}  // namespace pse::learner
+
+namespace pse::learner {
+namespace {
+
+proto::ExperimentConfig MaddpgConfig(proto::Task task, proto::Variant variant = proto::BASELINE) {
+  proto::ExperimentConfig c;
+  c.set_task(task);
+  c.set_algorithm(proto::MADDPG);
+  c.set_variant(variant);
+  c.set_seed(4);
+  c.mutable_off_policy()->add_hidden_sizes(32);
+  return c;
+}
+
+TEST(OffPolicyTermsTest, StraightThroughGumbelIsOneHotForwardAndPassesGradients) {
+  torch::manual_seed(3);
+  const torch::Tensor logits = torch::randn({64, 5}).requires_grad_(true);
+  const torch::Tensor y = StraightThroughGumbel(logits);
+  EXPECT_TRUE(torch::allclose(y.sum(1), torch::ones({64})));
+  EXPECT_EQ((y == 1).sum().item<int64_t>(), 64);  // One-hot rows.
+  (y * torch::arange(5).to(torch::kFloat32)).sum().backward();
+  EXPECT_GT(logits.grad().abs().sum().item<float>(), 0.f);  // The relaxed sample's gradient reaches the logits.
+  // Samples follow softmax(logits): a logit 3 above the others wins ≈ e³/(e³ + 4) of the time.
+  const torch::Tensor skewed = torch::tensor({3.f, 0.f, 0.f, 0.f, 0.f}).repeat({4000, 1});
+  const double wins = StraightThroughGumbel(skewed).select(1, 0).mean().item<double>();
+  EXPECT_NEAR(wins, std::exp(3.0) / (std::exp(3.0) + 4.0), 0.03);
+}
+
+TEST(MaddpgLearnerTest, DiscreteUpdatesTrainActorAndCriticAndRoundTripThroughACheckpoint) {
+  const proto::ExperimentConfig config = MaddpgConfig(proto::NAVIGATION, proto::SE);
+  const sim::TaskSpec spec = sim::MakeTask(proto::NAVIGATION)->spec();
+  const EpisodeBatch b = BatchFromEpisodes(RandomEpisodes(proto::NAVIGATION, 4, 8), spec);
+  auto a = MakeOffPolicyLearner(config, spec);
+  const std::string before = a->Snapshot().SerializeAsString();
+  std::mt19937_64 rng(1);
+  const double first = a->Update(b, {}, rng).td_loss;
+  double last = first;
+  for (int k = 0; k < 40; ++k) last = a->Update(b, {}, rng).td_loss;
+  EXPECT_LT(last, first);
+  EXPECT_NE(a->Snapshot().SerializeAsString(), before);
+  a->set_forced_augmentation(1);
+  const OffPolicyStats aug = a->Update(b, symmetry::Lambdas::Same(0.0, 0.5), rng);
+  EXPECT_TRUE(aug.augmented);
+  EXPECT_EQ(aug.samples, 2 * 4 * 25);
+  EXPECT_GT(aug.consistency_agent, 0.0);
+  EXPECT_GT(aug.consistency_joint, 0.0);
+  a->set_forced_augmentation(0);
+  proto::Checkpoint c;
+  a->Save(&c);
+  auto restored = MakeOffPolicyLearner(config, spec);
+  restored->Load(c);
+  EXPECT_EQ(a->Snapshot().SerializeAsString(), restored->Snapshot().SerializeAsString());
+  torch::manual_seed(11);  // The Gumbel draws come from LibTorch's generator.
+  std::mt19937_64 rng_a(5), rng_b(5);
+  const double loss_a = a->Update(b, {}, rng_a).td_loss;
+  torch::manual_seed(11);
+  const double loss_b = restored->Update(b, {}, rng_b).td_loss;
+  EXPECT_DOUBLE_EQ(loss_a, loss_b);
+}
+
+TEST(MaddpgLearnerTest, ContinuousActorsAreSquashedAndCarryTheirExplorationNoise) {
+  proto::ExperimentConfig config = MaddpgConfig(proto::FORMATION_CHANGE, proto::PSE);
+  config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+  config.mutable_off_policy()->set_exploration_noise(0.2);
+  const sim::TaskSpec spec = sim::MakeTask(proto::FORMATION_CHANGE)->spec();
+  auto learner = MakeOffPolicyLearner(config, spec);
+  const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(learner->Snapshot());
+  EXPECT_TRUE(policy.spec().squash_means());
+  const Eigen::MatrixXf means = policy.Forward(Eigen::MatrixXf::Random(8, spec.obs_dim) * 100);
+  EXPECT_LE(means.cwiseAbs().maxCoeff(), 1.f);
+  std::mt19937_64 rng(2);
+  const Eigen::MatrixXf obs = Eigen::MatrixXf::Zero(2000, spec.obs_dim);
+  const Eigen::MatrixXf noisy = policy.Act(obs, rng).actions - policy.Forward(obs);
+  const float sd = std::sqrt(noisy.col(0).array().square().mean());
+  EXPECT_NEAR(sd, 0.2f, 0.02f);
+  const EpisodeBatch b = BatchFromEpisodes(RandomEpisodes(proto::FORMATION_CHANGE, 2, 9, 6, /*discrete_wheels=*/false), spec);
+  std::mt19937_64 update_rng(1);
+  learner->set_forced_augmentation(4);  // A reflection: the wheels swap.
+  const OffPolicyStats s = learner->Update(b, symmetry::Lambdas::Same(1.0, 1.0), update_rng);
+  EXPECT_TRUE(std::isfinite(s.td_loss));
+  EXPECT_GT(s.consistency_agent, 0.0);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// pse train: synchronous single-process MAPPO(+PSE) training (learner/trainer.h).
+// pse train: synchronous single-process training, MAPPO or QMIX (+PSE) (learner/trainer.h).
 #include <cstdio>
 
 #include "core/config/config.h"
@@ -27,13 +27,16 @@ void ApplyVariant(const std::string& name, proto::ExperimentConfig* c) {
 
 int Train(const Args& args) {
   Flags flags("pse train",
-              "Trains MAPPO with the chosen symmetry variant in one process: a vector of\n"
-              "environments (env.num_envs) stepped with the Eigen policy, then one update per\n"
-              "iteration. Prints progress every few seconds, writes OUT/train.csv (one row per\n"
-              "iteration) and checkpoints to OUT/checkpoints every services.checkpoint_every\n"
-              "iterations. --resume DIR continues from DIR's newest checkpoint and gives the same\n"
-              "results as an uninterrupted run (same seed, same --threads). D for the pse\n"
-              "variant is estimated in process from paired rollouts unless --d is given.");
+              "Trains the config's algorithm with the chosen symmetry variant in one process.\n"
+              "MAPPO: a vector of environments (env.num_envs) stepped with the Eigen policy, then\n"
+              "one update per iteration. QMIX (configs/navigation_qmix.pbtxt): rounds of one\n"
+              "episode per environment into a replay table, then one update per episode on\n"
+              "off_policy.batch_episodes sampled episodes. Prints progress every few seconds,\n"
+              "writes OUT/train.csv (one row per iteration or round) and checkpoints to\n"
+              "OUT/checkpoints every services.checkpoint_every iterations. --resume DIR continues\n"
+              "from DIR's newest checkpoint; for MAPPO with the same results as an uninterrupted\n"
+              "run (same seed, same --threads), for QMIX with an empty replay table. D for the\n"
+              "pse variant is estimated in process from paired rollouts unless --d is given.");
   flags.String("config", "", "experiment config (required)")
       .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element); overrides the config's variant, group and per-element λ")
       .Double("level", -1, "symmetry-breaking level (overrides the config)")
