@@ -13,20 +13,28 @@ ActorLoop::ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource
     : options_(options),
       sink_(sink),
       weights_(weights),
-      collector_(options.task, options.env, options.num_envs, options.seed),
       rng_(options.seed * 2654435761u + 11) {
-  collector_.set_record_start_states(options.record_sim_states);
+  if (options.whole_episodes) {
+    episodes_ = std::make_unique<rollout::EpisodeCollector>(options.task, options.env, options.num_envs, options.seed);
+    episodes_->set_record_start_states(options.record_sim_states);
+  } else {
+    collector_ = std::make_unique<rollout::RolloutCollector>(options.task, options.env, options.num_envs, options.seed);
+    collector_->set_record_start_states(options.record_sim_states);
+  }
 }
 
 void ActorLoop::PollWeights() {
   std::optional<proto::WeightsSnapshot> snapshot = weights_->Poll();
   if (!snapshot) return;
   if (policy_ && snapshot->version() <= stats_.policy_version) return;  // Not newer.
-  const sim::TaskSpec& spec = collector_.spec();
+  const sim::TaskSpec& spec = episodes_ ? episodes_->spec() : collector_->spec();
   try {
     nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(*snapshot);
     rollout::CheckPolicyFitsTask(policy.spec(), spec);
     policy_ = std::move(policy);
+    exploration_ = snapshot->algorithm() == proto::QMIX
+                       ? rollout::Exploration::EpsilonGreedy(snapshot->exploration_epsilon())
+                       : rollout::Exploration{};  // Sample the policy (MAPPO's, MADDPG's Gumbel-softmax actor).
     stats_.policy_version = snapshot->version();
     rounds_on_version_ = 0;
   } catch (const Error& e) {
@@ -45,30 +53,51 @@ bool ActorLoop::RunRound() {
   ++rounds_on_version_;
   last_round_ = now;
   rollout::EpisodeStats episodes;
-  const rollout::RolloutBatch batch = collector_.Collect(*policy_, options_.chunk_steps, rng_, &episodes);
-  rollout::ChunkOrigin origin;
-  origin.run_id = options_.run_id;
-  origin.actor_id = options_.actor_id;
-  origin.first_chunk_seq = next_seq_;
-  origin.policy_version = stats_.policy_version;
-  origin.task = options_.task;
-  origin.level = options_.level;
-  origin.env_seed = options_.seed;
-  for (const auto& chunk : rollout::ChunksFromBatch(batch, origin)) {
-    if (sink_->Send(chunk)) {
-      ++stats_.chunks_sent;
-    } else {
-      ++stats_.chunks_failed;
-    }
-  }
-  next_seq_ += static_cast<uint64_t>(batch.envs);
-  stats_.env_steps += static_cast<uint64_t>(batch.steps) * batch.envs;
+  stats_.env_steps += static_cast<uint64_t>(CollectRound(&episodes));
   stats_.episodes += episodes.returns.size();
   if (!episodes.returns.empty()) {
     stats_.last_mean_return =
         std::accumulate(episodes.returns.begin(), episodes.returns.end(), 0.0) / episodes.returns.size();
   }
   return true;
+}
+
+int ActorLoop::CollectRound(rollout::EpisodeStats* stats) {
+  std::vector<proto::TrajectoryChunk> chunks;
+  if (episodes_) {
+    chunks = episodes_->Collect(&*policy_, exploration_, rng_, stats);
+    for (size_t e = 0; e < chunks.size(); ++e) {
+      proto::TrajectoryChunk& c = chunks[e];
+      c.set_run_id(options_.run_id);
+      c.set_actor_id(options_.actor_id);
+      c.set_chunk_seq(next_seq_ + e);
+      c.set_policy_version(stats_.policy_version);
+      c.set_level(options_.level);
+      c.set_env_seed(options_.seed);
+    }
+  } else {
+    const rollout::RolloutBatch batch = collector_->Collect(*policy_, options_.chunk_steps, rng_, stats);
+    rollout::ChunkOrigin origin;
+    origin.run_id = options_.run_id;
+    origin.actor_id = options_.actor_id;
+    origin.first_chunk_seq = next_seq_;
+    origin.policy_version = stats_.policy_version;
+    origin.task = options_.task;
+    origin.level = options_.level;
+    origin.env_seed = options_.seed;
+    chunks = rollout::ChunksFromBatch(batch, origin);
+  }
+  int steps = 0;
+  for (const auto& chunk : chunks) {
+    steps += static_cast<int>(chunk.num_steps());
+    if (sink_->Send(chunk)) {
+      ++stats_.chunks_sent;
+    } else {
+      ++stats_.chunks_failed;
+    }
+  }
+  next_seq_ += chunks.size();
+  return steps;
 }
 
 }  // namespace pse::actor

@@ -1,6 +1,8 @@
 // The actor's work, without any transport: step environments with the newest
 // Eigen policy, cut the experience into one trajectory chunk per environment
-// and hand the chunks to a sink. New weights are swapped in between rounds and
+// (off-policy learners: one whole episode per environment, explored as the
+// weights say — ε-greedy for QMIX, sampling for MADDPG) and hand the chunks
+// to a sink. New weights are swapped in between rounds and
 // never waited for once a first policy exists. The DDS service (later) plugs a
 // bus publisher and subscriber into the two interfaces; tests plug fakes.
 // Not thread-safe: one thread runs the loop.
@@ -13,9 +15,10 @@
 #include <random>
 #include <string>
 
-#include "rollout/chunks.h"
-#include "rollout/rollout.h"
 #include "nn/eigen_policy.h"
+#include "rollout/chunks.h"
+#include "rollout/episodes.h"
+#include "rollout/rollout.h"
 #include "proto/trajectory.pb.h"
 #include "proto/weights.pb.h"
 
@@ -43,6 +46,7 @@ struct ActorOptions {
   double level = 0;
   int num_envs = 4;
   int chunk_steps = 25;  // Steps per chunk (the learner's rollout length).
+  bool whole_episodes = false;  // Off-policy learners: each chunk is one whole episode (chunk_steps unused).
   uint64_t seed = 1;     // Environments get seed + index; actions their own stream.
   bool record_sim_states = true;  // Each chunk carries its environment's state before step 0.
   int max_rounds_per_version = 0;  // Then wait for newer weights (0 = never wait)…
@@ -73,12 +77,15 @@ class ActorLoop {
 
  private:
   void PollWeights();
+  int CollectRound(rollout::EpisodeStats* stats);  // Sends the round's chunks; returns its env steps.
 
   ActorOptions options_;
   ChunkSink* sink_;
   WeightsSource* weights_;
-  rollout::RolloutCollector collector_;
+  std::unique_ptr<rollout::RolloutCollector> collector_;   // On-policy.
+  std::unique_ptr<rollout::EpisodeCollector> episodes_;    // Whole episodes.
   std::optional<nn::EigenPolicy> policy_;
+  rollout::Exploration exploration_;  // How the current weights explore.
   std::mt19937_64 rng_;
   uint64_t next_seq_ = 0;
   int rounds_on_version_ = 0;

@@ -79,6 +79,7 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   options.level = config.level();
   options.num_envs = static_cast<int>(config.env().num_envs());
   options.chunk_steps = static_cast<int>(config.mappo().rollout_steps());
+  options.whole_episodes = config.algorithm() != proto::MAPPO;
   options.seed = config.seed() + (replica ? Fnv1a64(actor_id) : 1000003u * static_cast<uint64_t>(index + 1));
   options.max_rounds_per_version = static_cast<int>(config.services().actor_rounds_per_version());
   BusChunkSink sink(ctx.bus());
@@ -95,13 +96,14 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
       continue;
     }
     const ActorStats& s = loop.stats();
+    const uint64_t steps_before = last_steps;
     steps.Increment(static_cast<double>(s.env_steps - last_steps));
     failed.Increment(static_cast<double>(s.chunks_failed - last_failed));
     last_steps = s.env_steps;
     last_failed = s.chunks_failed;
     const auto now = std::chrono::steady_clock::now();
     const double dt = std::chrono::duration<double>(now - last_time).count();
-    if (dt > 0) rate.Set(options.chunk_steps * options.num_envs / dt);
+    if (dt > 0) rate.Set(static_cast<double>(s.env_steps - steps_before) / dt);
     last_time = now;
     ret.Set(s.last_mean_return);
     version.Set(static_cast<double>(s.policy_version));

@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "core/random_text.h"
 #include "learner/checkpoint_files.h"
+#include "learner/episode_batch.h"
 #include "rollout/chunks.h"
 #include "sim/make_env.h"
 
@@ -34,6 +35,10 @@ symmetry::Lambdas ElementLambdasOf(const proto::SymmetryEstimate& e, const std::
 
 }  // namespace
 
+std::optional<BatchSource::Episodes> BatchSource::SampleEpisodes(uint32_t, uint64_t, std::chrono::milliseconds) {
+  throw Error("learner: this batch source serves no whole episodes");
+}
+
 LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::string& checkpoint_dir, BatchSource* batches,
                          WeightsSink* weights, SymmetryFeed* symmetry)
     : config_(config),
@@ -43,7 +48,12 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
       symmetry_(symmetry),
       rng_(config.seed() * 104729u + 3) {
   const auto task = sim::MakeTask(config.task(), sim::EnvOptionsFromConfig(config));
-  learner_ = std::make_unique<MappoLearner>(config, task->spec());
+  spec_ = task->spec();
+  if (config.algorithm() == proto::MAPPO) {
+    mappo_ = std::make_unique<MappoLearner>(config, task->spec());
+  } else {
+    offpolicy_ = MakeOffPolicyLearner(config, task->spec());
+  }
   const std::string newest = NewestCheckpoint(checkpoint_dir_);
   if (!newest.empty()) {
     const proto::Checkpoint c = ReadCheckpoint(newest);
@@ -54,26 +64,62 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
                   sim::TaskName(c.config().task()) + "), this learner runs '" + config.run_id() + "' (" +
                   sim::TaskName(config.task()) + "): use another --checkpoint-dir, or remove that one to start afresh");
     }
-    learner_->Load(c);
+    if (mappo_) {
+      mappo_->Load(c);
+    } else {
+      offpolicy_->Load(c);
+      stats_.inserted_steps = c.env_steps();
+    }
     RestoreRandomState(c.trainer_rng_state(), "learner: checkpoint " + newest, &rng_);
     resumed_ = true;
-    spdlog::info("learner: resumed from {} at version {}", newest, learner_->iteration());
+    spdlog::info("learner: resumed from {} at version {}", newest, version());
   }
   Publish();
 }
 
 LearnerLoop::~LearnerLoop() = default;
 
+const std::vector<symmetry::GroupElement>& LearnerLoop::elements() const {
+  return mappo_ ? mappo_->elements() : offpolicy_->elements();
+}
+
 void LearnerLoop::Publish() {
-  if (!weights_->Publish(learner_->Snapshot())) spdlog::warn("learner: publishing weights version {} timed out", version());
+  proto::WeightsSnapshot w = mappo_ ? mappo_->Snapshot() : offpolicy_->Snapshot();
+  if (offpolicy_) w.set_exploration_epsilon(offpolicy_->ExplorationAt(stats_.inserted_steps).epsilon);
+  if (!weights_->Publish(w)) spdlog::warn("learner: publishing weights version {} timed out", version());
 }
 
 void LearnerLoop::Checkpoint() {
   proto::Checkpoint c;
   *c.mutable_config() = config_;
-  learner_->Save(&c);
+  if (mappo_) {
+    mappo_->Save(&c);
+  } else {
+    offpolicy_->Save(&c);
+    c.set_env_steps(stats_.inserted_steps);
+  }
   c.set_trainer_rng_state(RandomStateText(rng_));
-  WriteCheckpoint(checkpoint_dir_, learner_->iteration(), c);
+  WriteCheckpoint(checkpoint_dir_, version(), c);
+}
+
+symmetry::Lambdas LearnerLoop::CurrentLambdas() {
+  symmetry::Lambdas lambdas;
+  if (estimate_) {
+    lambdas.augment = estimate_->lambda_augment();
+    lambdas.loss = estimate_->lambda_loss();
+    lambdas.partial_symmetry = estimate_->regime() != proto::C2_NONE;
+    if (config_.symmetry().per_element_lambda()) lambdas = ElementLambdasOf(*estimate_, elements(), lambdas);
+  } else {
+    lambdas = symmetry::ComputeLambdas(symmetry::ScheduleFromConfig(config_), config_.symmetry().fallback_d(), version());
+    if (stats_.iterations == 0) {
+      spdlog::info("learner: no symmetry estimate yet; using fallback D = {} (λ1 {:.3f}, λ2 {:.3f})",
+                   config_.symmetry().fallback_d(), lambdas.augment, lambdas.loss);
+    }
+  }
+  stats_.lambda_augment = lambdas.augment;
+  stats_.lambda_loss = lambdas.loss;
+  stats_.using_fallback = !estimate_.has_value();
+  return lambdas;
 }
 
 bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
@@ -81,6 +127,7 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
     if (!estimate_) spdlog::info("learner: first symmetry estimate: D = {:.4f}", e->d_mean());
     estimate_ = std::move(e);
   }
+  if (offpolicy_) return RunOffPolicyIteration(timeout);
   const uint32_t min_steps = config_.mappo().rollout_steps() * config_.env().num_envs();
   auto chunks = batches_->Next(min_steps, version(), timeout);
   if (!chunks) return false;
@@ -91,35 +138,41 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
     if (stats_.batches_rejected++ == 0) spdlog::warn("learner: dropping a batch: {}", e.what());
     return false;
   }
-  symmetry::Lambdas lambdas;
-  if (estimate_) {
-    lambdas.augment = estimate_->lambda_augment();
-    lambdas.loss = estimate_->lambda_loss();
-    lambdas.partial_symmetry = estimate_->regime() != proto::C2_NONE;
-    if (config_.symmetry().per_element_lambda()) {
-      lambdas = ElementLambdasOf(*estimate_, learner_->elements(), lambdas);
-    }
-  } else {
-    lambdas = symmetry::ComputeLambdas(symmetry::ScheduleFromConfig(config_), config_.symmetry().fallback_d(), version());
-    if (stats_.iterations == 0) {
-      spdlog::info("learner: no symmetry estimate yet; using fallback D = {} (λ1 {:.3f}, λ2 {:.3f})",
-                   config_.symmetry().fallback_d(), lambdas.augment, lambdas.loss);
-    }
-  }
+  const symmetry::Lambdas lambdas = CurrentLambdas();
   const auto start = std::chrono::steady_clock::now();
   try {
-    stats_.last_update = learner_->Update(batch, lambdas, rng_);
+    stats_.last_update = mappo_->Update(batch, lambdas, rng_);
   } catch (const Error& e) {
     if (stats_.batches_rejected++ == 0) spdlog::warn("learner: dropping a batch: {}", e.what());
     return false;
   }
   stats_.last_update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  stats_.lambda_augment = lambdas.augment;
-  stats_.lambda_loss = lambdas.loss;
-  stats_.using_fallback = !estimate_.has_value();
   ++stats_.iterations;
   Publish();
   if (version() % std::max(1u, config_.services().checkpoint_every()) == 0) Checkpoint();
+  return true;
+}
+
+bool LearnerLoop::RunOffPolicyIteration(std::chrono::milliseconds timeout) {
+  const proto::OffPolicyConfig& op = config_.off_policy();
+  auto sampled = batches_->SampleEpisodes(std::max(1u, op.batch_episodes()), version(), timeout);
+  if (!sampled) return false;
+  stats_.inserted_steps = std::max(stats_.inserted_steps, sampled->inserted_steps);
+  const symmetry::Lambdas lambdas = CurrentLambdas();
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    stats_.last_offpolicy = offpolicy_->Update(BatchFromEpisodes(sampled->chunks, spec_), lambdas, rng_);
+  } catch (const Error& e) {
+    if (stats_.batches_rejected++ == 0) spdlog::warn("learner: dropping a batch: {}", e.what());
+    return false;
+  }
+  stats_.last_update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ++stats_.iterations;
+  // Updates are small and many: weights go out every publish_every updates,
+  // checkpoints every checkpoint_every publications.
+  const uint32_t publish_every = std::max(1u, op.publish_every());
+  if (version() % publish_every == 0) Publish();
+  if (version() % (publish_every * std::max(1u, config_.services().checkpoint_every())) == 0) Checkpoint();
   return true;
 }
 

@@ -1,7 +1,8 @@
 // The learner service's work, without any transport: take a batch of chunks,
-// apply the MAPPO+PSE update with the newest λ, publish the new versioned
-// weights, checkpoint every K iterations, and resume from the newest
-// checkpoint when started again. The DDS service (later) plugs bus endpoints
+// apply the MAPPO+PSE update (QMIX, MADDPG: sampled whole episodes) with the
+// newest λ, publish the new versioned weights, checkpoint every K iterations,
+// and resume from the newest checkpoint (networks, targets, optimisers; the
+// replay keeps its own table) when started again. The DDS service (later) plugs bus endpoints
 // into the three interfaces; tests plug fakes. Not thread-safe.
 #pragma once
 
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "learner/mappo.h"
+#include "learner/offpolicy_learner.h"
 #include "proto/config.pb.h"
 #include "proto/symmetry.pb.h"
 #include "proto/trajectory.pb.h"
@@ -27,6 +29,17 @@ class BatchSource {
   // `learner_version`, or nullopt after `timeout`.
   virtual std::optional<std::vector<proto::TrajectoryChunk>> Next(uint32_t min_steps, uint64_t learner_version,
                                                                   std::chrono::milliseconds timeout) = 0;
+
+  // Off-policy: `episodes` whole episodes sampled from the replay table, and
+  // the env steps the table has taken so far (the exploration schedule's
+  // clock), or nullopt after `timeout`. Throws pse::Error if the replay
+  // refuses the request.
+  struct Episodes {
+    std::vector<proto::TrajectoryChunk> chunks;
+    uint64_t inserted_steps = 0;
+  };
+  virtual std::optional<Episodes> SampleEpisodes(uint32_t episodes, uint64_t learner_version,
+                                                 std::chrono::milliseconds timeout);
 };
 
 class WeightsSink {
@@ -48,7 +61,9 @@ struct LearnerLoopStats {
   double lambda_augment = 0, lambda_loss = 0;  // In use.
   bool using_fallback = true;     // No symmetry estimate yet.
   double last_update_seconds = 0;
-  UpdateStats last_update;
+  UpdateStats last_update;             // MAPPO.
+  OffPolicyStats last_offpolicy;       // QMIX, MADDPG.
+  uint64_t inserted_steps = 0;         // Off-policy: the replay's count.
 };
 
 class LearnerLoop {
@@ -62,20 +77,26 @@ class LearnerLoop {
   // One iteration; false if no batch came within `timeout`.
   bool RunIteration(std::chrono::milliseconds timeout);
 
-  uint64_t version() const { return learner_->iteration(); }
+  uint64_t version() const { return mappo_ ? mappo_->iteration() : offpolicy_->updates(); }
+  bool off_policy() const { return offpolicy_ != nullptr; }
   bool resumed() const { return resumed_; }
   const LearnerLoopStats& stats() const { return stats_; }
 
  private:
   void Publish();
   void Checkpoint();
+  bool RunOffPolicyIteration(std::chrono::milliseconds timeout);
+  symmetry::Lambdas CurrentLambdas();
+  const std::vector<symmetry::GroupElement>& elements() const;
 
   proto::ExperimentConfig config_;
   std::string checkpoint_dir_;
   BatchSource* batches_;
   WeightsSink* weights_;
   SymmetryFeed* symmetry_;
-  std::unique_ptr<MappoLearner> learner_;
+  sim::TaskSpec spec_;
+  std::unique_ptr<MappoLearner> mappo_;          // One of the two.
+  std::unique_ptr<OffPolicyLearner> offpolicy_;
   std::mt19937_64 rng_;
   std::optional<proto::SymmetryEstimate> estimate_;
   bool resumed_ = false;

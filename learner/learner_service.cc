@@ -10,6 +10,7 @@
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
 #include "learner/learner_loop.h"
+#include "core/error.h"
 #include "learner/mappo.h"
 
 namespace pse::learner {
@@ -25,27 +26,46 @@ class BusBatches : public BatchSource {
   std::optional<std::vector<proto::TrajectoryChunk>> Next(uint32_t min_steps, uint64_t version,
                                                           milliseconds timeout) override {
     proto::SampleRequest request;
+    request.set_min_steps(min_steps);
+    auto batch = Ask(request, version, timeout);
+    if (!batch) return std::nullopt;
+    return std::vector<proto::TrajectoryChunk>(batch->chunks().begin(), batch->chunks().end());
+  }
+
+  std::optional<Episodes> SampleEpisodes(uint32_t episodes, uint64_t version, milliseconds timeout) override {
+    proto::SampleRequest request;
+    request.set_episodes(episodes);
+    auto batch = Ask(request, version, timeout);
+    if (!batch) return std::nullopt;
+    if (batch->has_error()) throw Error("replay refused the sample request: " + batch->error());
+    Episodes out;
+    out.chunks.assign(batch->chunks().begin(), batch->chunks().end());
+    out.inserted_steps = batch->inserted_steps();
+    return out;
+  }
+
+ private:
+  // Sends `request` (re-sent every second: a replay may have restarted) and
+  // waits for the matching batch.
+  std::optional<proto::SampleBatch> Ask(proto::SampleRequest request, uint64_t version, milliseconds timeout) {
     request.set_learner_id(id_);
     request.set_request_id(++request_id_);
-    request.set_min_steps(min_steps);
     request.set_learner_version(version);
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     auto next_send = std::chrono::steady_clock::now();
     while (std::chrono::steady_clock::now() < deadline) {
-      if (std::chrono::steady_clock::now() >= next_send) {  // Re-ask now and then: a replay may have restarted.
+      if (std::chrono::steady_clock::now() >= next_send) {
         if (!requests_.Publish(request)) spdlog::warn("learner: sample request timed out on the bus");
         next_send = std::chrono::steady_clock::now() + milliseconds(1000);
       }
       for (auto& b : batches_.Take(milliseconds(20))) {
         if (b.learner_id() != id_ || b.request_id() != request_id_) continue;  // Another learner's, or stale.
-        std::vector<proto::TrajectoryChunk> chunks(b.chunks().begin(), b.chunks().end());
-        return chunks;
+        return std::move(b);
       }
     }
     return std::nullopt;
   }
 
- private:
   std::string id_;
   uint64_t request_id_ = 0;
   bus::Publisher<proto::SampleRequest> requests_;
@@ -94,19 +114,35 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir) {
   BusWeights weights(ctx.bus(), config.run_id());
   BusSymmetry symmetry(ctx.bus());
   LearnerLoop loop(config, checkpoint_dir, &batches, &weights, &symmetry);
+  int refusals = 0;
   spdlog::info("learner: {} at version {}, checkpoints in {}", loop.resumed() ? "resumed" : "starting", loop.version(),
                checkpoint_dir);
   while (!ctx.stopping()) {
-    if (!loop.RunIteration(milliseconds(500))) continue;
+    bool updated = false;
+    try {
+      updated = loop.RunIteration(milliseconds(500));
+    } catch (const Error& e) {  // A refused request: a config the replay cannot serve.
+      if (refusals++ == 0) spdlog::error("learner: {}", e.what());
+      ctx.SleepFor(1000);
+    }
+    if (!updated) continue;
     const LearnerLoopStats& s = loop.stats();
     iteration.Set(static_cast<double>(loop.version()));
-    loss.Add({{"term", "policy"}}).Set(s.last_update.policy_loss);
-    loss.Add({{"term", "value"}}).Set(s.last_update.value_loss);
-    loss.Add({{"term", "entropy"}}).Set(s.last_update.entropy);
-    loss.Add({{"term", "s_pi"}}).Set(s.last_update.consistency_policy);
-    loss.Add({{"term", "s_v"}}).Set(s.last_update.consistency_value);
+    if (loop.off_policy()) {
+      loss.Add({{"term", "actor"}}).Set(s.last_offpolicy.actor_loss);
+      loss.Add({{"term", "td"}}).Set(s.last_offpolicy.td_loss);
+      loss.Add({{"term", "s_agent"}}).Set(s.last_offpolicy.consistency_agent);
+      loss.Add({{"term", "s_joint"}}).Set(s.last_offpolicy.consistency_joint);
+      if (s.last_update_seconds > 0) rate.Set(s.last_offpolicy.samples / s.last_update_seconds);
+    } else {
+      loss.Add({{"term", "policy"}}).Set(s.last_update.policy_loss);
+      loss.Add({{"term", "value"}}).Set(s.last_update.value_loss);
+      loss.Add({{"term", "entropy"}}).Set(s.last_update.entropy);
+      loss.Add({{"term", "s_pi"}}).Set(s.last_update.consistency_policy);
+      loss.Add({{"term", "s_v"}}).Set(s.last_update.consistency_value);
+      if (s.last_update_seconds > 0) rate.Set(s.last_update.samples / s.last_update_seconds);
+    }
     update_s.Set(s.last_update_seconds);
-    if (s.last_update_seconds > 0) rate.Set(s.last_update.samples / s.last_update_seconds);
     lambda.Add({{"schedule", "augment"}}).Set(s.lambda_augment);
     lambda.Add({{"schedule", "loss"}}).Set(s.lambda_loss);
   }

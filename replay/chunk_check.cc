@@ -15,8 +15,9 @@ bool AllFinite(const Field& f) {
 
 }  // namespace
 
-ChunkSpec ChunkSpecFor(const std::string& run_id, const sim::TaskSpec& task) {
+ChunkSpec ChunkSpecFor(const std::string& run_id, const sim::TaskSpec& task, bool whole_episodes) {
   ChunkSpec s;
+  s.whole_episodes = whole_episodes;
   s.run_id = run_id;
   s.task = task.task;
   s.agents = task.num_agents;
@@ -40,7 +41,8 @@ std::string CheckChunk(const proto::TrajectoryChunk& c, const ChunkSpec& s, std:
   const bool dims_match = static_cast<int>(c.num_agents()) == s.agents && static_cast<int>(c.obs_dim()) == s.obs_dim &&
                           static_cast<int>(c.state_dim()) == s.state_dim && static_cast<int>(c.action_dim()) == s.action_dim;
   const bool sizes_match = t > 0 && c.states_size() == t * s.state_dim && c.observations_size() == t * n * s.obs_dim &&
-                           c.actions_size() == t * n * s.action_dim && c.log_probs_size() == t * n &&
+                           c.actions_size() == t * n * s.action_dim &&
+                           (c.log_probs_size() == t * n || (s.whole_episodes && c.log_probs_size() == 0)) &&
                            c.rewards_size() == t * n && c.dones_size() == t &&
                            (c.next_state_size() == 0 || c.next_state_size() == s.state_dim);
   if (!dims_match || !sizes_match) {
@@ -50,7 +52,8 @@ std::string CheckChunk(const proto::TrajectoryChunk& c, const ChunkSpec& s, std:
     return reject::kBadShape;
   }
   if (!AllFinite(c.states()) || !AllFinite(c.observations()) || !AllFinite(c.actions()) || !AllFinite(c.log_probs()) ||
-      !AllFinite(c.rewards()) || !AllFinite(c.values()) || !AllFinite(c.next_state())) {
+      !AllFinite(c.rewards()) || !AllFinite(c.values()) || !AllFinite(c.next_state()) ||
+      !AllFinite(c.next_observations()) || !AllFinite(c.team_rewards())) {
     *detail = "NaN or infinite value";
     return reject::kNonFinite;
   }

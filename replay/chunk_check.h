@@ -19,9 +19,10 @@ struct ChunkSpec {
   proto::Task task = proto::TASK_UNSPECIFIED;
   int agents = 0, obs_dim = 0, state_dim = 0, action_dim = 0;
   int num_actions = 0;  // Discrete: indices must be in [0, num_actions); 0 = continuous.
+  bool whole_episodes = false;  // Off-policy learners: no log-probs needed; each chunk one whole episode.
 };
 
-ChunkSpec ChunkSpecFor(const std::string& run_id, const sim::TaskSpec& task);
+ChunkSpec ChunkSpecFor(const std::string& run_id, const sim::TaskSpec& task, bool whole_episodes = false);
 
 // Why a chunk is rejected (the `reason` label of the service's drop counter).
 namespace reject {
@@ -30,6 +31,7 @@ inline constexpr const char* kUnknownTask = "unknown_task";
 inline constexpr const char* kBadShape = "bad_shape";
 inline constexpr const char* kNonFinite = "non_finite";
 inline constexpr const char* kBadAction = "bad_action";
+inline constexpr const char* kNotAnEpisode = "not_an_episode";  // Off-policy: rollout::CheckEpisode refused it.
 }  // namespace reject
 
 // Empty if the chunk is acceptable; otherwise a reject:: reason, with a

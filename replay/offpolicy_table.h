@@ -4,7 +4,9 @@
 // while it would run more than `tolerance` samples ahead of
 // samples_per_insert × inserts, and inserting waits while it would run that
 // far behind — so neither actors nor learners outrun the ratio. Before
-// `min_size` items nothing is sampled. Thread-safe; Close() wakes all waiters.
+// `min_size` items nothing is sampled. Bounded in items and in bytes
+// (serialised size): the oldest are evicted. Thread-safe; Close() wakes all
+// waiters.
 #pragma once
 
 #include <chrono>
@@ -28,7 +30,8 @@ struct RateLimiterOptions {
 
 class OffPolicyTable {
  public:
-  OffPolicyTable(size_t capacity, const RateLimiterOptions& limiter, uint64_t seed);
+  // max_bytes = 0: no byte bound.
+  OffPolicyTable(size_t capacity, const RateLimiterOptions& limiter, uint64_t seed, size_t max_bytes = 0);
 
   // Waits up to `timeout` for the limiter; false on timeout or after Close().
   bool Insert(proto::TrajectoryChunk chunk, std::chrono::milliseconds timeout);
@@ -38,8 +41,11 @@ class OffPolicyTable {
 
   void Close();
   size_t size() const;
+  size_t bytes() const;      // Serialised size of what is stored.
+  size_t capacity() const { return capacity_; }
   uint64_t inserts() const;
   uint64_t samples() const;
+  uint64_t evicted() const;  // Items pushed out by either bound.
 
  private:
   // Distance from the target: > 0 when sampling is ahead of the ratio.
@@ -51,11 +57,14 @@ class OffPolicyTable {
   }
   bool CanInsert() const { return items_.size() < limiter_.min_size || Excess(0, 1) >= -limiter_.tolerance; }
 
-  const size_t capacity_;
+  const size_t capacity_, max_bytes_;
   const RateLimiterOptions limiter_;
   mutable std::mutex mu_;
   std::condition_variable changed_;
   std::deque<proto::TrajectoryChunk> items_;
+  std::deque<size_t> item_bytes_;
+  size_t bytes_ = 0;
+  uint64_t evicted_ = 0;
   std::mt19937_64 rng_;
   uint64_t inserts_ = 0, samples_ = 0;
   bool closed_ = false;

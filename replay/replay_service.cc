@@ -11,6 +11,7 @@
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
 #include "replay/chunk_check.h"
+#include "replay/offpolicy_service.h"
 #include "replay/onpolicy_buffer.h"
 #include "sim/make_env.h"
 
@@ -19,6 +20,8 @@ namespace pse::replay {
 void RunReplayService(ServiceContext& ctx) {
   using std::chrono::milliseconds;
   const proto::ExperimentConfig& config = ctx.config();
+  const auto task = sim::MakeTask(config.task(), sim::EnvOptionsFromConfig(config));
+  if (config.algorithm() != proto::MAPPO) return RunOffPolicyReplay(ctx, task->spec());
   ctx.StartMetrics(static_cast<uint16_t>(config.services().replay_metrics_port()));
   auto& registry = ctx.metrics().registry();
   auto& dropped = prometheus::BuildCounter().Name("pse_replay_dropped_total").Help("Chunks not stored, by reason.").Register(registry);
@@ -31,7 +34,6 @@ void RunReplayService(ServiceContext& ctx) {
   auto& stale = dropped.Add({{"reason", "stale"}});
   uint64_t stale_reported = 0;
 
-  const auto task = sim::MakeTask(config.task(), sim::EnvOptionsFromConfig(config));
   const ChunkSpec spec = ChunkSpecFor(config.run_id(), task->spec());
   OnPolicyBuffer buffer(config.services().max_policy_lag());
   bus::Subscriber<proto::TrajectoryChunk> chunks(ctx.bus(), bus::topics::kTrajectories);

@@ -1,6 +1,7 @@
 // The replay service: receives trajectory chunks, rejects and counts malformed
 // ones, keeps the accepted ones in the on-policy FIFO and answers learners'
-// SampleRequests with SampleBatches. One thread; the loop never blocks on a
+// SampleRequests with SampleBatches; for QMIX and MADDPG it runs
+// replay/offpolicy_service.h instead. One thread; the loop never blocks on a
 // single topic for long, so requests and chunks are both served promptly.
 #pragma once
 

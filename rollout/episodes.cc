@@ -109,6 +109,11 @@ std::vector<proto::TrajectoryChunk> EpisodeCollector::Collect(const nn::EigenPol
     c.set_state_dim(static_cast<uint32_t>(s.state_dim));
     c.set_obs_dim(static_cast<uint32_t>(s.obs_dim));
     c.set_action_dim(static_cast<uint32_t>(s.action.dim));
+    if (record_start_states_) {
+      proto::SavedSimState* saved = c.add_sim_states();
+      saved->set_step(0);
+      saved->set_data(envs_[static_cast<size_t>(e)]->Save().SerializeAsString());
+    }
   }
   Eigen::MatrixXf obs, actions;
   Eigen::VectorXf state;

@@ -55,6 +55,10 @@ class EpisodeCollector {
   std::vector<proto::TrajectoryChunk> Collect(const nn::EigenPolicy* policy, const Exploration& exploration,
                                               std::mt19937_64& rng, EpisodeStats* stats);
 
+  // Also save each environment's exact state at the episode's start (the
+  // quantifier replays (s, a) pairs from the trajectory stream).
+  void set_record_start_states(bool on) { record_start_states_ = on; }
+
   const sim::TaskSpec& spec() const { return envs_.front()->spec(); }
   int num_envs() const { return static_cast<int>(envs_.size()); }
   uint64_t episodes() const;  // Collected so far, over all environments.
@@ -68,6 +72,7 @@ class EpisodeCollector {
   std::vector<std::unique_ptr<sim::Env>> envs_;
   std::vector<uint64_t> episodes_;
   uint64_t seed_;
+  bool record_start_states_ = false;
 };
 
 }  // namespace pse::rollout

@@ -172,6 +172,25 @@ TEST(OffPolicyTableTest, EvictsOldestAndSamplesUniformly) {
   }
 }
 
+TEST(OffPolicyTableTest, TheByteBoundEvictsTheOldestToo) {
+  RateLimiterOptions limiter;
+  limiter.tolerance = 1e9;
+  proto::TrajectoryChunk big = Seq(0);
+  for (int k = 0; k < 1000; ++k) big.add_states(1.f);  // ≈ 4 kB each.
+  const size_t one = big.ByteSizeLong();
+  OffPolicyTable table(/*capacity=*/100, limiter, 1, /*max_bytes=*/3 * one + one / 2);
+  for (uint64_t i = 0; i < 5; ++i) {
+    big.set_chunk_seq(i);
+    ASSERT_TRUE(table.Insert(big, std::chrono::milliseconds(10)));
+  }
+  EXPECT_EQ(table.size(), 3u);
+  EXPECT_EQ(table.evicted(), 2u);
+  EXPECT_LE(table.bytes(), 3 * one + one / 2);
+  auto batch = table.Sample(50, std::chrono::milliseconds(10));
+  ASSERT_TRUE(batch.has_value());
+  for (const auto& c : *batch) EXPECT_GE(c.chunk_seq(), 2u);  // Only the newest three are left.
+}
+
 TEST(OffPolicyTableTest, RateLimiterHoldsSamplesPerInsert) {
   RateLimiterOptions limiter;
   limiter.samples_per_insert = 2;

@@ -104,7 +104,7 @@ int Up(const Args& args) {
 
   std::ofstream csv(out + "/status.csv");
   csv << "seconds,env_steps,steps_per_s,mean_return,D,lambda_augment,lambda_loss,learner_version,min_actor_version,"
-         "max_policy_lag,replay_ok,quantifier_ok,learner_ok,actors_ok\n";
+         "max_policy_lag,replay_ok,quantifier_ok,learner_ok,actors_ok,replay_chunks\n";
   const auto begin = Clock::now();
   auto next_status = begin + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
   double last_steps = 0, last_time = 0;
@@ -165,7 +165,8 @@ int Up(const Args& args) {
     std::fflush(stdout);
     csv << elapsed << ',' << steps << ',' << rate << ',' << (actors ? returns / actors : 0.0) << ',' << d << ',' << l1
         << ',' << l2 << ',' << version << ',' << min_version << ',' << max_lag << ',' << replay.healthy << ','
-        << quantifier.healthy << ',' << learner.healthy << ',' << actors_ok << '\n';
+        << quantifier.healthy << ',' << learner.healthy << ',' << actors_ok << ','
+        << Value(replay.body, "pse_replay_size{unit=\"chunks\"}", 0) << '\n';
     csv.flush();
   }
   std::printf("[up] stopping %zu processes\n", children.size());

@@ -57,13 +57,13 @@ struct Cluster {
   }
 };
 
-Cluster StartCluster(const std::string& name, int duration_s) {
+Cluster StartCluster(const std::string& name, int duration_s, const std::string& config = "configs/tiny.pbtxt") {
   Cluster c;
   c.run = "up-" + name + "-" + std::to_string(::getpid());
   c.out = ::testing::TempDir() + "/" + c.run;
   std::filesystem::remove_all(c.out);
   c.up = std::make_unique<ChildProcess>(
-      std::vector<std::string>{testing::BinaryPath("pse"), "up", "--config", testing::SourcePath("configs/tiny.pbtxt"),
+      std::vector<std::string>{testing::BinaryPath("pse"), "up", "--config", testing::SourcePath(config),
                                "--actors", "2", "--duration", std::to_string(duration_s), "--out", c.out, "--run", c.run,
                                "--status-period", "1"},
       SpawnOptions::CapturingStdout());
@@ -128,6 +128,32 @@ TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {
   int stalled = 0;
   for (size_t i = 1; i < rows.size(); ++i) stalled += rows[i].at("steps_per_s") <= 0 ? 1 : 0;
   EXPECT_LE(stalled, 2) << "env steps stopped growing";
+  for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
+}
+
+TEST(UpTest, QmixTrainsFromTheReplayTableAndAKilledLearnerResumesWithItsTargets) {
+  Cluster c = StartCluster("qmix", 35, "configs/tiny_qmix.pbtxt");
+  ASSERT_TRUE(c.WaitFor("learner v", milliseconds(30000))) << c.Output();
+  ASSERT_TRUE(testing::WaitUntil([&] { return std::filesystem::exists(c.out + "/checkpoints/ckpt-00000008.pb"); },
+                                 milliseconds(40000)))
+      << c.Output();
+  ASSERT_EQ(::kill(c.pids.at("learner"), SIGKILL), 0);
+  ASSERT_TRUE(c.WaitFor("restarting learner from its newest checkpoint", milliseconds(10000))) << c.Output();
+  ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
+  EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0);
+  std::smatch m;
+  const std::string log = ReadWholeFile(c.out + "/logs/learner.1.log").value_or("");
+  ASSERT_TRUE(std::regex_search(log, m, std::regex(R"(resumed from .*ckpt-(\d+)\.pb at version (\d+))"))) << log;
+  EXPECT_GE(std::stoi(m[2]), 8);
+  const auto rows = ReadStatusCsv(c.out + "/status.csv");
+  ASSERT_GE(rows.size(), 10u);
+  EXPECT_GT(rows.back().at("learner_version"), std::stod(m[2])) << "the resumed learner trained on";
+  EXPECT_GE(rows.back().at("replay_chunks"), 4) << "the replay table holds episodes";
+  EXPECT_GT(rows.back().at("min_actor_version"), 0);
+  EXPECT_GT(rows.back().at("D"), 0) << "the quantifier measured D on the actors' episodes";
+  const std::string replay_log = ReadWholeFile(c.out + "/logs/replay.log").value_or("");
+  EXPECT_NE(replay_log.find("off-policy learners"), std::string::npos) << replay_log;
+  EXPECT_EQ(replay_log.find("rejected"), std::string::npos) << "the actors' episodes are whole: " << replay_log;
   for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
 
