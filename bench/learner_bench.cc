@@ -5,7 +5,10 @@
 #include <cstdio>
 #include <sstream>
 
+#include "learner/episode_batch.h"
 #include "learner/mappo.h"
+#include "learner/offpolicy_learner.h"
+#include "rollout/episodes.h"
 #include "rollout/rollout.h"
 
 namespace pse::bench {
@@ -44,6 +47,47 @@ LearnerBenchResult RunLearnerBench(int rounds, int threads) {
     pse_best = std::min(pse_best, std::chrono::duration<double>(Clock::now() - start).count());
     std::printf("  round %d: baseline %.1f ms, pse %.1f ms per update (%u epochs)\n", round + 1, base_best * 1e3,
                 pse_best * 1e3, config.mappo().ppo_epochs());
+    std::fflush(stdout);
+  }
+  r.baseline_samples_per_s = r.samples / base_best;
+  r.pse_samples_per_s = r.samples / pse_best;
+  r.pse_overhead = pse_best / base_best;
+  return r;
+}
+
+LearnerBenchResult RunOffPolicyLearnerBench(proto::Algorithm algorithm, int rounds, int threads) {
+  using Clock = std::chrono::steady_clock;
+  learner::SetLearnerThreads(threads);
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(algorithm);
+  config.set_variant(proto::SE);
+  rollout::EpisodeCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 32, 1);
+  std::mt19937_64 rng(5);
+  rollout::EpisodeStats stats;
+  const learner::EpisodeBatch batch =
+      learner::BatchFromEpisodes(collector.Collect(nullptr, rollout::Exploration::Uniform(), rng, &stats), collector.spec());
+  auto baseline = learner::MakeOffPolicyLearner(config, collector.spec());
+  auto pse = learner::MakeOffPolicyLearner(config, collector.spec());
+  pse->set_forced_augmentation(1);
+  LearnerBenchResult r;
+  r.samples = static_cast<int>(batch.mask.sum());
+  double base_best = 1e30, pse_best = 1e30;
+  for (int round = 0; round < rounds; ++round) {
+    double base = 0, with = 0;
+    for (int k = 0; k < 10; ++k) {  // Off-policy updates are short: time ten of each, interleaved.
+      std::mt19937_64 a = rng, b = rng;
+      auto start = Clock::now();
+      baseline->Update(batch, symmetry::Lambdas::Same(0, 0), a);
+      base += std::chrono::duration<double>(Clock::now() - start).count();
+      start = Clock::now();
+      pse->Update(batch, symmetry::Lambdas::Same(1, 1), b);
+      with += std::chrono::duration<double>(Clock::now() - start).count();
+    }
+    base_best = std::min(base_best, base / 10);
+    pse_best = std::min(pse_best, with / 10);
+    std::printf("  round %d: baseline %.2f ms, pse %.2f ms per %s update\n", round + 1, base_best * 1e3, pse_best * 1e3,
+                proto::Algorithm_Name(algorithm).c_str());
     std::fflush(stdout);
   }
   r.baseline_samples_per_s = r.samples / base_best;

@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "proto/common.pb.h"
+
 namespace pse::bench {
 
 struct LearnerBenchResult {
@@ -16,5 +18,10 @@ struct LearnerBenchResult {
 };
 
 LearnerBenchResult RunLearnerBench(int rounds, int threads);
+
+// The same for QMIX or MADDPG: one update on 32 sampled navigation episodes
+// (25 steps × 3 agents), baseline against pse (the batch joined by its copy,
+// consistency on). `samples` counts episode steps.
+LearnerBenchResult RunOffPolicyLearnerBench(proto::Algorithm algorithm, int rounds, int threads);
 
 }  // namespace pse::bench

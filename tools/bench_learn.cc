@@ -27,16 +27,26 @@ int BenchInference(const Args& args) {
 int BenchLearner(const Args& args) {
   Flags flags("pse bench learner",
               "Times MAPPO updates on one navigation batch (32 envs × 50 steps × 3 agents,\n"
-              "10 epochs): a baseline update against a pse update with augmentation firing and\n"
-              "the consistency loss on, interleaved in the same run. The last line is JSON with\n"
+              "10 epochs) — or, with --algorithm qmix|maddpg, updates on 32 sampled episodes —\n"
+              "a baseline update against a pse update with augmentation firing and the\n"
+              "consistency loss on, interleaved in the same run. The last line is JSON with\n"
               "samples_per_s and pse_overhead = pse time / baseline time (target <= 2.0).");
   flags.Bool("json", "end with one JSON line (always printed)")
+      .String("algorithm", "mappo", "mappo | qmix | maddpg")
       .Int("rounds", 3, "interleaved rounds; the best of each counts")
       .Int("threads", 1, "LibTorch threads");
   if (!flags.Parse(args)) return 0;
   if (flags.GetInt("rounds") < 1) throw Error("--rounds must be ≥ 1");
-  const bench::LearnerBenchResult r =
-      bench::RunLearnerBench(static_cast<int>(flags.GetInt("rounds")), static_cast<int>(flags.GetInt("threads")));
+  const std::string algorithm = flags.GetString("algorithm");
+  const int rounds = static_cast<int>(flags.GetInt("rounds")), threads = static_cast<int>(flags.GetInt("threads"));
+  bench::LearnerBenchResult r;
+  if (algorithm == "mappo") {
+    r = bench::RunLearnerBench(rounds, threads);
+  } else if (algorithm == "qmix" || algorithm == "maddpg") {
+    r = bench::RunOffPolicyLearnerBench(algorithm == "qmix" ? proto::QMIX : proto::MADDPG, rounds, threads);
+  } else {
+    throw Error("--algorithm: choose mappo, qmix or maddpg (got '" + algorithm + "')");
+  }
   std::printf("learner: %.0f samples/s baseline, pse overhead %.2f (target <= 2.0)\n%s\n", r.baseline_samples_per_s,
               r.pse_overhead, r.Json().c_str());
   return 0;

@@ -1,6 +1,7 @@
-// pse bench sim: the simulation benchmark (bench/sim_bench.h).
+// pse bench sim and pse bench replay: the simulation and replay-table benchmarks.
 #include <cstdio>
 
+#include "bench/replay_bench.h"
 #include "bench/sim_bench.h"
 #include "core/error.h"
 #include "core/flags.h"
@@ -28,6 +29,25 @@ int BenchSim(const Args& args) {
   const bench::SimBenchResult result = bench::RunSimBench(options);
   std::printf("sim: worst ratio %.3f (target >= 0.8)\n", result.worst_ratio());
   std::printf("%s\n", result.Json().c_str());
+  return 0;
+}
+
+int BenchReplay(const Args& args) {
+  Flags flags("pse bench replay",
+              "Inserts real navigation episodes into the off-policy replay table (bounded,\n"
+              "rate-limited, thread-safe; half the inserts evict) and samples 32-episode batches\n"
+              "from it, against a plain copy of the same episodes into and out of a std::deque,\n"
+              "interleaved in the same run. The last line is JSON with episodes/s and MB/s for\n"
+              "both and insert_ratio, sample_ratio = table rate / plain rate (target >= 0.5).");
+  flags.Bool("json", "end with one JSON line (always printed)")
+      .Int("episodes", 2000, "episodes inserted per round")
+      .Int("rounds", 3, "interleaved rounds; the best of each counts");
+  if (!flags.Parse(args)) return 0;
+  if (flags.GetInt("episodes") < 64 || flags.GetInt("rounds") < 1) throw Error("--episodes must be ≥ 64 and --rounds ≥ 1");
+  const bench::ReplayBenchResult r =
+      bench::RunReplayBench(static_cast<int>(flags.GetInt("episodes")), static_cast<int>(flags.GetInt("rounds")));
+  std::printf("replay: insert ratio %.2f, sample ratio %.2f (target >= 0.5)\n%s\n", r.insert_ratio(), r.sample_ratio(),
+              r.Json().c_str());
   return 0;
 }
 

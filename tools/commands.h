@@ -14,6 +14,7 @@ int ConfigCheck(const Args& args);  // pse config check FILE
 int BenchBus(const Args& args);     // pse bench bus [--json]
 int BenchSim(const Args& args);     // pse bench sim [--json]
 int BenchInference(const Args& args);  // pse bench inference [--json]
+int BenchReplay(const Args& args);     // pse bench replay [--json]
 int BenchLearner(const Args& args);    // pse bench learner [--json]
 int BenchPipeline(const Args& args);   // pse bench pipeline [--json]
 int BenchTrain(const Args& args);      // pse bench train [--config FILE] [--steps N] [--json]
