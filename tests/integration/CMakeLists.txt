@@ -1,6 +1,6 @@
 # Multi-process and end-to-end tests.
 
-pse_executable(bus_peer SRCS bus_peer.cc DEPS pse_test_util)
+pse_executable(bus_peer SRCS bus_peer.cc DEPS pse_test_util pse_rollout)
 pse_test(bus_two_process_test SRCS bus_two_process_test.cc DEPS pse_core LABELS integration TIMEOUT 300)
 add_dependencies(bus_two_process_test bus_peer)
 

@@ -4,11 +4,14 @@
 //   stream N           publish N trajectory chunks back to back (chunk_seq 0..N-1)
 //   garbage            valid / corrupt / mistyped / foreign samples interleaved on trajectories
 //   inject TOPIC N     N rounds of corrupt, mistyped and foreign samples on TOPIC, one round per 100 ms
+//   bad-episodes N     N rounds of well-formed but bad off-policy input: a navigation episode with NaN,
+//                      one of another task, one cut short, and a SampleRequest for 10⁶ episodes
 // Every mode takes --run RUN --domain D and gives up after 60 s.
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
 #include <string>
 #include <thread>
@@ -18,6 +21,7 @@
 #include "core/bus/topics.h"
 #include "core/flags.h"
 #include "core/memory.h"
+#include "rollout/episodes.h"
 #include "tests/util/messages.h"
 
 namespace pse {
@@ -127,6 +131,34 @@ int RunInject(bus::Participant& p, const std::string& topic, int rounds) {
   return 0;
 }
 
+int RunBadEpisodes(bus::Participant& p, int rounds) {
+  bus::Publisher<proto::TrajectoryChunk> chunks(p, bus::topics::kTrajectories);
+  bus::Publisher<proto::SampleRequest> requests(p, bus::topics::kSampleRequests);
+  Ready("ready");
+  if (!chunks.WaitForSubscribers(1, kGiveUp) || !requests.WaitForSubscribers(1, kGiveUp)) return 3;
+  rollout::EpisodeCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 5);
+  std::mt19937_64 rng(5);
+  rollout::EpisodeStats stats;
+  proto::TrajectoryChunk good = collector.Collect(nullptr, rollout::Exploration::Uniform(), rng, &stats).front();
+  good.set_run_id(p.options().run_id);
+  good.set_actor_id("bad-peer");
+  proto::TrajectoryChunk nan = good, foreign_task = good, cut = good;
+  nan.set_next_observations(3, std::nanf(""));
+  foreign_task.set_task(proto::PREDATOR_PREY);
+  cut.clear_next_observations();
+  proto::SampleRequest greedy;
+  greedy.set_learner_id("bad-peer");
+  greedy.set_request_id(1);
+  greedy.set_episodes(1000000);
+  for (int r = 0; r < rounds; ++r) {
+    if (!chunks.Publish(nan) || !chunks.Publish(foreign_task) || !chunks.Publish(cut) || !requests.Publish(greedy)) return 4;
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+  Ready("done");
+  std::this_thread::sleep_for(milliseconds(1000));
+  return 0;
+}
+
 }  // namespace
 }  // namespace pse
 
@@ -151,6 +183,7 @@ int main(int argc, char** argv) {
     if (pos[0] == "stream" && pos.size() == 2) return pse::RunStream(participant, std::atoi(pos[1].c_str()));
     if (pos[0] == "garbage") return pse::RunGarbage(participant);
     if (pos[0] == "inject" && pos.size() == 3) return pse::RunInject(participant, pos[1], std::atoi(pos[2].c_str()));
+    if (pos[0] == "bad-episodes" && pos.size() == 2) return pse::RunBadEpisodes(participant, std::atoi(pos[1].c_str()));
     std::fprintf(stderr, "bus_peer: bad arguments\n");
     return 2;
   } catch (const std::exception& e) {

@@ -139,8 +139,25 @@ TEST(UpTest, QmixTrainsFromTheReplayTableAndAKilledLearnerResumesWithItsTargets)
       << c.Output();
   ASSERT_EQ(::kill(c.pids.at("learner"), SIGKILL), 0);
   ASSERT_TRUE(c.WaitFor("restarting learner from its newest checkpoint", milliseconds(10000))) << c.Output();
+  // Bad off-policy input: episodes with NaN, of another task, cut short, and a request for 10⁶ episodes.
+  const proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny_qmix.pbtxt"));
+  ChildProcess peer({testing::BinaryPath("bus_peer"), "bad-episodes", "10", "--run", c.run, "--domain",
+                     std::to_string(config.bus().dds_domain())},
+                    SpawnOptions::CapturingStdout());
+  EXPECT_EQ(peer.Wait(milliseconds(30000)).value_or(-1), 0);
+  const uint16_t port = MetricsPortFromLog(c.out + "/logs/replay.log");
+  ASSERT_GT(port, 0);
+  const std::string body = HttpGet("127.0.0.1", port, "/metrics");
+  for (const char* reason : {"non_finite", "unknown_task", "not_an_episode"}) {
+    EXPECT_GT(PrometheusValue(body, std::string("pse_replay_dropped_total{reason=\"") + reason + "\"}").value_or(0), 0)
+        << reason << "\n" << body;
+  }
+  EXPECT_GT(PrometheusValue(body, "pse_replay_requests_refused_total").value_or(0), 0) << body;
+  const double stored = PrometheusValue(body, "pse_replay_size{unit=\"chunks\"}").value_or(0);
+  EXPECT_GE(stored, 4) << "the table kept what it had accepted";
   ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
   EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0);
+  EXPECT_EQ(c.Output().find("exited with status"), c.Output().rfind("exited with status")) << "only the killed learner exited";
   std::smatch m;
   const std::string log = ReadWholeFile(c.out + "/logs/learner.1.log").value_or("");
   ASSERT_TRUE(std::regex_search(log, m, std::regex(R"(resumed from .*ckpt-(\d+)\.pb at version (\d+))"))) << log;
@@ -153,7 +170,7 @@ TEST(UpTest, QmixTrainsFromTheReplayTableAndAKilledLearnerResumesWithItsTargets)
   EXPECT_GT(rows.back().at("D"), 0) << "the quantifier measured D on the actors' episodes";
   const std::string replay_log = ReadWholeFile(c.out + "/logs/replay.log").value_or("");
   EXPECT_NE(replay_log.find("off-policy learners"), std::string::npos) << replay_log;
-  EXPECT_EQ(replay_log.find("rejected"), std::string::npos) << "the actors' episodes are whole: " << replay_log;
+  EXPECT_EQ(replay_log.find("from 'actor-"), std::string::npos) << "the actors' episodes are whole: " << replay_log;
   for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
 
