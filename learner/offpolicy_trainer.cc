@@ -54,25 +54,16 @@ TrainSummary TrainOffPolicy(const TrainOptions& options, SymmetrySource& symmetr
   std::deque<double> recent;
 
   if (options.resume) {
-    const std::string path = NewestCheckpoint(ckpt_dir.string());
-    if (path.empty()) throw Error("train: --resume: no checkpoint in " + ckpt_dir.string());
-    const proto::Checkpoint c = ReadCheckpoint(path);
+    std::string path;
+    const proto::Checkpoint c = ReadResumeCheckpoint(ckpt_dir.string(), &path, &rng, &env_steps, &episodes, &recent);
     learner->Load(c);
     collector.Restore(c);
-    RestoreRandomState(c.trainer_rng_state(), "train: checkpoint " + path, &rng);
-    env_steps = c.env_steps();
-    episodes = c.episodes();
     rounds = episodes / static_cast<uint64_t>(envs);
-    recent.assign(c.recent_returns().begin(), c.recent_returns().end());
-    TruncateCsv(csv_path.string(), rounds);
     if (!options.quiet) std::printf("[train] resumed from %s: round %llu, %llu env steps (the replay table starts empty)\n",
                                     path.c_str(), static_cast<unsigned long long>(rounds),
                                     static_cast<unsigned long long>(env_steps));
-  } else {
-    std::ofstream(csv_path) << kOffPolicyCsvHeader << "\n";
   }
-  std::ofstream csv(csv_path, std::ios::app);
-  if (!csv) throw Error("train: cannot write " + csv_path.string());
+  std::ofstream csv = OpenRunCsv(csv_path.string(), kOffPolicyCsvHeader, options.resume, rounds);
 
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
   const double d = symmetry.D();

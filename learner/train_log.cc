@@ -6,6 +6,9 @@
 #include <numeric>
 #include <sstream>
 
+#include "core/error.h"
+#include "core/random_text.h"
+#include "learner/checkpoint_files.h"
 #include "sim/make_env.h"
 
 namespace pse::learner {
@@ -23,6 +26,29 @@ void TruncateCsv(const std::string& csv, uint64_t iteration) {
   }
   in.close();
   std::ofstream(csv) << kept.str();
+}
+
+std::ofstream OpenRunCsv(const std::string& csv_path, const char* header, bool resume, uint64_t resumed_at) {
+  if (resume) {
+    TruncateCsv(csv_path, resumed_at);
+  } else {
+    std::ofstream(csv_path) << header << "\n";
+  }
+  std::ofstream csv(csv_path, std::ios::app);
+  if (!csv) throw Error("train: cannot write " + csv_path);
+  return csv;
+}
+
+proto::Checkpoint ReadResumeCheckpoint(const std::string& dir, std::string* path, std::mt19937_64* rng,
+                                       uint64_t* env_steps, uint64_t* episodes, std::deque<double>* window) {
+  *path = NewestCheckpoint(dir);
+  if (path->empty()) throw Error("train: --resume: no checkpoint in " + dir);
+  proto::Checkpoint c = ReadCheckpoint(*path);
+  RestoreRandomState(c.trainer_rng_state(), "train: checkpoint " + *path, rng);
+  *env_steps = c.env_steps();
+  *episodes = c.episodes();
+  window->assign(c.recent_returns().begin(), c.recent_returns().end());
+  return c;
 }
 
 std::string FormatDuration(double s) {

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <deque>
+#include <fstream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -16,6 +18,16 @@ namespace pse::learner {
 
 // Keeps the CSV's header and the rows whose first column is ≤ `iteration`.
 void TruncateCsv(const std::string& csv_path, uint64_t iteration);
+
+// The run's CSV for appending: truncated to `resumed_at` rows when resuming,
+// else started afresh with `header`. Throws pse::Error if it cannot be written.
+std::ofstream OpenRunCsv(const std::string& csv_path, const char* header, bool resume, uint64_t resumed_at);
+
+// --resume: the newest checkpoint in `checkpoint_dir` (its path in *path),
+// with the trainer's part (random stream, counters, window) restored. Throws
+// pse::Error if there is none.
+proto::Checkpoint ReadResumeCheckpoint(const std::string& checkpoint_dir, std::string* path, std::mt19937_64* rng,
+                                       uint64_t* env_steps, uint64_t* episodes, std::deque<double>* window);
 
 // "1h02m", "3m05s", "42s".
 std::string FormatDuration(double seconds);

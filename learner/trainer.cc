@@ -55,24 +55,15 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   std::deque<double> recent;
 
   if (options.resume) {
-    const std::string path = NewestCheckpoint(ckpt_dir.string());
-    if (path.empty()) throw Error("train: --resume: no checkpoint in " + ckpt_dir.string());
-    const proto::Checkpoint c = ReadCheckpoint(path);
+    std::string path;
+    const proto::Checkpoint c = ReadResumeCheckpoint(ckpt_dir.string(), &path, &rng, &env_steps, &episodes, &recent);
     learner.Load(c);
     collector.Restore(c);
-    RestoreRandomState(c.trainer_rng_state(), "train: checkpoint " + path, &rng);
-    env_steps = c.env_steps();
-    episodes = c.episodes();
-    recent.assign(c.recent_returns().begin(), c.recent_returns().end());
-    TruncateCsv(csv_path.string(), learner.iteration());
     if (!options.quiet) std::printf("[train] resumed from %s: iteration %llu, %llu env steps\n", path.c_str(),
                                     static_cast<unsigned long long>(learner.iteration()),
                                     static_cast<unsigned long long>(env_steps));
-  } else {
-    std::ofstream(csv_path) << kTrainCsvHeader << "\n";
   }
-  std::ofstream csv(csv_path, std::ios::app);
-  if (!csv) throw Error("train: cannot write " + csv_path.string());
+  std::ofstream csv = OpenRunCsv(csv_path.string(), kTrainCsvHeader, options.resume, learner.iteration());
 
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
   const double d = symmetry.D();

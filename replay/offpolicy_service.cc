@@ -13,6 +13,7 @@
 #include "core/bus/topics.h"
 #include "core/error.h"
 #include "replay/chunk_check.h"
+#include "replay/replay_metrics.h"
 #include "replay/offpolicy_table.h"
 #include "rollout/episodes.h"
 
@@ -24,20 +25,14 @@ void RunOffPolicyReplay(ServiceContext& ctx, const sim::TaskSpec& task) {
   const proto::OffPolicyConfig& op = config.off_policy();
   ctx.StartMetrics(static_cast<uint16_t>(config.services().replay_metrics_port()));
   auto& registry = ctx.metrics().registry();
-  auto& dropped = prometheus::BuildCounter().Name("pse_replay_dropped_total").Help("Chunks not stored, by reason.").Register(registry);
-  auto& inserts = prometheus::BuildCounter().Name("pse_replay_inserts_total").Help("Chunks stored.").Register(registry).Add({});
-  auto& served = prometheus::BuildCounter().Name("pse_replay_samples_total").Help("Chunks served to learners.").Register(registry).Add({});
-  auto& batches = prometheus::BuildCounter().Name("pse_replay_batches_total").Help("Batches served.").Register(registry).Add({});
-  auto& refused = prometheus::BuildCounter().Name("pse_replay_requests_refused_total").Help("Sample requests that cannot be served.").Register(registry).Add({});
+  ReplayMetrics m(registry);
+  auto& refused = prometheus::BuildCounter().Name("pse_replay_requests_refused_total").Help("Sample requests that cannot be m.served.").Register(registry).Add({});
   auto& waits = prometheus::BuildCounter().Name("pse_replay_limiter_waits_total").Help("Inserts and samples the rate limiter held back.").Register(registry);
   auto& insert_waits = waits.Add({{"op", "insert"}});
   auto& sample_waits = waits.Add({{"op", "sample"}});
-  auto& size = prometheus::BuildGauge().Name("pse_replay_size").Help("Stored data.").Register(registry);
-  auto& size_chunks = size.Add({{"unit", "chunks"}});
-  auto& size_steps = size.Add({{"unit", "steps"}});
-  auto& size_bytes = size.Add({{"unit", "bytes"}});
-  auto& evicted = dropped.Add({{"reason", "evicted"}});
-  auto& overflow = dropped.Add({{"reason", "limiter_overflow"}});
+  auto& size_bytes = m.size.Add({{"unit", "bytes"}});
+  auto& evicted = m.dropped.Add({{"reason", "evicted"}});
+  auto& overflow = m.dropped.Add({{"reason", "limiter_overflow"}});
 
   const size_t batch_size = std::max(1u, op.batch_episodes());
   RateLimiterOptions limiter;
@@ -60,7 +55,7 @@ void RunOffPolicyReplay(ServiceContext& ctx, const sim::TaskSpec& task) {
                table.capacity(), op.buffer_bytes() >> 20, batch_size);
 
   auto reject = [&](const std::string& reason, const std::string& from, const std::string& detail) {
-    dropped.Add({{"reason", reason}}).Increment();
+    m.dropped.Add({{"reason", reason}}).Increment();
     if (logged_reasons.insert(reason).second) {
       spdlog::warn("replay: rejected a chunk from '{}' ({}): {}; further ones are only counted", from, reason, detail);
     }
@@ -89,7 +84,7 @@ void RunOffPolicyReplay(ServiceContext& ctx, const sim::TaskSpec& task) {
         break;
       }
       waiting.pop_front();
-      inserts.Increment();
+      m.inserts.Increment();
       inserted_steps += steps;
       ++inserted;
     }
@@ -118,8 +113,8 @@ void RunOffPolicyReplay(ServiceContext& ctx, const sim::TaskSpec& task) {
       if (sampled || batch.has_error()) {
         batch.set_inserted_steps(inserted_steps);
         if (out.Publish(batch)) {
-          served.Increment(static_cast<double>(batch.chunks_size()));
-          if (!batch.has_error()) batches.Increment();
+          m.served.Increment(static_cast<double>(batch.chunks_size()));
+          if (!batch.has_error()) m.batches.Increment();
           pending.reset();
         } else {
           spdlog::warn("replay: a batch for '{}' timed out on the bus", pending->learner_id());
@@ -129,10 +124,10 @@ void RunOffPolicyReplay(ServiceContext& ctx, const sim::TaskSpec& task) {
     const uint64_t ev = table.evicted();
     evicted.Increment(static_cast<double>(ev - evicted_reported));
     evicted_reported = ev;
-    size_chunks.Set(static_cast<double>(table.size()));
+    m.size_chunks.Set(static_cast<double>(table.size()));
     size_bytes.Set(static_cast<double>(table.bytes()));
     // Steps stored, from the mean episode length (episodes are evicted whole).
-    size_steps.Set(inserted == 0 ? 0.0 : double(table.size()) * double(inserted_steps) / double(inserted));
+    m.size_steps.Set(inserted == 0 ? 0.0 : double(table.size()) * double(inserted_steps) / double(inserted));
   }
   table.Close();
   spdlog::info("replay: stopping");

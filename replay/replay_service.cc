@@ -11,6 +11,7 @@
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
 #include "replay/chunk_check.h"
+#include "replay/replay_metrics.h"
 #include "replay/offpolicy_service.h"
 #include "replay/onpolicy_buffer.h"
 #include "sim/make_env.h"
@@ -24,14 +25,8 @@ void RunReplayService(ServiceContext& ctx) {
   if (config.algorithm() != proto::MAPPO) return RunOffPolicyReplay(ctx, task->spec());
   ctx.StartMetrics(static_cast<uint16_t>(config.services().replay_metrics_port()));
   auto& registry = ctx.metrics().registry();
-  auto& dropped = prometheus::BuildCounter().Name("pse_replay_dropped_total").Help("Chunks not stored, by reason.").Register(registry);
-  auto& inserts = prometheus::BuildCounter().Name("pse_replay_inserts_total").Help("Chunks stored.").Register(registry).Add({});
-  auto& served = prometheus::BuildCounter().Name("pse_replay_samples_total").Help("Chunks served to learners.").Register(registry).Add({});
-  auto& batches = prometheus::BuildCounter().Name("pse_replay_batches_total").Help("Batches served.").Register(registry).Add({});
-  auto& size = prometheus::BuildGauge().Name("pse_replay_size").Help("Stored data.").Register(registry);
-  auto& size_chunks = size.Add({{"unit", "chunks"}});
-  auto& size_steps = size.Add({{"unit", "steps"}});
-  auto& stale = dropped.Add({{"reason", "stale"}});
+  ReplayMetrics m(registry);
+  auto& stale = m.dropped.Add({{"reason", "stale"}});
   uint64_t stale_reported = 0;
 
   const ChunkSpec spec = ChunkSpecFor(config.run_id(), task->spec());
@@ -51,13 +46,13 @@ void RunReplayService(ServiceContext& ctx) {
     std::string detail;
     const std::string reason = CheckChunk(c, spec, &detail);
     if (!reason.empty()) {
-      dropped.Add({{"reason", reason}}).Increment();
+      m.dropped.Add({{"reason", reason}}).Increment();
       if (logged_reasons.insert(reason).second) {
         spdlog::warn("replay: rejected a chunk from '{}' ({}): {}; further ones are only counted", c.actor_id(), reason, detail);
       }
       return;
     }
-    if (buffer.Insert(c, learner_version)) inserts.Increment();  // Stale ones are counted by the buffer.
+    if (buffer.Insert(c, learner_version)) m.inserts.Increment();  // Stale ones are counted by the buffer.
   };
   while (!ctx.stopping()) {
     chunks.TakeEach(milliseconds(5), 256, on_chunk);
@@ -73,8 +68,8 @@ void RunReplayService(ServiceContext& ctx) {
         batch.set_dropped_stale(buffer.stats().dropped_stale);
         for (auto& c : *taken) *batch.add_chunks() = std::move(c);
         if (out.Publish(batch)) {
-          served.Increment(static_cast<double>(batch.chunks_size()));
-          batches.Increment();
+          m.served.Increment(static_cast<double>(batch.chunks_size()));
+          m.batches.Increment();
           pending.reset();
         } else {
           spdlog::warn("replay: a batch for '{}' timed out on the bus", pending->learner_id());
@@ -84,8 +79,8 @@ void RunReplayService(ServiceContext& ctx) {
     const OnPolicyStats s = buffer.stats();
     stale.Increment(static_cast<double>(s.dropped_stale - stale_reported));  // The buffer's count is the truth.
     stale_reported = s.dropped_stale;
-    size_chunks.Set(static_cast<double>(s.size_chunks));
-    size_steps.Set(static_cast<double>(s.size_steps));
+    m.size_chunks.Set(static_cast<double>(s.size_chunks));
+    m.size_steps.Set(static_cast<double>(s.size_steps));
   }
   buffer.Close();
   spdlog::info("replay: stopping");

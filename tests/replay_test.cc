@@ -8,6 +8,7 @@
 #include "rollout/chunks.h"
 #include "replay/chunk_check.h"
 #include "replay/offpolicy_table.h"
+#include "rollout/episodes.h"
 #include "replay/onpolicy_buffer.h"
 #include "sim/make_env.h"
 
@@ -93,6 +94,20 @@ TEST(ChunkCheckTest, AcceptsGoodChunksAndNamesWhatIsWrongWithBadOnes) {
   auto action = good;
   action.set_actions(0, 7);
   EXPECT_EQ(replay::CheckChunk(action, spec, &detail), replay::reject::kBadAction);
+}
+
+TEST(ChunkCheckTest, WholeEpisodesNeedNoLogProbsButOnPolicyChunksDo) {
+  const sim::TaskSpec task = sim::MakeTask(proto::NAVIGATION)->spec();
+  rollout::EpisodeCollector collector(proto::NAVIGATION, {}, 1, 3);
+  std::mt19937_64 rng(1);
+  rollout::EpisodeStats stats;
+  proto::TrajectoryChunk episode = collector.Collect(nullptr, rollout::Exploration::Uniform(), rng, &stats).front();
+  episode.set_run_id("r1");
+  std::string detail;
+  EXPECT_EQ(replay::CheckChunk(episode, replay::ChunkSpecFor("r1", task, /*whole_episodes=*/true), &detail), "") << detail;
+  EXPECT_EQ(replay::CheckChunk(episode, replay::ChunkSpecFor("r1", task), &detail), replay::reject::kBadShape);
+  episode.set_next_observations(0, std::nanf(""));
+  EXPECT_EQ(replay::CheckChunk(episode, replay::ChunkSpecFor("r1", task, true), &detail), replay::reject::kNonFinite);
 }
 
 proto::TrajectoryChunk Chunk(uint64_t version, uint32_t steps, uint64_t seq) {

@@ -1,6 +1,7 @@
 // The synchronous trainer: it learns, and a resumed run equals an uninterrupted one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -131,6 +132,43 @@ TEST(TrainTest, NavigationLearnsBeyondARandomPolicy) {
 // the reference's exact inputs −192.5 (margin 30).
 TEST(TrainTest, ReferenceRolloutShapeLearnsWithin100kSteps) {
   EXPECT_GT(MarginOverRandom("configs/navigation_reference.pbtxt", 100000, "reference"), 35.0);
+}
+
+TEST(TrainTest, QmixTrainsFromItsTableWritesItsColumnsAndResumes) {
+  const std::string dir = ::testing::TempDir() + "/qmix";
+  std::filesystem::remove_all(dir);
+  auto d = FixedSymmetry(1.0);
+  TrainOptions o;
+  o.config = config::LoadConfig(testing::SourcePath("configs/tiny_qmix.pbtxt"));
+  o.config.set_total_env_steps(10 * 2 * 25);  // 10 rounds of 2 envs × 1 episode.
+  o.config.mutable_services()->set_checkpoint_every(5);
+  o.out_dir = dir;
+  o.quiet = true;
+  const TrainSummary s = Train(o, *d);
+  EXPECT_EQ(s.iterations, 10u);
+  EXPECT_EQ(s.episodes, 20u);
+  std::ifstream csv(dir + "/train.csv");
+  std::string header, line, last;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("iteration,env_steps,episodes,mean_return,", 0), 0u) << "tools read these by position";
+  EXPECT_NE(header.find("td_loss"), std::string::npos);
+  auto cells = [](const std::string& row) {
+    std::vector<std::string> out;
+    std::istringstream in(row);
+    for (std::string cell; std::getline(in, cell, ',');) out.push_back(cell);
+    return out;
+  };
+  const std::vector<std::string> names = cells(header);
+  const size_t updates = std::find(names.begin(), names.end(), "updates") - names.begin();
+  ASSERT_LT(updates, names.size());
+  int rows = 0;
+  while (std::getline(csv, line)) last = line, ++rows;
+  EXPECT_EQ(rows, 10);
+  // Updates begin once the table holds batch_episodes (4), after round 2: then one per episode.
+  EXPECT_EQ(cells(last).at(updates), "18");
+  o.resume = true;
+  o.config.set_total_env_steps(12 * 2 * 25);
+  EXPECT_EQ(Train(o, *d).iterations, 12u);
 }
 
 }  // namespace
