@@ -28,6 +28,7 @@ class MaddpgLearner : public OffPolicyLearner {
     // The critic reads the global state and every agent's action (one-hot when discrete).
     critic_model_ = model_;
     critic_model_.set_state_dim(static_cast<uint32_t>(spec.state_dim + spec.num_agents * action_width_));
+    updates_per_round_ = std::max(1u, config.env().num_envs());
     torch::manual_seed(config.seed());
     actor_ = nn::Actor(model_);
     target_actor_ = nn::Actor(model_);
@@ -139,7 +140,7 @@ class MaddpgLearner : public OffPolicyLearner {
     nn::AppendModuleTensors(*actor_, "actor.", &s);
     nn::AppendModuleTensors(*critic_, "critic.", &s);
     s.set_version(updates_);
-    s.set_learner_iteration(updates_);
+    s.set_learner_iteration(updates_ / updates_per_round_);  // λ's k: rounds of num_envs updates (offpolicy_learner.h).
     s.set_algorithm(proto::MADDPG);
     return s;
   }
@@ -216,6 +217,7 @@ class MaddpgLearner : public OffPolicyLearner {
   nn::Critic critic_{nullptr}, target_critic_{nullptr};
   std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
   uint64_t updates_ = 0;
+  uint64_t updates_per_round_ = 1;  // env.num_envs: a round is one episode, so one update, per env.
   int forced_element_ = 0;
 };
 

@@ -37,7 +37,9 @@ class OffPolicyLearner {
   virtual uint64_t updates() const = 0;
 
   // Weights for actors: "actor.*" is the network an actor evaluates with
-  // nn::EigenPolicy (QMIX: the agent Q-network; MADDPG: the policy).
+  // nn::EigenPolicy (QMIX: the agent Q-network; MADDPG: the policy). The
+  // version counts updates; learner_iteration, λ's k, counts rounds of
+  // env.num_envs updates (one per collected episode), as pse train does.
   virtual proto::WeightsSnapshot Snapshot() const = 0;
   // How actors choose actions from that network after `env_steps` steps.
   virtual rollout::Exploration ExplorationAt(uint64_t env_steps) const = 0;

@@ -23,6 +23,7 @@ class QmixLearner : public OffPolicyLearner {
       : cfg_(config.off_policy()), spec_(spec), model_(OffPolicyModelSpec(config, spec)),
         elements_(LearnerElements(config)) {
     if (spec.action.num_actions == 0) throw Error("qmix: " + spec.name + " has continuous actions; QMIX needs discrete ones");
+    updates_per_round_ = std::max(1u, config.env().num_envs());
     torch::manual_seed(config.seed());
     agent_ = nn::Actor(model_);
     target_agent_ = nn::Actor(model_);
@@ -111,7 +112,7 @@ class QmixLearner : public OffPolicyLearner {
     nn::AppendModuleTensors(*agent_, "actor.", &s);
     nn::AppendModuleTensors(*mixer_, "mixer.", &s);
     s.set_version(updates_);
-    s.set_learner_iteration(updates_);
+    s.set_learner_iteration(updates_ / updates_per_round_);  // λ's k: rounds of num_envs updates (offpolicy_learner.h).
     s.set_algorithm(proto::QMIX);
     return s;
   }
@@ -168,6 +169,7 @@ class QmixLearner : public OffPolicyLearner {
   nn::QMixer mixer_{nullptr}, target_mixer_{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer_;
   uint64_t updates_ = 0;
+  uint64_t updates_per_round_ = 1;  // env.num_envs: a round is one episode, so one update, per env.
   int forced_element_ = 0;
 };
 
