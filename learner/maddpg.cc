@@ -79,7 +79,12 @@ class MaddpgLearner : public OffPolicyLearner {
     torch::Tensor targets;
     {
       torch::NoGradGuard no_grad;
-      const torch::Tensor next_actions = PolicyActions(target_actor_(next_obs)).view({R, N * W});
+      const torch::Tensor next_out = target_actor_(next_obs);
+      const torch::Tensor next_actions =
+          (discrete_ && cfg_.maddpg_greedy_targets()
+               ? torch::one_hot(next_out.argmax(-1), W).to(torch::kFloat32)
+               : PolicyActions(next_out))
+              .view({R, N * W});
       targets = TdTargets(rewards, terminal, target_critic_(torch::cat({next_s, next_actions}, 1)).view({-1}), cfg_.gamma());
     }
     const torch::Tensor q = critic_(torch::cat({s, actions}, 1)).view({-1});
@@ -99,7 +104,9 @@ class MaddpgLearner : public OffPolicyLearner {
     // Actor: agent i's action from the policy, the others' from the batch.
     const torch::Tensor out = actor_(obs);  // R·N × W.
     const torch::Tensor policy_actions = PolicyActions(out).view({R, N, W});
-    const torch::Tensor batch_actions = actions.view({R, N, W});
+    // The partners' actions: from the batch (openai/maddpg) or the current policy, detached (EPyMARL).
+    const torch::Tensor batch_actions =
+        cfg_.maddpg_policy_partners() ? policy_actions.detach() : actions.view({R, N, W});
     torch::Tensor actor_loss = torch::zeros({});
     for (int64_t i = 0; i < N; ++i) {
       const torch::Tensor agent = torch::zeros({1, N, 1}).index_fill_(1, torch::tensor({i}), 1.0);

@@ -154,7 +154,8 @@ int Experiment(const Args& args) {
   summary.close();
   std::ofstream(out + "/summary.json") << GridSummaryJson(runs, proto::Task_Name(config.task()));
   std::ostringstream title;
-  title << proto::Task_Name(config.task()) << ", " << seeds << " seeds";
+  title << proto::Task_Name(config.task()) << (config.algorithm() == proto::MAPPO ? "" : " " + proto::Algorithm_Name(config.algorithm()))
+        << ", " << seeds << " seeds";
   if (PlotGrid(runs, out, title.str())) {
     std::printf("[experiment] plots: %s/curves.png, %s/final_vs_level.png\n", out.c_str(), out.c_str());
   }
