@@ -4,7 +4,7 @@
 
 #include "core/error.h"
 #include "learner/pse/augment.h"
-#include "rollout/episodes.h"
+#include "rollout/episode_check.h"
 
 namespace pse::learner {
 namespace {

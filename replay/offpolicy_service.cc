@@ -15,7 +15,7 @@
 #include "replay/chunk_check.h"
 #include "replay/replay_metrics.h"
 #include "replay/offpolicy_table.h"
-#include "rollout/episodes.h"
+#include "rollout/episode_check.h"
 
 namespace pse::replay {
 

@@ -14,22 +14,22 @@
 #include "replay/replay_metrics.h"
 #include "replay/offpolicy_service.h"
 #include "replay/onpolicy_buffer.h"
-#include "sim/make_env.h"
+#include "sim/task_specs.h"
 
 namespace pse::replay {
 
 void RunReplayService(ServiceContext& ctx) {
   using std::chrono::milliseconds;
   const proto::ExperimentConfig& config = ctx.config();
-  const auto task = sim::MakeTask(config.task(), sim::EnvOptionsFromConfig(config));
-  if (config.algorithm() != proto::MAPPO) return RunOffPolicyReplay(ctx, task->spec());
+  const sim::TaskSpec task = sim::MakeTaskSpec(config.task(), sim::EnvOptionsFromConfig(config));
+  if (config.algorithm() != proto::MAPPO) return RunOffPolicyReplay(ctx, task);
   ctx.StartMetrics(static_cast<uint16_t>(config.services().replay_metrics_port()));
   auto& registry = ctx.metrics().registry();
   ReplayMetrics m(registry);
   auto& stale = m.dropped.Add({{"reason", "stale"}});
   uint64_t stale_reported = 0;
 
-  const ChunkSpec spec = ChunkSpecFor(config.run_id(), task->spec());
+  const ChunkSpec spec = ChunkSpecFor(config.run_id(), task);
   OnPolicyBuffer buffer(config.services().max_policy_lag());
   bus::Subscriber<proto::TrajectoryChunk> chunks(ctx.bus(), bus::topics::kTrajectories);
   bus::Subscriber<proto::SampleRequest> requests(ctx.bus(), bus::topics::kSampleRequests);
@@ -37,7 +37,7 @@ void RunReplayService(ServiceContext& ctx) {
   std::set<std::string> logged_reasons;
   std::optional<proto::SampleRequest> pending;
   uint64_t learner_version = 0;
-  spdlog::info("replay: serving {} (max policy lag {})", task->spec().name, config.services().max_policy_lag());
+  spdlog::info("replay: serving {} (max policy lag {})", task.name, config.services().max_policy_lag());
 
   // Chunks are always taken at once: a full KEEP_ALL reader would stall Cyclone's
   // delivery to this whole process, sample requests included. Actors pace

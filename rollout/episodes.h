@@ -16,6 +16,7 @@
 #include "nn/eigen_policy.h"
 #include "proto/checkpoint.pb.h"
 #include "proto/trajectory.pb.h"
+#include "rollout/episode_check.h"
 #include "rollout/rollout.h"
 #include "sim/env.h"
 
@@ -41,11 +42,6 @@ struct Exploration {
 // `exploration`; `spec` gives the action kind and count.
 Eigen::MatrixXf ExploringActions(const sim::TaskSpec& spec, const Eigen::MatrixXf& out, const Exploration& exploration,
                                  std::mt19937_64& rng);
-
-// Throws pse::Error naming what is wrong if `episode` is not one whole
-// episode of `spec`'s task: sizes, missing final observations or team
-// rewards, a non-finite value, or a step after the end.
-void CheckEpisode(const proto::TrajectoryChunk& episode, const sim::TaskSpec& spec);
 
 class EpisodeCollector {
  public:

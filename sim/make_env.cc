@@ -31,20 +31,6 @@ std::unique_ptr<Env> MakeEnv(proto::Task task, const EnvOptions& options) {
   return std::make_unique<Env>(MakeTask(task, options), options);
 }
 
-EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config) {
-  EnvOptions o;
-  o.level = config.level();
-  o.wind_strength = config.env().wind_strength();
-  o.wind_scale = config.env().wind_scale();
-  o.episode_length = static_cast<int>(config.env().episode_length());
-  o.terrain_seed = config.seed();
-  o.mpe_self_collision = config.env().mpe_self_collision();
-  o.discrete_wheels = config.algorithm() == proto::QMIX;  // QMIX needs discrete actions.
-  o.state_episode_progress = config.env().state_episode_progress();
-  o.noise_bias = config.env().noise_bias();
-  return o;
-}
-
 proto::Task ParseTaskName(const std::string& name) {
   if (name == "formation_change") return proto::FORMATION_CHANGE;
   if (name == "navigation") return proto::NAVIGATION;

@@ -6,6 +6,7 @@
 
 #include "proto/config.pb.h"
 #include "sim/env.h"
+#include "sim/task_specs.h"  // EnvOptionsFromConfig, MakeTaskSpec.
 
 namespace pse::sim {
 
@@ -14,8 +15,6 @@ std::shared_ptr<const Task> MakeTask(proto::Task task, const EnvOptions& options
 
 std::unique_ptr<Env> MakeEnv(proto::Task task, const EnvOptions& options);
 
-// Env options of a run, from its validated config.
-EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config);
 
 // "formation_change" | "navigation" | "predator_prey" -> enum; throws pse::Error naming the choices.
 proto::Task ParseTaskName(const std::string& name);

@@ -56,6 +56,32 @@ double EquivarianceError(proto::Task task, EnvOptions options, const GroupElemen
   return worst;
 }
 
+TEST(SimTest, SpecsWithoutAWorldAreTheTasksOwn) {
+  for (proto::Task task : {proto::NAVIGATION, proto::PREDATOR_PREY, proto::FORMATION_CHANGE}) {
+    for (bool discrete : {false, true}) {
+      for (bool progress : {false, true}) {
+        sim::EnvOptions o;
+        o.discrete_wheels = discrete;
+        o.state_episode_progress = progress;
+        const sim::TaskSpec a = sim::MakeTaskSpec(task, o), b = sim::MakeTask(task, o)->spec();
+        const std::string what = a.name + (discrete ? " discrete" : "") + (progress ? " progress" : "");
+        EXPECT_EQ(a.name, b.name);
+        EXPECT_EQ(a.num_agents, b.num_agents) << what;
+        EXPECT_EQ(a.obs_dim, b.obs_dim) << what;
+        EXPECT_EQ(a.state_dim, b.state_dim) << what;
+        EXPECT_EQ(a.state_layout.size(), b.state_layout.size()) << what;
+        EXPECT_EQ(a.action.dim, b.action.dim) << what;
+        EXPECT_EQ(a.action.num_actions, b.action.num_actions) << what;
+        EXPECT_EQ(a.action.reflection_map, b.action.reflection_map) << what;
+        EXPECT_EQ(a.state_has_episode_progress, b.state_has_episode_progress) << what;
+        EXPECT_EQ(a.agent_anchors.size(), b.agent_anchors.size()) << what;
+        EXPECT_EQ(a.episode_length, b.episode_length) << what;
+        EXPECT_EQ(a.robot_radius, b.robot_radius) << what;
+      }
+    }
+  }
+}
+
 TEST(SimTest, LevelZeroIsExactlyEquivariantForEveryTaskAndElementOfD4) {
   for (proto::Task task : kTasks) {
     const int n = MakeTask(task)->spec().num_agents;

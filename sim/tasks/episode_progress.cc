@@ -1,12 +1,12 @@
 #include "sim/tasks/episode_progress.h"
 
+#include "sim/task_specs.h"
+
 namespace pse::sim {
 
 EpisodeProgressTask::EpisodeProgressTask(std::shared_ptr<const Task> inner)
     : inner_(std::move(inner)), spec_(inner_->spec()) {
-  spec_.state_layout.shared.push_back(symmetry::Slot::kScalar);
-  spec_.state_dim = spec_.state_layout.size();
-  spec_.state_has_episode_progress = true;
+  AppendEpisodeProgress(&spec_);
 }
 
 void EpisodeProgressTask::State(const World& world, const TaskPoints& points, Eigen::VectorXf* state) const {

@@ -14,8 +14,6 @@ namespace {
 using symmetry::Slot;
 
 constexpr double kMass = 0.15;           // kg, e-puck.
-constexpr double kFormationHalf = 0.4;   // m, half side of the start square.
-constexpr double kArenaHalf = 0.6;       // m, inner face of the walls.
 constexpr double kObstacleHalf = 0.04;   // m, square-footprint boxes.
 constexpr double kVelocityGain = 10.0;   // 1/s: reaches the commanded speed in one 0.1 s step.
 constexpr double kYawGain = 10.0;        // 1/s.
@@ -23,49 +21,8 @@ constexpr double kProgressWeight = 100.0, kObstaclePenalty = 0.35;  // Supplemen
 
 }  // namespace
 
-FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels) {
-  if (robots < 8 || robots % 8 != 0) throw Error("formation change: robots must be a multiple of 8, got " + std::to_string(robots));
-  TaskSpec& s = spec_;
-  s.task = proto::FORMATION_CHANGE;
-  s.name = "formation_change";
-  s.num_agents = robots;
-  s.num_robots = robots;
-  // Observation (supplement §3): heading, nearest obstacle, own goal, nearest robot.
-  s.obs_layout.shared = symmetry::Repeat(Slot::kVec2, 4);
-  s.obs_dim = s.obs_layout.size();
-  // State per robot: position, velocity, heading, goal, yaw rate.
-  s.state_layout.agents = robots;
-  s.state_layout.agent_block = symmetry::Concat({symmetry::Repeat(Slot::kVec2, 4), {Slot::kPseudoScalar}});
-  s.state_dim = s.state_layout.size();
-  s.points_layout.agents = robots;  // Each robot's goal moves with it under permutations.
-  s.points_layout.agent_block = {Slot::kVec2};
-  s.action.kind = symmetry::ActionKind::kBodyFrame;  // Wheel speeds: unchanged by rotations.
-  s.action.agents = robots;
-  s.action.dim = discrete_wheels ? 1 : 2;
-  s.action.num_actions = discrete_wheels ? kWheelLevels * kWheelLevels : 0;
-  for (int a = 0; a < s.action.num_actions; ++a) {  // A reflection swaps the wheels: (l, r) → (r, l).
-    s.action.reflection_map.push_back((a % kWheelLevels) * kWheelLevels + a / kWheelLevels);
-  }
-  s.episode_length = 200;
-  s.world.planar = false;
-  s.arena_half_size = kArenaHalf;
-  s.robot_radius = kRobotRadius;
-  s.risky_gap = kRiskyGap;
-  s.breaking = SymmetryBreaking::kTerrain;
-  s.terrain_height_per_level = 0.005;
-  s.terrain_feature_size = 0.3;
-
-  // Robots on the perimeter of a square, rings of 8 (corners and edge midpoints),
-  // counter-clockwise; the set is C4-symmetric.
-  for (int ring = 0; ring < robots / 8; ++ring) {
-    const double half = kFormationHalf - 0.09 * ring;
-    for (int k = 0; k < 8; ++k) {
-      const double a = k * M_PI / 4;
-      const double c = std::round(std::cos(a)), sn = std::round(std::sin(a));
-      starts_.emplace_back(half * c, half * sn);
-    }
-  }
-  s.agent_anchors = starts_;  // Robot i always starts at slot i and drives to the opposite one.
+FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels)
+    : spec_(MakeSpec(robots, discrete_wheels)), starts_(spec_.agent_anchors) {
   // Eight obstacles: the quarter turns of one point beside the paths and of
   // its mirror image, so that the flat world has the whole dihedral group.
   for (const Eigen::Vector2d& p0 : {Eigen::Vector2d(0.27, 0.1), Eigen::Vector2d(0.27, -0.1)}) {

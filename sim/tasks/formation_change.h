@@ -14,6 +14,12 @@ class FormationChangeTask : public Task {
   // on a 0.2 grid in [−1, 1]² (11 × 11 = 121 actions), for value-based learners.
   explicit FormationChangeTask(int robots = 8, bool discrete_wheels = false);
 
+  // The spec alone, without a world (formation_change_spec.cc: no physics
+  // linked). Throws pse::Error unless `robots` is a multiple of 8.
+  static TaskSpec MakeSpec(int robots = 8, bool discrete_wheels = false);
+  static constexpr double kFormationHalf = 0.4;  // m, half side of the start square.
+  static constexpr double kArenaHalf = 0.6;      // m, inner face of the walls.
+
   // Wheel speeds of a discrete action index.
   static Eigen::Vector2d WheelsOfAction(int action);
   static constexpr int kWheelLevels = 11;

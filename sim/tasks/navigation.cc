@@ -11,35 +11,13 @@ namespace {
 
 using symmetry::Slot;
 
-constexpr double kAgentRadius = 0.15;    // MPE agent size.
 constexpr double kAgentAccel = 5.0;      // MPE sensitivity with accel unset.
 constexpr double kLandmarkSpread = 0.8;  // MPE simple_spread: landmarks at 0.8·U(−1, 1), agents at U(−1, 1).
 
 }  // namespace
 
-NavigationTask::NavigationTask(const NavigationOptions& options, int agents) : options_(options) {
-  TaskSpec& s = spec_;
-  s.task = proto::NAVIGATION;
-  s.name = "navigation";
-  s.num_agents = agents;
-  s.num_robots = agents;
-  // Observation: own velocity, own position, landmarks (relative, fixed order),
-  // other agents (relative, nearest first).
-  s.obs_layout.shared = symmetry::Repeat(Slot::kVec2, 2 + agents + (agents - 1));
-  s.obs_dim = s.obs_layout.size();
-  // State: per agent position and velocity; then landmark positions.
-  s.state_layout.agents = agents;
-  s.state_layout.agent_block = symmetry::Repeat(Slot::kVec2, 2);
-  s.state_layout.shared = symmetry::Repeat(Slot::kVec2, agents);
-  s.state_dim = s.state_layout.size();
-  s.points_layout.shared = symmetry::Repeat(Slot::kVec2, agents);  // Landmarks.
-  s.action = MpeDiscreteActions(agents);
-  s.episode_length = 25;
-  s.world.planar = true;
-  s.arena_half_size = 1.0;
-  s.robot_radius = kAgentRadius;
-  s.breaking = SymmetryBreaking::kForceNoise;
-}
+NavigationTask::NavigationTask(const NavigationOptions& options, int agents)
+    : spec_(MakeSpec(agents)), options_(options) {}
 
 void NavigationTask::Build(World& world) const {
   for (int i = 0; i < spec_.num_agents; ++i) {

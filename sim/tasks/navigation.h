@@ -15,6 +15,10 @@ class NavigationTask : public Task {
  public:
   explicit NavigationTask(const NavigationOptions& options = {}, int agents = 3);
 
+  // The spec alone, without a world (navigation_spec.cc: no physics linked).
+  static TaskSpec MakeSpec(int agents = 3);
+  static constexpr double kAgentRadius = 0.15;  // MPE agent size.
+
   const TaskSpec& spec() const override { return spec_; }
   void Build(World& world) const override;
   void Reset(World& world, TaskPoints& points, std::mt19937_64& rng) const override;

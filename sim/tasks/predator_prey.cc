@@ -12,41 +12,16 @@ namespace {
 using symmetry::Slot;
 
 // MPE simple_tag constants.
-constexpr int kPredators = 3;
-constexpr int kObstacles = 2;
 // MPE scales a tag agent's action by its accel twice (environment.py's
 // _set_action, then core.py's apply_action_force): the force is accel².
-constexpr double kPredatorRadius = 0.075, kPredatorAccel = 3.0 * 3.0, kPredatorMaxSpeed = 1.0;
+constexpr double kPredatorAccel = 3.0 * 3.0, kPredatorMaxSpeed = 1.0;
 constexpr double kPreyRadius = 0.05, kPreyAccel = 4.0 * 4.0, kPreyMaxSpeed = 1.3;
 constexpr double kObstacleRadius = 0.2;
 constexpr double kCatchReward = 10.0;
-// Walls keep the fleeing prey in play (MPE has none; it penalises the prey instead).
-constexpr double kWallAt = 1.3;
 
 }  // namespace
 
-PredatorPreyTask::PredatorPreyTask() {
-  TaskSpec& s = spec_;
-  s.task = proto::PREDATOR_PREY;
-  s.name = "predator_prey";
-  s.num_agents = kPredators;
-  s.num_robots = kPredators + 1;
-  // Observation: own velocity, own position, obstacles (relative), other
-  // predators (relative, nearest first), prey (relative), prey velocity.
-  s.obs_layout.shared = symmetry::Repeat(Slot::kVec2, 2 + kObstacles + (kPredators - 1) + 2);
-  s.obs_dim = s.obs_layout.size();
-  // State: per predator position, velocity; prey position, velocity; obstacles.
-  s.state_layout.agents = kPredators;
-  s.state_layout.agent_block = symmetry::Repeat(Slot::kVec2, 2);
-  s.state_layout.shared = symmetry::Repeat(Slot::kVec2, 2 + kObstacles);
-  s.state_dim = s.state_layout.size();
-  s.action = MpeDiscreteActions(kPredators);
-  s.episode_length = 25;
-  s.world.planar = true;
-  s.arena_half_size = kWallAt;
-  s.robot_radius = kPredatorRadius;
-  s.breaking = SymmetryBreaking::kForceNoise;
-}
+PredatorPreyTask::PredatorPreyTask() : spec_(MakeSpec()) {}
 
 void PredatorPreyTask::Build(World& world) const {
   for (int i = 0; i < spec_.num_robots; ++i) {

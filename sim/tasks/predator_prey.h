@@ -10,6 +10,15 @@ class PredatorPreyTask : public Task {
  public:
   PredatorPreyTask();
 
+  // The spec alone, without a world (predator_prey_spec.cc: no physics linked).
+  static TaskSpec MakeSpec();
+  // MPE simple_tag's sizes.
+  static constexpr int kPredators = 3;
+  static constexpr int kObstacles = 2;
+  static constexpr double kPredatorRadius = 0.075;
+  // Walls keep the fleeing prey in play (MPE has none; it penalises the prey instead).
+  static constexpr double kWallAt = 1.3;
+
   const TaskSpec& spec() const override { return spec_; }
   void Build(World& world) const override;
   void Reset(World& world, TaskPoints& points, std::mt19937_64& rng) const override;

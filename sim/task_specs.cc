@@ -1,0 +1,44 @@
+#include "sim/task_specs.h"
+
+#include <string>
+
+#include "core/error.h"
+#include "sim/tasks/formation_change.h"
+#include "sim/tasks/navigation.h"
+#include "sim/tasks/predator_prey.h"
+
+namespace pse::sim {
+
+TaskSpec MakeTaskSpec(proto::Task task, const EnvOptions& options) {
+  TaskSpec spec;
+  switch (task) {
+    case proto::FORMATION_CHANGE: spec = FormationChangeTask::MakeSpec(8, options.discrete_wheels); break;
+    case proto::NAVIGATION: spec = NavigationTask::MakeSpec(); break;
+    case proto::PREDATOR_PREY: spec = PredatorPreyTask::MakeSpec(); break;
+    default: throw Error("sim: no such task (" + std::to_string(static_cast<int>(task)) + ")");
+  }
+  if (options.state_episode_progress) AppendEpisodeProgress(&spec);
+  return spec;
+}
+
+void AppendEpisodeProgress(TaskSpec* spec) {
+  spec->state_layout.shared.push_back(symmetry::Slot::kScalar);
+  spec->state_dim = spec->state_layout.size();
+  spec->state_has_episode_progress = true;
+}
+
+EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config) {
+  EnvOptions o;
+  o.level = config.level();
+  o.wind_strength = config.env().wind_strength();
+  o.wind_scale = config.env().wind_scale();
+  o.episode_length = static_cast<int>(config.env().episode_length());
+  o.terrain_seed = config.seed();
+  o.mpe_self_collision = config.env().mpe_self_collision();
+  o.discrete_wheels = config.algorithm() == proto::QMIX;  // QMIX needs discrete actions.
+  o.state_episode_progress = config.env().state_episode_progress();
+  o.noise_bias = config.env().noise_bias();
+  return o;
+}
+
+}  // namespace pse::sim
