@@ -64,7 +64,7 @@ struct MappoLearner::Impl {
 
 MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::TaskSpec& spec)
     : impl_(std::make_unique<Impl>()) {
-  if (config.algorithm() != proto::MAPPO) throw Error("learner: only MAPPO is implemented so far");
+  if (config.algorithm() != proto::MAPPO) throw Error("learner: MappoLearner runs MAPPO only (QMIX, MADDPG: MakeOffPolicyLearner)");
   Impl& m = *impl_;
   m.cfg = config.mappo();
   m.spec = spec;
