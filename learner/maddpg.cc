@@ -3,7 +3,6 @@
 #include <torch/torch.h>
 
 #include <cmath>
-#include <sstream>
 
 #include "core/error.h"
 #include "learner/offpolicy_terms.h"
@@ -11,6 +10,7 @@
 #include "learner/pse/consistency.h"
 #include "learner/pse/element_draw.h"
 #include "learner/tensors.h"
+#include "learner/train_state_archive.h"
 #include "nn/networks.h"
 
 namespace pse::learner {
@@ -159,18 +159,7 @@ class MaddpgLearner : public OffPolicyLearner {
   void Save(proto::Checkpoint* c) const override {
     *c->mutable_weights() = Snapshot();
     c->set_iteration(updates_);
-    torch::serialize::OutputArchive archive, actor_opt, critic_opt, target_actor, target_critic;
-    actor_opt_->save(actor_opt);
-    critic_opt_->save(critic_opt);
-    target_actor_->save(target_actor);
-    target_critic_->save(target_critic);
-    archive.write("actor_optimizer", actor_opt);
-    archive.write("critic_optimizer", critic_opt);
-    archive.write("target_actor", target_actor);
-    archive.write("target_critic", target_critic);
-    std::ostringstream bytes;
-    archive.save_to(bytes);
-    c->set_optimizer_archive(bytes.str());
+    c->set_optimizer_archive(SaveTrainState(TrainState()));
   }
 
   void Load(const proto::Checkpoint& c) override {
@@ -178,27 +167,19 @@ class MaddpgLearner : public OffPolicyLearner {
     nn::LoadModuleTensors(c.weights(), "actor.", *actor_);
     nn::LoadModuleTensors(c.weights(), "critic.", *critic_);
     updates_ = c.iteration();
-    try {
-      std::istringstream bytes(c.optimizer_archive());
-      torch::serialize::InputArchive archive, actor_opt, critic_opt, target_actor, target_critic;
-      archive.load_from(bytes);
-      archive.read("actor_optimizer", actor_opt);
-      archive.read("critic_optimizer", critic_opt);
-      archive.read("target_actor", target_actor);
-      archive.read("target_critic", target_critic);
-      actor_opt_->load(actor_opt);
-      critic_opt_->load(critic_opt);
-      target_actor_->load(target_actor);
-      target_critic_->load(target_critic);
-    } catch (const c10::Error& e) {
-      throw Error(std::string("checkpoint: MADDPG optimisers or target networks do not load: ") + e.what_without_backtrace());
-    }
+    LoadTrainState(c.optimizer_archive(), TrainState(), "MADDPG optimisers or target networks");
   }
 
   const std::vector<symmetry::GroupElement>& elements() const override { return elements_; }
   void set_forced_augmentation(int element) override { forced_element_ = element; }
 
  private:
+  std::vector<ArchivePart> TrainState() const {
+    return {{"actor_optimizer", nullptr, actor_opt_.get()},
+            {"critic_optimizer", nullptr, critic_opt_.get()},
+            {"target_actor", target_actor_.ptr().get(), nullptr},
+            {"target_critic", target_critic_.ptr().get(), nullptr}};
+  }
   // Batch actions (rows × N·action.dim) as the critic reads them: one-hot per agent when discrete.
   torch::Tensor JointActions(const torch::Tensor& actions) const {
     if (!discrete_) return actions;

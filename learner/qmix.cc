@@ -3,7 +3,6 @@
 #include <torch/torch.h>
 
 #include <algorithm>
-#include <sstream>
 
 #include "core/error.h"
 #include "learner/pse/augment.h"
@@ -11,6 +10,7 @@
 #include "learner/pse/element_draw.h"
 #include "learner/offpolicy_terms.h"
 #include "learner/tensors.h"
+#include "learner/train_state_archive.h"
 #include "nn/networks.h"
 #include "nn/qmix_mixer.h"
 
@@ -125,16 +125,7 @@ class QmixLearner : public OffPolicyLearner {
   void Save(proto::Checkpoint* c) const override {
     *c->mutable_weights() = Snapshot();
     c->set_iteration(updates_);
-    torch::serialize::OutputArchive archive, opt, target_agent, target_mixer;
-    optimizer_->save(opt);
-    target_agent_->save(target_agent);
-    target_mixer_->save(target_mixer);
-    archive.write("optimizer", opt);
-    archive.write("target_agent", target_agent);
-    archive.write("target_mixer", target_mixer);
-    std::ostringstream bytes;
-    archive.save_to(bytes);
-    c->set_optimizer_archive(bytes.str());
+    c->set_optimizer_archive(SaveTrainState(TrainState()));
   }
 
   void Load(const proto::Checkpoint& c) override {
@@ -142,25 +133,19 @@ class QmixLearner : public OffPolicyLearner {
     nn::LoadModuleTensors(c.weights(), "actor.", *agent_);
     nn::LoadModuleTensors(c.weights(), "mixer.", *mixer_);
     updates_ = c.iteration();
-    try {
-      std::istringstream bytes(c.optimizer_archive());
-      torch::serialize::InputArchive archive, opt, target_agent, target_mixer;
-      archive.load_from(bytes);
-      archive.read("optimizer", opt);
-      archive.read("target_agent", target_agent);
-      archive.read("target_mixer", target_mixer);
-      optimizer_->load(opt);
-      target_agent_->load(target_agent);
-      target_mixer_->load(target_mixer);
-    } catch (const c10::Error& e) {
-      throw Error(std::string("checkpoint: QMIX optimiser or target networks do not load: ") + e.what_without_backtrace());
-    }
+    LoadTrainState(c.optimizer_archive(), TrainState(), "QMIX optimiser or target networks");
   }
 
   const std::vector<symmetry::GroupElement>& elements() const override { return elements_; }
   void set_forced_augmentation(int element) override { forced_element_ = element; }
 
  private:
+  std::vector<ArchivePart> TrainState() const {
+    return {{"optimizer", nullptr, optimizer_.get()},
+            {"target_agent", target_agent_.ptr().get(), nullptr},
+            {"target_mixer", target_mixer_.ptr().get(), nullptr}};
+  }
+
   proto::OffPolicyConfig cfg_;
   sim::TaskSpec spec_;
   proto::ModelSpec model_;
