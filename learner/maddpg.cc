@@ -108,8 +108,20 @@ class MaddpgLearner : public OffPolicyLearner {
     const torch::Tensor batch_actions =
         cfg_.maddpg_policy_partners() ? policy_actions.detach() : actions.view({R, N, W});
     torch::Tensor actor_loss = torch::zeros({});
+    const bool expected = discrete_ && cfg_.maddpg_expected_q();
+    const torch::Tensor probs = expected ? torch::softmax(out, -1).view({R, N, W}) : torch::Tensor();
     for (int64_t i = 0; i < N; ++i) {
       const torch::Tensor agent = torch::zeros({1, N, 1}).index_fill_(1, torch::tensor({i}), 1.0);
+      if (expected) {
+        // E_{a~π(·|oᵢ)} Q(s, a₋ᵢ, a): every action of agent i, weighted by its probability.
+        const torch::Tensor each = torch::eye(W).view({1, W, 1, W});  // Agent i's action a, one-hot.
+        const torch::Tensor joint =
+            (batch_actions.unsqueeze(1) * (1 - agent.unsqueeze(1)) + each * agent.unsqueeze(1)).reshape({R * W, N * W});
+        const torch::Tensor q = critic_(torch::cat({s.repeat_interleave(W, 0), joint}, 1)).view({R, W});
+        const torch::Tensor value = (probs.select(1, i) * q).sum(1);
+        actor_loss = actor_loss - value.narrow(0, 0, trained).mean() / double(N);
+        continue;
+      }
       const torch::Tensor joint = (batch_actions * (1 - agent) + policy_actions * agent).view({R, N * W});
       actor_loss = actor_loss - critic_(torch::cat({s, joint}, 1)).view({-1}).narrow(0, 0, trained).mean() / double(N);
     }

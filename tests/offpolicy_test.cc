@@ -305,6 +305,22 @@ TEST(MaddpgLearnerTest, DiscreteUpdatesTrainActorAndCriticAndRoundTripThroughACh
   EXPECT_DOUBLE_EQ(loss_a, loss_b);
 }
 
+TEST(MaddpgLearnerTest, TheMeasuredVariantsTrainToo) {
+  const sim::TaskSpec spec = sim::MakeTask(proto::NAVIGATION)->spec();
+  const EpisodeBatch b = BatchFromEpisodes(RandomEpisodes(proto::NAVIGATION, 4, 8), spec);
+  for (int variant = 0; variant < 3; ++variant) {
+    proto::ExperimentConfig config = MaddpgConfig(proto::NAVIGATION);
+    config.mutable_off_policy()->set_maddpg_expected_q(variant == 0);
+    config.mutable_off_policy()->set_maddpg_policy_partners(variant == 1);
+    config.mutable_off_policy()->set_maddpg_greedy_targets(variant == 2);
+    auto learner = MakeOffPolicyLearner(config, spec);
+    const std::string before = learner->Snapshot().SerializeAsString();
+    std::mt19937_64 rng(1);
+    for (int k = 0; k < 5; ++k) EXPECT_TRUE(std::isfinite(learner->Update(b, {}, rng).actor_loss)) << variant;
+    EXPECT_NE(learner->Snapshot().SerializeAsString(), before) << variant;
+  }
+}
+
 TEST(MaddpgLearnerTest, ContinuousActorsAreSquashedAndCarryTheirExplorationNoise) {
   proto::ExperimentConfig config = MaddpgConfig(proto::FORMATION_CHANGE, proto::PSE);
   config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
