@@ -110,7 +110,7 @@ symmetry::Lambdas LearnerLoop::CurrentLambdas() {
     lambdas.partial_symmetry = estimate_->regime() != proto::C2_NONE;
     if (config_.symmetry().per_element_lambda()) lambdas = ElementLambdasOf(*estimate_, elements(), lambdas);
   } else {
-    const uint64_t k = mappo_ ? mappo_->iteration() : offpolicy_->Snapshot().learner_iteration();
+    const uint64_t k = mappo_ ? mappo_->iteration() : offpolicy_->schedule_iteration();
     lambdas = symmetry::ComputeLambdas(symmetry::ScheduleFromConfig(config_), config_.symmetry().fallback_d(), k);
     if (stats_.iterations == 0) {
       spdlog::info("learner: no symmetry estimate yet; using fallback D = {} (λ1 {:.3f}, λ2 {:.3f})",

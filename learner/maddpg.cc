@@ -152,6 +152,7 @@ class MaddpgLearner : public OffPolicyLearner {
   }
 
   uint64_t updates() const override { return updates_; }
+  uint64_t schedule_iteration() const override { return updates_ / updates_per_round_; }
 
   proto::WeightsSnapshot Snapshot() const override {
     proto::WeightsSnapshot s;
@@ -159,7 +160,7 @@ class MaddpgLearner : public OffPolicyLearner {
     nn::AppendModuleTensors(*actor_, "actor.", &s);
     nn::AppendModuleTensors(*critic_, "critic.", &s);
     s.set_version(updates_);
-    s.set_learner_iteration(updates_ / updates_per_round_);  // λ's k: rounds of num_envs updates (offpolicy_learner.h).
+    s.set_learner_iteration(schedule_iteration());
     s.set_algorithm(proto::MADDPG);
     return s;
   }

@@ -35,6 +35,8 @@ class OffPolicyLearner {
 
   virtual OffPolicyStats Update(const EpisodeBatch& batch, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) = 0;
   virtual uint64_t updates() const = 0;
+  // λ's k: rounds of env.num_envs updates (one per collected episode), as pse train counts them.
+  virtual uint64_t schedule_iteration() const = 0;
 
   // Weights for actors: "actor.*" is the network an actor evaluates with
   // nn::EigenPolicy (QMIX: the agent Q-network; MADDPG: the policy). The

@@ -105,6 +105,7 @@ class QmixLearner : public OffPolicyLearner {
   }
 
   uint64_t updates() const override { return updates_; }
+  uint64_t schedule_iteration() const override { return updates_ / updates_per_round_; }
 
   proto::WeightsSnapshot Snapshot() const override {
     proto::WeightsSnapshot s;
@@ -112,7 +113,7 @@ class QmixLearner : public OffPolicyLearner {
     nn::AppendModuleTensors(*agent_, "actor.", &s);
     nn::AppendModuleTensors(*mixer_, "mixer.", &s);
     s.set_version(updates_);
-    s.set_learner_iteration(updates_ / updates_per_round_);  // λ's k: rounds of num_envs updates (offpolicy_learner.h).
+    s.set_learner_iteration(schedule_iteration());
     s.set_algorithm(proto::QMIX);
     return s;
   }
