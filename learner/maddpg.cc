@@ -72,7 +72,11 @@ class MaddpgLearner : public OffPolicyLearner {
     const torch::Tensor obs = steps(obs_all, 0).view({R * N, O}), next_obs = steps(obs_all, 1).view({R * N, O});
     const torch::Tensor s = steps(states_all, 0), next_s = steps(states_all, 1);
     const torch::Tensor actions = JointActions(ToTensor(joined.actions).view({B * T, N * spec_.action.dim}).index_select(0, valid));
-    const torch::Tensor rewards = ToTensor(joined.rewards).index_select(0, valid);
+    torch::Tensor rewards = ToTensor(joined.rewards).index_select(0, valid);
+    if (cfg_.standardise_rewards()) {
+      reward_scaler_->Observe(rewards.narrow(0, 0, R0));
+      rewards = reward_scaler_->Standardise(rewards);
+    }
     const torch::Tensor terminal = ToTensor(joined.terminal).index_select(0, valid);
 
     // Critic: TD towards r + γ·(1 − terminal)·Q′(s′, μ′(o′)).
@@ -191,7 +195,8 @@ class MaddpgLearner : public OffPolicyLearner {
     return {{"actor_optimizer", nullptr, actor_opt_.get()},
             {"critic_optimizer", nullptr, critic_opt_.get()},
             {"target_actor", target_actor_.ptr().get(), nullptr},
-            {"target_critic", target_critic_.ptr().get(), nullptr}};
+            {"target_critic", target_critic_.ptr().get(), nullptr},
+            {"reward_scaler", reward_scaler_.ptr().get(), nullptr}};
   }
   // Batch actions (rows × N·action.dim) as the critic reads them: one-hot per agent when discrete.
   torch::Tensor JointActions(const torch::Tensor& actions) const {
@@ -217,6 +222,7 @@ class MaddpgLearner : public OffPolicyLearner {
   nn::Actor actor_{nullptr}, target_actor_{nullptr};
   nn::Critic critic_{nullptr}, target_critic_{nullptr};
   std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
+  RewardScaler reward_scaler_;
   uint64_t updates_ = 0;
   uint64_t updates_per_round_ = 1;  // env.num_envs: a round is one episode, so one update, per env.
   int forced_element_ = 0;

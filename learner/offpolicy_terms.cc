@@ -24,6 +24,29 @@ torch::Tensor StraightThroughGumbel(const torch::Tensor& logits) {
                                                torch::nn::functional::GumbelSoftmaxFuncOptions().tau(1.0).hard(true).dim(-1));
 }
 
+RewardScalerImpl::RewardScalerImpl()
+    : mean_(register_buffer("mean", torch::zeros({}, torch::kFloat64))),
+      var_(register_buffer("var", torch::ones({}, torch::kFloat64))),
+      count_(register_buffer("count", torch::zeros({}, torch::kFloat64))) {}
+
+void RewardScalerImpl::Observe(const torch::Tensor& rewards) {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = rewards.detach().to(torch::kFloat64).reshape({-1});
+  const int64_t n = x.numel();
+  if (n == 0) return;
+  const torch::Tensor batch_mean = x.mean(), batch_var = x.var(/*unbiased=*/false);
+  const torch::Tensor total = count_ + n;
+  const torch::Tensor delta = batch_mean - mean_;
+  const torch::Tensor m2 = var_ * count_ + batch_var * n + delta.pow(2) * count_ * n / total;
+  mean_.add_(delta * n / total);
+  var_.copy_(m2 / total);
+  count_.copy_(total);
+}
+
+torch::Tensor RewardScalerImpl::Standardise(const torch::Tensor& rewards) const {
+  return ((rewards.to(torch::kFloat64) - mean_) / (var_ + 1e-8).sqrt()).to(rewards.scalar_type());
+}
+
 void PolyakUpdate(const torch::nn::Module& source, torch::nn::Module& target, double tau) {
   torch::NoGradGuard no_grad;
   const auto from = source.named_parameters();

@@ -24,6 +24,23 @@ torch::Tensor MaskedMeanSquare(const torch::Tensor& error, const torch::Tensor& 
 // LibTorch's global generator (seeded by the learner).
 torch::Tensor StraightThroughGumbel(const torch::Tensor& logits);
 
+// Running mean and variance of the rewards seen (Chan et al.'s parallel
+// update), so TD targets are on a unit scale whatever a task's reward scale
+// (EPyMARL's standardise_rewards). Kept as buffers, so the checkpoint's train
+// state carries them and a resumed run standardises as before.
+class RewardScalerImpl : public torch::nn::Module {
+ public:
+  RewardScalerImpl();
+  // Folds `rewards` (real steps only, any shape) into the statistics.
+  void Observe(const torch::Tensor& rewards);
+  // (r − mean) / √(var + 1e-8).
+  torch::Tensor Standardise(const torch::Tensor& rewards) const;
+
+ private:
+  torch::Tensor mean_, var_, count_;
+};
+TORCH_MODULE(RewardScaler);
+
 // target ← source (hard), or target ← τ·source + (1 − τ)·target (Polyak), by parameter name.
 void HardUpdate(const torch::nn::Module& source, torch::nn::Module& target);
 void PolyakUpdate(const torch::nn::Module& source, torch::nn::Module& target, double tau);

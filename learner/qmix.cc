@@ -52,9 +52,13 @@ class QmixLearner : public OffPolicyLearner {
     const torch::Tensor obs = ToTensor(joined.obs);
     const torch::Tensor states = ToTensor(joined.states).view({B, T + 1, S});
     const torch::Tensor actions = ToTensor(joined.actions).to(torch::kLong).view({B, T, N, 1});
-    const torch::Tensor rewards = ToTensor(joined.rewards).view({B, T});
     const torch::Tensor terminal = ToTensor(joined.terminal).view({B, T});
     const torch::Tensor mask = ToTensor(joined.mask).view({B, T});
+    torch::Tensor rewards = ToTensor(joined.rewards).view({B, T});
+    if (cfg_.standardise_rewards()) {
+      reward_scaler_->Observe(rewards.narrow(0, 0, B0).masked_select(mask.narrow(0, 0, B0) > 0));
+      rewards = reward_scaler_->Standardise(rewards);
+    }
 
     const torch::Tensor q_all = agent_(obs).view({B, T + 1, N, A});
     const torch::Tensor chosen = q_all.narrow(1, 0, T).gather(3, actions).squeeze(3);  // B × T × N.
@@ -144,7 +148,8 @@ class QmixLearner : public OffPolicyLearner {
   std::vector<ArchivePart> TrainState() const {
     return {{"optimizer", nullptr, optimizer_.get()},
             {"target_agent", target_agent_.ptr().get(), nullptr},
-            {"target_mixer", target_mixer_.ptr().get(), nullptr}};
+            {"target_mixer", target_mixer_.ptr().get(), nullptr},
+            {"reward_scaler", reward_scaler_.ptr().get(), nullptr}};
   }
 
   proto::OffPolicyConfig cfg_;
@@ -154,6 +159,7 @@ class QmixLearner : public OffPolicyLearner {
   nn::Actor agent_{nullptr}, target_agent_{nullptr};
   nn::QMixer mixer_{nullptr}, target_mixer_{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer_;
+  RewardScaler reward_scaler_;
   uint64_t updates_ = 0;
   uint64_t updates_per_round_ = 1;  // env.num_envs: a round is one episode, so one update, per env.
   int forced_element_ = 0;

@@ -9,6 +9,7 @@
 #include "learner/offpolicy_terms.h"
 #include "learner/pse/augment.h"
 #include "learner/pse/consistency.h"
+#include "learner/train_state_archive.h"
 #include "nn/eigen_policy.h"
 #include "nn/qmix_mixer.h"
 #include "rollout/episodes.h"
@@ -157,6 +158,22 @@ TEST(OffPolicyTermsTest, PolyakMovesTargetsByTau) {
   EXPECT_FLOAT_EQ(target->bias[0].item<float>(), 0.25f + 0.25f * 0.75f);
   HardUpdate(*source, *target);
   EXPECT_FLOAT_EQ(target->weight[0][1].item<float>(), 1.f);
+}
+
+TEST(OffPolicyTermsTest, RewardScalerMatchesTheStatisticsOfEverythingObserved) {
+  RewardScaler scaler;
+  const torch::Tensor first = torch::tensor({-8.f, -6.f, -10.f}), second = torch::tensor({-2.f, -4.f});
+  scaler->Observe(first);
+  scaler->Observe(second);
+  const torch::Tensor all = torch::cat({first, second}).to(torch::kFloat64);
+  const double mean = all.mean().item<double>(), sd = all.var(/*unbiased=*/false).sqrt().item<double>();
+  EXPECT_NEAR(scaler->Standardise(torch::tensor({-6.f})).item<float>(), (-6.0 - mean) / sd, 1e-5);
+  EXPECT_NEAR(scaler->Standardise(torch::tensor({0.f})).item<float>(), (0.0 - mean) / sd, 1e-5);
+  // Buffers: a copy loaded from the archive standardises alike.
+  RewardScaler restored;
+  LoadTrainState(SaveTrainState({{"s", scaler.ptr().get(), nullptr}}), {{"s", restored.ptr().get(), nullptr}}, "scaler");
+  EXPECT_FLOAT_EQ(restored->Standardise(torch::tensor({1.f})).item<float>(),
+                  scaler->Standardise(torch::tensor({1.f})).item<float>());
 }
 
 TEST(QMixerTest, JointValueIsMonotonicInEveryAgentsQ) {
@@ -308,8 +325,9 @@ TEST(MaddpgLearnerTest, DiscreteUpdatesTrainActorAndCriticAndRoundTripThroughACh
 TEST(MaddpgLearnerTest, TheMeasuredVariantsTrainToo) {
   const sim::TaskSpec spec = sim::MakeTask(proto::NAVIGATION)->spec();
   const EpisodeBatch b = BatchFromEpisodes(RandomEpisodes(proto::NAVIGATION, 4, 8), spec);
-  for (int variant = 0; variant < 3; ++variant) {
+  for (int variant = 0; variant < 4; ++variant) {
     proto::ExperimentConfig config = MaddpgConfig(proto::NAVIGATION);
+    config.mutable_off_policy()->set_standardise_rewards(variant == 3);
     config.mutable_off_policy()->set_maddpg_expected_q(variant == 0);
     config.mutable_off_policy()->set_maddpg_policy_partners(variant == 1);
     config.mutable_off_policy()->set_maddpg_greedy_targets(variant == 2);
