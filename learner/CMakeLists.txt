@@ -5,7 +5,11 @@ pse_library(pse_exploitation SRCS pse/augment.cc pse/element_draw.cc gae.cc DEPS
 pse_library(pse_consistency SRCS pse/consistency.cc tensors.cc DEPS pse_exploitation ${TORCH_LIBRARIES})
 target_compile_options(pse_consistency PRIVATE -Wno-unused-parameter)
 
-pse_library(pse_mappo SRCS mappo.cc ppo_terms.cc DEPS pse_rollout pse_consistency pse_networks ${TORCH_LIBRARIES})
+# Data-parallel learner ranks over LibTorch's c10d Gloo (its headers need libgloo-dev).
+pse_library(pse_learner_group SRCS learner_group.cc DEPS ${TORCH_LIBRARIES})
+target_compile_options(pse_learner_group PRIVATE -Wno-unused-parameter)
+
+pse_library(pse_mappo SRCS mappo.cc ppo_terms.cc DEPS pse_rollout pse_consistency pse_networks pse_learner_group ${TORCH_LIBRARIES})
 target_compile_options(pse_mappo PRIVATE -Wno-unused-parameter)
 
 pse_library(pse_offpolicy SRCS episode_batch.cc offpolicy_learner.cc offpolicy_terms.cc train_state_archive.cc qmix.cc maddpg.cc DEPS pse_rollout pse_consistency pse_networks ${TORCH_LIBRARIES})

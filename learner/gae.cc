@@ -32,9 +32,12 @@ Eigen::VectorXf ComputeGae(const Eigen::VectorXf& rewards, const Eigen::VectorXf
 
 void ValueNormalizer::Update(const Eigen::VectorXf& x) {
   if (x.size() == 0) return;
-  const double m = x.cast<double>().mean(), sq = x.cast<double>().array().square().mean();
-  mean_ = beta_ * mean_ + (1 - beta_) * m;
-  mean_sq_ = beta_ * mean_sq_ + (1 - beta_) * sq;
+  UpdateMoments(x.cast<double>().mean(), x.cast<double>().array().square().mean());
+}
+
+void ValueNormalizer::UpdateMoments(double mean, double mean_sq) {
+  mean_ = beta_ * mean_ + (1 - beta_) * mean;
+  mean_sq_ = beta_ * mean_sq_ + (1 - beta_) * mean_sq;
   debias_ = beta_ * debias_ + (1 - beta_);
 }
 

@@ -24,6 +24,9 @@ class ValueNormalizer {
   explicit ValueNormalizer(double beta = 0.99999) : beta_(beta) {}
 
   void Update(const Eigen::VectorXf& targets);
+  // The same from a batch's mean and mean of squares (data-parallel learners
+  // pool them over ranks first).
+  void UpdateMoments(double mean, double mean_sq);
   double mean() const;
   double stddev() const;
   Eigen::VectorXf Normalize(const Eigen::VectorXf& x) const;

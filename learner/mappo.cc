@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "learner/gae.h"
+#include "learner/learner_group.h"
 #include "learner/ppo_terms.h"
 #include "learner/pse/augment.h"
 #include "learner/pse/consistency.h"
@@ -50,6 +51,7 @@ struct MappoLearner::Impl {
   std::unique_ptr<torch::optim::Adam> actor_opt, critic_opt;
   ValueNormalizer value_norm;
   ValueNormalizer reward_norm;  // Only its standard deviation is used (rewards are scaled, not shifted).
+  LearnerGroup* group = nullptr;  // Data-parallel ranks; not owned.
   uint64_t iteration = 0;
   bool discrete = true;
   std::vector<symmetry::GroupElement> elements;  // Non-identity, spatial part only.
@@ -83,6 +85,8 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
 
 MappoLearner::~MappoLearner() = default;
 
+void MappoLearner::set_group(LearnerGroup* group) { impl_->group = group; }
+
 uint64_t MappoLearner::iteration() const { return impl_->iteration; }
 
 const std::vector<symmetry::GroupElement>& MappoLearner::elements() const { return impl_->elements; }
@@ -96,6 +100,21 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   if (!b.obs.allFinite() || !b.states.allFinite() || !b.rewards.allFinite()) {
     throw Error("learner: batch holds NaN or infinite values");
   }
+  LearnerGroup* group = m.group != nullptr && m.group->distributed() ? m.group : nullptr;
+  if (group != nullptr) {
+    // Every rank holds an equal share: the minibatch layout below relies on it.
+    const int64_t n = group->size();
+    torch::Tensor shape = torch::tensor({int64_t{T}, int64_t{E}});
+    group->Sum(shape);
+    if (shape[0].item<int64_t>() != n * T || shape[1].item<int64_t>() != n * E) {
+      throw Error("learner: the ranks' batches differ in shape (each rank needs the same steps and envs)");
+    }
+  }
+  // A batch statistic's moments: over this batch, or over every rank's.
+  auto moments = [group](const Eigen::VectorXf& x) {
+    const Eigen::VectorXd d = x.cast<double>();
+    return group->GlobalMoments(d.data(), d.size());
+  };
   UpdateStats stats;
   const bool value_norm = m.cfg.use_value_norm();
 
@@ -118,18 +137,33 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   for (int r = 0; r < E * N; ++r) agent_next(r) = next_values(r / N);
   Eigen::VectorXf rewards = b.rewards;
   if (m.cfg.use_reward_norm()) {
-    m.reward_norm.Update(rewards);
+    if (group != nullptr) {
+      const LearnerGroup::Moments r = moments(rewards);
+      m.reward_norm.UpdateMoments(r.mean, r.mean_sq);
+    } else {
+      m.reward_norm.Update(rewards);
+    }
     rewards /= static_cast<float>(m.reward_norm.stddev());
   }
   const Eigen::VectorXf adv = ComputeGae(rewards, agent_values, b.dones, agent_next, T, E, N, m.cfg.gamma(),
                                          m.cfg.gae_lambda());
   Eigen::VectorXf returns = adv + agent_values;
   if (value_norm) {
-    m.value_norm.Update(returns);
+    if (group != nullptr) {
+      const LearnerGroup::Moments r = moments(returns);
+      m.value_norm.UpdateMoments(r.mean, r.mean_sq);
+    } else {
+      m.value_norm.Update(returns);
+    }
     returns = m.value_norm.Normalize(returns);
   }
-  const float adv_mean = adv.mean();
-  const float adv_std = std::sqrt((adv.array() - adv_mean).square().mean());
+  float adv_mean = adv.mean();
+  float adv_std = std::sqrt((adv.array() - adv_mean).square().mean());
+  if (group != nullptr) {
+    const LearnerGroup::Moments a = moments(adv);
+    adv_mean = static_cast<float>(a.mean);
+    adv_std = static_cast<float>(std::sqrt(std::max(0.0, a.mean_sq - a.mean * a.mean)));
+  }
   const Eigen::VectorXf adv_norm = (adv.array() - adv_mean) / (adv_std + 1e-5f);
 
   // Symmetry: the augmentation decision, g and the loss weight of this iteration.
@@ -159,87 +193,102 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     old_v_g = m.critic(states_g).view({-1});
   }
 
-  // Minibatches over states (env steps), each with all of its agents.
-  std::vector<int64_t> order(static_cast<size_t>(S));
-  const int minibatches = std::max(1, std::min<int>(static_cast<int>(m.cfg.num_minibatches()), S));
+  // Minibatches over states (env steps), each with all of its agents. With
+  // several ranks the permutation is over the whole batch's states (every
+  // rank draws the same one) and each rank trains on the rows it holds,
+  // weighted by its share, so the summed gradients are the whole minibatch's.
+  const int ranks = group != nullptr ? group->size() : 1, rank = group != nullptr ? group->rank() : 0;
+  const int64_t S_all = int64_t{S} * ranks, E_all = int64_t{E} * ranks;
+  std::vector<int64_t> order(static_cast<size_t>(S_all));
+  const int minibatches = static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(m.cfg.num_minibatches(), S_all)));
+  std::vector<torch::Tensor> parameters = m.actor->parameters();
+  for (const torch::Tensor& p : m.critic->parameters()) parameters.push_back(p);
   int updates = 0;
   for (uint32_t epoch = 0; epoch < m.cfg.ppo_epochs(); ++epoch) {
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), rng);
     for (int mb = 0; mb < minibatches; ++mb) {
-      const int begin = mb * S / minibatches, end = (mb + 1) * S / minibatches;
-      std::vector<int64_t> state_rows(order.begin() + begin, order.begin() + end), agent_rows;
+      const int64_t begin = mb * S_all / minibatches, end = (mb + 1) * S_all / minibatches;
+      std::vector<int64_t> state_rows, agent_rows;
+      for (int64_t k = begin; k < end; ++k) {
+        const int64_t global = order[static_cast<size_t>(k)], env = global % E_all - int64_t{rank} * E;
+        if (env >= 0 && env < E) state_rows.push_back(global / E_all * E + env);  // This rank's row.
+      }
       for (int64_t s : state_rows)
         for (int i = 0; i < N; ++i) agent_rows.push_back(s * N + i);
-      const torch::Tensor si = torch::tensor(state_rows, torch::kLong), ai = torch::tensor(agent_rows, torch::kLong);
       const int64_t na = static_cast<int64_t>(agent_rows.size()), ns = static_cast<int64_t>(state_rows.size());
-
-      // One actor pass and one critic pass over [original; transformed].
-      torch::Tensor obs_in = obs.index_select(0, ai), state_in = states.index_select(0, si);
-      if (transformed) {
-        obs_in = torch::cat({obs_in, obs_g.index_select(0, ai)});
-        state_in = torch::cat({state_in, states_g.index_select(0, si)});
-      }
-      const torch::Tensor out = m.actor(obs_in);
-      const torch::Tensor values = m.critic(state_in).view({-1});
-      const torch::Tensor out_o = out.narrow(0, 0, na), v_o = values.narrow(0, 0, ns);
-
-      torch::Tensor act_in = actions.index_select(0, ai);
-      torch::Tensor logp = m.LogProb(out_o, act_in);
-      torch::Tensor mb_old_logp = old_logp.index_select(0, ai), mb_adv = adv_t.index_select(0, ai);
-      torch::Tensor mb_ret = returns_t.index_select(0, ai);
-      // Per-agent targets against the per-state value: repeat each value N times.
-      torch::Tensor v_agents = v_o.repeat_interleave(N);
-      torch::Tensor old_v_agents = old_v.index_select(0, si).repeat_interleave(N);
-      torch::Tensor entropy = m.Entropy(out_o);
-      if (stats.augmented) {
-        // Augmented ratio π(g·a | g·o) / π_old(a | o) with the original advantage (supplement Eq. 5).
-        const torch::Tensor out_g = out.narrow(0, na, na), v_g = values.narrow(0, ns, ns);
-        logp = torch::cat({logp, m.LogProb(out_g, actions_g.index_select(0, ai))});
-        mb_old_logp = torch::cat({mb_old_logp, mb_old_logp});
-        mb_adv = torch::cat({mb_adv, mb_adv});
-        mb_ret = torch::cat({mb_ret, mb_ret});
-        v_agents = torch::cat({v_agents, v_g.repeat_interleave(N)});
-        old_v_agents = torch::cat({old_v_agents, old_v_g.index_select(0, si).repeat_interleave(N)});
-        entropy = 0.5 * (entropy + m.Entropy(out_g));
-      }
-      const torch::Tensor ratio = torch::exp(logp - mb_old_logp);
-      const torch::Tensor policy_loss = ClippedSurrogateLoss(ratio, mb_adv, m.cfg.clip_param());
-      const torch::Tensor value_loss =
-          ClippedValueLoss(v_agents, old_v_agents, mb_ret, m.cfg.value_clip_param(), m.cfg.huber_delta());
-      torch::Tensor actor_loss = policy_loss - m.cfg.entropy_coef() * entropy;
-      torch::Tensor critic_loss = m.cfg.value_loss_coef() * value_loss;
-      torch::Tensor s_pi, s_v;
-      if (consistency) {
-        const torch::Tensor out_g = out.narrow(0, na, na), v_g = values.narrow(0, ns, ns);
-        if (m.discrete) {
-          s_pi = CategoricalConsistency(out_g, out_o, action_map);
-        } else {
-          s_pi = GaussianConsistency(out_g, out_o.mm(carry), m.actor->log_std());
-        }
-        s_v = ValueConsistency(v_o, v_g);
-        actor_loss = actor_loss + loss_weight * s_pi;
-        critic_loss = critic_loss + loss_weight * s_v;
-      }
       m.actor_opt->zero_grad();
       m.critic_opt->zero_grad();
-      (actor_loss + critic_loss).backward();
+      if (ns > 0) {
+        const torch::Tensor si = torch::tensor(state_rows, torch::kLong), ai = torch::tensor(agent_rows, torch::kLong);
+        // One actor pass and one critic pass over [original; transformed].
+        torch::Tensor obs_in = obs.index_select(0, ai), state_in = states.index_select(0, si);
+        if (transformed) {
+          obs_in = torch::cat({obs_in, obs_g.index_select(0, ai)});
+          state_in = torch::cat({state_in, states_g.index_select(0, si)});
+        }
+        const torch::Tensor out = m.actor(obs_in);
+        const torch::Tensor values = m.critic(state_in).view({-1});
+        const torch::Tensor out_o = out.narrow(0, 0, na), v_o = values.narrow(0, 0, ns);
+
+        torch::Tensor act_in = actions.index_select(0, ai);
+        torch::Tensor logp = m.LogProb(out_o, act_in);
+        torch::Tensor mb_old_logp = old_logp.index_select(0, ai), mb_adv = adv_t.index_select(0, ai);
+        torch::Tensor mb_ret = returns_t.index_select(0, ai);
+        // Per-agent targets against the per-state value: repeat each value N times.
+        torch::Tensor v_agents = v_o.repeat_interleave(N);
+        torch::Tensor old_v_agents = old_v.index_select(0, si).repeat_interleave(N);
+        torch::Tensor entropy = m.Entropy(out_o);
+        if (stats.augmented) {
+          // Augmented ratio π(g·a | g·o) / π_old(a | o) with the original advantage (supplement Eq. 5).
+          const torch::Tensor out_g = out.narrow(0, na, na), v_g = values.narrow(0, ns, ns);
+          logp = torch::cat({logp, m.LogProb(out_g, actions_g.index_select(0, ai))});
+          mb_old_logp = torch::cat({mb_old_logp, mb_old_logp});
+          mb_adv = torch::cat({mb_adv, mb_adv});
+          mb_ret = torch::cat({mb_ret, mb_ret});
+          v_agents = torch::cat({v_agents, v_g.repeat_interleave(N)});
+          old_v_agents = torch::cat({old_v_agents, old_v_g.index_select(0, si).repeat_interleave(N)});
+          entropy = 0.5 * (entropy + m.Entropy(out_g));
+        }
+        const torch::Tensor ratio = torch::exp(logp - mb_old_logp);
+        const torch::Tensor policy_loss = ClippedSurrogateLoss(ratio, mb_adv, m.cfg.clip_param());
+        const torch::Tensor value_loss =
+            ClippedValueLoss(v_agents, old_v_agents, mb_ret, m.cfg.value_clip_param(), m.cfg.huber_delta());
+        torch::Tensor actor_loss = policy_loss - m.cfg.entropy_coef() * entropy;
+        torch::Tensor critic_loss = m.cfg.value_loss_coef() * value_loss;
+        torch::Tensor s_pi, s_v;
+        if (consistency) {
+          const torch::Tensor out_g = out.narrow(0, na, na), v_g = values.narrow(0, ns, ns);
+          if (m.discrete) {
+            s_pi = CategoricalConsistency(out_g, out_o, action_map);
+          } else {
+            s_pi = GaussianConsistency(out_g, out_o.mm(carry), m.actor->log_std());
+          }
+          s_v = ValueConsistency(v_o, v_g);
+          actor_loss = actor_loss + loss_weight * s_pi;
+          critic_loss = critic_loss + loss_weight * s_v;
+        }
+        torch::Tensor loss = actor_loss + critic_loss;
+        if (group != nullptr) loss = loss * (static_cast<double>(ns) / static_cast<double>(end - begin));
+        loss.backward();
+
+        torch::NoGradGuard no_grad;
+        stats.policy_loss += policy_loss.item<double>();
+        stats.value_loss += value_loss.item<double>();
+        stats.entropy += entropy.item<double>();
+        if (consistency) {
+          stats.consistency_policy += s_pi.item<double>();
+          stats.consistency_value += s_v.item<double>();
+        }
+        stats.approx_kl += (mb_old_logp - logp).mean().item<double>();
+        stats.clip_fraction += ((ratio - 1.0).abs() > m.cfg.clip_param()).to(torch::kFloat32).mean().item<double>();
+        ++updates;
+      }
+      if (group != nullptr) group->SumGradients(parameters);
       torch::nn::utils::clip_grad_norm_(m.actor->parameters(), m.cfg.max_grad_norm());
       torch::nn::utils::clip_grad_norm_(m.critic->parameters(), m.cfg.max_grad_norm());
       m.actor_opt->step();
       m.critic_opt->step();
-
-      torch::NoGradGuard no_grad;
-      stats.policy_loss += policy_loss.item<double>();
-      stats.value_loss += value_loss.item<double>();
-      stats.entropy += entropy.item<double>();
-      if (consistency) {
-        stats.consistency_policy += s_pi.item<double>();
-        stats.consistency_value += s_v.item<double>();
-      }
-      stats.approx_kl += (mb_old_logp - logp).mean().item<double>();
-      stats.clip_fraction += ((ratio - 1.0).abs() > m.cfg.clip_param()).to(torch::kFloat32).mean().item<double>();
-      ++updates;
     }
   }
   for (double* v : {&stats.policy_loss, &stats.value_loss, &stats.entropy, &stats.consistency_policy,

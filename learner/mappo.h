@@ -22,6 +22,8 @@
 
 namespace pse::learner {
 
+class LearnerGroup;
+
 struct UpdateStats {
   double policy_loss = 0, value_loss = 0, entropy = 0;
   double consistency_policy = 0;  // S_π (0 when λ2 = 0).
@@ -51,6 +53,16 @@ class MappoLearner {
   // The non-identity group elements augmentation draws from, in the order
   // per-element λ are given (symmetry::NonIdentityElements).
   const std::vector<symmetry::GroupElement>& elements() const;
+
+  // Data-parallel training: this learner is one rank of `group` (not owned;
+  // it must outlive the learner), and Update gets the rank's share of the
+  // iteration's envs (RankShare over envs; every rank the same steps and
+  // envs). The reward and value normalisers, the advantage normalisation and
+  // the minibatches then span every rank's data, and gradients are summed
+  // across ranks before each step, so all ranks hold the same parameters and
+  // match one learner given the whole batch. Every rank must pass the same
+  // rng state and λ. nullptr or a group of one: one learner.
+  void set_group(LearnerGroup* group);
 
   // Test hooks: force the augmentation decision and its group element
   // (1-based, NonIdentityElements order: for C4 the number of quarter turns).

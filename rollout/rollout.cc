@@ -1,6 +1,7 @@
 #include "rollout/rollout.h"
 
 #include <chrono>
+#include <string>
 
 #include "core/error.h"
 #include "sim/make_env.h"
@@ -110,6 +111,36 @@ void RolloutCollector::Restore(const proto::Checkpoint& checkpoint) {
     running_return_[static_cast<size_t>(e)] = rollout.running_returns(e);
     episodes_[static_cast<size_t>(e)] = rollout.episodes(e);
   }
+}
+
+RolloutBatch SelectEnvs(const RolloutBatch& b, int first, int count) {
+  if (first < 0 || count < 0 || first + count > b.envs) {
+    throw Error("rollout: envs [" + std::to_string(first) + ", " + std::to_string(first + count) + ") are not in a batch of " +
+                std::to_string(b.envs));
+  }
+  const int T = b.steps, E = b.envs, N = b.agents;
+  RolloutBatch out;
+  out.steps = T;
+  out.envs = count;
+  out.agents = N;
+  out.obs.resize(int64_t{T} * count * N, b.obs.cols());
+  out.actions.resize(int64_t{T} * count * N, b.actions.cols());
+  out.log_probs.resize(int64_t{T} * count * N);
+  out.rewards.resize(int64_t{T} * count * N);
+  out.states.resize(int64_t{T} * count, b.states.cols());
+  out.dones.resize(int64_t{T} * count);
+  for (int t = 0; t < T; ++t) {
+    const int64_t from = int64_t{t} * E + first, to = int64_t{t} * count;  // State rows; agent rows are ×N.
+    out.states.middleRows(to, count) = b.states.middleRows(from, count);
+    out.dones.segment(to, count) = b.dones.segment(from, count);
+    out.obs.middleRows(to * N, count * N) = b.obs.middleRows(from * N, count * N);
+    out.actions.middleRows(to * N, count * N) = b.actions.middleRows(from * N, count * N);
+    out.log_probs.segment(to * N, count * N) = b.log_probs.segment(from * N, count * N);
+    out.rewards.segment(to * N, count * N) = b.rewards.segment(from * N, count * N);
+  }
+  out.next_states = b.next_states.middleRows(first, count);
+  if (!b.start_states.empty()) out.start_states.assign(b.start_states.begin() + first, b.start_states.begin() + first + count);
+  return out;
 }
 
 }  // namespace pse::rollout

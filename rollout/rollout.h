@@ -33,6 +33,10 @@ struct RolloutBatch {
   int samples() const { return steps * envs * agents; }
 };
 
+// Envs [first, first + count) of `batch`, in the same layout: the share of
+// one data-parallel learner rank (learner::RankShare over envs).
+RolloutBatch SelectEnvs(const RolloutBatch& batch, int first, int count);
+
 struct EpisodeStats {
   std::vector<double> returns;  // Team returns of episodes that ended (task's reported scale).
   std::vector<double> success;  // 1/0 per ended episode.

@@ -34,18 +34,6 @@ using std::chrono::milliseconds;
 
 constexpr char kPrometheus[] = "/usr/bin/prometheus";
 
-uint16_t FreeLoopbackPort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
-  socklen_t len = sizeof(addr);
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
-
 std::string UrlEncode(const std::string& s) {
   std::string out;
   for (unsigned char c : s) {
@@ -158,7 +146,7 @@ TEST(PrometheusTest, ScrapesEveryServiceOfARunAndAnswersTheDashboardsQueries) {
   const std::string dir = out + "/prometheus";
   fs::create_directories(dir);
   std::ofstream(dir + "/prometheus.yml") << RewrittenScrapeConfig(ports);
-  const uint16_t port = FreeLoopbackPort();
+  const uint16_t port = testing::FreeLoopbackPort();
   SpawnOptions spawn;
   spawn.stdout_file = dir + "/prometheus.log";
   ChildProcess prometheus({kPrometheus, "--config.file=" + dir + "/prometheus.yml", "--storage.tsdb.path=" + dir + "/data",

@@ -1,0 +1,175 @@
+// Data-parallel learners over c10d Gloo (learner/learner_group.h): ranks run
+// as threads of this process, each with its own process group, joined
+// through a TCPStore on a free loopback port.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <thread>
+
+#include "core/error.h"
+#include "learner/learner_group.h"
+#include "learner/mappo.h"
+#include "nn/eigen_policy.h"
+#include "rollout/rollout.h"
+#include "tests/util/test_util.h"
+
+namespace pse {
+namespace {
+
+using learner::LearnerGroup;
+using learner::LearnerGroupOptions;
+
+LearnerGroupOptions Options(int rank, int size, uint16_t port) {
+  LearnerGroupOptions o;
+  o.rank = rank;
+  o.size = size;
+  o.port = port;
+  o.timeout = std::chrono::seconds(30);
+  return o;
+}
+
+// Every tensor of a snapshot, end to end.
+torch::Tensor Flat(const proto::WeightsSnapshot& snapshot) {
+  std::vector<float> values;
+  for (const auto& t : snapshot.tensors()) values.insert(values.end(), t.data().begin(), t.data().end());
+  return torch::tensor(values);
+}
+
+// Runs body(rank, group) on `size` ranks at once and waits for all of them.
+void OnRanks(int size, const std::function<void(int, LearnerGroup&)>& body) {
+  const uint16_t port = testing::FreeLoopbackPort();
+  ASSERT_NE(port, 0);
+  std::vector<std::thread> threads;
+  std::vector<std::string> failures(static_cast<size_t>(size));
+  for (int r = 0; r < size; ++r) {
+    threads.emplace_back([&, r] {
+      try {
+        auto group = LearnerGroup::Join(Options(r, size, port));
+        body(r, *group);
+      } catch (const std::exception& e) {
+        failures[static_cast<size_t>(r)] = e.what();
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (int r = 0; r < size; ++r) EXPECT_EQ(failures[static_cast<size_t>(r)], "") << "rank " << r;
+}
+
+TEST(LearnerGroupTest, SumsTensorsAndGradientsOverRanks) {
+  OnRanks(2, [](int rank, LearnerGroup& group) {
+    EXPECT_EQ(group.size(), 2);
+    EXPECT_EQ(group.rank(), rank);
+    torch::Tensor t = torch::full({3}, static_cast<float>(rank + 1));
+    group.Sum(t);
+    EXPECT_TRUE(torch::equal(t, torch::full({3}, 3.f)));
+    // Rank 1's parameter never had a gradient: it counts as zeros.
+    torch::Tensor a = torch::zeros({2, 2}, torch::requires_grad()), b = torch::zeros({3}, torch::requires_grad());
+    if (rank == 0) (a.sum() * 2 + b.sum()).backward();
+    group.SumGradients({a, b});
+    EXPECT_TRUE(torch::equal(a.grad(), torch::full({2, 2}, 2.f)));
+    EXPECT_TRUE(torch::equal(b.grad(), torch::ones({3})));
+    const double values[2] = {1.0 + rank * 2.0, 2.0 + rank * 2.0};  // 1, 2 | 3, 4.
+    const LearnerGroup::Moments m = group.GlobalMoments(values, 2);
+    EXPECT_DOUBLE_EQ(m.count, 4);
+    EXPECT_DOUBLE_EQ(m.mean, 2.5);
+    EXPECT_DOUBLE_EQ(m.mean_sq, 7.5);
+    EXPECT_GT(group.collective_bytes(), 0u);
+  });
+}
+
+TEST(LearnerGroupTest, ASingleLearnerLeavesEverythingAlone) {
+  auto group = LearnerGroup::Single();
+  EXPECT_FALSE(group->distributed());
+  torch::Tensor t = torch::ones({2});
+  group->Sum(t);
+  EXPECT_TRUE(torch::equal(t, torch::ones({2})));
+  const double v[2] = {1, 3};
+  EXPECT_DOUBLE_EQ(group->GlobalMoments(v, 2).mean, 2.0);
+}
+
+TEST(LearnerGroupTest, BadMembershipAndAnAbsentRankAreClearErrors) {
+  EXPECT_THROW(LearnerGroup::Join(Options(2, 2, 29500)), Error);
+  // Rank 1 of 2 with no rank 0 serving the store: refused within the timeout, naming the address.
+  LearnerGroupOptions lonely = Options(1, 2, testing::FreeLoopbackPort());
+  lonely.timeout = std::chrono::milliseconds(1500);
+  try {
+    LearnerGroup::Join(lonely);
+    ADD_FAILURE() << "joined a group whose rank 0 does not exist";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("127.0.0.1:" + std::to_string(lonely.port)), std::string::npos) << e.what();
+  }
+}
+
+TEST(RolloutSelectEnvsTest, TakesEachEnvsRowsInTheSameLayout) {
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 4, 3);
+  std::mt19937_64 rng(2);
+  rollout::EpisodeStats stats;
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  const learner::MappoLearner policy(config, collector.spec());
+  const rollout::RolloutBatch b = collector.Collect(nn::EigenPolicy::FromSnapshot(policy.Snapshot()), 5, rng, &stats);
+  const rollout::RolloutBatch part = rollout::SelectEnvs(b, 2, 2);
+  ASSERT_EQ(part.envs, 2);
+  const int N = b.agents;
+  for (int t = 0; t < 5; ++t) {
+    for (int e = 0; e < 2; ++e) {
+      EXPECT_TRUE(part.states.row(t * 2 + e).isApprox(b.states.row(t * 4 + 2 + e)));
+      EXPECT_EQ(part.rewards((t * 2 + e) * N + 1), b.rewards((t * 4 + 2 + e) * N + 1));
+      EXPECT_TRUE(part.obs.row((t * 2 + e) * N + 2).isApprox(b.obs.row((t * 4 + 2 + e) * N + 2)));
+    }
+  }
+  EXPECT_TRUE(part.next_states.row(1).isApprox(b.next_states.row(3)));
+  EXPECT_THROW(rollout::SelectEnvs(b, 3, 2), Error);
+}
+
+// Two ranks, each given half of every iteration's envs, end with the same
+// parameters as one learner given the whole batch — with the reward and value
+// normalisers, several minibatches, augmentation and the consistency loss on.
+TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  config.set_seed(5);
+  config.mutable_mappo()->set_ppo_epochs(2);
+  config.mutable_mappo()->set_num_minibatches(3);
+  config.mutable_mappo()->set_use_reward_norm(true);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 4, 3);
+  const sim::TaskSpec spec = collector.spec();
+  std::mt19937_64 data_rng(8);
+  rollout::EpisodeStats stats;
+  std::vector<rollout::RolloutBatch> batches;
+  {
+    learner::MappoLearner behaviour(config, spec);
+    for (int i = 0; i < 3; ++i) {
+      batches.push_back(collector.Collect(nn::EigenPolicy::FromSnapshot(behaviour.Snapshot()), 10, data_rng, &stats));
+    }
+  }
+  const symmetry::Lambdas lambdas = symmetry::Lambdas::Same(1.0, 0.5);
+
+  learner::MappoLearner whole(config, spec);
+  whole.set_forced_augmentation(1);
+  std::mt19937_64 rng(3);
+  for (const auto& b : batches) whole.Update(b, lambdas, rng);
+  const torch::Tensor expected = Flat(whole.Snapshot());
+
+  std::vector<torch::Tensor> ranks(2);
+  OnRanks(2, [&](int rank, LearnerGroup& group) {
+    learner::MappoLearner learner(config, spec);
+    learner.set_group(&group);
+    learner.set_forced_augmentation(1);
+    std::mt19937_64 rank_rng(3);
+    for (const auto& b : batches) {
+      const auto [first, end] = learner::RankShare(b.envs, rank, 2);
+      learner.Update(rollout::SelectEnvs(b, static_cast<int>(first), static_cast<int>(end - first)), lambdas, rank_rng);
+    }
+    ranks[static_cast<size_t>(rank)] = Flat(learner.Snapshot());
+  });
+  ASSERT_TRUE(ranks[0].defined() && ranks[1].defined());
+  EXPECT_TRUE(torch::equal(ranks[0], ranks[1])) << "the ranks' parameters differ";
+  EXPECT_LT((ranks[0] - expected).abs().max().item<float>(), 1e-5f);
+  // And training moved them: the comparison is not between two initial states.
+  EXPECT_GT((Flat(learner::MappoLearner(config, spec).Snapshot()) - expected).abs().max().item<float>(), 1e-3f);
+}
+
+}  // namespace
+}  // namespace pse
