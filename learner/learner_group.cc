@@ -8,6 +8,7 @@
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
+#include <cstring>
 #include <string>
 
 #include "core/error.h"
@@ -19,6 +20,7 @@ class SingleLearner final : public LearnerGroup {
  public:
   SingleLearner() : LearnerGroup(0, 1) {}
   void Sum(torch::Tensor&) override {}
+  void Broadcast(torch::Tensor&, int) override {}
 };
 
 class GlooGroup final : public LearnerGroup {
@@ -27,19 +29,30 @@ class GlooGroup final : public LearnerGroup {
       : LearnerGroup(o.rank, o.size), group_(std::move(group)) {}
 
   void Sum(torch::Tensor& values) override {
+    Collective("all-reduce", values, [&](std::vector<at::Tensor>& t) { return group_->allreduce(t); });
+  }
+  void Broadcast(torch::Tensor& values, int root) override {
+    c10d::BroadcastOptions options;
+    options.rootRank = root;
+    Collective("broadcast", values, [&](std::vector<at::Tensor>& t) { return group_->broadcast(t, options); });
+  }
+
+ private:
+  template <typename Run>
+  void Collective(const char* what, torch::Tensor& values, Run run) {
     const auto start = std::chrono::steady_clock::now();
     std::vector<at::Tensor> tensors{values.is_contiguous() ? values : values.contiguous()};
     try {
-      group_->allreduce(tensors)->wait();
+      run(tensors)->wait();
     } catch (const std::exception& e) {
-      throw Error(std::string("learner group: all-reduce failed (a rank left?): ") + e.what());
+      // A rank that died or stalled: the group cannot go on, and its members restart together.
+      throw GroupError(std::string("learner group: ") + what + " failed (a rank left or timed out): " + e.what());
     }
     if (!values.is_contiguous()) values.copy_(tensors[0]);
     collective_bytes_ += static_cast<uint64_t>(values.numel() * values.element_size());
     collective_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
- private:
   c10::intrusive_ptr<c10d::ProcessGroupGloo> group_;
 };
 
@@ -93,6 +106,23 @@ void LearnerGroup::SumGradients(const std::vector<torch::Tensor>& parameters) {
     g.copy_(flat.narrow(0, offset, g.numel()).view_as(g));
     offset += g.numel();
   }
+}
+
+std::string LearnerGroup::BroadcastBytes(const std::string& bytes) {
+  if (!distributed()) return bytes;
+  torch::Tensor size = torch::tensor({static_cast<int64_t>(rank() == 0 ? bytes.size() : 0)});
+  Broadcast(size, 0);
+  torch::Tensor data = torch::zeros({size.item<int64_t>()}, torch::kUInt8);
+  if (rank() == 0 && !bytes.empty()) std::memcpy(data.data_ptr(), bytes.data(), bytes.size());
+  Broadcast(data, 0);
+  return std::string(static_cast<const char*>(data.data_ptr()), static_cast<size_t>(data.numel()));
+}
+
+bool LearnerGroup::AllAgree(bool mine) {
+  if (!distributed()) return mine;
+  torch::Tensor votes = torch::tensor({static_cast<int64_t>(mine ? 1 : 0)});
+  Sum(votes);
+  return votes.item<int64_t>() == size();
 }
 
 LearnerGroup::Moments LearnerGroup::GlobalMoments(const double* values, int64_t n) {

@@ -15,7 +15,16 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
+
 namespace pse::learner {
+
+// A collective that failed: a rank died or stalled past the timeout. The
+// group cannot go on; its members exit and re-form (pse up, Kubernetes).
+class GroupError : public Error {
+ public:
+  using Error::Error;
+};
 
 struct LearnerGroupOptions {
   int rank = 0;
@@ -45,8 +54,14 @@ class LearnerGroup {
   };
   Moments GlobalMoments(const double* values, int64_t n);
 
-  // `values` ← their sum over ranks (float32 or float64, any shape).
+  // `values` ← their sum over ranks (float32, float64 or int64, any shape).
   virtual void Sum(torch::Tensor& values) = 0;
+  // `values` ← rank `root`'s (same shape and dtype on every rank).
+  virtual void Broadcast(torch::Tensor& values, int root) = 0;
+  // Rank 0's `bytes` on every rank (what the others pass is ignored).
+  std::string BroadcastBytes(const std::string& bytes);
+  // True on every rank if `mine` is true on every rank.
+  bool AllAgree(bool mine);
   // Every parameter's gradient ← its sum over ranks, in one flat all-reduce
   // (the parameters share one dtype); a parameter without a gradient counts
   // as zeros and gets one.

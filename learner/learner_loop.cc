@@ -4,8 +4,10 @@
 
 #include "core/error.h"
 #include "core/random_text.h"
+#include "core/sha256.h"
 #include "learner/checkpoint_files.h"
 #include "learner/episode_batch.h"
+#include "learner/learner_group.h"
 #include "rollout/chunks.h"
 #include "sim/make_env.h"
 
@@ -40,21 +42,24 @@ std::optional<BatchSource::Episodes> BatchSource::SampleEpisodes(uint32_t, uint6
 }
 
 LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::string& checkpoint_dir, BatchSource* batches,
-                         WeightsSink* weights, SymmetryFeed* symmetry)
+                         WeightsSink* weights, SymmetryFeed* symmetry, LearnerGroup* group)
     : config_(config),
       checkpoint_dir_(checkpoint_dir),
       batches_(batches),
       weights_(weights),
       symmetry_(symmetry),
-      rng_(config.seed() * 104729u + 3) {
+      rng_(config.seed() * 104729u + 3),
+      group_(group != nullptr && group->distributed() ? group : nullptr) {
   const auto task = sim::MakeTask(config.task(), sim::EnvOptionsFromConfig(config));
   spec_ = task->spec();
   if (config.algorithm() == proto::MAPPO) {
     mappo_ = std::make_unique<MappoLearner>(config, task->spec());
+    mappo_->set_group(group_);
   } else {
+    if (group_ != nullptr) throw Error("learner: more than one learner trains MAPPO only (services.learners)");
     offpolicy_ = MakeOffPolicyLearner(config, task->spec());
   }
-  const std::string newest = NewestCheckpoint(checkpoint_dir_);
+  const std::string newest = leader() ? NewestCheckpoint(checkpoint_dir_) : "";
   if (!newest.empty()) {
     const proto::Checkpoint c = ReadCheckpoint(newest);
     // A kept volume (compose, Kubernetes) may hold another run's checkpoints:
@@ -74,7 +79,60 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
     resumed_ = true;
     spdlog::info("learner: resumed from {} at version {}", newest, version());
   }
-  Publish();
+  if (group_ != nullptr) ShareRankZeroState();
+  if (leader()) Publish();
+}
+
+bool LearnerLoop::leader() const { return group_ == nullptr || group_->rank() == 0; }
+
+void LearnerLoop::ShareRankZeroState() {
+  // Networks, optimisers, normalisers, k and the update's random stream:
+  // after this every rank is rank 0, resumed or fresh.
+  proto::Checkpoint mine;
+  if (leader()) {
+    mappo_->Save(&mine);
+    mine.set_trainer_rng_state(RandomStateText(rng_));
+  }
+  proto::Checkpoint shared;
+  if (!shared.ParseFromString(group_->BroadcastBytes(leader() ? mine.SerializeAsString() : std::string()))) {
+    throw Error("learner group: rank 0's state did not parse");
+  }
+  if (!leader()) {
+    mappo_->Load(shared);
+    RestoreRandomState(shared.trainer_rng_state(), "learner group: rank 0's state", &rng_);
+    resumed_ = shared.iteration() > 0;
+  }
+  spdlog::info("learner: rank {} of {} holds rank 0's state at version {}", group_->rank(), group_->size(), version());
+}
+
+double LearnerLoop::WeightsChecksum() const {
+  proto::WeightsSnapshot w = mappo_ ? mappo_->Snapshot() : offpolicy_->Snapshot();
+  std::string bytes;
+  for (const auto& t : w.tensors()) bytes.append(reinterpret_cast<const char*>(t.data().data()), t.data_size() * sizeof(float));
+  const std::string digest = Sha256Hex(bytes);
+  return static_cast<double>(std::stoull(digest.substr(0, 12), nullptr, 16));  // 48 bits: exact in a double.
+}
+
+symmetry::Lambdas LearnerLoop::SharedLambdas(symmetry::Lambdas l) {
+  // Ranks see symmetry estimates at different moments; the augmentation
+  // draws must be alike on all of them, so rank 0's λ rules.
+  std::vector<double> v = {l.augment, l.loss, l.partial_symmetry ? 1.0 : 0.0, static_cast<double>(l.element_augment.size())};
+  v.insert(v.end(), l.element_augment.begin(), l.element_augment.end());
+  v.insert(v.end(), l.element_loss.begin(), l.element_loss.end());
+  torch::Tensor size = torch::tensor({static_cast<int64_t>(v.size())});
+  group_->Broadcast(size, 0);
+  v.resize(static_cast<size_t>(size.item<int64_t>()));
+  torch::Tensor values = torch::from_blob(v.data(), {static_cast<int64_t>(v.size())}, torch::kFloat64);
+  group_->Broadcast(values, 0);
+  const size_t k = static_cast<size_t>(v[3]);
+  l.augment = v[0];
+  l.loss = v[1];
+  l.partial_symmetry = v[2] > 0.5;
+  l.element_augment.assign(v.begin() + 4, v.begin() + 4 + static_cast<int64_t>(k));
+  l.element_loss.assign(v.begin() + 4 + static_cast<int64_t>(k), v.begin() + 4 + 2 * static_cast<int64_t>(k));
+  stats_.lambda_augment = l.augment;
+  stats_.lambda_loss = l.loss;
+  return l;
 }
 
 LearnerLoop::~LearnerLoop() = default;
@@ -129,26 +187,36 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
     estimate_ = std::move(e);
   }
   if (offpolicy_) return RunOffPolicyIteration(timeout);
-  const uint32_t min_steps = config_.mappo().rollout_steps() * config_.env().num_envs();
-  auto chunks = batches_->Next(min_steps, version(), timeout);
-  if (!chunks) return false;
-  rollout::RolloutBatch batch;
-  try {
-    batch = rollout::BatchFromChunks(*chunks);
-  } catch (const Error& e) {
-    if (stats_.batches_rejected++ == 0) spdlog::warn("learner: dropping a batch: {}", e.what());
-    return false;
+  // With several ranks each asks for its share of the iteration's steps.
+  const uint32_t ranks = group_ != nullptr ? static_cast<uint32_t>(group_->size()) : 1u;
+  const uint32_t min_steps = (config_.mappo().rollout_steps() * config_.env().num_envs() + ranks - 1) / ranks;
+  if (!held_batch_) {
+    auto chunks = batches_->Next(min_steps, version(), timeout);
+    if (chunks) {
+      try {
+        held_batch_ = rollout::BatchFromChunks(*chunks);
+      } catch (const Error& e) {
+        if (stats_.batches_rejected++ == 0) spdlog::warn("learner: dropping a batch: {}", e.what());
+      }
+    }
   }
-  const symmetry::Lambdas lambdas = CurrentLambdas();
+  if (group_ != nullptr ? !group_->AllAgree(held_batch_.has_value()) : !held_batch_) return false;
+  const rollout::RolloutBatch batch = std::move(*held_batch_);
+  held_batch_.reset();
+  symmetry::Lambdas lambdas = CurrentLambdas();
+  if (group_ != nullptr) lambdas = SharedLambdas(lambdas);
   const auto start = std::chrono::steady_clock::now();
   try {
     stats_.last_update = mappo_->Update(batch, lambdas, rng_);
-  } catch (const Error& e) {
+  } catch (const GroupError&) {
+    throw;
+  } catch (const Error& e) {  // Refused before any step (shapes are checked on every rank alike).
     if (stats_.batches_rejected++ == 0) spdlog::warn("learner: dropping a batch: {}", e.what());
     return false;
   }
   stats_.last_update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ++stats_.iterations;
+  if (!leader()) return true;
   Publish();
   if (version() % std::max(1u, config_.services().checkpoint_every()) == 0) Checkpoint();
   return true;

@@ -15,6 +15,7 @@
 
 #include "learner/mappo.h"
 #include "learner/offpolicy_learner.h"
+#include "rollout/rollout.h"
 #include "proto/config.pb.h"
 #include "proto/symmetry.pb.h"
 #include "proto/trajectory.pb.h"
@@ -66,12 +67,21 @@ struct LearnerLoopStats {
   uint64_t inserted_steps = 0;         // Off-policy: the replay's count.
 };
 
+class LearnerGroup;
+
 class LearnerLoop {
  public:
   // Resumes from the newest checkpoint in `checkpoint_dir` if there is one,
   // and publishes the current weights at once (actors start from them).
+  //
+  // With a `group` of several ranks (MAPPO only; not owned): rank 0 resumes
+  // and hands its whole state to the others, each rank asks for its share of
+  // an iteration's env steps, an iteration runs only when every rank holds a
+  // batch (a rank without one keeps what it has for the next try), every rank
+  // uses rank 0's λ, and only rank 0 publishes and checkpoints. A failed
+  // collective throws pse::Error: the ranks restart together.
   LearnerLoop(const proto::ExperimentConfig& config, const std::string& checkpoint_dir, BatchSource* batches,
-              WeightsSink* weights, SymmetryFeed* symmetry);
+              WeightsSink* weights, SymmetryFeed* symmetry, LearnerGroup* group = nullptr);
   ~LearnerLoop();
 
   // One iteration; false if no batch came within `timeout`.
@@ -80,6 +90,9 @@ class LearnerLoop {
   uint64_t version() const { return mappo_ ? mappo_->iteration() : offpolicy_->updates(); }
   bool off_policy() const { return offpolicy_ != nullptr; }
   bool resumed() const { return resumed_; }
+  // A digest of the current weights (the first 48 bits of their SHA-256), to
+  // check that data-parallel ranks agree.
+  double WeightsChecksum() const;
   const LearnerLoopStats& stats() const { return stats_; }
 
  private:
@@ -87,6 +100,9 @@ class LearnerLoop {
   void Checkpoint();
   bool RunOffPolicyIteration(std::chrono::milliseconds timeout);
   symmetry::Lambdas CurrentLambdas();
+  symmetry::Lambdas SharedLambdas(symmetry::Lambdas lambdas);
+  void ShareRankZeroState();
+  bool leader() const;
   const std::vector<symmetry::GroupElement>& elements() const;
 
   proto::ExperimentConfig config_;
@@ -99,6 +115,8 @@ class LearnerLoop {
   std::unique_ptr<OffPolicyLearner> offpolicy_;
   std::mt19937_64 rng_;
   std::optional<proto::SymmetryEstimate> estimate_;
+  LearnerGroup* group_ = nullptr;
+  std::optional<rollout::RolloutBatch> held_batch_;  // A rank's batch waiting for the others'.
   bool resumed_ = false;
   LearnerLoopStats stats_;
 };

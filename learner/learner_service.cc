@@ -5,12 +5,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 
 #include "core/bus/publisher.h"
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
 #include "learner/learner_loop.h"
 #include "core/error.h"
+#include "learner/learner_group.h"
 #include "learner/mappo.h"
 
 namespace pse::learner {
@@ -99,9 +101,44 @@ class BusSymmetry : public SymmetryFeed {
 
 }  // namespace
 
-void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir) {
+LearnerPlace PlaceFromFlags(const proto::ExperimentConfig& config, int64_t rank, int64_t learners, int64_t rendezvous_port) {
+  if (learners <= 0) learners = config.services().learners();
+  std::string from = "--rank";
+  if (rank < 0 && learners > 1) {
+    if (const char* env = std::getenv("PSE_LEARNER_RANK"); env != nullptr && *env != '\0') {
+      from = "PSE_LEARNER_RANK";
+      rank = std::strtoll(env, nullptr, 10);
+    } else {
+      char host[256] = {};
+      ::gethostname(host, sizeof(host) - 1);
+      const std::string name = host;
+      const size_t dash = name.find_last_of('-');
+      if (dash != std::string::npos && dash + 1 < name.size() &&
+          name.find_first_not_of("0123456789", dash + 1) == std::string::npos) {
+        from = "host name " + name;
+        rank = std::stoll(name.substr(dash + 1));
+      }
+    }
+  }
+  if (rank < 0) rank = 0;
+  if (rank >= learners) {
+    throw Error("learner: rank " + std::to_string(rank) + " (from " + from + ") is not below the learner count " +
+                std::to_string(learners));
+  }
+  if (rendezvous_port < 0 || rendezvous_port > 65535) throw Error("learner: bad --rendezvous-port " + std::to_string(rendezvous_port));
+  LearnerPlace place;
+  place.rank = static_cast<int>(rank);
+  place.learners = static_cast<int>(learners);
+  place.rendezvous_port = static_cast<int>(rendezvous_port);
+  return place;
+}
+
+void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, const LearnerPlace& place) {
   const proto::ExperimentConfig& config = ctx.config();
-  ctx.StartMetrics(static_cast<uint16_t>(config.services().learner_metrics_port()));
+  const int learners = place.learners, rank = place.rank, rendezvous_port = place.rendezvous_port;
+  // Rank r > 0 serves its metrics on the next ports (one host in pse up).
+  const uint32_t port = config.services().learner_metrics_port();
+  ctx.StartMetrics(static_cast<uint16_t>(port == 0 ? 0 : port + static_cast<uint32_t>(rank)));
   SetLearnerThreads(static_cast<int>(config.services().learner_threads()));
   auto& registry = ctx.metrics().registry();
   auto& iteration = prometheus::BuildGauge().Name("pse_learner_iteration").Help("Updates done (the weights version).").Register(registry).Add({});
@@ -110,10 +147,35 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir) {
   auto& rate = prometheus::BuildGauge().Name("pse_learner_samples_per_second").Help("Agent samples per second of update.").Register(registry).Add({});
   auto& lambda = prometheus::BuildGauge().Name("pse_learner_lambda").Help("PSE coefficient in use.").Register(registry);
 
-  BusBatches batches(ctx.bus(), "learner-" + std::to_string(::getpid()));
+  auto& rank_gauge = prometheus::BuildGauge().Name("pse_learner_rank").Help("Data-parallel rank of this learner.").Register(registry).Add({});
+  auto& checksum = prometheus::BuildGauge()
+                       .Name("pse_learner_weights_checksum")
+                       .Help("First 48 bits of the SHA-256 of the weights: equal on every rank.")
+                       .Register(registry)
+                       .Add({{"rank", std::to_string(rank)}});
+  auto& collective_s = prometheus::BuildGauge()
+                           .Name("pse_learner_collective_seconds")
+                           .Help("Seconds spent in the learner group's all-reduces and broadcasts so far.")
+                           .Register(registry)
+                           .Add({});
+  rank_gauge.Set(rank);
+
+  std::unique_ptr<LearnerGroup> group = LearnerGroup::Single();
+  if (learners > 1) {
+    LearnerGroupOptions options;
+    options.rank = rank;
+    options.size = learners;
+    options.host = config.services().learner_rendezvous_host();
+    options.port = rendezvous_port > 0 ? rendezvous_port : static_cast<int>(config.services().learner_rendezvous_port());
+    options.timeout = milliseconds(static_cast<int64_t>(1000 * config.services().learner_group_timeout_s()));
+    spdlog::info("learner: rank {} of {} joining the learner group at {}:{}", rank, learners, options.host, options.port);
+    group = LearnerGroup::Join(options);
+  }
+  BusBatches batches(ctx.bus(), "learner-" + std::to_string(rank) + "-" + std::to_string(::getpid()));
   BusWeights weights(ctx.bus(), config.run_id());
   BusSymmetry symmetry(ctx.bus());
-  LearnerLoop loop(config, checkpoint_dir, &batches, &weights, &symmetry);
+  LearnerLoop loop(config, checkpoint_dir, &batches, &weights, &symmetry, group.get());
+  if (group->distributed()) checksum.Set(loop.WeightsChecksum());
   int refusals = 0;
   spdlog::info("learner: {} at version {}, checkpoints in {}", loop.resumed() ? "resumed" : "starting", loop.version(),
                checkpoint_dir);
@@ -121,6 +183,8 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir) {
     bool updated = false;
     try {
       updated = loop.RunIteration(milliseconds(500));
+    } catch (const GroupError&) {
+      throw;  // The group lost a rank: exit, and re-form from the newest checkpoint.
     } catch (const Error& e) {  // A refused request: a config the replay cannot serve.
       if (refusals++ == 0) spdlog::error("learner: {}", e.what());
       ctx.SleepFor(1000);
@@ -143,6 +207,10 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir) {
       if (s.last_update_seconds > 0) rate.Set(s.last_update.samples / s.last_update_seconds);
     }
     update_s.Set(s.last_update_seconds);
+    if (group->distributed()) {
+      checksum.Set(loop.WeightsChecksum());
+      collective_s.Set(group->collective_seconds());
+    }
     lambda.Add({{"schedule", "augment"}}).Set(s.lambda_augment);
     lambda.Add({{"schedule", "loss"}}).Set(s.lambda_loss);
   }

@@ -3,12 +3,28 @@
 // Checkpoints go to `checkpoint_dir`; a restarted learner resumes there.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "core/service.h"
 
 namespace pse::learner {
 
-void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir);
+// Where this process sits among data-parallel learners.
+struct LearnerPlace {
+  int rank = 0;
+  int learners = 1;         // services.learners unless a flag says otherwise.
+  int rendezvous_port = 0;  // > 0: instead of services.learner_rendezvous_port.
+};
+
+// The place from the flags' values (`learners` ≤ 0: the config's; `rank` < 0:
+// $PSE_LEARNER_RANK, else the ordinal a Kubernetes StatefulSet puts at the
+// end of the host name, learner-1 → 1, else 0). Throws pse::Error if the rank
+// is not below the learner count.
+LearnerPlace PlaceFromFlags(const proto::ExperimentConfig& config, int64_t rank, int64_t learners, int64_t rendezvous_port);
+
+// With more than one learner the process first joins the learner group at
+// services.learner_rendezvous_host and the rendezvous port.
+void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, const LearnerPlace& place = {});
 
 }  // namespace pse::learner

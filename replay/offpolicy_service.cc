@@ -15,6 +15,7 @@
 #include "replay/chunk_check.h"
 #include "replay/replay_metrics.h"
 #include "replay/offpolicy_table.h"
+#include "replay/pending_requests.h"
 #include "rollout/episode_check.h"
 
 namespace pse::replay {
@@ -48,8 +49,8 @@ void RunOffPolicyReplay(ServiceContext& ctx, const sim::TaskSpec& task) {
   bus::Publisher<proto::SampleBatch> out(ctx.bus(), bus::topics::kSampleBatches);
   std::set<std::string> logged_reasons;
   std::deque<proto::TrajectoryChunk> waiting;
-  std::optional<proto::SampleRequest> pending;
-  bool pending_counted = false;
+  PendingRequests pending;  // One per learner rank.
+  std::string waits_counted_for;  // The request whose wait is already counted.
   uint64_t inserted_steps = 0, inserted = 0, evicted_reported = 0;
   spdlog::info("replay: serving {} episodes to off-policy learners (table {} episodes / {} MiB, batch {})", task.name,
                table.capacity(), op.buffer_bytes() >> 20, batch_size);
@@ -88,38 +89,36 @@ void RunOffPolicyReplay(ServiceContext& ctx, const sim::TaskSpec& task) {
       inserted_steps += steps;
       ++inserted;
     }
-    for (auto& r : requests.Take(milliseconds(0))) {  // The newest request wins.
-      pending = std::move(r);
-      pending_counted = false;
-    }
-    if (pending) {
+    for (auto& r : requests.Take(milliseconds(0))) pending.Add(std::move(r));
+    while (!pending.empty()) {
+      const proto::SampleRequest& request = pending.front();
       proto::SampleBatch batch;
       batch.set_run_id(config.run_id());
-      batch.set_learner_id(pending->learner_id());
-      batch.set_request_id(pending->request_id());
-      const size_t n = pending->episodes();
+      batch.set_learner_id(request.learner_id());
+      batch.set_request_id(request.request_id());
+      const size_t n = request.episodes();
       std::optional<std::vector<proto::TrajectoryChunk>> sampled;
       if (n == 0 || n > table.capacity()) {
         batch.set_error("asked for " + std::to_string(n) + " episodes; this table serves 1 to " +
                         std::to_string(table.capacity()) + " (off_policy.buffer_episodes)");
         refused.Increment();
-        spdlog::warn("replay: refused a request from '{}': {}", pending->learner_id(), batch.error());
+        spdlog::warn("replay: refused a request from '{}': {}", request.learner_id(), batch.error());
       } else if ((sampled = table.Sample(n, milliseconds(0)))) {
         for (auto& c : *sampled) *batch.add_chunks() = std::move(c);
       } else {
-        if (!pending_counted && table.size() >= limiter.min_size) sample_waits.Increment();
-        pending_counted = true;
+        const std::string key = request.learner_id() + "/" + std::to_string(request.request_id());
+        if (waits_counted_for != key && table.size() >= limiter.min_size) sample_waits.Increment();
+        waits_counted_for = key;
+        break;  // The limiter holds samples until more is inserted.
       }
-      if (sampled || batch.has_error()) {
-        batch.set_inserted_steps(inserted_steps);
-        if (out.Publish(batch)) {
-          m.served.Increment(static_cast<double>(batch.chunks_size()));
-          if (!batch.has_error()) m.batches.Increment();
-          pending.reset();
-        } else {
-          spdlog::warn("replay: a batch for '{}' timed out on the bus", pending->learner_id());
-        }
+      batch.set_inserted_steps(inserted_steps);
+      if (!out.Publish(batch)) {
+        spdlog::warn("replay: a batch for '{}' timed out on the bus", request.learner_id());
+        break;
       }
+      m.served.Increment(static_cast<double>(batch.chunks_size()));
+      if (!batch.has_error()) m.batches.Increment();
+      pending.PopFront();
     }
     const uint64_t ev = table.evicted();
     evicted.Increment(static_cast<double>(ev - evicted_reported));

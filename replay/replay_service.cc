@@ -14,6 +14,7 @@
 #include "replay/replay_metrics.h"
 #include "replay/offpolicy_service.h"
 #include "replay/onpolicy_buffer.h"
+#include "replay/pending_requests.h"
 #include "sim/task_specs.h"
 
 namespace pse::replay {
@@ -35,7 +36,7 @@ void RunReplayService(ServiceContext& ctx) {
   bus::Subscriber<proto::SampleRequest> requests(ctx.bus(), bus::topics::kSampleRequests);
   bus::Publisher<proto::SampleBatch> out(ctx.bus(), bus::topics::kSampleBatches);
   std::set<std::string> logged_reasons;
-  std::optional<proto::SampleRequest> pending;
+  PendingRequests pending;  // One per learner rank.
   uint64_t learner_version = 0;
   spdlog::info("replay: serving {} (max policy lag {})", task.name, config.services().max_policy_lag());
 
@@ -56,25 +57,28 @@ void RunReplayService(ServiceContext& ctx) {
   };
   while (!ctx.stopping()) {
     chunks.TakeEach(milliseconds(5), 256, on_chunk);
-    for (auto& r : requests.Take(milliseconds(0))) pending = std::move(r);  // The newest request wins.
-    if (pending) {
-      learner_version = std::max(learner_version, pending->learner_version());
-      auto taken = buffer.TakeBatch(pending->min_steps(), learner_version, milliseconds(0));
-      if (taken) {
-        proto::SampleBatch batch;
-        batch.set_run_id(config.run_id());
-        batch.set_learner_id(pending->learner_id());
-        batch.set_request_id(pending->request_id());
-        batch.set_dropped_stale(buffer.stats().dropped_stale);
-        for (auto& c : *taken) *batch.add_chunks() = std::move(c);
-        if (out.Publish(batch)) {
-          m.served.Increment(static_cast<double>(batch.chunks_size()));
-          m.batches.Increment();
-          pending.reset();
-        } else {
-          spdlog::warn("replay: a batch for '{}' timed out on the bus", pending->learner_id());
-        }
+    for (auto& r : requests.Take(milliseconds(0))) {
+      learner_version = std::max(learner_version, r.learner_version());
+      pending.Add(std::move(r));
+    }
+    // Learners in the order they asked, each batch from fresh chunks no other learner gets.
+    while (!pending.empty()) {
+      const proto::SampleRequest& request = pending.front();
+      auto taken = buffer.TakeBatch(request.min_steps(), learner_version, milliseconds(0));
+      if (!taken) break;
+      proto::SampleBatch batch;
+      batch.set_run_id(config.run_id());
+      batch.set_learner_id(request.learner_id());
+      batch.set_request_id(request.request_id());
+      batch.set_dropped_stale(buffer.stats().dropped_stale);
+      for (auto& c : *taken) *batch.add_chunks() = std::move(c);
+      if (!out.Publish(batch)) {  // Those chunks are lost; the request stays and gets fresh ones.
+        spdlog::warn("replay: a batch for '{}' timed out on the bus", request.learner_id());
+        break;
       }
+      m.served.Increment(static_cast<double>(batch.chunks_size()));
+      m.batches.Increment();
+      pending.PopFront();
     }
     const OnPolicyStats s = buffer.stats();
     stale.Increment(static_cast<double>(s.dropped_stale - stale_reported));  // The buffer's count is the truth.

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/free_port.h"
 #include "learner/learner_group.h"
 #include "learner/mappo.h"
 #include "nn/eigen_policy.h"
@@ -37,7 +38,7 @@ torch::Tensor Flat(const proto::WeightsSnapshot& snapshot) {
 
 // Runs body(rank, group) on `size` ranks at once and waits for all of them.
 void OnRanks(int size, const std::function<void(int, LearnerGroup&)>& body) {
-  const uint16_t port = testing::FreeLoopbackPort();
+  const uint16_t port = FreeLoopbackPort();
   ASSERT_NE(port, 0);
   std::vector<std::thread> threads;
   std::vector<std::string> failures(static_cast<size_t>(size));
@@ -74,6 +75,9 @@ TEST(LearnerGroupTest, SumsTensorsAndGradientsOverRanks) {
     EXPECT_DOUBLE_EQ(m.mean, 2.5);
     EXPECT_DOUBLE_EQ(m.mean_sq, 7.5);
     EXPECT_GT(group.collective_bytes(), 0u);
+    EXPECT_EQ(group.BroadcastBytes(rank == 0 ? std::string("state\0bytes", 11) : "ignored"), std::string("state\0bytes", 11));
+    EXPECT_TRUE(group.AllAgree(true));
+    EXPECT_FALSE(group.AllAgree(rank == 0));
   });
 }
 
@@ -90,7 +94,7 @@ TEST(LearnerGroupTest, ASingleLearnerLeavesEverythingAlone) {
 TEST(LearnerGroupTest, BadMembershipAndAnAbsentRankAreClearErrors) {
   EXPECT_THROW(LearnerGroup::Join(Options(2, 2, 29500)), Error);
   // Rank 1 of 2 with no rank 0 serving the store: refused within the timeout, naming the address.
-  LearnerGroupOptions lonely = Options(1, 2, testing::FreeLoopbackPort());
+  LearnerGroupOptions lonely = Options(1, 2, FreeLoopbackPort());
   lonely.timeout = std::chrono::milliseconds(1500);
   try {
     LearnerGroup::Join(lonely);

@@ -10,6 +10,7 @@
 #include "replay/offpolicy_table.h"
 #include "rollout/episodes.h"
 #include "replay/onpolicy_buffer.h"
+#include "replay/pending_requests.h"
 #include "sim/make_env.h"
 
 namespace pse {
@@ -167,6 +168,26 @@ proto::TrajectoryChunk Seq(uint64_t seq) {
   c.set_chunk_seq(seq);
   c.set_num_steps(10);
   return c;
+}
+
+TEST(PendingRequestsTest, OneRequestPerLearnerServedInTheOrderTheyFirstAsked) {
+  auto request = [](const std::string& learner, uint64_t id) {
+    proto::SampleRequest r;
+    r.set_learner_id(learner);
+    r.set_request_id(id);
+    return r;
+  };
+  PendingRequests pending;
+  pending.Add(request("rank-1", 1));
+  pending.Add(request("rank-0", 1));
+  pending.Add(request("rank-1", 2));  // A newer request replaces the older, in its place.
+  ASSERT_EQ(pending.size(), 2u);
+  EXPECT_EQ(pending.front().learner_id(), "rank-1");
+  EXPECT_EQ(pending.front().request_id(), 2u);
+  pending.PopFront();
+  EXPECT_EQ(pending.front().learner_id(), "rank-0");
+  pending.PopFront();
+  EXPECT_TRUE(pending.empty());
 }
 
 TEST(OffPolicyTableTest, EvictsOldestAndSamplesUniformly) {

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -18,6 +19,7 @@
 #include "core/config/config.h"
 #include "core/error.h"
 #include "core/flags.h"
+#include "core/free_port.h"
 #include "core/http_get.h"
 #include "core/process.h"
 #include "core/service.h"
@@ -63,6 +65,7 @@ int Up(const Args& args) {
               "--duration, stops every child and exits 0.");
   flags.String("config", "configs/formation_change.pbtxt", "experiment config")
       .Int("actors", -1, "actor processes (default: services.actors)")
+      .Int("learners", -1, "data-parallel learner processes, MAPPO (default: services.learners)")
       .Double("duration", 0, "seconds to run (0: until Ctrl-C)")
       .String("out", "", "output folder (default: runs/up-RUN)")
       .String("run", "", "run id (default: the config's run_id)")
@@ -72,6 +75,11 @@ int Up(const Args& args) {
   const proto::ExperimentConfig config = config::LoadConfig(config_path);
   const std::string run = flags.GetString("run").empty() ? config.run_id() : flags.GetString("run");
   const int actors = flags.GetInt("actors") >= 0 ? static_cast<int>(flags.GetInt("actors")) : static_cast<int>(config.services().actors());
+  const int learners = flags.GetInt("learners") >= 1 ? static_cast<int>(flags.GetInt("learners"))
+                                                     : static_cast<int>(config.services().learners());
+  if (learners > 1 && config.algorithm() != proto::MAPPO) {
+    throw Error("pse up: --learners " + std::to_string(learners) + ": more than one learner trains MAPPO only");
+  }
   const std::string out = flags.GetString("out").empty() ? "runs/up-" + run : flags.GetString("out");
   fs::create_directories(out + "/logs");
   const std::string bin = fs::path(SelfExecutable()).parent_path().string();
@@ -80,7 +88,18 @@ int Up(const Args& args) {
   std::vector<Child> children;
   children.emplace_back("replay", "pse-replay", std::vector<std::string>{}, true);
   children.emplace_back("quantifier", "pse-quantifier", std::vector<std::string>{}, true);
-  children.emplace_back("learner", "pse-learner", std::vector<std::string>{"--checkpoint-dir", out + "/checkpoints"}, false);
+  // Learner ranks follow the quantifier (children[2] is rank 0); one port for
+  // their rendezvous for the whole run, so restarted ranks find each other.
+  const uint16_t rendezvous = learners > 1 ? FreeLoopbackPort() : 0;
+  for (int r = 0; r < learners; ++r) {
+    std::vector<std::string> extra = {"--checkpoint-dir", out + "/checkpoints"};
+    if (learners > 1) {
+      extra.insert(extra.end(), {"--rank", std::to_string(r), "--learners", std::to_string(learners), "--rendezvous-port",
+                                 std::to_string(rendezvous)});
+    }
+    children.emplace_back(learners > 1 ? "learner-" + std::to_string(r) : "learner", "pse-learner", extra, false);
+  }
+  auto is_learner = [](const Child& c) { return c.binary == "pse-learner"; };
   for (int i = 0; i < actors; ++i) {
     children.emplace_back("actor-" + std::to_string(i), "pse-actor",
                           std::vector<std::string>{"--index", std::to_string(i), "--id", "actor-" + std::to_string(i)}, true);
@@ -97,8 +116,8 @@ int Up(const Args& args) {
     std::printf("[up] started %s (pid %d), log %s\n", c.name.c_str(), c.process->pid(), c.log.c_str());
   };
   InstallStopHandlers();
-  std::printf("[up] run '%s' on DDS domain %u: replay, quantifier, learner, %d actors; %s\n", run.c_str(),
-              config.bus().dds_domain(), actors, flags.GetDouble("duration") > 0 ? ("for " + std::to_string(int(flags.GetDouble("duration"))) + " s").c_str() : "Ctrl-C to stop");
+  std::printf("[up] run '%s' on DDS domain %u: replay, quantifier, %d learner%s, %d actors; %s\n", run.c_str(),
+              config.bus().dds_domain(), learners, learners > 1 ? "s" : "", actors, flags.GetDouble("duration") > 0 ? ("for " + std::to_string(int(flags.GetDouble("duration"))) + " s").c_str() : "Ctrl-C to stop");
   for (auto& c : children) start(c);
   std::fflush(stdout);
 
@@ -119,17 +138,33 @@ int Up(const Args& args) {
       if (!code) continue;
       const bool has_checkpoint = !learner::NewestCheckpoint(out + "/checkpoints").empty();
       std::printf("[up] %s (pid %d) exited with status %d\n", c.name.c_str(), c.process->pid(), *code);
-      if (c.restart || has_checkpoint) {
-        ++c.restarts;
-        std::printf("[up] restarting %s%s\n", c.name.c_str(), c.restart ? "" : " from its newest checkpoint");
-        start(c);
-      } else {
+      if (!c.restart && !has_checkpoint) {
         std::printf("[up] stopping the run: the learner died before writing a checkpoint (see %s)\n", c.log.c_str());
         exit_code = 1;
         stop = true;
+        break;
       }
+      if (is_learner(c) && learners > 1) {
+        // The group lost a rank: the others cannot go on; all re-form from rank 0's newest checkpoint.
+        std::printf("[up] learner group lost %s: restarting all %d ranks from the newest checkpoint\n", c.name.c_str(),
+                    learners);
+        for (auto& other : children) {
+          if (is_learner(other) && &other != &c) other.process->Signal(SIGTERM);
+        }
+        for (auto& other : children) {
+          if (!is_learner(other)) continue;
+          if (&other != &c) other.process->Stop(milliseconds(8000));
+          ++other.restarts;
+          start(other);
+        }
+        break;
+      }
+      ++c.restarts;
+      std::printf("[up] restarting %s%s\n", c.name.c_str(), c.restart ? "" : " from its newest checkpoint");
+      start(c);
       std::fflush(stdout);
     }
+    std::fflush(stdout);
     if (Clock::now() < next_status) continue;
     next_status = Clock::now() + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
     double steps = 0, returns = 0, min_version = 1e18, max_lag = 0;
@@ -148,7 +183,14 @@ int Up(const Args& args) {
     }
     const Child& replay = children[0];
     const Child& quantifier = children[1];
-    const Child& learner = children[2];
+    const Child& learner = children[2];  // Rank 0.
+    bool learners_ok = true;
+    std::set<double> checksums;
+    for (const auto& c : children) {
+      if (!is_learner(c)) continue;
+      learners_ok = learners_ok && c.healthy;
+      if (auto v = PrometheusValue(c.body, "pse_learner_weights_checksum")) checksums.insert(*v);
+    }
     const double d = Value(quantifier.body, "pse_symmetry_degree{element=\"all\"}", -1);
     const double l1 = Value(quantifier.body, "pse_lambda{schedule=\"augment\"}", -1);
     const double l2 = Value(quantifier.body, "pse_lambda{schedule=\"loss\"}", -1);
@@ -157,15 +199,19 @@ int Up(const Args& args) {
     last_steps = steps;
     last_time = elapsed;
     if (actors == 0) min_version = 0;
+    // Ranks may be one update apart when scraped; a lasting difference is a fault.
+    const std::string ranks = learners > 1 ? " (" + std::to_string(learners) + " ranks, " +
+                                                 (checksums.size() <= 1 ? "weights agree" : "weights differ") + ")"
+                                           : "";
     std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s | return %.2f | D %.4f λ1 %.3f λ2 %.3f | learner v%.0f | "
-                "lag %.0f | replay %s quantifier %s learner %s actors %d/%d\n",
+                "lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d\n",
                 elapsed, steps, rate, actors ? returns / actors : 0.0, d, l1, l2, version, max_lag,
-                replay.healthy ? "ok" : "--", quantifier.healthy ? "ok" : "--", learner.healthy ? "ok" : "--", actors_ok,
-                actors);
+                replay.healthy ? "ok" : "--", quantifier.healthy ? "ok" : "--", learners_ok ? "ok" : "--", ranks.c_str(),
+                actors_ok, actors);
     std::fflush(stdout);
     csv << elapsed << ',' << steps << ',' << rate << ',' << (actors ? returns / actors : 0.0) << ',' << d << ',' << l1
         << ',' << l2 << ',' << version << ',' << min_version << ',' << max_lag << ',' << replay.healthy << ','
-        << quantifier.healthy << ',' << learner.healthy << ',' << actors_ok << ','
+        << quantifier.healthy << ',' << learners_ok << ',' << actors_ok << ','
         << Value(replay.body, "pse_replay_size{unit=\"chunks\"}", 0) << '\n';
     csv.flush();
   }

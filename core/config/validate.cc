@@ -103,6 +103,9 @@ const Rule kRules[] = {
     {"off_policy.publish_every", AtLeastOne()},
     {"services.actors", AtLeastOne()},
     {"services.learner_threads", AtLeastOne()},
+    {"services.learners", AtLeastOne()},
+    {"services.learner_rendezvous_port", {1, 65535, false, false}},
+    {"services.learner_group_timeout_s", Positive()},
     {"services.replay_metrics_port", Port()},
     {"services.learner_metrics_port", Port()},
     {"services.quantifier_metrics_port", Port()},
@@ -236,6 +239,10 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
     Fail(config, tree, filename, "off_policy.batch_episodes",
          "must not exceed off_policy.buffer_episodes (" +
              std::to_string(config.off_policy().buffer_episodes()) + ")");
+  }
+  if (config.services().learners() > 1 && config.algorithm() != proto::MAPPO) {
+    Fail(config, tree, filename, "services.learners",
+         "more than one learner trains MAPPO only (QMIX and MADDPG run one learner)");
   }
   if (config.services().has_checkpoint_dir() && config.services().checkpoint_dir().empty()) {
     Fail(config, tree, filename, "services.checkpoint_dir", "must not be empty");

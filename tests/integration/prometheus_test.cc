@@ -19,6 +19,7 @@
 #include <set>
 
 #include "core/file_io.h"
+#include "core/free_port.h"
 #include "core/http_get.h"
 #include "core/process.h"
 #include "core/service.h"
@@ -146,7 +147,7 @@ TEST(PrometheusTest, ScrapesEveryServiceOfARunAndAnswersTheDashboardsQueries) {
   const std::string dir = out + "/prometheus";
   fs::create_directories(dir);
   std::ofstream(dir + "/prometheus.yml") << RewrittenScrapeConfig(ports);
-  const uint16_t port = testing::FreeLoopbackPort();
+  const uint16_t port = FreeLoopbackPort();
   SpawnOptions spawn;
   spawn.stdout_file = dir + "/prometheus.log";
   ChildProcess prometheus({kPrometheus, "--config.file=" + dir + "/prometheus.yml", "--storage.tsdb.path=" + dir + "/data",

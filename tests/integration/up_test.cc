@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <regex>
 #include <set>
 
@@ -57,16 +58,17 @@ struct Cluster {
   }
 };
 
-Cluster StartCluster(const std::string& name, int duration_s, const std::string& config = "configs/tiny.pbtxt") {
+Cluster StartCluster(const std::string& name, int duration_s, const std::string& config = "configs/tiny.pbtxt",
+                     const std::vector<std::string>& extra = {}) {
   Cluster c;
   c.run = "up-" + name + "-" + std::to_string(::getpid());
   c.out = ::testing::TempDir() + "/" + c.run;
   std::filesystem::remove_all(c.out);
-  c.up = std::make_unique<ChildProcess>(
-      std::vector<std::string>{testing::BinaryPath("pse"), "up", "--config", testing::SourcePath(config),
-                               "--actors", "2", "--duration", std::to_string(duration_s), "--out", c.out, "--run", c.run,
-                               "--status-period", "1"},
-      SpawnOptions::CapturingStdout());
+  std::vector<std::string> argv = {testing::BinaryPath("pse"), "up", "--config", testing::SourcePath(config),
+                                   "--actors", "2", "--duration", std::to_string(duration_s), "--out", c.out, "--run",
+                                   c.run, "--status-period", "1"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  c.up = std::make_unique<ChildProcess>(argv, SpawnOptions::CapturingStdout());
   return c;
 }
 
@@ -201,6 +203,57 @@ TEST(UpTest, MalformedAndForeignMessagesOnEveryTopicAreCountedAndTheRunGoesOn) {
   EXPECT_EQ(rows.back().at("learner_ok") + rows.back().at("replay_ok") + rows.back().at("quantifier_ok"), 3);
   EXPECT_GT(rows.back().at("learner_version"), rows[rows.size() / 2].at("learner_version")) << "training went on";
   EXPECT_EQ(c.Output().find("exited with status"), std::string::npos) << "no service died:\n" << c.Output();
+}
+
+// Each rank's (version, weights checksum) from its /metrics, or nullopt.
+std::optional<std::pair<double, double>> RankState(const Cluster& c, const std::string& log) {
+  const uint16_t port = MetricsPortFromLog(c.out + "/logs/" + log);
+  if (port == 0) return std::nullopt;
+  const std::string body = HttpGet("127.0.0.1", port, "/metrics");
+  const auto version = PrometheusValue(body, "pse_learner_iteration");
+  const auto checksum = PrometheusValue(body, "pse_learner_weights_checksum");
+  if (!version || !checksum) return std::nullopt;
+  return std::make_pair(*version, *checksum);
+}
+
+// Two learner ranks over c10d Gloo: they train, hold identical weights, and
+// re-form from rank 0's checkpoint when rank 1 is killed.
+TEST(UpTest, TwoDataParallelLearnersAgreeAndReformWhenARankDies) {
+  Cluster c = StartCluster("ranks", 45, "configs/tiny.pbtxt", {"--learners", "2"});
+  ASSERT_TRUE(c.WaitFor("learner v", milliseconds(40000))) << c.Output();
+  ASSERT_TRUE(testing::WaitUntil([&] { return std::filesystem::exists(c.out + "/checkpoints/ckpt-00000004.pb"); },
+                                 milliseconds(40000)))
+      << c.Output();
+  // Scraped at the same version, the two ranks' weights are the same.
+  int compared = 0;
+  testing::WaitUntil(
+      [&] {
+        const auto a = RankState(c, "learner-0.log"), b = RankState(c, "learner-1.log");
+        if (a && b && a->first == b->first && a->first > 0) {
+          EXPECT_EQ(a->second, b->second) << "ranks differ at version " << a->first;
+          ++compared;
+        }
+        return compared >= 3;
+      },
+      milliseconds(20000));
+  EXPECT_GE(compared, 3) << c.Output();
+  ASSERT_EQ(::kill(c.pids.at("learner-1"), SIGKILL), 0);
+  ASSERT_TRUE(c.WaitFor("learner group lost learner-1", milliseconds(15000))) << c.Output();
+  ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(120000))) << c.Output();
+  EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0) << c.Output();
+  std::smatch m;
+  const std::string rank0 = ReadWholeFile(c.out + "/logs/learner-0.1.log").value_or("");
+  ASSERT_TRUE(std::regex_search(rank0, m, std::regex(R"(resumed from .*ckpt-(\d+)\.pb at version (\d+))"))) << rank0;
+  const int resumed = std::stoi(m[2]);
+  EXPECT_GE(resumed, 4);
+  const std::string rank1 = ReadWholeFile(c.out + "/logs/learner-1.1.log").value_or("");
+  EXPECT_NE(rank1.find("rank 1 of 2 holds rank 0's state at version " + std::to_string(resumed)), std::string::npos) << rank1;
+  const auto rows = ReadStatusCsv(c.out + "/status.csv");
+  ASSERT_GE(rows.size(), 10u);
+  EXPECT_GT(rows.back().at("learner_version"), resumed) << "the re-formed group trained on\n" << c.Output();
+  EXPECT_EQ(rows.back().at("learner_ok"), 1) << c.Output();
+  EXPECT_NE(c.Output().find("(2 ranks, weights agree)"), std::string::npos) << c.Output();
+  for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
 
 }  // namespace

@@ -2,9 +2,6 @@
 
 #include <gtest/gtest.h>
 #include <spdlog/sinks/base_sink.h>
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -30,18 +27,6 @@ class CountingSink : public spdlog::sinks::base_sink<std::mutex> {
 };
 
 }  // namespace
-
-uint16_t FreeLoopbackPort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof(addr);
-  const bool ok = fd >= 0 && ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0 &&
-                  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0;
-  if (fd >= 0) ::close(fd);
-  return ok ? ntohs(addr.sin_port) : 0;
-}
 
 std::shared_ptr<spdlog::sinks::sink> MakeErrorCountingSink() { return std::make_shared<CountingSink>(); }
 int LoggedErrorCount() { return g_errors.load(); }

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <chrono>
-#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -23,9 +22,6 @@ bus::BusOptions HermeticBusOptions(const std::string& test_name);
 
 // Polls `condition` every 10 ms until it is true or `timeout` passes.
 bool WaitUntil(const std::function<bool()>& condition, std::chrono::milliseconds timeout);
-
-// A TCP port on 127.0.0.1 that was free a moment ago (bound, read, closed).
-uint16_t FreeLoopbackPort();
 
 // Absolute path of a built binary in the build's bin/ folder.
 std::string BinaryPath(const std::string& name);
