@@ -49,16 +49,36 @@ services:
       timeout: 3s
       retries: 3
 
+  # Rank 0 of the learners. Two data-parallel learners (MAPPO):
+  #   PSE_LEARNERS=2 docker compose --profile learners2 up
+  # adds learner-1; the ranks meet at this container's name on port 29400.
   learner:
     <<: *pse-service
     command: ["pse-learner", "--config", "/etc/pse/configs/${PSE_CONFIG:-formation_change.pbtxt}",
               "--metrics-bind", "0.0.0.0", "--metrics-port", "9102",
-              "--checkpoint-dir", "/var/lib/pse/checkpoints/${PSE_CONFIG:-formation_change.pbtxt}"]
+              "--checkpoint-dir", "/var/lib/pse/checkpoints/${PSE_CONFIG:-formation_change.pbtxt}",
+              "--rank", "0", "--learners", "${PSE_LEARNERS:-1}", "--rendezvous-host", "learner"]
     depends_on: [replay, quantifier]
     volumes:
       - ../configs:/etc/pse/configs:ro
       - ./cyclonedds:/etc/pse/cyclonedds:ro
       - checkpoints:/var/lib/pse/checkpoints
+    healthcheck:
+      test: ["CMD-SHELL", "bash -c 'exec 3<>/dev/tcp/127.0.0.1/9102'"]
+      interval: 10s
+      timeout: 3s
+      retries: 3
+
+  # Rank 1 (profile learners2): trains beside rank 0 on its share of each
+  # iteration; it neither publishes nor checkpoints, so it needs no volume.
+  learner-1:
+    <<: *pse-service
+    profiles: ["learners2"]
+    command: ["pse-learner", "--config", "/etc/pse/configs/${PSE_CONFIG:-formation_change.pbtxt}",
+              "--metrics-bind", "0.0.0.0", "--metrics-port", "9102",
+              "--checkpoint-dir", "/var/lib/pse/checkpoints/rank-1",
+              "--rank", "1", "--learners", "2", "--rendezvous-host", "learner"]
+    depends_on: [learner]
     healthcheck:
       test: ["CMD-SHELL", "bash -c 'exec 3<>/dev/tcp/127.0.0.1/9102'"]
       interval: 10s

@@ -55,3 +55,6 @@ spec:
     - name: metrics
       port: 9102
       targetPort: metrics
+    - name: rendezvous  # The learner ranks' TCPStore at pse-learner-0 (services.learner_rendezvous_port).
+      port: 29400
+      targetPort: rendezvous

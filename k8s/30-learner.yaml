@@ -1,5 +1,12 @@
 # The learner: a StatefulSet so that its checkpoint volume follows it; a restarted pod
 # resumes from the newest checkpoint in the claim.
+#
+# Data-parallel learners (MAPPO): set `replicas` and the config's
+# `services { learners: M }` to the same M. Pod pse-learner-r is rank r (the
+# ordinal of its name); the ranks meet at rank 0's stable name on the
+# `rendezvous` port, only rank 0 publishes weights and writes checkpoints to its
+# claim, and a pod that dies makes the others exit, so all restart and re-form
+# from rank 0's newest checkpoint (Parallel: no rank waits for another's start).
 apiVersion: apps/v1
 kind: StatefulSet
 metadata:
@@ -11,6 +18,7 @@ metadata:
     app.kubernetes.io/part-of: pse
 spec:
   replicas: 1
+  podManagementPolicy: Parallel
   serviceName: pse-learner
   selector:
     matchLabels:
@@ -44,6 +52,8 @@ spec:
             - "9102"
             - "--checkpoint-dir"
             - "/var/lib/pse/checkpoints"
+            - "--rendezvous-host"
+            - "pse-learner-0.pse-learner"
           env:
             - name: CYCLONEDDS_URI
               value: file:///etc/pse/cyclonedds/cyclonedds.xml
@@ -54,6 +64,9 @@ spec:
           ports:
             - name: metrics
               containerPort: 9102
+              protocol: TCP
+            - name: rendezvous
+              containerPort: 29400
               protocol: TCP
           resources:
             requests:

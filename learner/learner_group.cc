@@ -8,6 +8,8 @@
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
+#include <unistd.h>
+
 #include <cstring>
 #include <string>
 
@@ -56,6 +58,14 @@ class GlooGroup final : public LearnerGroup {
   c10::intrusive_ptr<c10d::ProcessGroupGloo> group_;
 };
 
+std::string DeviceHost(const LearnerGroupOptions& o) {
+  if (!o.device_host.empty()) return o.device_host;
+  if (o.host == "localhost" || o.host.rfind("127.", 0) == 0) return "127.0.0.1";
+  char name[256] = {};
+  ::gethostname(name, sizeof(name) - 1);
+  return name;
+}
+
 }  // namespace
 
 std::unique_ptr<LearnerGroup> LearnerGroup::Single() { return std::make_unique<SingleLearner>(); }
@@ -76,7 +86,7 @@ std::unique_ptr<LearnerGroup> LearnerGroup::Join(const LearnerGroupOptions& o) {
     store_options.timeout = o.timeout;
     auto store = c10::make_intrusive<c10d::TCPStore>(o.host, store_options);
     auto options = c10d::ProcessGroupGloo::Options::create(o.timeout);
-    options->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(o.host));
+    options->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(DeviceHost(o)));
     auto group = c10::make_intrusive<c10d::ProcessGroupGloo>(store, o.rank, o.size, options);
     return std::make_unique<GlooGroup>(o, std::move(group));
   } catch (const std::exception& e) {

@@ -32,6 +32,10 @@ struct LearnerGroupOptions {
   std::string host = "127.0.0.1";  // Rank 0's address; it serves the rendezvous store.
   int port = 29500;                // The store's TCP port.
   std::chrono::milliseconds timeout{60000};  // Joining, and every collective.
+  // The address this rank's Gloo transport binds: empty = 127.0.0.1 when
+  // `host` is a loopback address (pse up, tests), else this machine's host
+  // name (a pod's own address in Kubernetes).
+  std::string device_host;
 };
 
 class LearnerGroup {

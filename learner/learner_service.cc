@@ -101,7 +101,8 @@ class BusSymmetry : public SymmetryFeed {
 
 }  // namespace
 
-LearnerPlace PlaceFromFlags(const proto::ExperimentConfig& config, int64_t rank, int64_t learners, int64_t rendezvous_port) {
+LearnerPlace PlaceFromFlags(const proto::ExperimentConfig& config, int64_t rank, int64_t learners,
+                            const std::string& rendezvous_host, int64_t rendezvous_port) {
   if (learners <= 0) learners = config.services().learners();
   std::string from = "--rank";
   if (rank < 0 && learners > 1) {
@@ -129,6 +130,7 @@ LearnerPlace PlaceFromFlags(const proto::ExperimentConfig& config, int64_t rank,
   LearnerPlace place;
   place.rank = static_cast<int>(rank);
   place.learners = static_cast<int>(learners);
+  place.rendezvous_host = rendezvous_host;
   place.rendezvous_port = static_cast<int>(rendezvous_port);
   return place;
 }
@@ -165,7 +167,7 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
     LearnerGroupOptions options;
     options.rank = rank;
     options.size = learners;
-    options.host = config.services().learner_rendezvous_host();
+    options.host = place.rendezvous_host.empty() ? config.services().learner_rendezvous_host() : place.rendezvous_host;
     options.port = rendezvous_port > 0 ? rendezvous_port : static_cast<int>(config.services().learner_rendezvous_port());
     options.timeout = milliseconds(static_cast<int64_t>(1000 * config.services().learner_group_timeout_s()));
     spdlog::info("learner: rank {} of {} joining the learner group at {}:{}", rank, learners, options.host, options.port);

@@ -14,14 +14,16 @@ namespace pse::learner {
 struct LearnerPlace {
   int rank = 0;
   int learners = 1;         // services.learners unless a flag says otherwise.
-  int rendezvous_port = 0;  // > 0: instead of services.learner_rendezvous_port.
+  std::string rendezvous_host;  // Non-empty: instead of services.learner_rendezvous_host.
+  int rendezvous_port = 0;      // > 0: instead of services.learner_rendezvous_port.
 };
 
 // The place from the flags' values (`learners` ≤ 0: the config's; `rank` < 0:
 // $PSE_LEARNER_RANK, else the ordinal a Kubernetes StatefulSet puts at the
 // end of the host name, learner-1 → 1, else 0). Throws pse::Error if the rank
 // is not below the learner count.
-LearnerPlace PlaceFromFlags(const proto::ExperimentConfig& config, int64_t rank, int64_t learners, int64_t rendezvous_port);
+LearnerPlace PlaceFromFlags(const proto::ExperimentConfig& config, int64_t rank, int64_t learners,
+                            const std::string& rendezvous_host, int64_t rendezvous_port);
 
 // With more than one learner the process first joins the learner group at
 // services.learner_rendezvous_host and the rendezvous port.

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
     flags.String("checkpoint-dir", "", "checkpoint folder (default: services.checkpoint_dir/RUN)")
         .Int("rank", -1, "data-parallel rank, 0 … services.learners − 1 (default: $PSE_LEARNER_RANK, else the host name's ordinal, else 0)")
         .Int("learners", 0, "data-parallel learner count (default: services.learners)")
+        .String("rendezvous-host", "", "rank 0's address (default: services.learner_rendezvous_host)")
         .Int("rendezvous-port", 0, "learner group's TCPStore port (default: services.learner_rendezvous_port)");
     pse::ServiceContext ctx("learner", std::vector<std::string>(argv + 1, argv + argc), flags);
     if (ctx.help_shown()) return 0;
@@ -17,7 +18,8 @@ int main(int argc, char** argv) {
     if (dir.empty()) dir = ctx.config().services().checkpoint_dir() + "/" + ctx.config().run_id();
     const auto& f = ctx.flags();
     pse::learner::RunLearnerService(
-        ctx, dir, pse::learner::PlaceFromFlags(ctx.config(), f.GetInt("rank"), f.GetInt("learners"), f.GetInt("rendezvous-port")));
+        ctx, dir, pse::learner::PlaceFromFlags(ctx.config(), f.GetInt("rank"), f.GetInt("learners"), f.GetString("rendezvous-host"),
+                                               f.GetInt("rendezvous-port")));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pse-learner: %s\n", e.what());

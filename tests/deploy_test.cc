@@ -441,6 +441,26 @@ TEST(KubernetesTest, ContainersHaveResourcesProbesAndPortsThatAgreeWithTheConfig
   }
 }
 
+TEST(KubernetesTest, LearnerRanksAreTheStatefulSetsReplicasAndMeetAtRankZerosStableName) {
+  const Manifests m = LoadManifests();
+  const proto::ExperimentConfig c = config::LoadConfig(testing::SourcePath("configs/formation_change.pbtxt"));
+  const YAML::Node learner = m.Find("StatefulSet", "pse-learner");
+  EXPECT_EQ(learner["spec"]["replicas"].as<uint32_t>(), c.services().learners()) << "replicas = services.learners";
+  EXPECT_EQ(learner["spec"]["podManagementPolicy"].as<std::string>(), "Parallel") << "ranks must start together";
+  const YAML::Node container = learner["spec"]["template"]["spec"]["containers"][0];
+  const std::string service = learner["spec"]["serviceName"].as<std::string>();
+  EXPECT_EQ(FlagValue(container["args"], "--rendezvous-host"), "pse-learner-0." + service);
+  int container_port = 0, service_port = 0;
+  for (const auto& p : container["ports"]) {
+    if (p["name"].as<std::string>() == "rendezvous") container_port = p["containerPort"].as<int>();
+  }
+  for (const auto& p : m.Find("Service", service)["spec"]["ports"]) {
+    if (p["name"].as<std::string>() == "rendezvous") service_port = p["port"].as<int>();
+  }
+  EXPECT_EQ(container_port, static_cast<int>(c.services().learner_rendezvous_port()));
+  EXPECT_EQ(service_port, container_port);
+}
+
 TEST(KubernetesTest, RunConfigIsTheRepositoryConfigAndCycloneListsTheHeadlessServices) {
   const Manifests m = LoadManifests();
   ASSERT_TRUE(m.Has("ConfigMap", "pse-config"));

@@ -157,8 +157,12 @@ TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
   const torch::Tensor expected = Flat(whole.Snapshot());
 
   std::vector<torch::Tensor> ranks(2);
+  // Built here, one after the other: initialisation draws from LibTorch's
+  // process-wide generator, which two threads would interleave.
+  std::vector<std::unique_ptr<learner::MappoLearner>> learners;
+  for (int r = 0; r < 2; ++r) learners.push_back(std::make_unique<learner::MappoLearner>(config, spec));
   OnRanks(2, [&](int rank, LearnerGroup& group) {
-    learner::MappoLearner learner(config, spec);
+    learner::MappoLearner& learner = *learners[static_cast<size_t>(rank)];
     learner.set_group(&group);
     learner.set_forced_augmentation(1);
     std::mt19937_64 rank_rng(3);
