@@ -3,6 +3,7 @@
 
 #include "bench/inference_bench.h"
 #include "bench/learner_bench.h"
+#include "bench/learners_bench.h"
 #include "core/error.h"
 #include "core/flags.h"
 #include "tools/commands.h"
@@ -49,6 +50,22 @@ int BenchLearner(const Args& args) {
   }
   std::printf("learner: %.0f samples/s baseline, pse overhead %.2f (target <= 2.0)\n%s\n", r.baseline_samples_per_s,
               r.pse_overhead, r.Json().c_str());
+  return 0;
+}
+
+int BenchLearners(const Args& args) {
+  Flags flags("pse bench learners",
+              "Times one MAPPO iteration (navigation, 32 envs × 50 steps × 3 agents, PSE on) by one\n"
+              "learner and by two data-parallel ranks over c10d Gloo on loopback (each half the\n"
+              "envs, gradients all-reduced before every step), interleaved in the same run. The last\n"
+              "line is JSON with updates/s and samples/s for M = 1 and 2, the speedup, and the share\n"
+              "of rank 0's time spent in all-reduces.");
+  flags.Bool("json", "end with one JSON line (always printed)").Int("rounds", 3, "interleaved rounds; the best of each counts");
+  if (!flags.Parse(args)) return 0;
+  if (flags.GetInt("rounds") < 1) throw Error("--rounds must be ≥ 1");
+  const bench::LearnersBenchResult r = bench::RunLearnersBench(static_cast<int>(flags.GetInt("rounds")));
+  std::printf("learners: %.2f updates/s with one, %.2f with two ranks (speedup %.2f), all-reduce %.0f %% of a rank's time\n%s\n",
+              r.one_updates_per_s, r.two_updates_per_s, r.speedup, 100 * r.collective_share, r.Json().c_str());
   return 0;
 }
 

@@ -16,6 +16,7 @@ int BenchSim(const Args& args);     // pse bench sim [--json]
 int BenchInference(const Args& args);  // pse bench inference [--json]
 int BenchReplay(const Args& args);     // pse bench replay [--json]
 int BenchLearner(const Args& args);    // pse bench learner [--json]
+int BenchLearners(const Args& args);   // pse bench learners [--json]
 int BenchPipeline(const Args& args);   // pse bench pipeline [--json]
 int BenchTrain(const Args& args);      // pse bench train [--config FILE] [--steps N] [--json]
 int Quantify(const Args& args);     // pse quantify --task T --level L

@@ -26,6 +26,7 @@ const Command kCommands[] = {
     {"bench", "sim", "environment steps/s vs raw Bullet stepping, per task and level", pse::tools::BenchSim},
     {"bench", "inference", "actor forward: Eigen path vs LibTorch, batch 1/8/32", pse::tools::BenchInference},
     {"bench", "learner", "update samples/s and the pse/baseline cost ratio (MAPPO, QMIX, MADDPG)", pse::tools::BenchLearner},
+    {"bench", "learners", "MAPPO iterations/s: one learner vs two data-parallel ranks over c10d Gloo", pse::tools::BenchLearners},
     {"bench", "replay", "off-policy replay table insert/sample rate vs a plain in-process copy", pse::tools::BenchReplay},
     {"bench", "train", "pse train's env steps/s and its time split: env, inference, update", pse::tools::BenchTrain},
     {"bench", "pipeline", "trained env steps/s through pse up vs single-process pse train", pse::tools::BenchPipeline},
