@@ -111,7 +111,9 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"run_id: \"a b\"\n", 1, "run_id"},
         RangeCase{"variant: VARIANT_UNSPECIFIED\n", 1, "variant"},
         RangeCase{"off_policy {\n epsilon_start: 0.1\n epsilon_end: 0.5\n}\n", 3, "off_policy.epsilon_end"},
-        RangeCase{"level: nan\n", 1, "level"}));
+        RangeCase{"level: nan\n", 1, "level"},
+        RangeCase{"algorithm: QMIX\nservices {\n  learners: 2\n}\n", 3, "services.learners"},
+        RangeCase{"services { learner_rendezvous_port: 0 }\n", 1, "services.learner_rendezvous_port"}));
 
 TEST(ConfigTest, EveryRuleNamesANumericField) { EXPECT_TRUE(AllRulePathsExist()); }
 
