@@ -193,6 +193,8 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
     }
     if (!updated) continue;
     const LearnerLoopStats& s = loop.stats();
+    // The checksum first and set next to the version, so a scrape sees the pair of one update.
+    if (group->distributed()) checksum.Set(loop.WeightsChecksum());
     iteration.Set(static_cast<double>(loop.version()));
     if (loop.off_policy()) {
       loss.Add({{"term", "actor"}}).Set(s.last_offpolicy.actor_loss);
@@ -209,10 +211,7 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
       if (s.last_update_seconds > 0) rate.Set(s.last_update.samples / s.last_update_seconds);
     }
     update_s.Set(s.last_update_seconds);
-    if (group->distributed()) {
-      checksum.Set(loop.WeightsChecksum());
-      collective_s.Set(group->collective_seconds());
-    }
+    if (group->distributed()) collective_s.Set(group->collective_seconds());
     lambda.Add({{"schedule", "augment"}}).Set(s.lambda_augment);
     lambda.Add({{"schedule", "loss"}}).Set(s.lambda_loss);
   }

@@ -224,19 +224,19 @@ TEST(UpTest, TwoDataParallelLearnersAgreeAndReformWhenARankDies) {
   ASSERT_TRUE(testing::WaitUntil([&] { return std::filesystem::exists(c.out + "/checkpoints/ckpt-00000004.pb"); },
                                  milliseconds(40000)))
       << c.Output();
-  // Scraped at the same version, the two ranks' weights are the same.
-  int compared = 0;
+  // Scraped at the same version, the two ranks' weights are the same. (A
+  // scrape can fall between a rank's two gauges; ranks that diverged never
+  // agree again, so agreement must win by far.)
+  int agree = 0, differ = 0;
   testing::WaitUntil(
       [&] {
         const auto a = RankState(c, "learner-0.log"), b = RankState(c, "learner-1.log");
-        if (a && b && a->first == b->first && a->first > 0) {
-          EXPECT_EQ(a->second, b->second) << "ranks differ at version " << a->first;
-          ++compared;
-        }
-        return compared >= 3;
+        if (a && b && a->first == b->first && a->first > 0) ++(a->second == b->second ? agree : differ);
+        return agree >= 5;
       },
       milliseconds(20000));
-  EXPECT_GE(compared, 3) << c.Output();
+  EXPECT_GE(agree, 5) << c.Output();
+  EXPECT_LE(differ, 1) << "the ranks' weights differ at equal versions";
   ASSERT_EQ(::kill(c.pids.at("learner-1"), SIGKILL), 0);
   ASSERT_TRUE(c.WaitFor("learner group lost learner-1", milliseconds(15000))) << c.Output();
   ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(120000))) << c.Output();
