@@ -138,9 +138,9 @@ LearnerPlace PlaceFromFlags(const proto::ExperimentConfig& config, int64_t rank,
 void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, const LearnerPlace& place) {
   const proto::ExperimentConfig& config = ctx.config();
   const int learners = place.learners, rank = place.rank, rendezvous_port = place.rendezvous_port;
-  // Rank r > 0 serves its metrics on the next ports (one host in pse up).
-  const uint32_t port = config.services().learner_metrics_port();
-  ctx.StartMetrics(static_cast<uint16_t>(port == 0 ? 0 : port + static_cast<uint32_t>(rank)));
+  // Every rank on its configured port: one per pod (Kubernetes) or machine;
+  // pse up gives ranks > 0 a free port (--metrics-port 0).
+  ctx.StartMetrics(static_cast<uint16_t>(config.services().learner_metrics_port()));
   SetLearnerThreads(static_cast<int>(config.services().learner_threads()));
   auto& registry = ctx.metrics().registry();
   auto& iteration = prometheus::BuildGauge().Name("pse_learner_iteration").Help("Updates done (the weights version).").Register(registry).Add({});

@@ -96,6 +96,8 @@ int Up(const Args& args) {
     if (learners > 1) {
       extra.insert(extra.end(), {"--rank", std::to_string(r), "--learners", std::to_string(learners), "--rendezvous-port",
                                  std::to_string(rendezvous)});
+      // Rank 0 keeps the configured metrics port; the others take free ones (they share this host).
+      if (r > 0) extra.insert(extra.end(), {"--metrics-port", "0"});
     }
     children.emplace_back(learners > 1 ? "learner-" + std::to_string(r) : "learner", "pse-learner", extra, false);
   }
