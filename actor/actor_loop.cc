@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <numeric>
 
 #include "core/error.h"
@@ -13,6 +14,7 @@ ActorLoop::ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource
     : options_(options),
       sink_(sink),
       weights_(weights),
+      gate_(options.max_version_jump),
       rng_(options.seed * 2654435761u + 11) {
   if (options.whole_episodes) {
     episodes_ = std::make_unique<rollout::EpisodeCollector>(options.task, options.env, options.num_envs, options.seed);
@@ -26,7 +28,21 @@ ActorLoop::ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource
 void ActorLoop::PollWeights() {
   std::optional<proto::WeightsSnapshot> snapshot = weights_->Poll();
   if (!snapshot) return;
-  if (policy_ && snapshot->version() <= stats_.policy_version) return;  // Not newer.
+  std::string reason, detail;
+  const WeightsGate::Verdict verdict = gate_.Check(*snapshot, &reason, &detail);
+  if (verdict != WeightsGate::Verdict::kRefuse && snapshot->learner_epoch() == current_epoch_) {
+    stats_.newest_version_seen = std::max(stats_.newest_version_seen, snapshot->version());
+  }
+  switch (verdict) {
+    case WeightsGate::Verdict::kNotNewer:
+      return;
+    case WeightsGate::Verdict::kRefuse:
+      ++stats_.weights_refused;
+      if (options_.on_weights_refused) options_.on_weights_refused(reason, detail);
+      return;
+    case WeightsGate::Verdict::kAdopt:
+      break;
+  }
   const sim::TaskSpec& spec = episodes_ ? episodes_->spec() : collector_->spec();
   try {
     nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(*snapshot);
@@ -36,6 +52,9 @@ void ActorLoop::PollWeights() {
                        ? rollout::Exploration::EpsilonGreedy(snapshot->exploration_epsilon())
                        : rollout::Exploration{};  // Sample the policy (MAPPO's, MADDPG's Gumbel-softmax actor).
     stats_.policy_version = snapshot->version();
+    gate_.Adopt(*snapshot);
+    if (snapshot->learner_epoch() != current_epoch_) stats_.newest_version_seen = snapshot->version();
+    current_epoch_ = snapshot->learner_epoch();
     rounds_on_version_ = 0;
   } catch (const Error& e) {
     if (stats_.weights_rejected++ == 0) spdlog::warn("actor: ignoring weights version {}: {}", snapshot->version(), e.what());

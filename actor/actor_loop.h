@@ -10,11 +10,13 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
 #include <string>
 
+#include "actor/weights_gate.h"
 #include "nn/eigen_policy.h"
 #include "rollout/chunks.h"
 #include "rollout/episodes.h"
@@ -51,6 +53,10 @@ struct ActorOptions {
   bool record_sim_states = true;  // Each chunk carries its environment's state before step 0.
   int max_rounds_per_version = 0;  // Then wait for newer weights (0 = never wait)…
   double stalled_round_period_s = 0.5;  // …but while none come (a learner restarting), still step one round this often.
+  uint64_t max_version_jump = 100000;  // Weights further ahead of the version in use are refused (weights_gate.h).
+  // Called once per refused snapshot with the reason and a detail (the
+  // service counts them in pse_bus_dropped_total{topic="pse_weights"}).
+  std::function<void(const std::string& reason, const std::string& detail)> on_weights_refused;
 };
 
 struct ActorStats {
@@ -61,6 +67,8 @@ struct ActorStats {
   double last_mean_return = 0;  // Over the episodes that ended in the last round.
   uint64_t policy_version = 0;  // In use.
   uint64_t weights_rejected = 0;  // Snapshots that did not load (wrong task, corrupt).
+  uint64_t weights_refused = 0;   // Snapshots the gate refused (another epoch, a version jump).
+  uint64_t newest_version_seen = 0;  // Of the snapshots the gate did not refuse (the policy lag's reference).
 };
 
 class ActorLoop {
@@ -85,6 +93,8 @@ class ActorLoop {
   std::unique_ptr<rollout::RolloutCollector> collector_;   // On-policy.
   std::unique_ptr<rollout::EpisodeCollector> episodes_;    // Whole episodes.
   std::optional<nn::EigenPolicy> policy_;
+  WeightsGate gate_;
+  uint64_t current_epoch_ = 0;
   rollout::Exploration exploration_;  // How the current weights explore.
   std::mt19937_64 rng_;
   uint64_t next_seq_ = 0;

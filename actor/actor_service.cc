@@ -28,16 +28,10 @@ class BusChunkSink : public ChunkSink {
 class BusWeightsSource : public WeightsSource {
  public:
   explicit BusWeightsSource(bus::Participant& p) : subscriber_(p, bus::topics::kWeights) {}
-  std::optional<proto::WeightsSnapshot> Poll() override {
-    auto w = subscriber_.TakeLatest(std::chrono::milliseconds(0));
-    if (w) newest_seen_ = std::max(newest_seen_, w->version());
-    return w;
-  }
-  uint64_t newest_seen() const { return newest_seen_; }
+  std::optional<proto::WeightsSnapshot> Poll() override { return subscriber_.TakeLatest(std::chrono::milliseconds(0)); }
 
  private:
   bus::Subscriber<proto::WeightsSnapshot> subscriber_;
-  uint64_t newest_seen_ = 0;
 };
 
 // Stable across builds and machines (std::hash is not), so a replica's seed
@@ -82,6 +76,10 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   options.whole_episodes = config.algorithm() != proto::MAPPO;
   options.seed = config.seed() + (replica ? Fnv1a64(actor_id) : 1000003u * static_cast<uint64_t>(index + 1));
   options.max_rounds_per_version = static_cast<int>(config.services().actor_rounds_per_version());
+  options.max_version_jump = config.services().max_version_jump();
+  options.on_weights_refused = [&ctx](const std::string& reason, const std::string& detail) {
+    ctx.bus().stats().RecordDrop(bus::topics::kWeights.name, reason, detail);  // Logged once per reason, then counted.
+  };
   BusChunkSink sink(ctx.bus());
   BusWeightsSource bus_weights(ctx.bus());
   ActorLoop loop(options, &sink, &bus_weights);
@@ -107,7 +105,7 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
     last_time = now;
     ret.Set(s.last_mean_return);
     version.Set(static_cast<double>(s.policy_version));
-    lag.Set(static_cast<double>(std::max(bus_weights.newest_seen(), s.policy_version) - s.policy_version));
+    lag.Set(static_cast<double>(std::max(s.newest_version_seen, s.policy_version) - s.policy_version));
   }
   spdlog::info("actor {}: stopping after {} env steps", actor_id, loop.stats().env_steps);
 }

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <random>
 
 #include "core/bus/publisher.h"
 #include "core/bus/subscriber.h"
@@ -76,10 +77,18 @@ class BusBatches : public BatchSource {
 
 class BusWeights : public WeightsSink {
  public:
-  BusWeights(bus::Participant& p, std::string run_id) : run_id_(std::move(run_id)), publisher_(p, bus::topics::kWeights) {}
+  // A new epoch per learner process: actors follow one (actor/weights_gate.h).
+  BusWeights(bus::Participant& p, std::string run_id)
+      : run_id_(std::move(run_id)),
+        epoch_(std::random_device{}() * uint64_t{4294967296} + std::random_device{}() + 1),
+        epoch_started_ms_(std::chrono::duration_cast<std::chrono::milliseconds>(
+                              std::chrono::system_clock::now().time_since_epoch()).count()),
+        publisher_(p, bus::topics::kWeights) {}
   bool Publish(const proto::WeightsSnapshot& w) override {
     proto::WeightsSnapshot out = w;
     out.set_run_id(run_id_);
+    out.set_learner_epoch(epoch_);
+    out.set_epoch_started_unix_ms(epoch_started_ms_);
     out.set_created_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(
                                 std::chrono::system_clock::now().time_since_epoch()).count());
     return publisher_.Publish(out);
@@ -87,6 +96,8 @@ class BusWeights : public WeightsSink {
 
  private:
   std::string run_id_;
+  uint64_t epoch_;
+  int64_t epoch_started_ms_;
   bus::Publisher<proto::WeightsSnapshot> publisher_;
 };
 

@@ -117,6 +117,58 @@ TEST(ActorLoopTest, BadWeightsAreIgnoredAndTheOldPolicyKeepsRunning) {
   EXPECT_EQ(loop.stats().chunks_failed, 2u);
 }
 
+proto::WeightsSnapshot Stamped(uint64_t version, uint64_t epoch, int64_t started_ms) {
+  proto::WeightsSnapshot w;
+  w.set_version(version);
+  w.set_learner_epoch(epoch);
+  w.set_epoch_started_unix_ms(started_ms);
+  return w;
+}
+
+TEST(WeightsGateTest, FollowsOneEpochAndRefusesJumpsAndOlderEpochs) {
+  WeightsGate gate(1000);
+  std::string reason, detail;
+  EXPECT_EQ(gate.Check(Stamped(50, 7, 100), &reason, &detail), WeightsGate::Verdict::kAdopt) << "the first is taken";
+  gate.Adopt(Stamped(50, 7, 100));
+  EXPECT_EQ(gate.Check(Stamped(50, 7, 100), &reason, &detail), WeightsGate::Verdict::kNotNewer);
+  EXPECT_EQ(gate.Check(Stamped(51, 7, 100), &reason, &detail), WeightsGate::Verdict::kAdopt);
+  // The forged copy: the learner's own epoch, a version far ahead.
+  EXPECT_EQ(gate.Check(Stamped(999999, 7, 100), &reason, &detail), WeightsGate::Verdict::kRefuse);
+  EXPECT_EQ(reason, weights_refusal::kVersionJump);
+  EXPECT_NE(detail.find("999999"), std::string::npos) << detail;
+  // A restarted learner: a later epoch, resumed below the version in use.
+  EXPECT_EQ(gate.Check(Stamped(40, 9, 200), &reason, &detail), WeightsGate::Verdict::kAdopt);
+  // An epoch that began no later than the one in use.
+  EXPECT_EQ(gate.Check(Stamped(60, 3, 100), &reason, &detail), WeightsGate::Verdict::kRefuse);
+  EXPECT_EQ(reason, weights_refusal::kOldEpoch);
+}
+
+TEST(ActorLoopTest, AForgedVersionIsRefusedAndTheLearnersNextVersionIsTaken) {
+  ActorOptions options = Options();
+  std::vector<std::string> refusals;
+  options.on_weights_refused = [&](const std::string& reason, const std::string&) { refusals.push_back(reason); };
+  FakeSink sink;
+  FakeWeights weights;
+  ActorLoop loop(options, &sink, &weights);
+  auto stamped = [](uint64_t version) {
+    proto::WeightsSnapshot w = Weights(version, 14);
+    w.set_learner_epoch(7);
+    w.set_epoch_started_unix_ms(100);
+    return w;
+  };
+  weights.queue.push_back(stamped(1));
+  ASSERT_TRUE(loop.RunRound());
+  weights.queue.push_back(stamped(999999));  // The learner's snapshot, copied, with a forged version.
+  loop.RunRound();
+  EXPECT_EQ(loop.stats().policy_version, 1u);
+  EXPECT_EQ(loop.stats().weights_refused, 1u);
+  EXPECT_EQ(refusals, std::vector<std::string>{weights_refusal::kVersionJump});
+  weights.queue.push_back(stamped(2));
+  loop.RunRound();
+  EXPECT_EQ(loop.stats().policy_version, 2u) << "the learner's next version is still newer";
+  EXPECT_EQ(loop.stats().newest_version_seen, 2u) << "the forged version does not count as seen (policy lag)";
+}
+
 TEST(PolicyEvalTest, RunsWholeEpisodesReproducibly) {
   const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(Weights(1, 14));
   rollout::EvalOptions options;

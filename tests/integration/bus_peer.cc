@@ -6,10 +6,13 @@
 //   inject TOPIC N     N rounds of corrupt, mistyped and foreign samples on TOPIC, one round per 100 ms
 //   bad-episodes N     N rounds of well-formed but bad off-policy input: a navigation episode with NaN,
 //                      one of another task, one cut short, and a SampleRequest for 10⁶ episodes
+//   forge-weights V N  take the learner's newest snapshot off the weights topic, set its version to V and
+//                      publish that copy N times, one per 100 ms (the forged-version attack of issue 14)
 // Every mode takes --run RUN --domain D and gives up after 60 s.
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <optional>
 #include <cstdio>
 #include <cmath>
 #include <cstdlib>
@@ -159,6 +162,23 @@ int RunBadEpisodes(bus::Participant& p, int rounds) {
   return 0;
 }
 
+int RunForgeWeights(bus::Participant& p, uint64_t version, int copies) {
+  bus::Subscriber<proto::WeightsSnapshot> weights(p, bus::topics::kWeights);
+  bus::Publisher<proto::WeightsSnapshot> forged(p, bus::topics::kWeights);
+  std::optional<proto::WeightsSnapshot> real;
+  const auto deadline = std::chrono::steady_clock::now() + kGiveUp;
+  while (!real && std::chrono::steady_clock::now() < deadline) real = weights.TakeLatest(milliseconds(100));
+  if (!real) return 3;
+  real->set_version(version);
+  Ready("forging");
+  for (int k = 0; k < copies; ++k) {
+    if (!forged.Publish(*real)) return 4;
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+  Ready("done");
+  return 0;
+}
+
 }  // namespace
 }  // namespace pse
 
@@ -183,6 +203,9 @@ int main(int argc, char** argv) {
     if (pos[0] == "stream" && pos.size() == 2) return pse::RunStream(participant, std::atoi(pos[1].c_str()));
     if (pos[0] == "garbage") return pse::RunGarbage(participant);
     if (pos[0] == "inject" && pos.size() == 3) return pse::RunInject(participant, pos[1], std::atoi(pos[2].c_str()));
+    if (pos[0] == "forge-weights" && pos.size() == 3) {
+      return pse::RunForgeWeights(participant, std::strtoull(pos[1].c_str(), nullptr, 10), std::atoi(pos[2].c_str()));
+    }
     if (pos[0] == "bad-episodes" && pos.size() == 2) return pse::RunBadEpisodes(participant, std::atoi(pos[1].c_str()));
     std::fprintf(stderr, "bus_peer: bad arguments\n");
     return 2;

@@ -205,6 +205,42 @@ TEST(UpTest, MalformedAndForeignMessagesOnEveryTopicAreCountedAndTheRunGoesOn) {
   EXPECT_EQ(c.Output().find("exited with status"), std::string::npos) << "no service died:\n" << c.Output();
 }
 
+// Issue 14's attack: a participant nobody configured copies the learner's
+// snapshot off the topic and republishes it with version 999999. Actors
+// refuse it (counted), keep the learner's versions and keep stepping.
+TEST(UpTest, AForgedWeightsVersionIsRefusedCountedAndActorsKeepTheLearnersVersions) {
+  Cluster c = StartCluster("forge", 30);
+  ASSERT_TRUE(c.WaitFor("learner v", milliseconds(40000))) << c.Output();
+  const proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
+  ChildProcess peer({testing::BinaryPath("bus_peer"), "forge-weights", "999999", "20", "--run", c.run, "--domain",
+                     std::to_string(config.bus().dds_domain())},
+                    SpawnOptions::CapturingStdout());
+  EXPECT_EQ(peer.Wait(milliseconds(40000)).value_or(-1), 0);
+  for (const char* actor : {"actor-0.log", "actor-1.log"}) {
+    const uint16_t port = MetricsPortFromLog(c.out + "/logs/" + actor);
+    ASSERT_GT(port, 0);
+    const std::string body = HttpGet("127.0.0.1", port, "/metrics");
+    EXPECT_GT(PrometheusValue(body, "pse_bus_dropped_total{topic=\"pse_weights\",reason=\"version_jump\"}").value_or(0), 0)
+        << actor << "\n" << body;
+    EXPECT_LT(PrometheusValue(body, "pse_policy_version").value_or(1e9), 999999) << actor;
+    EXPECT_LT(PrometheusValue(body, "pse_policy_lag").value_or(1e9), 100) << actor << ": the forged version is not 'seen'";
+  }
+  ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
+  EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0);
+  const auto rows = ReadStatusCsv(c.out + "/status.csv");
+  ASSERT_GE(rows.size(), 10u);
+  EXPECT_LT(rows.back().at("min_actor_version"), 999999);
+  EXPECT_GT(rows.back().at("min_actor_version"), rows[rows.size() / 2].at("min_actor_version") - 1)
+      << "actors went on following the learner";
+  // Actors kept their step rate after the forgery (the last third of the run against the first).
+  double early = 0, late = 0;
+  const size_t third = rows.size() / 3;
+  for (size_t k = 1; k <= third; ++k) early += rows[k].at("steps_per_s");
+  for (size_t k = rows.size() - third; k < rows.size(); ++k) late += rows[k].at("steps_per_s");
+  EXPECT_GT(late, 0.5 * early) << c.Output();
+  for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
+}
+
 // Each rank's (version, weights checksum) from its /metrics, or nullopt.
 std::optional<std::pair<double, double>> RankState(const Cluster& c, const std::string& log) {
   const uint16_t port = MetricsPortFromLog(c.out + "/logs/" + log);

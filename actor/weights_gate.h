@@ -1,0 +1,41 @@
+// Which published weights an actor adopts. Weights carry the epoch of the
+// learner process that made them (random, new on every learner start) and
+// when that epoch began. An actor follows one epoch: within it only newer
+// versions, and none more than `max_version_jump` ahead of the one in use
+// (a stranger's copy of a snapshot with a huge version would otherwise hold
+// the actor forever: nothing real is ever "newer"); another epoch only if it
+// began later (a restarted learner resumes at its checkpoint's version,
+// which may be below the one in use). The first snapshot is taken as it is.
+// Not thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "proto/weights.pb.h"
+
+namespace pse::actor {
+
+namespace weights_refusal {
+inline constexpr char kOldEpoch[] = "old_epoch";        // Another learner epoch that began no later.
+inline constexpr char kVersionJump[] = "version_jump";  // Too far ahead of the version in use.
+}  // namespace weights_refusal
+
+class WeightsGate {
+ public:
+  explicit WeightsGate(uint64_t max_version_jump) : max_jump_(max_version_jump) {}
+
+  enum class Verdict { kAdopt, kNotNewer, kRefuse };
+  // kRefuse sets *reason (a weights_refusal value) and *detail.
+  Verdict Check(const proto::WeightsSnapshot& w, std::string* reason, std::string* detail) const;
+  // Follows `w` from now on (call after it loaded).
+  void Adopt(const proto::WeightsSnapshot& w);
+
+ private:
+  uint64_t max_jump_;
+  bool adopted_ = false;
+  uint64_t version_ = 0, epoch_ = 0;
+  int64_t epoch_started_ms_ = 0;
+};
+
+}  // namespace pse::actor
