@@ -5,6 +5,8 @@
 // Pure functions; thread-safe.
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
 
 #include "proto/config.pb.h"
@@ -32,7 +34,14 @@ inline constexpr const char* kBadShape = "bad_shape";
 inline constexpr const char* kNonFinite = "non_finite";
 inline constexpr const char* kBadAction = "bad_action";
 inline constexpr const char* kNotAnEpisode = "not_an_episode";  // Off-policy: rollout::CheckEpisode refused it.
+inline constexpr const char* kVersionAhead = "version_ahead";    // Acted with weights newer than the learner's.
 }  // namespace reject
+
+// A chunk acted with a policy version no learner has made yet: impossible
+// when healthy (forged weights reached the actor). `learner_version` is the
+// newest version the learner's requests carried, nullopt before the first;
+// one version of slack covers a request overtaken by the chunks it caused.
+bool VersionAhead(uint64_t chunk_version, std::optional<uint64_t> learner_version, std::string* detail);
 
 // Empty if the chunk is acceptable; otherwise a reject:: reason, with a
 // human-readable explanation in *detail.

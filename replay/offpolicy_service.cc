@@ -61,10 +61,12 @@ void RunOffPolicyReplay(ServiceContext& ctx, const sim::TaskSpec& task) {
       spdlog::warn("replay: rejected a chunk from '{}' ({}): {}; further ones are only counted", from, reason, detail);
     }
   };
+  std::optional<uint64_t> learner_version;  // Newest in the learner's requests.
   auto on_chunk = [&](const proto::TrajectoryChunk& c) {
     std::string detail;
     const std::string reason = CheckChunk(c, spec, &detail);
     if (!reason.empty()) return reject(reason, c.actor_id(), detail);
+    if (VersionAhead(c.policy_version(), learner_version, &detail)) return reject(reject::kVersionAhead, c.actor_id(), detail);
     try {
       rollout::CheckEpisode(c, task);
     } catch (const Error& e) {
@@ -89,7 +91,10 @@ void RunOffPolicyReplay(ServiceContext& ctx, const sim::TaskSpec& task) {
       inserted_steps += steps;
       ++inserted;
     }
-    for (auto& r : requests.Take(milliseconds(0))) pending.Add(std::move(r));
+    for (auto& r : requests.Take(milliseconds(0))) {
+      learner_version = std::max(learner_version.value_or(0), r.learner_version());
+      pending.Add(std::move(r));
+    }
     while (!pending.empty()) {
       const proto::SampleRequest& request = pending.front();
       proto::SampleBatch batch;

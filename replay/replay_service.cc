@@ -38,6 +38,7 @@ void RunReplayService(ServiceContext& ctx) {
   std::set<std::string> logged_reasons;
   PendingRequests pending;  // One per learner rank.
   uint64_t learner_version = 0;
+  bool learner_seen = false;  // A request has told the learner's version.
   spdlog::info("replay: serving {} (max policy lag {})", task.name, config.services().max_policy_lag());
 
   // Chunks are always taken at once: a full KEEP_ALL reader would stall Cyclone's
@@ -45,7 +46,10 @@ void RunReplayService(ServiceContext& ctx) {
   // themselves instead (services.actor_rounds_per_version).
   auto on_chunk = [&](const proto::TrajectoryChunk& c) {
     std::string detail;
-    const std::string reason = CheckChunk(c, spec, &detail);
+    std::string reason = CheckChunk(c, spec, &detail);
+    if (reason.empty() && VersionAhead(c.policy_version(), learner_seen ? std::optional(learner_version) : std::nullopt, &detail)) {
+      reason = reject::kVersionAhead;
+    }
     if (!reason.empty()) {
       m.dropped.Add({{"reason", reason}}).Increment();
       if (logged_reasons.insert(reason).second) {
@@ -59,6 +63,7 @@ void RunReplayService(ServiceContext& ctx) {
     chunks.TakeEach(milliseconds(5), 256, on_chunk);
     for (auto& r : requests.Take(milliseconds(0))) {
       learner_version = std::max(learner_version, r.learner_version());
+      learner_seen = true;
       pending.Add(std::move(r));
     }
     // Learners in the order they asked, each batch from fresh chunks no other learner gets.

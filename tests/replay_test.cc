@@ -170,6 +170,14 @@ proto::TrajectoryChunk Seq(uint64_t seq) {
   return c;
 }
 
+TEST(ChunkCheckTest, AChunkAheadOfTheLearnersVersionIsAnomalous) {
+  std::string detail;
+  EXPECT_FALSE(VersionAhead(999999, std::nullopt, &detail)) << "no request yet: nothing to compare with";
+  EXPECT_FALSE(VersionAhead(41, 40, &detail)) << "one version of slack";
+  EXPECT_TRUE(VersionAhead(999999, 40, &detail));
+  EXPECT_NE(detail.find("999999"), std::string::npos) << detail;
+}
+
 TEST(PendingRequestsTest, OneRequestPerLearnerServedInTheOrderTheyFirstAsked) {
   auto request = [](const std::string& learner, uint64_t id) {
     proto::SampleRequest r;

@@ -169,7 +169,7 @@ int Up(const Args& args) {
     std::fflush(stdout);
     if (Clock::now() < next_status) continue;
     next_status = Clock::now() + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
-    double steps = 0, returns = 0, min_version = 1e18, max_lag = 0;
+    double steps = 0, returns = 0, min_version = 1e18, max_version = 0, max_lag = 0;
     int actors_ok = 0;
     for (auto& c : children) {
       if (c.metrics_port == 0) c.metrics_port = MetricsPortFromLog(c.log);
@@ -180,6 +180,7 @@ int Up(const Args& args) {
         steps += Value(c.body, "pse_env_steps_total");
         returns += Value(c.body, "pse_episode_return");
         min_version = std::min(min_version, Value(c.body, "pse_policy_version"));
+        max_version = std::max(max_version, Value(c.body, "pse_policy_version"));
         max_lag = std::max(max_lag, Value(c.body, "pse_policy_lag"));
       }
     }
@@ -205,11 +206,17 @@ int Up(const Args& args) {
     const std::string ranks = learners > 1 ? " (" + std::to_string(learners) + " ranks, " +
                                                  (checksums.size() <= 1 ? "weights agree" : "weights differ") + ")"
                                            : "";
+    // An actor on a version the learner has not made: forged weights got through (scrapes are
+    // ms apart, hence the slack).
+    const std::string anomaly =
+        max_version > version + 50 ? " | ANOMALY: an actor runs v" + std::to_string(static_cast<uint64_t>(max_version)) +
+                                         ", ahead of the learner"
+                                   : "";
     std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s | return %.2f | D %.4f λ1 %.3f λ2 %.3f | learner v%.0f | "
-                "lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d\n",
+                "lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d%s\n",
                 elapsed, steps, rate, actors ? returns / actors : 0.0, d, l1, l2, version, max_lag,
                 replay.healthy ? "ok" : "--", quantifier.healthy ? "ok" : "--", learners_ok ? "ok" : "--", ranks.c_str(),
-                actors_ok, actors);
+                actors_ok, actors, anomaly.c_str());
     std::fflush(stdout);
     csv << elapsed << ',' << steps << ',' << rate << ',' << (actors ? returns / actors : 0.0) << ',' << d << ',' << l1
         << ',' << l2 << ',' << version << ',' << min_version << ',' << max_lag << ',' << replay.healthy << ','
