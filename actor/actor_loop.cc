@@ -30,7 +30,7 @@ void ActorLoop::PollWeights() {
   if (!snapshot) return;
   std::string reason, detail;
   const WeightsGate::Verdict verdict = gate_.Check(*snapshot, &reason, &detail);
-  if (verdict != WeightsGate::Verdict::kRefuse && snapshot->learner_epoch() == current_epoch_) {
+  if (verdict != WeightsGate::Verdict::kRefuse && snapshot->learner_epoch() == gate_.epoch()) {
     stats_.newest_version_seen = std::max(stats_.newest_version_seen, snapshot->version());
   }
   switch (verdict) {
@@ -52,9 +52,8 @@ void ActorLoop::PollWeights() {
                        ? rollout::Exploration::EpsilonGreedy(snapshot->exploration_epsilon())
                        : rollout::Exploration{};  // Sample the policy (MAPPO's, MADDPG's Gumbel-softmax actor).
     stats_.policy_version = snapshot->version();
+    if (snapshot->learner_epoch() != gate_.epoch()) stats_.newest_version_seen = snapshot->version();
     gate_.Adopt(*snapshot);
-    if (snapshot->learner_epoch() != current_epoch_) stats_.newest_version_seen = snapshot->version();
-    current_epoch_ = snapshot->learner_epoch();
     rounds_on_version_ = 0;
   } catch (const Error& e) {
     if (stats_.weights_rejected++ == 0) spdlog::warn("actor: ignoring weights version {}: {}", snapshot->version(), e.what());

@@ -94,7 +94,6 @@ class ActorLoop {
   std::unique_ptr<rollout::EpisodeCollector> episodes_;    // Whole episodes.
   std::optional<nn::EigenPolicy> policy_;
   WeightsGate gate_;
-  uint64_t current_epoch_ = 0;
   rollout::Exploration exploration_;  // How the current weights explore.
   std::mt19937_64 rng_;
   uint64_t next_seq_ = 0;

@@ -30,6 +30,8 @@ class WeightsGate {
   Verdict Check(const proto::WeightsSnapshot& w, std::string* reason, std::string* detail) const;
   // Follows `w` from now on (call after it loaded).
   void Adopt(const proto::WeightsSnapshot& w);
+  // The learner epoch followed (0 before the first snapshot).
+  uint64_t epoch() const { return epoch_; }
 
  private:
   uint64_t max_jump_;

@@ -37,8 +37,7 @@ void RunReplayService(ServiceContext& ctx) {
   bus::Publisher<proto::SampleBatch> out(ctx.bus(), bus::topics::kSampleBatches);
   std::set<std::string> logged_reasons;
   PendingRequests pending;  // One per learner rank.
-  uint64_t learner_version = 0;
-  bool learner_seen = false;  // A request has told the learner's version.
+  std::optional<uint64_t> learner_version;  // Newest in the learner's requests (as the off-policy service).
   spdlog::info("replay: serving {} (max policy lag {})", task.name, config.services().max_policy_lag());
 
   // Chunks are always taken at once: a full KEEP_ALL reader would stall Cyclone's
@@ -47,7 +46,7 @@ void RunReplayService(ServiceContext& ctx) {
   auto on_chunk = [&](const proto::TrajectoryChunk& c) {
     std::string detail;
     std::string reason = CheckChunk(c, spec, &detail);
-    if (reason.empty() && VersionAhead(c.policy_version(), learner_seen ? std::optional(learner_version) : std::nullopt, &detail)) {
+    if (reason.empty() && VersionAhead(c.policy_version(), learner_version, &detail)) {
       reason = reject::kVersionAhead;
     }
     if (!reason.empty()) {
@@ -57,19 +56,18 @@ void RunReplayService(ServiceContext& ctx) {
       }
       return;
     }
-    if (buffer.Insert(c, learner_version)) m.inserts.Increment();  // Stale ones are counted by the buffer.
+    if (buffer.Insert(c, learner_version.value_or(0))) m.inserts.Increment();  // Stale ones are counted by the buffer.
   };
   while (!ctx.stopping()) {
     chunks.TakeEach(milliseconds(5), 256, on_chunk);
     for (auto& r : requests.Take(milliseconds(0))) {
-      learner_version = std::max(learner_version, r.learner_version());
-      learner_seen = true;
+      learner_version = std::max(learner_version.value_or(0), r.learner_version());
       pending.Add(std::move(r));
     }
     // Learners in the order they asked, each batch from fresh chunks no other learner gets.
     while (!pending.empty()) {
       const proto::SampleRequest& request = pending.front();
-      auto taken = buffer.TakeBatch(request.min_steps(), learner_version, milliseconds(0));
+      auto taken = buffer.TakeBatch(request.min_steps(), learner_version.value_or(0), milliseconds(0));
       if (!taken) break;
       proto::SampleBatch batch;
       batch.set_run_id(config.run_id());
