@@ -211,6 +211,17 @@ TEST(UpTest, MalformedAndForeignMessagesOnEveryTopicAreCountedAndTheRunGoesOn) {
 TEST(UpTest, AForgedWeightsVersionIsRefusedCountedAndActorsKeepTheLearnersVersions) {
   Cluster c = StartCluster("forge", 30);
   ASSERT_TRUE(c.WaitFor("learner v", milliseconds(40000))) << c.Output();
+  // The attack is on running actors: each first follows the learner (a forged
+  // snapshot that arrives before any real one is taken; see weights_gate.h).
+  for (const char* actor : {"actor-0.log", "actor-1.log"}) {
+    ASSERT_TRUE(testing::WaitUntil(
+        [&] {
+          const uint16_t port = MetricsPortFromLog(c.out + "/logs/" + actor);
+          return port > 0 && PrometheusValue(HttpGet("127.0.0.1", port, "/metrics"), "pse_policy_version").value_or(0) > 0;
+        },
+        milliseconds(30000)))
+        << actor << " never ran a learner version\n" << c.Output();
+  }
   const proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
   ChildProcess peer({testing::BinaryPath("bus_peer"), "forge-weights", "999999", "20", "--run", c.run, "--domain",
                      std::to_string(config.bus().dds_domain())},
