@@ -27,6 +27,8 @@ find_package(GTest REQUIRED)
 find_package(yaml-cpp REQUIRED)  # Tests only: the deployment manifests.
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Torch REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # The metrics endpoints' HTTP server.
 
 include(cmake/pse_helpers.cmake)
 enable_testing()

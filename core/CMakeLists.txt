@@ -5,4 +5,4 @@ add_subdirectory(bus)
 
 pse_library(pse_core
   SRCS logging.cc memory.cc metrics.cc bus_metrics.cc process.cc flags.cc service.cc http_get.cc sha256.cc free_port.cc
-  DEPS pse_bus pse_config prometheus-cpp::core spdlog::spdlog Threads::Threads)
+  DEPS pse_bus pse_config prometheus-cpp::core PkgConfig::HTTPLIB spdlog::spdlog Threads::Threads)

@@ -1,4 +1,4 @@
-// A minimal HTTP/1.0 GET, for reading metrics endpoints (pse up, tests).
+// An HTTP GET for reading metrics endpoints (pse up, tests), over cpp-httplib.
 #pragma once
 
 #include <cstdint>
@@ -7,8 +7,9 @@
 
 namespace pse {
 
-// Returns the response body, or "" if the connection fails. Bounded by a 5 s timeout.
-std::string HttpGet(const std::string& host, uint16_t port, const std::string& path);
+// Returns the response body (of any status), or "" if the connection fails
+// or any of connecting, sending and reading takes longer than `timeout_s`.
+std::string HttpGet(const std::string& host, uint16_t port, const std::string& path, int timeout_s = 5);
 
 // The value of the first sample in Prometheus text `body` whose line starts
 // with `series` (a name, optionally with its {labels}); nullopt if absent.

@@ -1,50 +1,69 @@
 #include "core/metrics.h"
 
 #include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
+#include <httplib.h>
 #include <prometheus/text_serializer.h>
 #include <spdlog/spdlog.h>
 #include <sys/socket.h>
-#include <sys/time.h>
-#include <unistd.h>
 
-#include <cerrno>
-#include <cstring>
+#include <chrono>
 
 #include "core/error.h"
 
 namespace pse {
+namespace {
+
+constexpr char kExpositionType[] = "text/plain; version=0.0.4";
+
+}  // namespace
 
 MetricsServer::MetricsServer(const std::string& bind_address, uint16_t port)
-    : registry_(std::make_shared<prometheus::Registry>()) {
-  const std::string where = bind_address + ":" + std::to_string(port);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(port);
-  if (::inet_pton(AF_INET, bind_address.c_str(), &addr.sin_addr) != 1) {
+    : registry_(std::make_shared<prometheus::Registry>()), http_(std::make_unique<httplib::Server>()) {
+  in_addr parsed{};
+  if (::inet_pton(AF_INET, bind_address.c_str(), &parsed) != 1) {
     throw Error("metrics: '" + bind_address + "' is not an IPv4 address");
   }
-  listen_fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (listen_fd_ < 0) throw Error(std::string("metrics: socket: ") + std::strerror(errno));
-  const int one = 1;
-  ::setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
-  if (::bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0 || ::listen(listen_fd_, 16) != 0) {
-    const std::string why = std::strerror(errno);
-    ::close(listen_fd_);
-    throw Error("metrics: cannot listen on " + where + ": " + why);
+  httplib::Server& s = *http_;
+  s.new_task_queue = [] { return new httplib::ThreadPool(kWorkers); };
+  s.set_read_timeout(kRequestTimeoutS, 0);
+  s.set_write_timeout(kRequestTimeoutS, 0);
+  s.set_keep_alive_timeout(kRequestTimeoutS);
+  s.set_payload_max_length(64 * 1024);  // Only GETs are served.
+  // httplib's default also sets SO_REUSEPORT, which lets a second server bind
+  // a busy port and share its connections silently; SO_REUSEADDR only.
+  int listen_fd = -1;
+  s.set_socket_options([&listen_fd](socket_t sock) {
+    const int one = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
+    listen_fd = sock;
+  });
+  s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
+    res.set_content(Scrape(), kExpositionType);
+  });
+  s.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {  // Liveness: the process serves.
+    res.set_content("ok\n", kExpositionType);
+  });
+  s.set_error_handler([](const httplib::Request&, httplib::Response& res) {
+    if (res.status == 404) res.set_content("not found: try /metrics or /healthz\n", kExpositionType);
+  });
+  const int bound = port == 0 ? s.bind_to_any_port(bind_address) : (s.bind_to_port(bind_address, port) ? port : -1);
+  if (bound <= 0) {
+    throw Error("metrics: cannot listen on " + bind_address + ":" + std::to_string(port) +
+                ": the address is in use or not this machine's");
   }
-  socklen_t len = sizeof(addr);
-  ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&addr), &len);
-  port_ = ntohs(addr.sin_port);
-  thread_ = std::thread([this] { Serve(); });
+  port_ = static_cast<uint16_t>(bound);
+  // httplib listens with a backlog of 5: a burst of connections (stalled
+  // clients, then a probe) would overflow it and the probe's SYN wait 1 s
+  // for its retry. listen() again raises the backlog on the same socket.
+  if (listen_fd >= 0) ::listen(listen_fd, SOMAXCONN);
+  thread_ = std::thread([this] { http_->listen_after_bind(); });
+  for (int i = 0; i < 2000 && !http_->is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   spdlog::info("metrics: serving http://{}:{}/metrics", bind_address, port_);
 }
 
 MetricsServer::~MetricsServer() {
-  stop_ = true;
+  http_->stop();  // The constructor waited until it runs: before, stop() does nothing.
   if (thread_.joinable()) thread_.join();
-  ::close(listen_fd_);
 }
 
 void MetricsServer::Add(std::shared_ptr<prometheus::Collectable> collectable) {
@@ -62,36 +81,6 @@ std::string MetricsServer::Scrape() const {
     }
   }
   return prometheus::TextSerializer().Serialize(families);
-}
-
-void MetricsServer::Serve() {
-  while (!stop_) {
-    pollfd pfd{listen_fd_, POLLIN, 0};
-    if (::poll(&pfd, 1, 100) <= 0) continue;  // Wake up to check stop_.
-    const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
-    if (fd < 0) continue;
-    timeval timeout{2, 0};
-    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
-    ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof(timeout));
-    char buf[2048];
-    const ssize_t n = ::recv(fd, buf, sizeof(buf) - 1, 0);
-    std::string response;
-    if (n > 0) {
-      buf[n] = '\0';
-      const bool metrics = std::strncmp(buf, "GET /metrics", 12) == 0;
-      const bool health = std::strncmp(buf, "GET /healthz", 12) == 0;  // Liveness: the process serves.
-      const std::string body = metrics ? Scrape() : health ? "ok\n" : "not found: try /metrics or /healthz\n";
-      response = std::string(metrics || health ? "HTTP/1.1 200 OK" : "HTTP/1.1 404 Not Found") +
-                 "\r\nContent-Type: text/plain; version=0.0.4\r\nContent-Length: " + std::to_string(body.size()) +
-                 "\r\nConnection: close\r\n\r\n" + body;
-      for (size_t sent = 0; sent < response.size();) {
-        const ssize_t w = ::send(fd, response.data() + sent, response.size() - sent, MSG_NOSIGNAL);
-        if (w <= 0) break;
-        sent += static_cast<size_t>(w);
-      }
-    }
-    ::close(fd);
-  }
 }
 
 }  // namespace pse

@@ -1,7 +1,14 @@
 #include "core/metrics.h"
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <prometheus/counter.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <string>
+#include <vector>
 
 #include "core/bus_metrics.h"
 #include "core/error.h"
@@ -9,6 +16,28 @@
 
 namespace pse {
 namespace {
+
+// A client that connects to 127.0.0.1:port, sends `partial` (maybe nothing)
+// and then waits: an idle or slow client.
+class StalledClient {
+ public:
+  StalledClient(uint16_t port, const std::string& partial) : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(port);
+    ::inet_pton(AF_INET, "127.0.0.1", &addr.sin_addr);
+    connected_ = ::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0;
+    if (connected_ && !partial.empty()) ::send(fd_, partial.data(), partial.size(), MSG_NOSIGNAL);
+  }
+  ~StalledClient() { ::close(fd_); }
+  StalledClient(const StalledClient&) = delete;
+  StalledClient& operator=(const StalledClient&) = delete;
+  bool connected() const { return connected_; }
+
+ private:
+  int fd_;
+  bool connected_ = false;
+};
 
 TEST(MetricsTest, PortZeroPicksAFreePortAndServesRegistryAndBusStats) {
   MetricsServer server("127.0.0.1", 0);
@@ -35,6 +64,34 @@ TEST(MetricsTest, HealthzAnswersOkAndOtherPathsAreNotFound) {
   MetricsServer server("127.0.0.1", 0);
   EXPECT_EQ(HttpGet("127.0.0.1", server.port(), "/healthz"), "ok\n");
   EXPECT_NE(HttpGet("127.0.0.1", server.port(), "/nothing").find("not found"), std::string::npos);
+}
+
+// Four idle connections used to make /healthz time out three times in a row
+// (one connection at a time): a liveness probe would have restarted the pod.
+TEST(MetricsTest, IdleAndSlowClientsDoNotStarveHealthzOrMetrics) {
+  MetricsServer server("127.0.0.1", 0);
+  prometheus::BuildCounter().Name("pse_test_probe_total").Help("t").Register(server.registry()).Add({}).Increment();
+  std::vector<std::unique_ptr<StalledClient>> stalled;
+  for (int i = 0; i < 4; ++i) stalled.push_back(std::make_unique<StalledClient>(server.port(), ""));
+  stalled.push_back(std::make_unique<StalledClient>(server.port(), "GET /metrics HTTP/1.1\r\nHo"));
+  stalled.push_back(std::make_unique<StalledClient>(server.port(), "GE"));
+  for (const auto& c : stalled) ASSERT_TRUE(c->connected());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(HttpGet("127.0.0.1", server.port(), "/healthz", /*timeout_s=*/1), "ok\n") << "probe " << i;
+    EXPECT_NE(HttpGet("127.0.0.1", server.port(), "/metrics", 1).find("pse_test_probe_total 1"), std::string::npos) << "scrape " << i;
+  }
+}
+
+// More stalled clients than workers hold the server for at most one request
+// timeout each round; it then answers again.
+TEST(MetricsTest, AFloodOfIdleClientsDelaysAProbeOnlyByTheRequestTimeout) {
+  MetricsServer server("127.0.0.1", 0);
+  std::vector<std::unique_ptr<StalledClient>> stalled;
+  for (int i = 0; i < 2 * MetricsServer::kWorkers; ++i) {
+    stalled.push_back(std::make_unique<StalledClient>(server.port(), ""));
+  }
+  const int bound = 3 * MetricsServer::kRequestTimeoutS + 1;
+  EXPECT_EQ(HttpGet("127.0.0.1", server.port(), "/healthz", bound), "ok\n");
 }
 
 TEST(MetricsTest, BusyPortIsAClearError) {
