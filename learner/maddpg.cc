@@ -22,7 +22,7 @@ class MaddpgLearner : public OffPolicyLearner {
  public:
   MaddpgLearner(const proto::ExperimentConfig& config, const sim::TaskSpec& spec)
       : cfg_(config.off_policy()), spec_(spec), model_(OffPolicyModelSpec(config, spec)),
-        elements_(LearnerElements(config)), discrete_(spec.action.num_actions > 0),
+        elements_(LearnerElements(config)), draw_params_(DrawParamsFromConfig(config)), discrete_(spec.action.num_actions > 0),
         action_width_(discrete_ ? spec.action.num_actions : spec.action.dim) {
     if (!discrete_) model_.set_squash_means(true);
     // The critic reads the global state and every agent's action (one-hot when discrete).
@@ -51,7 +51,7 @@ class MaddpgLearner : public OffPolicyLearner {
 
   OffPolicyStats Update(const EpisodeBatch& batch, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) override {
     OffPolicyStats stats;
-    const SymmetryDraw draw = DrawSymmetry(elements_, lambdas, rng, forced_element_);
+    const SymmetryDraw draw = DrawSymmetry(elements_, lambdas, draw_params_, rng, forced_element_);
     stats.augmented = draw.augment;
     stats.augment_element = draw.augment_element();
     const symmetry::GroupElement& g = elements_.at(draw.element);
@@ -217,6 +217,7 @@ class MaddpgLearner : public OffPolicyLearner {
   sim::TaskSpec spec_;
   proto::ModelSpec model_, critic_model_;
   std::vector<symmetry::GroupElement> elements_;
+  DrawParams draw_params_;  // MADDPG takes one element per update whatever symmetry.copies says.
   bool discrete_;
   int action_width_;
   nn::Actor actor_{nullptr}, target_actor_{nullptr};

@@ -55,6 +55,7 @@ struct MappoLearner::Impl {
   uint64_t iteration = 0;
   bool discrete = true;
   std::vector<symmetry::GroupElement> elements;  // Non-identity, spatial part only.
+  DrawParams draw;                               // How an iteration picks its elements.
 
   torch::Tensor LogProb(const torch::Tensor& out, const torch::Tensor& actions) {
     return discrete ? CategoricalLogProb(out, actions.view({-1})) : GaussianLogProb(out, actor->log_std(), actions);
@@ -74,6 +75,7 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
   m.discrete = m.model.discrete_actions();
   // The se variant keeps the paper's rotations; pse may use the dihedral group.
   m.elements = LearnerElements(config);
+  m.draw = DrawParamsFromConfig(config);
   torch::manual_seed(config.seed());  // Orthogonal initialisation.
   m.actor = nn::Actor(m.model);
   m.critic = nn::Critic(m.model);
@@ -166,32 +168,39 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   }
   const Eigen::VectorXf adv_norm = (adv.array() - adv_mean) / (adv_std + 1e-5f);
 
-  // Symmetry: the augmentation decision, g and the loss weight of this iteration.
-  const SymmetryDraw draw = DrawSymmetry(m.elements, lambdas, rng, forced_element_);
-  const symmetry::GroupElement& g = m.elements.at(draw.element);
-  stats.augmented = draw.augment;
-  stats.augment_element = draw.augment_element();
-  const double loss_weight = draw.loss_weight;
-  const bool consistency = draw.consistency(), transformed = draw.transformed();
-
-  torch::Tensor obs = ToTensor(b.obs), actions = ToTensor(b.actions);
-  torch::Tensor obs_g, states_g, actions_g;
-  std::vector<int64_t> action_map;
-  torch::Tensor carry;  // Continuous actions: the Gaussian means' map under g.
-  if (transformed) {
-    obs_g = ToTensor(TransformObservations(m.spec, g, b.obs));
-    states_g = ToTensor(TransformStates(m.spec, g, b.states));
-    actions_g = ToTensor(TransformActions(m.spec, g, b.actions));
-    action_map = DiscreteActionMap(m.spec, g);
-    if (!m.discrete) carry = CarryMatrix(m.spec, g);
+  // Symmetry: the elements of this iteration, each with its augmentation
+  // decision and consistency weight, and the batch under each that is used.
+  struct Copy {
+    SymmetryDraw draw;
+    torch::Tensor obs, states, actions;
+    torch::Tensor old_v;  // Augmenting: the copy's value-clip anchor, the old critic on g·s (not on s).
+    std::vector<int64_t> action_map;
+    torch::Tensor carry;  // Continuous actions: the Gaussian means' map under g.
+  };
+  const torch::Tensor obs = ToTensor(b.obs), actions = ToTensor(b.actions);
+  std::vector<Copy> copies;
+  int augmented_copies = 0, consistency_copies = 0;
+  for (const SymmetryDraw& d : DrawSymmetries(m.elements, lambdas, m.draw, rng, forced_element_)) {
+    if (!d.transformed()) continue;
+    const symmetry::GroupElement& g = m.elements.at(d.element);
+    Copy c;
+    c.draw = d;
+    c.obs = ToTensor(TransformObservations(m.spec, g, b.obs));
+    c.states = ToTensor(TransformStates(m.spec, g, b.states));
+    c.actions = ToTensor(TransformActions(m.spec, g, b.actions));
+    c.action_map = DiscreteActionMap(m.spec, g);
+    if (!m.discrete) c.carry = CarryMatrix(m.spec, g);
+    if (d.augment) {
+      torch::NoGradGuard no_grad;
+      c.old_v = m.critic(c.states).view({-1});
+      if (augmented_copies++ == 0) stats.augment_element = d.augment_element();
+    }
+    if (d.consistency()) ++consistency_copies;
+    copies.push_back(std::move(c));
   }
+  stats.augmented = augmented_copies > 0;
   const torch::Tensor old_logp = ToTensor(b.log_probs), adv_t = ToTensor(adv_norm);
   const torch::Tensor returns_t = ToTensor(returns), old_v = ToTensor(old_values_norm);
-  torch::Tensor old_v_g;  // The copy's value-clip anchor: the old critic on g·s, not on s.
-  if (stats.augmented) {
-    torch::NoGradGuard no_grad;
-    old_v_g = m.critic(states_g).view({-1});
-  }
 
   // Minibatches over states (env steps), each with all of its agents. With
   // several ranks the permutation is over the whole batch's states (every
@@ -221,53 +230,66 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
       m.critic_opt->zero_grad();
       if (ns > 0) {
         const torch::Tensor si = torch::tensor(state_rows, torch::kLong), ai = torch::tensor(agent_rows, torch::kLong);
-        // One actor pass and one critic pass over [original; transformed].
-        torch::Tensor obs_in = obs.index_select(0, ai), state_in = states.index_select(0, si);
-        if (transformed) {
-          obs_in = torch::cat({obs_in, obs_g.index_select(0, ai)});
-          state_in = torch::cat({state_in, states_g.index_select(0, si)});
+        // One actor pass and one critic pass over [original; each copy].
+        std::vector<torch::Tensor> obs_parts{obs.index_select(0, ai)}, state_parts{states.index_select(0, si)};
+        for (const Copy& c : copies) {
+          obs_parts.push_back(c.obs.index_select(0, ai));
+          state_parts.push_back(c.states.index_select(0, si));
         }
-        const torch::Tensor out = m.actor(obs_in);
-        const torch::Tensor values = m.critic(state_in).view({-1});
+        const torch::Tensor out = m.actor(obs_parts.size() > 1 ? torch::cat(obs_parts) : obs_parts[0]);
+        const torch::Tensor values = m.critic(state_parts.size() > 1 ? torch::cat(state_parts) : state_parts[0]).view({-1});
         const torch::Tensor out_o = out.narrow(0, 0, na), v_o = values.narrow(0, 0, ns);
 
-        torch::Tensor act_in = actions.index_select(0, ai);
-        torch::Tensor logp = m.LogProb(out_o, act_in);
-        torch::Tensor mb_old_logp = old_logp.index_select(0, ai), mb_adv = adv_t.index_select(0, ai);
-        torch::Tensor mb_ret = returns_t.index_select(0, ai);
+        const torch::Tensor mb_old_logp = old_logp.index_select(0, ai), mb_adv = adv_t.index_select(0, ai);
+        const torch::Tensor mb_ret = returns_t.index_select(0, ai);
         // Per-agent targets against the per-state value: repeat each value N times.
-        torch::Tensor v_agents = v_o.repeat_interleave(N);
-        torch::Tensor old_v_agents = old_v.index_select(0, si).repeat_interleave(N);
+        std::vector<torch::Tensor> logps{m.LogProb(out_o, actions.index_select(0, ai))}, old_logps{mb_old_logp};
+        std::vector<torch::Tensor> advs{mb_adv}, rets{mb_ret}, vs{v_o.repeat_interleave(N)};
+        std::vector<torch::Tensor> old_vs{old_v.index_select(0, si).repeat_interleave(N)};
         torch::Tensor entropy = m.Entropy(out_o);
-        if (stats.augmented) {
+        auto copy_rows = [&](size_t k, const torch::Tensor& x, int64_t rows) {
+          return x.narrow(0, rows * static_cast<int64_t>(k + 1), rows);
+        };
+        for (size_t k = 0; k < copies.size(); ++k) {
+          const Copy& c = copies[k];
+          if (!c.draw.augment) continue;
           // Augmented ratio π(g·a | g·o) / π_old(a | o) with the original advantage (supplement Eq. 5).
-          const torch::Tensor out_g = out.narrow(0, na, na), v_g = values.narrow(0, ns, ns);
-          logp = torch::cat({logp, m.LogProb(out_g, actions_g.index_select(0, ai))});
-          mb_old_logp = torch::cat({mb_old_logp, mb_old_logp});
-          mb_adv = torch::cat({mb_adv, mb_adv});
-          mb_ret = torch::cat({mb_ret, mb_ret});
-          v_agents = torch::cat({v_agents, v_g.repeat_interleave(N)});
-          old_v_agents = torch::cat({old_v_agents, old_v_g.index_select(0, si).repeat_interleave(N)});
-          entropy = 0.5 * (entropy + m.Entropy(out_g));
+          const torch::Tensor out_g = copy_rows(k, out, na), v_g = copy_rows(k, values, ns);
+          logps.push_back(m.LogProb(out_g, c.actions.index_select(0, ai)));
+          old_logps.push_back(mb_old_logp);
+          advs.push_back(mb_adv);
+          rets.push_back(mb_ret);
+          vs.push_back(v_g.repeat_interleave(N));
+          old_vs.push_back(c.old_v.index_select(0, si).repeat_interleave(N));
+          entropy = entropy + m.Entropy(out_g);
         }
-        const torch::Tensor ratio = torch::exp(logp - mb_old_logp);
-        const torch::Tensor policy_loss = ClippedSurrogateLoss(ratio, mb_adv, m.cfg.clip_param());
-        const torch::Tensor value_loss =
-            ClippedValueLoss(v_agents, old_v_agents, mb_ret, m.cfg.value_clip_param(), m.cfg.huber_delta());
+        auto joined = [](const std::vector<torch::Tensor>& parts) {
+          return parts.size() > 1 ? torch::cat(parts) : parts[0];
+        };
+        const torch::Tensor logp = joined(logps), all_old_logp = joined(old_logps);
+        if (augmented_copies > 0) entropy = (1.0 / (1 + augmented_copies)) * entropy;
+        const torch::Tensor ratio = torch::exp(logp - all_old_logp);
+        const torch::Tensor policy_loss = ClippedSurrogateLoss(ratio, joined(advs), m.cfg.clip_param());
+        const torch::Tensor value_loss = ClippedValueLoss(joined(vs), joined(old_vs), joined(rets),
+                                                          m.cfg.value_clip_param(), m.cfg.huber_delta());
         torch::Tensor actor_loss = policy_loss - m.cfg.entropy_coef() * entropy;
         torch::Tensor critic_loss = m.cfg.value_loss_coef() * value_loss;
+        // Consistency: λ2_g-weighted, averaged over the copies that have it.
         torch::Tensor s_pi, s_v;
-        if (consistency) {
-          const torch::Tensor out_g = out.narrow(0, na, na), v_g = values.narrow(0, ns, ns);
-          if (m.discrete) {
-            s_pi = CategoricalConsistency(out_g, out_o, action_map);
-          } else {
-            s_pi = GaussianConsistency(out_g, out_o.mm(carry), m.actor->log_std());
-          }
-          s_v = ValueConsistency(v_o, v_g);
-          actor_loss = actor_loss + loss_weight * s_pi;
-          critic_loss = critic_loss + loss_weight * s_v;
+        for (size_t k = 0; k < copies.size(); ++k) {
+          const Copy& c = copies[k];
+          if (!c.draw.consistency()) continue;
+          const torch::Tensor out_g = copy_rows(k, out, na), v_g = copy_rows(k, values, ns);
+          const torch::Tensor pi = m.discrete ? CategoricalConsistency(out_g, out_o, c.action_map)
+                                              : GaussianConsistency(out_g, out_o.mm(c.carry), m.actor->log_std());
+          const torch::Tensor v = ValueConsistency(v_o, v_g);
+          const double w = c.draw.loss_weight / consistency_copies;
+          actor_loss = actor_loss + w * pi;
+          critic_loss = critic_loss + w * v;
+          s_pi = s_pi.defined() ? s_pi + pi : pi;
+          s_v = s_v.defined() ? s_v + v : v;
         }
+        if (consistency_copies > 1) s_pi = s_pi / static_cast<double>(consistency_copies), s_v = s_v / static_cast<double>(consistency_copies);
         torch::Tensor loss = actor_loss + critic_loss;
         if (group != nullptr) loss = loss * (static_cast<double>(ns) / static_cast<double>(end - begin));
         loss.backward();
@@ -276,11 +298,11 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
         stats.policy_loss += policy_loss.item<double>();
         stats.value_loss += value_loss.item<double>();
         stats.entropy += entropy.item<double>();
-        if (consistency) {
+        if (consistency_copies > 0) {
           stats.consistency_policy += s_pi.item<double>();
           stats.consistency_value += s_v.item<double>();
         }
-        stats.approx_kl += (mb_old_logp - logp).mean().item<double>();
+        stats.approx_kl += (all_old_logp - logp).mean().item<double>();
         stats.clip_fraction += ((ratio - 1.0).abs() > m.cfg.clip_param()).to(torch::kFloat32).mean().item<double>();
         ++updates;
       }
@@ -295,7 +317,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
                     &stats.consistency_value, &stats.approx_kl, &stats.clip_fraction}) {
     *v /= std::max(1, updates);
   }
-  stats.samples = S * N * (stats.augmented ? 2 : 1);
+  stats.samples = S * N * (1 + augmented_copies);
   ++m.iteration;
   return stats;
 }

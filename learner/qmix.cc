@@ -21,7 +21,8 @@ class QmixLearner : public OffPolicyLearner {
  public:
   QmixLearner(const proto::ExperimentConfig& config, const sim::TaskSpec& spec)
       : cfg_(config.off_policy()), spec_(spec), model_(OffPolicyModelSpec(config, spec)),
-        elements_(LearnerElements(config)) {
+        elements_(LearnerElements(config)),
+        draw_params_(DrawParamsFromConfig(config)) {
     if (spec.action.num_actions == 0) throw Error("qmix: " + spec.name + " has continuous actions; QMIX needs discrete ones");
     updates_per_round_ = std::max(1u, config.env().num_envs());
     torch::manual_seed(config.seed());
@@ -39,7 +40,7 @@ class QmixLearner : public OffPolicyLearner {
 
   OffPolicyStats Update(const EpisodeBatch& batch, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) override {
     OffPolicyStats stats;
-    const SymmetryDraw draw = DrawSymmetry(elements_, lambdas, rng, forced_element_);
+    const SymmetryDraw draw = DrawSymmetry(elements_, lambdas, draw_params_, rng, forced_element_);
     stats.augmented = draw.augment;
     stats.augment_element = draw.augment_element();
     // One forward pass over [batch; its copy under g] serves the TD loss of
@@ -156,6 +157,7 @@ class QmixLearner : public OffPolicyLearner {
   sim::TaskSpec spec_;
   proto::ModelSpec model_;
   std::vector<symmetry::GroupElement> elements_;
+  DrawParams draw_params_;  // QMIX takes one element per update whatever symmetry.copies says.
   nn::Actor agent_{nullptr}, target_agent_{nullptr};
   nn::QMixer mixer_{nullptr}, target_mixer_{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer_;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <torch/script.h>
 
+#include <cmath>
 #include <set>
 
 #include "core/error.h"
@@ -251,6 +252,34 @@ TEST(MappoLearnerTest, PseOverD4AugmentsWithReflectionsWhileSeKeepsRotations) {
   EXPECT_GT(u.consistency_policy, 0.0);
   config.set_variant(proto::SE);
   EXPECT_EQ(learner::MappoLearner(config, collector.spec()).elements().size(), 3u);
+}
+
+TEST(MappoLearnerTest, EveryDrawableElementJoinsTheBatchWithCopiesZero) {
+  proto::ExperimentConfig config = NavigationMappo(1);
+  config.set_variant(proto::PSE);
+  config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+  config.mutable_symmetry()->set_element_draw(proto::SymmetryConfig::BY_LAMBDA);
+  config.mutable_symmetry()->set_copies(0);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);
+  learner::MappoLearner learner(config, collector.spec());
+  std::mt19937_64 rng(8);
+  rollout::EpisodeStats stats;
+  const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(learner.Snapshot()), 10, rng, &stats);
+  // All seven elements always augment: eight times the rows.
+  const auto all = learner.Update(batch, symmetry::Lambdas::Same(1, 1), rng);
+  EXPECT_TRUE(all.augmented);
+  EXPECT_EQ(all.samples, 8 * 10 * 3);
+  EXPECT_GT(all.consistency_policy, 0.0);
+  EXPECT_TRUE(std::isfinite(all.policy_loss));
+  // Only flip in C1: one copy, always flip.
+  symmetry::Lambdas flip_only = symmetry::Lambdas::Same(1.0 / 7, 0.5 / 7);
+  flip_only.element_augment = {0, 0, 0, 1, 0, 0, 0};
+  flip_only.element_loss = {0, 0, 0, 0.5, 0, 0, 0};
+  for (int i = 0; i < 3; ++i) {
+    const auto u = learner.Update(batch, flip_only, rng);
+    EXPECT_EQ(u.augment_element, 4);
+    EXPECT_EQ(u.samples, 2 * 10 * 3);
+  }
 }
 
 // On the first minibatch the critic still is the old critic, so every clipped

@@ -10,8 +10,10 @@
 namespace pse::tools {
 namespace {
 
-// baseline | se | pse (the paper's: C4, one λ from the mean D) | pse-d4 (the
-// dihedral group, λ per element), whatever the config's symmetry settings.
+// baseline | se | pse (the paper's: C4, one λ from the mean D, one element
+// per update) | pse-d4 (the dihedral group, λ per element, every element in C1
+// joins each update: docs/learning_experiments.md §11), whatever the
+// config's symmetry settings.
 void ApplyVariant(const std::string& name, proto::ExperimentConfig* c) {
   const bool d4 = name == "pse-d4";
   proto::Variant v = proto::PSE;
@@ -21,6 +23,8 @@ void ApplyVariant(const std::string& name, proto::ExperimentConfig* c) {
   c->set_variant(v);
   c->mutable_symmetry()->set_group(d4 ? proto::SymmetryConfig::D4 : proto::SymmetryConfig::C4);
   c->mutable_symmetry()->set_per_element_lambda(d4);
+  c->mutable_symmetry()->set_element_draw(d4 ? proto::SymmetryConfig::BY_LAMBDA : proto::SymmetryConfig::UNIFORM);
+  c->mutable_symmetry()->set_copies(d4 ? 0 : 1);
 }
 
 }  // namespace
@@ -38,7 +42,7 @@ int Train(const Args& args) {
               "run (same seed, same --threads), for QMIX with an empty replay table. D for the\n"
               "pse variant is estimated in process from paired rollouts unless --d is given.");
   flags.String("config", "", "experiment config (required)")
-      .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element); overrides the config's variant, group and per-element λ")
+      .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element, all elements in C1 per update); overrides the config's variant and symmetry.group, per_element_lambda, element_draw and copies")
       .Double("level", -1, "symmetry-breaking level (overrides the config)")
       .Int("steps", 0, "environment-step budget (overrides total_env_steps)")
       .Int("seed", -1, "seed (overrides the config)")

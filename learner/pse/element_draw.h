@@ -1,4 +1,4 @@
-// Which symmetry a learner uses in one update: the group element g, whether
+// Which symmetry a learner uses in one update: the group elements g, whether
 // the batch is joined by its transformed copy (probability λ1_g) and the
 // consistency loss weight (λ2_g). The one draw MAPPO, QMIX and MADDPG share,
 // so λ means the same thing for all three. Pure; the caller owns the stream.
@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "proto/config.pb.h"
 #include "symmetry/group.h"
 #include "symmetry/schedule.h"
 
@@ -22,11 +23,27 @@ struct SymmetryDraw {
   int augment_element() const { return augment ? static_cast<int>(element) + 1 : 0; }  // 1-based; 0: none.
 };
 
-// Draws r ~ U[0, 1] and then g uniformly among `elements` (in that order:
-// runs stay reproducible across versions); augments when r < λ1_g.
-// `forced_element` (1-based, 0: none) fixes g and forces augmentation (tests).
+// How the elements of one update are picked (config: symmetry.element_draw, symmetry.copies).
+struct DrawParams {
+  bool by_lambda = false;  // Weight g by λ1_g (by λ2_g when no λ1_g is positive) instead of uniformly.
+  int copies = 1;          // Distinct elements per update; 0: every element that can be drawn.
+};
+DrawParams DrawParamsFromConfig(const proto::ExperimentConfig& config);
+
+// Draws `params.copies` distinct elements, each as: r ~ U[0, 1], then g (in
+// that order: runs stay reproducible across versions), augmenting when
+// r < λ1_g. Uniform draws may return elements with λ1_g = λ2_g = 0 (not
+// transformed); weighted ones only elements with weight > 0, and none when
+// every weight is 0. `forced_element` (1-based, 0: none) returns that one
+// element, augmenting (tests).
+std::vector<SymmetryDraw> DrawSymmetries(const std::vector<symmetry::GroupElement>& elements,
+                                         const symmetry::Lambdas& lambdas, const DrawParams& params,
+                                         std::mt19937_64& rng, int forced_element = 0);
+
+// One element (copies = 1): what QMIX and MADDPG use. Nothing drawn reads as
+// a draw that neither augments nor has a loss weight.
 SymmetryDraw DrawSymmetry(const std::vector<symmetry::GroupElement>& elements, const symmetry::Lambdas& lambdas,
-                          std::mt19937_64& rng, int forced_element = 0);
+                          const DrawParams& params, std::mt19937_64& rng, int forced_element = 0);
 
 // The elements a learner draws from: the paper's rotations for se and for pse
 // with group C4, the dihedral group for pse with group D4; spatial part only.
