@@ -212,6 +212,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   const int minibatches = static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(m.cfg.num_minibatches(), S_all)));
   std::vector<torch::Tensor> parameters = m.actor->parameters();
   for (const torch::Tensor& p : m.critic->parameters()) parameters.push_back(p);
+  auto joined = [](const std::vector<torch::Tensor>& parts) { return parts.size() > 1 ? torch::cat(parts) : parts[0]; };
   int updates = 0;
   for (uint32_t epoch = 0; epoch < m.cfg.ppo_epochs(); ++epoch) {
     std::iota(order.begin(), order.end(), 0);
@@ -236,8 +237,8 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
           obs_parts.push_back(c.obs.index_select(0, ai));
           state_parts.push_back(c.states.index_select(0, si));
         }
-        const torch::Tensor out = m.actor(obs_parts.size() > 1 ? torch::cat(obs_parts) : obs_parts[0]);
-        const torch::Tensor values = m.critic(state_parts.size() > 1 ? torch::cat(state_parts) : state_parts[0]).view({-1});
+        const torch::Tensor out = m.actor(joined(obs_parts));
+        const torch::Tensor values = m.critic(joined(state_parts)).view({-1});
         const torch::Tensor out_o = out.narrow(0, 0, na), v_o = values.narrow(0, 0, ns);
 
         const torch::Tensor mb_old_logp = old_logp.index_select(0, ai), mb_adv = adv_t.index_select(0, ai);
@@ -263,9 +264,6 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
           old_vs.push_back(c.old_v.index_select(0, si).repeat_interleave(N));
           entropy = entropy + m.Entropy(out_g);
         }
-        auto joined = [](const std::vector<torch::Tensor>& parts) {
-          return parts.size() > 1 ? torch::cat(parts) : parts[0];
-        };
         const torch::Tensor logp = joined(logps), all_old_logp = joined(old_logps);
         if (augmented_copies > 0) entropy = (1.0 / (1 + augmented_copies)) * entropy;
         const torch::Tensor ratio = torch::exp(logp - all_old_logp);
@@ -289,7 +287,10 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
           s_pi = s_pi.defined() ? s_pi + pi : pi;
           s_v = s_v.defined() ? s_v + v : v;
         }
-        if (consistency_copies > 1) s_pi = s_pi / static_cast<double>(consistency_copies), s_v = s_v / static_cast<double>(consistency_copies);
+        if (consistency_copies > 1) {  // Reported as the mean over the copies.
+          s_pi = s_pi / static_cast<double>(consistency_copies);
+          s_v = s_v / static_cast<double>(consistency_copies);
+        }
         torch::Tensor loss = actor_loss + critic_loss;
         if (group != nullptr) loss = loss * (static_cast<double>(ns) / static_cast<double>(end - begin));
         loss.backward();
