@@ -31,6 +31,17 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # The metrics endpoints' HTTP server.
 
 include(cmake/pse_helpers.cmake)
+
+# `make fuzz`: a second, clang-built tree with libFuzzer, ASan and UBSan on
+# every object (fuzz/CMakeLists.txt); only its `fuzzers` target is built.
+option(PSE_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(PSE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PSE_FUZZ needs clang (cmake -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 enable_testing()
 
 add_subdirectory(proto)
@@ -46,3 +57,4 @@ add_subdirectory(actor)
 add_subdirectory(bench)
 add_subdirectory(tools)
 add_subdirectory(tests)
+add_subdirectory(fuzz)

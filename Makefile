@@ -27,7 +27,16 @@ DEB_PACKAGES := $(BUILD_PACKAGES) $(TOOL_PACKAGES)
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps deps-build configure build run test bench clean
+# libFuzzer for every decoder of outside input (fuzz/): a second tree built
+# with clang, ASan and UBSan. `make fuzz SECONDS=60` runs each fuzzer that
+# long; `make test` runs each on a fixed number of inputs from its corpus.
+FUZZ_DIR ?= build-fuzz
+FUZZ_PACKAGES := clang libclang-rt-14-dev
+FUZZERS := config weights chunk sim_state
+SECONDS ?= 60
+FUZZ_TEST_RUNS ?= 50000
+
+.PHONY: all deps deps-build configure build run test bench clean fuzz fuzz-build fuzz-corpus
 
 all: build
 
@@ -67,8 +76,25 @@ run: build
 	$(PSE) config check configs/formation_change.pbtxt --quiet
 	$(PSE) up --config configs/formation_change.pbtxt --out $(RUN_DIR)
 
-test: build
+test: build fuzz-build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+	fuzz/run_fuzzers.sh $(FUZZ_DIR) runs=$(FUZZ_TEST_RUNS) $(FUZZERS)
+
+fuzz-build: configure
+	$(call install_missing,$(FUZZ_PACKAGES))
+	[ -f $(FUZZ_DIR)/CMakeCache.txt ] || cmake -S . -B $(FUZZ_DIR) -DCMAKE_C_COMPILER=clang \
+	  -DCMAKE_CXX_COMPILER=clang++ -DPSE_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+	cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzzers
+
+fuzz: fuzz-build
+	fuzz/run_fuzzers.sh $(FUZZ_DIR) seconds=$(SECONDS) $(FUZZERS)
+
+# Rewrites the committed seed corpus from real messages (fuzz/make_corpus.cc).
+fuzz-corpus: build
+	cmake --build $(BUILD_DIR) --target make_corpus
+	mkdir -p fuzz/corpus/weights fuzz/corpus/chunk fuzz/corpus/sim_state fuzz/corpus/config
+	$(BUILD_DIR)/bin/make_corpus fuzz/corpus
+	cp configs/*.pbtxt fuzz/corpus/config/
 
 bench: build
 	$(PSE) bench sim --json
@@ -78,4 +104,4 @@ bench: build
 	$(PSE) bench pipeline --json
 
 clean:
-	rm -rf $(BUILD_DIR)
+	rm -rf $(BUILD_DIR) $(FUZZ_DIR)
