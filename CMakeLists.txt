@@ -32,14 +32,20 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # The metrics e
 
 include(cmake/pse_helpers.cmake)
 
-# `make fuzz`: a second, clang-built tree with libFuzzer, ASan and UBSan on
-# every object (fuzz/CMakeLists.txt); only its `fuzzers` target is built.
-option(PSE_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+# Sanitized trees, each beside the normal one: `make test-sanitize` (ASan +
+# UBSan on every object, the unit tests that do not load LibTorch) and
+# `make fuzz` (clang, libFuzzer on top; only its `fuzzers` target is built,
+# fuzz/CMakeLists.txt).
+option(PSE_SANITIZE "AddressSanitizer and UndefinedBehaviorSanitizer on every object" OFF)
+option(PSE_FUZZ "Build the libFuzzer targets (clang only; implies PSE_SANITIZE)" OFF)
 if(PSE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "PSE_FUZZ needs clang (cmake -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang)")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(PSE_SANITIZE OR PSE_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 enable_testing()

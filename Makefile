@@ -36,7 +36,7 @@ FUZZERS := config weights chunk sim_state
 SECONDS ?= 60
 FUZZ_TEST_RUNS ?= 50000
 
-.PHONY: all deps deps-build configure build run test bench clean fuzz fuzz-build fuzz-corpus
+.PHONY: all deps deps-build configure build run test test-sanitize bench clean fuzz fuzz-build fuzz-corpus
 
 all: build
 
@@ -79,12 +79,23 @@ run: build
 test: build fuzz-build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 	fuzz/run_fuzzers.sh $(FUZZ_DIR) runs=$(FUZZ_TEST_RUNS) $(FUZZERS)
+	$(MAKE) --no-print-directory test-sanitize
 
 fuzz-build: configure
 	$(call install_missing,$(FUZZ_PACKAGES))
 	[ -f $(FUZZ_DIR)/CMakeCache.txt ] || cmake -S . -B $(FUZZ_DIR) -DCMAKE_C_COMPILER=clang \
 	  -DCMAKE_CXX_COMPILER=clang++ -DPSE_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
 	cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzzers
+
+# The unit tests that do not load LibTorch, built with ASan + UBSan (Debian's
+# LibTorch is not instrumented; the learner tests stay in `make test`).
+SANITIZE_DIR ?= build-sanitize
+SANITIZE_TESTS := config_test flags_test bus_test metrics_test sha256_test symmetry_test sim_test gae_test \
+  element_draw_test replay_test grid_summary_test actor_test
+test-sanitize: configure
+	[ -f $(SANITIZE_DIR)/CMakeCache.txt ] || cmake -S . -B $(SANITIZE_DIR) -DPSE_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+	cmake --build $(SANITIZE_DIR) -j $(JOBS) --target $(SANITIZE_TESTS)
+	cd $(SANITIZE_DIR) && ctest --output-on-failure -j $(JOBS) -R '^($(subst $(eval) ,|,$(SANITIZE_TESTS)))$$'
 
 fuzz: fuzz-build
 	fuzz/run_fuzzers.sh $(FUZZ_DIR) seconds=$(SECONDS) $(FUZZERS)
@@ -104,4 +115,4 @@ bench: build
 	$(PSE) bench pipeline --json
 
 clean:
-	rm -rf $(BUILD_DIR) $(FUZZ_DIR)
+	rm -rf $(BUILD_DIR) $(FUZZ_DIR) $(SANITIZE_DIR)
