@@ -31,10 +31,13 @@ MetricsServer::MetricsServer(const std::string& bind_address, uint16_t port)
   s.set_payload_max_length(64 * 1024);  // Only GETs are served.
   // httplib's default also sets SO_REUSEPORT, which lets a second server bind
   // a busy port and share its connections silently; SO_REUSEADDR only.
-  int listen_fd = -1;
-  s.set_socket_options([&listen_fd](socket_t sock) {
+  const auto reuse_address_only = [](socket_t sock) {
     const int one = 1;
     ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
+  };
+  int listen_fd = -1;  // Caught during the bind below, for the backlog.
+  s.set_socket_options([&listen_fd, reuse_address_only](socket_t sock) {
+    reuse_address_only(sock);
     listen_fd = sock;
   });
   s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
@@ -52,6 +55,7 @@ MetricsServer::MetricsServer(const std::string& bind_address, uint16_t port)
                 ": the address is in use or not this machine's");
   }
   port_ = static_cast<uint16_t>(bound);
+  s.set_socket_options(reuse_address_only);  // The server keeps it: no reference to this frame's listen_fd.
   // httplib listens with a backlog of 5: a burst of connections (stalled
   // clients, then a probe) would overflow it and the probe's SYN wait 1 s
   // for its retry. listen() again raises the backlog on the same socket.

@@ -1,8 +1,11 @@
 // Writes the fuzzers' seed corpus from real messages (make fuzz-corpus):
 // chunks an actor would send, a loadable snapshot, saved simulator states,
 // for navigation and formation change. Config seeds are configs/*.pbtxt.
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <string>
 

@@ -1,6 +1,5 @@
 # Bullet multi-robot worlds, the tasks and their symmetry-breaking fields.
 # Only world.cc includes Bullet (its flags stay private to pse_bullet_world).
-find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 
 pse_library(pse_bullet_world SRCS world.cc DEPS Eigen3::Eigen)
