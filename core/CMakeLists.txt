@@ -1,6 +1,7 @@
 # What every service links: logging, errors, metrics, process helpers, flags,
 # the typed config and the DDS + protobuf bus.
 add_subdirectory(config)
+add_subdirectory(security)
 add_subdirectory(bus)
 
 pse_library(pse_core

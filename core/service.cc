@@ -47,7 +47,7 @@ ServiceContext::ServiceContext(const std::string& service, const std::vector<std
   TuneAllocatorForLargeMessages();
   InitLogging(service, config_.run_id());
   InstallStopHandlers();
-  participant_ = std::make_unique<bus::Participant>(bus::BusOptionsFromConfig(config_));
+  participant_ = std::make_unique<bus::Participant>(bus::BusOptionsFromConfig(config_, service));
 }
 
 void ServiceContext::StartMetrics(uint16_t configured) {

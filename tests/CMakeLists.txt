@@ -1,6 +1,6 @@
 # GoogleTest unit tests here; multi-process tests in integration/.
 
-add_library(pse_test_util STATIC util/test_util.cc util/messages.cc)
+add_library(pse_test_util STATIC util/test_util.cc util/messages.cc util/up_cluster.cc)
 target_include_directories(pse_test_util PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 target_link_libraries(pse_test_util PUBLIC pse_core pse_bench GTest::gtest)
 target_compile_definitions(pse_test_util PRIVATE PSE_DEFAULT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -12,6 +12,7 @@ pse_test(flags_test SRCS flags_test.cc DEPS pse_core)
 pse_test(bus_test SRCS bus_test.cc DEPS pse_core pse_bench)
 pse_test(metrics_test SRCS metrics_test.cc DEPS pse_core)
 pse_test(sha256_test SRCS sha256_test.cc DEPS pse_core)
+pse_test(security_test SRCS security_test.cc DEPS pse_core)
 pse_test(deploy_test SRCS deploy_test.cc DEPS pse_core yaml-cpp)
 add_dependencies(deploy_test pse)  # Checks what the image must carry for the binaries.
 

@@ -18,10 +18,12 @@
 #include "core/bus/topics.h"
 #include "core/config/config.h"
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/flags.h"
 #include "core/free_port.h"
 #include "core/http_get.h"
 #include "core/process.h"
+#include "core/security/material.h"
 #include "core/service.h"
 #include "learner/checkpoint_files.h"
 #include "tools/commands.h"
@@ -52,6 +54,24 @@ double Value(const std::string& body, const std::string& series, double fallback
   return PrometheusValue(body, series).value_or(fallback);
 }
 
+// --secure: the run's DDS Security material in OUT/security (made once, then
+// reused) and a copy of the config that turns it on, for every child.
+std::string SecureConfig(proto::ExperimentConfig config, const std::string& out) {
+  const std::string dir = fs::absolute(out + "/security").lexically_normal().string();
+  if (!fs::exists(dir + "/governance.p7s")) {
+    security::MaterialOptions material;
+    material.out_dir = dir;
+    material.validity = security::ValidForDays(30);
+    security::WriteSecurityMaterial(material);
+    std::printf("[up] DDS Security material for every role in %s\n", dir.c_str());
+  }
+  config.mutable_bus()->mutable_security()->set_directory(dir);
+  config.mutable_bus()->mutable_security()->clear_role();
+  const std::string path = out + "/config.secure.pbtxt";
+  WriteFileAtomically(path, config::EffectiveConfigText(config));
+  return path;
+}
+
 }  // namespace
 
 int Up(const Args& args) {
@@ -69,9 +89,10 @@ int Up(const Args& args) {
       .Double("duration", 0, "seconds to run (0: until Ctrl-C)")
       .String("out", "", "output folder (default: runs/up-RUN)")
       .String("run", "", "run id (default: the config's run_id)")
-      .Double("status-period", 2.0, "seconds between status lines");
+      .Double("status-period", 2.0, "seconds between status lines")
+      .Bool("secure", "DDS Security for the run: material in OUT/security, every child authenticated and encrypted");
   if (!flags.Parse(args)) return 0;
-  const std::string config_path = flags.GetString("config");
+  std::string config_path = flags.GetString("config");
   const proto::ExperimentConfig config = config::LoadConfig(config_path);
   const std::string run = flags.GetString("run").empty() ? config.run_id() : flags.GetString("run");
   const int actors = flags.GetInt("actors") >= 0 ? static_cast<int>(flags.GetInt("actors")) : static_cast<int>(config.services().actors());
@@ -82,6 +103,7 @@ int Up(const Args& args) {
   }
   const std::string out = flags.GetString("out").empty() ? "runs/up-" + run : flags.GetString("out");
   fs::create_directories(out + "/logs");
+  if (flags.GetBool("secure")) config_path = SecureConfig(config, out);
   const std::string bin = fs::path(SelfExecutable()).parent_path().string();
   const std::vector<std::string> common = {"--config", config_path, "--run", run};
 
@@ -118,8 +140,11 @@ int Up(const Args& args) {
     std::printf("[up] started %s (pid %d), log %s\n", c.name.c_str(), c.process->pid(), c.log.c_str());
   };
   InstallStopHandlers();
-  std::printf("[up] run '%s' on DDS domain %u: replay, quantifier, %d learner%s, %d actors; %s\n", run.c_str(),
-              config.bus().dds_domain(), learners, learners > 1 ? "s" : "", actors, flags.GetDouble("duration") > 0 ? ("for " + std::to_string(int(flags.GetDouble("duration"))) + " s").c_str() : "Ctrl-C to stop");
+  const bool secure = flags.GetBool("secure") || config.bus().has_security();
+  std::printf("[up] run '%s' on DDS domain %u%s: replay, quantifier, %d learner%s, %d actors; %s\n", run.c_str(),
+              config.bus().dds_domain(), secure ? " with DDS Security" : "", learners, learners > 1 ? "s" : "", actors,
+              flags.GetDouble("duration") > 0 ? ("for " + std::to_string(int(flags.GetDouble("duration"))) + " s").c_str()
+                                              : "Ctrl-C to stop");
   for (auto& c : children) start(c);
   std::fflush(stdout);
 
@@ -244,7 +269,7 @@ int Status(const Args& args) {
   if (!flags.Parse(args)) return 0;
   proto::ExperimentConfig config = config::LoadConfig(flags.GetString("config"));
   if (!flags.GetString("run").empty()) config.set_run_id(flags.GetString("run"));
-  bus::Participant participant(bus::BusOptionsFromConfig(config));
+  bus::Participant participant(bus::BusOptionsFromConfig(config, "observer"));
   bus::Subscriber<proto::WeightsSnapshot> weights(participant, bus::topics::kWeights);
   bus::Subscriber<proto::SymmetryEstimate> symmetry(participant, bus::topics::kSymmetry);
   std::optional<proto::WeightsSnapshot> w;

@@ -58,7 +58,7 @@ int PullWeights(const Args& args) {
                 static_cast<unsigned long long>(min_version), config.run_id().c_str(), config.bus().dds_domain());
     std::fflush(stdout);
   }
-  bus::Participant participant(bus::BusOptionsFromConfig(config));
+  bus::Participant participant(bus::BusOptionsFromConfig(config, "robot"));
   bus::Subscriber<proto::WeightsSnapshot> weights(participant, bus::topics::kWeights);
   std::optional<proto::WeightsSnapshot> newest;
   const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<int64_t>(1000 * wait_s));

@@ -5,7 +5,9 @@
 // experiments on one domain never see each other's samples. Without
 // CYCLONEDDS_URI in the environment the domain uses the repository's
 // loopback-only Cyclone configuration (deploy/cyclonedds/loopback.xml, compiled
-// in), so nothing leaves the machine unless the user asks for it.
+// in), so nothing leaves the machine unless the user asks for it. With
+// BusOptions::security the participant authenticates, is access-controlled and
+// encrypts through Cyclone's DDS Security plugins (README "Security").
 // Construction throws pse::Error; the object is thread-safe and must outlive
 // the endpoints created from it.
 #pragma once
@@ -13,9 +15,11 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "core/bus/bus_stats.h"
+#include "core/security/material.h"
 
 namespace pse::proto {
 class ExperimentConfig;
@@ -28,10 +32,14 @@ struct BusOptions {
   std::string run_id = "local";   // DDS partition and envelope run id.
   uint32_t stream_max_samples = 256;  // Queue bound of stream readers and writers.
   std::chrono::milliseconds max_blocking{10000};  // How long a full stream blocks a writer.
+  // DDS Security: on when set. The files are checked when the participant is
+  // created; a bad one throws pse::Error naming it.
+  std::optional<security::SecurityFiles> security;
 };
 
-// Bus options of a run, taken from its validated config.
-BusOptions BusOptionsFromConfig(const proto::ExperimentConfig& config);
+// Bus options of a run, taken from its validated config. `role` is the
+// identity the process takes when bus.security is on and names none.
+BusOptions BusOptionsFromConfig(const proto::ExperimentConfig& config, const std::string& role);
 
 class Participant {
  public:

@@ -8,9 +8,13 @@
 //                      one of another task, one cut short, and a SampleRequest for 10⁶ episodes
 //   forge-weights V N  take the learner's newest snapshot off the weights topic, set its version to V and
 //                      publish that copy N times, one per 100 ms (the forged-version attack of issue 14)
-// Every mode takes --run RUN --domain D and gives up after 60 s.
+//   publish-weights V N  publish a made-up snapshot of version V N times, one per 100 ms
+//   count-weights S    take weights for S seconds, print "received N newest V"
+// Every mode takes --run RUN --domain D and gives up after 60 s. With
+// --security-dir DIR --role R the peer joins with DDS Security as role R.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <cstdio>
@@ -179,6 +183,33 @@ int RunForgeWeights(bus::Participant& p, uint64_t version, int copies) {
   return 0;
 }
 
+int RunPublishWeights(bus::Participant& p, uint64_t version, int copies) {
+  bus::Publisher<proto::WeightsSnapshot> out(p, bus::topics::kWeights);
+  Ready("publishing");
+  for (int k = 0; k < copies; ++k) {
+    if (!out.Publish(testing::ExampleWeights(version, 1000))) return 4;
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+  Ready("done");
+  return 0;
+}
+
+int RunCountWeights(bus::Participant& p, int seconds) {
+  bus::Subscriber<proto::WeightsSnapshot> in(p, bus::topics::kWeights);
+  Ready("listening");
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+  uint64_t received = 0, newest = 0;
+  while (std::chrono::steady_clock::now() < until) {
+    for (const proto::WeightsSnapshot& w : in.Take(milliseconds(100))) {
+      ++received;
+      newest = std::max<uint64_t>(newest, w.version());
+    }
+  }
+  std::printf("received %llu newest %llu\n", static_cast<unsigned long long>(received),
+              static_cast<unsigned long long>(newest));
+  return 0;
+}
+
 }  // namespace
 }  // namespace pse
 
@@ -186,7 +217,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   pse::TuneAllocatorForLargeMessages();
   pse::Flags flags("bus_peer MODE ARGS", "Peer process of the bus tests.");
-  flags.String("run", "", "run id").Int("domain", 0, "DDS domain");
+  flags.String("run", "", "run id").Int("domain", 0, "DDS domain")
+      .String("security-dir", "", "DDS Security material (pse security init)").String("role", "", "identity to take");
   try {
     if (!flags.Parse(args)) return 0;
     const auto& pos = flags.positional();
@@ -195,6 +227,9 @@ int main(int argc, char** argv) {
     options.run_id = flags.GetString("run");
     options.domain_id = static_cast<uint32_t>(flags.GetInt("domain"));
     options.max_blocking = std::chrono::milliseconds(20000);
+    if (!flags.GetString("security-dir").empty()) {
+      options.security = pse::security::FilesForRole(flags.GetString("security-dir"), flags.GetString("role"));
+    }
     pse::bus::Participant participant(options);
     if (pos[0] == "echo" && pos.size() == 3) return pse::RunEcho(participant, pos[1], std::atoi(pos[2].c_str()));
     if (pos[0] == "weights" && pos.size() == 3) {
@@ -206,6 +241,10 @@ int main(int argc, char** argv) {
     if (pos[0] == "forge-weights" && pos.size() == 3) {
       return pse::RunForgeWeights(participant, std::strtoull(pos[1].c_str(), nullptr, 10), std::atoi(pos[2].c_str()));
     }
+    if (pos[0] == "publish-weights" && pos.size() == 3) {
+      return pse::RunPublishWeights(participant, std::strtoull(pos[1].c_str(), nullptr, 10), std::atoi(pos[2].c_str()));
+    }
+    if (pos[0] == "count-weights" && pos.size() == 2) return pse::RunCountWeights(participant, std::atoi(pos[1].c_str()));
     if (pos[0] == "bad-episodes" && pos.size() == 2) return pse::RunBadEpisodes(participant, std::atoi(pos[1].c_str()));
     std::fprintf(stderr, "bus_peer: bad arguments\n");
     return 2;

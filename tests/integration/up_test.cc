@@ -16,61 +16,16 @@
 #include "core/process.h"
 #include "core/service.h"
 #include "tests/util/test_util.h"
+#include "tests/util/up_cluster.h"
 #include "tools/status_csv.h"
 
 namespace pse {
 namespace {
 
+using testing::Cluster;
+using testing::StartCluster;
+
 using std::chrono::milliseconds;
-
-struct Cluster {
-  std::unique_ptr<ChildProcess> up;
-  std::string out, run;
-  std::vector<std::string> lines;
-  std::map<std::string, pid_t> pids;  // Newest pid per service name.
-  std::vector<pid_t> all_pids;
-
-  // Reads pse up's output until a line contains `needle` (true) or the timeout.
-  bool WaitFor(const std::string& needle, milliseconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    std::string line;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (!up->ReadLine(&line, milliseconds(200))) continue;
-      Record(line);
-      if (line.find(needle) != std::string::npos) return true;
-    }
-    return false;
-  }
-  void Record(const std::string& line) {
-    lines.push_back(line);
-    static const std::regex started(R"(\[up\] started (\S+) \(pid (\d+)\))");
-    std::smatch m;
-    if (std::regex_search(line, m, started)) {
-      pids[m[1]] = std::stoi(m[2]);
-      all_pids.push_back(std::stoi(m[2]));
-    }
-  }
-  void Drain(milliseconds timeout) { WaitFor("\x01never", timeout); }
-  std::string Output() const {
-    std::string s;
-    for (const auto& l : lines) s += l + "\n";
-    return s;
-  }
-};
-
-Cluster StartCluster(const std::string& name, int duration_s, const std::string& config = "configs/tiny.pbtxt",
-                     const std::vector<std::string>& extra = {}) {
-  Cluster c;
-  c.run = "up-" + name + "-" + std::to_string(::getpid());
-  c.out = ::testing::TempDir() + "/" + c.run;
-  std::filesystem::remove_all(c.out);
-  std::vector<std::string> argv = {testing::BinaryPath("pse"), "up", "--config", testing::SourcePath(config),
-                                   "--actors", "2", "--duration", std::to_string(duration_s), "--out", c.out, "--run",
-                                   c.run, "--status-period", "1"};
-  argv.insert(argv.end(), extra.begin(), extra.end());
-  c.up = std::make_unique<ChildProcess>(argv, SpawnOptions::CapturingStdout());
-  return c;
-}
 
 using tools::ReadStatusCsv;
 

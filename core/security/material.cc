@@ -1,0 +1,101 @@
+#include "core/security/material.h"
+
+#include <sys/stat.h>
+
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/security/documents.h"
+
+namespace pse::security {
+namespace {
+
+namespace fs = std::filesystem;
+
+void WritePrivate(const std::string& path, const std::string& bytes, bool secret) {
+  WriteFileAtomically(path, bytes);
+  if (secret && ::chmod(path.c_str(), 0600) != 0) throw Error("security: cannot chmod 0600 " + path);
+}
+
+std::string ReadOrThrow(const std::string& path, const char* what) {
+  if (path.empty()) throw Error(std::string("security: no ") + what + " file given");
+  std::optional<std::string> bytes = ReadWholeFile(path);
+  if (!bytes) throw Error(std::string("security: cannot read the ") + what + " " + path);
+  return *bytes;
+}
+
+void Require(const std::string& problem, const std::string& path, const char* what) {
+  if (!problem.empty()) throw Error(std::string("security: ") + what + " " + path + ": " + problem);
+}
+
+}  // namespace
+
+SecurityFiles FilesForRole(const std::string& dir, const std::string& role) {
+  const fs::path root(dir), mine = fs::path(dir) / role;
+  return SecurityFiles{(root / "ca.pem").string(),        (root / "ca.pem").string(),
+                       (root / "governance.p7s").string(), (mine / "identity.pem").string(),
+                       (mine / "identity.key").string(),   (mine / "permissions.p7s").string()};
+}
+
+Validity ValidForDays(int days) {
+  const auto now = std::chrono::system_clock::now();
+  return Validity{now - std::chrono::hours(1), now + std::chrono::hours(24) * days};
+}
+
+std::vector<std::string> WriteSecurityMaterial(const MaterialOptions& options) {
+  std::error_code ec;
+  fs::create_directories(options.out_dir, ec);
+  if (ec) throw Error("security: cannot create " + options.out_dir + ": " + ec.message());
+  std::vector<std::string> written;
+  const std::string ca_cert_path = (fs::path(options.out_dir) / "ca.pem").string();
+  const std::string ca_key_path = (fs::path(options.out_dir) / "ca.key").string();
+  Pem ca;
+  if (fs::exists(ca_cert_path) && fs::exists(ca_key_path)) {
+    ca = Pem{ReadOrThrow(ca_cert_path, "CA certificate"), ReadOrThrow(ca_key_path, "CA key")};
+  } else {
+    ca = MakeCertificateAuthority(options.ca_subject, options.validity);
+    WritePrivate(ca_key_path, ca.private_key, true);
+    WritePrivate(ca_cert_path, ca.certificate, false);
+    written.insert(written.end(), {ca_cert_path, ca_key_path});
+  }
+  const std::string governance = (fs::path(options.out_dir) / "governance.p7s").string();
+  WritePrivate(governance, SmimeSign(ca, GovernanceXml()), false);
+  written.push_back(governance);
+
+  std::vector<std::string> roles = options.roles;
+  if (roles.empty()) {
+    for (const RoleGrant& grant : options.grants) roles.push_back(grant.role);
+  }
+  for (const std::string& role : roles) {
+    const RoleGrant& grant = FindRole(options.grants, role);
+    const SecurityFiles files = FilesForRole(options.out_dir, role);
+    fs::create_directories(fs::path(files.identity_certificate).parent_path(), ec);
+    if (ec) throw Error("security: cannot create the folder of role " + role + ": " + ec.message());
+    const std::string subject = SubjectForRole(role);
+    const Pem identity = IssueCertificate(ca, subject, options.validity);
+    WritePrivate(files.private_key, identity.private_key, true);
+    WritePrivate(files.identity_certificate, identity.certificate, false);
+    WritePrivate(files.permissions, SmimeSign(ca, PermissionsXml(grant, subject, options.validity)), false);
+    written.insert(written.end(), {files.identity_certificate, files.private_key, files.permissions});
+  }
+  return written;
+}
+
+void CheckSecurityFiles(const SecurityFiles& files) {
+  const std::string identity_ca = ReadOrThrow(files.identity_ca, "identity CA");
+  const std::string permissions_ca = ReadOrThrow(files.permissions_ca, "permissions CA");
+  const std::string certificate = ReadOrThrow(files.identity_certificate, "identity certificate");
+  const std::string key = ReadOrThrow(files.private_key, "private key");
+  const std::string governance = ReadOrThrow(files.governance, "governance document");
+  const std::string permissions = ReadOrThrow(files.permissions, "permissions document");
+  Require(CertificateProblem(identity_ca, identity_ca, std::chrono::system_clock::now()), files.identity_ca,
+          "identity CA");
+  Require(CertificateProblem(certificate, identity_ca, std::chrono::system_clock::now()),
+          files.identity_certificate, "identity certificate");
+  Require(KeyProblem(key, certificate), files.private_key, "private key");
+  Require(SignatureProblem(governance, permissions_ca), files.governance, "governance document");
+  Require(SignatureProblem(permissions, permissions_ca), files.permissions, "permissions document");
+}
+
+}  // namespace pse::security
