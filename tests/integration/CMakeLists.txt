@@ -18,3 +18,6 @@ add_dependencies(prometheus_test pse)
 
 pse_test(unicast_discovery_test SRCS unicast_discovery_test.cc DEPS pse_core LABELS integration TIMEOUT 200)
 add_dependencies(unicast_discovery_test pse-replay pse-quantifier pse-learner pse-actor)
+
+pse_test(secure_cluster_test SRCS secure_cluster_test.cc DEPS pse_core LABELS integration TIMEOUT 300)
+add_dependencies(secure_cluster_test pse bus_peer)
