@@ -98,11 +98,12 @@ class RawBytesChannel {
   dds_entity_t waitset_ = 0;
 };
 
-bus::BusOptions BenchBusOptions(uint32_t domain, const std::string& run_id) {
+bus::BusOptions BenchBusOptions(const BusBenchOptions& bench, const std::string& run_id) {
   bus::BusOptions options;
-  options.domain_id = domain;
+  options.domain_id = bench.domain_id;
   options.run_id = run_id;
   options.max_blocking = milliseconds(30000);
+  if (!bench.security_dir.empty()) options.security = security::FilesForRole(bench.security_dir, "bench");
   return options;
 }
 
@@ -116,6 +117,8 @@ bool WaitAck(bus::RawSubscriber& acks, milliseconds timeout) {
 
 }  // namespace
 
+security::RoleGrant BenchSecurityGrant() { return {"bench", {"pse_bench_*"}, {"pse_bench_*"}}; }
+
 std::string BusBenchResult::Json() const {
   std::ostringstream out;
   out.precision(6);
@@ -128,13 +131,14 @@ std::string BusBenchResult::Json() const {
 
 BusBenchResult RunBusBench(const BusBenchOptions& options) {
   const std::string run_id = "bench-" + std::to_string(::getpid());
-  ChildProcess receiver(
-      {SelfExecutable(), "bench", "bus", "--receiver", "--run", run_id, "--domain",
-       std::to_string(options.domain_id), "--messages", std::to_string(options.messages),
-       "--rounds", std::to_string(options.rounds), "--steps", std::to_string(options.chunk_steps)},
-      SpawnOptions::CapturingStdout());
+  std::vector<std::string> receiver_argv = {
+      SelfExecutable(), "bench", "bus", "--receiver", "--run", run_id, "--domain", std::to_string(options.domain_id),
+      "--messages", std::to_string(options.messages), "--rounds", std::to_string(options.rounds), "--steps",
+      std::to_string(options.chunk_steps)};
+  if (!options.security_dir.empty()) receiver_argv.insert(receiver_argv.end(), {"--security-dir", options.security_dir});
+  ChildProcess receiver(receiver_argv, SpawnOptions::CapturingStdout());
 
-  bus::Participant participant(BenchBusOptions(options.domain_id, run_id));
+  bus::Participant participant(BenchBusOptions(options, run_id));
   bus::Publisher<proto::TrajectoryChunk> chunks(participant, kBenchChunks);
   RawBytesChannel raw(participant, /*writer=*/true);
   bus::RawSubscriber acks(participant, kAckTopic, bus::QosProfile::kStream, kAckType);
@@ -149,8 +153,8 @@ BusBenchResult RunBusBench(const BusBenchOptions& options) {
   const std::string bytes = chunk.SerializeAsString();
   BusBenchResult result;
   result.message_bytes = bytes.size();
-  std::printf("bus bench: %u messages of %zu bytes per round, %u rounds (raw DDS vs protobuf+envelope)\n",
-              options.messages, bytes.size(), options.rounds);
+  std::printf("bus bench%s: %u messages of %zu bytes per round, %u rounds (raw DDS vs protobuf+envelope)\n",
+              options.security_dir.empty() ? "" : " (DDS Security)", options.messages, bytes.size(), options.rounds);
 
   for (uint32_t round = 0; round < options.rounds; ++round) {
     double rates[2] = {0, 0};
@@ -184,7 +188,7 @@ BusBenchResult RunBusBench(const BusBenchOptions& options) {
 }
 
 int RunBusBenchReceiver(const BusBenchOptions& options, const std::string& run_id) {
-  bus::Participant participant(BenchBusOptions(options.domain_id, run_id));
+  bus::Participant participant(BenchBusOptions(options, run_id));
   bus::Subscriber<proto::TrajectoryChunk> chunks(participant, kBenchChunks);
   RawBytesChannel raw(participant, /*writer=*/false);
   bus::RawPublisher acks(participant, kAckTopic, bus::QosProfile::kStream);

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <string>
 
+#include "core/security/roles.h"
+
 namespace pse::bench {
 
 struct BusBenchOptions {
@@ -13,7 +15,13 @@ struct BusBenchOptions {
   uint32_t messages = 2000;  // Per round and mode.
   uint32_t rounds = 5;       // Each round measures raw, then protobuf; best round counts.
   uint32_t chunk_steps = 100;  // Steps per chunk (one formation-change episode chunk).
+  // DDS Security material with a role "bench" (BenchSecurityGrant): both
+  // processes join with it, so every sample is encrypted. Empty: plain bus.
+  std::string security_dir;
 };
+
+// The grant of the benchmark's own role: publish and subscribe pse_bench_*.
+security::RoleGrant BenchSecurityGrant();
 
 struct BusBenchResult {
   size_t message_bytes = 0;  // Serialised TrajectoryChunk size.

@@ -85,6 +85,19 @@ TEST(PseCliTest, BusBenchPrintsJsonWithRatio) {
   EXPECT_GT(ratio, 0.0) << json;
 }
 
+TEST(PseCliTest, SecureBusBenchComparesEncryptedWithPlain) {
+  const std::string domain = std::to_string(100 + ::getpid() % 120);
+  const testing::CommandOutcome bench = RunPse(
+      {"bench", "bus", "--secure", "--json", "--messages", "200", "--rounds", "1", "--domain", domain},
+      milliseconds(180000));
+  ASSERT_EQ(bench.exit_code, 0) << bench.output;
+  EXPECT_NE(bench.output.find("bus bench (DDS Security)"), std::string::npos) << bench.output;
+  const std::string json = testing::LastLine(bench.output);
+  EXPECT_NE(json.find("\"bench\": \"bus_secure\""), std::string::npos) << json;
+  EXPECT_GT(testing::JsonNumber(json, "secure_msgs_per_s"), 0) << json;
+  EXPECT_GT(testing::JsonNumber(json, "ratio"), 0) << json;
+}
+
 using testing::JsonNumber;
 using testing::LastLine;
 
