@@ -18,7 +18,7 @@ BUILD_PACKAGES := \
   libgtest-dev libgmock-dev libyaml-cpp-dev \
   libeigen3-dev libbullet-dev \
   libtorch-dev libgloo-dev libopenblas0-pthread \
-  libcpp-httplib-dev
+  libcpp-httplib-dev libssl-dev
 # … and the programs the tools and tests run: gnuplot (pse experiment's
 # plots), docker-compose (validates deploy/docker-compose.yml; no Docker
 # engine needed), prometheus (the scrape integration test's real server).

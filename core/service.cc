@@ -3,6 +3,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <thread>
 
@@ -31,12 +32,23 @@ void InstallStopHandlers() {
 
 bool StopRequested() { return g_stop.load(); }
 
+std::string SecurityDirFromEnvironment() {
+  const char* dir = std::getenv("PSE_SECURITY_DIR");
+  return dir == nullptr ? "" : dir;
+}
+
+void UseSecurityDir(const std::string& dir, proto::ExperimentConfig* config) {
+  if (!dir.empty()) config->mutable_bus()->mutable_security()->set_directory(dir);
+}
+
 ServiceContext::ServiceContext(const std::string& service, const std::vector<std::string>& args, Flags extra)
     : flags_(std::move(extra)) {
   flags_.String("config", "", "experiment config (required)")
       .String("run", "", "run id (overrides the config's run_id)")
       .Int("metrics-port", -1, "Prometheus port (overrides the config; 0 picks a free one)")
-      .String("metrics-bind", "127.0.0.1", "address the metrics endpoint listens on");
+      .String("metrics-bind", "127.0.0.1", "address the metrics endpoint listens on")
+      .String("security-dir", SecurityDirFromEnvironment(),
+              "DDS Security material (pse security init); turns bus.security on (default: $PSE_SECURITY_DIR)");
   if (!flags_.Parse(args)) {
     help_shown_ = true;
     return;
@@ -44,6 +56,7 @@ ServiceContext::ServiceContext(const std::string& service, const std::vector<std
   if (flags_.GetString("config").empty()) throw Error("--config is required (see --help)");
   config_ = config::LoadConfig(flags_.GetString("config"));
   if (!flags_.GetString("run").empty()) config_.set_run_id(flags_.GetString("run"));
+  UseSecurityDir(flags_.GetString("security-dir"), &config_);
   TuneAllocatorForLargeMessages();
   InitLogging(service, config_.run_id());
   InstallStopHandlers();

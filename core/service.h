@@ -25,7 +25,8 @@ namespace pse {
 class ServiceContext {
  public:
   // Flags every service takes: --config FILE (required), --run RUN (overrides
-  // run_id), --metrics-port P (overrides the config's), --metrics-bind ADDR.
+  // run_id), --metrics-port P (overrides the config's), --metrics-bind ADDR,
+  // --security-dir DIR (turns DDS Security on; default $PSE_SECURITY_DIR).
   // `extra` lets a service add its own flags before parsing. Returns with
   // help_shown() true if --help was given.
   ServiceContext(const std::string& service, const std::vector<std::string>& args, Flags extra);
@@ -54,6 +55,12 @@ class ServiceContext {
 // The metrics port a service printed into its log ("metrics_port=P", see
 // StartMetrics), 0 if the line is not there yet. For supervisors and tests.
 uint16_t MetricsPortFromLog(const std::string& log_path);
+
+// $PSE_SECURITY_DIR, "" if unset: the default of every --security-dir flag,
+// so that a container turns DDS Security on by environment (compose, k8s).
+std::string SecurityDirFromEnvironment();
+// A non-empty `dir` turns bus.security on with that directory.
+void UseSecurityDir(const std::string& dir, proto::ExperimentConfig* config);
 
 // Installs the SIGTERM/SIGINT handlers that raise the process-wide stop flag.
 void InstallStopHandlers();

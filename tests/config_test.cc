@@ -67,6 +67,13 @@ TEST(ConfigTest, UnknownNestedFieldNamesItsLine) {
   EXPECT_EQ(e.field(), "epochs");
 }
 
+TEST(ConfigTest, SecurityWithoutItsFilesNamesTheBlock) {
+  const ConfigError e = ErrorOf("run_id: \"a\"\nbus {\n  security { role: \"actor\" }\n}\n");
+  EXPECT_EQ(e.field(), "bus.security");
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_NE(std::string(e.what()).find("pse security init"), std::string::npos) << e.what();
+}
+
 TEST(ConfigTest, WrongTypeNamesTheField) {
   const ConfigError e = ErrorOf("task: NAVIGATION\nlevel: \"high\"\n");
   EXPECT_EQ(e.line(), 2);

@@ -134,6 +134,31 @@ TEST_F(ComposeTest, ServicesReadMountedConfigsAndTheComposeCycloneConfig) {
   EXPECT_EQ(dir, "/var/lib/pse/checkpoints/formation_change.pbtxt") << "a folder per config: runs never share checkpoints";
 }
 
+TEST(ComposeSecureTest, EveryServiceSeesItsOwnRoleOnlyAndTurnsSecurityOn) {
+  const testing::CommandOutcome r = testing::RunCommand(
+      {"docker-compose", "--log-level", "ERROR", "-f", testing::SourcePath("deploy/docker-compose.yml"), "-f",
+       testing::SourcePath("deploy/docker-compose.secure.yml"), "config"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const YAML::Node services = YAML::Load(r.output)["services"];
+  const std::map<std::string, std::string> roles = {
+      {"replay", "replay"}, {"quantifier", "quantifier"}, {"learner", "learner"}, {"learner-1", "learner"}, {"actor", "actor"}};
+  for (const auto& [service, role] : roles) {
+    const YAML::Node svc = services[service];
+    if (!svc.IsDefined()) continue;  // learner-1 is behind a profile.
+    const std::string dir = svc["environment"]["PSE_SECURITY_DIR"].as<std::string>("");
+    ASSERT_FALSE(dir.empty()) << service;
+    std::set<std::string> seen;
+    for (const auto& v : svc["volumes"]) {
+      const Mount mount = ParseMount(v);
+      if (mount.target.rfind(dir + "/", 0) != 0) continue;
+      seen.insert(mount.target.substr(dir.size() + 1));
+      EXPECT_EQ(mount.source.find("ca.key"), std::string::npos) << service;
+      EXPECT_EQ(fs::path(mount.source).filename(), fs::path(mount.target).filename()) << service << " " << mount.source;
+    }
+    EXPECT_EQ(seen, (std::set<std::string>{"ca.pem", "governance.p7s", role})) << service;
+  }
+}
+
 TEST_F(ComposeTest, PrometheusScrapesEveryServiceOnItsPortAndPortsAgreeWithTheConfig) {
   const YAML::Node prometheus = YAML::LoadFile(testing::SourcePath("deploy/prometheus/prometheus.yml"));
   const std::map<std::string, int> configured = ConfiguredPorts();
@@ -438,6 +463,58 @@ TEST(KubernetesTest, ContainersHaveResourcesProbesAndPortsThatAgreeWithTheConfig
   for (const auto& s : m.Kind("Service")) {
     const std::string role = s["spec"]["selector"]["app.kubernetes.io/component"].as<std::string>();
     EXPECT_EQ(s["spec"]["ports"][0]["port"].as<int>(), configured.at(role)) << s["metadata"]["name"];
+  }
+}
+
+// The five files of role `role` in the layout of pse security init, as
+// mount-relative paths: what a secure container must see, and nothing more.
+std::set<std::string> SecurityLayout(const std::string& role) {
+  return {"ca.pem", "governance.p7s", role + "/identity.pem", role + "/identity.key", role + "/permissions.p7s"};
+}
+
+TEST(KubernetesTest, SecureOverlayMountsEachRolesOwnSecretIntoItsWorkload) {
+  const std::string dir = testing::SourcePath("k8s/secure");
+  const YAML::Node kustomization = YAML::LoadFile(dir + "/kustomization.yaml");
+  std::map<std::string, std::set<std::string>> generated;  // Secret name -> "key=file".
+  for (const auto& secret : kustomization["secretGenerator"]) {
+    for (const auto& file : secret["files"]) generated[secret["name"].as<std::string>()].insert(file.as<std::string>());
+  }
+  std::set<std::string> patches;
+  for (const auto& patch : kustomization["patches"]) patches.insert(patch["path"].as<std::string>());
+  const Manifests m = LoadManifests();
+  std::set<std::string> resources;
+  for (const auto& r : kustomization["resources"]) resources.insert(r.as<std::string>());
+  for (const auto& e : fs::directory_iterator(testing::SourcePath("k8s"))) {
+    if (e.path().extension() != ".yaml") continue;
+    EXPECT_TRUE(resources.count("../" + e.path().filename().string())) << e.path() << " is missing from the overlay";
+  }
+  for (const auto& w : m.Workloads()) {
+    const std::string role = Role(w);
+    ASSERT_TRUE(patches.count(role + ".yaml")) << role << " has no security patch";
+    const YAML::Node patch = YAML::LoadFile(dir + "/" + role + ".yaml");
+    EXPECT_EQ(patch["kind"].as<std::string>(), w["kind"].as<std::string>()) << role;
+    EXPECT_EQ(patch["metadata"]["name"].as<std::string>(), w["metadata"]["name"].as<std::string>()) << role;
+    const YAML::Node container = patch["spec"]["template"]["spec"]["containers"][0];
+    EXPECT_EQ(container["name"].as<std::string>(), w["spec"]["template"]["spec"]["containers"][0]["name"].as<std::string>())
+        << role << ": the patch must name the workload's container to merge into it";
+    std::string security_dir;
+    for (const auto& env : container["env"]) {
+      if (env["name"].as<std::string>() == "PSE_SECURITY_DIR") security_dir = env["value"].as<std::string>();
+    }
+    EXPECT_EQ(container["volumeMounts"][0]["mountPath"].as<std::string>(), security_dir) << role;
+    const YAML::Node secret = patch["spec"]["template"]["spec"]["volumes"][0]["secret"];
+    const std::string name = secret["secretName"].as<std::string>();
+    EXPECT_EQ(name, "pse-security-" + role);
+    std::set<std::string> paths;
+    for (const auto& item : secret["items"]) {
+      paths.insert(item["path"].as<std::string>());
+      const std::string key = item["key"].as<std::string>();
+      const std::string path = item["path"].as<std::string>();
+      EXPECT_TRUE(generated[name].count(key + "=material/" + path)) << name << " does not generate " << key << " from "
+                                                                     << path;
+    }
+    EXPECT_EQ(paths, SecurityLayout(role)) << role;
+    for (const std::string& file : generated[name]) EXPECT_EQ(file.find("ca.key"), std::string::npos) << file;
   }
 }
 

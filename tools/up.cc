@@ -265,10 +265,13 @@ int Status(const Args& args) {
               "and prints the learner's version and the quantifier's estimate.");
   flags.String("config", "configs/formation_change.pbtxt", "experiment config (for the DDS domain)")
       .String("run", "", "run id (default: the config's)")
-      .Double("wait", 5.0, "seconds to wait for the topics");
+      .Double("wait", 5.0, "seconds to wait for the topics")
+      .String("security-dir", SecurityDirFromEnvironment(),
+              "DDS Security material; joins as role observer (default: $PSE_SECURITY_DIR, else the config's)");
   if (!flags.Parse(args)) return 0;
   proto::ExperimentConfig config = config::LoadConfig(flags.GetString("config"));
   if (!flags.GetString("run").empty()) config.set_run_id(flags.GetString("run"));
+  UseSecurityDir(flags.GetString("security-dir"), &config);
   bus::Participant participant(bus::BusOptionsFromConfig(config, "observer"));
   bus::Subscriber<proto::WeightsSnapshot> weights(participant, bus::topics::kWeights);
   bus::Subscriber<proto::SymmetryEstimate> symmetry(participant, bus::topics::kSymmetry);

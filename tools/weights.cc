@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/flags.h"
+#include "core/service.h"
 #include "core/sha256.h"
 #include "proto/checkpoint.pb.h"
 #include "rollout/policy_eval.h"
@@ -46,10 +47,13 @@ int PullWeights(const Args& args) {
       .Double("wait", 10.0, "seconds to wait for a snapshot")
       .Int("min-version", 1, "wait for at least this version")
       .String("export", "", "also write a TorchScript module to this file")
-      .Bool("json", "print one JSON object");
+      .Bool("json", "print one JSON object")
+      .String("security-dir", SecurityDirFromEnvironment(),
+              "DDS Security material; joins as role robot (default: $PSE_SECURITY_DIR, else the config's)");
   if (!flags.Parse(args)) return 0;
   proto::ExperimentConfig config = ConfigOrDefaults(flags.GetString("config"));
   if (!flags.GetString("run").empty()) config.set_run_id(flags.GetString("run"));
+  UseSecurityDir(flags.GetString("security-dir"), &config);
   const uint64_t min_version = static_cast<uint64_t>(std::max<int64_t>(0, flags.GetInt("min-version")));
   const double wait_s = flags.GetDouble("wait");
   const bool json = flags.GetBool("json");

@@ -102,7 +102,9 @@ void FillDefaults(Message* msg) {
     const FieldDescriptor* field = descriptor->field(i);
     if (field->is_repeated()) continue;
     if (field->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
-      FillDefaults(r->MutableMessage(msg, field));
+      // A block whose presence switches a feature on stays absent when absent.
+      const bool switches_on = field->message_type() == proto::BusSecurityConfig::descriptor();
+      if (!(switches_on && !r->HasField(*msg, field))) FillDefaults(r->MutableMessage(msg, field));
       continue;
     }
     if (r->HasField(*msg, field)) continue;

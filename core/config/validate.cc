@@ -247,6 +247,16 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
   if (config.services().has_checkpoint_dir() && config.services().checkpoint_dir().empty()) {
     Fail(config, tree, filename, "services.checkpoint_dir", "must not be empty");
   }
+  if (config.bus().has_security()) {
+    const proto::BusSecurityConfig& s = config.bus().security();
+    const bool all_files = !s.identity_ca().empty() && !s.permissions_ca().empty() && !s.governance().empty() &&
+                           !s.identity_certificate().empty() && !s.private_key().empty() && !s.permissions().empty();
+    if (s.directory().empty() && !all_files) {
+      Fail(config, tree, filename, "bus.security",
+           "needs a directory (from pse security init) or all six files (identity_ca, permissions_ca, governance, "
+           "identity_certificate, private_key, permissions)");
+    }
+  }
 }
 
 bool AllRulePathsExist() {

@@ -1,0 +1,29 @@
+# pse-quantifier as role quantifier: its Secret at /etc/pse/security in the layout of pse security init.
+apiVersion: apps/v1
+kind: Deployment
+metadata:
+  name: pse-quantifier
+  namespace: pse
+spec:
+  template:
+    spec:
+      containers:
+        - name: quantifier
+          env:
+            - name: PSE_SECURITY_DIR
+              value: /etc/pse/security
+          volumeMounts:
+            - name: security
+              mountPath: /etc/pse/security
+              readOnly: true
+      volumes:
+        - name: security
+          secret:
+            secretName: pse-security-quantifier
+            defaultMode: 0400
+            items:
+              - {key: ca.pem, path: ca.pem}
+              - {key: governance.p7s, path: governance.p7s}
+              - {key: identity.pem, path: quantifier/identity.pem}
+              - {key: identity.key, path: quantifier/identity.key}
+              - {key: permissions.p7s, path: quantifier/permissions.p7s}
