@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/logging.h"
 #include "core/memory.h"
+#include "core/process_metrics.h"
 
 namespace pse {
 namespace {
@@ -68,6 +69,7 @@ void ServiceContext::StartMetrics(uint16_t configured) {
   const uint16_t port = flag >= 0 ? static_cast<uint16_t>(flag) : configured;
   metrics_ = std::make_unique<MetricsServer>(flags_.GetString("metrics-bind"), port);
   metrics_->Add(std::make_shared<BusMetrics>(participant_->shared_stats()));
+  metrics_->Add(std::make_shared<ProcessMetrics>());
   // Machine-readable for `pse up` and tests: the port actually bound.
   std::printf("metrics_port=%u\n", static_cast<unsigned>(metrics_->port()));
   std::fflush(stdout);

@@ -31,7 +31,6 @@ void RunOffPolicyReplay(ServiceContext& ctx, const sim::TaskSpec& task) {
   auto& waits = prometheus::BuildCounter().Name("pse_replay_limiter_waits_total").Help("Inserts and samples the rate limiter held back.").Register(registry);
   auto& insert_waits = waits.Add({{"op", "insert"}});
   auto& sample_waits = waits.Add({{"op", "sample"}});
-  auto& size_bytes = m.size.Add({{"unit", "bytes"}});
   auto& evicted = m.dropped.Add({{"reason", "evicted"}});
   auto& overflow = m.dropped.Add({{"reason", "limiter_overflow"}});
 
@@ -129,7 +128,7 @@ void RunOffPolicyReplay(ServiceContext& ctx, const sim::TaskSpec& task) {
     evicted.Increment(static_cast<double>(ev - evicted_reported));
     evicted_reported = ev;
     m.size_chunks.Set(static_cast<double>(table.size()));
-    size_bytes.Set(static_cast<double>(table.bytes()));
+    m.size_bytes.Set(static_cast<double>(table.bytes()));
     // Steps stored, from the mean episode length (episodes are evicted whole).
     m.size_steps.Set(inserted == 0 ? 0.0 : double(table.size()) * double(inserted_steps) / double(inserted));
   }

@@ -3,28 +3,52 @@
 namespace pse::replay {
 
 bool OnPolicyBuffer::Insert(proto::TrajectoryChunk chunk, uint64_t learner_version) {
+  const uint64_t size = chunk.ByteSizeLong();
   std::lock_guard<std::mutex> lock(mu_);
   if (Stale(chunk, learner_version)) {
     ++stats_.dropped_stale;
     return false;
   }
+  if (max_bytes_ > 0 && size > max_bytes_) {
+    ++stats_.dropped_full;
+    return false;
+  }
+  while (max_bytes_ > 0 && bytes_ + size > max_bytes_) {
+    PopFrontLocked();
+    ++stats_.dropped_full;
+  }
   steps_ += chunk.num_steps();
+  bytes_ += size;
   chunks_.push_back(std::move(chunk));
+  chunk_bytes_.push_back(size);
   ++stats_.inserted;
   changed_.notify_all();
   return true;
 }
 
+void OnPolicyBuffer::PopFrontLocked() {
+  steps_ -= chunks_.front().num_steps();
+  bytes_ -= chunk_bytes_.front();
+  chunks_.pop_front();
+  chunk_bytes_.pop_front();
+}
+
 void OnPolicyBuffer::DropStaleLocked(uint64_t learner_version) {
-  for (auto it = chunks_.begin(); it != chunks_.end();) {
-    if (Stale(*it, learner_version)) {
-      steps_ -= it->num_steps();
-      it = chunks_.erase(it);
+  // Chunks arrive in roughly version order, but actors differ: scan them all.
+  std::deque<proto::TrajectoryChunk> kept;
+  std::deque<uint64_t> kept_bytes;
+  for (size_t i = 0; i < chunks_.size(); ++i) {
+    if (Stale(chunks_[i], learner_version)) {
+      steps_ -= chunks_[i].num_steps();
+      bytes_ -= chunk_bytes_[i];
       ++stats_.dropped_stale;
     } else {
-      ++it;
+      kept.push_back(std::move(chunks_[i]));
+      kept_bytes.push_back(chunk_bytes_[i]);
     }
   }
+  chunks_.swap(kept);
+  chunk_bytes_.swap(kept_bytes);
 }
 
 std::optional<std::vector<proto::TrajectoryChunk>> OnPolicyBuffer::TakeBatch(uint32_t min_steps, uint64_t learner_version,
@@ -39,9 +63,11 @@ std::optional<std::vector<proto::TrajectoryChunk>> OnPolicyBuffer::TakeBatch(uin
   uint64_t taken = 0;
   while (taken < min_steps && !chunks_.empty()) {
     taken += chunks_.front().num_steps();
-    steps_ -= chunks_.front().num_steps();
     batch.push_back(std::move(chunks_.front()));
+    steps_ -= batch.back().num_steps();
+    bytes_ -= chunk_bytes_.front();
     chunks_.pop_front();
+    chunk_bytes_.pop_front();
   }
   stats_.served_chunks += batch.size();
   return batch;
@@ -58,6 +84,7 @@ OnPolicyStats OnPolicyBuffer::stats() const {
   OnPolicyStats s = stats_;
   s.size_chunks = chunks_.size();
   s.size_steps = steps_;
+  s.size_bytes = bytes_;
   return s;
 }
 

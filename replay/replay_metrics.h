@@ -17,7 +17,8 @@ struct ReplayMetrics {
         batches(prometheus::BuildCounter().Name("pse_replay_batches_total").Help("Batches served.").Register(registry).Add({})),
         size(prometheus::BuildGauge().Name("pse_replay_size").Help("Stored data.").Register(registry)),
         size_chunks(size.Add({{"unit", "chunks"}})),
-        size_steps(size.Add({{"unit", "steps"}})) {}
+        size_steps(size.Add({{"unit", "steps"}})),
+        size_bytes(size.Add({{"unit", "bytes"}})) {}
 
   prometheus::Family<prometheus::Counter>& dropped;  // By reason.
   prometheus::Counter& inserts;
@@ -26,6 +27,7 @@ struct ReplayMetrics {
   prometheus::Family<prometheus::Gauge>& size;       // By unit.
   prometheus::Gauge& size_chunks;
   prometheus::Gauge& size_steps;
+  prometheus::Gauge& size_bytes;   // Serialised size of what is stored.
 };
 
 }  // namespace pse::replay

@@ -28,17 +28,19 @@ void RunReplayService(ServiceContext& ctx) {
   auto& registry = ctx.metrics().registry();
   ReplayMetrics m(registry);
   auto& stale = m.dropped.Add({{"reason", "stale"}});
-  uint64_t stale_reported = 0;
+  auto& full = m.dropped.Add({{"reason", "full"}});
+  uint64_t stale_reported = 0, full_reported = 0;
 
   const ChunkSpec spec = ChunkSpecFor(config.run_id(), task);
-  OnPolicyBuffer buffer(config.services().max_policy_lag());
+  OnPolicyBuffer buffer(config.services().max_policy_lag(), config.services().replay_max_bytes());
   bus::Subscriber<proto::TrajectoryChunk> chunks(ctx.bus(), bus::topics::kTrajectories);
   bus::Subscriber<proto::SampleRequest> requests(ctx.bus(), bus::topics::kSampleRequests);
   bus::Publisher<proto::SampleBatch> out(ctx.bus(), bus::topics::kSampleBatches);
   std::set<std::string> logged_reasons;
   PendingRequests pending;  // One per learner rank.
   std::optional<uint64_t> learner_version;  // Newest in the learner's requests (as the off-policy service).
-  spdlog::info("replay: serving {} (max policy lag {})", task.name, config.services().max_policy_lag());
+  spdlog::info("replay: serving {} (max policy lag {}, at most {} MB stored)", task.name,
+               config.services().max_policy_lag(), config.services().replay_max_bytes() / 1000000);
 
   // Chunks are always taken at once: a full KEEP_ALL reader would stall Cyclone's
   // delivery to this whole process, sample requests included. Actors pace
@@ -86,8 +88,15 @@ void RunReplayService(ServiceContext& ctx) {
     const OnPolicyStats s = buffer.stats();
     stale.Increment(static_cast<double>(s.dropped_stale - stale_reported));  // The buffer's count is the truth.
     stale_reported = s.dropped_stale;
+    if (s.dropped_full > full_reported && full_reported == 0) {
+      spdlog::warn("replay: the FIFO reached services.replay_max_bytes ({} bytes); the oldest chunks are dropped "
+                   "(pse_replay_dropped_total{{reason=\"full\"}})", config.services().replay_max_bytes());
+    }
+    full.Increment(static_cast<double>(s.dropped_full - full_reported));
+    full_reported = s.dropped_full;
     m.size_chunks.Set(static_cast<double>(s.size_chunks));
     m.size_steps.Set(static_cast<double>(s.size_steps));
+    m.size_bytes.Set(static_cast<double>(s.size_bytes));
   }
   buffer.Close();
   spdlog::info("replay: stopping");

@@ -139,6 +139,30 @@ TEST(OnPolicyBufferTest, ServesOldestFreshChunksAndDropsStaleOnes) {
   EXPECT_EQ(stats.size_chunks, 0u);
 }
 
+TEST(OnPolicyBufferTest, ByteBoundPushesOutTheOldestAndCountsThem) {
+  const uint64_t one = Chunk(5, 10, 0).ByteSizeLong();
+  replay::OnPolicyBuffer buffer(/*max_policy_lag=*/4, /*max_bytes=*/3 * one + one / 2);
+  for (uint64_t seq = 0; seq < 5; ++seq) EXPECT_TRUE(buffer.Insert(Chunk(5, 10, seq), 5));
+  auto stats = buffer.stats();
+  EXPECT_EQ(stats.size_chunks, 3u);
+  EXPECT_LE(stats.size_bytes, 3 * one + one / 2);
+  EXPECT_EQ(stats.size_bytes, 3 * one);
+  EXPECT_EQ(stats.dropped_full, 2u);
+  auto batch = buffer.TakeBatch(30, 5, std::chrono::milliseconds(100));
+  ASSERT_TRUE(batch.has_value());
+  ASSERT_EQ(batch->size(), 3u);
+  EXPECT_EQ((*batch)[0].chunk_seq(), 2u) << "the two oldest went";
+  EXPECT_EQ(buffer.stats().size_bytes, 0u);
+  // A chunk larger than the whole bound is refused, counted, and pushes out nothing.
+  EXPECT_TRUE(buffer.Insert(Chunk(5, 10, 9), 5));
+  replay::OnPolicyBuffer tiny(4, one / 2);
+  EXPECT_FALSE(tiny.Insert(Chunk(5, 10, 0), 5));
+  EXPECT_EQ(tiny.stats().dropped_full, 1u);
+  // The ledger balances: inserted = served + dropped_full (+ stale) + stored.
+  stats = buffer.stats();
+  EXPECT_EQ(stats.inserted, stats.served_chunks + stats.dropped_full + stats.size_chunks);
+}
+
 TEST(OnPolicyBufferTest, TakeWaitsForDataAndCloseWakesIt) {
   replay::OnPolicyBuffer buffer(4);
   std::thread producer([&] {

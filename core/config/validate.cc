@@ -113,6 +113,7 @@ const Rule kRules[] = {
     {"services.checkpoint_every", AtLeastOne()},
     {"bus.dds_domain", {0, 230, false, false}},
     {"bus.stream_max_samples", AtLeastOne()},
+    {"services.replay_max_bytes", AtLeastOne()},
     {"bus.max_blocking_ms", AtLeastOne()},
 };
 

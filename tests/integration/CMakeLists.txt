@@ -21,3 +21,6 @@ add_dependencies(unicast_discovery_test pse-replay pse-quantifier pse-learner ps
 
 pse_test(secure_cluster_test SRCS secure_cluster_test.cc DEPS pse_core LABELS integration TIMEOUT 300)
 add_dependencies(secure_cluster_test pse bus_peer)
+
+pse_test(load_test SRCS load_test.cc DEPS pse_core LABELS integration TIMEOUT 400)
+add_dependencies(load_test pse)
