@@ -28,6 +28,9 @@ constexpr int kActors = 16;
 constexpr int kSeconds = 120;
 constexpr uint64_t kReplayBytes = 8u << 20;
 constexpr double kMiB = 1024.0 * 1024.0;
+// The replay's resident memory beyond its store: code, the DDS reader queues
+// (bus.stream_max_samples chunks per topic) and the allocator's slack.
+constexpr double kReplayOverheadMiB = 40;  // 24 measured. Unbounded (4 GB), it held 26 MB and peaked at 72 MiB within 60 s.
 
 // Memory limits of the Kubernetes manifests (k8s/30-*.yaml, 40-actor.yaml).
 const std::map<std::string, double> kLimitMiB = {{"replay", 2048}, {"quantifier", 1024}, {"learner", 4096}, {"actor", 1024}};
@@ -73,6 +76,8 @@ TEST(LoadTest, SixteenActorsKeepEveryServiceInsideItsMemoryBoundAndTheLearnerTra
   EXPECT_GT(scrapes, 20);
   EXPECT_LE(replay_stored_max, static_cast<double>(kReplayBytes)) << "the FIFO passed services.replay_max_bytes";
   EXPECT_GT(full, 0) << "the load never reached the bound: the test did not test it";
+  EXPECT_LT(peak_mib["replay"], kReplayBytes / kMiB + kReplayOverheadMiB)
+      << "the replay's memory is not bounded by its store (" << full << " chunks went through the bound)";
   for (const auto& [service, mib] : peak_mib) {
     EXPECT_GT(mib, 0) << service << " never answered /metrics";
     EXPECT_LT(mib, kLimitMiB.at(Role(service))) << service << " peaked at " << mib << " MiB";
