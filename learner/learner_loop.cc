@@ -59,7 +59,7 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
     if (group_ != nullptr) throw Error("learner: more than one learner trains MAPPO only (services.learners)");
     offpolicy_ = MakeOffPolicyLearner(config, task->spec());
   }
-  const std::string newest = leader() ? NewestCheckpoint(checkpoint_dir_) : "";
+  const std::string newest = leader() ? NewestReadableCheckpoint(checkpoint_dir_) : "";
   if (!newest.empty()) {
     const proto::Checkpoint c = ReadCheckpoint(newest);
     // A kept volume (compose, Kubernetes) may hold another run's checkpoints:
@@ -158,6 +158,7 @@ void LearnerLoop::Checkpoint() {
   }
   c.set_trainer_rng_state(RandomStateText(rng_));
   WriteCheckpoint(checkpoint_dir_, version(), c);
+  PruneCheckpoints(checkpoint_dir_, config_.services().keep_checkpoints());
 }
 
 symmetry::Lambdas LearnerLoop::CurrentLambdas() {

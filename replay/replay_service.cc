@@ -11,6 +11,7 @@
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
 #include "replay/chunk_check.h"
+#include "replay/ledger.h"
 #include "replay/replay_metrics.h"
 #include "replay/offpolicy_service.h"
 #include "replay/onpolicy_buffer.h"
@@ -38,6 +39,9 @@ void RunReplayService(ServiceContext& ctx) {
   bus::Publisher<proto::SampleBatch> out(ctx.bus(), bus::topics::kSampleBatches);
   std::set<std::string> logged_reasons;
   PendingRequests pending;  // One per learner rank.
+  Ledger ledger;
+  auto ledger_export = std::make_shared<LedgerExport>();
+  ctx.metrics().Add(ledger_export);
   std::optional<uint64_t> learner_version;  // Newest in the learner's requests (as the off-policy service).
   spdlog::info("replay: serving {} (max policy lag {}, at most {} MB stored)", task.name,
                config.services().max_policy_lag(), config.services().replay_max_bytes() / 1000000);
@@ -46,12 +50,14 @@ void RunReplayService(ServiceContext& ctx) {
   // delivery to this whole process, sample requests included. Actors pace
   // themselves instead (services.actor_rounds_per_version).
   auto on_chunk = [&](const proto::TrajectoryChunk& c) {
+    ++ledger.received;
     std::string detail;
     std::string reason = CheckChunk(c, spec, &detail);
     if (reason.empty() && VersionAhead(c.policy_version(), learner_version, &detail)) {
       reason = reject::kVersionAhead;
     }
     if (!reason.empty()) {
+      ++ledger.rejected;
       m.dropped.Add({{"reason", reason}}).Increment();
       if (logged_reasons.insert(reason).second) {
         spdlog::warn("replay: rejected a chunk from '{}' ({}): {}; further ones are only counted", c.actor_id(), reason, detail);
@@ -78,9 +84,11 @@ void RunReplayService(ServiceContext& ctx) {
       batch.set_dropped_stale(buffer.stats().dropped_stale);
       for (auto& c : *taken) *batch.add_chunks() = std::move(c);
       if (!out.Publish(batch)) {  // Those chunks are lost; the request stays and gets fresh ones.
+        ledger.lost_unsent += static_cast<uint64_t>(batch.chunks_size());
         spdlog::warn("replay: a batch for '{}' timed out on the bus", request.learner_id());
         break;
       }
+      ledger.served += static_cast<uint64_t>(batch.chunks_size());
       m.served.Increment(static_cast<double>(batch.chunks_size()));
       m.batches.Increment();
       pending.PopFront();
@@ -97,6 +105,10 @@ void RunReplayService(ServiceContext& ctx) {
     m.size_chunks.Set(static_cast<double>(s.size_chunks));
     m.size_steps.Set(static_cast<double>(s.size_steps));
     m.size_bytes.Set(static_cast<double>(s.size_bytes));
+    ledger.dropped_stale = s.dropped_stale;
+    ledger.dropped_full = s.dropped_full;
+    ledger.queued = s.size_chunks;
+    ledger_export->Set(ledger);
   }
   buffer.Close();
   spdlog::info("replay: stopping");

@@ -7,6 +7,8 @@
 #include "actor/actor_loop.h"
 #include "core/config/config.h"
 #include "core/error.h"
+#include "core/file_io.h"
+#include "learner/checkpoint_files.h"
 #include "learner/learner_loop.h"
 #include "tests/util/test_util.h"
 
@@ -107,6 +109,33 @@ TEST(LearnerLoopTest, PublishesAVersionPerUpdateCheckpointsAndResumes) {
     EXPECT_NE(std::string(e.what()).find("belongs to run 'tiny'"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("'someone-else'"), std::string::npos) << e.what();
   }
+}
+
+// A learner killed while writing leaves ckpt-N.pb.tmp; a damaged disk, a
+// ckpt-N.pb that does not parse. The next start takes the newest good one
+// and names what it skipped.
+TEST(CheckpointFilesTest, ResumeSkipsUnfinishedAndUnreadableCheckpoints) {
+  const std::string dir = ::testing::TempDir() + "/ckpt-skip-" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  proto::Checkpoint c;
+  c.mutable_config()->set_run_id("skip");
+  c.set_env_steps(4);
+  WriteCheckpoint(dir, 4, c);
+  c.set_env_steps(8);
+  const std::string good = WriteCheckpoint(dir, 8, c);
+  const std::string corrupt = dir + "/ckpt-00000012.pb";
+  WriteFileAtomically(corrupt, std::string(300, '\xff'));
+  const std::string unfinished = dir + "/ckpt-00000016.pb.tmp";
+  WriteFileAtomically(unfinished, c.SerializeAsString().substr(0, 5));
+  std::vector<std::string> skipped;
+  EXPECT_EQ(NewestReadableCheckpoint(dir, &skipped), good);
+  EXPECT_EQ(skipped, (std::vector<std::string>{unfinished, corrupt}));
+  EXPECT_FALSE(std::filesystem::exists(unfinished)) << "the unfinished write is cleared away";
+  EXPECT_EQ(ReadCheckpoint(good).env_steps(), 8u);
+  EXPECT_EQ(NewestCheckpoint(dir), corrupt) << "by name alone the corrupt one is newest";
+  PruneCheckpoints(dir, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/ckpt-00000004.pb")) << "only the 2 newest are kept";
+  EXPECT_TRUE(std::filesystem::exists(good));
 }
 
 TEST(LearnerLoopTest, AMalformedBatchIsDroppedAndTheLearnerGoesOn) {

@@ -37,6 +37,7 @@ const Command kCommands[] = {
     {"up", "", "the local training cluster: replay, quantifier, learner, N actors", pse::tools::Up},
     {"status", "", "a run's newest weights version and symmetry estimate", pse::tools::Status},
     {"pull-weights", "", "the newest weights of a run to a file (and a TorchScript module)", pse::tools::PullWeights},
+    {"chaos", "", "pse up with random SIGKILLs; checks and prints the invariants as JSON", pse::tools::Chaos},
     {"security", "init", "DDS Security material: CA, per-role identities and permissions", pse::tools::SecurityInit},
     {"eval", "", "a weights file's return, success and risky-state rate over N episodes", pse::tools::Eval},
 };

@@ -114,6 +114,7 @@ const Rule kRules[] = {
     {"bus.dds_domain", {0, 230, false, false}},
     {"bus.stream_max_samples", AtLeastOne()},
     {"services.replay_max_bytes", AtLeastOne()},
+    {"services.keep_checkpoints", AtLeastOne()},
     {"bus.max_blocking_ms", AtLeastOne()},
 };
 

@@ -24,3 +24,6 @@ add_dependencies(secure_cluster_test pse bus_peer)
 
 pse_test(load_test SRCS load_test.cc DEPS pse_core LABELS integration TIMEOUT 400)
 add_dependencies(load_test pse)
+
+pse_test(chaos_test SRCS chaos_test.cc DEPS pse_core LABELS integration TIMEOUT 500)
+add_dependencies(chaos_test pse)

@@ -62,7 +62,7 @@ TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {
   Cluster c = StartCluster("kill", 40);
   ASSERT_TRUE(c.WaitFor("learner v", milliseconds(30000))) << c.Output();
   // Wait until a checkpoint exists, then SIGKILL the learner.
-  ASSERT_TRUE(testing::WaitUntil([&] { return std::filesystem::exists(c.out + "/checkpoints/ckpt-00000004.pb"); },
+  ASSERT_TRUE(testing::WaitUntil([&] { return c.HasCheckpointAtLeast(4); },
                                  milliseconds(30000)));
   const pid_t learner = c.pids.at("learner");
   ASSERT_EQ(::kill(learner, SIGKILL), 0);
@@ -91,7 +91,7 @@ TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {
 TEST(UpTest, QmixTrainsFromTheReplayTableAndAKilledLearnerResumesWithItsTargets) {
   Cluster c = StartCluster("qmix", 35, "configs/tiny_qmix.pbtxt");
   ASSERT_TRUE(c.WaitFor("learner v", milliseconds(30000))) << c.Output();
-  ASSERT_TRUE(testing::WaitUntil([&] { return std::filesystem::exists(c.out + "/checkpoints/ckpt-00000008.pb"); },
+  ASSERT_TRUE(testing::WaitUntil([&] { return c.HasCheckpointAtLeast(8); },
                                  milliseconds(40000)))
       << c.Output();
   ASSERT_EQ(::kill(c.pids.at("learner"), SIGKILL), 0);
@@ -223,7 +223,7 @@ std::optional<std::pair<double, double>> RankState(const Cluster& c, const std::
 TEST(UpTest, TwoDataParallelLearnersAgreeAndReformWhenARankDies) {
   Cluster c = StartCluster("ranks", 45, "configs/tiny.pbtxt", {"--learners", "2"});
   ASSERT_TRUE(c.WaitFor("learner v", milliseconds(40000))) << c.Output();
-  ASSERT_TRUE(testing::WaitUntil([&] { return std::filesystem::exists(c.out + "/checkpoints/ckpt-00000004.pb"); },
+  ASSERT_TRUE(testing::WaitUntil([&] { return c.HasCheckpointAtLeast(4); },
                                  milliseconds(40000)))
       << c.Output();
   // Scraped at the same version, the two ranks' weights are the same. (A

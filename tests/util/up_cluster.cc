@@ -42,6 +42,16 @@ uint16_t Cluster::MetricsPort(const std::string& name) const {
   return MetricsPortFromLog(out + "/logs/" + name + ".log");
 }
 
+bool Cluster::HasCheckpointAtLeast(uint64_t iteration) const {
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(out + "/checkpoints", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("ckpt-", 0) != 0 || e.path().extension() != ".pb") continue;
+    if (std::stoull(name.substr(5, name.size() - 8)) >= iteration) return true;
+  }
+  return false;
+}
+
 Cluster StartCluster(const std::string& name, int duration_s, const std::string& config,
                      const std::vector<std::string>& extra) {
   Cluster c;

@@ -28,6 +28,9 @@ struct Cluster {
   std::string Output() const;
   // The metrics port the service `name` (actor-0, learner, …) printed, 0 if none yet.
   uint16_t MetricsPort(const std::string& name) const;
+  // Whether the learner has written a checkpoint of iteration ≥ `iteration`
+  // (older ones are pruned: services.keep_checkpoints).
+  bool HasCheckpointAtLeast(uint64_t iteration) const;
 };
 
 // `pse up` with 2 actors for `duration_s` on `config` (relative to the source

@@ -1,0 +1,90 @@
+// A chaos run that loses nothing (issue 14, part 2): `pse chaos` SIGKILLs
+// every kind of service for two minutes and the invariants hold; and a
+// learner killed in the middle of writing a checkpoint resumes from the one
+// before, naming the one it skipped.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <regex>
+
+#include "core/file_io.h"
+#include "tests/util/test_util.h"
+#include "tests/util/up_cluster.h"
+
+namespace pse {
+namespace {
+
+using std::chrono::milliseconds;
+
+TEST(ChaosTest, TwoMinutesOfKillsKeepEveryInvariant) {
+  const std::string out = ::testing::TempDir() + "/chaos-" + std::to_string(::getpid());
+  const testing::CommandOutcome chaos =
+      testing::RunPse({"chaos", "--config", testing::SourcePath("configs/tiny.pbtxt"), "--minutes", "2", "--actors",
+                       "3", "--seed", "7", "--mean-interval", "12", "--out", out},
+                      milliseconds(300000));
+  const std::string json = testing::LastLine(chaos.output);
+  EXPECT_EQ(chaos.exit_code, 0) << chaos.output;
+  EXPECT_NE(json.find("\"invariants_hold\": true"), std::string::npos) << chaos.output;
+  EXPECT_NE(json.find("\"all_services_healthy\": true"), std::string::npos) << json;
+  for (const char* role : {"\"actor\": ", "\"learner\": ", "\"quantifier\": ", "\"replay\": "}) {
+    const size_t kills = json.find("\"kills\": {");
+    ASSERT_NE(kills, std::string::npos) << json;
+    EXPECT_NE(json.substr(kills, json.find('}', kills) - kills).find(role), std::string::npos)
+        << role << "was never killed: " << json;
+  }
+  EXPECT_NE(json.find("\"restarts_resumed\": true"), std::string::npos) << json;
+  EXPECT_LE(testing::JsonNumber(json, "max_version_backwards"), 3) << json;
+  EXPECT_GT(testing::JsonNumber(json, "final_version"), 0) << json;
+  EXPECT_EQ(testing::JsonNumber(json, "unreadable"), 0) << json;
+  EXPECT_NE(json.find("\"balanced_every_scrape\": true"), std::string::npos) << json;
+  EXPECT_GT(testing::JsonNumber(json, "scrapes"), 60) << json;
+  EXPECT_EQ(testing::JsonNumber(json, "received"), testing::JsonNumber(json, "accounted")) << json;
+  EXPECT_EQ(testing::JsonNumber(json, "processes_left_behind"), 0) << json;
+  EXPECT_GT(testing::JsonNumber(json, "replay"), 0) << "peak RSS per service: " << json;
+}
+
+TEST(ChaosTest, LearnerKilledMidCheckpointResumesFromThePreviousOne) {
+  // Inherited by pse up and its learner: checkpoints 2 and 4 are written
+  // whole (tiny.pbtxt checkpoints every 2 iterations), 6 stops halfway.
+  ::setenv("PSE_TEST_CHECKPOINT_PAUSE_MS", "4000", 1);
+  ::setenv("PSE_TEST_CHECKPOINT_PAUSE_FROM", "6", 1);
+  testing::Cluster c = testing::StartCluster("ckptkill", 45);
+  ::unsetenv("PSE_TEST_CHECKPOINT_PAUSE_MS");
+  ::unsetenv("PSE_TEST_CHECKPOINT_PAUSE_FROM");
+  std::smatch m;
+  static const std::regex paused(R"(paused mid-write of (\S+ckpt-(\d+)\.pb))");
+  std::string log;
+  ASSERT_TRUE(testing::WaitUntil(
+      [&] {
+        c.Drain(milliseconds(100));
+        log = ReadWholeFile(c.out + "/logs/learner.log").value_or("");
+        return std::regex_search(log, m, paused);
+      },
+      milliseconds(60000)))
+      << c.Output();
+  const std::string cut = m[1];
+  const int cut_iteration = std::stoi(m[2]);
+  ASSERT_EQ(::kill(c.pids.at("learner"), SIGKILL), 0);
+  ASSERT_TRUE(c.WaitFor("restarting learner from its newest checkpoint", milliseconds(10000))) << c.Output();
+  std::string restarted;
+  static const std::regex resumed(R"(resumed from \S+ckpt-(\d+)\.pb at version (\d+))");
+  ASSERT_TRUE(testing::WaitUntil(
+      [&] {
+        c.Drain(milliseconds(100));
+        restarted = ReadWholeFile(c.out + "/logs/learner.1.log").value_or("");
+        return std::regex_search(restarted, m, resumed);
+      },
+      milliseconds(30000)))
+      << restarted;
+  EXPECT_LT(std::stoi(m[1]), cut_iteration) << "resumed from the checkpoint before the cut one";
+  EXPECT_NE(restarted.find("skipped " + cut + ".tmp: a write that did not finish"), std::string::npos) << restarted;
+  ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
+  EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0);
+  for (pid_t p : c.all_pids) EXPECT_NE(::kill(p, 0), 0) << "pid " << p << " left behind";
+}
+
+}  // namespace
+}  // namespace pse

@@ -1,0 +1,339 @@
+// pse chaos: runs `pse up`, SIGKILLs a random service at random moments (both
+// drawn from --seed), lets `pse up` restart it, and at the end checks and
+// prints the run's invariants as JSON (README "Chaos").
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "core/config/config.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/flags.h"
+#include "core/http_get.h"
+#include "core/process.h"
+#include "core/service.h"
+#include "learner/checkpoint_files.h"
+#include "tools/commands.h"
+
+namespace pse::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+// One process `pse up` started: a service name's current incarnation.
+struct Incarnation {
+  pid_t pid = 0;
+  std::string log;
+  uint16_t port = 0;
+  bool killed = false;
+  std::string last_body;  // Newest /metrics.
+};
+
+// The replay ledger of one scrape (replay/ledger.h), nullopt if absent.
+struct LedgerScrape {
+  double received = 0, accounted = 0, queued = 0;
+};
+std::optional<LedgerScrape> ReadLedger(const std::string& body) {
+  LedgerScrape l;
+  const auto entry = [&](const char* name) {
+    return PrometheusValue(body, std::string("pse_replay_ledger_chunks{entry=\"") + name + "\"}");
+  };
+  const auto received = entry("received");
+  if (!received) return std::nullopt;
+  l.received = *received;
+  for (const char* e : {"rejected", "dropped_stale", "dropped_full", "served", "lost_unsent", "queued"}) {
+    l.accounted += entry(e).value_or(0);
+  }
+  l.queued = entry("queued").value_or(0);
+  return l;
+}
+
+struct LearnerKill {
+  double at_s = 0;
+  double version_before = 0;  // Newest scraped before the kill.
+  double resumed_at = -1;     // First version of the next incarnation.
+};
+
+class ChaosRun {
+ public:
+  ChaosRun(std::string out, int checkpoint_every) : out_(std::move(out)), checkpoint_every_(checkpoint_every) {}
+
+  // Reads what `pse up` printed: started services and their logs.
+  void Record(const std::string& line) {
+    static const std::regex started(R"(\[up\] started (\S+) \(pid (\d+)\), log (\S+))");
+    std::smatch m;
+    if (!std::regex_search(line, m, started)) return;
+    const std::string name = m[1];
+    if (current_.count(name)) previous_[name].push_back(current_[name]);
+    current_[name] = Incarnation{std::stoi(m[2]), m[3], 0, false, ""};
+    all_pids_.push_back(std::stoi(m[2]));
+    if (name == "learner" && !learner_kills_.empty() && learner_kills_.back().resumed_at < 0) awaiting_resume_ = true;
+  }
+
+  // Scrapes every current service once and checks what can be checked now.
+  void Scrape() {
+    for (auto& [name, inc] : current_) {
+      if (inc.port == 0) inc.port = MetricsPortFromLog(inc.log);
+      if (inc.port == 0) continue;
+      std::string body;
+      try {
+        body = HttpGet("127.0.0.1", inc.port, "/metrics", 2);
+      } catch (const Error&) {
+        continue;
+      }
+      if (body.empty()) continue;
+      inc.last_body = body;
+      const double peak = PrometheusValue(body, "pse_process_peak_resident_bytes").value_or(0);
+      const std::string role = RoleOf(name);
+      peak_rss_mib_[role] = std::max(peak_rss_mib_[role], peak / (1024.0 * 1024.0));
+      if (name == "learner") ObserveLearner(body, inc.log);
+      if (name == "replay") {
+        if (const auto ledger = ReadLedger(body)) {
+          ++ledger_scrapes_;
+          if (ledger->received != ledger->accounted) ++ledger_unbalanced_;
+        }
+      }
+    }
+  }
+
+  // The services that may be killed now (the learner only once it has a
+  // checkpoint to resume from: without one `pse up` ends the run by design).
+  // Roles not killed yet come first, so that a short run still kills each
+  // of learner, replay, quantifier and an actor.
+  std::vector<std::string> Killable() const {
+    std::vector<std::string> names, fresh;
+    const bool checkpointed = !learner::NewestCheckpoint(out_ + "/checkpoints").empty();
+    for (const auto& [name, inc] : current_) {
+      if (inc.killed || inc.port == 0) continue;
+      if (name == "learner" && (!checkpointed || awaiting_resume_)) continue;
+      names.push_back(name);
+      if (kills_.count(RoleOf(name)) == 0) fresh.push_back(name);
+    }
+    return fresh.empty() ? names : fresh;
+  }
+
+  void Kill(const std::string& name, double now_s) {
+    Incarnation& inc = current_.at(name);
+    double version_before_kill = learner_version_;
+    if (name == "learner") {  // As close to the kill as we can read it.
+      try {
+        version_before_kill = PrometheusValue(HttpGet("127.0.0.1", inc.port, "/metrics", 2), "pse_learner_iteration")
+                                  .value_or(learner_version_);
+      } catch (const Error&) {
+      }
+      highest_version_ = std::max(highest_version_, version_before_kill);
+    }
+    ::kill(inc.pid, SIGKILL);
+    inc.killed = true;
+    ++kills_[RoleOf(name)];
+    if (name == "learner") learner_kills_.push_back({now_s, version_before_kill, -1});
+    if (name == "replay") {
+      if (const auto ledger = ReadLedger(inc.last_body)) lost_queued_at_kill_ += ledger->queued;
+    }
+    std::printf("[chaos] %6.1fs killed %s (pid %d)\n", now_s, name.c_str(), inc.pid);
+    std::fflush(stdout);
+  }
+
+  // True when every service's current incarnation answers /metrics.
+  bool AllHealthy() const {
+    for (const auto& [name, inc] : current_) {
+      if (inc.port == 0) return false;
+      try {
+        if (HttpGet("127.0.0.1", inc.port, "/healthz", 2).find("ok") == std::string::npos) return false;
+      } catch (const Error&) {
+        return false;
+      }
+    }
+    return !current_.empty();
+  }
+
+  std::string Report(bool healthy, bool left_behind_none, int left_behind) const {
+    // Sum the replay's ledger over its incarnations (the last scrape of each).
+    double received = 0, accounted = 0;
+    std::vector<Incarnation> replays = previous_.count("replay") ? previous_.at("replay") : std::vector<Incarnation>{};
+    if (current_.count("replay")) replays.push_back(current_.at("replay"));
+    for (const Incarnation& inc : replays) {
+      if (const auto ledger = ReadLedger(inc.last_body)) {
+        received += ledger->received;
+        accounted += ledger->accounted;
+      }
+    }
+    int unreadable = 0, checkpoints = 0;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(out_ + "/checkpoints", ec)) {
+      if (e.path().extension() != ".pb") continue;
+      ++checkpoints;
+      try {
+        learner::ReadCheckpoint(e.path().string());
+      } catch (const Error&) {
+        ++unreadable;
+      }
+    }
+    bool progress_kept = true;
+    double worst_loss = 0;
+    for (const LearnerKill& k : learner_kills_) {
+      if (k.resumed_at < 0) {
+        progress_kept = false;
+        continue;
+      }
+      worst_loss = std::max(worst_loss, k.version_before - k.resumed_at);
+      progress_kept = progress_kept && k.version_before - k.resumed_at <= MaxLoss();
+    }
+    const bool ledger_ok = ledger_unbalanced_ == 0 && ledger_scrapes_ > 0;
+    const bool ok = healthy && progress_kept && max_backwards_ <= MaxLoss() && unreadable == 0 && ledger_ok &&
+                    left_behind_none;
+    std::ostringstream j;
+    j << "{\"invariants_hold\": " << (ok ? "true" : "false") << ", \"all_services_healthy\": " << Bool(healthy)
+      << ", \"kills\": {";
+    bool first = true;
+    for (const auto& [role, n] : kills_) j << (first ? "" : ", ") << '"' << role << "\": " << n, first = false;
+    j << "}, \"learner\": {\"restarts_resumed\": " << Bool(progress_kept) << ", \"kills\": " << learner_kills_.size()
+      << ", \"checkpoint_every\": " << checkpoint_every_
+      << ", \"worst_versions_lost\": " << worst_loss << ", \"max_version_backwards\": " << max_backwards_
+      << ", \"final_version\": " << learner_version_ << "}, \"checkpoints\": {\"files\": " << checkpoints
+      << ", \"unreadable\": " << unreadable << "}, \"replay_ledger\": {\"balanced_every_scrape\": " << Bool(ledger_ok)
+      << ", \"scrapes\": " << ledger_scrapes_ << ", \"unbalanced_scrapes\": " << ledger_unbalanced_
+      << ", \"received\": " << received << ", \"accounted\": " << accounted
+      << ", \"queued_when_killed\": " << lost_queued_at_kill_ << "}, \"processes_left_behind\": " << left_behind
+      << ", \"peak_rss_mib\": {";
+    first = true;
+    for (const auto& [role, mib] : peak_rss_mib_) {
+      j << (first ? "" : ", ") << '"' << role << "\": " << static_cast<int>(mib + 0.5);
+      first = false;
+    }
+    j << "}}";
+    return j.str();
+  }
+
+  const std::vector<pid_t>& all_pids() const { return all_pids_; }
+  double learner_version() const { return learner_version_; }
+
+ private:
+  static const char* Bool(bool b) { return b ? "true" : "false"; }
+  static std::string RoleOf(const std::string& name) { return name.rfind("actor-", 0) == 0 ? "actor" : name; }
+  // One checkpoint interval, plus the one update that may finish between the
+  // last read of the version and the signal.
+  double MaxLoss() const { return checkpoint_every_ + 1; }
+
+  // The learner's version, and after a restart the version it resumed at,
+  // from its log (a scrape would come too late: it trains on at once).
+  void ObserveLearner(const std::string& body, const std::string& log) {
+    if (awaiting_resume_) {
+      static const std::regex resumed(R"(resumed from \S+ at version (\d+))");
+      std::smatch m;
+      const std::string text = ReadWholeFile(log).value_or("");
+      if (std::regex_search(text, m, resumed)) {
+        learner_kills_.back().resumed_at = std::stod(m[1]);
+        max_backwards_ = std::max(max_backwards_, highest_version_ - learner_kills_.back().resumed_at);
+        awaiting_resume_ = false;
+      }
+    }
+    const auto v = PrometheusValue(body, "pse_learner_iteration");
+    if (!v) return;
+    max_backwards_ = std::max(max_backwards_, highest_version_ - *v);
+    highest_version_ = std::max(highest_version_, *v);
+    learner_version_ = *v;
+  }
+
+  const std::string out_;
+  const int checkpoint_every_;
+  std::map<std::string, Incarnation> current_;
+  std::map<std::string, std::vector<Incarnation>> previous_;
+  std::vector<pid_t> all_pids_;
+  std::map<std::string, int> kills_;
+  std::map<std::string, double> peak_rss_mib_;
+  std::vector<LearnerKill> learner_kills_;
+  bool awaiting_resume_ = false;
+  double learner_version_ = 0, highest_version_ = 0, max_backwards_ = 0;
+  int ledger_scrapes_ = 0, ledger_unbalanced_ = 0;
+  double lost_queued_at_kill_ = 0;
+};
+
+}  // namespace
+
+int Chaos(const Args& args) {
+  Flags flags("pse chaos --config C --minutes M --actors N --seed S",
+              "Runs `pse up` and SIGKILLs a random service (learner, replay, quantifier or an actor)\n"
+              "at random moments, both drawn from --seed; `pse up` restarts it. Then waits until every\n"
+              "service is back, stops the run and prints the invariants as one JSON line: all\n"
+              "services healthy; the learner never lost more than services.checkpoint_every\n"
+              "versions at a restart nor went further back; every checkpoint reads; the replay's\n"
+              "ledger balanced at every scrape; no process left behind; peak RSS per service.\n"
+              "Exits 1 if an invariant fails.");
+  flags.String("config", "configs/tiny.pbtxt", "experiment config")
+      .Double("minutes", 2.0, "minutes of killing")
+      .Int("actors", 3, "actor processes")
+      .Int("seed", 1, "seed of the kill schedule")
+      .Double("mean-interval", 15.0, "mean seconds between kills (uniform in 0.5–1.5× this)")
+      .String("out", "", "output folder (default: runs/chaos-SEED)");
+  if (!flags.Parse(args)) return 0;
+  const proto::ExperimentConfig config = config::LoadConfig(flags.GetString("config"));
+  const std::string out = flags.GetString("out").empty() ? "runs/chaos-" + std::to_string(flags.GetInt("seed"))
+                                                         : flags.GetString("out");
+  fs::remove_all(out + "/up");
+  fs::create_directories(out);
+  const double minutes = flags.GetDouble("minutes"), mean = flags.GetDouble("mean-interval");
+  if (minutes <= 0 || mean <= 0) throw Error("--minutes and --mean-interval must be positive");
+  const std::string run = config.run_id() + "-chaos-" + std::to_string(::getpid());
+  ChildProcess up({SelfExecutable(), "up", "--config", flags.GetString("config"), "--actors",
+                   std::to_string(flags.GetInt("actors")), "--out", out + "/up", "--run", run, "--status-period", "2"},
+                  SpawnOptions::CapturingStdout());
+  ChaosRun chaos(out + "/up", static_cast<int>(config.services().checkpoint_every()));
+  std::mt19937_64 rng(static_cast<uint64_t>(flags.GetInt("seed")));
+  std::uniform_real_distribution<double> interval(0.5 * mean, 1.5 * mean);
+  const auto begin = Clock::now();
+  const auto seconds = [&] { return std::chrono::duration<double>(Clock::now() - begin).count(); };
+  double next_kill = interval(rng), next_scrape = 0;
+  std::printf("[chaos] pse up (pid %d), run '%s', %.1f min of kills, every %.0f–%.0f s, seed %lld; output in %s\n",
+              up.pid(), run.c_str(), minutes, 0.5 * mean, 1.5 * mean, static_cast<long long>(flags.GetInt("seed")),
+              out.c_str());
+  std::fflush(stdout);
+  InstallStopHandlers();
+  const auto pump = [&](milliseconds wait) {
+    std::string line;
+    if (up.ReadLine(&line, wait)) chaos.Record(line);
+  };
+  while (seconds() < 60 * minutes && !StopRequested()) {
+    pump(milliseconds(100));
+    if (seconds() >= next_scrape) {
+      chaos.Scrape();
+      next_scrape = seconds() + 1.0;
+    }
+    if (seconds() < next_kill) continue;
+    const std::vector<std::string> targets = chaos.Killable();
+    if (!targets.empty()) chaos.Kill(targets[rng() % targets.size()], seconds());
+    next_kill = seconds() + interval(rng);
+  }
+  // Every service back: restarted, answering, and the learner past its resume.
+  bool healthy = false;
+  const auto settle = Clock::now() + std::chrono::seconds(90);
+  while (Clock::now() < settle && !healthy) {
+    for (int i = 0; i < 10; ++i) pump(milliseconds(100));
+    chaos.Scrape();
+    healthy = chaos.AllHealthy();
+  }
+  for (int i = 0; i < 20; ++i) pump(milliseconds(100));
+  chaos.Scrape();
+  up.Signal(SIGTERM);
+  const auto stop_until = Clock::now() + std::chrono::seconds(60);
+  while (up.running() && Clock::now() < stop_until) pump(milliseconds(100));
+  if (up.running()) up.Stop(milliseconds(1000));
+  std::this_thread::sleep_for(milliseconds(500));
+  int left = 0;
+  for (pid_t pid : chaos.all_pids()) left += ::kill(pid, 0) == 0 ? 1 : 0;
+  const std::string report = chaos.Report(healthy, left == 0, left);
+  std::printf("[chaos] done after %.0f s, learner at v%.0f\n%s\n", seconds(), chaos.learner_version(), report.c_str());
+  return report.find("\"invariants_hold\": true") != std::string::npos ? 0 : 1;
+}
+
+}  // namespace pse::tools
