@@ -11,6 +11,7 @@
 #include "core/bus/publisher.h"
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
+#include "symmetry/estimate_check.h"
 #include "learner/learner_loop.h"
 #include "core/error.h"
 #include "learner/learner_group.h"
@@ -101,12 +102,23 @@ class BusWeights : public WeightsSink {
   bus::Publisher<proto::WeightsSnapshot> publisher_;
 };
 
+// Estimates whose D or λ are not finite values in [0, 1] are dropped, logged
+// once per reason and counted (pse_bus_dropped_total{topic="pse_symmetry"}).
 class BusSymmetry : public SymmetryFeed {
  public:
-  explicit BusSymmetry(bus::Participant& p) : subscriber_(p, bus::topics::kSymmetry) {}
-  std::optional<proto::SymmetryEstimate> Poll() override { return subscriber_.TakeLatest(milliseconds(0)); }
+  explicit BusSymmetry(bus::Participant& p) : participant_(p), subscriber_(p, bus::topics::kSymmetry) {}
+  std::optional<proto::SymmetryEstimate> Poll() override {
+    std::optional<proto::SymmetryEstimate> e = subscriber_.TakeLatest(milliseconds(0));
+    if (!e) return e;
+    std::string detail;
+    const std::string reason = symmetry::CheckEstimate(*e, &detail);
+    if (reason.empty()) return e;
+    participant_.stats().RecordDrop(bus::topics::kSymmetry.name, reason, detail);
+    return std::nullopt;
+  }
 
  private:
+  bus::Participant& participant_;
   bus::Subscriber<proto::SymmetryEstimate> subscriber_;
 };
 

@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <algorithm>
 #include <numeric>
 #include <random>
 
 #include "core/error.h"
 #include "symmetry/degree.h"
+#include "symmetry/estimate_check.h"
 #include "symmetry/group.h"
 
 namespace pse::symmetry {
@@ -166,6 +169,39 @@ TEST(DegreeTest, MmdIsZeroForOneSampleAndPositiveForShiftedOnes) {
   EXPECT_GT(GaussianMmd2(x, y, 1.0), 0.5);
   EXPECT_LT(GaussianMmd2(x, x, 1.0), 1e-12);
   EXPECT_DOUBLE_EQ(Proposition1Bound(0.1, 0.2, 0.9), 0.1 / 0.1 + 0.9 * 0.2 / 0.1);
+}
+
+}  // namespace
+}  // namespace pse::symmetry
+
+namespace pse::symmetry {
+namespace {
+
+TEST(EstimateCheckTest, NanOrOutOfRangeCoefficientsAreRefusedWithTheField) {
+  proto::SymmetryEstimate e;
+  e.set_d_mean(0.9);
+  e.set_lambda_augment(0.5);
+  e.set_lambda_loss(0.6);
+  proto::GroupElementEstimate* g = e.add_per_element();
+  g->set_quarter_turns(2);
+  g->set_d_mean(0.8);
+  g->set_lambda_augment(0.4);
+  std::string detail;
+  EXPECT_EQ(CheckEstimate(e, &detail), "");
+  proto::SymmetryEstimate bad = e;
+  bad.set_lambda_loss(std::nan(""));
+  EXPECT_EQ(CheckEstimate(bad, &detail), "bad_lambda");
+  EXPECT_NE(detail.find("lambda_loss"), std::string::npos) << detail;
+  bad = e;
+  bad.set_d_mean(1.5);
+  EXPECT_EQ(CheckEstimate(bad, &detail), "bad_degree");
+  bad = e;
+  bad.mutable_per_element(0)->set_lambda_augment(-0.1);
+  EXPECT_EQ(CheckEstimate(bad, &detail), "bad_element");
+  EXPECT_NE(detail.find("element 2"), std::string::npos) << detail;
+  bad = e;
+  bad.mutable_per_element(0)->set_quarter_turns(7);
+  EXPECT_EQ(CheckEstimate(bad, &detail), "bad_element");
 }
 
 }  // namespace
