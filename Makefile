@@ -32,7 +32,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 # long; `make test` runs each on a fixed number of inputs from its corpus.
 FUZZ_DIR ?= build-fuzz
 FUZZ_PACKAGES := clang libclang-rt-14-dev
-FUZZERS := config weights chunk sim_state symmetry
+FUZZERS := config weights chunk sim_state symmetry checkpoint
 SECONDS ?= 60
 FUZZ_TEST_RUNS ?= 50000
 
@@ -103,8 +103,10 @@ fuzz: fuzz-build
 # Rewrites the committed seed corpus from real messages (fuzz/make_corpus.cc).
 fuzz-corpus: build
 	cmake --build $(BUILD_DIR) --target make_corpus
-	mkdir -p fuzz/corpus/weights fuzz/corpus/chunk fuzz/corpus/sim_state fuzz/corpus/symmetry fuzz/corpus/config
+	mkdir -p fuzz/corpus/weights fuzz/corpus/chunk fuzz/corpus/sim_state fuzz/corpus/symmetry fuzz/corpus/checkpoint fuzz/corpus/config
 	$(BUILD_DIR)/bin/make_corpus fuzz/corpus
+	rm -rf $(BUILD_DIR)/corpus-train && $(BUILD_DIR)/bin/pse train --config configs/tiny.pbtxt --steps 700 --out $(BUILD_DIR)/corpus-train
+	cp $(BUILD_DIR)/corpus-train/checkpoints/ckpt-00000014.pb fuzz/corpus/checkpoint/tiny_mappo
 	cp configs/*.pbtxt fuzz/corpus/config/
 
 bench: build

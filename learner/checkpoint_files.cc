@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "learner/checkpoint_digest.h"
 
 namespace pse::learner {
 namespace fs = std::filesystem;
@@ -49,9 +50,9 @@ std::string WriteCheckpoint(const std::string& dir, uint64_t iteration, const pr
   if (from != nullptr && iteration < std::strtoull(from, nullptr, 10)) pause = nullptr;
   try {
     if (pause == nullptr) {
-      WriteFileAtomically(path, checkpoint.SerializeAsString());
+      WriteFileAtomically(path, SealCheckpoint(checkpoint));
     } else {
-      WriteWithPause(path, checkpoint.SerializeAsString(), std::atoi(pause));
+      WriteWithPause(path, SealCheckpoint(checkpoint), std::atoi(pause));
     }
   } catch (const Error& e) {
     throw Error(std::string("checkpoint: ") + e.what());
@@ -106,7 +107,9 @@ std::string NewestReadableCheckpoint(const std::string& dir, std::vector<std::st
       ReadCheckpoint(path);
       return path;
     } catch (const Error& e) {
-      spdlog::warn("checkpoint: skipped {}: {}; trying the one before", path, e.what());
+      // Set aside, not deleted (for a look), and out of the way of pruning and resumes.
+      fs::rename(path, path + ".unreadable", ec);
+      spdlog::warn("checkpoint: skipped {}: {}; renamed to {}.unreadable; trying the one before", path, e.what(), path);
       if (skipped != nullptr) skipped->push_back(path);
     }
   }
@@ -114,10 +117,11 @@ std::string NewestReadableCheckpoint(const std::string& dir, std::vector<std::st
 }
 
 proto::Checkpoint ReadCheckpoint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("checkpoint: cannot open " + path);
+  const std::optional<std::string> bytes = ReadWholeFile(path);
+  if (!bytes) throw Error("checkpoint: cannot open " + path);
   proto::Checkpoint c;
-  if (!c.ParseFromIstream(&in)) throw Error("checkpoint: " + path + " does not parse (corrupt or not a checkpoint)");
+  const std::string problem = OpenCheckpoint(*bytes, &c);
+  if (!problem.empty()) throw Error("checkpoint: " + path + " " + problem);
   return c;
 }
 

@@ -26,9 +26,10 @@ void PruneCheckpoints(const std::string& dir, uint32_t keep);
 std::string NewestCheckpoint(const std::string& dir);
 
 // The newest checkpoint in `dir` that reads back, or "" if none does. Each
-// newer one that does not (corrupt, cut short) and each unfinished write left
-// behind (ckpt-*.pb.tmp, which it removes) is logged by name with the reason,
-// and appended to `skipped` if given.
+// newer one that does not (corrupt, damaged: see checkpoint_digest.h) is
+// renamed to *.pb.unreadable, each unfinished write left behind
+// (ckpt-*.pb.tmp) removed; both are logged by name with the reason and
+// appended to `skipped` if given.
 std::string NewestReadableCheckpoint(const std::string& dir, std::vector<std::string>* skipped = nullptr);
 
 proto::Checkpoint ReadCheckpoint(const std::string& path);

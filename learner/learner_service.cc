@@ -201,6 +201,7 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
   BusSymmetry symmetry(ctx.bus());
   LearnerLoop loop(config, checkpoint_dir, &batches, &weights, &symmetry, group.get());
   if (group->distributed()) checksum.Set(loop.WeightsChecksum());
+  iteration.Set(static_cast<double>(loop.version()));  // A resumed learner shows its version before the first update.
   int refusals = 0;
   spdlog::info("learner: {} at version {}, checkpoints in {}", loop.resumed() ? "resumed" : "starting", loop.version(),
                checkpoint_dir);

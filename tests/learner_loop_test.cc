@@ -122,6 +122,7 @@ TEST(CheckpointFilesTest, ResumeSkipsUnfinishedAndUnreadableCheckpoints) {
   c.set_env_steps(4);
   WriteCheckpoint(dir, 4, c);
   c.set_env_steps(8);
+  c.set_rng_state("flip-me: bytes a damaged disk may change");
   const std::string good = WriteCheckpoint(dir, 8, c);
   const std::string corrupt = dir + "/ckpt-00000012.pb";
   WriteFileAtomically(corrupt, std::string(300, '\xff'));
@@ -131,10 +132,28 @@ TEST(CheckpointFilesTest, ResumeSkipsUnfinishedAndUnreadableCheckpoints) {
   EXPECT_EQ(NewestReadableCheckpoint(dir, &skipped), good);
   EXPECT_EQ(skipped, (std::vector<std::string>{unfinished, corrupt}));
   EXPECT_FALSE(std::filesystem::exists(unfinished)) << "the unfinished write is cleared away";
+  EXPECT_TRUE(std::filesystem::exists(corrupt + ".unreadable")) << "set aside, not deleted";
   EXPECT_EQ(ReadCheckpoint(good).env_steps(), 8u);
-  EXPECT_EQ(NewestCheckpoint(dir), corrupt) << "by name alone the corrupt one is newest";
-  PruneCheckpoints(dir, 2);
-  EXPECT_FALSE(std::filesystem::exists(dir + "/ckpt-00000004.pb")) << "only the 2 newest are kept";
+  EXPECT_EQ(NewestCheckpoint(dir), good) << "the set-aside file no longer counts";
+  // A byte flipped on disk still parses; the digest catches it.
+  std::string bytes = ReadWholeFile(good).value();
+  ASSERT_NE(bytes.find("flip-me"), std::string::npos);
+  bytes[bytes.find("flip-me")] = 'F';
+  const std::string damaged = dir + "/ckpt-00000010.pb";
+  WriteFileAtomically(damaged, bytes);
+  proto::Checkpoint parsed;
+  EXPECT_TRUE(parsed.ParseFromString(bytes));
+  try {
+    ReadCheckpoint(damaged);
+    ADD_FAILURE() << "a damaged checkpoint was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("digest mismatch"), std::string::npos) << e.what();
+  }
+  skipped.clear();
+  EXPECT_EQ(NewestReadableCheckpoint(dir, &skipped), good);
+  EXPECT_EQ(skipped, (std::vector<std::string>{damaged}));
+  PruneCheckpoints(dir, 1);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/ckpt-00000004.pb")) << "only the newest is kept";
   EXPECT_TRUE(std::filesystem::exists(good));
 }
 

@@ -227,16 +227,19 @@ class ChaosRun {
 
   // The learner's version, and after a restart the version it resumed at,
   // from its log (a scrape would come too late: it trains on at once).
+  // Until its log says it resumed, a restarted learner's gauge still reads 0
+  // (its metrics answer while it loads the checkpoint): not a version. The
+  // service logs this line once the gauge holds the resumed version.
   void ObserveLearner(const std::string& body, const std::string& log) {
     if (awaiting_resume_) {
-      static const std::regex resumed(R"(resumed from \S+ at version (\d+))");
+      static const std::regex resumed(R"(learner: resumed at version (\d+), checkpoints in)");
       std::smatch m;
       const std::string text = ReadWholeFile(log).value_or("");
-      if (std::regex_search(text, m, resumed)) {
-        learner_kills_.back().resumed_at = std::stod(m[1]);
-        max_backwards_ = std::max(max_backwards_, highest_version_ - learner_kills_.back().resumed_at);
-        awaiting_resume_ = false;
-      }
+      if (!std::regex_search(text, m, resumed)) return;
+      learner_kills_.back().resumed_at = std::stod(m[1]);
+      max_backwards_ = std::max(max_backwards_, highest_version_ - learner_kills_.back().resumed_at);
+      awaiting_resume_ = false;
+      return;  // The next scrape reads the resumed gauge.
     }
     const auto v = PrometheusValue(body, "pse_learner_iteration");
     if (!v) return;

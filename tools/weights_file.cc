@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "learner/checkpoint_digest.h"
 #include "proto/checkpoint.pb.h"
 
 namespace pse::tools {
@@ -14,7 +15,9 @@ proto::WeightsSnapshot ReadWeightsFile(const std::string& path) {
   proto::WeightsSnapshot snapshot;
   if (snapshot.ParseFromString(*bytes) && snapshot.tensors_size() > 0) return snapshot;
   proto::Checkpoint checkpoint;  // A trainer's or learner's checkpoint holds one too.
-  if (checkpoint.ParseFromString(*bytes) && checkpoint.weights().tensors_size() > 0) return checkpoint.weights();
+  const std::string problem = learner::OpenCheckpoint(*bytes, &checkpoint);
+  if (problem.empty() && checkpoint.weights().tensors_size() > 0) return checkpoint.weights();
+  if (checkpoint.has_payload_sha256()) throw Error("checkpoint '" + path + "' " + problem);
   throw Error("'" + path + "' is neither a weights snapshot (pse pull-weights writes one) nor a checkpoint");
 }
 

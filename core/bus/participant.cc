@@ -138,11 +138,9 @@ Participant::Participant(BusOptions options)
   }
   if (!UserGaveCycloneConfig()) EnsureLoopbackDomain(options_.domain_id);
   ProcessDomainIdentities().Check(options_.domain_id, options_.security);
+  if (options_.security) security::CheckSecurityFiles(*options_.security);  // Throws naming the file.
   dds_qos_t* participant_qos = dds_create_qos();
-  if (options_.security) {
-    security::CheckSecurityFiles(*options_.security);
-    SetSecurityProperties(participant_qos, *options_.security);
-  }
+  if (options_.security) SetSecurityProperties(participant_qos, *options_.security);
   participant_ = dds_create_participant(options_.domain_id, participant_qos, nullptr);
   dds_delete_qos(participant_qos);
   if (participant_ < 0 && options_.security) {
