@@ -9,6 +9,7 @@
 #include <deque>
 #include <random>
 
+#include "actor/weights_gate.h"
 #include "core/bus/publisher.h"
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
@@ -68,6 +69,7 @@ void RunQuantifierService(ServiceContext& ctx) {
 
   bus::Subscriber<proto::TrajectoryChunk> chunks(ctx.bus(), bus::topics::kTrajectories);
   bus::Subscriber<proto::WeightsSnapshot> weights(ctx.bus(), bus::topics::kWeights);
+  actor::WeightsGate gate(config.services().max_version_jump());  // The actors' rules for whose weights count.
   bus::Publisher<proto::SymmetryEstimate> out(ctx.bus(), bus::topics::kSymmetry);
   std::deque<Sample> pending;
   std::vector<std::deque<double>> d_window(elements.size());
@@ -98,7 +100,21 @@ void RunQuantifierService(ServiceContext& ctx) {
       pending.push_back(std::move(s));
       if (pending.size() > 16) pending.pop_front();  // Keep the newest: never fall behind the stream.
     });
-    if (auto w = weights.TakeLatest(milliseconds(0))) k = w->learner_iteration();
+    if (auto w = weights.TakeLatest(milliseconds(0))) {
+      // k sets λ = D·e^{−βk}: a forged snapshot with a huge version would switch PSE off.
+      std::string reason, detail;
+      switch (gate.Check(*w, &reason, &detail)) {
+        case actor::WeightsGate::Verdict::kAdopt:
+          gate.Adopt(*w);
+          k = w->learner_iteration();
+          break;
+        case actor::WeightsGate::Verdict::kNotNewer:
+          break;
+        case actor::WeightsGate::Verdict::kRefuse:
+          ctx.bus().stats().RecordDrop(bus::topics::kWeights.name, reason, detail);
+          break;
+      }
+    }
     if (std::chrono::steady_clock::now() < next_sample) ctx.SleepFor(5);
     while (!pending.empty() && std::chrono::steady_clock::now() >= next_sample) {
       next_sample += std::chrono::duration_cast<std::chrono::steady_clock::duration>(sample_interval);

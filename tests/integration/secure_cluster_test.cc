@@ -62,7 +62,7 @@ uint64_t Received(const Peer& peer) {
 }
 
 TEST(SecureClusterTest, TrainsAndRefusesEveryoneWithoutTheRightGrant) {
-  Cluster c = testing::StartCluster("secure", 50, "configs/tiny.pbtxt", {"--secure"});
+  Cluster c = testing::StartCluster("secure", 70, "configs/tiny.pbtxt", {"--secure"});
   ASSERT_TRUE(c.WaitFor("with DDS Security", milliseconds(20000))) << c.Output();
   ASSERT_TRUE(c.WaitFor("learner v", milliseconds(40000))) << c.Output();
   for (const char* actor : {"actor-0", "actor-1"}) {
@@ -74,10 +74,10 @@ TEST(SecureClusterTest, TrainsAndRefusesEveryoneWithoutTheRightGrant) {
   ASSERT_EQ(testing::RunPse({"security", "init", "--out", foreign, "--roles", "learner,robot"}).exit_code, 0);
 
   // No credentials: reads nothing, and what it writes reaches no one.
-  EXPECT_EQ(Received(RunPeer(c, {"count-weights", "4"})), 0u);
+  EXPECT_EQ(Received(RunPeer(c, {"count-weights", "6"})), 0u);
   EXPECT_EQ(RunPeer(c, {"publish-weights", "999999", "20"}).exit_code, 0);
   // A learner identity of another CA: the same.
-  EXPECT_EQ(Received(RunPeer(c, {"count-weights", "4"}, {foreign, "robot"})), 0u);
+  EXPECT_EQ(Received(RunPeer(c, {"count-weights", "6"}, {foreign, "robot"})), 0u);
   EXPECT_EQ(RunPeer(c, {"publish-weights", "999998", "20"}, {foreign, "learner"}).exit_code, 0);
   // This run's actor may read weights but not write them; its robot may not write trajectories.
   const Peer actor = RunPeer(c, {"forge-weights", "999997", "5"}, {material, "actor"});
@@ -86,7 +86,7 @@ TEST(SecureClusterTest, TrainsAndRefusesEveryoneWithoutTheRightGrant) {
   const Peer robot_writes = RunPeer(c, {"stream", "1"}, {material, "robot"});
   EXPECT_EQ(robot_writes.exit_code, 1) << robot_writes.output;
   // The robot does read the learner's weights.
-  const Peer robot = RunPeer(c, {"count-weights", "4"}, {material, "robot"});
+  const Peer robot = RunPeer(c, {"count-weights", "6"}, {material, "robot"});
   EXPECT_GT(Received(robot), 0u) << robot.output;
 
   for (const char* actor_name : {"actor-0", "actor-1"}) {

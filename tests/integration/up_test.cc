@@ -191,6 +191,10 @@ TEST(UpTest, AForgedWeightsVersionIsRefusedCountedAndActorsKeepTheLearnersVersio
     EXPECT_LT(PrometheusValue(body, "pse_policy_version").value_or(1e9), 999999) << actor;
     EXPECT_LT(PrometheusValue(body, "pse_policy_lag").value_or(1e9), 100) << actor << ": the forged version is not 'seen'";
   }
+  // The quantifier, whose λ follows the learner's version, refuses it the same way.
+  const std::string quantifier = HttpGet("127.0.0.1", c.MetricsPort("quantifier"), "/metrics");
+  EXPECT_GT(PrometheusValue(quantifier, "pse_bus_dropped_total{topic=\"pse_weights\",reason=\"version_jump\"}").value_or(0), 0)
+      << quantifier;
   ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
   EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0);
   const auto rows = ReadStatusCsv(c.out + "/status.csv");
