@@ -27,3 +27,6 @@ add_dependencies(load_test pse)
 
 pse_test(chaos_test SRCS chaos_test.cc DEPS pse_core LABELS integration TIMEOUT 500)
 add_dependencies(chaos_test pse)
+# Both load the machine for minutes: run them alone, so that no other test's
+# timing (step rates, probes) is measured under their load.
+set_tests_properties(load_test chaos_test PROPERTIES RUN_SERIAL TRUE)
