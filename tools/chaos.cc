@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -199,12 +200,12 @@ class ChaosRun {
     for (const auto& [role, n] : kills_) j << (first ? "" : ", ") << '"' << role << "\": " << n, first = false;
     j << "}, \"learner\": {\"restarts_resumed\": " << Bool(progress_kept) << ", \"kills\": " << learner_kills_.size()
       << ", \"checkpoint_every\": " << checkpoint_every_
-      << ", \"worst_versions_lost\": " << worst_loss << ", \"max_version_backwards\": " << max_backwards_
-      << ", \"final_version\": " << learner_version_ << "}, \"checkpoints\": {\"files\": " << checkpoints
+      << ", \"worst_versions_lost\": " << Count(worst_loss) << ", \"max_version_backwards\": " << Count(max_backwards_)
+      << ", \"final_version\": " << Count(learner_version_) << "}, \"checkpoints\": {\"files\": " << checkpoints
       << ", \"unreadable\": " << unreadable << "}, \"replay_ledger\": {\"balanced_every_scrape\": " << Bool(ledger_ok)
       << ", \"scrapes\": " << ledger_scrapes_ << ", \"unbalanced_scrapes\": " << ledger_unbalanced_
-      << ", \"received\": " << received << ", \"accounted\": " << accounted
-      << ", \"queued_when_killed\": " << lost_queued_at_kill_ << "}, \"processes_left_behind\": " << left_behind
+      << ", \"received\": " << Count(received) << ", \"accounted\": " << Count(accounted)
+      << ", \"queued_when_killed\": " << Count(lost_queued_at_kill_) << "}, \"processes_left_behind\": " << left_behind
       << ", \"peak_rss_mib\": {";
     first = true;
     for (const auto& [role, mib] : peak_rss_mib_) {
@@ -220,6 +221,8 @@ class ChaosRun {
 
  private:
   static const char* Bool(bool b) { return b ? "true" : "false"; }
+  // Counts print as whole numbers (a double's default 6 digits would round them).
+  static long long Count(double x) { return static_cast<long long>(std::llround(x)); }
   static std::string RoleOf(const std::string& name) { return name.rfind("actor-", 0) == 0 ? "actor" : name; }
   // One checkpoint interval, plus the one update that may finish between the
   // last read of the version and the signal.
