@@ -61,8 +61,8 @@ std::optional<LedgerScrape> ReadLedger(const std::string& body) {
 
 struct LearnerKill {
   double at_s = 0;
-  double version_before = 0;  // Newest scraped before the kill.
-  double resumed_at = -1;     // First version of the next incarnation.
+  double version_before = 0;  // Read just before the kill.
+  double resumed_at = -1;     // The version the next incarnation resumed at (its log).
 };
 
 class ChaosRun {
