@@ -123,6 +123,15 @@ std::string Flags::Usage() const {
   return out.str();
 }
 
+std::vector<std::string> ListFlagItems(const std::string& value) {
+  std::vector<std::string> items;
+  std::istringstream in(value);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
 std::string EnumFlagName(std::string value) {
   for (char& c : value) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   return value;

@@ -53,6 +53,9 @@ class Flags {
   std::vector<std::string> positional_;
 };
 
+// The items of a comma-separated flag value ("0,4,8"), empty ones skipped.
+std::vector<std::string> ListFlagItems(const std::string& value);
+
 // The proto enum name a lower-case flag value stands for: "state_change" →
 // "STATE_CHANGE" (pass it to the enum's _Parse).
 std::string EnumFlagName(std::string value);

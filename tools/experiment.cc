@@ -20,15 +20,6 @@
 namespace pse::tools {
 namespace {
 
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  std::istringstream in(s);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
-
 struct Job {
   GridRun run;
   std::string dir;
@@ -61,7 +52,7 @@ int Experiment(const Args& args) {
   const std::string config_path = flags.GetString("config");
   if (config_path.empty()) throw Error("--config is required (see --help)");
   const proto::ExperimentConfig config = config::LoadConfig(config_path);  // Fail early on a bad config.
-  const auto variants = Split(flags.GetString("variants")), levels = Split(flags.GetString("levels"));
+  const auto variants = ListFlagItems(flags.GetString("variants")), levels = ListFlagItems(flags.GetString("levels"));
   const int seeds = static_cast<int>(flags.GetInt("seeds")), jobs = static_cast<int>(flags.GetInt("jobs"));
   if (variants.empty() || levels.empty() || seeds < 1 || jobs < 1) throw Error("empty grid (see --help)");
   const std::string out = flags.GetString("out");

@@ -2,7 +2,6 @@
 // identities, governance, per-role permissions), laid out as
 // core/security/material.h describes.
 #include <cstdio>
-#include <sstream>
 
 #include "core/error.h"
 #include "core/flags.h"
@@ -10,18 +9,6 @@
 #include "tools/commands.h"
 
 namespace pse::tools {
-namespace {
-
-std::vector<std::string> SplitCommas(const std::string& text) {
-  std::vector<std::string> parts;
-  std::istringstream in(text);
-  for (std::string part; std::getline(in, part, ',');) {
-    if (!part.empty()) parts.push_back(part);
-  }
-  return parts;
-}
-
-}  // namespace
 
 int SecurityInit(const Args& args) {
   Flags flags("pse security init --out DIR [--roles replay,learner,…] [--days N]",
@@ -40,7 +27,7 @@ int SecurityInit(const Args& args) {
   if (options.out_dir.empty()) throw Error("--out is required (see --help)");
   const int64_t days = flags.GetInt("days");
   if (days < 1 || days > 36500) throw Error("--days must be 1–36500, not " + std::to_string(days));
-  options.roles = SplitCommas(flags.GetString("roles"));
+  options.roles = ListFlagItems(flags.GetString("roles"));
   options.validity = security::ValidForDays(static_cast<int>(days));
   for (const std::string& file : security::WriteSecurityMaterial(options)) std::printf("wrote %s\n", file.c_str());
   std::printf("keep %s/ca.key off the cluster: it can mint identities\n", options.out_dir.c_str());

@@ -46,6 +46,19 @@ TEST(ChaosTest, TwoMinutesOfKillsKeepEveryInvariant) {
   EXPECT_GT(testing::JsonNumber(json, "replay"), 0) << "peak RSS per service: " << json;
 }
 
+// Waits until the service log `name` matches `pattern`, reading pse up's
+// output meanwhile; *text holds the log (matched into *m, which refers to it).
+bool WaitForLogLine(testing::Cluster& c, const std::string& name, const std::regex& pattern, std::string* text,
+                    std::smatch* m, milliseconds timeout) {
+  return testing::WaitUntil(
+      [&] {
+        c.Drain(milliseconds(100));
+        *text = ReadWholeFile(c.out + "/logs/" + name).value_or("");
+        return std::regex_search(*text, *m, pattern);
+      },
+      timeout);
+}
+
 TEST(ChaosTest, LearnerKilledMidCheckpointResumesFromThePreviousOne) {
   // Inherited by pse up and its learner: checkpoints 2 and 4 are written
   // whole (tiny.pbtxt checkpoints every 2 iterations), 6 stops halfway.
@@ -55,29 +68,17 @@ TEST(ChaosTest, LearnerKilledMidCheckpointResumesFromThePreviousOne) {
   ::unsetenv("PSE_TEST_CHECKPOINT_PAUSE_MS");
   ::unsetenv("PSE_TEST_CHECKPOINT_PAUSE_FROM");
   std::smatch m;
-  static const std::regex paused(R"(paused mid-write of (\S+ckpt-(\d+)\.pb))");
   std::string log;
-  ASSERT_TRUE(testing::WaitUntil(
-      [&] {
-        c.Drain(milliseconds(100));
-        log = ReadWholeFile(c.out + "/logs/learner.log").value_or("");
-        return std::regex_search(log, m, paused);
-      },
-      milliseconds(60000)))
+  ASSERT_TRUE(WaitForLogLine(c, "learner.log", std::regex(R"(paused mid-write of (\S+ckpt-(\d+)\.pb))"), &log, &m,
+                             milliseconds(60000)))
       << c.Output();
   const std::string cut = m[1];
   const int cut_iteration = std::stoi(m[2]);
   ASSERT_EQ(::kill(c.pids.at("learner"), SIGKILL), 0);
   ASSERT_TRUE(c.WaitFor("restarting learner from its newest checkpoint", milliseconds(10000))) << c.Output();
   std::string restarted;
-  static const std::regex resumed(R"(resumed from \S+ckpt-(\d+)\.pb at version (\d+))");
-  ASSERT_TRUE(testing::WaitUntil(
-      [&] {
-        c.Drain(milliseconds(100));
-        restarted = ReadWholeFile(c.out + "/logs/learner.1.log").value_or("");
-        return std::regex_search(restarted, m, resumed);
-      },
-      milliseconds(30000)))
+  ASSERT_TRUE(WaitForLogLine(c, "learner.1.log", std::regex(R"(resumed from \S+ckpt-(\d+)\.pb at version (\d+))"),
+                             &restarted, &m, milliseconds(30000)))
       << restarted;
   EXPECT_LT(std::stoi(m[1]), cut_iteration) << "resumed from the checkpoint before the cut one";
   EXPECT_NE(restarted.find("skipped " + cut + ".tmp: a write that did not finish"), std::string::npos) << restarted;
