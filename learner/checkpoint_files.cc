@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <utility>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -86,7 +87,8 @@ void PruneCheckpoints(const std::string& dir, uint32_t keep) {
   for (size_t i = 0; i + keep < files.size(); ++i) fs::remove(files[i], ec);
 }
 
-std::string NewestReadableCheckpoint(const std::string& dir, std::vector<std::string>* skipped) {
+std::string NewestReadableCheckpoint(const std::string& dir, std::vector<std::string>* skipped,
+                                     proto::Checkpoint* read) {
   std::vector<std::string> candidates;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return "";
@@ -104,7 +106,8 @@ std::string NewestReadableCheckpoint(const std::string& dir, std::vector<std::st
   std::sort(candidates.rbegin(), candidates.rend());  // Zero-padded iterations: newest first.
   for (const std::string& path : candidates) {
     try {
-      ReadCheckpoint(path);
+      proto::Checkpoint c = ReadCheckpoint(path);
+      if (read != nullptr) *read = std::move(c);
       return path;
     } catch (const Error& e) {
       // Set aside, not deleted (for a look), and out of the way of pruning and resumes.

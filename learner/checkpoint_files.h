@@ -29,8 +29,9 @@ std::string NewestCheckpoint(const std::string& dir);
 // newer one that does not (corrupt, damaged: see checkpoint_digest.h) is
 // renamed to *.pb.unreadable, each unfinished write left behind
 // (ckpt-*.pb.tmp) removed; both are logged by name with the reason and
-// appended to `skipped` if given.
-std::string NewestReadableCheckpoint(const std::string& dir, std::vector<std::string>* skipped = nullptr);
+// appended to `skipped` if given. The checkpoint it read goes to `read` if given.
+std::string NewestReadableCheckpoint(const std::string& dir, std::vector<std::string>* skipped = nullptr,
+                                     proto::Checkpoint* read = nullptr);
 
 proto::Checkpoint ReadCheckpoint(const std::string& path);
 

@@ -59,9 +59,9 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
     if (group_ != nullptr) throw Error("learner: more than one learner trains MAPPO only (services.learners)");
     offpolicy_ = MakeOffPolicyLearner(config, task->spec());
   }
-  const std::string newest = leader() ? NewestReadableCheckpoint(checkpoint_dir_) : "";
+  proto::Checkpoint c;  // Read once: the search for a readable one parses it.
+  const std::string newest = leader() ? NewestReadableCheckpoint(checkpoint_dir_, nullptr, &c) : "";
   if (!newest.empty()) {
-    const proto::Checkpoint c = ReadCheckpoint(newest);
     // A kept volume (compose, Kubernetes) may hold another run's checkpoints:
     // continuing them under this config would be silently wrong.
     if (c.config().run_id() != config.run_id() || c.config().task() != config.task()) {
