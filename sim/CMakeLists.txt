@@ -8,9 +8,11 @@ target_link_libraries(pse_bullet_world PRIVATE PkgConfig::BULLET)
 # Task specs and env options without a world: what the replay links (no Bullet).
 pse_library(pse_task_specs
   SRCS task_specs.cc tasks/mpe.cc tasks/navigation_spec.cc tasks/predator_prey_spec.cc tasks/formation_change_spec.cc
+       tasks/wildlife_spec.cc
   DEPS pse_symmetry pse_proto)
 
 pse_library(pse_sim
   SRCS perlin.cc geometry.cc arena.cc env.cc make_env.cc transform_state.cc
        tasks/navigation.cc tasks/predator_prey.cc tasks/formation_change.cc tasks/episode_progress.cc
+       tasks/wildlife.cc task.cc
   DEPS pse_task_specs pse_bullet_world pse_symmetry pse_proto)

@@ -46,9 +46,13 @@ Env::Env(std::shared_ptr<const Task> task, const EnvOptions& options)
   world.ground = MakeGround(spec(), options_);
   world_ = std::make_unique<World>(world);
   task_->Build(*world_);
-  dynamic_layout_.agents = spec().num_agents;
-  dynamic_layout_.agent_block = symmetry::Repeat(symmetry::Slot::kVec2, 2);
-  dynamic_layout_.shared = symmetry::Repeat(symmetry::Slot::kVec2, 2 * (spec().num_robots - spec().num_agents));
+  if (spec().grid_world) {
+    dynamic_layout_ = spec().points_layout;
+  } else {
+    dynamic_layout_.agents = spec().num_agents;
+    dynamic_layout_.agent_block = symmetry::Repeat(symmetry::Slot::kVec2, 2);
+    dynamic_layout_.shared = symmetry::Repeat(symmetry::Slot::kVec2, 2 * (spec().num_robots - spec().num_agents));
+  }
   Reset(1);
 }
 
@@ -113,15 +117,21 @@ StepResult Env::Step(const Eigen::MatrixXf& actions) {
       }
     }
   }
-  before_.resize(static_cast<size_t>(s.num_robots));
-  for (int i = 0; i < s.num_robots; ++i) before_[static_cast<size_t>(i)] = world_->Position2(i);
-  task_->ApplyActions(*world_, points_, actions);
-  ApplyFields();
-  world_->Step();
-  task_->AfterPhysics(*world_);
-  ++step_;
   StepResult result;
-  const bool task_done = task_->Rewards(*world_, points_, before_, &result.rewards, &result.info);
+  bool task_done = false;
+  if (s.grid_world) {
+    ++step_;
+    task_done = task_->GridStep(points_, actions, options_.level, rng_, noise_carrier_, &result.rewards, &result.info);
+  } else {
+    before_.resize(static_cast<size_t>(s.num_robots));
+    for (int i = 0; i < s.num_robots; ++i) before_[static_cast<size_t>(i)] = world_->Position2(i);
+    task_->ApplyActions(*world_, points_, actions);
+    ApplyFields();
+    world_->Step();
+    task_->AfterPhysics(*world_);
+    ++step_;
+    task_done = task_->Rewards(*world_, points_, before_, &result.rewards, &result.info);
+  }
   result.done = task_done || step_ >= episode_length_;
   result.terminal = task_done;
   return result;
@@ -149,6 +159,7 @@ Eigen::VectorXf Env::State() const {
 }
 
 Eigen::VectorXf Env::DynamicState() const {
+  if (spec().grid_world) return points_.cast<float>();
   Eigen::VectorXf s(4 * spec().num_robots);
   for (int i = 0; i < spec().num_robots; ++i) {
     const Eigen::Vector2d p = world_->Position2(i), v = world_->Velocity2(i);
@@ -181,6 +192,11 @@ void Env::Restore(const proto::SimStateData& state) {
   }
   for (float v : state.bodies()) {
     if (!std::isfinite(v)) throw Error("sim: saved state of " + spec().name + " holds a non-finite value");
+  }
+  {
+    TaskPoints points(state.points_size());
+    for (int k = 0; k < state.points_size(); ++k) points(k) = state.points(k);
+    task_->CheckPoints(points);
   }
   RestoreRandomState(state.rng_state(), "sim: saved state of " + spec().name, &rng_);
   for (int b = 0; b < bodies; ++b) {

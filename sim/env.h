@@ -1,5 +1,6 @@
 // One multi-agent environment instance: a Bullet world stepped by a task,
-// with the symmetry-breaking fields of its level.
+// with the symmetry-breaking fields of its level; or a grid world (wildlife),
+// whose task steps its cells itself and whose World stays empty.
 //
 //   auto env = MakeEnv(proto::NAVIGATION, EnvOptions{.level = 2});
 //   env->Reset(seed);
@@ -33,6 +34,7 @@ struct EnvOptions {
   bool discrete_wheels = false;    // Formation change: 121 discrete wheel-speed pairs (value-based learners).
   bool state_episode_progress = false;  // Append t / T to the global state (tasks/episode_progress.h).
   double noise_bias = 1.0;  // Force-noise mean as a multiple of level (0: zero-mean, symmetric in distribution).
+  int grid_size = 7;        // Wildlife: cells per side of the torus (odd).
 };
 
 struct StepResult {
@@ -63,7 +65,8 @@ class Env {
   // The dynamic state the symmetry degree is measured on: every robot's
   // position (relative to the arena centre) and velocity, agents first, laid
   // out as dynamic_layout(). Static task points (goals, landmarks) are left
-  // out: they are transformed exactly and would only dilute D.
+  // out: they are transformed exactly and would only dilute D. Grid worlds:
+  // the cells (the task points).
   Eigen::VectorXf DynamicState() const;
   const symmetry::Layout& dynamic_layout() const { return dynamic_layout_; }
 

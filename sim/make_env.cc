@@ -5,6 +5,7 @@
 #include "sim/tasks/formation_change.h"
 #include "sim/tasks/navigation.h"
 #include "sim/tasks/predator_prey.h"
+#include "sim/tasks/wildlife.h"
 
 namespace pse::sim {
 
@@ -15,6 +16,7 @@ std::shared_ptr<const Task> MakeBareTask(proto::Task task, const EnvOptions& opt
     case proto::FORMATION_CHANGE: return std::make_shared<FormationChangeTask>(8, options.discrete_wheels);
     case proto::NAVIGATION: return std::make_shared<NavigationTask>(NavigationOptions{options.mpe_self_collision});
     case proto::PREDATOR_PREY: return std::make_shared<PredatorPreyTask>();
+    case proto::WILDLIFE: return std::make_shared<WildlifeTask>(options.grid_size);
     default: throw Error("sim: no such task (" + std::to_string(static_cast<int>(task)) + ")");
   }
 }
@@ -35,7 +37,8 @@ proto::Task ParseTaskName(const std::string& name) {
   if (name == "formation_change") return proto::FORMATION_CHANGE;
   if (name == "navigation") return proto::NAVIGATION;
   if (name == "predator_prey") return proto::PREDATOR_PREY;
-  throw Error("unknown task '" + name + "' (choose formation_change, navigation or predator_prey)");
+  if (name == "wildlife") return proto::WILDLIFE;
+  throw Error("unknown task '" + name + "' (choose formation_change, navigation, predator_prey or wildlife)");
 }
 
 std::string TaskName(proto::Task task) {
@@ -43,6 +46,7 @@ std::string TaskName(proto::Task task) {
     case proto::FORMATION_CHANGE: return "formation_change";
     case proto::NAVIGATION: return "navigation";
     case proto::PREDATOR_PREY: return "predator_prey";
+    case proto::WILDLIFE: return "wildlife";
     default: return "unspecified";
   }
 }

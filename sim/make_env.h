@@ -16,7 +16,7 @@ std::shared_ptr<const Task> MakeTask(proto::Task task, const EnvOptions& options
 std::unique_ptr<Env> MakeEnv(proto::Task task, const EnvOptions& options);
 
 
-// "formation_change" | "navigation" | "predator_prey" -> enum; throws pse::Error naming the choices.
+// "formation_change" | "navigation" | "predator_prey" | "wildlife" -> enum; throws pse::Error naming the choices.
 proto::Task ParseTaskName(const std::string& name);
 std::string TaskName(proto::Task task);
 

@@ -16,6 +16,7 @@
 
 #include "proto/common.pb.h"
 #include "sim/world.h"
+#include "symmetry/group.h"
 #include "symmetry/layout.h"
 
 namespace pse::sim {
@@ -53,6 +54,11 @@ struct TaskSpec {
   // must relabel agents so that block i again holds the agent at anchor i, or
   // the critic sees states that never occur. Empty: agents are interchangeable.
   std::vector<Eigen::Vector2d> agent_anchors;
+  // Grid worlds (wildlife): no bodies; the whole state is the task points,
+  // integer cells centred on the grid's middle cell, and the task steps them
+  // itself (Task::GridStep). `grid_size` cells per side.
+  bool grid_world = false;
+  int grid_size = 0;
 };
 
 // Per-episode positions that are not bodies (goals, landmarks), laid out as
@@ -93,6 +99,17 @@ class Task {
   // A simple hand-written policy (go to your goal / landmark / the prey): a
   // sanity baseline for tests and what `pse render` draws by default.
   virtual Eigen::MatrixXf ScriptedActions(const World& world, const TaskPoints& points) const = 0;
+
+  // Grid worlds only (spec.grid_world): one step of the points, in place of
+  // ApplyActions, physics and Rewards, which the Env then never calls.
+  // `level` is the Env's; with `carrier` set (a paired rollout's twin) every
+  // random draw is the twin's carried through it, as Env::CarryNoiseThrough
+  // says. Returns true if the episode ended for a task reason.
+  virtual bool GridStep(TaskPoints& points, const Eigen::MatrixXf& actions, double level, std::mt19937_64& rng,
+                        const symmetry::GroupElement* carrier, Eigen::VectorXf* rewards, StepInfo* info) const;
+  // Throws pse::Error if restored points cannot be this task's (grid worlds:
+  // cells off the grid). Physics tasks accept any finite points.
+  virtual void CheckPoints(const TaskPoints&) const {}
 };
 
 }  // namespace pse::sim

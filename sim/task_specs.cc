@@ -6,6 +6,7 @@
 #include "sim/tasks/formation_change.h"
 #include "sim/tasks/navigation.h"
 #include "sim/tasks/predator_prey.h"
+#include "sim/tasks/wildlife.h"
 
 namespace pse::sim {
 
@@ -15,6 +16,7 @@ TaskSpec MakeTaskSpec(proto::Task task, const EnvOptions& options) {
     case proto::FORMATION_CHANGE: spec = FormationChangeTask::MakeSpec(8, options.discrete_wheels); break;
     case proto::NAVIGATION: spec = NavigationTask::MakeSpec(); break;
     case proto::PREDATOR_PREY: spec = PredatorPreyTask::MakeSpec(); break;
+    case proto::WILDLIFE: spec = WildlifeTask::MakeSpec(options.grid_size); break;
     default: throw Error("sim: no such task (" + std::to_string(static_cast<int>(task)) + ")");
   }
   if (options.state_episode_progress) AppendEpisodeProgress(&spec);
@@ -38,6 +40,7 @@ EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.discrete_wheels = config.algorithm() == proto::QMIX;  // QMIX needs discrete actions.
   o.state_episode_progress = config.env().state_episode_progress();
   o.noise_bias = config.env().noise_bias();
+  o.grid_size = static_cast<int>(config.env().grid_size());
   return o;
 }
 

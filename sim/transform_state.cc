@@ -36,7 +36,7 @@ void TransformBody(const symmetry::GroupElement& g, const float* in, float* out)
 proto::SimStateData TransformSimState(const TaskSpec& spec, const symmetry::GroupElement& g,
                                       const proto::SimStateData& state) {
   const int bodies = static_cast<int>(state.num_bodies());
-  if (state.bodies_size() != bodies * kBodyScalars || bodies < spec.num_agents) {
+  if (state.bodies_size() != bodies * kBodyScalars || (!spec.grid_world && bodies < spec.num_agents)) {
     throw Error("sim: malformed saved state for " + spec.name);
   }
   if (g.agents() != spec.num_agents) throw Error("sim: group element for the wrong number of agents");

@@ -28,13 +28,31 @@ void TransformInPlace(int q, bool reflected, T* x, T* y) {
   RotateInPlace(q, x, y);
 }
 
-// Copies `slots` from `in` to `out` (same offsets), transforming 2-D slots and
-// negating pseudo-scalars under a reflection.
+// An S×S image under R^q·F^r: pixel (r, c) moves as the vector from the
+// centre pixel, in doubled coordinates (2r − S + 1, 2c − S + 1) so that even
+// sides stay integral.
 template <typename T>
-void TransformSlots(int q, bool reflected, const std::vector<Slot>& slots, const T* in, T* out) {
+void TransformImage(int q, bool reflected, int side, const T* in, T* out) {
+  for (int r = 0; r < side; ++r) {
+    for (int c = 0; c < side; ++c) {
+      int u = 2 * r - side + 1, v = 2 * c - side + 1;
+      TransformInPlace(q, reflected, &u, &v);
+      out[((u + side - 1) / 2) * side + (v + side - 1) / 2] = in[r * side + c];
+    }
+  }
+}
+
+// Copies `slots` from `in` to `out` (same offsets), transforming 2-D slots and
+// images and negating pseudo-scalars under a reflection.
+template <typename T>
+void TransformSlots(int q, bool reflected, const std::vector<Slot>& slots, int image_side, const T* in, T* out) {
   int k = 0;
   for (Slot s : slots) {
     switch (s) {
+      case Slot::kSquareImage:
+        TransformImage(q, reflected, image_side, in + k, out + k);
+        k += image_side * image_side;
+        break;
       case Slot::kScalar:
         out[k] = in[k];
         k += 1;
@@ -67,10 +85,10 @@ Vec ApplyImpl(const GroupElement& g, const Layout& layout, const Eigen::Ref<cons
   const int block = layout.agent_block_size();
   for (int i = 0; i < layout.agents; ++i) {
     const int to = g.permutation()[static_cast<size_t>(i)];
-    TransformSlots(g.quarter_turns(), g.reflected(), layout.agent_block, v.data() + i * block, out.data() + to * block);
+    TransformSlots(g.quarter_turns(), g.reflected(), layout.agent_block, layout.image_side, v.data() + i * block, out.data() + to * block);
   }
   const int shared = layout.agents * block;
-  TransformSlots(g.quarter_turns(), g.reflected(), layout.shared, v.data() + shared, out.data() + shared);
+  TransformSlots(g.quarter_turns(), g.reflected(), layout.shared, layout.image_side, v.data() + shared, out.data() + shared);
   return out;
 }
 

@@ -1,18 +1,26 @@
 #include "symmetry/layout.h"
 
 namespace pse::symmetry {
-namespace {
 
-int SizeOf(const std::vector<Slot>& slots) {
+int Layout::slot_size(Slot slot) const {
+  switch (slot) {
+    case Slot::kVec2: return 2;
+    case Slot::kSquareImage: return image_side * image_side;
+    default: return 1;
+  }
+}
+
+int Layout::agent_block_size() const {
   int n = 0;
-  for (Slot s : slots) n += s == Slot::kVec2 ? 2 : 1;
+  for (Slot s : agent_block) n += slot_size(s);
   return n;
 }
 
-}  // namespace
-
-int Layout::agent_block_size() const { return SizeOf(agent_block); }
-int Layout::shared_size() const { return SizeOf(shared); }
+int Layout::shared_size() const {
+  int n = 0;
+  for (Slot s : shared) n += slot_size(s);
+  return n;
+}
 
 std::vector<Slot> Repeat(Slot slot, int count) { return std::vector<Slot>(static_cast<size_t>(count), slot); }
 

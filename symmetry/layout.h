@@ -21,15 +21,22 @@ enum class Slot {
                   // they are kVec2 as well.
   kPseudoScalar,  // One value, unchanged by rotations, negated by a reflection
                   // (a yaw rate, a signed turn).
+  kSquareImage,   // Layout::image_side² values: a square image, row-major, rows
+                  // along world x and columns along y about its centre pixel.
+                  // A quarter turn is numpy's rot90 (pixel (r, c) → (S−1−c, r)),
+                  // the reflection y → −y mirrors the columns. Grid worlds'
+                  // egocentric views (wildlife).
 };
 
 struct Layout {
   int agents = 0;                 // Number of agent blocks (0 = none).
   std::vector<Slot> agent_block;  // Layout of one agent's block.
   std::vector<Slot> shared;       // Slots after the agent blocks.
+  int image_side = 0;             // S of every kSquareImage slot here.
 
   int agent_block_size() const;
   int shared_size() const;
+  int slot_size(Slot slot) const;  // Values one slot takes.
   int size() const { return agents * agent_block_size() + shared_size(); }
 };
 

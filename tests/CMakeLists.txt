@@ -20,6 +20,7 @@ add_subdirectory(integration)
 
 pse_test(symmetry_test SRCS symmetry_test.cc DEPS pse_symmetry)
 pse_test(sim_test SRCS sim_test.cc DEPS pse_sim)
+pse_test(wildlife_test SRCS wildlife_test.cc DEPS pse_rollout)
 pse_test(quantify_test SRCS quantify_test.cc DEPS pse_rollout TIMEOUT 300)
 pse_test(gae_test SRCS gae_test.cc DEPS pse_exploitation)
 pse_test(element_draw_test SRCS element_draw_test.cc DEPS pse_exploitation)

@@ -14,7 +14,7 @@ namespace {
 
 using symmetry::GroupElement;
 
-const proto::Task kTasks[] = {proto::FORMATION_CHANGE, proto::NAVIGATION, proto::PREDATOR_PREY};
+const proto::Task kTasks[] = {proto::FORMATION_CHANGE, proto::NAVIGATION, proto::PREDATOR_PREY, proto::WILDLIFE};
 
 std::string Name(proto::Task t) { return TaskName(t); }
 
@@ -27,7 +27,8 @@ proto::SimStateData ReachableState(Env& env, std::mt19937_64& rng, uint64_t seed
 }
 
 // Largest deviation between g·step(s, a) and step(g·s, g·a) over states,
-// observations and rewards.
+// observations and rewards, with common random numbers: the twin takes the
+// same draws carried through g (wildlife's poacher moves at every level).
 double EquivarianceError(proto::Task task, EnvOptions options, const GroupElement& g, int samples, uint64_t seed) {
   auto t = MakeTask(task, options);
   Env roller(t, options), a(t, options), b(t, options);
@@ -42,8 +43,10 @@ double EquivarianceError(proto::Task task, EnvOptions options, const GroupElemen
     const uint64_t noise = rng();
     a.ReseedNoise(noise);
     b.ReseedNoise(noise);
+    b.CarryNoiseThrough(&g);
     const StepResult ra = a.Step(act);
     const StepResult rb = b.Step(g.ApplyActions(spec.action, act));
+    b.CarryNoiseThrough(nullptr);
     const Eigen::VectorXf gs = g.Apply(spec.state_layout, a.State());
     worst = std::max(worst, double((gs - b.State()).cwiseAbs().maxCoeff()));
     Eigen::MatrixXf go(spec.num_agents, spec.obs_dim);
@@ -57,7 +60,7 @@ double EquivarianceError(proto::Task task, EnvOptions options, const GroupElemen
 }
 
 TEST(SimTest, SpecsWithoutAWorldAreTheTasksOwn) {
-  for (proto::Task task : {proto::NAVIGATION, proto::PREDATOR_PREY, proto::FORMATION_CHANGE}) {
+  for (proto::Task task : {proto::NAVIGATION, proto::PREDATOR_PREY, proto::FORMATION_CHANGE, proto::WILDLIFE}) {
     for (bool discrete : {false, true}) {
       for (bool progress : {false, true}) {
         sim::EnvOptions o;

@@ -41,10 +41,37 @@ std::vector<GroupElement> AllElements(int agents) {
   return out;
 }
 
+// An image slot turns the way its pixels' offsets from the centre do: a
+// quarter turn is numpy's rot90 (pixel (r, c) → (S−1−c, r)), and a lit pixel
+// at offset d lands at g·d for every element, like a 2-D slot.
+TEST(GroupTest, ImageSlotsTurnLikeTheOffsetsOfTheirPixels) {
+  const int side = 7, centre = 3;
+  const Layout image{0, {}, {Slot::kSquareImage}, side};
+  ASSERT_EQ(image.size(), side * side);
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(side * side);
+  v(1 * side + 5) = 1;  // (r, c) = (1, 5).
+  const Eigen::VectorXd turned = GroupElement::Rotation(1, 1).Apply(image, v);
+  EXPECT_EQ(turned((side - 1 - 5) * side + 1), 1.0);
+  EXPECT_EQ(turned.sum(), 1.0);
+  for (const GroupElement& g : AllElements(1)) {
+    for (int r = 0; r < side; ++r) {
+      for (int c = 0; c < side; ++c) {
+        Eigen::VectorXd one = Eigen::VectorXd::Zero(side * side);
+        one(r * side + c) = 1;
+        const Eigen::Vector2d d = g.Transform2(Eigen::Vector2d(r - centre, c - centre));
+        const int to = static_cast<int>(d.x() + centre) * side + static_cast<int>(d.y() + centre);
+        EXPECT_EQ(g.Apply(image, one)(to), 1.0) << g.ToString() << " pixel " << r << "," << c;
+      }
+    }
+  }
+}
+
 TEST(GroupTest, EveryElementComposedWithItsInverseIsTheIdentityOnEveryLayout) {
   std::mt19937_64 rng(3);
   const std::vector<Layout> layouts = {MixedLayout(3), Layout{0, {}, {Slot::kVec2, Slot::kScalar}},
-                                       Layout{3, {Slot::kScalar}, {}}};
+                                       Layout{3, {Slot::kScalar}, {}},
+                                       Layout{3, {Slot::kSquareImage, Slot::kVec2}, {Slot::kSquareImage}, 5},
+                                       Layout{3, {Slot::kSquareImage}, {}, 4}};
   for (const GroupElement& g : AllElements(3)) {
     const GroupElement e = g.Compose(g.Inverse());
     EXPECT_TRUE(e.is_identity()) << g.ToString();

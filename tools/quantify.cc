@@ -28,7 +28,7 @@ int Quantify(const Args& args) {
               "the Proposition-1 bound. --policy takes the states and actions from a trained\n"
               "policy's own (sampled) episodes instead: D where that policy goes.");
   flags.String("config", "", "take task, level, wind, seed, horizon and D's definition from this config (flags given override it)")
-      .String("task", "formation_change", "formation_change | navigation | predator_prey")
+      .String("task", "formation_change", "formation_change | navigation | predator_prey | wildlife")
       .Double("level", 0.0, "symmetry-breaking intensity")
       .Int("samples", 200, "states to evaluate (each against every non-identity element)")
       .String("group", "c4", "c4 (rotations) | d4 (rotations and reflections)")

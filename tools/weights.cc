@@ -114,7 +114,7 @@ int Eval(const Args& args) {
               "the task, level, wind and terrain from a run's config instead. --random measures\n"
               "uniformly random actions instead of a policy: the floor to compare with.");
   flags.String("weights", "", "weights file from pse pull-weights, or a checkpoint from pse train / the learner")
-      .String("task", "", "formation_change, navigation or predator_prey (default: the config's)")
+      .String("task", "", "formation_change, navigation, predator_prey or wildlife (default: the config's)")
       .Double("level", -1, "symmetry-breaking level (default: the config's, else 0)")
       .Int("episodes", 10, "episodes to run")
       .Int("seed", 1, "first episode's seed")

@@ -246,6 +246,11 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
     Fail(config, tree, filename, "services.learners",
          "more than one learner trains MAPPO only (QMIX and MADDPG run one learner)");
   }
+  if (config.task() == proto::WILDLIFE && (config.env().grid_size() < 3 || config.env().grid_size() % 2 == 0)) {
+    Fail(config, tree, filename, "env.grid_size",
+         "must be odd and ≥ 3 (rotations about the centre cell map the grid onto itself), got " +
+             std::to_string(config.env().grid_size()));
+  }
   if (config.services().has_checkpoint_dir() && config.services().checkpoint_dir().empty()) {
     Fail(config, tree, filename, "services.checkpoint_dir", "must not be empty");
   }
