@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <random>
@@ -9,6 +10,7 @@
 
 #include "sim/make_env.h"
 #include "sim/tasks/formation_change.h"
+#include "sim/tasks/wildlife.h"
 
 namespace pse::bench {
 namespace {
@@ -39,12 +41,56 @@ double TimeRaw(sim::Env& env, int steps) {
   return Seconds(start);
 }
 
+// Wildlife: full steps with every drone's observation drawn (the images are
+// what a policy needs), against a plain loop over the same grid updates on
+// the same draws and actions without observations. Both reset with the
+// same seeds at the same steps, so they walk the same trajectory.
+struct GridTimes {
+  double full = 0, updates = 0;
+};
+GridTimes TimeWildlife(const sim::EnvOptions& options, const std::vector<Eigen::MatrixXf>& actions) {
+  GridTimes t;
+  auto env = sim::MakeEnv(proto::WILDLIFE, options);
+  Eigen::MatrixXf obs;
+  uint64_t episode = 1;
+  env->Reset(episode);
+  auto start = Clock::now();
+  for (const auto& a : actions) {
+    if (env->Step(a).done) env->Reset(++episode);
+    env->Observe(&obs);
+  }
+  t.full = Seconds(start);
+
+  const sim::WildlifeTask task(options.grid_size);
+  sim::World unused(sim::WorldOptions{});
+  sim::TaskPoints points;
+  std::mt19937_64 rng;
+  Eigen::VectorXf rewards;
+  sim::StepInfo info;
+  episode = 1;
+  rng.seed(episode);
+  task.Reset(unused, points, rng);
+  int step = 0;
+  start = Clock::now();
+  for (const auto& a : actions) {
+    const bool trapped = task.GridStep(points, a, options.level, rng, nullptr, &rewards, &info);
+    if (trapped || ++step >= task.spec().episode_length) {
+      rng.seed(++episode);
+      task.Reset(unused, points, rng);
+      step = 0;
+    }
+  }
+  t.updates = Seconds(start);
+  return t;
+}
+
 }  // namespace
 
 double SimBenchResult::worst_ratio() const {
   double worst = std::numeric_limits<double>::infinity();
-  for (const auto& r : rows) worst = std::min(worst, r.ratio);
-  return rows.empty() ? 0 : worst;
+  for (const auto& r : rows)
+    if (!r.grid_world) worst = std::min(worst, r.ratio);
+  return std::isinf(worst) ? 0 : worst;
 }
 
 std::string SimBenchResult::Json() const {
@@ -89,6 +135,29 @@ SimBenchResult RunSimBench(const SimBenchOptions& options) {
       SimBenchRow row{sim::TaskName(task), level, options.steps / full, options.steps / raw, raw / full};
       std::printf("  %-17s level %-3g %8.0f env steps/s, Bullet alone %8.0f steps/s, ratio %.3f (idle bodies: %.0f/s)\n",
                   row.task.c_str(), level, row.steps_per_s, row.raw_steps_per_s, row.ratio, options.steps / idle);
+      std::fflush(stdout);
+      result.rows.push_back(row);
+    }
+  }
+  for (int grid : {5, 7}) {
+    for (double level : options.levels) {
+      sim::EnvOptions env_options;
+      env_options.level = level;
+      env_options.grid_size = grid;
+      std::vector<Eigen::MatrixXf> actions;
+      const auto env = sim::MakeEnv(proto::WILDLIFE, env_options);
+      for (int s = 0; s < 10 * options.steps; ++s) actions.push_back(env->RandomActions(rng));  // Steps are cheap.
+      GridTimes best{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+      for (int r = 0; r < options.rounds; ++r) {
+        const GridTimes t = TimeWildlife(env_options, actions);
+        best.full = std::min(best.full, t.full);
+        best.updates = std::min(best.updates, t.updates);
+      }
+      const double n = static_cast<double>(actions.size());
+      SimBenchRow row{"wildlife_" + std::to_string(grid) + "x" + std::to_string(grid), level, n / best.full,
+                      n / best.updates, best.updates / best.full, /*grid_world=*/true};
+      std::printf("  %-17s level %-3g %8.0f env steps/s with observations, grid updates alone %8.0f steps/s, ratio %.3f\n",
+                  row.task.c_str(), level, row.steps_per_s, row.raw_steps_per_s, row.ratio);
       std::fflush(stdout);
       result.rows.push_back(row);
     }

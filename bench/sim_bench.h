@@ -2,6 +2,8 @@
 // policy, against the raw Bullet stepping of the same bodies and sub-steps on
 // the same trajectory, timed inside the same run (ratio = Bullet time / full
 // time, ≤ 1), and how the formation-change step cost grows with the robots.
+// Wildlife (grid worlds, no Bullet): steps with observations against a plain
+// loop over the same grid updates without them (ratio = updates / full).
 #pragma once
 
 #include <string>
@@ -19,8 +21,9 @@ struct SimBenchRow {
   std::string task;
   double level = 0;
   double steps_per_s = 0;      // Full environment steps.
-  double raw_steps_per_s = 0;  // Bullet sub-steps only.
+  double raw_steps_per_s = 0;  // Bullet sub-steps only (wildlife: grid updates only).
   double ratio = 0;            // raw time / full time.
+  bool grid_world = false;     // Wildlife: its ratio prices the observations, not the environment code.
 };
 
 struct ScalingRow {
@@ -31,7 +34,7 @@ struct ScalingRow {
 struct SimBenchResult {
   std::vector<SimBenchRow> rows;
   std::vector<ScalingRow> scaling;
-  double worst_ratio() const;
+  double worst_ratio() const;  // Over the Bullet tasks (target ≥ 0.8).
   std::string Json() const;
 };
 

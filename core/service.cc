@@ -56,6 +56,7 @@ ServiceContext::ServiceContext(const std::string& service, const std::vector<std
   }
   if (flags_.GetString("config").empty()) throw Error("--config is required (see --help)");
   config_ = config::LoadConfig(flags_.GetString("config"));
+  config::CheckServicesCanRun(config_);
   if (!flags_.GetString("run").empty()) config_.set_run_id(flags_.GetString("run"));
   UseSecurityDir(flags_.GetString("security-dir"), &config_);
   TuneAllocatorForLargeMessages();

@@ -39,6 +39,17 @@ proto::ModelSpec MakeModelSpec(const proto::ExperimentConfig& config, const sim:
                                    discrete, hidden, config.mappo().use_feature_norm(),
                                    config.mappo().activation() == proto::MappoConfig::TANH ? "tanh" : "relu");
   m.set_num_agents(static_cast<uint32_t>(spec.num_agents));
+  if (config.mappo().network() != proto::MLP) {
+    if (spec.obs_layout.image_side <= 0) {
+      throw Error("learner: the " + proto::Network_Name(config.mappo().network()) +
+                  " network needs image observations (task wildlife), not " + spec.name);
+    }
+    m.set_network(config.mappo().network());
+    m.set_image_side(static_cast<uint32_t>(spec.obs_layout.image_side));
+    m.clear_hidden_sizes();
+    // The sizes in full, so a snapshot rebuilds its network whatever the defaults become.
+    *m.mutable_graph() = nn::CompleteGraphConfig(config.mappo().graph());
+  }
   return m;
 }
 

@@ -16,7 +16,7 @@
 #include "learner/offpolicy_trainer.h"
 #include "rollout/policy_eval.h"
 #include "rollout/rollout.h"
-#include "nn/eigen_policy.h"
+#include "nn/torch_policy.h"
 #include "sim/make_env.h"
 
 namespace pse::learner {
@@ -80,9 +80,9 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   uint64_t update_samples = 0;
   const uint64_t per_iteration = uint64_t(mappo.rollout_steps()) * config.env().num_envs();
   while (env_steps < config.total_env_steps()) {
-    const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(learner.Snapshot());
+    const std::unique_ptr<nn::Policy> policy = nn::MakePolicy(learner.Snapshot());
     rollout::EpisodeStats ep;
-    const rollout::RolloutBatch batch = collector.Collect(policy, static_cast<int>(mappo.rollout_steps()), rng, &ep);
+    const rollout::RolloutBatch batch = collector.Collect(*policy, static_cast<int>(mappo.rollout_steps()), rng, &ep);
     const symmetry::Lambdas lambdas = symmetry::ComputeElementLambdas(schedule, d, d_per_element, learner.iteration());
     const auto update_start = Clock::now();
     const UpdateStats u = learner.Update(batch, lambdas, rng);

@@ -48,6 +48,10 @@ void LayerNormRows(Eigen::MatrixXf* x, const Eigen::RowVectorXf& gain, const Eig
 EigenPolicy EigenPolicy::FromSnapshot(const proto::WeightsSnapshot& snapshot) {
   std::map<std::string, const proto::NamedTensor*> tensors;
   for (const auto& t : snapshot.tensors()) tensors[t.name()] = &t;
+  if (snapshot.spec().network() != proto::MLP) {
+    throw Error("weights: the " + proto::Network_Name(snapshot.spec().network()) +
+                " network runs in LibTorch only (pse train, pse eval); actors and robots run MLP policies");
+  }
   EigenPolicy p;
   p.spec_ = snapshot.spec();
   p.version_ = snapshot.version();
@@ -96,44 +100,6 @@ Eigen::MatrixXf EigenPolicy::Forward(const Eigen::Ref<const Eigen::MatrixXf>& ob
   out.rowwise() += head_.bias;
   if (spec_.squash_means() && !spec_.discrete_actions()) out = out.array().tanh().matrix();
   return out;
-}
-
-ActResult EigenPolicy::Act(const Eigen::Ref<const Eigen::MatrixXf>& obs, std::mt19937_64& rng, bool deterministic) const {
-  const Eigen::MatrixXf out = Forward(obs);
-  ActResult r;
-  r.log_probs.resize(out.rows());
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  if (spec_.discrete_actions()) {
-    r.actions.resize(out.rows(), 1);
-    for (Eigen::Index i = 0; i < out.rows(); ++i) {
-      const float m = out.row(i).maxCoeff();
-      const Eigen::RowVectorXd p = (out.row(i).array() - m).exp().cast<double>();
-      const double z = p.sum();
-      int a = 0;
-      if (deterministic) {
-        out.row(i).maxCoeff(&a);
-      } else {
-        double u = uniform(rng) * z;
-        for (a = 0; a + 1 < p.size() && u >= p(a); ++a) u -= p(a);
-      }
-      r.actions(i, 0) = static_cast<float>(a);
-      r.log_probs(i) = static_cast<float>(std::log(p(a) / z));
-    }
-  } else {
-    r.actions.resize(out.rows(), out.cols());
-    std::normal_distribution<double> normal(0.0, 1.0);
-    for (Eigen::Index i = 0; i < out.rows(); ++i) {
-      double lp = 0;
-      for (Eigen::Index j = 0; j < out.cols(); ++j) {
-        const double sd = std::exp(double(log_std_(j)));
-        const double eps = deterministic ? 0.0 : normal(rng);
-        r.actions(i, j) = static_cast<float>(out(i, j) + sd * eps);
-        lp += -0.5 * eps * eps - std::log(sd) - 0.5 * std::log(2 * M_PI);
-      }
-      r.log_probs(i) = static_cast<float>(lp);
-    }
-  }
-  return r;
 }
 
 }  // namespace pse::nn

@@ -18,33 +18,26 @@
 #include <string>
 #include <vector>
 
+#include "nn/policy.h"
 #include "proto/weights.pb.h"
 
 namespace pse::nn {
 
 using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-struct ActResult {
-  Eigen::MatrixXf actions;    // batch × action.dim (discrete: the index as a float).
-  Eigen::VectorXf log_probs;  // batch.
-};
-
-class EigenPolicy {
+class EigenPolicy final : public Policy {
  public:
-  // Loads the "actor.*" tensors of a snapshot.
+  // Loads the "actor.*" tensors of a snapshot. Throws pse::Error for a
+  // network other than the MLP (MPN / EQ-MPN: LibTorch only, torch_policy.h).
   static EigenPolicy FromSnapshot(const proto::WeightsSnapshot& snapshot);
 
-  // Logits (discrete: batch × num_actions) or means (batch × action_dim) for
-  // a batch of observations (batch × obs_dim).
-  Eigen::MatrixXf Forward(const Eigen::Ref<const Eigen::MatrixXf>& obs) const;
-
-  // Samples (or, deterministic, takes the mode of) one action per row.
-  ActResult Act(const Eigen::Ref<const Eigen::MatrixXf>& obs, std::mt19937_64& rng, bool deterministic = false) const;
-
-  const proto::ModelSpec& spec() const { return spec_; }
-  uint64_t version() const { return version_; }
+  Eigen::MatrixXf Forward(const Eigen::Ref<const Eigen::MatrixXf>& obs) const override;
+  const proto::ModelSpec& spec() const override { return spec_; }
+  uint64_t version() const override { return version_; }
 
  private:
+  Eigen::RowVectorXf log_std() const override { return log_std_; }
+
   struct Layer {
     Eigen::MatrixXf weight_t;  // in × out (transposed once at load).
     Eigen::RowVectorXf bias;

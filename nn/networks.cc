@@ -21,6 +21,37 @@ std::vector<int> Hidden(const proto::ModelSpec& spec) {
 
 }  // namespace
 
+GraphNetOptions GraphOptionsOf(const proto::ModelSpec& spec) {
+  GraphNetOptions o;
+  o.agents = static_cast<int>(spec.num_agents());
+  o.image_side = static_cast<int>(spec.image_side());
+  o.num_actions = static_cast<int>(spec.action_dim());
+  o.equivariant = spec.network() == proto::EQ_MPN;
+  const proto::GraphNetConfig& g = spec.graph();
+  auto list = [](const auto& field, std::vector<int> fallback) {
+    return field.empty() ? fallback : std::vector<int>(field.begin(), field.end());
+  };
+  o.channels = list(g.channels(), o.channels);
+  o.kernels = list(g.kernels(), o.kernels);
+  o.strides = list(g.strides(), o.strides);
+  o.message_sizes = list(g.message_sizes(), o.message_sizes);
+  return o;
+}
+
+proto::GraphNetConfig CompleteGraphConfig(const proto::GraphNetConfig& config) {
+  const GraphNetOptions defaults;
+  proto::GraphNetConfig out = config;
+  auto fill = [](const std::vector<int>& values, google::protobuf::RepeatedField<uint32_t>* field) {
+    if (!field->empty()) return;
+    for (int v : values) field->Add(static_cast<uint32_t>(v));
+  };
+  fill(defaults.channels, out.mutable_channels());
+  fill(defaults.kernels, out.mutable_kernels());
+  fill(defaults.strides, out.mutable_strides());
+  fill(defaults.message_sizes, out.mutable_message_sizes());
+  return out;
+}
+
 MlpTrunkImpl::MlpTrunkImpl(int input, const std::vector<int>& hidden, bool feature_norm, const std::string& activation)
     : tanh_(activation == "tanh"), output_(input) {
   if (feature_norm) input_norm_ = register_module("input_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({input})));
@@ -46,6 +77,11 @@ torch::Tensor MlpTrunkImpl::forward(torch::Tensor x) {
 }
 
 ActorImpl::ActorImpl(const proto::ModelSpec& spec) : spec_(spec) {
+  if (spec.network() != proto::MLP) {
+    if (!spec.discrete_actions()) throw Error("networks: MPN and EQ-MPN need discrete actions");
+    graph_ = register_module("graph", GraphPolicy(GraphOptionsOf(spec)));
+    return;
+  }
   // The trunk's layers are registered flat ("fc0", "ln0", "head", …), so the
   // parameter names are the snapshot's and the Eigen policy's.
   const std::vector<int> hidden = Hidden(spec);
@@ -56,16 +92,30 @@ ActorImpl::ActorImpl(const proto::ModelSpec& spec) : spec_(spec) {
   if (!spec.discrete_actions()) log_std_ = register_parameter("log_std", torch::zeros({static_cast<int64_t>(spec.action_dim())}));
 }
 
-torch::Tensor ActorImpl::forward(torch::Tensor obs) { return head_(trunk_(obs)); }
+torch::Tensor ActorImpl::forward(torch::Tensor obs) { return graph_ ? graph_(obs) : head_(trunk_(obs)); }
 
 CriticImpl::CriticImpl(const proto::ModelSpec& spec) {
+  if (spec.network() != proto::MLP) {
+    agents_ = spec.num_agents();
+    obs_dim_ = spec.obs_dim();
+    if (spec.state_dim() != agents_ * obs_dim_) {
+      throw Error("networks: MPN / EQ-MPN critics need a state of one observation per agent (" +
+                  std::to_string(agents_ * obs_dim_) + " values), got " + std::to_string(spec.state_dim()));
+    }
+    graph_ = register_module("graph", GraphValue(GraphOptionsOf(spec)));
+    return;
+  }
   trunk_ = MlpTrunk(static_cast<int>(spec.state_dim()), Hidden(spec), spec.feature_norm(), spec.activation());
   for (auto& item : trunk_->named_children()) register_module(item.key(), item.value());
   head_ = register_module("head", torch::nn::Linear(trunk_->output_size(), 1));
   OrthogonalInit(head_, 1.0);
 }
 
-torch::Tensor CriticImpl::forward(torch::Tensor state) { return head_(trunk_(state)); }
+torch::Tensor CriticImpl::forward(torch::Tensor state) {
+  if (!graph_) return head_(trunk_(state));
+  const int64_t batch = state.size(0);
+  return graph_(state.reshape({batch * agents_, obs_dim_})).view({batch, agents_}).mean(1, /*keepdim=*/true);
+}
 
 proto::NamedTensor ToNamedTensor(const std::string& name, const torch::Tensor& t) {
   const torch::Tensor c = t.detach().to(torch::kFloat32).contiguous();

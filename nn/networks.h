@@ -14,9 +14,15 @@
 #include <string>
 #include <vector>
 
+#include "nn/graph_networks.h"
 #include "proto/weights.pb.h"
 
 namespace pse::nn {
+
+// The MPN / EQ-MPN options a model spec names (spec.network() ≠ MLP).
+GraphNetOptions GraphOptionsOf(const proto::ModelSpec& spec);
+// `config` with every empty size list set to GraphNetOptions' default.
+proto::GraphNetConfig CompleteGraphConfig(const proto::GraphNetConfig& config);
 
 // Input LayerNorm (optional), then Linear → activation → LayerNorm per hidden size.
 class MlpTrunkImpl : public torch::nn::Module {
@@ -34,6 +40,8 @@ class MlpTrunkImpl : public torch::nn::Module {
 };
 TORCH_MODULE(MlpTrunk);
 
+// An MLP, or (spec.network MPN / EQ-MPN) a graph network over whole joint
+// observations: rows in groups of num_agents, registered as "graph.*".
 class ActorImpl : public torch::nn::Module {
  public:
   explicit ActorImpl(const proto::ModelSpec& spec);
@@ -47,9 +55,13 @@ class ActorImpl : public torch::nn::Module {
   MlpTrunk trunk_{nullptr};
   torch::nn::Linear head_{nullptr};
   torch::Tensor log_std_;
+  GraphPolicy graph_{nullptr};
 };
 TORCH_MODULE(Actor);
 
+// An MLP on the global state, or (MPN / EQ-MPN) the graph network's value
+// head on the state's drone blocks (each a drone's observation), averaged
+// over the drones.
 class CriticImpl : public torch::nn::Module {
  public:
   explicit CriticImpl(const proto::ModelSpec& spec);
@@ -58,6 +70,8 @@ class CriticImpl : public torch::nn::Module {
  private:
   MlpTrunk trunk_{nullptr};
   torch::nn::Linear head_{nullptr};
+  GraphValue graph_{nullptr};
+  int64_t agents_ = 1, obs_dim_ = 0;
 };
 TORCH_MODULE(Critic);
 

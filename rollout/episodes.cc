@@ -65,7 +65,7 @@ uint64_t EpisodeCollector::episodes() const {
   return total;
 }
 
-std::vector<proto::TrajectoryChunk> EpisodeCollector::Collect(const nn::EigenPolicy* policy, const Exploration& x,
+std::vector<proto::TrajectoryChunk> EpisodeCollector::Collect(const nn::Policy* policy, const Exploration& x,
                                                               std::mt19937_64& rng, EpisodeStats* stats) {
   if (x.kind != Exploration::Kind::kUniform && policy == nullptr) throw Error("episodes: exploration needs a policy");
   const sim::TaskSpec& s = spec();

@@ -48,7 +48,7 @@ class EpisodeCollector {
   EpisodeCollector(proto::Task task, const sim::EnvOptions& options, int num_envs, uint64_t seed);
 
   // One new episode per environment. `policy` may be null for kUniform.
-  std::vector<proto::TrajectoryChunk> Collect(const nn::EigenPolicy* policy, const Exploration& exploration,
+  std::vector<proto::TrajectoryChunk> Collect(const nn::Policy* policy, const Exploration& exploration,
                                               std::mt19937_64& rng, EpisodeStats* stats);
 
   // Also save each environment's exact state at the episode's start (the

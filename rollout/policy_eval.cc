@@ -31,7 +31,7 @@ void CheckPolicyFitsTask(const proto::ModelSpec& policy, const sim::TaskSpec& ta
 namespace {
 
 // `policy` null: uniformly random joint actions.
-EvalResult Evaluate(const nn::EigenPolicy* policy, proto::Task task, const sim::EnvOptions& env_options,
+EvalResult Evaluate(const nn::Policy* policy, proto::Task task, const sim::EnvOptions& env_options,
                     const EvalOptions& options) {
   std::unique_ptr<sim::Env> env = sim::MakeEnv(task, env_options);
   if (policy != nullptr) CheckPolicyFitsTask(policy->spec(), env->spec());
@@ -74,7 +74,7 @@ EvalResult Evaluate(const nn::EigenPolicy* policy, proto::Task task, const sim::
 
 }  // namespace
 
-EvalResult EvaluatePolicy(const nn::EigenPolicy& policy, proto::Task task, const sim::EnvOptions& env,
+EvalResult EvaluatePolicy(const nn::Policy& policy, proto::Task task, const sim::EnvOptions& env,
                           const EvalOptions& options) {
   return Evaluate(&policy, task, env, options);
 }

@@ -34,7 +34,7 @@ struct EvalResult {
 };
 
 // Throws pse::Error if the policy does not fit the task.
-EvalResult EvaluatePolicy(const nn::EigenPolicy& policy, proto::Task task, const sim::EnvOptions& env,
+EvalResult EvaluatePolicy(const nn::Policy& policy, proto::Task task, const sim::EnvOptions& env,
                           const EvalOptions& options);
 
 // The same measures for uniformly random joint actions: the floor a trained

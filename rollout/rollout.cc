@@ -32,7 +32,7 @@ void RolloutCollector::ResetEnv(int e) {
   running_return_[static_cast<size_t>(e)] = 0.0;
 }
 
-RolloutBatch RolloutCollector::Collect(const nn::EigenPolicy& policy, int steps, std::mt19937_64& rng,
+RolloutBatch RolloutCollector::Collect(const nn::Policy& policy, int steps, std::mt19937_64& rng,
                                        EpisodeStats* stats) {
   const sim::TaskSpec& s = spec();
   const int E = num_envs(), N = s.num_agents;

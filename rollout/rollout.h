@@ -56,7 +56,7 @@ class RolloutCollector {
   RolloutCollector(proto::Task task, const sim::EnvOptions& options, int num_envs, uint64_t seed);
 
   // Steps every environment `steps` times with `policy`.
-  RolloutBatch Collect(const nn::EigenPolicy& policy, int steps, std::mt19937_64& rng, EpisodeStats* stats);
+  RolloutBatch Collect(const nn::Policy& policy, int steps, std::mt19937_64& rng, EpisodeStats* stats);
 
   // Also save each environment's exact state before a rollout (for the
   // quantifier, which replays (s, a) pairs from the trajectory stream).

@@ -102,7 +102,7 @@ struct QuantifyOptions {
   // Draw the states and the H actions from this policy's own (sampled)
   // rollouts instead of uniformly random ones: D where a trained policy goes.
   // Not owned; must fit the task.
-  const nn::EigenPolicy* policy = nullptr;
+  const nn::Policy* policy = nullptr;
 };
 
 // Task, environment, horizon, seed, degree definition and γ of a config.

@@ -37,3 +37,7 @@ pse_test(learner_group_test SRCS learner_group_test.cc DEPS pse_mappo pse_learne
 target_compile_options(learner_group_test PRIVATE -Wno-unused-parameter)
 pse_test(offpolicy_test SRCS offpolicy_test.cc DEPS pse_offpolicy pse_rollout)
 target_compile_options(offpolicy_test PRIVATE -Wno-unused-parameter)
+pse_test(graph_networks_test SRCS graph_networks_test.cc DEPS pse_networks)
+target_compile_options(graph_networks_test PRIVATE -Wno-unused-parameter)
+pse_test(wildlife_learner_test SRCS wildlife_learner_test.cc DEPS pse_mappo pse_config)
+target_compile_options(wildlife_learner_test PRIVATE -Wno-unused-parameter)

@@ -15,8 +15,12 @@ int BenchSim(const Args& args) {
               "steps the same Bullet bodies with the same sub-steps and nothing else.\n"
               "ratio = raw Bullet time / full environment time (1 = the environment adds\n"
               "nothing; 0.8 = observations, rewards, noise and fields add 25 %). Then shows\n"
-              "how a formation-change step grows with 8, 16 and 32 robots. The last line is\n"
-              "JSON with `tasks` (steps_per_s, ratio) and `worst_ratio` (target >= 0.8).");
+              "how a formation-change step grows with 8, 16 and 32 robots. Wildlife, a grid\n"
+              "world on 5×5 and 7×7 tori, runs 10× the steps: steps with every drone's image\n"
+              "drawn against a plain loop over the same grid updates without observations\n"
+              "(ratio = updates alone / full; no target: the images are the work). The last\n"
+              "line is JSON with `tasks` (steps_per_s, ratio) and `worst_ratio` (Bullet tasks,\n"
+              "target >= 0.8).");
   flags.Bool("json", "end with one JSON line (always printed; kept for scripts)")
       .Int("steps", 2000, "steps per measurement")
       .Int("rounds", 3, "interleaved rounds; the best of each counts");
@@ -27,7 +31,7 @@ int BenchSim(const Args& args) {
   if (options.steps < 10 || options.rounds < 1) throw Error("--steps must be ≥ 10 and --rounds ≥ 1");
   std::printf("sim bench: %d steps per measurement, best of %d rounds\n", options.steps, options.rounds);
   const bench::SimBenchResult result = bench::RunSimBench(options);
-  std::printf("sim: worst ratio %.3f (target >= 0.8)\n", result.worst_ratio());
+  std::printf("sim: worst ratio %.3f over the Bullet tasks (target >= 0.8)\n", result.worst_ratio());
   std::printf("%s\n", result.Json().c_str());
   return 0;
 }

@@ -1,5 +1,6 @@
 // pse experiment: a grid of `pse train` runs (variants × levels × seeds), a
 // summary, and the learning-curve and final-return-vs-level plots.
+#include <algorithm>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -40,7 +41,7 @@ int Experiment(const Args& args) {
               "levels to a finished one trains only the new runs. \"Final\" is the mean return\n"
               "over a run's last 10 % of iterations.");
   flags.String("config", "", "experiment config (required)")
-      .String("variants", "baseline,se,pse", "comma-separated variants: baseline, se, pse, pse-d4")
+      .String("variants", "baseline,se,pse", "comma-separated variants: baseline, se, pse, pse-d4 (wildlife: mpn, eq-mpn, mpn-pse); the first is the one others are compared with unless 'baseline' is among them")
       .String("levels", "0,4,8", "comma-separated levels")
       .Int("seeds", 3, "seeds per cell (1..N)")
       .Int("steps", 0, "environment steps per run (0: the config's total_env_steps)")
@@ -143,7 +144,9 @@ int Experiment(const Args& args) {
     runs.push_back(j.run);
   }
   summary.close();
-  std::ofstream(out + "/summary.json") << GridSummaryJson(runs, proto::Task_Name(config.task()));
+  const bool has_baseline = std::find(variants.begin(), variants.end(), "baseline") != variants.end();
+  std::ofstream(out + "/summary.json") << GridSummaryJson(runs, proto::Task_Name(config.task()),
+                                                          has_baseline ? "baseline" : variants.front());
   std::ostringstream title;
   title << proto::Task_Name(config.task()) << (config.algorithm() == proto::MAPPO ? "" : " " + proto::Algorithm_Name(config.algorithm()))
         << ", " << seeds << " seeds";

@@ -7,7 +7,7 @@
 #include "core/error.h"
 #include "core/flags.h"
 #include "rollout/symmetry_estimator.h"
-#include "nn/eigen_policy.h"
+#include "nn/torch_policy.h"
 #include "sim/make_env.h"
 #include "tools/commands.h"
 #include "tools/weights_file.h"
@@ -35,6 +35,7 @@ int Quantify(const Args& args) {
       .Int("seed", 1, "random seed (states, actions, noise)")
       .Int("horizon", 1, "steps of each paired rollout (H)")
       .Double("wind", 0.0, "wind strength (0 = none)")
+      .Int("grid-size", 7, "wildlife: cells per side (odd)")
       .Double("noise-bias", 1.0, "force-noise mean as a multiple of the level (0 = zero-mean noise)")
       .String("estimator", "state_change", "what D compares: state_change | next_state (Eq. 3 as written)")
       .String("twin-noise", "shared", "the twin's noise: shared (side A's draws carried through g) | independent")
@@ -65,6 +66,7 @@ int Quantify(const Args& args) {
     }
     options.dihedral = group == proto::SymmetryConfig::D4;
   }
+  if (flags.WasSet("grid-size") || flags.GetString("config").empty()) options.env.grid_size = static_cast<int>(flags.GetInt("grid-size"));
   if (flags.WasSet("noise-bias") || flags.GetString("config").empty()) options.env.noise_bias = flags.GetDouble("noise-bias");
   if (flags.WasSet("estimator") || flags.GetString("config").empty()) {
     if (!proto::SymmetryConfig::Estimator_Parse(EnumFlagName(flags.GetString("estimator")), &options.degree.quantity)) {
@@ -78,10 +80,10 @@ int Quantify(const Args& args) {
   }
   if (options.env.level < 0) throw Error("--level must be ≥ 0");
   if (options.samples < 1 || options.horizon < 1) throw Error("--samples and --horizon must be ≥ 1");
-  std::optional<nn::EigenPolicy> policy;
+  std::unique_ptr<nn::Policy> policy;
   if (!flags.GetString("policy").empty()) {
-    policy = nn::EigenPolicy::FromSnapshot(ReadWeightsFile(flags.GetString("policy")));
-    options.policy = &*policy;
+    policy = nn::MakePolicy(ReadWeightsFile(flags.GetString("policy")));
+    options.policy = policy.get();
   }
   const rollout::QuantifyResult r = rollout::Quantify(options);
   const std::string task = sim::TaskName(options.task);

@@ -26,17 +26,21 @@ int Render(const Args& args) {
   Flags flags("pse render",
               "Runs one episode and draws it from above: trajectories (one colour per robot,\n"
               "a dot at each start, a ring at each goal or landmark), obstacles, walls and,\n"
-              "at level > 0 in formation change, the terrain as shading (darker = higher).");
-  flags.String("task", "formation_change", "formation_change | navigation | predator_prey")
+              "at level > 0 in formation change, the terrain as shading (darker = higher).\n"
+              "Wildlife draws its grid, the drones' paths and the poacher's (black); a step\n"
+              "across the torus' seam is left undrawn.");
+  flags.String("task", "formation_change", "formation_change | navigation | predator_prey | wildlife")
       .Double("level", 0.0, "symmetry-breaking intensity")
       .Int("seed", 1, "episode seed")
       .String("policy", "scripted", "scripted (go to goal) | random")
       .Int("size", 640, "image width and height in pixels")
+      .Int("grid-size", 7, "wildlife: cells per side")
       .String("out", "episode.png", "output PNG file");
   if (!flags.Parse(args)) return 0;
   sim::EnvOptions options;
   options.level = flags.GetDouble("level");
   options.terrain_seed = static_cast<uint64_t>(flags.GetInt("seed"));
+  options.grid_size = static_cast<int>(flags.GetInt("grid-size"));
   const proto::Task task = sim::ParseTaskName(flags.GetString("task"));
   const std::string policy = flags.GetString("policy");
   if (policy != "scripted" && policy != "random") throw Error("--policy must be scripted or random");
@@ -46,9 +50,14 @@ int Render(const Args& args) {
 
   std::vector<std::vector<Eigen::Vector2d>> paths(static_cast<size_t>(spec.num_robots));
   auto record = [&] {
-    for (int i = 0; i < spec.num_robots; ++i) paths[static_cast<size_t>(i)].push_back(env->world().Position2(i));
+    // Grid worlds have no bodies: their cells are the dynamic state.
+    const Eigen::VectorXf cells = spec.grid_world ? env->DynamicState() : Eigen::VectorXf();
+    for (int i = 0; i < spec.num_robots; ++i) {
+      paths[static_cast<size_t>(i)].push_back(spec.grid_world ? Eigen::Vector2d(cells(2 * i), cells(2 * i + 1))
+                                                              : env->world().Position2(i));
+    }
   };
-  const sim::TaskPoints goals = env->points();
+  const sim::TaskPoints goals = spec.grid_world ? sim::TaskPoints() : env->points();
   std::mt19937_64 rng(static_cast<uint64_t>(flags.GetInt("seed")));
   record();
   double team_return = 0;
@@ -61,7 +70,8 @@ int Render(const Args& args) {
   }
 
   const int size = static_cast<int>(flags.GetInt("size"));
-  const double half = spec.arena_half_size * 1.15;
+  const double a = spec.arena_half_size + (spec.grid_world ? 0.5 : 0.0);  // Grids: the outer cells' edges.
+  const double half = a * 1.15;
   auto px = [&](double x) { return (x + half) / (2 * half) * size; };
   auto py = [&](double y) { return (half - y) / (2 * half) * size; };
   const double scale = size / (2 * half);
@@ -81,7 +91,11 @@ int Render(const Args& args) {
         canvas.Rect(x, y, x + 3, y + 3, {shade, shade, static_cast<uint8_t>(std::min(255, shade + 5))});
       }
   }
-  const double a = spec.arena_half_size;
+  for (int k = 1; spec.grid_world && k < spec.grid_size; ++k) {
+    const double c = -a + k;
+    canvas.Line(px(c), py(-a), px(c), py(a), {215, 215, 215}, 1);
+    canvas.Line(px(-a), py(c), px(a), py(c), {215, 215, 215}, 1);
+  }
   for (auto [x0, y0, x1, y1] : {std::array<double, 4>{-a, -a, a, -a}, {a, -a, a, a}, {a, a, -a, a}, {-a, a, -a, -a}}) {
     canvas.Line(px(x0), py(y0), px(x1), py(y1), {60, 60, 60}, 3);
   }
@@ -99,9 +113,10 @@ int Render(const Args& args) {
     const auto& path = paths[static_cast<size_t>(i)];
     const Rgb c = i < spec.num_agents ? AgentColor(i) : Rgb{20, 20, 20};
     for (size_t k = 1; k < path.size(); ++k) {
+      if (spec.grid_world && (path[k] - path[k - 1]).norm() > 1.5) continue;  // Wrapped around the torus.
       canvas.Line(px(path[k - 1].x()), py(path[k - 1].y()), px(path[k].x()), py(path[k].y()), c, 2);
     }
-    canvas.Disc(px(path.front().x()), py(path.front().y()), std::max(3.0, spec.robot_radius * scale), c);
+    canvas.Disc(px(path.front().x()), py(path.front().y()), std::max(3.0, spec.robot_radius * scale * (spec.grid_world ? 0.5 : 1.0)), c);
   }
   const std::string out = flags.GetString("out");
   canvas.WritePng(out);

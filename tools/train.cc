@@ -13,12 +13,18 @@ namespace {
 // baseline | se | pse (the paper's: C4, one λ from the mean D, one element
 // per update) | pse-d4 (the dihedral group, λ per element, every element in C1
 // joins each update: docs/learning_experiments.md §11), whatever the
-// config's symmetry settings.
-void ApplyVariant(const std::string& name, proto::ExperimentConfig* c) {
+// config's symmetry settings. Wildlife's three methods (the paper's Fig. 6)
+// also set the network: mpn (baseline MPN), eq-mpn (baseline EQ-MPN, the
+// symmetry built in) and mpn-pse (pse on MPN).
+void ApplyVariant(std::string name, proto::ExperimentConfig* c) {
+  if (name == "mpn" || name == "eq-mpn" || name == "mpn-pse") {
+    c->mutable_mappo()->set_network(name == "eq-mpn" ? proto::EQ_MPN : proto::MPN);
+    name = name == "mpn-pse" ? "pse" : "baseline";
+  }
   const bool d4 = name == "pse-d4";
   proto::Variant v = proto::PSE;
   if (!d4 && (!proto::Variant_Parse(EnumFlagName(name), &v) || v == proto::VARIANT_UNSPECIFIED)) {
-    throw Error("unknown variant '" + name + "' (choose baseline, se, pse or pse-d4)");
+    throw Error("unknown variant '" + name + "' (choose baseline, se, pse, pse-d4, or for wildlife mpn, eq-mpn, mpn-pse)");
   }
   c->set_variant(v);
   c->mutable_symmetry()->set_group(d4 ? proto::SymmetryConfig::D4 : proto::SymmetryConfig::C4);
@@ -42,7 +48,7 @@ int Train(const Args& args) {
               "run (same seed, same --threads), for QMIX with an empty replay table. D for the\n"
               "pse variant is estimated in process from paired rollouts unless --d is given.");
   flags.String("config", "", "experiment config (required)")
-      .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element, all elements in C1 per update); overrides the config's variant and symmetry.group, per_element_lambda, element_draw and copies")
+      .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element, all elements in C1 per update); overrides the config's variant and symmetry.group, per_element_lambda, element_draw and copies. Wildlife: mpn | eq-mpn | mpn-pse also set mappo.network")
       .Double("level", -1, "symmetry-breaking level (overrides the config)")
       .Int("steps", 0, "environment-step budget (overrides total_env_steps)")
       .Int("seed", -1, "seed (overrides the config)")

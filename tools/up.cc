@@ -94,6 +94,7 @@ int Up(const Args& args) {
   if (!flags.Parse(args)) return 0;
   std::string config_path = flags.GetString("config");
   const proto::ExperimentConfig config = config::LoadConfig(config_path);
+  config::CheckServicesCanRun(config);
   const std::string run = flags.GetString("run").empty() ? config.run_id() : flags.GetString("run");
   const int actors = flags.GetInt("actors") >= 0 ? static_cast<int>(flags.GetInt("actors")) : static_cast<int>(config.services().actors());
   const int learners = flags.GetInt("learners") >= 1 ? static_cast<int>(flags.GetInt("learners"))

@@ -16,6 +16,7 @@
 #include "core/sha256.h"
 #include "proto/checkpoint.pb.h"
 #include "rollout/policy_eval.h"
+#include "nn/torch_policy.h"
 #include "nn/torchscript_export.h"
 #include "sim/make_env.h"
 #include "tools/commands.h"
@@ -134,6 +135,7 @@ int Eval(const Args& args) {
   sim::EnvOptions env = sim::EnvOptionsFromConfig(config);
   if (flags.GetDouble("level") >= 0) env.level = flags.GetDouble("level");
   env.discrete_wheels = task == proto::FORMATION_CHANGE && snapshot.spec().discrete_actions();
+  if (snapshot.spec().image_side() > 0) env.grid_size = static_cast<int>(snapshot.spec().image_side() / 3);  // Wildlife.
   rollout::EvalOptions options;
   options.episodes = static_cast<int>(flags.GetInt("episodes"));
   options.seed = static_cast<uint64_t>(flags.GetInt("seed"));
@@ -141,7 +143,7 @@ int Eval(const Args& args) {
   const auto start = Clock::now();
   const rollout::EvalResult r =
       random ? rollout::EvaluateRandomPolicy(task, env, options)
-             : rollout::EvaluatePolicy(nn::EigenPolicy::FromSnapshot(snapshot), task, env, options);
+             : rollout::EvaluatePolicy(*nn::MakePolicy(snapshot), task, env, options);
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const std::string name = sim::TaskName(task);
   if (flags.GetBool("json")) {

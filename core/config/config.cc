@@ -171,4 +171,12 @@ std::string EffectiveConfigText(const proto::ExperimentConfig& config) {
   return text;
 }
 
+void CheckServicesCanRun(const proto::ExperimentConfig& config) {
+  if (config.algorithm() == proto::MAPPO && config.mappo().network() != proto::MLP) {
+    throw Error("the " + proto::Network_Name(config.mappo().network()) +
+                " network trains with `pse train` (and `pse experiment`) only: actors and robots run the Eigen MLP "
+                "path, which has no convolutions or message passing; set mappo.network: MLP to run the services");
+  }
+}
+
 }  // namespace pse::config

@@ -36,6 +36,11 @@ proto::ExperimentConfig LoadConfig(const std::string& path);
 // Parses and validates `text`; `filename` is used in error messages only.
 proto::ExperimentConfig ParseConfig(std::string_view text, std::string_view filename);
 
+// Throws pse::Error if the distributed services cannot run `config`: the
+// MPN / EQ-MPN networks train with `pse train` only (actors run the Eigen
+// MLP path, which has no convolutions or messages between drones).
+void CheckServicesCanRun(const proto::ExperimentConfig& config);
+
 // The built-in configuration: every field at its default.
 proto::ExperimentConfig DefaultConfig();
 
