@@ -112,6 +112,46 @@ TEST(PseCliTest, QuantifyFormationChangeAtLevelZeroIsSymmetric) {
   }
 }
 
+// Wildlife's slip along +x breaks the rotations more as the level grows; at
+// level 0 the twin's poacher, carried through g, keeps D at exactly 1.
+TEST(PseCliTest, QuantifyWildlifeFallsWithTheLevel) {
+  double previous = 2;
+  for (const char* level : {"0", "4", "8"}) {
+    const testing::CommandOutcome q =
+        RunPse({"quantify", "--task", "wildlife", "--grid-size", "5", "--level", level, "--samples", "300", "--json"});
+    ASSERT_EQ(q.exit_code, 0) << q.output;
+    const double d = JsonNumber(LastLine(q.output), "D_mean");
+    if (std::string(level) == "0") {
+      EXPECT_EQ(d, 1.0) << q.output;
+    }
+    EXPECT_LT(d, previous - (std::string(level) == "0" ? 0.0 : 0.03)) << "level " << level << ": " << q.output;
+    previous = d;
+  }
+}
+
+// The three methods of the paper's Fig. 6 train, act and evaluate through
+// the CLI on a few iterations; the services refuse the graph networks.
+TEST(PseCliTest, WildlifeNetworksTrainAndEvaluate) {
+  for (const char* variant : {"mpn", "eq-mpn", "mpn-pse"}) {
+    const std::string out = ::testing::TempDir() + "/wildlife-" + variant;
+    const testing::CommandOutcome t = RunPse({"train", "--config", testing::SourcePath("configs/wildlife.pbtxt"),
+                                             "--variant", variant, "--steps", "800", "--out", out, "--quiet"},
+                                            milliseconds(120000));
+    ASSERT_EQ(t.exit_code, 0) << t.output;
+    EXPECT_NE(t.output.find("10 iterations"), std::string::npos) << t.output;
+    const testing::CommandOutcome e = RunPse({"eval", "--weights", out + "/checkpoints/ckpt-00000010.pb", "--config",
+                                             testing::SourcePath("configs/wildlife.pbtxt"), "--episodes", "20", "--json"});
+    ASSERT_EQ(e.exit_code, 0) << e.output;
+    EXPECT_GT(JsonNumber(LastLine(e.output), "episodes"), 0) << e.output;
+  }
+  const std::string png = ::testing::TempDir() + "/wildlife.png";
+  const testing::CommandOutcome r = RunPse({"render", "--task", "wildlife", "--grid-size", "5", "--size", "120", "--out", png});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const testing::CommandOutcome up = RunPse({"up", "--config", testing::SourcePath("configs/wildlife.pbtxt")});
+  EXPECT_NE(up.exit_code, 0);
+  EXPECT_NE(up.output.find("pse train"), std::string::npos) << up.output;
+}
+
 TEST(PseCliTest, QuantifyRejectsAnUnknownTask) {
   const testing::CommandOutcome q = RunPse({"quantify", "--task", "soccer"});
   EXPECT_NE(q.exit_code, 0);
@@ -122,9 +162,10 @@ TEST(PseCliTest, BenchSimPrintsEveryTaskAndTheWorstRatio) {
   const testing::CommandOutcome b = RunPse({"bench", "sim", "--json", "--steps", "100", "--rounds", "1"}, milliseconds(120000));
   ASSERT_EQ(b.exit_code, 0) << b.output;
   const std::string json = LastLine(b.output);
-  for (const char* task : {"formation_change", "navigation", "predator_prey"}) {
+  for (const char* task : {"formation_change", "navigation", "predator_prey", "wildlife_5x5", "wildlife_7x7"}) {
     EXPECT_NE(json.find(task), std::string::npos) << json;
   }
+  EXPECT_NE(b.output.find("grid updates alone"), std::string::npos) << b.output;
   const double worst = JsonNumber(json, "worst_ratio");
   EXPECT_GT(worst, 0.0);
   EXPECT_LE(worst, 1.0);
