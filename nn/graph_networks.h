@@ -1,5 +1,5 @@
 // The message-passing networks of the wildlife-monitoring task (van der Pol et
-// al., ICLR 2022; /work/shared/wildlife.md §2): MPN, and EQ-MPN, its exactly
+// al., ICLR 2022; ../shared/wildlife.md §2): MPN, and EQ-MPN, its exactly
 // C4-equivariant twin. Includes LibTorch: only learner code and tests include
 // this header. Not thread-safe (LibTorch modules).
 //

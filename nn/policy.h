@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <random>
 
 #include "proto/weights.pb.h"

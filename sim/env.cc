@@ -193,6 +193,9 @@ void Env::Restore(const proto::SimStateData& state) {
   for (float v : state.bodies()) {
     if (!std::isfinite(v)) throw Error("sim: saved state of " + spec().name + " holds a non-finite value");
   }
+  for (double v : state.points()) {
+    if (!std::isfinite(v)) throw Error("sim: saved state of " + spec().name + " holds a non-finite task point");
+  }
   {
     TaskPoints points(state.points_size());
     for (int k = 0; k < state.points_size(); ++k) points(k) = state.points(k);

@@ -34,7 +34,7 @@ struct EnvOptions {
   bool discrete_wheels = false;    // Formation change: 121 discrete wheel-speed pairs (value-based learners).
   bool state_episode_progress = false;  // Append t / T to the global state (tasks/episode_progress.h).
   double noise_bias = 1.0;  // Force-noise mean as a multiple of level (0: zero-mean, symmetric in distribution).
-  int grid_size = 7;        // Wildlife: cells per side of the torus (odd).
+  int grid_size = 7;        // Wildlife: cells per side of the torus (odd); env.grid_size's default.
 };
 
 struct StepResult {
@@ -80,6 +80,8 @@ class Env {
   // takes robot i's standard-normal noise draw carried through g, so with the
   // twin's seed this env sees the twin's noise transformed and only the
   // noise's bias (a property of the world, not of the draw) stays untransformed.
+  // Grid worlds (wildlife): the poacher's random move is mapped through g,
+  // drone σ(i) takes drone i's slip draw, and the slip's +x stays.
   // nullptr restores independent draws. `g` must outlive its use.
   void CarryNoiseThrough(const symmetry::GroupElement* g) { noise_carrier_ = g; }
 

@@ -108,7 +108,7 @@ class Task {
   virtual bool GridStep(TaskPoints& points, const Eigen::MatrixXf& actions, double level, std::mt19937_64& rng,
                         const symmetry::GroupElement* carrier, Eigen::VectorXf* rewards, StepInfo* info) const;
   // Throws pse::Error if restored points cannot be this task's (grid worlds:
-  // cells off the grid). Physics tasks accept any finite points.
+  // cells off the grid). Env::Restore has already refused non-finite ones.
   virtual void CheckPoints(const TaskPoints&) const {}
 };
 

@@ -4,8 +4,9 @@
 // g = (spatial part R^q·F^r: the reflection F: y → −y if r, then a rotation by
 // 90°·q about the arena centre; agent permutation σ): agent i's block moves to
 // position σ(i) and every 2-D slot is reflected and rotated. The spatial part
-// and the permutation commute; F·R^q = R^{−q}·F. Quarter turns and the
-// reflection are exact in floating point (swaps and sign flips).
+// and the permutation commute; F·R^q = R^{−q}·F. Square-image slots turn
+// and mirror their pixels (layout.h). Quarter turns and the reflection are
+// exact in floating point (swaps, sign flips and pixel moves).
 // Thread-compatible.
 #pragma once
 

@@ -10,15 +10,12 @@ int Layout::slot_size(Slot slot) const {
   }
 }
 
-int Layout::agent_block_size() const {
-  int n = 0;
-  for (Slot s : agent_block) n += slot_size(s);
-  return n;
-}
+int Layout::agent_block_size() const { return size_of(agent_block); }
+int Layout::shared_size() const { return size_of(shared); }
 
-int Layout::shared_size() const {
+int Layout::size_of(const std::vector<Slot>& slots) const {
   int n = 0;
-  for (Slot s : shared) n += slot_size(s);
+  for (Slot s : slots) n += slot_size(s);
   return n;
 }
 

@@ -37,6 +37,7 @@ struct Layout {
   int agent_block_size() const;
   int shared_size() const;
   int slot_size(Slot slot) const;  // Values one slot takes.
+  int size_of(const std::vector<Slot>& slots) const;
   int size() const { return agents * agent_block_size() + shared_size(); }
 };
 

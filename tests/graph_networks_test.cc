@@ -3,6 +3,8 @@
 // counts, and that messages reach only drones within the radius.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <chrono>
 #include <iostream>
 #include <string>
@@ -83,8 +85,11 @@ TEST(GraphNetworksTest, EqMpnIsExactlyC4Equivariant) {
       const torch::Tensor obs = RandomObs(16, h);
       for (int k = 1; k <= 3; ++k) {
         SCOPED_TRACE("h=" + std::to_string(h) + " head scale " + std::to_string(head_scale) + " k=" + std::to_string(k));
-        EXPECT_LT(PolicyError(policy, obs, k, 3 * h), 1e-5);
-        EXPECT_LT(ValueError(value, obs, k, 3 * h), 1e-5);
+        const double pi = PolicyError(policy, obs, k, 3 * h), v = ValueError(value, obs, k, 3 * h);
+        std::printf("EQ-MPN h=%d head scale %g, %d quarter turns: |π(g·o) − g·π(o)| %.2g, |V(g·o) − V(o)| %.2g\n", h,
+                    head_scale, k, pi, v);
+        EXPECT_LT(pi, 1e-5);
+        EXPECT_LT(v, 1e-5);
         // Not vacuous: the probabilities do move with the rotation.
         if (head_scale == 1.0) {
           EXPECT_GT(PolicyError(policy, obs, k, 3 * h, /*permute=*/false), 1e-3);

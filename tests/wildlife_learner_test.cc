@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "learner/mappo.h"
 #include "nn/eigen_policy.h"
+#include "nn/graph_networks.h"
 #include "nn/torch_policy.h"
 #include "rollout/rollout.h"
 #include "sim/make_env.h"
@@ -110,6 +111,44 @@ TEST(WildlifeLearnerTest, ConsistencyTermsVanishForEqMpnOnly) {
       EXPECT_GT(u.consistency_value, 1e-8) << name;
     }
   }
+}
+
+// EQ-MPN's group action is the environment's: the symmetry group's image
+// slot (rot90), position slot and action map, on real observations, with a
+// full-scale policy head so that probabilities move.
+TEST(WildlifeLearnerTest, EqMpnIsEquivariantUnderTheEnvironmentsOwnGroupAction) {
+  auto env = sim::MakeEnv(proto::WILDLIFE, sim::EnvOptionsFromConfig(WildlifeMappo(proto::EQ_MPN)));
+  const sim::TaskSpec& spec = env->spec();
+  nn::GraphNetOptions o;
+  o.image_side = spec.obs_layout.image_side;
+  o.equivariant = true;
+  o.policy_head_scale = 1.0;
+  torch::manual_seed(4);
+  nn::GraphPolicy policy(o);
+  using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  auto probabilities = [&](const Eigen::MatrixXf& obs) {
+    RowMatrix rows = obs;
+    torch::NoGradGuard no_grad;
+    const torch::Tensor p = torch::softmax(policy(torch::from_blob(rows.data(), {rows.rows(), rows.cols()})), 1);
+    return Eigen::MatrixXf(Eigen::Map<const RowMatrix>(p.contiguous().data_ptr<float>(), p.size(0), p.size(1)));
+  };
+  double worst = 0, moved = 0;
+  for (int s = 0; s < 20; ++s) {
+    env->Reset(static_cast<uint64_t>(s));
+    const Eigen::MatrixXf obs = env->Observations(), p = probabilities(obs);
+    for (int q = 1; q < 4; ++q) {
+      const symmetry::GroupElement g = symmetry::GroupElement::Rotation(q, 3);
+      const Eigen::MatrixXf pg = probabilities(g.ApplyRows(spec.obs_layout, obs));
+      for (int i = 0; i < 3; ++i)
+        for (int a = 0; a < 5; ++a) {
+          worst = std::max(worst, double(std::abs(pg(i, g.MapDiscreteAction(spec.action, a)) - p(i, a))));
+          moved = std::max(moved, double(std::abs(pg(i, a) - p(i, a))));
+        }
+    }
+  }
+  std::printf("EQ-MPN on environment observations: largest |π(g·o)[g·a] − π(o)[a]| %.2g (unmapped: %.2g)\n", worst, moved);
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_GT(moved, 1e-3);
 }
 
 TEST(WildlifeLearnerTest, GraphNetworksNeedImagesAndTheServicesRefuseThem) {

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "rollout/policy_eval.h"
 #include "sim/make_env.h"
+#include "sim/transform_state.h"
 
 namespace pse::sim {
 namespace {
@@ -53,8 +54,16 @@ enum { kStay = 0, kPlusX = 1, kPlusY = 2, kMinusX = 3, kMinusY = 4 };
 
 TEST(WildlifeTest, ALanderAndAnAssistantTrapThePoacherAndEndTheEpisode) {
   auto env = MakeEnv(proto::WILDLIFE, Grid(7));
-  Place(*env, {{{1, 0}, {0, 2}, {-3, -3}}, {0, 0}});
-  const StepResult r = env->Step(Actions({kMinusX, kMinusY, kStay}));
+  // A seed whose poacher moves away: the trap is judged where it was seen.
+  StepResult r;
+  bool poacher_moved = false;
+  for (uint64_t seed = 0; seed < 50 && !poacher_moved; ++seed) {
+    Place(*env, {{{1, 0}, {0, 2}, {-3, -3}}, {0, 0}});
+    env->ReseedNoise(seed);
+    r = env->Step(Actions({kMinusX, kMinusY, kStay}));
+    poacher_moved = env->DynamicState().tail<2>() != Eigen::Vector2f(0, 0);
+  }
+  ASSERT_TRUE(poacher_moved);
   EXPECT_TRUE(r.done);
   EXPECT_TRUE(r.terminal);
   EXPECT_TRUE(r.info.success);
@@ -92,6 +101,54 @@ TEST(WildlifeTest, DronesMeetingOnACellAllStayWhereTheyWere) {
   const StepResult bumped = env->Step(Actions({kMinusX, kStay, kMinusY}));
   EXPECT_EQ(bumped.info.collisions, 2);
   EXPECT_FALSE(bumped.info.success);
+}
+
+TEST(WildlifeTest, TwoDronesOnThePoachersCellAreNoLander) {
+  // Drones 0 and 2 bump and go back, drone 0 onto the poacher's cell, which
+  // drone 1 enters too: no re-check after reverting, and two drones there
+  // make no lander.
+  auto env = MakeEnv(proto::WILDLIFE, Grid(7));
+  Place(*env, {{{0, 0}, {0, 1}, {2, 0}}, {0, 0}});
+  const StepResult r = env->Step(Actions({kPlusX, kMinusY, kMinusX}));
+  EXPECT_EQ(r.info.collisions, 2);
+  EXPECT_EQ(Drone(*env, 0), Eigen::Vector2i(0, 0));
+  EXPECT_EQ(Drone(*env, 1), Eigen::Vector2i(0, 0));
+  EXPECT_FALSE(r.info.success);
+}
+
+// A paired rollout's twin relabelled by σ takes drone i's slip draw for drone
+// σ(i): with the draws carried, a pure relabelling is exact at any level,
+// and only carried the right way round.
+TEST(WildlifeTest, CarriedSlipDrawsFollowTheAgentPermutation) {
+  const EnvOptions options = Grid(5, 4.0);
+  auto roller = MakeEnv(proto::WILDLIFE, options), a = MakeEnv(proto::WILDLIFE, options),
+       b = MakeEnv(proto::WILDLIFE, options);
+  const symmetry::GroupElement g(0, {1, 2, 0});
+  const symmetry::GroupElement wrong = g.Inverse();
+  std::mt19937_64 rng(3);
+  int differing_when_wrong = 0;
+  for (int s = 0; s < 100; ++s) {
+    roller->Reset(static_cast<uint64_t>(s));
+    const proto::SimStateData state = roller->Save();
+    const Eigen::MatrixXf act = roller->RandomActions(rng);
+    for (const symmetry::GroupElement* carried : {&g, &wrong}) {
+      a->Restore(state);
+      b->Restore(TransformSimState(a->spec(), g, state));
+      a->ReseedNoise(static_cast<uint64_t>(s) + 7);
+      b->ReseedNoise(static_cast<uint64_t>(s) + 7);
+      b->CarryNoiseThrough(carried);
+      a->Step(act);
+      b->Step(g.ApplyActions(a->spec().action, act));
+      b->CarryNoiseThrough(nullptr);
+      const Eigen::VectorXf expected = g.Apply(a->dynamic_layout(), a->DynamicState());
+      if (carried == &g) {
+        ASSERT_EQ(expected, b->DynamicState()) << "state " << s;
+      } else {
+        differing_when_wrong += expected != b->DynamicState();
+      }
+    }
+  }
+  EXPECT_GT(differing_when_wrong, 10);
 }
 
 TEST(WildlifeTest, AdjacencyToThePoacherIsNotWrapped) {

@@ -35,7 +35,7 @@ int Quantify(const Args& args) {
       .Int("seed", 1, "random seed (states, actions, noise)")
       .Int("horizon", 1, "steps of each paired rollout (H)")
       .Double("wind", 0.0, "wind strength (0 = none)")
-      .Int("grid-size", 7, "wildlife: cells per side (odd)")
+      .Int("grid-size", sim::EnvOptions{}.grid_size, "wildlife: cells per side (odd)")
       .Double("noise-bias", 1.0, "force-noise mean as a multiple of the level (0 = zero-mean noise)")
       .String("estimator", "state_change", "what D compares: state_change | next_state (Eq. 3 as written)")
       .String("twin-noise", "shared", "the twin's noise: shared (side A's draws carried through g) | independent")

@@ -34,7 +34,7 @@ int Render(const Args& args) {
       .Int("seed", 1, "episode seed")
       .String("policy", "scripted", "scripted (go to goal) | random")
       .Int("size", 640, "image width and height in pixels")
-      .Int("grid-size", 7, "wildlife: cells per side")
+      .Int("grid-size", sim::EnvOptions{}.grid_size, "wildlife: cells per side")
       .String("out", "episode.png", "output PNG file");
   if (!flags.Parse(args)) return 0;
   sim::EnvOptions options;

@@ -246,6 +246,10 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
     Fail(config, tree, filename, "services.learners",
          "more than one learner trains MAPPO only (QMIX and MADDPG run one learner)");
   }
+  if (config.task() == proto::WILDLIFE && config.env().wind_strength() > 0) {
+    Fail(config, tree, filename, "env.wind_strength",
+         "has no effect on wildlife, a grid world: its symmetry breaking is the level's +x slip");
+  }
   if (config.task() == proto::WILDLIFE && (config.env().grid_size() < 3 || config.env().grid_size() % 2 == 0)) {
     Fail(config, tree, filename, "env.grid_size",
          "must be odd and ≥ 3 (rotations about the centre cell map the grid onto itself), got " +

@@ -72,7 +72,7 @@ bool WildlifeTask::GridStep(TaskPoints& points, const Eigen::MatrixXf& actions, 
   std::vector<double> slip_draw(static_cast<size_t>(drones));
   for (double& d : slip_draw) d = u(rng);
   int poacher_action =
-      poacher_draw < kPoacherStay ? 0 : std::min(4, 1 + static_cast<int>((poacher_draw - kPoacherStay) / 0.2));
+      poacher_draw < kPoacherStay ? 0 : std::min(4, 1 + static_cast<int>((poacher_draw - kPoacherStay) / ((1 - kPoacherStay) / 4)));
   if (carrier != nullptr) {
     // The twin's poacher makes the carried move; drone σ(i) takes drone i's
     // slip draw. The slip's +x direction belongs to the world: it stays.
@@ -159,7 +159,8 @@ void WildlifeTask::DrawObservation(const TaskPoints& points, int drone, float* r
 }
 
 void WildlifeTask::Observe(const World&, const TaskPoints& points, Eigen::MatrixXf* obs) const {
-  // Row-major rows so that each drone's observation is contiguous.
+  // Drawn into row-major rows (each drone's observation contiguous), then
+  // copied into the column-major result.
   Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows(spec_.num_agents, spec_.obs_dim);
   for (int i = 0; i < spec_.num_agents; ++i) DrawObservation(points, i, rows.row(i).data());
   *obs = rows;

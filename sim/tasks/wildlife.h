@@ -21,7 +21,8 @@
 // Observation per drone: an S×S egocentric image (S = 3·grid_size; each cell
 // a 3×3 block, the drone a "+" at the centre block, the poacher an "×" at its
 // toroidal offset) and the drone's own centred cell (x, y). The global state
-// is every drone's observation, drone by drone.
+// is every drone's observation, drone by drone. Const and thread-safe, as
+// every Task.
 #pragma once
 
 #include "sim/task.h"
@@ -30,11 +31,11 @@ namespace pse::sim {
 
 class WildlifeTask : public Task {
  public:
-  explicit WildlifeTask(int grid_size = 7, int drones = 3);
+  explicit WildlifeTask(int grid_size, int drones = 3);
 
   // The spec alone (wildlife_spec.cc). Throws pse::Error for an even or too
   // small grid.
-  static TaskSpec MakeSpec(int grid_size = 7, int drones = 3);
+  static TaskSpec MakeSpec(int grid_size, int drones = 3);
   static constexpr double kStepReward = -0.05;  // Team sum per step.
   static constexpr double kSlipPerLevel = 0.1;  // Probability of the +x slip per unit of level.
   static constexpr double kPoacherStay = 0.2;
