@@ -52,21 +52,28 @@ RolloutBatch RolloutCollector::Collect(const nn::Policy& policy, int steps, std:
   }
   Eigen::MatrixXf obs;
   Eigen::VectorXf state;
+  Eigen::MatrixXf joint_obs(E * N, s.obs_dim);  // Step t's observations of every env, rows (env, agent).
   for (int t = 0; t < steps; ++t) {
+    const Clock::time_point observe = Clock::now();
     for (int e = 0; e < E; ++e) {
       sim::Env& env = *envs_[static_cast<size_t>(e)];
-      const int row = (t * E + e) * N;
-      const Clock::time_point observe = Clock::now();
       env.Observe(&obs);
       env.State(&state);
-      b.obs.middleRows(row, N) = obs;
+      joint_obs.middleRows(e * N, N) = obs;
       b.states.row(t * E + e) = state.transpose();
-      const Clock::time_point act_start = Clock::now();
-      const nn::ActResult act = policy.Act(obs, rng);
-      const Clock::time_point step_start = Clock::now();
-      b.actions.middleRows(row, N) = act.actions;
-      b.log_probs.segment(row, N) = act.log_probs;
-      const sim::StepResult r = env.Step(act.actions);
+    }
+    b.obs.middleRows(t * E * N, E * N) = joint_obs;
+    // One forward for all environments: per-call overhead dominates small
+    // networks (LibTorch's above all). Rows are sampled in (env, agent)
+    // order, the order one call per environment would take.
+    const Clock::time_point act_start = Clock::now();
+    const nn::ActResult act = policy.Act(joint_obs, rng);
+    const Clock::time_point step_start = Clock::now();
+    b.actions.middleRows(t * E * N, E * N) = act.actions;
+    b.log_probs.segment(t * E * N, E * N) = act.log_probs;
+    for (int e = 0; e < E; ++e) {
+      const int row = (t * E + e) * N;
+      const sim::StepResult r = envs_[static_cast<size_t>(e)]->Step(act.actions.middleRows(e * N, N));
       b.rewards.segment(row, N) = r.rewards;
       b.dones(t * E + e) = r.done ? 1.f : 0.f;
       running_return_[static_cast<size_t>(e)] += r.info.team_reward;
@@ -78,10 +85,10 @@ RolloutBatch RolloutCollector::Collect(const nn::Policy& policy, int steps, std:
         stats->success.push_back(r.info.success ? 1.0 : 0.0);
         ResetEnv(e);
       }
-      const Clock::time_point done = Clock::now();
-      timing_.env_seconds += Seconds(observe, act_start) + Seconds(step_start, done);
-      timing_.inference_seconds += Seconds(act_start, step_start);
     }
+    const Clock::time_point done = Clock::now();
+    timing_.env_seconds += Seconds(observe, act_start) + Seconds(step_start, done);
+    timing_.inference_seconds += Seconds(act_start, step_start);
   }
   for (int e = 0; e < E; ++e) {
     envs_[static_cast<size_t>(e)]->State(&state);

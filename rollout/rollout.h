@@ -1,5 +1,6 @@
 // On-policy data: what a vector of environments produced under one policy
-// version, and the collector that steps them with the Eigen policy.
+// version, and the collector that steps them with a policy (one forward for
+// all environments per step).
 //
 // Rows are ordered (t, env, agent): agent-sample row ((t·E + e)·N + i), state
 // row t·E + e. The collector keeps its environments between calls (episodes

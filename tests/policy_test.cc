@@ -160,6 +160,47 @@ TEST(TorchScriptExportTest, MalformedSnapshotIsAClearError) {
   }
 }
 
+// The collector acts on every environment in one forward per step. Replaying
+// the same environments one at a time, each with its own Act call on a copy
+// of the random stream, must give the same observations, actions and
+// rewards: rows are sampled in (env, agent) order and each env steps with
+// its own rows.
+TEST(RolloutCollectorTest, OneForwardForAllEnvsMatchesActingOneEnvAtATime) {
+  constexpr int kEnvs = 3, kSteps = 6;
+  constexpr uint64_t kSeed = 11;
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, kEnvs, kSeed);
+  const proto::ExperimentConfig config = NavigationMappo(0);
+  learner::MappoLearner learner(config, collector.spec());
+  const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(learner.Snapshot());
+  std::mt19937_64 rng(5);
+  std::mt19937_64 replay_rng = rng;
+  rollout::EpisodeStats stats;
+  const rollout::RolloutBatch b = collector.Collect(policy, kSteps, rng, &stats);
+
+  const int N = collector.spec().num_agents;
+  auto task = sim::MakeTask(proto::NAVIGATION, sim::EnvOptions{});
+  std::vector<std::unique_ptr<sim::Env>> envs;
+  for (int e = 0; e < kEnvs; ++e) {
+    envs.push_back(std::make_unique<sim::Env>(task, sim::EnvOptions{}));
+    envs.back()->Reset(kSeed + static_cast<uint64_t>(e));  // The collector's first-episode seed.
+  }
+  Eigen::MatrixXf obs;
+  for (int t = 0; t < kSteps; ++t) {
+    for (int e = 0; e < kEnvs; ++e) {
+      const int row = (t * kEnvs + e) * N;
+      envs[static_cast<size_t>(e)]->Observe(&obs);
+      ASSERT_TRUE(obs == b.obs.middleRows(row, N)) << "step " << t << " env " << e;
+      const nn::ActResult act = policy.Act(obs, replay_rng);
+      ASSERT_TRUE(act.actions == b.actions.middleRows(row, N)) << "step " << t << " env " << e;
+      EXPECT_LT((act.log_probs - b.log_probs.segment(row, N)).cwiseAbs().maxCoeff(), 1e-5f);
+      const sim::StepResult r = envs[static_cast<size_t>(e)]->Step(act.actions);
+      ASSERT_FALSE(r.done);  // Navigation episodes outlast kSteps: no resets to replay.
+      EXPECT_TRUE(r.rewards == b.rewards.segment(row, N)) << "step " << t << " env " << e;
+    }
+  }
+  EXPECT_EQ(stats.steps, kSteps * kEnvs);
+}
+
 TEST(MappoLearnerTest, CheckpointRoundTripContinuesIdentically) {
   proto::ExperimentConfig config = NavigationMappo(2);
   config.mutable_mappo()->add_hidden_sizes(16);
