@@ -52,22 +52,20 @@ RolloutBatch RolloutCollector::Collect(const nn::Policy& policy, int steps, std:
   }
   Eigen::MatrixXf obs;
   Eigen::VectorXf state;
-  Eigen::MatrixXf joint_obs(E * N, s.obs_dim);  // Step t's observations of every env, rows (env, agent).
   for (int t = 0; t < steps; ++t) {
     const Clock::time_point observe = Clock::now();
     for (int e = 0; e < E; ++e) {
       sim::Env& env = *envs_[static_cast<size_t>(e)];
       env.Observe(&obs);
       env.State(&state);
-      joint_obs.middleRows(e * N, N) = obs;
+      b.obs.middleRows((t * E + e) * N, N) = obs;
       b.states.row(t * E + e) = state.transpose();
     }
-    b.obs.middleRows(t * E * N, E * N) = joint_obs;
     // One forward for all environments: per-call overhead dominates small
     // networks (LibTorch's above all). Rows are sampled in (env, agent)
     // order, the order one call per environment would take.
     const Clock::time_point act_start = Clock::now();
-    const nn::ActResult act = policy.Act(joint_obs, rng);
+    const nn::ActResult act = policy.Act(b.obs.middleRows(t * E * N, E * N), rng);
     const Clock::time_point step_start = Clock::now();
     b.actions.middleRows(t * E * N, E * N) = act.actions;
     b.log_probs.segment(t * E * N, E * N) = act.log_probs;
