@@ -10,10 +10,11 @@
 
 namespace pse::actor {
 
-ActorLoop::ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource* weights)
+ActorLoop::ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource* weights, CreditLink* credit)
     : options_(options),
       sink_(sink),
       weights_(weights),
+      credit_(options.whole_episodes ? nullptr : credit),  // Off-policy: the table's rate limiter paces.
       gate_(options.max_version_jump),
       rng_(options.seed * 2654435761u + 11) {
   if (options.whole_episodes) {
@@ -60,18 +61,49 @@ void ActorLoop::PollWeights() {
   }
 }
 
+void ActorLoop::CountWait(std::chrono::steady_clock::time_point now) {
+  const double waited = std::chrono::duration<double>(now - waiting_since_).count();
+  if (waiting_ == Wait::kCredit) stats_.wait_credit_seconds += waited;
+  if (waiting_ == Wait::kWeights) stats_.wait_weights_seconds += waited;
+  waiting_ = Wait::kNone;
+}
+
+bool ActorLoop::MayStep(std::chrono::steady_clock::time_point now, Wait* cause) {
+  *cause = Wait::kWeights;
+  if (!policy_) return false;
+  if (credit_ != nullptr) {
+    const std::optional<uint64_t> allowed = credit_->RoundsAllowed();
+    if (allowed && stats_.rounds < *allowed) return true;
+    if (now >= next_report_) {  // Heard again soon: a replay that restarted learns of this actor.
+      credit_->Report(stats_.rounds, static_cast<uint32_t>(options_.num_envs * options_.chunk_steps));
+      next_report_ = now + std::chrono::milliseconds(250);
+    }
+    *cause = Wait::kCredit;
+    return false;
+  }
+  return options_.max_rounds_per_version <= 0 || rounds_on_version_ < options_.max_rounds_per_version ||
+         std::chrono::duration<double>(now - last_round_).count() >= options_.stalled_round_period_s;
+}
+
 bool ActorLoop::RunRound() {
   PollWeights();
-  if (!policy_) return false;
   const auto now = std::chrono::steady_clock::now();
-  if (options_.max_rounds_per_version > 0 && rounds_on_version_ >= options_.max_rounds_per_version &&
-      std::chrono::duration<double>(now - last_round_).count() < options_.stalled_round_period_s) {
+  CountWait(now);
+  Wait cause = Wait::kNone;
+  if (!MayStep(now, &cause)) {
+    waiting_ = cause;
+    waiting_since_ = now;
     return false;
   }
   ++rounds_on_version_;
   last_round_ = now;
   rollout::EpisodeStats episodes;
   stats_.env_steps += static_cast<uint64_t>(CollectRound(&episodes));
+  ++stats_.rounds;
+  if (credit_ != nullptr) {
+    credit_->Report(stats_.rounds, static_cast<uint32_t>(options_.num_envs * options_.chunk_steps));
+    next_report_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(250);
+  }
   stats_.episodes += episodes.returns.size();
   if (!episodes.returns.empty()) {
     stats_.last_mean_return =

@@ -2,10 +2,11 @@
 // Eigen policy, cut the experience into one trajectory chunk per environment
 // (off-policy learners: one whole episode per environment, explored as the
 // weights say — ε-greedy for QMIX, sampling for MADDPG) and hand the chunks
-// to a sink. New weights are swapped in between rounds and
-// never waited for once a first policy exists. The DDS service (later) plugs a
-// bus publisher and subscriber into the two interfaces; tests plug fakes.
-// Not thread-safe: one thread runs the loop.
+// to a sink. New weights are swapped in between rounds. An on-policy actor
+// with a CreditLink steps a round only when the replay's credit allows one
+// (replay/actor_credit.h), so it never runs ahead of the learner; without
+// one, max_rounds_per_version paces it. The DDS service plugs bus endpoints
+// into the interfaces; tests plug fakes. Not thread-safe: one thread runs the loop.
 #pragma once
 
 #include <chrono>
@@ -40,6 +41,17 @@ class WeightsSource {
   virtual std::optional<proto::WeightsSnapshot> Poll() = 0;
 };
 
+// The actor's side of the replay's flow control.
+class CreditLink {
+ public:
+  virtual ~CreditLink() = default;
+  // Rounds this actor may have stepped in all, from the newest grant that
+  // names it; nullopt before one does. Never blocks.
+  virtual std::optional<uint64_t> RoundsAllowed() = 0;
+  // Tells the replay this actor exists, how far it is and what a round is.
+  virtual void Report(uint64_t rounds_done, uint32_t round_steps) = 0;
+};
+
 struct ActorOptions {
   std::string run_id = "local";
   std::string actor_id = "actor-0";
@@ -65,6 +77,9 @@ struct ActorStats {
   uint64_t chunks_failed = 0;
   uint64_t episodes = 0;
   double last_mean_return = 0;  // Over the episodes that ended in the last round.
+  uint64_t rounds = 0;          // Stepped and sent.
+  double wait_credit_seconds = 0;   // Idle with a policy, waiting for the replay's credit.
+  double wait_weights_seconds = 0;  // Idle waiting for (newer) weights.
   uint64_t policy_version = 0;  // In use.
   uint64_t weights_rejected = 0;  // Snapshots that did not load (wrong task, corrupt).
   uint64_t weights_refused = 0;   // Snapshots the gate refused (another epoch, a version jump).
@@ -73,23 +88,29 @@ struct ActorStats {
 
 class ActorLoop {
  public:
-  ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource* weights);
+  // `credit` may be null (no flow control); not owned.
+  ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource* weights, CreditLink* credit = nullptr);
 
-  // Polls for weights, then, if a policy exists, steps every environment
-  // chunk_steps times and sends one chunk per environment. Returns false when
-  // there is no policy yet, or the current one has had its rounds (nothing was
-  // stepped; call again after a short wait).
+  // Polls for weights, then, if a policy exists and credit (or the rounds per
+  // version) allows, steps every environment chunk_steps times and sends one
+  // chunk per environment. Returns false when nothing was stepped: no policy
+  // yet, no credit, or the current version has had its rounds (call again
+  // after a short wait; the time until then counts as waiting).
   bool RunRound();
 
   const ActorStats& stats() const { return stats_; }
 
  private:
+  enum class Wait { kNone, kWeights, kCredit };
   void PollWeights();
+  bool MayStep(std::chrono::steady_clock::time_point now, Wait* cause);
+  void CountWait(std::chrono::steady_clock::time_point now);
   int CollectRound(rollout::EpisodeStats* stats);  // Sends the round's chunks; returns its env steps.
 
   ActorOptions options_;
   ChunkSink* sink_;
   WeightsSource* weights_;
+  CreditLink* credit_;
   std::unique_ptr<rollout::RolloutCollector> collector_;   // On-policy.
   std::unique_ptr<rollout::EpisodeCollector> episodes_;    // Whole episodes.
   std::optional<nn::EigenPolicy> policy_;
@@ -99,6 +120,9 @@ class ActorLoop {
   uint64_t next_seq_ = 0;
   int rounds_on_version_ = 0;
   std::chrono::steady_clock::time_point last_round_{};
+  std::chrono::steady_clock::time_point next_report_{};  // To the replay, while waiting for credit.
+  Wait waiting_ = Wait::kNone;                           // Why the last call stepped nothing…
+  std::chrono::steady_clock::time_point waiting_since_{};  // …and when it returned.
   ActorStats stats_;
 };
 

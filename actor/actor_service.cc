@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <random>
 
 #include "actor/actor_loop.h"
 #include "core/bus/publisher.h"
@@ -32,6 +33,42 @@ class BusWeightsSource : public WeightsSource {
 
  private:
   bus::Subscriber<proto::WeightsSnapshot> subscriber_;
+};
+
+class BusCreditLink : public CreditLink {
+ public:
+  BusCreditLink(bus::Participant& p, std::string run_id, std::string actor_id)
+      : run_id_(std::move(run_id)),
+        actor_id_(std::move(actor_id)),
+        incarnation_(std::random_device{}() * uint64_t{4294967296} + std::random_device{}() + 1),
+        grants_(p, bus::topics::kActorCredit),
+        requests_(p, bus::topics::kCreditRequests) {}
+
+  std::optional<uint64_t> RoundsAllowed() override {
+    if (auto credit = grants_.TakeLatest(std::chrono::milliseconds(0))) {
+      for (const auto& g : credit->grants()) {
+        if (g.actor_id() == actor_id_ && g.incarnation() == incarnation_) allowed_ = g.rounds_allowed();
+      }
+    }
+    return allowed_;
+  }
+
+  void Report(uint64_t rounds_done, uint32_t round_steps) override {
+    proto::CreditRequest r;
+    r.set_run_id(run_id_);
+    r.set_actor_id(actor_id_);
+    r.set_incarnation(incarnation_);
+    r.set_rounds_done(rounds_done);
+    r.set_round_steps(round_steps);
+    (void)requests_.Publish(r);  // A lost report is repeated while the actor waits.
+  }
+
+ private:
+  std::string run_id_, actor_id_;
+  uint64_t incarnation_;
+  bus::Subscriber<proto::ActorCredit> grants_;
+  bus::Publisher<proto::CreditRequest> requests_;
+  std::optional<uint64_t> allowed_;
 };
 
 // Stable across builds and machines (std::hash is not), so a replica's seed
@@ -64,6 +101,12 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   auto& version = prometheus::BuildGauge().Name("pse_policy_version").Help("Weights version in use.").Register(registry).Add(labels);
   auto& lag = prometheus::BuildGauge().Name("pse_policy_lag").Help("Newest version seen minus version in use.").Register(registry).Add(labels);
   auto& failed = prometheus::BuildCounter().Name("pse_actor_chunks_failed_total").Help("Chunks the bus did not take.").Register(registry).Add(labels);
+  auto& wait = prometheus::BuildCounter()
+                   .Name("pse_actor_wait_seconds_total")
+                   .Help("Seconds idle, by cause: credit (the replay's flow control), weights (none or none newer yet).")
+                   .Register(registry);
+  auto& wait_credit = wait.Add({{"actor", actor_id}, {"cause", "credit"}});
+  auto& wait_weights = wait.Add({{"actor", actor_id}, {"cause", "weights"}});
 
   ActorOptions options;
   options.run_id = config.run_id();
@@ -82,18 +125,25 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   };
   BusChunkSink sink(ctx.bus());
   BusWeightsSource bus_weights(ctx.bus());
-  ActorLoop loop(options, &sink, &bus_weights);
+  BusCreditLink credit(ctx.bus(), config.run_id(), actor_id);
+  ActorLoop loop(options, &sink, &bus_weights, config.services().actor_credit() ? &credit : nullptr);
   spdlog::info("actor {}: {} envs of {}, seed {}, waiting for weights", actor_id, options.num_envs,
                sim::TaskName(options.task), options.seed);
 
   uint64_t last_steps = 0, last_failed = 0;
+  double last_wait_credit = 0, last_wait_weights = 0;
   auto last_time = std::chrono::steady_clock::now();
   while (!ctx.stopping()) {
-    if (!loop.RunRound()) {
-      ctx.SleepFor(2);  // No policy yet, or waiting for a newer one: the loop polls the bus again.
+    const bool stepped = loop.RunRound();
+    const ActorStats& s = loop.stats();
+    wait_credit.Increment(s.wait_credit_seconds - last_wait_credit);
+    wait_weights.Increment(s.wait_weights_seconds - last_wait_weights);
+    last_wait_credit = s.wait_credit_seconds;
+    last_wait_weights = s.wait_weights_seconds;
+    if (!stepped) {
+      ctx.SleepFor(1);  // No policy yet, or no credit: the loop polls the bus again.
       continue;
     }
-    const ActorStats& s = loop.stats();
     const uint64_t steps_before = last_steps;
     steps.Increment(static_cast<double>(s.env_steps - last_steps));
     failed.Increment(static_cast<double>(s.chunks_failed - last_failed));

@@ -192,10 +192,16 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
   const uint32_t ranks = group_ != nullptr ? static_cast<uint32_t>(group_->size()) : 1u;
   const uint32_t min_steps = (config_.mappo().rollout_steps() * config_.env().num_envs() + ranks - 1) / ranks;
   if (!held_batch_) {
+    const auto asked = std::chrono::steady_clock::now();
     auto chunks = batches_->Next(min_steps, version(), timeout);
+    const auto got = std::chrono::steady_clock::now();
+    stats_.wait_seconds += std::chrono::duration<double>(got - asked).count();
     if (chunks) {
       try {
         held_batch_ = rollout::BatchFromChunks(*chunks);
+        held_steps_ = 0;
+        for (const auto& c : *chunks) held_steps_ += c.num_steps();
+        stats_.prepare_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - got).count();
       } catch (const Error& e) {
         if (stats_.batches_rejected++ == 0) spdlog::warn("learner: dropping a batch: {}", e.what());
       }
@@ -217,6 +223,7 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
   }
   stats_.last_update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ++stats_.iterations;
+  stats_.trained_env_steps += held_steps_;
   if (!leader()) return true;
   Publish();
   if (version() % std::max(1u, config_.services().checkpoint_every()) == 0) Checkpoint();

@@ -58,6 +58,9 @@ class SymmetryFeed {
 
 struct LearnerLoopStats {
   uint64_t iterations = 0;        // Done by this process.
+  uint64_t trained_env_steps = 0; // MAPPO: env steps of the batches this rank trained on.
+  double wait_seconds = 0;        // Waiting for batches (a saturated learner waits ~0).
+  double prepare_seconds = 0;     // Turning chunks into a batch.
   uint64_t batches_rejected = 0;  // Chunks that did not form a batch.
   double lambda_augment = 0, lambda_loss = 0;  // In use.
   bool using_fallback = true;     // No symmetry estimate yet.
@@ -117,6 +120,7 @@ class LearnerLoop {
   std::optional<proto::SymmetryEstimate> estimate_;
   LearnerGroup* group_ = nullptr;
   std::optional<rollout::RolloutBatch> held_batch_;  // A rank's batch waiting for the others'.
+  uint64_t held_steps_ = 0;                           // Its env steps.
   bool resumed_ = false;
   LearnerLoopStats stats_;
 };

@@ -1,5 +1,6 @@
 #include "learner/learner_service.h"
 
+#include <prometheus/counter.h>
 #include <prometheus/gauge.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -24,13 +25,18 @@ using std::chrono::milliseconds;
 
 class BusBatches : public BatchSource {
  public:
-  BusBatches(bus::Participant& p, std::string learner_id)
-      : id_(std::move(learner_id)), requests_(p, bus::topics::kSampleRequests), batches_(p, bus::topics::kSampleBatches) {}
+  // all_fresh: mappo.batch FRESH, every fresh chunk the replay holds.
+  BusBatches(bus::Participant& p, std::string learner_id, bool all_fresh)
+      : id_(std::move(learner_id)),
+        all_fresh_(all_fresh),
+        requests_(p, bus::topics::kSampleRequests),
+        batches_(p, bus::topics::kSampleBatches) {}
 
   std::optional<std::vector<proto::TrajectoryChunk>> Next(uint32_t min_steps, uint64_t version,
                                                           milliseconds timeout) override {
     proto::SampleRequest request;
     request.set_min_steps(min_steps);
+    if (all_fresh_) request.set_all_fresh(true);
     auto batch = Ask(request, version, timeout);
     if (!batch) return std::nullopt;
     return std::vector<proto::TrajectoryChunk>(batch->chunks().begin(), batch->chunks().end());
@@ -71,6 +77,7 @@ class BusBatches : public BatchSource {
   }
 
   std::string id_;
+  bool all_fresh_;
   uint64_t request_id_ = 0;
   bus::Publisher<proto::SampleRequest> requests_;
   bus::Subscriber<proto::SampleBatch> batches_;
@@ -171,6 +178,20 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
   auto& update_s = prometheus::BuildGauge().Name("pse_learner_update_seconds").Help("Duration of the last update.").Register(registry).Add({});
   auto& rate = prometheus::BuildGauge().Name("pse_learner_samples_per_second").Help("Agent samples per second of update.").Register(registry).Add({});
   auto& lambda = prometheus::BuildGauge().Name("pse_learner_lambda").Help("PSE coefficient in use.").Register(registry);
+  auto& trained = prometheus::BuildCounter()
+                      .Name("pse_learner_trained_steps_total")
+                      .Help("Env steps of the batches this rank trained on (MAPPO).")
+                      .Register(registry)
+                      .Add({});
+  uint64_t trained_reported = 0;
+  auto& time_family = prometheus::BuildCounter()
+                          .Name("pse_learner_seconds_total")
+                          .Help("Learner wall time by phase: wait (for a batch), prepare (chunks to batch), update.")
+                          .Register(registry);
+  auto& wait_s = time_family.Add({{"phase", "wait"}});
+  auto& prepare_s = time_family.Add({{"phase", "prepare"}});
+  auto& updating_s = time_family.Add({{"phase", "update"}});
+  double wait_reported = 0, prepare_reported = 0;
 
   auto& rank_gauge = prometheus::BuildGauge().Name("pse_learner_rank").Help("Data-parallel rank of this learner.").Register(registry).Add({});
   auto& checksum = prometheus::BuildGauge()
@@ -196,7 +217,8 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
     spdlog::info("learner: rank {} of {} joining the learner group at {}:{}", rank, learners, options.host, options.port);
     group = LearnerGroup::Join(options);
   }
-  BusBatches batches(ctx.bus(), "learner-" + std::to_string(rank) + "-" + std::to_string(::getpid()));
+  BusBatches batches(ctx.bus(), "learner-" + std::to_string(rank) + "-" + std::to_string(::getpid()),
+                     config.mappo().batch() == proto::MappoConfig::FRESH);
   BusWeights weights(ctx.bus(), config.run_id());
   BusSymmetry symmetry(ctx.bus());
   LearnerLoop loop(config, checkpoint_dir, &batches, &weights, &symmetry, group.get());
@@ -235,6 +257,13 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
       if (s.last_update_seconds > 0) rate.Set(s.last_update.samples / s.last_update_seconds);
     }
     update_s.Set(s.last_update_seconds);
+    trained.Increment(static_cast<double>(s.trained_env_steps - trained_reported));
+    trained_reported = s.trained_env_steps;
+    wait_s.Increment(s.wait_seconds - wait_reported);
+    prepare_s.Increment(s.prepare_seconds - prepare_reported);
+    updating_s.Increment(s.last_update_seconds);
+    wait_reported = s.wait_seconds;
+    prepare_reported = s.prepare_seconds;
     if (group->distributed()) collective_s.Set(group->collective_seconds());
     lambda.Add({{"schedule", "augment"}}).Set(s.lambda_augment);
     lambda.Add({{"schedule", "loss"}}).Set(s.lambda_loss);

@@ -7,21 +7,25 @@ bool OnPolicyBuffer::Insert(proto::TrajectoryChunk chunk, uint64_t learner_versi
   std::lock_guard<std::mutex> lock(mu_);
   if (Stale(chunk, learner_version)) {
     ++stats_.dropped_stale;
+    stats_.dropped_stale_steps += chunk.num_steps();
     return false;
   }
   if (max_bytes_ > 0 && size > max_bytes_) {
     ++stats_.dropped_full;
+    stats_.dropped_full_steps += chunk.num_steps();
     return false;
   }
   while (max_bytes_ > 0 && bytes_ + size > max_bytes_) {
-    PopFrontLocked();
     ++stats_.dropped_full;
+    stats_.dropped_full_steps += chunks_.front().num_steps();
+    PopFrontLocked();
   }
   steps_ += chunk.num_steps();
   bytes_ += size;
   chunks_.push_back(std::move(chunk));
   chunk_bytes_.push_back(size);
   ++stats_.inserted;
+  stats_.inserted_steps += chunks_.back().num_steps();
   changed_.notify_all();
   return true;
 }
@@ -42,6 +46,7 @@ void OnPolicyBuffer::DropStaleLocked(uint64_t learner_version) {
       steps_ -= chunks_[i].num_steps();
       bytes_ -= chunk_bytes_[i];
       ++stats_.dropped_stale;
+      stats_.dropped_stale_steps += chunks_[i].num_steps();
     } else {
       kept.push_back(std::move(chunks_[i]));
       kept_bytes.push_back(chunk_bytes_[i]);
@@ -52,7 +57,8 @@ void OnPolicyBuffer::DropStaleLocked(uint64_t learner_version) {
 }
 
 std::optional<std::vector<proto::TrajectoryChunk>> OnPolicyBuffer::TakeBatch(uint32_t min_steps, uint64_t learner_version,
-                                                                              std::chrono::milliseconds timeout) {
+                                                                              std::chrono::milliseconds timeout,
+                                                                              bool all_fresh) {
   std::unique_lock<std::mutex> lock(mu_);
   const bool ready = changed_.wait_for(lock, timeout, [&] {
     DropStaleLocked(learner_version);
@@ -61,7 +67,7 @@ std::optional<std::vector<proto::TrajectoryChunk>> OnPolicyBuffer::TakeBatch(uin
   if (!ready || closed_) return std::nullopt;
   std::vector<proto::TrajectoryChunk> batch;
   uint64_t taken = 0;
-  while (taken < min_steps && !chunks_.empty()) {
+  while ((all_fresh || taken < min_steps) && !chunks_.empty()) {
     taken += chunks_.front().num_steps();
     batch.push_back(std::move(chunks_.front()));
     steps_ -= batch.back().num_steps();
@@ -70,6 +76,7 @@ std::optional<std::vector<proto::TrajectoryChunk>> OnPolicyBuffer::TakeBatch(uin
     chunk_bytes_.pop_front();
   }
   stats_.served_chunks += batch.size();
+  stats_.served_steps += taken;
   return batch;
 }
 

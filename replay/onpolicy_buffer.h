@@ -25,6 +25,11 @@ struct OnPolicyStats {
   uint64_t dropped_stale = 0;
   uint64_t dropped_full = 0;  // Pushed out by the byte bound (or alone larger than it).
   uint64_t served_chunks = 0;
+  // The same in env steps: what the actors' work came to.
+  uint64_t inserted_steps = 0;
+  uint64_t dropped_stale_steps = 0;
+  uint64_t dropped_full_steps = 0;
+  uint64_t served_steps = 0;
   uint64_t size_chunks = 0;  // Now.
   uint64_t size_steps = 0;   // Now.
   uint64_t size_bytes = 0;   // Now.
@@ -41,10 +46,10 @@ class OnPolicyBuffer {
   bool Insert(proto::TrajectoryChunk chunk, uint64_t learner_version);
 
   // Waits up to `timeout` until the fresh chunks add up to at least `min_steps`
-  // environment steps, then takes the oldest ones that do, in arrival order.
-  // nullopt on timeout or after Close().
+  // environment steps, then takes the oldest ones that do (all of them if
+  // `all_fresh`), in arrival order. nullopt on timeout or after Close().
   std::optional<std::vector<proto::TrajectoryChunk>> TakeBatch(uint32_t min_steps, uint64_t learner_version,
-                                                               std::chrono::milliseconds timeout);
+                                                               std::chrono::milliseconds timeout, bool all_fresh = false);
 
   void Close();
   OnPolicyStats stats() const;

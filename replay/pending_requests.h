@@ -20,6 +20,7 @@ class PendingRequests {
   size_t size() const { return queue_.size(); }
   // The longest-waiting learner's newest request.
   const proto::SampleRequest& front() const { return queue_.front(); }
+  const proto::SampleRequest& at(size_t i) const { return queue_.at(i); }
   void PopFront() { queue_.pop_front(); }
 
  private:

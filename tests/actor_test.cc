@@ -102,6 +102,53 @@ TEST(ActorLoopTest, KeepsSteppingSlowlyWhileNoNewerWeightsCome) {
   EXPECT_TRUE(loop.RunRound());  // The learner is away: one more round after the period.
 }
 
+class FakeCredit : public CreditLink {
+ public:
+  std::optional<uint64_t> RoundsAllowed() override { return allowed; }
+  void Report(uint64_t rounds_done, uint32_t round_steps) override { reports.push_back({rounds_done, round_steps}); }
+  std::optional<uint64_t> allowed;
+  std::vector<std::pair<uint64_t, uint32_t>> reports;
+};
+
+TEST(ActorLoopTest, StepsOnlyTheRoundsTheReplaysCreditAllowsAndReportsWhereItIs) {
+  FakeSink sink;
+  FakeWeights weights;
+  FakeCredit credit;
+  ActorOptions options = Options();
+  options.max_rounds_per_version = 1;  // Ignored under credit: the replay paces.
+  ActorLoop loop(options, &sink, &weights, &credit);
+  weights.queue.push_back(Weights(1, 14));
+  EXPECT_FALSE(loop.RunRound()) << "no grant yet";
+  ASSERT_EQ(credit.reports.size(), 1u);
+  EXPECT_EQ(credit.reports[0], std::make_pair(uint64_t{0}, uint32_t{20})) << "2 envs × 10 steps a round";
+  EXPECT_TRUE(sink.chunks.empty());
+  credit.allowed = 2;
+  EXPECT_TRUE(loop.RunRound());
+  EXPECT_TRUE(loop.RunRound()) << "a second round on the same version: the credit allows it";
+  EXPECT_FALSE(loop.RunRound()) << "credit used up";
+  EXPECT_EQ(sink.chunks.size(), 4u);
+  EXPECT_EQ(loop.stats().rounds, 2u);
+  EXPECT_EQ(credit.reports[1].first, 1u);  // After each round, at once.
+  EXPECT_EQ(credit.reports[2].first, 2u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  credit.allowed = 3;
+  EXPECT_TRUE(loop.RunRound());
+  EXPECT_GT(loop.stats().wait_credit_seconds, 0.02) << "the idle time counts as waiting for credit";
+  EXPECT_EQ(loop.stats().env_steps, 60u);
+}
+
+TEST(ActorLoopTest, OffPolicyActorsAreNotPacedByCredit) {
+  FakeSink sink;
+  FakeWeights weights;
+  FakeCredit credit;
+  ActorOptions options = Options();
+  options.whole_episodes = true;
+  ActorLoop loop(options, &sink, &weights, &credit);
+  weights.queue.push_back(Weights(1, 14));
+  EXPECT_TRUE(loop.RunRound()) << "the off-policy table's rate limiter paces these";
+  EXPECT_TRUE(credit.reports.empty());
+}
+
 TEST(ActorLoopTest, BadWeightsAreIgnoredAndTheOldPolicyKeepsRunning) {
   FakeSink sink;
   FakeWeights weights;

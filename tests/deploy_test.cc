@@ -286,7 +286,8 @@ TEST(GrafanaTest, DashboardParsesAndChartsSymmetryLambdaAndTheDataPath) {
   for (const char* metric : {"pse_symmetry_degree", "pse_symmetry_degree_std", "pse_lambda", "pse_learner_iteration",
                              "pse_symmetry_regime", "pse_episode_return", "pse_env_steps_total", "pse_replay_size",
                              "pse_replay_dropped_total", "pse_learner_update_seconds", "pse_policy_lag", "pse_policy_version",
-                             "pse_bus_dropped_total"}) {
+                             "pse_bus_dropped_total", "pse_learner_trained_steps_total", "pse_replay_steps_total",
+                             "pse_actor_wait_seconds_total"}) {
     EXPECT_NE(queries.find(metric), std::string::npos) << "no panel queries " << metric;
   }
 }

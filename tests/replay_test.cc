@@ -137,6 +137,31 @@ TEST(OnPolicyBufferTest, ServesOldestFreshChunksAndDropsStaleOnes) {
   EXPECT_EQ(stats.dropped_stale, 2u);
   EXPECT_EQ(stats.served_chunks, 2u);
   EXPECT_EQ(stats.size_chunks, 0u);
+  // The same in env steps, counted by where they went.
+  EXPECT_EQ(stats.inserted_steps, 30u);
+  EXPECT_EQ(stats.dropped_stale_steps, 20u);
+  EXPECT_EQ(stats.served_steps, 20u);
+}
+
+TEST(OnPolicyBufferTest, AllFreshTakesEveryFreshChunkOnceThereAreEnough) {
+  replay::OnPolicyBuffer buffer(/*max_policy_lag=*/1);
+  EXPECT_TRUE(buffer.Insert(Chunk(3, 10, 0), 3));
+  EXPECT_FALSE(buffer.TakeBatch(15, 3, std::chrono::milliseconds(0), /*all_fresh=*/true).has_value()) << "10 < 15";
+  for (uint64_t seq = 1; seq < 4; ++seq) EXPECT_TRUE(buffer.Insert(Chunk(3, 10, seq), 3));
+  auto batch = buffer.TakeBatch(15, 3, std::chrono::milliseconds(0), /*all_fresh=*/true);
+  ASSERT_TRUE(batch.has_value());
+  EXPECT_EQ(batch->size(), 4u) << "all of them, not just the oldest 20 steps";
+  EXPECT_EQ(buffer.stats().served_steps, 40u);
+  EXPECT_EQ(buffer.stats().size_steps, 0u);
+  // Stale ones are never part of it.
+  EXPECT_TRUE(buffer.Insert(Chunk(3, 10, 4), 3));
+  EXPECT_TRUE(buffer.Insert(Chunk(5, 10, 5), 5));
+  EXPECT_TRUE(buffer.Insert(Chunk(5, 10, 6), 5));
+  batch = buffer.TakeBatch(15, 5, std::chrono::milliseconds(0), /*all_fresh=*/true);
+  ASSERT_TRUE(batch.has_value());
+  ASSERT_EQ(batch->size(), 2u);
+  EXPECT_EQ((*batch)[0].chunk_seq(), 5u);
+  EXPECT_EQ(buffer.stats().dropped_stale_steps, 10u);
 }
 
 TEST(OnPolicyBufferTest, ByteBoundPushesOutTheOldestAndCountsThem) {

@@ -103,9 +103,9 @@ TEST(SecurityTest, PermissionsWithABadSignatureAreRefused) {
   const SecurityFiles files = FilesForRole(dir, "actor");
   std::string text = ReadWholeFile(files.permissions).value();
   // The escalation an actor would want: publishing weights.
-  const std::string allowed = "<topics><topic>pse_trajectories</topic></topics>";
-  ASSERT_NE(text.find(allowed), std::string::npos);
-  text.replace(text.find(allowed), allowed.size(), "<topics><topic>pse_weights</topic></topics>");
+  const std::string allowed = "<topic>pse_trajectories</topic>";
+  ASSERT_NE(text.find(allowed), std::string::npos) << text;
+  text.replace(text.find(allowed), allowed.size(), "<topic>pse_weights</topic>");
   WriteFileAtomically(files.permissions, text);
   const std::string refusal = Refusal(files);
   EXPECT_NE(refusal.find("permissions document " + files.permissions), std::string::npos) << refusal;

@@ -1,10 +1,22 @@
-// pse bench pipeline: env steps trained per second through the whole service
-// (pse up with 1 and 2 actors) against single-process pse train on the same
-// config, measured in the same run.
+// pse bench pipeline: what a user waits for. For each config and seed it runs
+// single-process pse train for --seconds, then the service (pse up) with 1 and
+// 2 actors for a little longer, one after the other in this run, and reports
+// against pse train: env steps trained per second, the share of the actors'
+// steps dropped as stale, and the seconds to reach the returns pse train had
+// at a quarter of its run and at its end (trailing means, so one noisy row
+// does not decide). The JSON `ratio` is the 2-actor service's time to pse
+// train's final return over pse train's, on the first config, averaged over
+// the seeds (target ≤ 1.0: the service is the fastest way to train).
+#include <signal.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <unistd.h>
+#include <limits>
+#include <optional>
+#include <thread>
 
 #include "core/config/config.h"
 #include "core/error.h"
@@ -14,71 +26,185 @@
 #include "tools/status_csv.h"
 
 namespace pse::tools {
+namespace {
 
 namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// (seconds since the process started, mean return) rows of one run.
+struct Curve {
+  std::vector<std::pair<double, double>> points;
+  double trained_steps = 0, seconds = 0;  // At the end.
+  double stale_share = 0;                 // Service only.
+};
+
+double TrailingMean(const Curve& c, double t, double window) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& [s, r] : c.points) {
+    if (s <= t && s >= t - window) {
+      sum += r;
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : -std::numeric_limits<double>::infinity();
+}
+
+// The first row time at which the trailing mean reaches `target`.
+std::optional<double> SecondsToReach(const Curve& c, double target, double window) {
+  for (const auto& [s, r] : c.points) {
+    if (TrailingMean(c, s, window) >= target) return s;
+  }
+  return std::nullopt;
+}
+
+Curve RunTrain(const std::string& self, const std::string& config, uint64_t seed, double seconds, const std::string& dir) {
+  SpawnOptions spawn;
+  spawn.stdout_file = dir + "-train.log";
+  const auto start = Clock::now();
+  ChildProcess train({self, "train", "--config", config, "--seed", std::to_string(seed), "--steps", "1000000000", "--out",
+                      dir + "/train", "--quiet", "--threads", "1"},
+                     spawn);
+  // Its CSV's wall column starts after set-up; the offset to our clock is
+  // measured when the first row shows up.
+  double offset = -1;
+  while (std::chrono::duration<double>(Clock::now() - start).count() < seconds) {
+    if (train.Wait(std::chrono::milliseconds(100))) throw Error("pse train ended early; see " + spawn.stdout_file);
+    if (offset < 0) {
+      try {  // A row being written may be cut short: then look again.
+        const auto rows = ReadStatusCsv(dir + "/train/train.csv");
+        if (!rows.empty()) offset = std::chrono::duration<double>(Clock::now() - start).count() - rows.front().at("wall_s");
+      } catch (const std::exception&) {
+      }
+    }
+  }
+  train.Stop(std::chrono::milliseconds(5000));
+  Curve c;
+  for (const StatusRow& r : ReadStatusCsv(dir + "/train/train.csv")) {
+    const double s = r.at("wall_s") + std::max(0.0, offset);
+    c.points.push_back({s, r.at("mean_return")});
+    c.trained_steps = r.at("env_steps");
+    c.seconds = s;
+  }
+  if (c.points.size() < 4) throw Error("pse train wrote too few rows; see " + spawn.stdout_file);
+  return c;
+}
+
+Curve RunService(const std::string& self, const std::string& config, uint64_t seed, int actors, int learners,
+                 double seconds, const std::string& dir) {
+  const std::string out = dir + "/up" + std::to_string(actors);
+  SpawnOptions spawn;
+  spawn.stdout_file = out + ".log";
+  ChildProcess up({self, "up", "--config", config, "--actors", std::to_string(actors), "--duration",
+                   std::to_string(seconds), "--out", out, "--seed", std::to_string(seed), "--run",
+                   "bench-" + std::to_string(::getpid()) + "-" + std::to_string(actors), "--status-period", "1", "--learners", std::to_string(learners)},
+                  spawn);
+  const auto code = up.Wait(std::chrono::milliseconds(static_cast<int>(1000 * (seconds + 60))));
+  if (!code || *code != 0) throw Error("pse up failed; see " + spawn.stdout_file);
+  Curve c;
+  for (const StatusRow& r : ReadStatusCsv(out + "/status.csv")) {
+    if (r.at("learner_version") > 0) c.points.push_back({r.at("seconds"), r.at("mean_return")});
+    c.trained_steps = r.at("trained_steps");
+    c.seconds = r.at("seconds");
+    c.stale_share = r.at("stale_share");
+  }
+  if (c.points.size() < 4) throw Error("pse up produced too few status rows; see " + spawn.stdout_file);
+  return c;
+}
+
+std::string Seconds(const std::optional<double>& s) {
+  if (!s) return "not reached";
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f s", *s);
+  return buf;
+}
+
+}  // namespace
 
 int BenchPipeline(const Args& args) {
   Flags flags("pse bench pipeline",
-              "Runs the service (pse up) with 1 and then 2 actors, and single-process pse train, on\n"
-              "the same config, one after the other in this run. Throughput is environment steps\n"
-              "the learner trained on per second (learner versions × steps per update, after a\n"
-              "warm-up). The last line is JSON with service_1_actor, service_2_actors, train and\n"
-              "ratio = service with 1 actor / train (target >= 0.8: the transport costs <= 20 %).");
+              "Time to a return through the whole service against single-process pse train, measured\n"
+              "in this run, one after the other: pse train for --seconds, then pse up with 1 and 2\n"
+              "actors for 1.25 × --seconds, per config and seed. Reports trained env steps/s, the stale-\n"
+              "dropped share of the actors' steps, and the seconds to reach the return pse train had at\n"
+              "a quarter of its run and at its end. The last line is JSON; ratio = the 2-actor service's\n"
+              "time to pse train's final return / pse train's, first config, mean over seeds (target <= 1).");
   flags.Bool("json", "end with one JSON line (always printed)")
-      .String("config", "configs/navigation.pbtxt", "experiment config")
-      .Double("seconds", 40, "seconds per measurement")
-      .Double("warmup", 10, "seconds ignored at the start of each service run");
+      .String("configs", "configs/navigation.pbtxt,configs/formation_change.pbtxt", "experiment configs, comma-separated")
+      .String("seeds", "1", "seeds, comma-separated")
+      .Double("seconds", 120, "seconds of pse train per config and seed")
+      .String("actors", "1,2", "actor counts of the service runs, comma-separated")
+      .Int("learners", 0, "learner processes of the service runs (0: each config's services.learners)");
   if (!flags.Parse(args)) return 0;
-  const std::string config_path = flags.GetString("config");
-  const proto::ExperimentConfig config = config::LoadConfig(config_path);
-  const double per_update = double(config.mappo().rollout_steps()) * config.env().num_envs();
-  const double seconds = flags.GetDouble("seconds"), warmup = flags.GetDouble("warmup");
-  if (seconds <= warmup + 5) throw Error("--seconds must exceed --warmup by more than 5");
+  const double seconds = flags.GetDouble("seconds");
+  if (seconds < 20) throw Error("--seconds must be at least 20");
+  const double window = std::max(3.0, 0.05 * seconds);
   const std::string self = SelfExecutable();
   const std::string tmp = (fs::temp_directory_path() / ("pse-bench-pipeline-" + std::to_string(::getpid()))).string();
   fs::remove_all(tmp);
+  fs::create_directories(tmp);
 
-  double service[3] = {0, 0, 0};
-  for (int actors : {1, 2}) {
-    const std::string out = tmp + "/up" + std::to_string(actors);
-    SpawnOptions spawn;
-    spawn.stdout_file = tmp + "-up" + std::to_string(actors) + ".log";
-    fs::create_directories(tmp);
-    ChildProcess up({self, "up", "--config", config_path, "--actors", std::to_string(actors), "--duration",
-                     std::to_string(seconds), "--out", out, "--run", "bench-" + std::to_string(::getpid()) + "-" +
-                     std::to_string(actors), "--status-period", "1"},
-                    spawn);
-    const auto code = up.Wait(std::chrono::milliseconds(static_cast<int>(1000 * (seconds + 60))));
-    if (!code || *code != 0) throw Error("pse up failed; see " + spawn.stdout_file);
-    // (seconds, learner version) of the first row after the warm-up and of the last row.
-    std::pair<double, double> first{-1, 0}, last{-1, 0};
-    for (const StatusRow& r : ReadStatusCsv(out + "/status.csv")) {
-      const std::pair<double, double> row{r.at("seconds"), r.at("learner_version")};
-      if (row.first >= warmup && first.first < 0) first = row;
-      last = row;
+  std::string json = "{\"bench\": \"pipeline\", \"seconds\": " + std::to_string(seconds) + ", \"configs\": [";
+  double headline_sum = 0;
+  int headline_n = 0;
+  bool headline_reached = true;
+  const std::vector<std::string> configs = ListFlagItems(flags.GetString("configs"));
+  for (size_t ci = 0; ci < configs.size(); ++ci) {
+    const std::string& config_path = configs[ci];
+    (void)config::LoadConfig(config_path);  // A clear error before anything runs.
+    for (const std::string& seed_text : ListFlagItems(flags.GetString("seeds"))) {
+      const uint64_t seed = std::stoull(seed_text);
+      const std::string dir = tmp + "/" + std::to_string(ci) + "-" + seed_text;
+      fs::create_directories(dir);
+      std::printf("%s, seed %llu: pse train for %.0f s …\n", config_path.c_str(), static_cast<unsigned long long>(seed), seconds);
+      std::fflush(stdout);
+      const Curve train = RunTrain(self, config_path, seed, seconds, dir);
+      const double early = TrailingMean(train, 0.25 * seconds, window), late = TrailingMean(train, train.seconds, window);
+      const std::optional<double> train_early = SecondsToReach(train, early, window), train_late = SecondsToReach(train, late, window);
+      std::printf("  pse train: %.0f trained steps/s; return %.2f at %s, %.2f at %s\n", train.trained_steps / train.seconds,
+                  early, Seconds(train_early).c_str(), late, Seconds(train_late).c_str());
+      std::fflush(stdout);
+      json += std::string(ci || seed_text != ListFlagItems(flags.GetString("seeds")).front() ? ", " : "") + "{\"config\": \"" +
+              config_path + "\", \"seed\": " + seed_text + ", \"train_steps_per_s\": " +
+              std::to_string(train.trained_steps / train.seconds) + ", \"targets\": [" + std::to_string(early) + ", " +
+              std::to_string(late) + "], \"train_seconds\": [" + std::to_string(train_early.value_or(-1)) + ", " +
+              std::to_string(train_late.value_or(-1)) + "]";
+      for (const std::string& actors_text : ListFlagItems(flags.GetString("actors"))) {
+        const int actors = std::stoi(actors_text);
+        const proto::ExperimentConfig config = config::LoadConfig(config_path);
+        const int learners = flags.GetInt("learners") > 0 ? static_cast<int>(flags.GetInt("learners"))
+                                                           : static_cast<int>(config.services().learners());
+        std::printf("  pse up, %d actor%s, for %.0f s …\n", actors, actors > 1 ? "s" : "", 1.25 * seconds);
+        std::fflush(stdout);
+        const Curve svc = RunService(self, config_path, seed, actors, learners, 1.25 * seconds, dir);
+        const std::optional<double> to_early = SecondsToReach(svc, early, window), to_late = SecondsToReach(svc, late, window);
+        // Not reached: the ratio is at least the run's length over pse train's time.
+        const double ratio_late = to_late ? *to_late / *train_late : svc.seconds / *train_late;
+        std::printf("  pse up, %d actor%s: %.0f trained steps/s (%.2f× train), %.1f %% of the steps dropped stale; "
+                    "%.2f at %s (%.2f×), %.2f at %s (%s%.2f×)\n",
+                    actors, actors > 1 ? "s" : "", svc.trained_steps / svc.seconds,
+                    (svc.trained_steps / svc.seconds) / (train.trained_steps / train.seconds), 100 * svc.stale_share, early,
+                    Seconds(to_early).c_str(), to_early ? *to_early / *train_early : 0.0, late, Seconds(to_late).c_str(),
+                    to_late ? "" : "> ", ratio_late);
+        std::fflush(stdout);
+        json += ", \"service_" + std::to_string(actors) + "\": {\"trained_steps_per_s\": " +
+                std::to_string(svc.trained_steps / svc.seconds) + ", \"stale_share\": " + std::to_string(svc.stale_share) +
+                ", \"seconds\": [" + std::to_string(to_early.value_or(-1)) + ", " + std::to_string(to_late.value_or(-1)) +
+                "], \"time_ratio\": " + std::to_string(ratio_late) + "}";
+        if (ci == 0 && actors == 2) {
+          headline_sum += ratio_late;
+          ++headline_n;
+          headline_reached = headline_reached && to_late.has_value();
+        }
+      }
+      json += "}";
     }
-    if (first.first < 0 || last.first <= first.first) throw Error("pse up produced too few status rows");
-    service[actors] = (last.second - first.second) * per_update / (last.first - first.first);
-    std::printf("  service, %d actor%s: %.0f trained env steps/s\n", actors, actors > 1 ? "s" : "", service[actors]);
-    std::fflush(stdout);
   }
-  // Single process, for about as long: a budget from the service's own rate.
-  const uint64_t budget = static_cast<uint64_t>(std::max(per_update * 10, service[1] * (seconds - warmup)));
-  const auto start = std::chrono::steady_clock::now();
-  SpawnOptions spawn;
-  spawn.stdout_file = tmp + "-train.log";
-  ChildProcess train({self, "train", "--config", config_path, "--steps", std::to_string(budget), "--out", tmp + "/train",
-                      "--quiet", "--d", "1", "--threads", "1"},
-                     spawn);
-  const auto code = train.Wait(std::chrono::milliseconds(static_cast<int>(1000 * (10 * seconds + 120))));
-  if (!code || *code != 0) throw Error("pse train failed; see " + spawn.stdout_file);
-  const double train_rate = budget / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("  single-process pse train: %.0f env steps/s\n", train_rate);
   fs::remove_all(tmp);
-  const double ratio = train_rate > 0 ? service[1] / train_rate : 0;
-  std::printf("pipeline: ratio %.3f (target >= 0.8)\n", ratio);
-  std::printf("{\"bench\": \"pipeline\", \"service_1_actor\": %.1f, \"service_2_actors\": %.1f, \"train\": %.1f, \"ratio\": %.4f}\n",
-              service[1], service[2], train_rate, ratio);
+  const double ratio = headline_n ? headline_sum / headline_n : 0;
+  std::printf("pipeline: ratio %s%.3f (2 actors' time to pse train's final return / pse train's; target <= 1.0)\n",
+              headline_reached ? "" : ">= ", ratio);
+  std::printf("%s], \"ratio\": %.4f, \"ratio_is_lower_bound\": %s}\n", json.c_str(), ratio, headline_reached ? "false" : "true");
   return 0;
 }
 

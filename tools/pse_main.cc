@@ -29,7 +29,7 @@ const Command kCommands[] = {
     {"bench", "learners", "MAPPO iterations/s: one learner vs two data-parallel ranks over c10d Gloo", pse::tools::BenchLearners},
     {"bench", "replay", "off-policy replay table insert/sample rate vs a plain in-process copy", pse::tools::BenchReplay},
     {"bench", "train", "pse train's env steps/s and its time split: env, inference, update", pse::tools::BenchTrain},
-    {"bench", "pipeline", "trained env steps/s through pse up vs single-process pse train", pse::tools::BenchPipeline},
+    {"bench", "pipeline", "time to a return, trained steps/s and dropped share: pse up vs pse train", pse::tools::BenchPipeline},
     {"quantify", "", "symmetry degree D of a task at a level (paired rollouts)", pse::tools::Quantify},
     {"render", "", "top-down PNG of an episode's trajectories", pse::tools::Render},
     {"train", "", "single-process MAPPO training (baseline, se, pse)", pse::tools::Train},

@@ -89,11 +89,15 @@ int Up(const Args& args) {
       .Double("duration", 0, "seconds to run (0: until Ctrl-C)")
       .String("out", "", "output folder (default: runs/up-RUN)")
       .String("run", "", "run id (default: the config's run_id)")
+      .Int("seed", -1, "seed (overrides the config's; the children read OUT/config.seed.pbtxt)")
       .Double("status-period", 2.0, "seconds between status lines")
+      .String("learner-cpus", "", "pin the learner (and replay, quantifier) to these CPUs, e.g. 0 (taskset -c)")
+      .String("actor-cpus", "", "pin the actors to these CPUs, e.g. 1: stands in for actors on other machines")
+      .Int("background-nice", 5, "nice level of the actors and the quantifier: the learner, the bottleneck, goes first")
       .Bool("secure", "DDS Security for the run: material in OUT/security, every child authenticated and encrypted");
   if (!flags.Parse(args)) return 0;
   std::string config_path = flags.GetString("config");
-  const proto::ExperimentConfig config = config::LoadConfig(config_path);
+  proto::ExperimentConfig config = config::LoadConfig(config_path);
   config::CheckServicesCanRun(config);
   const std::string run = flags.GetString("run").empty() ? config.run_id() : flags.GetString("run");
   const int actors = flags.GetInt("actors") >= 0 ? static_cast<int>(flags.GetInt("actors")) : static_cast<int>(config.services().actors());
@@ -104,6 +108,12 @@ int Up(const Args& args) {
   }
   const std::string out = flags.GetString("out").empty() ? "runs/up-" + run : flags.GetString("out");
   fs::create_directories(out + "/logs");
+  if (flags.WasSet("seed")) {
+    if (flags.GetInt("seed") < 0) throw Error("pse up: --seed must be ≥ 0");
+    config.set_seed(static_cast<uint64_t>(flags.GetInt("seed")));
+    config_path = out + "/config.seed.pbtxt";
+    WriteFileAtomically(config_path, config::EffectiveConfigText(config));
+  }
   if (flags.GetBool("secure")) config_path = SecureConfig(config, out);
   const std::string bin = fs::path(SelfExecutable()).parent_path().string();
   const std::vector<std::string> common = {"--config", config_path, "--run", run};
@@ -130,7 +140,15 @@ int Up(const Args& args) {
                           std::vector<std::string>{"--index", std::to_string(i), "--id", "actor-" + std::to_string(i)}, true);
   }
   auto start = [&](Child& c) {
-    std::vector<std::string> argv = {bin + "/" + c.binary};
+    const std::string& cpus = c.binary == "pse-actor" ? flags.GetString("actor-cpus") : flags.GetString("learner-cpus");
+    std::vector<std::string> argv;
+    // Actors are paced by credit and have a whole update of slack; the quantifier's D can wait too.
+    const bool background = c.binary == "pse-actor" || c.binary == "pse-quantifier";
+    if (background && flags.GetInt("background-nice") != 0) {
+      argv = {"/usr/bin/nice", "-n", std::to_string(flags.GetInt("background-nice"))};  // Both exec in place: same pid.
+    }
+    if (!cpus.empty()) argv.insert(argv.end(), {"/usr/bin/taskset", "-c", cpus});
+    argv.push_back(bin + "/" + c.binary);
     argv.insert(argv.end(), common.begin(), common.end());
     argv.insert(argv.end(), c.extra.begin(), c.extra.end());
     c.log = out + "/logs/" + c.name + (c.restarts ? "." + std::to_string(c.restarts) : "") + ".log";
@@ -151,10 +169,11 @@ int Up(const Args& args) {
 
   std::ofstream csv(out + "/status.csv");
   csv << "seconds,env_steps,steps_per_s,mean_return,D,lambda_augment,lambda_loss,learner_version,min_actor_version,"
-         "max_policy_lag,replay_ok,quantifier_ok,learner_ok,actors_ok,replay_chunks\n";
+         "max_policy_lag,replay_ok,quantifier_ok,learner_ok,actors_ok,replay_chunks,trained_steps,trained_per_s,"
+         "stale_share,dropped_share,actor_wait_s\n";
   const auto begin = Clock::now();
   auto next_status = begin + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
-  double last_steps = 0, last_time = 0;
+  double last_steps = 0, last_time = 0, last_trained = 0;
   int exit_code = 0;
   bool stop = false;
   while (!stop) {
@@ -195,7 +214,7 @@ int Up(const Args& args) {
     std::fflush(stdout);
     if (Clock::now() < next_status) continue;
     next_status = Clock::now() + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
-    double steps = 0, returns = 0, min_version = 1e18, max_version = 0, max_lag = 0;
+    double steps = 0, returns = 0, min_version = 1e18, max_version = 0, max_lag = 0, waited = 0;
     int actors_ok = 0;
     for (auto& c : children) {
       if (c.metrics_port == 0) c.metrics_port = MetricsPortFromLog(c.log);
@@ -208,6 +227,8 @@ int Up(const Args& args) {
         min_version = std::min(min_version, Value(c.body, "pse_policy_version"));
         max_version = std::max(max_version, Value(c.body, "pse_policy_version"));
         max_lag = std::max(max_lag, Value(c.body, "pse_policy_lag"));
+        waited += Value(c.body, "pse_actor_wait_seconds_total{actor=\"" + c.name + "\",cause=\"credit\"}") +
+                  Value(c.body, "pse_actor_wait_seconds_total{actor=\"" + c.name + "\",cause=\"weights\"}");
       }
     }
     const Child& replay = children[0];
@@ -225,7 +246,20 @@ int Up(const Args& args) {
     const double l2 = Value(quantifier.body, "pse_lambda{schedule=\"loss\"}", -1);
     const double version = Value(learner.body, "pse_learner_iteration", 0);
     const double rate = elapsed > last_time ? (steps - last_steps) / (elapsed - last_time) : 0;
+    // What the learners trained on, and the share of the actors' work that went unused.
+    double trained = 0;
+    for (const auto& c : children) {
+      if (is_learner(c)) trained += Value(c.body, "pse_learner_trained_steps_total");
+    }
+    const double trained_rate = elapsed > last_time ? (trained - last_trained) / (elapsed - last_time) : 0;
+    const double received = Value(replay.body, "pse_replay_steps_total{entry=\"received\"}");
+    const double stale_steps = Value(replay.body, "pse_replay_steps_total{entry=\"dropped_stale\"}");
+    const double dropped_steps = stale_steps + Value(replay.body, "pse_replay_steps_total{entry=\"dropped_full\"}") +
+                                 Value(replay.body, "pse_replay_steps_total{entry=\"rejected\"}");
+    const double stale_share = received > 0 ? stale_steps / received : 0;
+    const double dropped_share = received > 0 ? dropped_steps / received : 0;
     last_steps = steps;
+    last_trained = trained;
     last_time = elapsed;
     if (actors == 0) min_version = 0;
     // Ranks may be one update apart when scraped; a lasting difference is a fault.
@@ -238,16 +272,18 @@ int Up(const Args& args) {
         max_version > version + 50 ? " | ANOMALY: an actor runs v" + std::to_string(static_cast<uint64_t>(max_version)) +
                                          ", ahead of the learner"
                                    : "";
-    std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s | return %.2f | D %.4f λ1 %.3f λ2 %.3f | learner v%.0f | "
-                "lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d%s\n",
-                elapsed, steps, rate, actors ? returns / actors : 0.0, d, l1, l2, version, max_lag,
+    std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s, %.0f trained/s, %.1f%% dropped | return %.2f | "
+                "D %.4f λ1 %.3f λ2 %.3f | learner v%.0f | lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d%s\n",
+                elapsed, steps, rate, trained_rate, 100 * dropped_share, actors ? returns / actors : 0.0, d, l1, l2,
+                version, max_lag,
                 replay.healthy ? "ok" : "--", quantifier.healthy ? "ok" : "--", learners_ok ? "ok" : "--", ranks.c_str(),
                 actors_ok, actors, anomaly.c_str());
     std::fflush(stdout);
     csv << elapsed << ',' << steps << ',' << rate << ',' << (actors ? returns / actors : 0.0) << ',' << d << ',' << l1
         << ',' << l2 << ',' << version << ',' << min_version << ',' << max_lag << ',' << replay.healthy << ','
         << quantifier.healthy << ',' << learners_ok << ',' << actors_ok << ','
-        << Value(replay.body, "pse_replay_size{unit=\"chunks\"}", 0) << '\n';
+        << Value(replay.body, "pse_replay_size{unit=\"chunks\"}", 0) << ',' << trained << ',' << trained_rate << ','
+        << stale_share << ',' << dropped_share << ',' << waited << '\n';
     csv.flush();
   }
   std::printf("[up] stopping %zu processes\n", children.size());

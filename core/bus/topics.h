@@ -15,6 +15,10 @@ inline constexpr Topic<proto::TrajectoryChunk> kTrajectories{"pse_trajectories",
 inline constexpr Topic<proto::SampleRequest> kSampleRequests{"pse_sample_requests", QosProfile::kStream};
 // Replay -> learners.
 inline constexpr Topic<proto::SampleBatch> kSampleBatches{"pse_sample_batches", QosProfile::kStream};
+// On-policy actors -> replay: "I am here, this far" (replay/actor_credit.h).
+inline constexpr Topic<proto::CreditRequest> kCreditRequests{"pse_credit_requests", QosProfile::kStream};
+// Replay -> on-policy actors: rounds each may step. One message holds every grant.
+inline constexpr Topic<proto::ActorCredit> kActorCredit{"pse_actor_credit", QosProfile::kLatest};
 // Learner -> actors, quantifier, robots. Late joiners get the newest at once.
 inline constexpr Topic<proto::WeightsSnapshot> kWeights{"pse_weights", QosProfile::kLatest};
 // Quantifier -> learners, dashboards.

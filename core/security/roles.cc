@@ -7,10 +7,10 @@ namespace pse::security {
 const std::vector<RoleGrant>& DefaultRoles() {
   // The quantifier reads trajectories too: it samples their saved sim states.
   static const std::vector<RoleGrant> roles = {
-      {"replay", {"pse_sample_batches"}, {"pse_trajectories", "pse_sample_requests"}},
+      {"replay", {"pse_sample_batches", "pse_actor_credit"}, {"pse_trajectories", "pse_sample_requests", "pse_credit_requests"}},
       {"quantifier", {"pse_symmetry"}, {"pse_trajectories", "pse_weights"}},
       {"learner", {"pse_weights", "pse_sample_requests"}, {"pse_sample_batches", "pse_symmetry"}},
-      {"actor", {"pse_trajectories"}, {"pse_weights"}},
+      {"actor", {"pse_trajectories", "pse_credit_requests"}, {"pse_weights", "pse_actor_credit"}},
       {"robot", {}, {"pse_weights", "pse_symmetry"}},
       {"observer", {}, {"pse_weights", "pse_symmetry"}},
   };

@@ -37,7 +37,8 @@ const std::map<std::string, double> kLimitMiB = {{"replay", 2048}, {"quantifier"
 
 std::string LoadConfig() {
   proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
-  config.mutable_services()->set_actor_rounds_per_version(0);  // Never wait: as much data as they can make.
+  config.mutable_services()->set_actor_credit(false);  // No flow control…
+  config.mutable_services()->set_actor_rounds_per_version(0);  // …and never wait: as much data as they can make.
   config.mutable_services()->set_replay_max_bytes(kReplayBytes);
   const std::string path = ::testing::TempDir() + "/load-" + std::to_string(::getpid()) + ".pbtxt";
   WriteFileAtomically(path, config::EffectiveConfigText(config));

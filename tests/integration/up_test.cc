@@ -54,6 +54,9 @@ TEST(UpTest, ClusterTrainsPublishesSymmetryAndStopsEverything) {
   EXPECT_NEAR(k1, k2, 1.0) << "both schedules at the same learner iteration";
   EXPECT_EQ(last.at("replay_ok") + last.at("quantifier_ok") + last.at("learner_ok"), 3) << "every /metrics answered";
   EXPECT_EQ(last.at("actors_ok"), 2);
+  // Flow control: the actors made what the learner trained on, not steps that went stale.
+  EXPECT_LE(last.at("stale_share"), 0.1);
+  EXPECT_GT(last.at("trained_steps"), 0.7 * last.at("env_steps")) << "most of the actors' steps were trained on";
   ASSERT_EQ(c.all_pids.size(), 5u) << c.Output();
   for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
@@ -78,13 +81,15 @@ TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {
   ASSERT_TRUE(std::regex_search(s, m, std::regex(R"(resumed from .*ckpt-(\d+)\.pb at version (\d+))"))) << s;
   EXPECT_GE(std::stoi(m[2]), 4);
   EXPECT_EQ(std::stoi(m[1]), std::stoi(m[2]));
-  // Actors went on stepping throughout: env steps never stalled for long.
+  // While the learner was away the actors waited (their credit covers only what it will train on) and
+  // stepped again once it was back; what they made was trained on, not dropped.
   const auto rows = ReadStatusCsv(c.out + "/status.csv");
   ASSERT_GE(rows.size(), 10u);
   EXPECT_GT(rows.back().at("learner_version"), std::stod(m[2]));
-  int stalled = 0;
-  for (size_t i = 1; i < rows.size(); ++i) stalled += rows[i].at("steps_per_s") <= 0 ? 1 : 0;
-  EXPECT_LE(stalled, 2) << "env steps stopped growing";
+  EXPECT_GT(rows.back().at("env_steps"), rows[rows.size() - 4].at("env_steps")) << "actors step again";
+  EXPECT_GT(rows.back().at("trained_steps"), rows[rows.size() - 4].at("trained_steps")) << "and the learner trains";
+  EXPECT_LE(rows.back().at("stale_share"), 0.1);
+  EXPECT_GT(rows.back().at("actor_wait_s"), 0) << "the wait is visible";
   for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
 

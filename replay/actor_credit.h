@@ -1,0 +1,85 @@
+// Flow control of on-policy actors: the replay grants each actor rounds it
+// may step, so that what is queued plus what is being stepped covers the
+// learners' waiting requests and `prefetch_steps` more — and no more. On-policy
+// data is worth something only within the learner's lag window; an actor that
+// ran ahead would make steps that age out unused (Reverb's rate limiter blocks
+// writers for the same reason; IMPALA and SEED bound their queues).
+//
+// Grants are cumulative counts per actor incarnation, so a lost, repeated or
+// late message changes nothing. What an actor still owes is measured by the
+// steps of its chunks that arrived, not by its own report, so a report that
+// overtakes its chunks cannot cause a second grant. An actor silent for
+// `actor_timeout` is taken for gone, and what it owed is granted to others.
+//
+// Rounds go one at a time to the live actor that owes the fewest steps (ties:
+// the one granted longest ago), so a fleet shares the work in turn.
+// Transport-free and not thread-safe: the replay's one loop owns it.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <string>
+
+#include "proto/replay.pb.h"
+
+namespace pse::replay {
+
+struct CreditOptions {
+  std::string run_id;
+  std::chrono::milliseconds actor_timeout{5000};
+};
+
+struct CreditStats {
+  uint64_t actors_live = 0;        // Now.
+  uint64_t rounds_granted = 0;     // Ever, over all actors.
+  uint64_t outstanding_steps = 0;  // Granted and not yet arrived, live actors only (now).
+};
+
+class CreditPlanner {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  explicit CreditPlanner(CreditOptions options) : options_(std::move(options)) {}
+
+  // An actor's report: registers it, or starts its count afresh if it is a new
+  // incarnation. A replay that restarted learns what the actor did so far.
+  void OnRequest(const proto::CreditRequest& request, Clock::time_point now);
+
+  // `steps` env steps of one of `actor_id`'s chunks arrived (accepted or not).
+  void OnChunk(const std::string& actor_id, uint64_t steps, Clock::time_point now);
+
+  // Grants rounds until queued + outstanding ≥ wanted. True if any grant
+  // changed (publish Grants() then). Forgets actors silent past the timeout.
+  bool Plan(uint64_t queued_steps, uint64_t wanted_steps, Clock::time_point now);
+
+  // Every live actor's grant; learner_version is the caller's to set.
+  proto::ActorCredit Grants() const;
+
+  // Env steps of one round of each live actor, summed: what FRESH prefetches.
+  uint64_t FleetRoundSteps(Clock::time_point now) const;
+
+  CreditStats stats(Clock::time_point now) const;
+
+ private:
+  struct Actor {
+    uint64_t incarnation = 0;
+    uint64_t round_steps = 0;
+    uint64_t rounds_allowed = 0;
+    uint64_t rounds_reported = 0;  // Its own rounds_done, newest report.
+    uint64_t steps_arrived = 0;    // Of its chunks, this incarnation.
+    uint64_t grant_order = 0;      // When it was last granted (a counter).
+    Clock::time_point last_seen{};
+  };
+  bool Live(const Actor& a, Clock::time_point now) const { return now - a.last_seen <= options_.actor_timeout; }
+  static uint64_t Outstanding(const Actor& a) {
+    const uint64_t granted = a.rounds_allowed * a.round_steps;
+    return granted > a.steps_arrived ? granted - a.steps_arrived : 0;
+  }
+
+  CreditOptions options_;
+  std::map<std::string, Actor> actors_;  // By actor id.
+  uint64_t grants_made_ = 0;
+};
+
+}  // namespace pse::replay

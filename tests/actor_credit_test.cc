@@ -1,0 +1,125 @@
+// The on-policy replay's flow control (replay/actor_credit.h): grants cover
+// what learners wait for and the prefetch, go to the actor that owes least,
+// survive lost and reordered messages, restarts on either side, and dead actors.
+#include "replay/actor_credit.h"
+
+#include <gtest/gtest.h>
+
+namespace pse::replay {
+namespace {
+
+using Clock = CreditPlanner::Clock;
+using std::chrono::milliseconds;
+
+proto::CreditRequest Request(const std::string& actor, uint64_t incarnation, uint64_t done, uint32_t round_steps = 100) {
+  proto::CreditRequest r;
+  r.set_run_id("r");
+  r.set_actor_id(actor);
+  r.set_incarnation(incarnation);
+  r.set_rounds_done(done);
+  r.set_round_steps(round_steps);
+  return r;
+}
+
+uint64_t Allowed(const CreditPlanner& credit, const std::string& actor) {
+  const proto::ActorCredit grants = credit.Grants();
+  for (const auto& g : grants.grants()) {
+    if (g.actor_id() == actor) return g.rounds_allowed();
+  }
+  return 0;
+}
+
+CreditPlanner Planner() {
+  CreditOptions o;
+  o.run_id = "r";
+  o.actor_timeout = milliseconds(1000);
+  return CreditPlanner(o);
+}
+
+TEST(CreditPlannerTest, GrantsWhatIsWantedAndNoMoreInTurn) {
+  CreditPlanner credit = Planner();
+  const auto t = Clock::now();
+  EXPECT_FALSE(credit.Plan(0, 300, t)) << "no actor known: nothing to grant";
+  credit.OnRequest(Request("a", 1, 0), t);
+  credit.OnRequest(Request("b", 2, 0), t);
+  EXPECT_TRUE(credit.Plan(0, 300, t));
+  // 300 steps wanted, rounds of 100: three rounds, shared in turn (a, b, a).
+  EXPECT_EQ(Allowed(credit, "a") + Allowed(credit, "b"), 3u);
+  EXPECT_EQ(Allowed(credit, "a"), 2u);
+  EXPECT_EQ(credit.stats(t).outstanding_steps, 300u);
+  EXPECT_FALSE(credit.Plan(0, 300, t)) << "what is owed already covers it";
+  // a's first round arrives and is queued: still covered.
+  credit.OnChunk("a", 50, t);
+  credit.OnChunk("a", 50, t);
+  EXPECT_FALSE(credit.Plan(100, 300, t));
+  // The learner took it: one round is missing again, and b (owing 100, as a does) was granted longer ago.
+  EXPECT_TRUE(credit.Plan(0, 300, t));
+  EXPECT_EQ(Allowed(credit, "b"), 2u);
+  EXPECT_EQ(credit.stats(t).rounds_granted, 4u);
+}
+
+TEST(CreditPlannerTest, AReportThatOvertakesItsChunksCausesNoSecondGrant) {
+  CreditPlanner credit = Planner();
+  const auto t = Clock::now();
+  credit.OnRequest(Request("a", 1, 0), t);
+  ASSERT_TRUE(credit.Plan(0, 100, t));
+  credit.OnRequest(Request("a", 1, 1), t);  // "Done", but its chunks are still on the way.
+  EXPECT_FALSE(credit.Plan(0, 100, t)) << "owed until its steps arrive";
+  credit.OnChunk("a", 100, t);
+  EXPECT_FALSE(credit.Plan(100, 100, t));
+  EXPECT_EQ(Allowed(credit, "a"), 1u);
+}
+
+TEST(CreditPlannerTest, RestartsOnEitherSideStartAfresh) {
+  CreditPlanner credit = Planner();
+  const auto t = Clock::now();
+  credit.OnRequest(Request("a", 1, 0), t);
+  ASSERT_TRUE(credit.Plan(0, 200, t));
+  EXPECT_EQ(Allowed(credit, "a"), 2u);
+  // The actor restarted (a new incarnation) before it sent anything: its old grant is void.
+  credit.OnRequest(Request("a", 7, 0), t);
+  EXPECT_EQ(Allowed(credit, "a"), 0u);
+  EXPECT_TRUE(credit.Plan(0, 200, t));
+  EXPECT_EQ(Allowed(credit, "a"), 2u);
+  EXPECT_EQ(credit.Grants().grants(0).incarnation(), 7u);
+  // A replay that restarted learns from the report what the actor already did.
+  CreditPlanner fresh = Planner();
+  fresh.OnRequest(Request("a", 7, 12), t);
+  EXPECT_EQ(Allowed(fresh, "a"), 12u);
+  EXPECT_EQ(fresh.stats(t).outstanding_steps, 0u);
+  EXPECT_TRUE(fresh.Plan(0, 100, t));
+  EXPECT_EQ(Allowed(fresh, "a"), 13u);
+}
+
+TEST(CreditPlannerTest, ASilentActorsRoundsGoToOthersAndLongGoneOnesAreForgotten) {
+  CreditPlanner credit = Planner();
+  const auto t = Clock::now();
+  credit.OnRequest(Request("a", 1, 0), t);
+  ASSERT_TRUE(credit.Plan(0, 100, t));
+  EXPECT_EQ(Allowed(credit, "a"), 1u);
+  // b keeps talking; a died with its round owed.
+  const auto later = t + milliseconds(1500);
+  credit.OnRequest(Request("b", 2, 0), later);
+  EXPECT_EQ(credit.stats(later).actors_live, 1u);
+  EXPECT_TRUE(credit.Plan(0, 100, later));
+  EXPECT_EQ(Allowed(credit, "b"), 1u) << "a's round went to b";
+  EXPECT_EQ(credit.FleetRoundSteps(later), 100u);
+  const auto much_later = t + milliseconds(5000);
+  credit.OnRequest(Request("b", 2, 1), much_later);
+  credit.OnChunk("b", 100, much_later);
+  credit.Plan(100, 100, much_later);
+  EXPECT_EQ(credit.Grants().grants_size(), 1) << "a is forgotten";
+  // Chunks of an actor credit does not know (not paced) are harmless.
+  credit.OnChunk("stranger", 1000, much_later);
+  EXPECT_EQ(credit.stats(much_later).outstanding_steps, 0u);
+}
+
+TEST(CreditPlannerTest, AnActorWithoutARoundSizeIsNeverGranted) {
+  CreditPlanner credit = Planner();
+  const auto t = Clock::now();
+  credit.OnRequest(Request("a", 1, 0, /*round_steps=*/0), t);
+  EXPECT_FALSE(credit.Plan(0, 100, t)) << "and the planner does not loop forever";
+}
+
+}  // namespace
+}  // namespace pse::replay
