@@ -210,7 +210,17 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     copies.push_back(std::move(c));
   }
   stats.augmented = augmented_copies > 0;
-  const torch::Tensor old_logp = ToTensor(b.log_probs), adv_t = ToTensor(adv_norm);
+  // Lagged data (decoupled PPO): clip against the policy at this update's
+  // start, and weight each sample by how much likelier that policy finds its
+  // action than the actor's policy did.
+  torch::Tensor old_logp = ToTensor(b.log_probs), adv_t = ToTensor(adv_norm);
+  const bool lagged = b.oldest_policy_version && *b.oldest_policy_version < m.iteration;
+  if (lagged && m.cfg.max_behaviour_weight() > 0) {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor proximal = m.LogProb(m.actor(obs), actions);
+    adv_t = adv_t * BehaviourWeights(proximal, old_logp, m.cfg.max_behaviour_weight());
+    old_logp = proximal;
+  }
   const torch::Tensor returns_t = ToTensor(returns), old_v = ToTensor(old_values_norm);
 
   // Minibatches over states (env steps), each with all of its agents. With

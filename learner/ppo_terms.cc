@@ -15,6 +15,10 @@ torch::Tensor ClippedSurrogateLoss(const torch::Tensor& ratio, const torch::Tens
   return -torch::min(unclipped, clipped).mean();
 }
 
+torch::Tensor BehaviourWeights(const torch::Tensor& proximal_logp, const torch::Tensor& behaviour_logp, double max_weight) {
+  return torch::clamp(torch::exp(proximal_logp - behaviour_logp), 0.0, max_weight);
+}
+
 torch::Tensor ClippedValueLoss(const torch::Tensor& values, const torch::Tensor& old_values, const torch::Tensor& returns,
                                double clip, double huber_delta) {
   const torch::Tensor clipped = old_values + torch::clamp(values - old_values, -clip, clip);

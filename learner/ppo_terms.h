@@ -16,6 +16,14 @@ torch::Tensor Huber(const torch::Tensor& error, double delta);
 // PPO's clipped surrogate, as a loss: −mean(min(r·A, clip(r, 1±ε)·A)).
 torch::Tensor ClippedSurrogateLoss(const torch::Tensor& ratio, const torch::Tensor& advantages, double clip);
 
+// The weight of decoupled PPO (Hilton et al., "Batch size-invariance for
+// policy optimization", 2022) for data acted by an older policy than the
+// learner's at the update's start (the proximal policy): the ratio is then
+// clipped against π_prox, and each sample's advantage weighted by
+// π_prox / π_behaviour, truncated at `max_weight` as V-trace truncates.
+// Equal log-probs give weight 1: plain PPO.
+torch::Tensor BehaviourWeights(const torch::Tensor& proximal_logp, const torch::Tensor& behaviour_logp, double max_weight);
+
 // The reference MAPPO value loss: mean(max(Huber(V − R), Huber(V_clip − R))),
 // V_clip = V_old + clip(V − V_old, ±ε).
 torch::Tensor ClippedValueLoss(const torch::Tensor& values, const torch::Tensor& old_values,

@@ -72,6 +72,7 @@ RolloutBatch BatchFromChunks(const std::vector<proto::TrajectoryChunk>& chunks) 
   b.next_states.resize(E, state);
   for (int e = 0; e < E; ++e) {
     const auto& c = chunks[static_cast<size_t>(e)];
+    b.oldest_policy_version = std::min(b.oldest_policy_version.value_or(c.policy_version()), c.policy_version());
     if (static_cast<int>(c.num_steps()) != T || static_cast<int>(c.num_agents()) != N ||
         static_cast<int>(c.obs_dim()) != obs || static_cast<int>(c.action_dim()) != act ||
         static_cast<int>(c.state_dim()) != state || c.next_state_size() != state ||

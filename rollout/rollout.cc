@@ -128,6 +128,7 @@ RolloutBatch SelectEnvs(const RolloutBatch& b, int first, int count) {
   out.steps = T;
   out.envs = count;
   out.agents = N;
+  out.oldest_policy_version = b.oldest_policy_version;
   out.obs.resize(int64_t{T} * count * N, b.obs.cols());
   out.actions.resize(int64_t{T} * count * N, b.actions.cols());
   out.log_probs.resize(int64_t{T} * count * N);

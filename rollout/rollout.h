@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include <memory>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -30,6 +31,9 @@ struct RolloutBatch {
   Eigen::VectorXf dones;        // T·E, 1 where the episode ended after step t.
   Eigen::MatrixXf next_states;  // E × state_dim: the states after the last step.
   std::vector<proto::SimStateData> start_states;  // Per env, before step 0 (if recorded).
+  // Oldest policy version that acted in it (service batches carry their
+  // chunks'); unset: the learner's current policy acted (pse train).
+  std::optional<uint64_t> oldest_policy_version;
 
   int samples() const { return steps * envs * agents; }
 };

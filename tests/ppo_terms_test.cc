@@ -27,6 +27,16 @@ TEST(PpoTermsTest, ClippedSurrogateMatchesHandValues) {
   EXPECT_NEAR(loss.item<float>(), -(1.2 + -0.8 + 2.0) / 3.0, 1e-6);
 }
 
+TEST(PpoTermsTest, BehaviourWeightsArePiProxOverPiActorTruncated) {
+  const torch::Tensor proximal = torch::log(torch::tensor({0.5, 0.2, 0.9, 0.3}));
+  const torch::Tensor behaviour = torch::log(torch::tensor({0.5, 0.4, 0.3, 0.6}));
+  const torch::Tensor w = BehaviourWeights(proximal, behaviour, 2.0);
+  EXPECT_NEAR(w[0].item<double>(), 1.0, 1e-6) << "no lag: plain PPO";
+  EXPECT_NEAR(w[1].item<double>(), 0.5, 1e-6);
+  EXPECT_NEAR(w[2].item<double>(), 2.0, 1e-6) << "3.0, truncated at 2";
+  EXPECT_NEAR(w[3].item<double>(), 0.5, 1e-6);
+}
+
 TEST(PpoTermsTest, ValueClippingTakesTheWorseOfClippedAndUnclipped) {
   // V = 2, V_old = 0, R = 3: clipped V = 0.2, errors −1 and −2.8 → max Huber = 0.5·2.8².
   const torch::Tensor loss = ClippedValueLoss(T({2.0f}), T({0.0f}), T({3.0f}), 0.2, 10.0);

@@ -38,16 +38,18 @@ struct Curve {
   double stale_share = 0;                 // Service only.
 };
 
+// Mean return of the rows in (t − window, t]; −∞ with fewer than 3 rows
+// there (the first rounds' few episodes say little).
 double TrailingMean(const Curve& c, double t, double window) {
   double sum = 0;
   int n = 0;
   for (const auto& [s, r] : c.points) {
-    if (s <= t && s >= t - window) {
+    if (s <= t && s > t - window) {
       sum += r;
       ++n;
     }
   }
-  return n > 0 ? sum / n : -std::numeric_limits<double>::infinity();
+  return n >= 3 ? sum / n : -std::numeric_limits<double>::infinity();
 }
 
 // The first row time at which the trailing mean reaches `target`.
@@ -134,7 +136,8 @@ int BenchPipeline(const Args& args) {
       .String("seeds", "1", "seeds, comma-separated")
       .Double("seconds", 120, "seconds of pse train per config and seed")
       .String("actors", "1,2", "actor counts of the service runs, comma-separated")
-      .Int("learners", 0, "learner processes of the service runs (0: each config's services.learners)");
+      .Int("learners", 0, "learner processes of the service runs (0: each config's services.learners)")
+      .String("keep", "", "keep every run's files (train.csv, status.csv, logs) in this folder");
   if (!flags.Parse(args)) return 0;
   const double seconds = flags.GetDouble("seconds");
   if (seconds < 20) throw Error("--seconds must be at least 20");
@@ -199,6 +202,10 @@ int BenchPipeline(const Args& args) {
       }
       json += "}";
     }
+  }
+  if (!flags.GetString("keep").empty()) {
+    fs::create_directories(flags.GetString("keep"));
+    fs::copy(tmp, flags.GetString("keep"), fs::copy_options::recursive | fs::copy_options::overwrite_existing);
   }
   fs::remove_all(tmp);
   const double ratio = headline_n ? headline_sum / headline_n : 0;

@@ -115,7 +115,8 @@ const Rule kRules[] = {
     {"bus.stream_max_samples", AtLeastOne()},
     {"services.replay_max_bytes", AtLeastOne()},
     {"services.keep_checkpoints", AtLeastOne()},
-    {"services.prefetch_batches", {0, 8, false, false}},  // More only ages data past the lag window.
+    {"services.prefetch_batches", {0, 8, false, false}},
+    {"mappo.max_behaviour_weight", NonNegative()},  // More only ages data past the lag window.
     {"services.actor_credit_timeout_s", Positive()},
     {"bus.max_blocking_ms", AtLeastOne()},
 };
