@@ -1,30 +1,31 @@
 #!/bin/sh
 # The service's flow-control measurements (docs/results/service/README.md), rerunnable:
-#   bench/service_experiments.sh [OUT]      (about 45 minutes on 2 cores; run nothing else meanwhile)
+#   bench/service_experiments.sh [OUT]      (about 30 minutes on 2 cores; run nothing else meanwhile)
 # 1. time to a return, pse up (2 actors, the configs as shipped) against pse train, seeds 2-4
-#    (seed 1 chose the settings), navigation and formation change, 120 s of pse train each;
-# 2. the stale-dropped share with 1, 2 and 4 actors (navigation, 60 s each);
+#    (seed 1 chose the settings: prefetch_batches 1 with decoupled PPO), navigation and formation
+#    change, 100 s (formation change: 80 s) of pse train each, 1.25 times that of pse up;
+# 2. the stale-dropped share with 1, 2 and 4 actors (navigation, 40 s each);
 # 3. scaling: learner (with replay and quantifier) on CPU 0, actors on CPU 1, 1, 2 and 4 actors,
-#    mappo.batch FIXED and FRESH, 150 s each, time to -135 read from status.csv.
+#    mappo.batch FIXED and FRESH, 80 s each, time to -135 read from status.csv.
 set -eu
 OUT=${1:-docs/results/service}
 PSE=${PSE:-build/bin/pse}
 mkdir -p "$OUT/raw"
 
-for config in navigation formation_change; do
-  "$PSE" bench pipeline --configs "configs/$config.pbtxt" --seeds 2,3,4 --seconds 120 --actors 2 \
-    | tee "$OUT/raw/pipeline_$config.txt"
+for config in navigation:100 formation_change:80; do
+  "$PSE" bench pipeline --configs "configs/${config%:*}.pbtxt" --seeds 2,3,4 --seconds "${config#*:}" --actors 2 \
+    --keep "$OUT/raw/pipeline_${config%:*}" | tee "$OUT/raw/pipeline_${config%:*}.txt"
 done
 
 for actors in 1 2 4; do
-  "$PSE" up --config configs/navigation.pbtxt --actors "$actors" --duration 60 --out "$OUT/raw/stale-$actors" \
+  "$PSE" up --config configs/navigation.pbtxt --actors "$actors" --duration 40 --out "$OUT/raw/stale-$actors" \
     --run "stale-$actors" > "$OUT/raw/stale-$actors.log"
 done
 
 for batch in FIXED FRESH; do
   sed "s/^mappo {/mappo {\n  batch: $batch/" configs/navigation.pbtxt > "$OUT/raw/navigation_$batch.pbtxt"
   for actors in 1 2 4; do
-    "$PSE" up --config "$OUT/raw/navigation_$batch.pbtxt" --actors "$actors" --duration 150 \
+    "$PSE" up --config "$OUT/raw/navigation_$batch.pbtxt" --actors "$actors" --duration 80 \
       --learner-cpus 0 --actor-cpus 1 --out "$OUT/raw/scaling-$batch-$actors" --run "scaling-$batch-$actors" \
       > "$OUT/raw/scaling-$batch-$actors.log"
   done
@@ -42,4 +43,5 @@ gnuplot -e "set terminal pngcairo size 900,520; set output 'docs/results/scaling
   set yrange [-200:-110]; set grid; set key bottom right; set arrow from graph 0, first -135 to graph 1, first -135 nohead dt 2;
   plot $plot"
 # Keep the CSVs and logs of the runs, not their checkpoints.
-rm -rf "$OUT"/raw/*/checkpoints "$OUT"/raw/*/logs
+find "$OUT/raw" -name checkpoints -type d -prune -exec rm -rf {} +
+find "$OUT/raw" -name logs -type d -prune -exec rm -rf {} +

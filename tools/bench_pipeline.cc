@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <optional>
 #include <thread>
 
@@ -31,9 +32,11 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// (seconds since the process started, mean return) rows of one run.
+// (seconds since the process started, mean return) rows of one run, and
+// (env steps trained on, mean return) rows.
 struct Curve {
   std::vector<std::pair<double, double>> points;
+  std::vector<std::pair<double, double>> by_steps;
   double trained_steps = 0, seconds = 0;  // At the end.
   double stale_share = 0;                 // Service only.
 };
@@ -50,6 +53,52 @@ double TrailingMean(const Curve& c, double t, double window) {
     }
   }
   return n >= 3 ? sum / n : -std::numeric_limits<double>::infinity();
+}
+
+// Mean return of the rows trained on (0.95·steps, steps]; NaN with fewer than 3.
+double ReturnAtSteps(const Curve& c, double steps) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& [s, r] : c.by_steps) {
+    if (s <= steps && s > 0.95 * steps) {
+      sum += r;
+      ++n;
+    }
+  }
+  return n >= 3 ? sum / n : std::nan("");
+}
+
+// Over seeds: mean, sample standard deviation (n − 1) and the half-width of
+// the 95 % interval of the mean (Student's t).
+struct SeedStats {
+  double mean = 0, sd = 0, half_width = 0;
+  int n = 0;
+};
+SeedStats Summarise(const std::vector<double>& xs) {
+  static const double kT975[] = {0, 12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228};
+  SeedStats s;
+  s.n = static_cast<int>(xs.size());
+  if (s.n == 0) return s;
+  for (double x : xs) s.mean += x / s.n;
+  if (s.n < 2) return s;
+  double ss = 0;
+  for (double x : xs) ss += (x - s.mean) * (x - s.mean);
+  s.sd = std::sqrt(ss / (s.n - 1));
+  s.half_width = (s.n - 1 < 11 ? kT975[s.n - 1] : 1.96) * s.sd / std::sqrt(double(s.n));
+  return s;
+}
+
+std::string StatsText(const SeedStats& s) {
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "%.3f ± %.3f (sd, n = %d; 95 %% interval %.3f … %.3f)", s.mean, s.sd, s.n,
+                s.mean - s.half_width, s.mean + s.half_width);
+  return buf;
+}
+
+std::string StatsJson(const SeedStats& s) {
+  auto number = [](double x) { return std::isfinite(x) ? std::to_string(x) : std::string("null"); };
+  return "{\"mean\": " + number(s.mean) + ", \"sd\": " + number(s.sd) + ", \"n\": " + std::to_string(s.n) +
+         ", \"ci95\": [" + number(s.mean - s.half_width) + ", " + number(s.mean + s.half_width) + "]}";
 }
 
 // The first row time at which the trailing mean reaches `target`.
@@ -85,6 +134,7 @@ Curve RunTrain(const std::string& self, const std::string& config, uint64_t seed
   for (const StatusRow& r : ReadStatusCsv(dir + "/train/train.csv")) {
     const double s = r.at("wall_s") + std::max(0.0, offset);
     c.points.push_back({s, r.at("mean_return")});
+    c.by_steps.push_back({r.at("env_steps"), r.at("mean_return")});
     c.trained_steps = r.at("env_steps");
     c.seconds = s;
   }
@@ -105,7 +155,10 @@ Curve RunService(const std::string& self, const std::string& config, uint64_t se
   if (!code || *code != 0) throw Error("pse up failed; see " + spawn.stdout_file);
   Curve c;
   for (const StatusRow& r : ReadStatusCsv(out + "/status.csv")) {
-    if (r.at("learner_version") > 0) c.points.push_back({r.at("seconds"), r.at("mean_return")});
+    if (r.at("learner_version") > 0) {
+      c.points.push_back({r.at("seconds"), r.at("mean_return")});
+      c.by_steps.push_back({r.at("trained_steps"), r.at("mean_return")});
+    }
     c.trained_steps = r.at("trained_steps");
     c.seconds = r.at("seconds");
     c.stale_share = r.at("stale_share");
@@ -152,8 +205,12 @@ int BenchPipeline(const Args& args) {
   int headline_n = 0;
   bool headline_reached = true;
   const std::vector<std::string> configs = ListFlagItems(flags.GetString("configs"));
+  std::string summary_json;
   for (size_t ci = 0; ci < configs.size(); ++ci) {
     const std::string& config_path = configs[ci];
+    // Per actor count, over seeds: time ratios to the two returns, and the return differences
+    // (service − pse train) at pse train's final wall time and at its final trained steps.
+    std::map<int, std::vector<double>> ratio_early, ratio_late, d_wall, d_steps;
     (void)config::LoadConfig(config_path);  // A clear error before anything runs.
     for (const std::string& seed_text : ListFlagItems(flags.GetString("seeds"))) {
       const uint64_t seed = std::stoull(seed_text);
@@ -182,25 +239,43 @@ int BenchPipeline(const Args& args) {
         const Curve svc = RunService(self, config_path, seed, actors, learners, 1.25 * seconds, dir);
         const std::optional<double> to_early = SecondsToReach(svc, early, window), to_late = SecondsToReach(svc, late, window);
         // Not reached: the ratio is at least the run's length over pse train's time.
-        const double ratio_late = to_late ? *to_late / *train_late : svc.seconds / *train_late;
+        const double late_ratio = to_late ? *to_late / *train_late : svc.seconds / *train_late;
         std::printf("  pse up, %d actor%s: %.0f trained steps/s (%.2f× train), %.1f %% of the steps dropped stale; "
                     "%.2f at %s (%.2f×), %.2f at %s (%s%.2f×)\n",
                     actors, actors > 1 ? "s" : "", svc.trained_steps / svc.seconds,
                     (svc.trained_steps / svc.seconds) / (train.trained_steps / train.seconds), 100 * svc.stale_share, early,
                     Seconds(to_early).c_str(), to_early ? *to_early / *train_early : 0.0, late, Seconds(to_late).c_str(),
-                    to_late ? "" : "> ", ratio_late);
+                    to_late ? "" : "> ", late_ratio);
         std::fflush(stdout);
         json += ", \"service_" + std::to_string(actors) + "\": {\"trained_steps_per_s\": " +
                 std::to_string(svc.trained_steps / svc.seconds) + ", \"stale_share\": " + std::to_string(svc.stale_share) +
                 ", \"seconds\": [" + std::to_string(to_early.value_or(-1)) + ", " + std::to_string(to_late.value_or(-1)) +
-                "], \"time_ratio\": " + std::to_string(ratio_late) + "}";
+                "], \"time_ratio\": " + std::to_string(late_ratio) + "}";
+        ratio_early[actors].push_back(to_early ? *to_early / *train_early : svc.seconds / *train_early);
+        ratio_late[actors].push_back(late_ratio);
+        d_wall[actors].push_back(TrailingMean(svc, train.seconds, window) - late);
+        d_steps[actors].push_back(ReturnAtSteps(svc, train.trained_steps) - ReturnAtSteps(train, train.trained_steps));
         if (ci == 0 && actors == 2) {
-          headline_sum += ratio_late;
+          headline_sum += late_ratio;
           ++headline_n;
           headline_reached = headline_reached && to_late.has_value();
         }
       }
       json += "}";
+    }
+    for (const auto& [actors, ratios] : ratio_late) {
+      const SeedStats e = Summarise(ratio_early[actors]), l = Summarise(ratios), w = Summarise(d_wall[actors]),
+                      st = Summarise(d_steps[actors]);
+      std::printf("%s, %d actor%s, over seeds:\n  time to the early return / pse train's: %s\n"
+                  "  time to the final return / pse train's: %s\n"
+                  "  return minus pse train's at its final wall time: %s\n"
+                  "  return minus pse train's at its final trained steps: %s\n",
+                  config_path.c_str(), actors, actors > 1 ? "s" : "", StatsText(e).c_str(), StatsText(l).c_str(),
+                  StatsText(w).c_str(), StatsText(st).c_str());
+      summary_json += std::string(summary_json.empty() ? "" : ", ") + "{\"config\": \"" + config_path +
+                      "\", \"actors\": " + std::to_string(actors) + ", \"time_ratio_early\": " + StatsJson(e) +
+                      ", \"time_ratio_final\": " + StatsJson(l) + ", \"return_diff_at_equal_wall\": " + StatsJson(w) +
+                      ", \"return_diff_at_equal_steps\": " + StatsJson(st) + "}";
     }
   }
   if (!flags.GetString("keep").empty()) {
@@ -211,7 +286,8 @@ int BenchPipeline(const Args& args) {
   const double ratio = headline_n ? headline_sum / headline_n : 0;
   std::printf("pipeline: ratio %s%.3f (2 actors' time to pse train's final return / pse train's; target <= 1.0)\n",
               headline_reached ? "" : ">= ", ratio);
-  std::printf("%s], \"ratio\": %.4f, \"ratio_is_lower_bound\": %s}\n", json.c_str(), ratio, headline_reached ? "false" : "true");
+  std::printf("%s], \"summary\": [%s], \"ratio\": %.4f, \"ratio_is_lower_bound\": %s}\n", json.c_str(),
+              summary_json.c_str(), ratio, headline_reached ? "false" : "true");
   return 0;
 }
 
