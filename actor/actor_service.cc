@@ -45,13 +45,13 @@ class BusCreditLink : public CreditLink {
         requests_(p, bus::topics::kCreditRequests) {}
 
   std::optional<uint64_t> RoundsAllowed() override {
-    if (auto credit = grants_.TakeLatest(std::chrono::milliseconds(0))) {
-      for (const auto& g : credit->grants()) {
-        if (g.actor_id() == actor_id_ && g.incarnation() == incarnation_) allowed_ = g.rounds_allowed();
-      }
-    }
+    Absorb(grants_.TakeLatest(std::chrono::milliseconds(0)));
     return allowed_;
   }
+
+  // Blocks until the replay's next grant (or `timeout`): a waiting actor
+  // sleeps on the topic instead of polling it.
+  void WaitForGrant(std::chrono::milliseconds timeout) { Absorb(grants_.TakeLatest(timeout)); }
 
   void Report(uint64_t rounds_done, uint32_t round_steps) override {
     proto::CreditRequest r;
@@ -64,6 +64,13 @@ class BusCreditLink : public CreditLink {
   }
 
  private:
+  void Absorb(const std::optional<proto::ActorCredit>& credit) {
+    if (!credit) return;
+    for (const auto& g : credit->grants()) {
+      if (g.actor_id() == actor_id_ && g.incarnation() == incarnation_) allowed_ = g.rounds_allowed();
+    }
+  }
+
   std::string run_id_, actor_id_;
   uint64_t incarnation_;
   bus::Subscriber<proto::ActorCredit> grants_;
@@ -141,7 +148,13 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
     last_wait_credit = s.wait_credit_seconds;
     last_wait_weights = s.wait_weights_seconds;
     if (!stepped) {
-      ctx.SleepFor(1);  // No policy yet, or no credit: the loop polls the bus again.
+      // No policy yet, or no credit: sleep on the credit topic (a grant wakes the actor at once), not in a
+      // polling loop that four idle actors would turn into a core's worth of wake-ups.
+      if (config.services().actor_credit() && !options.whole_episodes) {
+        credit.WaitForGrant(std::chrono::milliseconds(20));
+      } else {
+        ctx.SleepFor(2);
+      }
       continue;
     }
     const uint64_t steps_before = last_steps;

@@ -55,12 +55,12 @@ double TrailingMean(const Curve& c, double t, double window) {
   return n >= 3 ? sum / n : -std::numeric_limits<double>::infinity();
 }
 
-// Mean return of the rows trained on (0.95·steps, steps]; NaN with fewer than 3.
+// Mean return of the rows trained on (0.9·steps, steps]; NaN with fewer than 3.
 double ReturnAtSteps(const Curve& c, double steps) {
   double sum = 0;
   int n = 0;
   for (const auto& [s, r] : c.by_steps) {
-    if (s <= steps && s > 0.95 * steps) {
+    if (s <= steps && s > 0.9 * steps) {
       sum += r;
       ++n;
     }
