@@ -61,6 +61,11 @@ void ActorLoop::PollWeights() {
   }
 }
 
+void ActorLoop::ReportProgress(std::chrono::steady_clock::time_point now) {
+  credit_->Report(stats_.rounds, static_cast<uint32_t>(options_.num_envs * options_.chunk_steps));
+  next_report_ = now + std::chrono::milliseconds(250);
+}
+
 void ActorLoop::CountWait(std::chrono::steady_clock::time_point now) {
   const double waited = std::chrono::duration<double>(now - waiting_since_).count();
   if (waiting_ == Wait::kCredit) stats_.wait_credit_seconds += waited;
@@ -74,10 +79,7 @@ bool ActorLoop::MayStep(std::chrono::steady_clock::time_point now, Wait* cause) 
   if (credit_ != nullptr) {
     const std::optional<uint64_t> allowed = credit_->RoundsAllowed();
     if (allowed && stats_.rounds < *allowed) return true;
-    if (now >= next_report_) {  // Heard again soon: a replay that restarted learns of this actor.
-      credit_->Report(stats_.rounds, static_cast<uint32_t>(options_.num_envs * options_.chunk_steps));
-      next_report_ = now + std::chrono::milliseconds(250);
-    }
+    if (now >= next_report_) ReportProgress(now);  // Heard again soon: a replay that restarted learns of this actor.
     *cause = Wait::kCredit;
     return false;
   }
@@ -100,10 +102,7 @@ bool ActorLoop::RunRound() {
   rollout::EpisodeStats episodes;
   stats_.env_steps += static_cast<uint64_t>(CollectRound(&episodes));
   ++stats_.rounds;
-  if (credit_ != nullptr) {
-    credit_->Report(stats_.rounds, static_cast<uint32_t>(options_.num_envs * options_.chunk_steps));
-    next_report_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(250);
-  }
+  if (credit_ != nullptr) ReportProgress(std::chrono::steady_clock::now());
   stats_.episodes += episodes.returns.size();
   if (!episodes.returns.empty()) {
     stats_.last_mean_return =

@@ -105,6 +105,7 @@ class ActorLoop {
   void PollWeights();
   bool MayStep(std::chrono::steady_clock::time_point now, Wait* cause);
   void CountWait(std::chrono::steady_clock::time_point now);
+  void ReportProgress(std::chrono::steady_clock::time_point now);  // To the credit link: rounds done, round size.
   int CollectRound(rollout::EpisodeStats* stats);  // Sends the round's chunks; returns its env steps.
 
   ActorOptions options_;

@@ -31,7 +31,6 @@ void RunReplayService(ServiceContext& ctx) {
   ReplayMetrics m(registry);
   auto& stale = m.dropped.Add({{"reason", "stale"}});
   auto& full = m.dropped.Add({{"reason", "full"}});
-  uint64_t stale_reported = 0, full_reported = 0;
   // The actors' work in env steps, where it went (the stale share is what flow control keeps small).
   auto& steps_family = prometheus::BuildCounter()
                            .Name("pse_replay_steps_total")
@@ -42,7 +41,7 @@ void RunReplayService(ServiceContext& ctx) {
   auto& steps_stale = steps_family.Add({{"entry", "dropped_stale"}});
   auto& steps_full = steps_family.Add({{"entry", "dropped_full"}});
   auto& steps_served = steps_family.Add({{"entry", "served"}});
-  OnPolicyStats reported;  // What the step counters already carry.
+  OnPolicyStats reported;  // What the counters already carry (the buffer's counts are the truth).
   auto& credit_actors = prometheus::BuildGauge().Name("pse_replay_credit_actors").Help("Actors paced by credit now.").Register(registry).Add({});
   auto& credit_owed = prometheus::BuildGauge()
                           .Name("pse_replay_credit_outstanding_steps")
@@ -147,15 +146,13 @@ void RunReplayService(ServiceContext& ctx) {
     steps_stale.Increment(static_cast<double>(s.dropped_stale_steps - reported.dropped_stale_steps));
     steps_full.Increment(static_cast<double>(s.dropped_full_steps - reported.dropped_full_steps));
     steps_served.Increment(static_cast<double>(s.served_steps - reported.served_steps));
-    reported = s;
-    stale.Increment(static_cast<double>(s.dropped_stale - stale_reported));  // The buffer's count is the truth.
-    stale_reported = s.dropped_stale;
-    if (s.dropped_full > full_reported && full_reported == 0) {
+    stale.Increment(static_cast<double>(s.dropped_stale - reported.dropped_stale));
+    if (s.dropped_full > reported.dropped_full && reported.dropped_full == 0) {
       spdlog::warn("replay: the FIFO reached services.replay_max_bytes ({} bytes); the oldest chunks are dropped "
                    "(pse_replay_dropped_total{{reason=\"full\"}})", config.services().replay_max_bytes());
     }
-    full.Increment(static_cast<double>(s.dropped_full - full_reported));
-    full_reported = s.dropped_full;
+    full.Increment(static_cast<double>(s.dropped_full - reported.dropped_full));
+    reported = s;
     m.size_chunks.Set(static_cast<double>(s.size_chunks));
     m.size_steps.Set(static_cast<double>(s.size_steps));
     m.size_bytes.Set(static_cast<double>(s.size_bytes));

@@ -206,12 +206,15 @@ int BenchPipeline(const Args& args) {
   bool headline_reached = true;
   const std::vector<std::string> configs = ListFlagItems(flags.GetString("configs"));
   std::string summary_json;
+  int runs = 0;  // Entries in json's list so far.
   for (size_t ci = 0; ci < configs.size(); ++ci) {
     const std::string& config_path = configs[ci];
     // Per actor count, over seeds: time ratios to the two returns, and the return differences
     // (service − pse train) at pse train's final wall time and at its final trained steps.
     std::map<int, std::vector<double>> ratio_early, ratio_late, d_wall, d_steps;
-    (void)config::LoadConfig(config_path);  // A clear error before anything runs.
+    const proto::ExperimentConfig config = config::LoadConfig(config_path);  // A clear error before anything runs.
+    const int learners = flags.GetInt("learners") > 0 ? static_cast<int>(flags.GetInt("learners"))
+                                                       : static_cast<int>(config.services().learners());
     for (const std::string& seed_text : ListFlagItems(flags.GetString("seeds"))) {
       const uint64_t seed = std::stoull(seed_text);
       const std::string dir = tmp + "/" + std::to_string(ci) + "-" + seed_text;
@@ -224,16 +227,13 @@ int BenchPipeline(const Args& args) {
       std::printf("  pse train: %.0f trained steps/s; return %.2f at %s, %.2f at %s\n", train.trained_steps / train.seconds,
                   early, Seconds(train_early).c_str(), late, Seconds(train_late).c_str());
       std::fflush(stdout);
-      json += std::string(ci || seed_text != ListFlagItems(flags.GetString("seeds")).front() ? ", " : "") + "{\"config\": \"" +
+      json += std::string(runs++ > 0 ? ", " : "") + "{\"config\": \"" +
               config_path + "\", \"seed\": " + seed_text + ", \"train_steps_per_s\": " +
               std::to_string(train.trained_steps / train.seconds) + ", \"targets\": [" + std::to_string(early) + ", " +
               std::to_string(late) + "], \"train_seconds\": [" + std::to_string(train_early.value_or(-1)) + ", " +
               std::to_string(train_late.value_or(-1)) + "]";
       for (const std::string& actors_text : ListFlagItems(flags.GetString("actors"))) {
         const int actors = std::stoi(actors_text);
-        const proto::ExperimentConfig config = config::LoadConfig(config_path);
-        const int learners = flags.GetInt("learners") > 0 ? static_cast<int>(flags.GetInt("learners"))
-                                                           : static_cast<int>(config.services().learners());
         std::printf("  pse up, %d actor%s, for %.0f s …\n", actors, actors > 1 ? "s" : "", 1.25 * seconds);
         std::fflush(stdout);
         const Curve svc = RunService(self, config_path, seed, actors, learners, 1.25 * seconds, dir);
