@@ -105,8 +105,10 @@ void LearnerLoop::ShareRankZeroState() {
   spdlog::info("learner: rank {} of {} holds rank 0's state at version {}", group_->rank(), group_->size(), version());
 }
 
+proto::WeightsSnapshot LearnerLoop::Snapshot() const { return mappo_ ? mappo_->Snapshot() : offpolicy_->Snapshot(); }
+
 double LearnerLoop::WeightsChecksum() const {
-  proto::WeightsSnapshot w = mappo_ ? mappo_->Snapshot() : offpolicy_->Snapshot();
+  const proto::WeightsSnapshot w = Snapshot();
   std::string bytes;
   for (const auto& t : w.tensors()) bytes.append(reinterpret_cast<const char*>(t.data().data()), t.data_size() * sizeof(float));
   const std::string digest = Sha256Hex(bytes);

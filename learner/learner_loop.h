@@ -96,6 +96,7 @@ class LearnerLoop {
   // A digest of the current weights (the first 48 bits of their SHA-256), to
   // check that data-parallel ranks agree.
   double WeightsChecksum() const;
+  proto::WeightsSnapshot Snapshot() const;  // The current weights, as published.
   const LearnerLoopStats& stats() const { return stats_; }
 
  private:

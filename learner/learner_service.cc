@@ -17,6 +17,8 @@
 #include "core/error.h"
 #include "learner/learner_group.h"
 #include "learner/mappo.h"
+#include "nn/torch_policy.h"
+#include "rollout/policy_eval.h"
 
 namespace pse::learner {
 namespace {
@@ -205,6 +207,13 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
                            .Register(registry)
                            .Add({});
   rank_gauge.Set(rank);
+  // The deployed policy's own measures (config.eval), on rank 0 only.
+  auto& eval_family = prometheus::BuildGauge()
+                          .Name("pse_eval")
+                          .Help("The mode policy over config.eval episodes: return, success and risky-state rate, and its version.")
+                          .Register(registry);
+  // MAPPO's iterations only: an off-policy learner's versions count single updates.
+  const uint32_t eval_every = rank == 0 && config.algorithm() == proto::MAPPO ? config.eval().every_iterations() : 0;
 
   std::unique_ptr<LearnerGroup> group = LearnerGroup::Single();
   if (learners > 1) {
@@ -267,6 +276,13 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
     if (group->distributed()) collective_s.Set(group->collective_seconds());
     lambda.Add({{"schedule", "augment"}}).Set(s.lambda_augment);
     lambda.Add({{"schedule", "loss"}}).Set(s.lambda_loss);
+    if (eval_every > 0 && loop.version() % eval_every == 0) {
+      const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(loop.Snapshot()), config);
+      eval_family.Add({{"measure", "return"}}).Set(e.mean_return);
+      eval_family.Add({{"measure", "success"}}).Set(e.success_rate);
+      if (e.defines_risky) eval_family.Add({{"measure", "risky"}}).Set(e.risky_state_rate);
+      eval_family.Add({{"measure", "version"}}).Set(static_cast<double>(loop.version()));
+    }
   }
   spdlog::info("learner: stopping at version {}", loop.version());
 }

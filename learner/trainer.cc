@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 
 const char* const kTrainCsvHeader =
     "iteration,env_steps,episodes,mean_return,D,lambda_augment,lambda_loss,augmented,policy_loss,value_loss,"
-    "entropy,s_pi,s_v,approx_kl,clip_fraction,steps_per_s,wall_s";
+    "entropy,s_pi,s_v,approx_kl,clip_fraction,eval_return,eval_success,eval_risky,steps_per_s,wall_s";
 
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -79,6 +79,8 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   double update_seconds = 0;
   uint64_t update_samples = 0;
   const uint64_t per_iteration = uint64_t(mappo.rollout_steps()) * config.env().num_envs();
+  const uint32_t eval_every = config.eval().every_iterations();
+  std::string last_eval;  // For the progress line.
   while (env_steps < config.total_env_steps()) {
     const std::unique_ptr<nn::Policy> policy = nn::MakePolicy(learner.Snapshot());
     rollout::EpisodeStats ep;
@@ -94,13 +96,21 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     const double mean_return = MeanOf(recent);
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     const double rate = (env_steps - start_steps) / std::max(wall, 1e-9);
+    const bool last = env_steps >= config.total_env_steps();
+    std::string eval_fields = ",,";  // Empty between evaluations.
+    if (eval_every > 0 && (learner.iteration() % eval_every == 0 || last)) {
+      const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(learner.Snapshot()), config);
+      eval_fields = rollout::EvalCsvFields(e);
+      char text[96];
+      std::snprintf(text, sizeof(text), " | mode: success %.2f risky %.3f", e.success_rate, e.risky_state_rate);
+      last_eval = text;
+    }
     csv << learner.iteration() << ',' << env_steps << ',' << episodes << ',' << mean_return << ',' << d << ','
         << lambdas.augment << ',' << lambdas.loss << ',' << (u.augmented ? 1 : 0) << ',' << u.policy_loss << ','
         << u.value_loss << ',' << u.entropy << ',' << u.consistency_policy << ',' << u.consistency_value << ','
-        << u.approx_kl << ',' << u.clip_fraction << ',' << rate << ',' << wall << '\n';
+        << u.approx_kl << ',' << u.clip_fraction << ',' << eval_fields << ',' << rate << ',' << wall << '\n';
     csv.flush();
 
-    const bool last = env_steps >= config.total_env_steps();
     if (learner.iteration() % std::max(1u, config.services().checkpoint_every()) == 0 || last) {
       proto::Checkpoint c;
       learner.Save(&c);
@@ -112,10 +122,11 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
       last_print = Clock::now();
       const double eta = (config.total_env_steps() - std::min(env_steps, config.total_env_steps())) / std::max(rate, 1e-9);
       std::printf("[train] it %llu | %llu steps | %.0f steps/s | return %.2f | D %.3f λ1 %.3f λ2 %.3f%s | "
-                  "pi %.4f v %.4f ent %.3f Sπ %.4f SV %.4f | ETA %s\n",
+                  "pi %.4f v %.4f ent %.3f Sπ %.4f SV %.4f%s | ETA %s\n",
                   static_cast<unsigned long long>(learner.iteration()), static_cast<unsigned long long>(env_steps),
                   rate, mean_return, d, lambdas.augment, lambdas.loss, u.augmented ? " (aug)" : "", u.policy_loss,
-                  u.value_loss, u.entropy, u.consistency_policy, u.consistency_value, FormatDuration(eta).c_str());
+                  u.value_loss, u.entropy, u.consistency_policy, u.consistency_value, last_eval.c_str(),
+                  FormatDuration(eta).c_str());
       std::fflush(stdout);
     }
   }

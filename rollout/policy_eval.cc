@@ -1,6 +1,7 @@
 #include "rollout/policy_eval.h"
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
@@ -31,8 +32,8 @@ void CheckPolicyFitsTask(const proto::ModelSpec& policy, const sim::TaskSpec& ta
 namespace {
 
 // `policy` null: uniformly random joint actions.
-EvalResult Evaluate(const nn::Policy* policy, proto::Task task, const sim::EnvOptions& env_options,
-                    const EvalOptions& options) {
+EvalResult Evaluate(const nn::Policy* policy, proto::Task task, sim::EnvOptions env_options, const EvalOptions& options) {
+  env_options.formation_change.contact_ends_episode = false;  // A training signal: measure whole episodes.
   std::unique_ptr<sim::Env> env = sim::MakeEnv(task, env_options);
   if (policy != nullptr) CheckPolicyFitsTask(policy->spec(), env->spec());
   if (options.episodes <= 0) throw Error("eval: --episodes must be positive, got " + std::to_string(options.episodes));
@@ -81,6 +82,20 @@ EvalResult EvaluatePolicy(const nn::Policy& policy, proto::Task task, const sim:
 
 EvalResult EvaluateRandomPolicy(proto::Task task, const sim::EnvOptions& env, const EvalOptions& options) {
   return Evaluate(nullptr, task, env, options);
+}
+
+EvalResult EvaluateModeDuringTraining(const nn::Policy& policy, const proto::ExperimentConfig& config) {
+  EvalOptions options;
+  options.episodes = static_cast<int>(config.eval().episodes());
+  options.seed = config.eval().seed();
+  options.deterministic = true;
+  return Evaluate(&policy, config.task(), sim::EnvOptionsFromConfig(config), options);
+}
+
+std::string EvalCsvFields(const EvalResult& r) {
+  char text[96];
+  std::snprintf(text, sizeof(text), "%.6g,%.6g,", r.mean_return, r.success_rate);
+  return text + (r.defines_risky ? std::to_string(r.risky_state_rate) : std::string());
 }
 
 }  // namespace pse::rollout

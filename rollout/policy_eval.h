@@ -7,8 +7,10 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "nn/eigen_policy.h"
+#include "proto/config.pb.h"
 #include "sim/env.h"
 
 namespace pse::rollout {
@@ -40,5 +42,13 @@ EvalResult EvaluatePolicy(const nn::Policy& policy, proto::Task task, const sim:
 // The same measures for uniformly random joint actions: the floor a trained
 // policy is compared with.
 EvalResult EvaluateRandomPolicy(proto::Task task, const sim::EnvOptions& env, const EvalOptions& options);
+
+// The deployed policy's measures while it trains (config.eval): its mode on
+// the run's task and world, config.eval().episodes episodes from eval.seed.
+EvalResult EvaluateModeDuringTraining(const nn::Policy& policy, const proto::ExperimentConfig& config);
+
+// "eval_return,eval_success,eval_risky" values for a CSV row (risky empty
+// where the task defines no risky gap).
+std::string EvalCsvFields(const EvalResult& result);
 
 }  // namespace pse::rollout

@@ -13,7 +13,7 @@ namespace pse::sim {
 TaskSpec MakeTaskSpec(proto::Task task, const EnvOptions& options) {
   TaskSpec spec;
   switch (task) {
-    case proto::FORMATION_CHANGE: spec = FormationChangeTask::MakeSpec(8, options.discrete_wheels); break;
+    case proto::FORMATION_CHANGE: spec = FormationChangeTask::MakeSpec(8, options.discrete_wheels, options.formation_change); break;
     case proto::NAVIGATION: spec = NavigationTask::MakeSpec(); break;
     case proto::PREDATOR_PREY: spec = PredatorPreyTask::MakeSpec(); break;
     case proto::WILDLIFE: spec = WildlifeTask::MakeSpec(options.grid_size); break;
@@ -35,8 +35,17 @@ EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.wind_strength = config.env().wind_strength();
   o.wind_scale = config.env().wind_scale();
   o.episode_length = static_cast<int>(config.env().episode_length());
-  o.terrain_seed = config.seed();
+  o.terrain_seed = config.env().terrain_seed();
   o.mpe_self_collision = config.env().mpe_self_collision();
+  o.formation_change.robot_penalty = config.env().formation_change().robot_penalty();
+  o.formation_change.success_bonus = config.env().formation_change().success_bonus();
+  o.formation_change.robot_penalty_gap = config.env().formation_change().robot_penalty_gap();
+  const proto::FormationChangeConfig& fc = config.env().formation_change();
+  o.formation_change.observed_robots = static_cast<int>(fc.observed_robots());
+  o.formation_change.observe_velocities = fc.observe_velocities();
+  o.formation_change.body_frame = fc.body_frame();
+  o.formation_change.contact_penalty = fc.contact_penalty();
+  o.formation_change.contact_ends_episode = fc.contact_ends_episode();
   o.discrete_wheels = config.algorithm() == proto::QMIX;  // QMIX needs discrete actions.
   o.state_episode_progress = config.env().state_episode_progress();
   o.noise_bias = config.env().noise_bias();

@@ -97,6 +97,22 @@ TEST(SimTest, LevelZeroIsExactlyEquivariantForEveryTaskAndElementOfD4) {
   }
 }
 
+// The wider formation-change observations (more robots, their velocities,
+// the robot's own frame) keep their layouts true: still exactly equivariant.
+TEST(SimTest, FormationChangeObservationOptionsStayEquivariant) {
+  EnvOptions o;
+  o.formation_change.observed_robots = 3;
+  o.formation_change.observe_velocities = true;
+  for (bool body : {false, true}) {
+    o.formation_change.body_frame = body;
+    uint64_t seed = 40;
+    for (const GroupElement& g : symmetry::NonIdentityElements(true, 8)) {
+      EXPECT_LE(EquivarianceError(proto::FORMATION_CHANGE, o, g, 30, ++seed), 1e-5) << (body ? "body " : "arena ") << g.Label();
+    }
+    EXPECT_EQ(MakeTaskSpec(proto::FORMATION_CHANGE, o).obs_dim, MakeTask(proto::FORMATION_CHANGE, o)->spec().obs_dim);
+  }
+}
+
 TEST(SimTest, LevelZeroIsEquivariantUnderRotationWithAgentPermutation) {
   for (proto::Task task : kTasks) {
     const int n = MakeTask(task)->spec().num_agents;
@@ -188,6 +204,83 @@ TEST(SimTest, RobotsMoveByPhysicsNotTeleporting) {
   // Accelerating from rest with the velocity controller: less than full speed × 0.1 s, along the heading.
   EXPECT_GT(moved.dot(heading), 0.003);
   EXPECT_LT(moved.norm(), 0.15 * 0.1 + 1e-6);
+}
+
+// One world per run: the terrain comes from env.terrain_seed, not from the
+// run's seed, so seeds of a run differ in their learning only.
+TEST(SimTest, TerrainIsTheConfigsNotTheRunSeeds) {
+  proto::ExperimentConfig config;
+  config.set_level(2);
+  config.set_seed(7);
+  EXPECT_EQ(EnvOptionsFromConfig(config).terrain_seed, 1u);
+  EXPECT_DOUBLE_EQ(EnvOptionsFromConfig(config).formation_change.robot_penalty, 0.35);
+  auto seven = MakeEnv(proto::FORMATION_CHANGE, EnvOptionsFromConfig(config));
+  config.set_seed(8);
+  auto eight = MakeEnv(proto::FORMATION_CHANGE, EnvOptionsFromConfig(config));
+  config.mutable_env()->set_terrain_seed(3);
+  auto other = MakeEnv(proto::FORMATION_CHANGE, EnvOptionsFromConfig(config));
+  EXPECT_EQ(seven->world().GroundHeight(0.2, 0.1), eight->world().GroundHeight(0.2, 0.1));
+  EXPECT_NE(seven->world().GroundHeight(0.2, 0.1), other->world().GroundHeight(0.2, 0.1));
+}
+
+// Formation change's reward beyond the supplement's: robots closer than the
+// risky gap pay robot_penalty each, and the step every robot reaches its goal
+// pays success_bonus to the team.
+TEST(SimTest, FormationChangeChargesRiskyNeighboursAndPaysTheTeamsSuccess) {
+  EnvOptions plain, shaped;
+  shaped.formation_change.robot_penalty = 0.35;
+  shaped.formation_change.success_bonus = 8.0;
+  auto a = MakeEnv(proto::FORMATION_CHANGE, plain), b = MakeEnv(proto::FORMATION_CHANGE, shaped);
+  const double z = FormationChangeTask::kRobotRadius + 1e-3;
+  const Eigen::MatrixXf still = Eigen::MatrixXf::Zero(8, 2);
+  for (Env* env : {a.get(), b.get()}) {
+    env->Reset(5);
+    const Eigen::Vector2d p0 = env->world().Position2(0);
+    // 3 cm between surfaces: risky (closer than 5 cm), not touching.
+    env->mutable_world().Place(1, {p0.x(), p0.y() - 2 * FormationChangeTask::kRobotRadius - 0.03, z}, 0);
+  }
+  const StepResult ra = a->Step(still), rb = b->Step(still);
+  EXPECT_GT(rb.info.risky_pairs, 0);
+  EXPECT_NEAR(ra.rewards(0) - rb.rewards(0), 0.35, 1e-4);
+  EXPECT_NEAR(ra.rewards(1) - rb.rewards(1), 0.35, 1e-4);
+  for (int i = 2; i < 8; ++i) EXPECT_NEAR(ra.rewards(i), rb.rewards(i), 1e-5) << i;
+
+  for (Env* env : {a.get(), b.get()}) {
+    env->Reset(5);
+    for (int i = 0; i < 8; ++i) env->mutable_world().Place(i, {env->points()(2 * i), env->points()(2 * i + 1), z}, 0);
+  }
+  const StepResult sa = a->Step(still), sb = b->Step(still);
+  ASSERT_TRUE(sa.info.success && sb.info.success && sb.done && sb.terminal);
+  EXPECT_NEAR(sb.info.team_reward - sa.info.team_reward, 8.0, 1e-6);
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(sb.rewards(i) - sa.rewards(i), 1.0, 1e-5) << i;
+}
+
+// Training-only crash semantics and the wider observation: a contact ends the
+// episode (terminal, unsolved) and costs contact_penalty; the observation
+// grows by the observed robots' offsets and relative velocities.
+TEST(SimTest, FormationChangeContactsCanEndTheEpisodeAndObservationsCanWiden) {
+  EnvOptions crash;
+  crash.formation_change.contact_penalty = 5.0;
+  crash.formation_change.contact_ends_episode = true;
+  crash.formation_change.observed_robots = 3;
+  crash.formation_change.observe_velocities = true;
+  auto env = MakeEnv(proto::FORMATION_CHANGE, crash);
+  EXPECT_EQ(env->spec().obs_dim, 2 * (3 + 3 + 3));
+  env->Reset(5);
+  const Eigen::Vector2d p0 = env->world().Position2(0);
+  const double z = FormationChangeTask::kRobotRadius + 1e-3;
+  env->mutable_world().Place(1, {p0.x(), p0.y() - 2 * FormationChangeTask::kRobotRadius - 0.002, z}, 0);
+  const Eigen::MatrixXf obs = env->Observations();
+  // Robot 0's nearest robot is robot 1, 2 mm beyond touching, straight below.
+  EXPECT_NEAR(obs(0, 6), 0.0, 1e-6);
+  EXPECT_NEAR(obs(0, 7), -2 * FormationChangeTask::kRobotRadius - 0.002, 1e-6);
+  const StepResult r = env->Step(Eigen::MatrixXf::Zero(8, 2));
+  EXPECT_GT(r.info.collisions, 0);
+  EXPECT_TRUE(r.done && r.terminal && !r.info.success);
+  EXPECT_LT(r.rewards(0), -4.0);
+  EnvOptions bad;
+  bad.formation_change.observed_robots = 8;
+  EXPECT_THROW(MakeEnv(proto::FORMATION_CHANGE, bad), Error);
 }
 
 // MPE's point-mass update, v ← 0.75·v + F·dt (mass 1, dt 0.1): a force

@@ -39,6 +39,9 @@ TEST(TrainTest, ResumedRunEqualsAnUninterruptedOne) {
   full.config = TinyConfig();
   full.config.set_total_env_steps(6 * 2 * 25);  // 6 iterations of 2 envs × 25 steps.
   full.config.mutable_services()->set_checkpoint_every(3);
+  // The mode's measures resume too (every 3: the first half's last iteration, evaluated as every run's last is).
+  full.config.mutable_eval()->set_every_iterations(3);
+  full.config.mutable_eval()->set_episodes(2);
   full.out_dir = dir + "/full";
   full.quiet = true;
   full.threads = 1;
@@ -57,6 +60,12 @@ TEST(TrainTest, ResumedRunEqualsAnUninterruptedOne) {
   const auto b = DeterministicColumns(dir + "/split/train.csv");
   ASSERT_EQ(a.size(), 7u);  // Header + 6 iterations.
   EXPECT_EQ(a, b);
+  // eval_return, eval_success, eval_risky: filled every third iteration, empty between.
+  EXPECT_NE(a[0].find(",eval_return,eval_success,eval_risky"), std::string::npos) << a[0];
+  for (size_t row = 1; row < a.size(); ++row) {
+    const bool evaluated = a[row].substr(a[row].size() - 3) != ",,,";
+    EXPECT_EQ(evaluated, row % 3 == 0) << a[row];
+  }
 }
 
 TEST(TrainTest, ResumeWithoutACheckpointIsAClearError) {

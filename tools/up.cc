@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -170,7 +171,7 @@ int Up(const Args& args) {
   std::ofstream csv(out + "/status.csv");
   csv << "seconds,env_steps,steps_per_s,mean_return,D,lambda_augment,lambda_loss,learner_version,min_actor_version,"
          "max_policy_lag,replay_ok,quantifier_ok,learner_ok,actors_ok,replay_chunks,trained_steps,trained_per_s,"
-         "stale_share,dropped_share,actor_wait_s\n";
+         "stale_share,dropped_share,actor_wait_s,eval_version,eval_success,eval_risky\n";
   const auto begin = Clock::now();
   auto next_status = begin + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
   double last_steps = 0, last_time = 0, last_trained = 0;
@@ -272,9 +273,18 @@ int Up(const Args& args) {
         max_version > version + 50 ? " | ANOMALY: an actor runs v" + std::to_string(static_cast<uint64_t>(max_version)) +
                                          ", ahead of the learner"
                                    : "";
-    std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s, %.0f trained/s, %.1f%% dropped | return %.2f | "
+    // The newest evaluated weights' mode (config.eval): what a robot would run.
+    const double eval_version = Value(learner.body, "pse_eval{measure=\"version\"}", -1);
+    const double eval_success = Value(learner.body, "pse_eval{measure=\"success\"}", -1);
+    const double eval_risky = Value(learner.body, "pse_eval{measure=\"risky\"}", -1);
+    char mode[96] = "";
+    if (eval_version >= 0) {
+      std::snprintf(mode, sizeof(mode), " | mode v%.0f: success %.2f", eval_version, eval_success);
+      if (eval_risky >= 0) std::snprintf(mode + std::strlen(mode), sizeof(mode) - std::strlen(mode), " risky %.3f", eval_risky);
+    }
+    std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s, %.0f trained/s, %.1f%% dropped | return %.2f%s | "
                 "D %.4f λ1 %.3f λ2 %.3f | learner v%.0f | lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d%s\n",
-                elapsed, steps, rate, trained_rate, 100 * dropped_share, actors ? returns / actors : 0.0, d, l1, l2,
+                elapsed, steps, rate, trained_rate, 100 * dropped_share, actors ? returns / actors : 0.0, mode, d, l1, l2,
                 version, max_lag,
                 replay.healthy ? "ok" : "--", quantifier.healthy ? "ok" : "--", learners_ok ? "ok" : "--", ranks.c_str(),
                 actors_ok, actors, anomaly.c_str());
@@ -283,7 +293,8 @@ int Up(const Args& args) {
         << ',' << l2 << ',' << version << ',' << min_version << ',' << max_lag << ',' << replay.healthy << ','
         << quantifier.healthy << ',' << learners_ok << ',' << actors_ok << ','
         << Value(replay.body, "pse_replay_size{unit=\"chunks\"}", 0) << ',' << trained << ',' << trained_rate << ','
-        << stale_share << ',' << dropped_share << ',' << waited << '\n';
+        << stale_share << ',' << dropped_share << ',' << waited << ',' << eval_version << ',' << eval_success << ','
+        << eval_risky << '\n';
     csv.flush();
   }
   std::printf("[up] stopping %zu processes\n", children.size());

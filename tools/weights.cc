@@ -119,6 +119,7 @@ int Eval(const Args& args) {
       .Double("level", -1, "symmetry-breaking level (default: the config's, else 0)")
       .Int("episodes", 10, "episodes to run")
       .Int("seed", 1, "first episode's seed")
+      .Int("terrain-seed", -1, "terrain seed (default: the config's env.terrain_seed): worlds training never saw")
       .String("config", "", "take task, level and fields from this config")
       .Bool("stochastic", "sample actions instead of taking the mode")
       .Bool("random", "uniformly random actions instead of a weights file")
@@ -134,6 +135,7 @@ int Eval(const Args& args) {
   const proto::Task task = flags.GetString("task").empty() ? config.task() : sim::ParseTaskName(flags.GetString("task"));
   sim::EnvOptions env = sim::EnvOptionsFromConfig(config);
   if (flags.GetDouble("level") >= 0) env.level = flags.GetDouble("level");
+  if (flags.GetInt("terrain-seed") >= 0) env.terrain_seed = static_cast<uint64_t>(flags.GetInt("terrain-seed"));
   env.discrete_wheels = task == proto::FORMATION_CHANGE && snapshot.spec().discrete_actions();
   if (snapshot.spec().image_side() > 0) env.grid_size = static_cast<int>(snapshot.spec().image_side() / 3);  // Wildlife.
   rollout::EvalOptions options;
@@ -149,11 +151,11 @@ int Eval(const Args& args) {
   if (flags.GetBool("json")) {
     std::printf("{\"task\": \"%s\", \"level\": %g, \"version\": %llu, \"episodes\": %d, \"steps\": %d, "
                 "\"mean_return\": %.6g, \"std_return\": %.6g, \"success_rate\": %.6g, \"risky_state_rate\": %s, "
-                "\"collisions_per_episode\": %.6g, \"seconds\": %.3g}\n",
+                "\"collisions_per_episode\": %.6g, \"terrain_seed\": %llu, \"seconds\": %.3g}\n",
                 name.c_str(), env.level, static_cast<unsigned long long>(snapshot.version()), r.episodes, r.steps,
                 r.mean_return, r.std_return, r.success_rate,
                 r.defines_risky ? std::to_string(r.risky_state_rate).c_str() : "null", r.collisions_per_episode,
-                seconds);
+                static_cast<unsigned long long>(env.terrain_seed), seconds);
   } else {
     const std::string who = random ? std::string("random policy") : "weights v" + std::to_string(snapshot.version());
     std::printf("%s level %g, %s, %d episodes (%d steps, %.1f s)\n", name.c_str(), env.level, who.c_str(), r.episodes,

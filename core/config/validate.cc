@@ -62,6 +62,12 @@ const Rule kRules[] = {
     {"env.wind_strength", NonNegative()},
     {"env.wind_scale", Positive()},
     {"env.noise_bias", NonNegative()},
+    {"env.formation_change.robot_penalty", NonNegative()},
+    {"env.formation_change.success_bonus", NonNegative()},
+    {"env.formation_change.robot_penalty_gap", NonNegative()},
+    {"env.formation_change.contact_penalty", NonNegative()},
+    {"env.formation_change.observed_robots", {1, 7, false, false}},  // Of the 8 robots, the others.
+    {"eval.episodes", AtLeastOne()},
     {"symmetry.beta_augment", NonNegative()},
     {"symmetry.beta_loss", NonNegative()},
     {"symmetry.d_threshold", UnitInterval()},

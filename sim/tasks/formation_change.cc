@@ -14,15 +14,16 @@ namespace {
 using symmetry::Slot;
 
 constexpr double kMass = 0.15;           // kg, e-puck.
-constexpr double kObstacleHalf = 0.04;   // m, square-footprint boxes.
 constexpr double kVelocityGain = 10.0;   // 1/s: reaches the commanded speed in one 0.1 s step.
 constexpr double kYawGain = 10.0;        // 1/s.
 constexpr double kProgressWeight = 100.0, kObstaclePenalty = 0.35;  // Supplement §3.
 
 }  // namespace
 
-FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels)
-    : spec_(MakeSpec(robots, discrete_wheels)), starts_(spec_.agent_anchors) {
+FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels, FormationChangeOptions options)
+    : spec_(MakeSpec(robots, discrete_wheels, options)),
+      options_(options),
+      starts_(spec_.agent_anchors) {
   // Eight obstacles: the quarter turns of one point beside the paths and of
   // its mirror image, so that the flat world has the whole dihedral group.
   for (const Eigen::Vector2d& p0 : {Eigen::Vector2d(0.27, 0.1), Eigen::Vector2d(0.27, -0.1)}) {
@@ -93,13 +94,22 @@ void FormationChangeTask::Observe(const World& world, const TaskPoints& points, 
   const auto pos = Positions(world, 0, n);
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d& p = pos[static_cast<size_t>(i)];
-    float row[8];
+    Eigen::RowVectorXf row(spec_.obs_dim);
     int k = 0;
-    Put2(world.Heading(i), row, k);
-    Put2(obstacles_[static_cast<size_t>(ByDistance(obstacles_, p).front())] - p, row, k);
-    Put2(Goal(points, i) - p, row, k);
-    Put2(pos[static_cast<size_t>(ByDistance(pos, p, i).front())] - p, row, k);
-    obs->row(i) = Eigen::Map<Eigen::RowVectorXf>(row, k);
+    const Eigen::Vector2d h = world.Heading(i);
+    // An offset as observed: the arena's (x, y), or the robot's (ahead, left).
+    auto put = [&](const Eigen::Vector2d& d) {
+      Put2(options_.body_frame ? Eigen::Vector2d(h.dot(d), h.x() * d.y() - h.y() * d.x()) : d, row.data(), k);
+    };
+    Put2(h, row.data(), k);
+    put(obstacles_[static_cast<size_t>(ByDistance(obstacles_, p).front())] - p);
+    put(Goal(points, i) - p);
+    const std::vector<int> nearest = ByDistance(pos, p, i);
+    for (int r = 0; r < options_.observed_robots; ++r) put(pos[static_cast<size_t>(nearest[static_cast<size_t>(r)])] - p);
+    for (int r = 0; options_.observe_velocities && r < options_.observed_robots; ++r) {
+      put(world.Velocity2(nearest[static_cast<size_t>(r)]) - world.Velocity2(i));
+    }
+    obs->row(i) = row;
   }
 }
 
@@ -121,6 +131,9 @@ bool FormationChangeTask::Rewards(const World& world, const TaskPoints& points,
   const int n = spec_.num_agents;
   const auto pos = Positions(world, 0, n);
   rewards->resize(n);
+  const double penalty_distance = 2 * kRobotRadius + options_.robot_penalty_gap;
+  const double contact_distance = 2 * kRobotRadius + spec_.collision_margin;
+  bool contact = false;
   bool all_at_goal = true;
   double team = 0;
   for (int i = 0; i < n; ++i) {
@@ -129,15 +142,25 @@ bool FormationChangeTask::Rewards(const World& world, const TaskPoints& points,
     double nearest_obstacle = std::numeric_limits<double>::infinity();
     for (const auto& o : obstacles_) nearest_obstacle = std::min(nearest_obstacle, (p - o).norm());
     if (nearest_obstacle < kObstaclePenaltyRadius) r -= kObstaclePenalty;
+    for (int j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double d = (pos[static_cast<size_t>(j)] - p).norm();
+      if (d < penalty_distance) r -= options_.robot_penalty;
+      if (d < contact_distance) r -= options_.contact_penalty, contact = true;
+    }
     (*rewards)(i) = static_cast<float>(r);
     team += r;
     all_at_goal &= (p - goal).norm() < kGoalTolerance;
+  }
+  if (all_at_goal && options_.success_bonus != 0) {
+    rewards->array() += static_cast<float>(options_.success_bonus / n);
+    team += options_.success_bonus;
   }
   info->team_reward = team;
   info->collisions = PairsCloserThan(pos, 2 * kRobotRadius + spec_.collision_margin);
   info->risky_pairs = PairsCloserThan(pos, 2 * kRobotRadius + spec_.risky_gap);
   info->success = all_at_goal;
-  return all_at_goal;
+  return all_at_goal || (contact && options_.contact_ends_episode);
 }
 
 Eigen::MatrixXf FormationChangeTask::ScriptedActions(const World& world, const TaskPoints& points) const {

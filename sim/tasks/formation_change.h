@@ -4,6 +4,7 @@
 #pragma once
 
 #include "sim/task.h"
+#include "sim/tasks/formation_change_options.h"
 
 namespace pse::sim {
 
@@ -12,11 +13,12 @@ class FormationChangeTask : public Task {
   // `robots`: 8 in the paper; 16 and 32 for scaling benchmarks (a multiple of 8).
   // `discrete_wheels`: one action index per robot naming a pair of wheel speeds
   // on a 0.2 grid in [−1, 1]² (11 × 11 = 121 actions), for value-based learners.
-  explicit FormationChangeTask(int robots = 8, bool discrete_wheels = false);
+  explicit FormationChangeTask(int robots = 8, bool discrete_wheels = false, FormationChangeOptions options = {});
 
   // The spec alone, without a world (formation_change_spec.cc: no physics
-  // linked). Throws pse::Error unless `robots` is a multiple of 8.
-  static TaskSpec MakeSpec(int robots = 8, bool discrete_wheels = false);
+  // linked); `options` shape the observation. Throws pse::Error unless
+  // `robots` is a multiple of 8 and 1 ≤ options.observed_robots < `robots`.
+  static TaskSpec MakeSpec(int robots = 8, bool discrete_wheels = false, const FormationChangeOptions& options = {});
   static constexpr double kFormationHalf = 0.4;  // m, half side of the start square.
   static constexpr double kArenaHalf = 0.6;      // m, inner face of the walls.
 
@@ -44,10 +46,12 @@ class FormationChangeTask : public Task {
   static constexpr double kGoalTolerance = 0.03;      // m: "at the goal".
   static constexpr double kRiskyGap = 0.05;           // m between robot surfaces (paper: 5 cm).
   static constexpr double kObstaclePenaltyRadius = 0.12;  // m from an obstacle centre.
+  static constexpr double kObstacleHalf = 0.04;           // m, square-footprint boxes.
 
  private:
   Eigen::Vector2d Goal(const TaskPoints& points, int i) const { return {points(2 * i), points(2 * i + 1)}; }
   TaskSpec spec_;
+  FormationChangeOptions options_;
   std::vector<Eigen::Vector2d> starts_;
   std::vector<Eigen::Vector2d> obstacles_;
 };

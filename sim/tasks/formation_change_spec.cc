@@ -8,15 +8,27 @@ namespace pse::sim {
 
 using symmetry::Slot;
 
-TaskSpec FormationChangeTask::MakeSpec(int robots, bool discrete_wheels) {
+TaskSpec FormationChangeTask::MakeSpec(int robots, bool discrete_wheels, const FormationChangeOptions& options) {
+  const int observed_robots = options.observed_robots;
   if (robots < 8 || robots % 8 != 0) throw Error("formation change: robots must be a multiple of 8, got " + std::to_string(robots));
+  if (observed_robots < 1 || observed_robots >= robots) {
+    throw Error("formation change: observed robots must be in [1, " + std::to_string(robots - 1) + "], got " +
+                std::to_string(observed_robots));
+  }
   TaskSpec s;
   s.task = proto::FORMATION_CHANGE;
   s.name = "formation_change";
   s.num_agents = robots;
   s.num_robots = robots;
-  // Observation (supplement §3): heading, nearest obstacle, own goal, nearest robot.
-  s.obs_layout.shared = symmetry::Repeat(Slot::kVec2, 4);
+  // Observation (supplement §3): heading, nearest obstacle, own goal, nearest
+  // robot (and the next nearest, `observed_robots` in all), then their
+  // relative velocities if observed. In the body frame an offset is (ahead,
+  // left): unchanged by rotations, its left part negated by reflections.
+  const int offsets = 2 + observed_robots * (options.observe_velocities ? 2 : 1);
+  const std::vector<Slot> offset = options.body_frame ? std::vector<Slot>{Slot::kScalar, Slot::kPseudoScalar}
+                                                      : std::vector<Slot>{Slot::kVec2};
+  s.obs_layout.shared = {Slot::kVec2};  // The heading, in the arena's frame.
+  for (int k = 0; k < offsets; ++k) s.obs_layout.shared.insert(s.obs_layout.shared.end(), offset.begin(), offset.end());
   s.obs_dim = s.obs_layout.size();
   // State per robot: position, velocity, heading, goal, yaw rate.
   s.state_layout.agents = robots;

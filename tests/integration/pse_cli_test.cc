@@ -185,6 +185,50 @@ TEST(PseCliTest, RenderWritesAPng) {
   EXPECT_GT(static_cast<long>(png.tellg()), 200 * 200 * 3);  // Uncompressed RGB rows.
 }
 
+// A trained formation-change policy: its mode measured at the run's end
+// (train.csv's eval_* columns), evaluated on an unseen terrain, and drawn
+// with a strip of frames.
+TEST(PseCliTest, FormationChangePolicyIsEvaluatedOnUnseenTerrainAndRendered) {
+  const std::string out = ::testing::TempDir() + "/cli-fc";
+  std::filesystem::remove_all(out);
+  const std::string config = testing::SourcePath("configs/formation_change.pbtxt");
+  const testing::CommandOutcome train = RunPse({"train", "--config", config, "--steps", "800", "--out", out});
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  EXPECT_NE(train.output.find("mode: success"), std::string::npos) << train.output;
+  std::ifstream csv(out + "/train.csv");
+  std::string header, row, last;
+  std::getline(csv, header);
+  while (std::getline(csv, row)) last = row;
+  EXPECT_NE(header.find("eval_return,eval_success,eval_risky"), std::string::npos) << header;
+  EXPECT_EQ(last.find(",,,"), std::string::npos) << "the last iteration is evaluated: " << last;
+  const std::string weights = out + "/checkpoints/ckpt-00000002.pb";
+
+  const testing::CommandOutcome seen = RunPse({"eval", "--weights", weights, "--config", config, "--episodes", "2", "--json"});
+  const testing::CommandOutcome unseen =
+      RunPse({"eval", "--weights", weights, "--config", config, "--episodes", "2", "--terrain-seed", "2", "--json"});
+  ASSERT_EQ(seen.exit_code, 0) << seen.output;
+  ASSERT_EQ(unseen.exit_code, 0) << unseen.output;
+  EXPECT_EQ(JsonNumber(LastLine(seen.output), "terrain_seed"), 1.0) << seen.output;
+  EXPECT_EQ(JsonNumber(LastLine(unseen.output), "terrain_seed"), 2.0) << unseen.output;
+  EXPECT_NE(JsonNumber(LastLine(seen.output), "mean_return"), JsonNumber(LastLine(unseen.output), "mean_return"));
+
+  const std::string png = out + "/policy.png";
+  const testing::CommandOutcome render =
+      RunPse({"render", "--weights", weights, "--config", config, "--frames", "4", "--size", "160", "--out", png});
+  ASSERT_EQ(render.exit_code, 0) << render.output;
+  EXPECT_NE(render.output.find("weights policy"), std::string::npos) << render.output;
+  EXPECT_NE(render.output.find("risky steps"), std::string::npos) << render.output;
+  ASSERT_TRUE(std::filesystem::exists(out + "/policy-frames.png")) << render.output;
+  // Four 80-pixel panels side by side, 4 pixels apart: width 332 in the PNG header.
+  std::ifstream frames(out + "/policy-frames.png", std::ios::binary);
+  std::string head(24, '\0');
+  frames.read(&head[0], 24);
+  const auto byte = [&](int i) { return static_cast<unsigned>(static_cast<unsigned char>(head[static_cast<size_t>(i)])); };
+  EXPECT_EQ((byte(16) << 24) | (byte(17) << 16) | (byte(18) << 8) | byte(19), 4u * 80 + 3 * 4);
+  const testing::CommandOutcome wrong = RunPse({"render", "--weights", weights, "--task", "navigation", "--out", png});
+  EXPECT_NE(wrong.exit_code, 0);
+}
+
 TEST(PseCliTest, BenchInferenceAndLearnerPrintTheirRatios) {
   const testing::CommandOutcome inf = RunPse({"bench", "inference", "--json", "--calls", "200"});
   ASSERT_EQ(inf.exit_code, 0) << inf.output;

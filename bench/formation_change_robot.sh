@@ -1,0 +1,61 @@
+#!/bin/sh
+# Formation change as a robot would run it (docs/results/formation_change_robot/README.md):
+# trains one config on several seeds, two at a time, then measures each run's newest
+# weights' mode policy over 100 episodes on seeds training never used (1000-1099), on the
+# training terrain and on an unseen one (terrain seed 2), and summarises over the seeds
+# (mean, sample sd, 95 % t-interval) per measure.
+#   bench/formation_change_robot.sh CONFIG SEEDS OUT [LEVEL]
+#   bench/formation_change_robot.sh configs/formation_change.pbtxt "11 12 13 14 15" runs/fcr
+# About 5 minutes per seed and level at 500k steps, two at a time on 2 cores.
+set -eu
+CONFIG=$1
+SEEDS=$2
+OUT=$3
+LEVEL=${4:-}
+PSE=${PSE:-build/bin/pse}
+mkdir -p "$OUT"
+level_flag=""
+[ -n "$LEVEL" ] && level_flag="--level $LEVEL"
+
+train() {
+  seed=$1
+  [ -f "$OUT/s$seed.done" ] && return 0  # Trained by an earlier call: rerun the evaluation only.
+  # shellcheck disable=SC2086
+  "$PSE" train --config "$CONFIG" --seed "$seed" $level_flag --out "$OUT/s$seed" > "$OUT/s$seed.log" 2>&1
+  touch "$OUT/s$seed.done"
+}
+
+# Two trainings at a time.
+set -- $SEEDS
+while [ $# -gt 0 ]; do
+  train "$1" &
+  if [ $# -gt 1 ]; then train "$2" & fi
+  wait
+  shift; [ $# -gt 0 ] && shift
+done
+
+: > "$OUT/eval.jsonl"
+for seed in $SEEDS; do
+  weights=$(ls "$OUT/s$seed/checkpoints/"ckpt-*.pb | tail -1)
+  for terrain in train unseen; do
+    t_flag=""
+    [ "$terrain" = unseen ] && t_flag="--terrain-seed 2"
+    # shellcheck disable=SC2086
+    line=$("$PSE" eval --weights "$weights" --config "$CONFIG" $level_flag $t_flag --episodes 100 --seed 1000 --json)
+    echo "{\"seed\": $seed, \"terrain\": \"$terrain\", \"eval\": $line}" >> "$OUT/eval.jsonl"
+  done
+done
+
+# Summary: per terrain and measure, mean ± sample sd and the 95 % t-interval over seeds.
+awk '
+  function field(name,   m) { if (match($0, "\"" name "\": [-0-9.e+]+")) { m = substr($0, RSTART, RLENGTH); sub(/.*: /, "", m); return m + 0 } return "nan" }
+  BEGIN { split("12.71 4.303 3.182 2.776 2.571 2.447 2.365 2.306 2.262", t, " ") }
+  { terrain = ($0 ~ /"terrain": "unseen"/) ? "unseen" : "train"; n[terrain]++
+    for (k = 1; k <= 4; k++) { split("success_rate risky_state_rate collisions_per_episode mean_return", names, " ");
+      v = field(names[k]); s[terrain, k] += v; q[terrain, k] += v * v; x[terrain, k, n[terrain]] = v } }
+  END { for (terrain in n) { m = n[terrain]; printf "%s terrain, %d seeds:\n", terrain, m
+      for (k = 1; k <= 4; k++) { mean = s[terrain, k] / m; var = 0
+        for (i = 1; i <= m; i++) var += (x[terrain, k, i] - mean) ^ 2
+        sd = m > 1 ? sqrt(var / (m - 1)) : 0; half = m > 1 ? t[m - 1] * sd / sqrt(m) : 0
+        printf "  %-24s %10.4f ± %-8.4f 95%% CI [%.4f, %.4f]   per seed:", names[k], mean, sd, mean - half, mean + half
+        for (i = 1; i <= m; i++) printf " %.4g", x[terrain, k, i]; printf "\n" } } }' "$OUT/eval.jsonl" | tee "$OUT/summary.txt"

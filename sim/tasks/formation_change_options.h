@@ -1,0 +1,20 @@
+// What formation change adds to the supplement's task (Eqs. 6-8: progress to
+// the goal, 0.35 near an obstacle; the nearest obstacle, goal and robot
+// observed). The values here are the supplement as written;
+// proto/config.proto's FormationChangeConfig holds what runs use.
+#pragma once
+
+namespace pse::sim {
+
+struct FormationChangeOptions {
+  double robot_penalty = 0.0;      // Per robot, step and other robot closer than robot_penalty_gap.
+  double robot_penalty_gap = 0.05;  // m between surfaces (the risky gap).
+  double success_bonus = 0.0;  // Team reward, shared equally, on the step every robot is at its goal.
+  int observed_robots = 1;          // Nearest robots in each observation, nearest first.
+  bool observe_velocities = false;  // And each one's velocity relative to the observer's.
+  bool body_frame = false;          // Offsets and velocities in the robot's frame (ahead, left).
+  double contact_penalty = 0.0;     // Per robot and step touching another robot.
+  bool contact_ends_episode = false;  // The first contact ends the episode (terminal, not solved).
+};
+
+}  // namespace pse::sim
