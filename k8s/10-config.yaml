@@ -26,6 +26,15 @@ data:
 
     env {
       num_envs: 8         # Per actor process.
+      formation_change {  # Departures from the supplement: docs/formation_change.md.
+        robot_penalty: 0.35  # Per other robot closer than 5 cm (the risky gap), as near an obstacle.
+        body_frame: true     # Offsets in the robot's own frame: the mode finishes (0.2-0.4 -> 0.8-1.0 success).
+      }
+    }
+
+    eval {
+      every_iterations: 50  # The mode policy's success and risky-state rate in train.csv (eval_*).
+      episodes: 10
     }
 
     symmetry {
@@ -36,6 +45,7 @@ data:
     }
 
     mappo {
+      entropy_coef: 0.0   # Clamped wheel speeds: an entropy bonus only widened the Gaussian past them.
       actor_lr: 7e-4
       critic_lr: 7e-4
       ppo_epochs: 10

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <random>
+#include <utility>
 
 #include "core/error.h"
 #include "sim/make_env.h"
@@ -103,14 +104,24 @@ TEST(SimTest, FormationChangeObservationOptionsStayEquivariant) {
   EnvOptions o;
   o.formation_change.observed_robots = 3;
   o.formation_change.observe_velocities = true;
-  for (bool body : {false, true}) {
+  for (auto [body, scale] : {std::pair{false, 1.0}, {true, 1.0}, {true, 5.0 / 3}}) {
     o.formation_change.body_frame = body;
+    o.formation_change.arena_scale = scale;
     uint64_t seed = 40;
     for (const GroupElement& g : symmetry::NonIdentityElements(true, 8)) {
-      EXPECT_LE(EquivarianceError(proto::FORMATION_CHANGE, o, g, 30, ++seed), 1e-5) << (body ? "body " : "arena ") << g.Label();
+      EXPECT_LE(EquivarianceError(proto::FORMATION_CHANGE, o, g, 30, ++seed), 1e-5)
+          << (body ? "body " : "arena ") << scale << " " << g.Label();
     }
-    EXPECT_EQ(MakeTaskSpec(proto::FORMATION_CHANGE, o).obs_dim, MakeTask(proto::FORMATION_CHANGE, o)->spec().obs_dim);
+    const TaskSpec a = MakeTaskSpec(proto::FORMATION_CHANGE, o), b = MakeTask(proto::FORMATION_CHANGE, o)->spec();
+    EXPECT_EQ(a.obs_dim, b.obs_dim);
+    EXPECT_EQ(a.episode_length, b.episode_length);
+    EXPECT_DOUBLE_EQ(b.arena_half_size, FormationChangeTask::kArenaHalf * scale);
+    EXPECT_NEAR(b.agent_anchors[0].norm(), FormationChangeTask::kFormationHalf * scale, 1e-12);
   }
+  o.formation_change.arena_scale = 5.0 / 3;
+  EXPECT_EQ(MakeTask(proto::FORMATION_CHANGE, o)->spec().episode_length, 333);
+  const auto scaled = MakeTask(proto::FORMATION_CHANGE, o);
+  EXPECT_NEAR(static_cast<const FormationChangeTask&>(*scaled).obstacles()[0].x(), 0.45, 1e-9);
 }
 
 TEST(SimTest, LevelZeroIsEquivariantUnderRotationWithAgentPermutation) {

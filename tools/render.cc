@@ -43,6 +43,33 @@ struct Episode {
 
 using ActFn = std::function<Eigen::MatrixXf(const sim::Env&)>;
 
+// Formation change by hand, the whole formation turning about the centre:
+// each robot drives counter-clockwise on its own circle (corners a little
+// inside theirs, clear of the walls) and leaves it for its goal when it is
+// nearly there. A rigid turn keeps every pair as far apart as at the start,
+// so this shows what a policy can reach: no risky steps at all.
+Eigen::MatrixXf RoundaboutActions(const sim::Env& env) {
+  const int n = env.spec().num_agents;
+  Eigen::MatrixXf a(n, 2);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = env.world().Position2(i), h = env.world().Heading(i);
+    const Eigen::Vector2d goal(env.points()(2 * i), env.points()(2 * i + 1));
+    const double phi = std::atan2(p.y(), p.x());
+    const double left = std::remainder(std::atan2(goal.y(), goal.x()) - phi - M_PI, 2 * M_PI) + M_PI;  // [0, 2π).
+    Eigen::Vector2d want = goal - p;
+    if (left > 0.35 && want.norm() > 0.12) {
+      const double radius = std::min(goal.norm(), 0.54);
+      want = Eigen::Vector2d(-std::sin(phi), std::cos(phi)) + 4.0 * (radius - p.norm()) * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+    }
+    const double error = std::atan2(h.x() * want.y() - h.y() * want.x(), h.dot(want));
+    const double forward = std::clamp(want.norm() / 0.05, 0.0, 1.0) * std::max(0.0, std::cos(error));
+    const double turn = std::clamp(error, -1.0, 1.0) * 0.6;
+    a(i, 0) = static_cast<float>(std::clamp(forward - turn, -1.0, 1.0));
+    a(i, 1) = static_cast<float>(std::clamp(forward + turn, -1.0, 1.0));
+  }
+  return a;
+}
+
 Episode RunEpisode(sim::Env& env, const ActFn& act) {
   const sim::TaskSpec& spec = env.spec();
   Episode episode;
@@ -168,7 +195,7 @@ int Render(const Args& args) {
       .Double("level", -1, "symmetry-breaking intensity (default: the config's, else 0)")
       .Int("seed", 1, "episode seed")
       .Int("terrain-seed", -1, "terrain seed (default: the config's env.terrain_seed)")
-      .String("policy", "scripted", "without --weights: scripted (go to goal) | random")
+      .String("policy", "scripted", "without --weights: scripted (go to goal) | random | roundabout (formation change by hand)")
       .Int("size", 640, "image width and height in pixels")
       .Int("frames", 0, "also write a strip of this many frames (0: none)")
       .Int("grid-size", 0, "wildlife: cells per side (default: the config's)")
@@ -187,8 +214,9 @@ int Render(const Args& args) {
   options.formation_change.contact_ends_episode = false;  // Draw whole episodes, as pse eval measures them.
   if (flags.GetInt("grid-size") > 0) options.grid_size = static_cast<int>(flags.GetInt("grid-size"));
   const std::string policy_name = weights.empty() ? flags.GetString("policy") : "weights";
-  if (policy_name != "scripted" && policy_name != "random" && policy_name != "weights") {
-    throw Error("--policy must be scripted or random (or give --weights FILE)");
+  if (policy_name != "scripted" && policy_name != "random" && policy_name != "weights" &&
+      !(policy_name == "roundabout" && task == proto::FORMATION_CHANGE)) {
+    throw Error("--policy must be scripted, random or (formation change) roundabout, or give --weights FILE");
   }
   std::unique_ptr<nn::Policy> policy;
   if (!weights.empty()) {
@@ -205,6 +233,7 @@ int Render(const Args& args) {
   Eigen::MatrixXf obs;
   const ActFn act = [&](const sim::Env& e) -> Eigen::MatrixXf {
     if (policy_name == "scripted") return e.ScriptedActions();
+    if (policy_name == "roundabout") return RoundaboutActions(e);
     if (policy_name == "random") return e.RandomActions(rng);
     e.Observe(&obs);
     return policy->Act(obs, rng, deterministic).actions;

@@ -66,6 +66,7 @@ const Rule kRules[] = {
     {"env.formation_change.success_bonus", NonNegative()},
     {"env.formation_change.robot_penalty_gap", NonNegative()},
     {"env.formation_change.contact_penalty", NonNegative()},
+    {"env.formation_change.arena_scale", {0.5, 4, false, false}},
     {"env.formation_change.observed_robots", {1, 7, false, false}},  // Of the 8 robots, the others.
     {"eval.episodes", AtLeastOne()},
     {"symmetry.beta_augment", NonNegative()},

@@ -27,7 +27,7 @@ FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels, Forma
   // Eight obstacles: the quarter turns of one point beside the paths and of
   // its mirror image, so that the flat world has the whole dihedral group.
   for (const Eigen::Vector2d& p0 : {Eigen::Vector2d(0.27, 0.1), Eigen::Vector2d(0.27, -0.1)}) {
-    Eigen::Vector2d p = p0;
+    Eigen::Vector2d p = p0 * options.arena_scale;
     for (int q = 0; q < 4; ++q, p = Eigen::Vector2d(-p.y(), p.x())) obstacles_.push_back(p);
   }
 }
@@ -50,7 +50,7 @@ void FormationChangeTask::Build(World& world) const {
     b.position = {o.x(), o.y(), 0.05};
     world.AddBody(b);
   }
-  AddSquareWalls(world, kArenaHalf);
+  AddSquareWalls(world, spec_.arena_half_size);
 }
 
 void FormationChangeTask::Reset(World& world, TaskPoints& points, std::mt19937_64& rng) const {

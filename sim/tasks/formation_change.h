@@ -19,8 +19,8 @@ class FormationChangeTask : public Task {
   // linked); `options` shape the observation. Throws pse::Error unless
   // `robots` is a multiple of 8 and 1 ≤ options.observed_robots < `robots`.
   static TaskSpec MakeSpec(int robots = 8, bool discrete_wheels = false, const FormationChangeOptions& options = {});
-  static constexpr double kFormationHalf = 0.4;  // m, half side of the start square.
-  static constexpr double kArenaHalf = 0.6;      // m, inner face of the walls.
+  static constexpr double kFormationHalf = 0.4;  // m, half side of the start square (arena_scale 1).
+  static constexpr double kArenaHalf = 0.6;      // m, inner face of the walls (arena_scale 1).
 
   // Wheel speeds of a discrete action index.
   static Eigen::Vector2d WheelsOfAction(int action);

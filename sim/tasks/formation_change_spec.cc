@@ -43,9 +43,13 @@ TaskSpec FormationChangeTask::MakeSpec(int robots, bool discrete_wheels, const F
   for (int a = 0; a < s.action.num_actions; ++a) {  // A reflection swaps the wheels: (l, r) → (r, l).
     s.action.reflection_map.push_back((a % kWheelLevels) * kWheelLevels + a / kWheelLevels);
   }
-  s.episode_length = 200;
+  if (!(options.arena_scale >= 0.5 && options.arena_scale <= 4)) {
+    throw Error("formation change: arena_scale must be in [0.5, 4], got " + std::to_string(options.arena_scale));
+  }
+  const double scale = options.arena_scale;
+  s.episode_length = static_cast<int>(std::lround(200 * scale));
   s.world.planar = false;
-  s.arena_half_size = kArenaHalf;
+  s.arena_half_size = kArenaHalf * scale;
   s.robot_radius = kRobotRadius;
   s.risky_gap = kRiskyGap;
   s.breaking = SymmetryBreaking::kTerrain;
@@ -55,7 +59,7 @@ TaskSpec FormationChangeTask::MakeSpec(int robots, bool discrete_wheels, const F
   // Robots on the perimeter of a square, rings of 8 (corners and edge midpoints),
   // counter-clockwise; the set is C4-symmetric.
   for (int ring = 0; ring < robots / 8; ++ring) {
-    const double half = kFormationHalf - 0.09 * ring;
+    const double half = (kFormationHalf - 0.09 * ring) * scale;
     for (int k = 0; k < 8; ++k) {
       const double a = k * M_PI / 4;
       const double c = std::round(std::cos(a)), sn = std::round(std::sin(a));
