@@ -1,12 +1,13 @@
 #!/bin/sh
-# Formation change as a robot would run it (docs/results/formation_change_robot/README.md):
+# Formation change as a robot would run it (docs/formation_change.md, "Reported seeds"):
 # trains one config on several seeds, two at a time, then measures each run's newest
 # weights' mode policy over 100 episodes on seeds training never used (1000-1099), on the
 # training terrain and on an unseen one (terrain seed 2), and summarises over the seeds
 # (mean, sample sd, 95 % t-interval) per measure.
 #   bench/formation_change_robot.sh CONFIG SEEDS OUT [LEVEL]
 #   bench/formation_change_robot.sh configs/formation_change.pbtxt "11 12 13 14 15" runs/fcr
-# About 5 minutes per seed and level at 500k steps, two at a time on 2 cores.
+# About 5 minutes per seed and level at 500k steps, two at a time on 2 cores. One OUT per
+# level: a seed with OUT/sSEED.done is not trained again, only evaluated.
 set -eu
 CONFIG=$1
 SEEDS=$2
@@ -25,18 +26,21 @@ train() {
   touch "$OUT/s$seed.done"
 }
 
-# Two trainings at a time.
+# Two trainings at a time; a failed one stops the script (its log names the cause).
 set -- $SEEDS
 while [ $# -gt 0 ]; do
-  train "$1" &
-  if [ $# -gt 1 ]; then train "$2" & fi
-  wait
+  train "$1" & first=$!
+  second=""
+  if [ $# -gt 1 ]; then train "$2" & second=$!; fi
+  wait "$first" || { echo "training seed $1 failed: $OUT/s$1.log" >&2; exit 1; }
+  [ -z "$second" ] || wait "$second" || { echo "training seed $2 failed: $OUT/s$2.log" >&2; exit 1; }
   shift; [ $# -gt 0 ] && shift
 done
 
 : > "$OUT/eval.jsonl"
 for seed in $SEEDS; do
-  weights=$(ls "$OUT/s$seed/checkpoints/"ckpt-*.pb | tail -1)
+  weights=$(ls "$OUT/s$seed/checkpoints/"ckpt-*.pb 2>/dev/null | tail -1)
+  [ -n "$weights" ] || { echo "no checkpoint in $OUT/s$seed/checkpoints" >&2; exit 1; }
   for terrain in train unseen; do
     t_flag=""
     [ "$terrain" = unseen ] && t_flag="--terrain-seed 2"
@@ -49,13 +53,16 @@ done
 # Summary: per terrain and measure, mean ± sample sd and the 95 % t-interval over seeds.
 awk '
   function field(name,   m) { if (match($0, "\"" name "\": [-0-9.e+]+")) { m = substr($0, RSTART, RLENGTH); sub(/.*: /, "", m); return m + 0 } return "nan" }
-  BEGIN { split("12.71 4.303 3.182 2.776 2.571 2.447 2.365 2.306 2.262", t, " ") }
+  BEGIN { split("12.71 4.303 3.182 2.776 2.571 2.447 2.365 2.306 2.262 2.228 2.201 2.179 2.160 2.145 2.131 2.120 2.110 2.101 2.093", t, " ") }
   { terrain = ($0 ~ /"terrain": "unseen"/) ? "unseen" : "train"; n[terrain]++
     for (k = 1; k <= 4; k++) { split("success_rate risky_state_rate collisions_per_episode mean_return", names, " ");
       v = field(names[k]); s[terrain, k] += v; q[terrain, k] += v * v; x[terrain, k, n[terrain]] = v } }
-  END { for (terrain in n) { m = n[terrain]; printf "%s terrain, %d seeds:\n", terrain, m
+  END { split("train unseen", order, " ")
+    for (o = 1; o <= 2; o++) { terrain = order[o]; m = n[terrain]; if (m == 0) continue
+      printf "%s terrain, %d seeds:\n", terrain, m
       for (k = 1; k <= 4; k++) { mean = s[terrain, k] / m; var = 0
         for (i = 1; i <= m; i++) var += (x[terrain, k, i] - mean) ^ 2
-        sd = m > 1 ? sqrt(var / (m - 1)) : 0; half = m > 1 ? t[m - 1] * sd / sqrt(m) : 0
+        tq = (m - 1 in t) ? t[m - 1] : 1.96  # Beyond 20 seeds: the normal quantile.
+        sd = m > 1 ? sqrt(var / (m - 1)) : 0; half = m > 1 ? tq * sd / sqrt(m) : 0
         printf "  %-24s %10.4f ± %-8.4f 95%% CI [%.4f, %.4f]   per seed:", names[k], mean, sd, mean - half, mean + half
         for (i = 1; i <= m; i++) printf " %.4g", x[terrain, k, i]; printf "\n" } } }' "$OUT/eval.jsonl" | tee "$OUT/summary.txt"

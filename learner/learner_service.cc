@@ -210,8 +210,13 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
   // The deployed policy's own measures (config.eval), on rank 0 only.
   auto& eval_family = prometheus::BuildGauge()
                           .Name("pse_eval")
-                          .Help("The mode policy over config.eval episodes: return, success and risky-state rate, and its version.")
+                          .Help("The mode policy over config.eval episodes: return, success and risky-state rate.")
                           .Register(registry);
+  auto& eval_version = prometheus::BuildGauge()
+                           .Name("pse_eval_version")
+                           .Help("Weights version of the newest pse_eval (0 before the first; set after its measures).")
+                           .Register(registry)
+                           .Add({});
   // MAPPO's iterations only: an off-policy learner's versions count single updates.
   const uint32_t eval_every = rank == 0 && config.algorithm() == proto::MAPPO ? config.eval().every_iterations() : 0;
 
@@ -276,12 +281,18 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
     if (group->distributed()) collective_s.Set(group->collective_seconds());
     lambda.Add({{"schedule", "augment"}}).Set(s.lambda_augment);
     lambda.Add({{"schedule", "loss"}}).Set(s.lambda_loss);
+    // On this thread, about a second per 10 formation-change episodes: with
+    // several ranks the others wait that long in the next collective.
     if (eval_every > 0 && loop.version() % eval_every == 0) {
-      const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(loop.Snapshot()), config);
-      eval_family.Add({{"measure", "return"}}).Set(e.mean_return);
-      eval_family.Add({{"measure", "success"}}).Set(e.success_rate);
-      if (e.defines_risky) eval_family.Add({{"measure", "risky"}}).Set(e.risky_state_rate);
-      eval_family.Add({{"measure", "version"}}).Set(static_cast<double>(loop.version()));
+      try {
+        const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(loop.Snapshot()), config);
+        eval_family.Add({{"measure", "return"}}).Set(e.mean_return);
+        eval_family.Add({{"measure", "success"}}).Set(e.success_rate);
+        if (e.defines_risky) eval_family.Add({{"measure", "risky"}}).Set(e.risky_state_rate);
+        eval_version.Set(static_cast<double>(loop.version()));
+      } catch (const Error& e) {  // Training goes on without its measures.
+        spdlog::error("learner: evaluating version {} failed: {}", loop.version(), e.what());
+      }
     }
   }
   spdlog::info("learner: stopping at version {}", loop.version());

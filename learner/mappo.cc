@@ -39,6 +39,7 @@ proto::ModelSpec MakeModelSpec(const proto::ExperimentConfig& config, const sim:
                                    discrete, hidden, config.mappo().use_feature_norm(),
                                    config.mappo().activation() == proto::MappoConfig::TANH ? "tanh" : "relu");
   m.set_num_agents(static_cast<uint32_t>(spec.num_agents));
+  m.set_obs_slots(spec.obs_layout.Signature());
   if (config.mappo().network() != proto::MLP) {
     if (spec.obs_layout.image_side <= 0) {
       throw Error("learner: the " + proto::Network_Name(config.mappo().network()) +

@@ -14,6 +14,7 @@ proto::ModelSpec OffPolicyModelSpec(const proto::ExperimentConfig& config, const
   proto::ModelSpec m = nn::MlpSpec(spec.obs_dim, spec.state_dim, discrete ? spec.action.num_actions : spec.action.dim,
                                    discrete, hidden, /*feature_norm=*/false, "relu");
   m.set_num_agents(static_cast<uint32_t>(spec.num_agents));
+  m.set_obs_slots(spec.obs_layout.Signature());
   return m;
 }
 

@@ -102,8 +102,12 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
       const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(learner.Snapshot()), config);
       eval_fields = rollout::EvalCsvFields(e);
       char text[96];
-      std::snprintf(text, sizeof(text), " | mode: success %.2f risky %.3f", e.success_rate, e.risky_state_rate);
+      std::snprintf(text, sizeof(text), " | mode: success %.2f", e.success_rate);
       last_eval = text;
+      if (e.defines_risky) {
+        std::snprintf(text, sizeof(text), " risky %.3f", e.risky_state_rate);
+        last_eval += text;
+      }
     }
     csv << learner.iteration() << ',' << env_steps << ',' << episodes << ',' << mean_return << ',' << d << ','
         << lambdas.augment << ',' << lambdas.loss << ',' << (u.augmented ? 1 : 0) << ',' << u.policy_loss << ','

@@ -19,6 +19,11 @@ void CheckPolicyFitsTask(const proto::ModelSpec& policy, const sim::TaskSpec& ta
                 std::to_string(want));
   };
   if (static_cast<int>(policy.obs_dim()) != task.obs_dim) fail("observations of size", policy.obs_dim(), task.obs_dim);
+  if (policy.has_obs_slots() && policy.obs_slots() != task.obs_layout.Signature()) {
+    throw Error("the weights were trained on observations laid out as " + policy.obs_slots() + ", task " + task.name +
+                " gives " + task.obs_layout.Signature() +
+                " (same size, other meaning: pass the run's --config; formation change: env.formation_change.body_frame)");
+  }
   if (policy.discrete_actions() != discrete) {
     throw Error(std::string("the weights are for ") + (policy.discrete_actions() ? "discrete" : "continuous") +
                 " actions, task " + task.name + " takes " + (discrete ? "discrete" : "continuous") + " ones");

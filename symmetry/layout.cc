@@ -10,6 +10,15 @@ int Layout::slot_size(Slot slot) const {
   }
 }
 
+std::string Layout::Signature() const {
+  auto letters = [](const std::vector<Slot>& slots) {
+    std::string out;
+    for (Slot s : slots) out += s == Slot::kVec2 ? 'v' : s == Slot::kScalar ? 's' : s == Slot::kPseudoScalar ? 'p' : 'i';
+    return out;
+  };
+  return std::to_string(agents) + "x[" + letters(agent_block) + "]+" + letters(shared);
+}
+
 int Layout::agent_block_size() const { return size_of(agent_block); }
 int Layout::shared_size() const { return size_of(shared); }
 

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <string>
+#include <string>
 #include <vector>
 
 namespace pse::symmetry {
@@ -39,6 +40,10 @@ struct Layout {
   int slot_size(Slot slot) const;  // Values one slot takes.
   int size_of(const std::vector<Slot>& slots) const;
   int size() const { return agents * agent_block_size() + shared_size(); }
+  // One letter a slot (v vector, s scalar, p pseudo-scalar, i image), agent
+  // blocks first: "8x[vvs]+vp". Equal sizes can hide different meanings (an
+  // offset in the arena's frame or the robot's); equal signatures do not.
+  std::string Signature() const;
 };
 
 // A layout that is `count` copies of `slot`, for building blocks:

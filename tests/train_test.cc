@@ -39,7 +39,8 @@ TEST(TrainTest, ResumedRunEqualsAnUninterruptedOne) {
   full.config = TinyConfig();
   full.config.set_total_env_steps(6 * 2 * 25);  // 6 iterations of 2 envs × 25 steps.
   full.config.mutable_services()->set_checkpoint_every(3);
-  // The mode's measures resume too (every 3: the first half's last iteration, evaluated as every run's last is).
+  // The mode's measures resume too. Every 3 iterations, so that the first half's last (3), evaluated as
+  // every run's last is, is one an uninterrupted run evaluates as well.
   full.config.mutable_eval()->set_every_iterations(3);
   full.config.mutable_eval()->set_episodes(2);
   full.out_dir = dir + "/full";

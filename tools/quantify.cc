@@ -56,7 +56,8 @@ int Quantify(const Args& args) {
   if (flags.WasSet("wind") || flags.GetString("config").empty()) options.env.wind_strength = flags.GetDouble("wind");
   if (flags.WasSet("seed") || flags.GetString("config").empty()) {
     options.seed = static_cast<uint64_t>(flags.GetInt("seed"));
-    options.env.terrain_seed = options.seed;
+    // With a config the terrain is its env.terrain_seed, the run's world; without, the seed's.
+    if (flags.GetString("config").empty()) options.env.terrain_seed = options.seed;
   }
   if (flags.WasSet("horizon") || flags.GetString("config").empty()) options.horizon = static_cast<int>(flags.GetInt("horizon"));
   if (flags.WasSet("group") || flags.GetString("config").empty()) {

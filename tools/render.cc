@@ -46,10 +46,12 @@ using ActFn = std::function<Eigen::MatrixXf(const sim::Env&)>;
 // Formation change by hand, the whole formation turning about the centre:
 // each robot drives counter-clockwise on its own circle (corners a little
 // inside theirs, clear of the walls) and leaves it for its goal when it is
-// nearly there. A rigid turn keeps every pair as far apart as at the start,
-// so this shows what a policy can reach: no risky steps at all.
+// nearly there. A rigid turn keeps every pair as far apart as at the start:
+// no contacts, though robots leaving the inner ring pass close to the outer
+// one (docs/formation_change.md). Radii scale with env.formation_change.arena_scale.
 Eigen::MatrixXf RoundaboutActions(const sim::Env& env) {
   const int n = env.spec().num_agents;
+  const double scale = env.spec().arena_half_size / sim::FormationChangeTask::kArenaHalf;
   Eigen::MatrixXf a(n, 2);
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d p = env.world().Position2(i), h = env.world().Heading(i);
@@ -57,8 +59,8 @@ Eigen::MatrixXf RoundaboutActions(const sim::Env& env) {
     const double phi = std::atan2(p.y(), p.x());
     const double left = std::remainder(std::atan2(goal.y(), goal.x()) - phi - M_PI, 2 * M_PI) + M_PI;  // [0, 2π).
     Eigen::Vector2d want = goal - p;
-    if (left > 0.35 && want.norm() > 0.12) {
-      const double radius = std::min(goal.norm(), 0.54);
+    if (left > 0.35 && want.norm() > 0.12 * scale) {
+      const double radius = std::min(goal.norm(), 0.54 * scale);  // Corners: clear of the walls.
       want = Eigen::Vector2d(-std::sin(phi), std::cos(phi)) + 4.0 * (radius - p.norm()) * Eigen::Vector2d(std::cos(phi), std::sin(phi));
     }
     const double error = std::atan2(h.x() * want.y() - h.y() * want.x(), h.dot(want));
@@ -213,9 +215,14 @@ int Render(const Args& args) {
   if (flags.GetInt("terrain-seed") >= 0) options.terrain_seed = static_cast<uint64_t>(flags.GetInt("terrain-seed"));
   options.formation_change.contact_ends_episode = false;  // Draw whole episodes, as pse eval measures them.
   if (flags.GetInt("grid-size") > 0) options.grid_size = static_cast<int>(flags.GetInt("grid-size"));
+  if (!weights.empty() && flags.WasSet("policy")) throw Error("give --weights FILE or --policy, not both");
+  const int size = static_cast<int>(flags.GetInt("size"));
+  if (size < 64) throw Error("--size must be at least 64, got " + std::to_string(size));
+  const int frames = static_cast<int>(flags.GetInt("frames"));
+  if (frames < 0 || frames > 64) throw Error("--frames must be in [0, 64], got " + std::to_string(frames));
   const std::string policy_name = weights.empty() ? flags.GetString("policy") : "weights";
   if (policy_name != "scripted" && policy_name != "random" && policy_name != "weights" &&
-      !(policy_name == "roundabout" && task == proto::FORMATION_CHANGE)) {
+      !(policy_name == "roundabout" && task == proto::FORMATION_CHANGE && !options.discrete_wheels)) {
     throw Error("--policy must be scripted, random or (formation change) roundabout, or give --weights FILE");
   }
   std::unique_ptr<nn::Policy> policy;
@@ -240,8 +247,6 @@ int Render(const Args& args) {
   };
   const Episode episode = RunEpisode(*env, act);
 
-  const int size = static_cast<int>(flags.GetInt("size"));
-  if (size < 64) throw Error("--size must be at least 64, got " + std::to_string(size));
   Canvas canvas(size, size, {250, 250, 250});
   DrawPanel(canvas, 0, 0, size, task, *env, episode, episode.steps(), false);
   const std::string out = flags.GetString("out");
@@ -252,8 +257,6 @@ int Render(const Args& args) {
   if (spec.risky_gap > 0) std::printf(", %d risky steps, %d contacts", episode.risky_steps, episode.contacts);
   std::printf(" -> %s\n", out.c_str());
 
-  const int frames = static_cast<int>(flags.GetInt("frames"));
-  if (frames < 0 || frames > 64) throw Error("--frames must be in [0, 64], got " + std::to_string(frames));
   if (frames > 0) {
     const int panel = std::max(64, size / 2), gap = 4;
     Canvas strip(frames * panel + (frames - 1) * gap, panel, {255, 255, 255});

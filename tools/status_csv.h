@@ -13,7 +13,8 @@ namespace pse::tools {
 
 using StatusRow = std::map<std::string, double>;
 
-// One map per data row; empty if the file is missing.
+// One map per data row; empty if the file is missing. An empty cell (train.csv's
+// eval_* between evaluations) is left out of its row.
 inline std::vector<StatusRow> ReadStatusCsv(const std::string& path) {
   std::ifstream in(path);
   std::string header;
@@ -26,7 +27,9 @@ inline std::vector<StatusRow> ReadStatusCsv(const std::string& path) {
     std::istringstream r(line);
     StatusRow row;
     size_t i = 0;
-    for (std::string cell; std::getline(r, cell, ',') && i < names.size(); ++i) row[names[i]] = std::stod(cell);
+    for (std::string cell; std::getline(r, cell, ',') && i < names.size(); ++i) {
+      if (!cell.empty()) row[names[i]] = std::stod(cell);
+    }
     rows.push_back(row);
   }
   return rows;

@@ -274,11 +274,11 @@ int Up(const Args& args) {
                                          ", ahead of the learner"
                                    : "";
     // The newest evaluated weights' mode (config.eval): what a robot would run.
-    const double eval_version = Value(learner.body, "pse_eval{measure=\"version\"}", -1);
+    const double eval_version = Value(learner.body, "pse_eval_version", 0);
     const double eval_success = Value(learner.body, "pse_eval{measure=\"success\"}", -1);
     const double eval_risky = Value(learner.body, "pse_eval{measure=\"risky\"}", -1);
     char mode[96] = "";
-    if (eval_version >= 0) {
+    if (eval_version > 0) {
       std::snprintf(mode, sizeof(mode), " | mode v%.0f: success %.2f", eval_version, eval_success);
       if (eval_risky >= 0) std::snprintf(mode + std::strlen(mode), sizeof(mode) - std::strlen(mode), " risky %.3f", eval_risky);
     }

@@ -109,6 +109,10 @@ void FormationChangeTask::Observe(const World& world, const TaskPoints& points, 
     for (int r = 0; options_.observe_velocities && r < options_.observed_robots; ++r) {
       put(world.Velocity2(nearest[static_cast<size_t>(r)]) - world.Velocity2(i));
     }
+    if (k != spec_.obs_dim) {
+      throw Error("formation change: observed " + std::to_string(k) + " values, the layout has " +
+                  std::to_string(spec_.obs_dim));
+    }
     obs->row(i) = row;
   }
 }

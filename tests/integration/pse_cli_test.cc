@@ -10,6 +10,7 @@
 
 #include "core/process.h"
 #include "tests/util/test_util.h"
+#include "tools/status_csv.h"
 
 namespace pse {
 namespace {
@@ -185,6 +186,18 @@ TEST(PseCliTest, RenderWritesAPng) {
   EXPECT_GT(static_cast<long>(png.tellg()), 200 * 200 * 3);  // Uncompressed RGB rows.
 }
 
+// train.csv leaves eval_* empty between evaluations: the reader pse bench
+// pipeline uses keeps the other cells and leaves those out.
+TEST(PseCliTest, StatusCsvReaderSkipsEmptyCells) {
+  const std::string csv = ::testing::TempDir() + "/empty_cells.csv";
+  std::ofstream(csv) << "iteration,eval_success,wall_s\n1,,0.5\n2,0.25,1.5\n";
+  const auto rows = tools::ReadStatusCsv(csv);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].count("eval_success"), 0u);
+  EXPECT_DOUBLE_EQ(rows[0].at("wall_s"), 0.5);
+  EXPECT_DOUBLE_EQ(rows[1].at("eval_success"), 0.25);
+}
+
 // A trained formation-change policy: its mode measured at the run's end
 // (train.csv's eval_* columns), evaluated on an unseen terrain, and drawn
 // with a strip of frames.
@@ -227,6 +240,12 @@ TEST(PseCliTest, FormationChangePolicyIsEvaluatedOnUnseenTerrainAndRendered) {
   EXPECT_EQ((byte(16) << 24) | (byte(17) << 16) | (byte(18) << 8) | byte(19), 4u * 80 + 3 * 4);
   const testing::CommandOutcome wrong = RunPse({"render", "--weights", weights, "--task", "navigation", "--out", png});
   EXPECT_NE(wrong.exit_code, 0);
+  // Same size, other meaning: arena-frame observations for body-frame weights are refused.
+  const std::string arena = out + "/arena_frame.pbtxt";
+  std::ofstream(arena) << "task: FORMATION_CHANGE\nlevel: 2\nenv { formation_change { body_frame: false } }\n";
+  const testing::CommandOutcome frame = RunPse({"eval", "--weights", weights, "--config", arena, "--episodes", "1"});
+  EXPECT_NE(frame.exit_code, 0);
+  EXPECT_NE(frame.output.find("laid out as"), std::string::npos) << frame.output;
 }
 
 TEST(PseCliTest, BenchInferenceAndLearnerPrintTheirRatios) {
