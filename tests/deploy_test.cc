@@ -287,7 +287,7 @@ TEST(GrafanaTest, DashboardParsesAndChartsSymmetryLambdaAndTheDataPath) {
                              "pse_symmetry_regime", "pse_episode_return", "pse_env_steps_total", "pse_replay_size",
                              "pse_replay_dropped_total", "pse_learner_update_seconds", "pse_policy_lag", "pse_policy_version",
                              "pse_bus_dropped_total", "pse_learner_trained_steps_total", "pse_replay_steps_total",
-                             "pse_actor_wait_seconds_total"}) {
+                             "pse_actor_wait_seconds_total", "pse_eval", "pse_eval_version"}) {
     EXPECT_NE(queries.find(metric), std::string::npos) << "no panel queries " << metric;
   }
 }
