@@ -228,8 +228,7 @@ int Render(const Args& args) {
   std::unique_ptr<nn::Policy> policy;
   if (!weights.empty()) {
     const proto::WeightsSnapshot snapshot = ReadWeightsFile(weights);
-    options.discrete_wheels = task == proto::FORMATION_CHANGE && snapshot.spec().discrete_actions();
-    if (snapshot.spec().image_side() > 0) options.grid_size = static_cast<int>(snapshot.spec().image_side() / 3);
+    FitEnvToPolicy(task, snapshot.spec(), &options);
     policy = nn::MakePolicy(snapshot);
   }
   auto env = sim::MakeEnv(task, options);

@@ -136,8 +136,7 @@ int Eval(const Args& args) {
   sim::EnvOptions env = sim::EnvOptionsFromConfig(config);
   if (flags.GetDouble("level") >= 0) env.level = flags.GetDouble("level");
   if (flags.GetInt("terrain-seed") >= 0) env.terrain_seed = static_cast<uint64_t>(flags.GetInt("terrain-seed"));
-  env.discrete_wheels = task == proto::FORMATION_CHANGE && snapshot.spec().discrete_actions();
-  if (snapshot.spec().image_side() > 0) env.grid_size = static_cast<int>(snapshot.spec().image_side() / 3);  // Wildlife.
+  FitEnvToPolicy(task, snapshot.spec(), &env);
   rollout::EvalOptions options;
   options.episodes = static_cast<int>(flags.GetInt("episodes"));
   options.seed = static_cast<uint64_t>(flags.GetInt("seed"));

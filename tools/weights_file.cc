@@ -21,4 +21,9 @@ proto::WeightsSnapshot ReadWeightsFile(const std::string& path) {
   throw Error("'" + path + "' is neither a weights snapshot (pse pull-weights writes one) nor a checkpoint");
 }
 
+void FitEnvToPolicy(proto::Task task, const proto::ModelSpec& spec, sim::EnvOptions* env) {
+  env->discrete_wheels = task == proto::FORMATION_CHANGE && spec.discrete_actions();
+  if (spec.image_side() > 0) env->grid_size = static_cast<int>(spec.image_side() / 3);  // Wildlife.
+}
+
 }  // namespace pse::tools
