@@ -9,7 +9,7 @@ target_compile_options(pse_consistency PRIVATE -Wno-unused-parameter)
 pse_library(pse_learner_group SRCS learner_group.cc DEPS ${TORCH_LIBRARIES})
 target_compile_options(pse_learner_group PRIVATE -Wno-unused-parameter)
 
-pse_library(pse_mappo SRCS mappo.cc ppo_terms.cc DEPS pse_rollout pse_consistency pse_networks pse_learner_group ${TORCH_LIBRARIES})
+pse_library(pse_mappo SRCS mappo.cc ppo_terms.cc DEPS pse_rollout pse_consistency pse_networks pse_learner_group pse_worker_thread ${TORCH_LIBRARIES})
 target_compile_options(pse_mappo PRIVATE -Wno-unused-parameter)
 
 pse_library(pse_offpolicy SRCS episode_batch.cc offpolicy_learner.cc offpolicy_terms.cc train_state_archive.cc qmix.cc maddpg.cc DEPS pse_rollout pse_consistency pse_networks ${TORCH_LIBRARIES})
@@ -21,5 +21,5 @@ pse_library(pse_trainer
   SRCS trainer.cc offpolicy_trainer.cc train_log.cc symmetry_source.cc checkpoint_files.cc
   DEPS pse_mappo pse_offpolicy pse_replay pse_rollout pse_checkpoint_digest)
 pse_library(pse_learner_loop SRCS learner_loop.cc DEPS pse_trainer spdlog::spdlog)
-pse_library(pse_learner_service SRCS learner_service.cc DEPS pse_learner_loop pse_core)
+pse_library(pse_learner_service SRCS learner_service.cc DEPS pse_learner_loop pse_core pse_worker_thread)
 pse_executable(pse-learner SRCS main.cc DEPS pse_learner_service)

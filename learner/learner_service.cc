@@ -15,6 +15,7 @@
 #include "symmetry/estimate_check.h"
 #include "learner/learner_loop.h"
 #include "core/error.h"
+#include "core/worker_thread.h"
 #include "learner/learner_group.h"
 #include "learner/mappo.h"
 #include "nn/torch_policy.h"
@@ -219,6 +220,7 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
                            .Add({});
   // MAPPO's iterations only: an off-policy learner's versions count single updates.
   const uint32_t eval_every = rank == 0 && config.algorithm() == proto::MAPPO ? config.eval().every_iterations() : 0;
+  WorkerThread evaluator;  // Declared after what its task uses, so it finishes (and joins) first.
 
   std::unique_ptr<LearnerGroup> group = LearnerGroup::Single();
   if (learners > 1) {
@@ -281,17 +283,24 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
     if (group->distributed()) collective_s.Set(group->collective_seconds());
     lambda.Add({{"schedule", "augment"}}).Set(s.lambda_augment);
     lambda.Add({{"schedule", "loss"}}).Set(s.lambda_loss);
-    // On this thread, about a second per 10 formation-change episodes: with
-    // several ranks the others wait that long in the next collective.
+    // Beside training, about a second per 10 formation-change episodes; one
+    // still running when the next is due makes that one skipped, not queued.
     if (eval_every > 0 && loop.version() % eval_every == 0) {
-      try {
-        const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(loop.Snapshot()), config);
-        eval_family.Add({{"measure", "return"}}).Set(e.mean_return);
-        eval_family.Add({{"measure", "success"}}).Set(e.success_rate);
-        if (e.defines_risky) eval_family.Add({{"measure", "risky"}}).Set(e.risky_state_rate);
-        eval_version.Set(static_cast<double>(loop.version()));
-      } catch (const Error& e) {  // Training goes on without its measures.
-        spdlog::error("learner: evaluating version {} failed: {}", loop.version(), e.what());
+      if (evaluator.Busy()) {
+        spdlog::warn("learner: version {} not evaluated: the evaluation of an earlier one is still running",
+                     loop.version());
+      } else {
+        evaluator.Start([&, snapshot = loop.Snapshot()] {
+          try {
+            const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(snapshot), config);
+            eval_family.Add({{"measure", "return"}}).Set(e.mean_return);
+            eval_family.Add({{"measure", "success"}}).Set(e.success_rate);
+            if (e.defines_risky) eval_family.Add({{"measure", "risky"}}).Set(e.risky_state_rate);
+            eval_version.Set(static_cast<double>(snapshot.version()));
+          } catch (const std::exception& e) {  // Training goes on without its measures.
+            spdlog::error("learner: evaluating version {} failed: {}", snapshot.version(), e.what());
+          }
+        });
       }
     }
   }

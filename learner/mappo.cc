@@ -1,5 +1,6 @@
 #include "learner/mappo.h"
 
+#include <ATen/Parallel.h>
 #include <dlfcn.h>
 #include <torch/torch.h>
 
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/worker_thread.h"
 #include "learner/gae.h"
 #include "learner/learner_group.h"
 #include "learner/ppo_terms.h"
@@ -68,6 +70,7 @@ struct MappoLearner::Impl {
   bool discrete = true;
   std::vector<symmetry::GroupElement> elements;  // Non-identity, spatial part only.
   DrawParams draw;                               // How an iteration picks its elements.
+  std::unique_ptr<WorkerThread> critic_lane;     // mappo.critic_thread: the critic's passes run here.
 
   torch::Tensor LogProb(const torch::Tensor& out, const torch::Tensor& actions) {
     return discrete ? CategoricalLogProb(out, actions.view({-1})) : GaussianLogProb(out, actor->log_std(), actions);
@@ -95,6 +98,12 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
       m.actor->parameters(), torch::optim::AdamOptions(m.cfg.actor_lr()).eps(m.cfg.adam_eps()));
   m.critic_opt = std::make_unique<torch::optim::Adam>(
       m.critic->parameters(), torch::optim::AdamOptions(m.cfg.critic_lr()).eps(m.cfg.adam_eps()));
+  if (m.cfg.critic_thread()) {
+    m.critic_lane = std::make_unique<WorkerThread>();
+    // LibTorch's thread count is per thread under OpenMP: the lane takes the process's.
+    m.critic_lane->Start([] { at::init_num_threads(); });
+    m.critic_lane->Wait();
+  }
 }
 
 MappoLearner::~MappoLearner() = default;
@@ -235,6 +244,130 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   std::vector<torch::Tensor> parameters = m.actor->parameters();
   for (const torch::Tensor& p : m.critic->parameters()) parameters.push_back(p);
   auto joined = [](const std::vector<torch::Tensor>& parts) { return parts.size() > 1 ? torch::cat(parts) : parts[0]; };
+  auto copy_rows = [](size_t k, const torch::Tensor& x, int64_t rows) {
+    return x.narrow(0, rows * static_cast<int64_t>(k + 1), rows);
+  };
+  // One minibatch's rows: its states, and every agent of each.
+  struct Rows {
+    torch::Tensor states, agents;
+    int64_t ns = 0, na = 0;
+    double share = 1;  // Of the whole minibatch (all ranks') this rank holds.
+  };
+
+  // The actor's half of a minibatch: one pass over [o; each copy], the PPO
+  // terms of the original and the augmented copies, the policy consistency;
+  // backward into the actor's gradients.
+  struct ActorTerms {
+    double policy_loss = 0, entropy = 0, consistency = 0, approx_kl = 0, clip_fraction = 0;
+  };
+  auto actor_pass = [&](const Rows& r) {
+    const torch::Tensor& ai = r.agents;
+    const int64_t na = r.na;
+    std::vector<torch::Tensor> obs_parts{obs.index_select(0, ai)};
+    for (const Copy& c : copies) obs_parts.push_back(c.obs.index_select(0, ai));
+    const torch::Tensor out = m.actor(joined(obs_parts));
+    const torch::Tensor out_o = out.narrow(0, 0, na);
+    const torch::Tensor mb_old_logp = old_logp.index_select(0, ai), mb_adv = adv_t.index_select(0, ai);
+    std::vector<torch::Tensor> logps{m.LogProb(out_o, actions.index_select(0, ai))}, old_logps{mb_old_logp};
+    std::vector<torch::Tensor> advs{mb_adv};
+    torch::Tensor entropy = m.Entropy(out_o);
+    for (size_t k = 0; k < copies.size(); ++k) {
+      const Copy& c = copies[k];
+      if (!c.draw.augment) continue;
+      // Augmented ratio π(g·a | g·o) / π_old(a | o) with the original advantage (supplement Eq. 5).
+      const torch::Tensor out_g = copy_rows(k, out, na);
+      logps.push_back(m.LogProb(out_g, c.actions.index_select(0, ai)));
+      old_logps.push_back(mb_old_logp);
+      advs.push_back(mb_adv);
+      entropy = entropy + m.Entropy(out_g);
+    }
+    const torch::Tensor logp = joined(logps), all_old_logp = joined(old_logps);
+    if (augmented_copies > 0) entropy = (1.0 / (1 + augmented_copies)) * entropy;
+    const torch::Tensor ratio = torch::exp(logp - all_old_logp);
+    const torch::Tensor policy_loss = ClippedSurrogateLoss(ratio, joined(advs), m.cfg.clip_param());
+    torch::Tensor loss = policy_loss - m.cfg.entropy_coef() * entropy;
+    // Consistency: λ2_g-weighted, averaged over the copies that have it.
+    torch::Tensor s_pi;
+    for (size_t k = 0; k < copies.size(); ++k) {
+      const Copy& c = copies[k];
+      if (!c.draw.consistency()) continue;
+      const torch::Tensor out_g = copy_rows(k, out, na);
+      const torch::Tensor pi = m.discrete ? CategoricalConsistency(out_g, out_o, c.action_map)
+                                          : GaussianConsistency(out_g, out_o.mm(c.carry), m.actor->log_std());
+      loss = loss + (c.draw.loss_weight / consistency_copies) * pi;
+      s_pi = s_pi.defined() ? s_pi + pi : pi;
+    }
+    if (group != nullptr) loss = loss * r.share;
+    loss.backward();
+
+    torch::NoGradGuard no_grad;
+    ActorTerms t;
+    t.policy_loss = policy_loss.item<double>();
+    t.entropy = entropy.item<double>();
+    if (consistency_copies > 1) s_pi = s_pi / static_cast<double>(consistency_copies);  // Mean over the copies.
+    if (consistency_copies > 0) t.consistency = s_pi.item<double>();
+    t.approx_kl = (all_old_logp - logp).mean().item<double>();
+    t.clip_fraction = ((ratio - 1.0).abs() > m.cfg.clip_param()).to(torch::kFloat32).mean().item<double>();
+    return t;
+  };
+
+  // The critic's half: one pass over [s; each copy], the clipped value loss
+  // of the original and the augmented copies, the value consistency;
+  // backward into the critic's gradients.
+  struct CriticTerms {
+    double value_loss = 0, consistency = 0;
+  };
+  auto critic_pass = [&](const Rows& r) {
+    const torch::Tensor &si = r.states, &ai = r.agents;
+    const int64_t ns = r.ns;
+    std::vector<torch::Tensor> state_parts{states.index_select(0, si)};
+    for (const Copy& c : copies) state_parts.push_back(c.states.index_select(0, si));
+    const torch::Tensor values = m.critic(joined(state_parts)).view({-1});
+    const torch::Tensor v_o = values.narrow(0, 0, ns);
+    // Per-agent targets against the per-state value: repeat each value N times.
+    const torch::Tensor mb_ret = returns_t.index_select(0, ai);
+    std::vector<torch::Tensor> rets{mb_ret}, vs{v_o.repeat_interleave(N)};
+    std::vector<torch::Tensor> old_vs{old_v.index_select(0, si).repeat_interleave(N)};
+    for (size_t k = 0; k < copies.size(); ++k) {
+      const Copy& c = copies[k];
+      if (!c.draw.augment) continue;
+      rets.push_back(mb_ret);
+      vs.push_back(copy_rows(k, values, ns).repeat_interleave(N));
+      old_vs.push_back(c.old_v.index_select(0, si).repeat_interleave(N));
+    }
+    const torch::Tensor value_loss = ClippedValueLoss(joined(vs), joined(old_vs), joined(rets),
+                                                      m.cfg.value_clip_param(), m.cfg.huber_delta());
+    torch::Tensor loss = m.cfg.value_loss_coef() * value_loss;
+    torch::Tensor s_v;
+    for (size_t k = 0; k < copies.size(); ++k) {
+      const Copy& c = copies[k];
+      if (!c.draw.consistency()) continue;
+      const torch::Tensor v = ValueConsistency(v_o, copy_rows(k, values, ns));
+      loss = loss + (c.draw.loss_weight / consistency_copies) * v;
+      s_v = s_v.defined() ? s_v + v : v;
+    }
+    if (group != nullptr) loss = loss * r.share;
+    loss.backward();
+
+    torch::NoGradGuard no_grad;
+    CriticTerms t;
+    t.value_loss = value_loss.item<double>();
+    if (consistency_copies > 1) s_v = s_v / static_cast<double>(consistency_copies);
+    if (consistency_copies > 0) t.consistency = s_v.item<double>();
+    return t;
+  };
+
+  // Each network's step: gradients in, clipped, Adam. With several ranks the
+  // gradients are summed first, so both halves finish before either steps.
+  auto step_actor = [&] {
+    torch::nn::utils::clip_grad_norm_(m.actor->parameters(), m.cfg.max_grad_norm());
+    m.actor_opt->step();
+  };
+  auto step_critic = [&] {
+    torch::nn::utils::clip_grad_norm_(m.critic->parameters(), m.cfg.max_grad_norm());
+    m.critic_opt->step();
+  };
+
   int updates = 0;
   for (uint32_t epoch = 0; epoch < m.cfg.ppo_epochs(); ++epoch) {
     std::iota(order.begin(), order.end(), 0);
@@ -248,92 +381,45 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
       }
       for (int64_t s : state_rows)
         for (int i = 0; i < N; ++i) agent_rows.push_back(s * N + i);
-      const int64_t na = static_cast<int64_t>(agent_rows.size()), ns = static_cast<int64_t>(state_rows.size());
+      Rows rows;
+      rows.ns = static_cast<int64_t>(state_rows.size());
+      rows.na = static_cast<int64_t>(agent_rows.size());
+      rows.share = static_cast<double>(rows.ns) / static_cast<double>(end - begin);
+      if (rows.ns > 0) {
+        rows.states = torch::tensor(state_rows, torch::kLong);
+        rows.agents = torch::tensor(agent_rows, torch::kLong);
+      }
+      ActorTerms actor_terms;
+      CriticTerms critic_terms;
+      auto train_critic = [&] {
+        m.critic_opt->zero_grad();
+        if (rows.ns > 0) critic_terms = critic_pass(rows);
+        if (group == nullptr) step_critic();
+      };
+      if (m.critic_lane) m.critic_lane->Start(train_critic);
       m.actor_opt->zero_grad();
-      m.critic_opt->zero_grad();
-      if (ns > 0) {
-        const torch::Tensor si = torch::tensor(state_rows, torch::kLong), ai = torch::tensor(agent_rows, torch::kLong);
-        // One actor pass and one critic pass over [original; each copy].
-        std::vector<torch::Tensor> obs_parts{obs.index_select(0, ai)}, state_parts{states.index_select(0, si)};
-        for (const Copy& c : copies) {
-          obs_parts.push_back(c.obs.index_select(0, ai));
-          state_parts.push_back(c.states.index_select(0, si));
-        }
-        const torch::Tensor out = m.actor(joined(obs_parts));
-        const torch::Tensor values = m.critic(joined(state_parts)).view({-1});
-        const torch::Tensor out_o = out.narrow(0, 0, na), v_o = values.narrow(0, 0, ns);
-
-        const torch::Tensor mb_old_logp = old_logp.index_select(0, ai), mb_adv = adv_t.index_select(0, ai);
-        const torch::Tensor mb_ret = returns_t.index_select(0, ai);
-        // Per-agent targets against the per-state value: repeat each value N times.
-        std::vector<torch::Tensor> logps{m.LogProb(out_o, actions.index_select(0, ai))}, old_logps{mb_old_logp};
-        std::vector<torch::Tensor> advs{mb_adv}, rets{mb_ret}, vs{v_o.repeat_interleave(N)};
-        std::vector<torch::Tensor> old_vs{old_v.index_select(0, si).repeat_interleave(N)};
-        torch::Tensor entropy = m.Entropy(out_o);
-        auto copy_rows = [&](size_t k, const torch::Tensor& x, int64_t rows) {
-          return x.narrow(0, rows * static_cast<int64_t>(k + 1), rows);
-        };
-        for (size_t k = 0; k < copies.size(); ++k) {
-          const Copy& c = copies[k];
-          if (!c.draw.augment) continue;
-          // Augmented ratio π(g·a | g·o) / π_old(a | o) with the original advantage (supplement Eq. 5).
-          const torch::Tensor out_g = copy_rows(k, out, na), v_g = copy_rows(k, values, ns);
-          logps.push_back(m.LogProb(out_g, c.actions.index_select(0, ai)));
-          old_logps.push_back(mb_old_logp);
-          advs.push_back(mb_adv);
-          rets.push_back(mb_ret);
-          vs.push_back(v_g.repeat_interleave(N));
-          old_vs.push_back(c.old_v.index_select(0, si).repeat_interleave(N));
-          entropy = entropy + m.Entropy(out_g);
-        }
-        const torch::Tensor logp = joined(logps), all_old_logp = joined(old_logps);
-        if (augmented_copies > 0) entropy = (1.0 / (1 + augmented_copies)) * entropy;
-        const torch::Tensor ratio = torch::exp(logp - all_old_logp);
-        const torch::Tensor policy_loss = ClippedSurrogateLoss(ratio, joined(advs), m.cfg.clip_param());
-        const torch::Tensor value_loss = ClippedValueLoss(joined(vs), joined(old_vs), joined(rets),
-                                                          m.cfg.value_clip_param(), m.cfg.huber_delta());
-        torch::Tensor actor_loss = policy_loss - m.cfg.entropy_coef() * entropy;
-        torch::Tensor critic_loss = m.cfg.value_loss_coef() * value_loss;
-        // Consistency: λ2_g-weighted, averaged over the copies that have it.
-        torch::Tensor s_pi, s_v;
-        for (size_t k = 0; k < copies.size(); ++k) {
-          const Copy& c = copies[k];
-          if (!c.draw.consistency()) continue;
-          const torch::Tensor out_g = copy_rows(k, out, na), v_g = copy_rows(k, values, ns);
-          const torch::Tensor pi = m.discrete ? CategoricalConsistency(out_g, out_o, c.action_map)
-                                              : GaussianConsistency(out_g, out_o.mm(c.carry), m.actor->log_std());
-          const torch::Tensor v = ValueConsistency(v_o, v_g);
-          const double w = c.draw.loss_weight / consistency_copies;
-          actor_loss = actor_loss + w * pi;
-          critic_loss = critic_loss + w * v;
-          s_pi = s_pi.defined() ? s_pi + pi : pi;
-          s_v = s_v.defined() ? s_v + v : v;
-        }
-        if (consistency_copies > 1) {  // Reported as the mean over the copies.
-          s_pi = s_pi / static_cast<double>(consistency_copies);
-          s_v = s_v / static_cast<double>(consistency_copies);
-        }
-        torch::Tensor loss = actor_loss + critic_loss;
-        if (group != nullptr) loss = loss * (static_cast<double>(ns) / static_cast<double>(end - begin));
-        loss.backward();
-
-        torch::NoGradGuard no_grad;
-        stats.policy_loss += policy_loss.item<double>();
-        stats.value_loss += value_loss.item<double>();
-        stats.entropy += entropy.item<double>();
-        if (consistency_copies > 0) {
-          stats.consistency_policy += s_pi.item<double>();
-          stats.consistency_value += s_v.item<double>();
-        }
-        stats.approx_kl += (all_old_logp - logp).mean().item<double>();
-        stats.clip_fraction += ((ratio - 1.0).abs() > m.cfg.clip_param()).to(torch::kFloat32).mean().item<double>();
+      if (rows.ns > 0) actor_terms = actor_pass(rows);
+      if (group == nullptr) step_actor();
+      if (m.critic_lane) {
+        m.critic_lane->Wait();
+      } else {
+        train_critic();
+      }
+      if (group != nullptr) {
+        group->SumGradients(parameters);
+        step_actor();
+        step_critic();
+      }
+      if (rows.ns > 0) {
+        stats.policy_loss += actor_terms.policy_loss;
+        stats.value_loss += critic_terms.value_loss;
+        stats.entropy += actor_terms.entropy;
+        stats.consistency_policy += actor_terms.consistency;
+        stats.consistency_value += critic_terms.consistency;
+        stats.approx_kl += actor_terms.approx_kl;
+        stats.clip_fraction += actor_terms.clip_fraction;
         ++updates;
       }
-      if (group != nullptr) group->SumGradients(parameters);
-      torch::nn::utils::clip_grad_norm_(m.actor->parameters(), m.cfg.max_grad_norm());
-      torch::nn::utils::clip_grad_norm_(m.critic->parameters(), m.cfg.max_grad_norm());
-      m.actor_opt->step();
-      m.critic_opt->step();
     }
   }
   for (double* v : {&stats.policy_loss, &stats.value_loss, &stats.entropy, &stats.consistency_policy,

@@ -7,7 +7,9 @@
 // one actor pass over [o; g·o] and one critic pass over [s; g·s] give the PPO
 // terms of both halves and S_π, S_V together. LibTorch stays behind this
 // header (pimpl). Construction throws pse::Error for a config it cannot run.
-// Not thread-safe.
+// With mappo.critic_thread the critic's half of each minibatch runs on a
+// thread the learner owns, beside the actor's half on the caller's: the two
+// networks share nothing but the minibatch's rows. Not thread-safe.
 #pragma once
 
 #include <memory>

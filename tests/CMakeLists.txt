@@ -9,6 +9,7 @@ target_link_libraries(pse_test_main PUBLIC pse_test_util)
 
 pse_test(config_test SRCS config_test.cc DEPS pse_config)
 pse_test(flags_test SRCS flags_test.cc DEPS pse_core)
+pse_test(worker_thread_test SRCS worker_thread_test.cc DEPS pse_worker_thread)
 pse_test(bus_test SRCS bus_test.cc DEPS pse_core pse_bench)
 pse_test(metrics_test SRCS metrics_test.cc DEPS pse_core)
 pse_test(sha256_test SRCS sha256_test.cc DEPS pse_core)

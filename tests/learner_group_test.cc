@@ -179,5 +179,49 @@ TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
   EXPECT_GT((Flat(learner::MappoLearner(config, spec).Snapshot()) - expected).abs().max().item<float>(), 1e-3f);
 }
 
+// Not data-parallel, but the same question: does splitting an update change
+// it? The critic's passes on their own thread must give the same parameters,
+// bit for bit, and the same reported terms as one thread doing both.
+TEST(CriticThreadTest, MatchesOneThreadBitForBit) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  config.set_seed(6);
+  config.mutable_mappo()->set_ppo_epochs(3);
+  config.mutable_mappo()->set_num_minibatches(2);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 4, 3);
+  std::mt19937_64 data_rng(9);
+  rollout::EpisodeStats episode_stats;
+  std::vector<rollout::RolloutBatch> batches;
+  {
+    learner::MappoLearner behaviour(config, collector.spec());
+    for (int i = 0; i < 3; ++i) {
+      batches.push_back(collector.Collect(nn::EigenPolicy::FromSnapshot(behaviour.Snapshot()), 10, data_rng, &episode_stats));
+    }
+  }
+  const symmetry::Lambdas lambdas = symmetry::Lambdas::Same(1.0, 0.5);  // Augmentation and consistency both run.
+  auto train = [&](bool critic_thread, std::vector<learner::UpdateStats>* stats) {
+    proto::ExperimentConfig c = config;
+    c.mutable_mappo()->set_critic_thread(critic_thread);
+    learner::MappoLearner learner(c, collector.spec());
+    learner.set_forced_augmentation(2);
+    std::mt19937_64 rng(4);
+    for (const auto& b : batches) stats->push_back(learner.Update(b, lambdas, rng));
+    return Flat(learner.Snapshot());
+  };
+  std::vector<learner::UpdateStats> one, two;
+  const torch::Tensor serial = train(false, &one), split = train(true, &two);
+  EXPECT_TRUE(torch::equal(serial, split)) << "max difference " << (serial - split).abs().max().item<float>();
+  ASSERT_EQ(one.size(), two.size());
+  for (size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].policy_loss, two[i].policy_loss);
+    EXPECT_EQ(one[i].value_loss, two[i].value_loss);
+    EXPECT_EQ(one[i].consistency_policy, two[i].consistency_policy);
+    EXPECT_EQ(one[i].consistency_value, two[i].consistency_value);
+    EXPECT_GT(one[i].consistency_value, 0.0);  // The consistency terms ran.
+  }
+  EXPECT_GT((Flat(learner::MappoLearner(config, collector.spec()).Snapshot()) - split).abs().max().item<float>(), 1e-3f);
+}
+
 }  // namespace
 }  // namespace pse

@@ -194,7 +194,9 @@ int BenchPipeline(const Args& args) {
   if (!flags.Parse(args)) return 0;
   const double seconds = flags.GetDouble("seconds");
   if (seconds < 20) throw Error("--seconds must be at least 20");
-  const double window = std::max(3.0, 0.05 * seconds);
+  // At least 5 s: the service writes a status row a second, and a trailing
+  // mean needs 3 of them (3 s windows caught 2 rows and read −∞).
+  const double window = std::max(5.0, 0.05 * seconds);
   const std::string self = SelfExecutable();
   const std::string tmp = (fs::temp_directory_path() / ("pse-bench-pipeline-" + std::to_string(::getpid()))).string();
   fs::remove_all(tmp);
