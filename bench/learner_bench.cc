@@ -17,7 +17,9 @@ std::string LearnerBenchResult::Json() const {
   std::ostringstream out;
   out.precision(5);
   out << "{\"bench\": \"learner\", \"samples\": " << samples << ", \"samples_per_s\": " << baseline_samples_per_s
-      << ", \"pse_samples_per_s\": " << pse_samples_per_s << ", \"pse_overhead\": " << pse_overhead << "}";
+      << ", \"pse_samples_per_s\": " << pse_samples_per_s << ", \"pse_overhead\": " << pse_overhead;
+  if (critic_thread_speedup > 0) out << ", \"critic_thread_speedup\": " << critic_thread_speedup;
+  out << "}";
   return out.str();
 }
 
@@ -30,28 +32,36 @@ LearnerBenchResult RunLearnerBench(int rounds, int threads) {
   rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 32, 1);
   learner::MappoLearner baseline(config, collector.spec()), pse(config, collector.spec());
   pse.set_forced_augmentation(1);  // Augmentation fires every time.
+  // The same pse update with the critic's passes on the caller's thread.
+  proto::ExperimentConfig serial_config = config;
+  serial_config.mutable_mappo()->set_critic_thread(false);
+  learner::MappoLearner pse_serial(serial_config, collector.spec());
+  pse_serial.set_forced_augmentation(1);
   std::mt19937_64 rng(5);
   rollout::EpisodeStats stats;
   // One batch, the shape of the navigation config: 32 envs × 50 steps × 3 agents.
   const rollout::RolloutBatch batch = collector.Collect(nn::EigenPolicy::FromSnapshot(baseline.Snapshot()), 50, rng, &stats);
   LearnerBenchResult r;
   r.samples = batch.samples();
-  double base_best = 1e30, pse_best = 1e30;
+  double base_best = 1e30, pse_best = 1e30, serial_best = 1e30;
+  auto time_update = [&](learner::MappoLearner& learner, const symmetry::Lambdas& lambdas, double* best) {
+    std::mt19937_64 same = rng;
+    const auto start = Clock::now();
+    learner.Update(batch, lambdas, same);
+    *best = std::min(*best, std::chrono::duration<double>(Clock::now() - start).count());
+  };
   for (int round = 0; round < rounds; ++round) {  // Interleaved; the best of each counts.
-    std::mt19937_64 a = rng, b = rng;
-    auto start = Clock::now();
-    baseline.Update(batch, symmetry::Lambdas::Same(0, 0), a);
-    base_best = std::min(base_best, std::chrono::duration<double>(Clock::now() - start).count());
-    start = Clock::now();
-    pse.Update(batch, symmetry::Lambdas::Same(1, 1), b);
-    pse_best = std::min(pse_best, std::chrono::duration<double>(Clock::now() - start).count());
-    std::printf("  round %d: baseline %.1f ms, pse %.1f ms per update (%u epochs)\n", round + 1, base_best * 1e3,
-                pse_best * 1e3, config.mappo().ppo_epochs());
+    time_update(baseline, symmetry::Lambdas::Same(0, 0), &base_best);
+    time_update(pse, symmetry::Lambdas::Same(1, 1), &pse_best);
+    time_update(pse_serial, symmetry::Lambdas::Same(1, 1), &serial_best);
+    std::printf("  round %d: baseline %.1f ms, pse %.1f ms per update (%u epochs); pse with the critic on the same thread %.1f ms\n",
+                round + 1, base_best * 1e3, pse_best * 1e3, config.mappo().ppo_epochs(), serial_best * 1e3);
     std::fflush(stdout);
   }
   r.baseline_samples_per_s = r.samples / base_best;
   r.pse_samples_per_s = r.samples / pse_best;
   r.pse_overhead = pse_best / base_best;
+  r.critic_thread_speedup = serial_best / pse_best;
   return r;
 }
 

@@ -1,9 +1,10 @@
 #!/bin/sh
 # The service's flow-control measurements (docs/results/service/README.md), rerunnable:
-#   bench/service_experiments.sh [OUT]      (about 30 minutes on 2 cores; run nothing else meanwhile)
+#   bench/service_experiments.sh [OUT]      (about 65 minutes on 2 cores; run nothing else meanwhile)
 # 1. time to a return, pse up (2 actors, the configs as shipped) against pse train, seeds 2-4
 #    (seed 1 chose the settings: prefetch_batches 1 with decoupled PPO), navigation and formation
-#    change, 100 s (formation change: 80 s) of pse train each, 1.25 times that of pse up;
+#    change, 240 s of pse train each (its returns at 60 s and 240 s are the targets), 1.25 times
+#    that of pse up;
 # 2. the stale-dropped share with 1, 2 and 4 actors (navigation, 40 s each);
 # 3. scaling: learner (with replay and quantifier) on CPU 0, actors on CPU 1, 1, 2 and 4 actors,
 #    mappo.batch FIXED and FRESH, 80 s each, time to -135 read from status.csv.
@@ -12,7 +13,7 @@ OUT=${1:-docs/results/service}
 PSE=${PSE:-build/bin/pse}
 mkdir -p "$OUT/raw"
 
-for config in navigation:100 formation_change:80; do
+for config in navigation:240 formation_change:240; do
   "$PSE" bench pipeline --configs "configs/${config%:*}.pbtxt" --seeds 2,3,4 --seconds "${config#*:}" --actors 2 \
     --keep "$OUT/raw/pipeline_${config%:*}" | tee "$OUT/raw/pipeline_${config%:*}.txt"
 done

@@ -55,4 +55,23 @@ void WorkerThread::Loop() {
   }
 }
 
+void RunSideBySide(WorkerThread* worker, std::function<void()> there, const std::function<void()>& here) {
+  if (worker == nullptr) {
+    here();
+    there();
+    return;
+  }
+  worker->Start(std::move(there));
+  try {
+    here();
+  } catch (...) {
+    try {
+      worker->Wait();
+    } catch (...) {  // Here's exception is the one reported.
+    }
+    throw;
+  }
+  worker->Wait();
+}
+
 }  // namespace pse

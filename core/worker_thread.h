@@ -43,4 +43,10 @@ class WorkerThread {
   std::thread thread_;  // Last: starts after the members it uses exist.
 };
 
+// Runs `there` on `worker` and `here` on the calling thread at once (both on
+// the caller, `here` first, when worker is null), and returns when both have
+// run. If either throws, the exception (here's first) is rethrown only after
+// both have ended, so `there` never outlives what the caller's frame lends it.
+void RunSideBySide(WorkerThread* worker, std::function<void()> there, const std::function<void()>& here);
+
 }  // namespace pse

@@ -299,6 +299,8 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
             eval_version.Set(static_cast<double>(snapshot.version()));
           } catch (const std::exception& e) {  // Training goes on without its measures.
             spdlog::error("learner: evaluating version {} failed: {}", snapshot.version(), e.what());
+          } catch (...) {
+            spdlog::error("learner: evaluating version {} failed", snapshot.version());
           }
         });
       }

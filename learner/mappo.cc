@@ -1,6 +1,5 @@
 #include "learner/mappo.h"
 
-#include <ATen/Parallel.h>
 #include <dlfcn.h>
 #include <torch/torch.h>
 
@@ -98,12 +97,9 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
       m.actor->parameters(), torch::optim::AdamOptions(m.cfg.actor_lr()).eps(m.cfg.adam_eps()));
   m.critic_opt = std::make_unique<torch::optim::Adam>(
       m.critic->parameters(), torch::optim::AdamOptions(m.cfg.critic_lr()).eps(m.cfg.adam_eps()));
-  if (m.cfg.critic_thread()) {
-    m.critic_lane = std::make_unique<WorkerThread>();
-    // LibTorch's thread count is per thread under OpenMP: the lane takes the process's.
-    m.critic_lane->Start([] { at::init_num_threads(); });
-    m.critic_lane->Wait();
-  }
+  // LibTorch's intra-op thread count (SetLearnerThreads, before this) is per
+  // thread under OpenMP; ATen sets each new thread's on its first operation.
+  if (m.cfg.critic_thread()) m.critic_lane = std::make_unique<WorkerThread>();
 }
 
 MappoLearner::~MappoLearner() = default;
@@ -357,8 +353,9 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     return t;
   };
 
-  // Each network's step: gradients in, clipped, Adam. With several ranks the
-  // gradients are summed first, so both halves finish before either steps.
+  // Each network's step: gradients in, clipped, Adam. Both halves finish
+  // before either steps (with several ranks the gradients are summed between),
+  // so a pass that throws leaves both networks as they were.
   auto step_actor = [&] {
     torch::nn::utils::clip_grad_norm_(m.actor->parameters(), m.cfg.max_grad_norm());
     m.actor_opt->step();
@@ -391,25 +388,19 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
       }
       ActorTerms actor_terms;
       CriticTerms critic_terms;
-      auto train_critic = [&] {
-        m.critic_opt->zero_grad();
-        if (rows.ns > 0) critic_terms = critic_pass(rows);
-        if (group == nullptr) step_critic();
-      };
-      if (m.critic_lane) m.critic_lane->Start(train_critic);
-      m.actor_opt->zero_grad();
-      if (rows.ns > 0) actor_terms = actor_pass(rows);
-      if (group == nullptr) step_actor();
-      if (m.critic_lane) {
-        m.critic_lane->Wait();
-      } else {
-        train_critic();
-      }
-      if (group != nullptr) {
-        group->SumGradients(parameters);
-        step_actor();
-        step_critic();
-      }
+      WorkerThread* lane = m.critic_lane.get();
+      RunSideBySide(
+          lane,
+          [&] {
+            m.critic_opt->zero_grad();
+            if (rows.ns > 0) critic_terms = critic_pass(rows);
+          },
+          [&] {
+            m.actor_opt->zero_grad();
+            if (rows.ns > 0) actor_terms = actor_pass(rows);
+          });
+      if (group != nullptr) group->SumGradients(parameters);
+      RunSideBySide(lane, step_critic, step_actor);
       if (rows.ns > 0) {
         stats.policy_loss += actor_terms.policy_loss;
         stats.value_loss += critic_terms.value_loss;

@@ -150,7 +150,9 @@ TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
   }
   const symmetry::Lambdas lambdas = symmetry::Lambdas::Same(1.0, 0.5);
 
-  learner::MappoLearner whole(config, spec);
+  proto::ExperimentConfig serial = config;  // The ranks run the critic on its own thread (the default); this one not.
+  serial.mutable_mappo()->set_critic_thread(false);
+  learner::MappoLearner whole(serial, spec);
   whole.set_forced_augmentation(1);
   std::mt19937_64 rng(3);
   for (const auto& b : batches) whole.Update(b, lambdas, rng);
@@ -182,14 +184,18 @@ TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
 // Not data-parallel, but the same question: does splitting an update change
 // it? The critic's passes on their own thread must give the same parameters,
 // bit for bit, and the same reported terms as one thread doing both.
-TEST(CriticThreadTest, MatchesOneThreadBitForBit) {
+// Navigation's actions are discrete (categorical), formation change's wheel
+// speeds continuous (Gaussian): both consistency terms and log-probabilities.
+class CriticThreadTest : public ::testing::TestWithParam<proto::Task> {};
+
+TEST_P(CriticThreadTest, MatchesOneThreadBitForBit) {
   proto::ExperimentConfig config;
-  config.set_task(proto::NAVIGATION);
+  config.set_task(GetParam());
   config.set_algorithm(proto::MAPPO);
   config.set_seed(6);
   config.mutable_mappo()->set_ppo_epochs(3);
   config.mutable_mappo()->set_num_minibatches(2);
-  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 4, 3);
+  rollout::RolloutCollector collector(GetParam(), sim::EnvOptions{}, 4, 3);
   std::mt19937_64 data_rng(9);
   rollout::EpisodeStats episode_stats;
   std::vector<rollout::RolloutBatch> batches;
@@ -218,10 +224,15 @@ TEST(CriticThreadTest, MatchesOneThreadBitForBit) {
     EXPECT_EQ(one[i].value_loss, two[i].value_loss);
     EXPECT_EQ(one[i].consistency_policy, two[i].consistency_policy);
     EXPECT_EQ(one[i].consistency_value, two[i].consistency_value);
+    EXPECT_EQ(one[i].entropy, two[i].entropy);
+    EXPECT_EQ(one[i].approx_kl, two[i].approx_kl);
+    EXPECT_EQ(one[i].clip_fraction, two[i].clip_fraction);
     EXPECT_GT(one[i].consistency_value, 0.0);  // The consistency terms ran.
   }
   EXPECT_GT((Flat(learner::MappoLearner(config, collector.spec()).Snapshot()) - split).abs().max().item<float>(), 1e-3f);
 }
+
+INSTANTIATE_TEST_SUITE_P(Tasks, CriticThreadTest, ::testing::Values(proto::NAVIGATION, proto::FORMATION_CHANGE));
 
 }  // namespace
 }  // namespace pse

@@ -31,7 +31,9 @@ int BenchLearner(const Args& args) {
               "10 epochs) — or, with --algorithm qmix|maddpg, updates on 32 sampled episodes —\n"
               "a baseline update against a pse update with augmentation firing and the\n"
               "consistency loss on, interleaved in the same run. The last line is JSON with\n"
-              "samples_per_s and pse_overhead = pse time / baseline time (target <= 2.0).");
+              "samples_per_s and pse_overhead = pse time / baseline time (target <= 2.0); for MAPPO\n"
+              "also critic_thread_speedup: the pse update with the critic's passes on the same\n"
+              "thread as the actor's over the default, the critic on a thread of its own.");
   flags.Bool("json", "end with one JSON line (always printed)")
       .String("algorithm", "mappo", "mappo | qmix | maddpg")
       .Int("rounds", 3, "interleaved rounds; the best of each counts")
@@ -48,8 +50,9 @@ int BenchLearner(const Args& args) {
   } else {
     throw Error("--algorithm: choose mappo, qmix or maddpg (got '" + algorithm + "')");
   }
-  std::printf("learner: %.0f samples/s baseline, pse overhead %.2f (target <= 2.0)\n%s\n", r.baseline_samples_per_s,
-              r.pse_overhead, r.Json().c_str());
+  std::printf("learner: %.0f samples/s baseline, pse overhead %.2f (target <= 2.0)", r.baseline_samples_per_s, r.pse_overhead);
+  if (r.critic_thread_speedup > 0) std::printf(", critic thread %.2fx", r.critic_thread_speedup);
+  std::printf("\n%s\n", r.Json().c_str());
   return 0;
 }
 
