@@ -30,18 +30,18 @@ void ActorLoop::PollWeights() {
   std::optional<proto::WeightsSnapshot> snapshot = weights_->Poll();
   if (!snapshot) return;
   std::string reason, detail;
-  const WeightsGate::Verdict verdict = gate_.Check(*snapshot, &reason, &detail);
-  if (verdict != WeightsGate::Verdict::kRefuse && snapshot->learner_epoch() == gate_.epoch()) {
+  const rollout::WeightsGate::Verdict verdict = gate_.Check(*snapshot, &reason, &detail);
+  if (verdict != rollout::WeightsGate::Verdict::kRefuse && snapshot->learner_epoch() == gate_.epoch()) {
     stats_.newest_version_seen = std::max(stats_.newest_version_seen, snapshot->version());
   }
   switch (verdict) {
-    case WeightsGate::Verdict::kNotNewer:
+    case rollout::WeightsGate::Verdict::kNotNewer:
       return;
-    case WeightsGate::Verdict::kRefuse:
+    case rollout::WeightsGate::Verdict::kRefuse:
       ++stats_.weights_refused;
       if (options_.on_weights_refused) options_.on_weights_refused(reason, detail);
       return;
-    case WeightsGate::Verdict::kAdopt:
+    case rollout::WeightsGate::Verdict::kAdopt:
       break;
   }
   const sim::TaskSpec& spec = episodes_ ? episodes_->spec() : collector_->spec();
@@ -89,7 +89,7 @@ bool ActorLoop::MayStep(std::chrono::steady_clock::time_point now, Wait* cause) 
 
 bool ActorLoop::RunRound() {
   PollWeights();
-  const auto now = std::chrono::steady_clock::now();
+  const auto now = options_.now();
   CountWait(now);
   Wait cause = Wait::kNone;
   if (!MayStep(now, &cause)) {
@@ -102,7 +102,7 @@ bool ActorLoop::RunRound() {
   rollout::EpisodeStats episodes;
   stats_.env_steps += static_cast<uint64_t>(CollectRound(&episodes));
   ++stats_.rounds;
-  if (credit_ != nullptr) ReportProgress(std::chrono::steady_clock::now());
+  if (credit_ != nullptr) ReportProgress(options_.now());
   stats_.episodes += episodes.returns.size();
   if (!episodes.returns.empty()) {
     stats_.last_mean_return =

@@ -17,7 +17,7 @@
 #include <random>
 #include <string>
 
-#include "actor/weights_gate.h"
+#include "rollout/weights_gate.h"
 #include "nn/eigen_policy.h"
 #include "rollout/chunks.h"
 #include "rollout/episodes.h"
@@ -65,10 +65,12 @@ struct ActorOptions {
   bool record_sim_states = true;  // Each chunk carries its environment's state before step 0.
   int max_rounds_per_version = 0;  // Then wait for newer weights (0 = never wait)…
   double stalled_round_period_s = 0.5;  // …but while none come (a learner restarting), still step one round this often.
-  uint64_t max_version_jump = 100000;  // Weights further ahead of the version in use are refused (weights_gate.h).
+  uint64_t max_version_jump = 100000;  // Weights further ahead of the version in use are refused (rollout/weights_gate.h).
   // Called once per refused snapshot with the reason and a detail (the
   // service counts them in pse_bus_dropped_total{topic="pse_weights"}).
   std::function<void(const std::string& reason, const std::string& detail)> on_weights_refused;
+  // The loop's clock (pacing, waits, reports); tests pass one they move by hand.
+  std::function<std::chrono::steady_clock::time_point()> now = [] { return std::chrono::steady_clock::now(); };
 };
 
 struct ActorStats {
@@ -115,7 +117,7 @@ class ActorLoop {
   std::unique_ptr<rollout::RolloutCollector> collector_;   // On-policy.
   std::unique_ptr<rollout::EpisodeCollector> episodes_;    // Whole episodes.
   std::optional<nn::EigenPolicy> policy_;
-  WeightsGate gate_;
+  rollout::WeightsGate gate_;
   rollout::Exploration exploration_;  // How the current weights explore.
   std::mt19937_64 rng_;
   uint64_t next_seq_ = 0;

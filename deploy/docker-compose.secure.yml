@@ -1,4 +1,4 @@
-# DDS Security for the compose cluster (README "Security"): every service
+# DDS Security for the compose cluster (docs/operations.md, "Security"): every service
 # authenticates with its role's certificate, is held to its role's grant, and
 # every pse topic is encrypted. Make the material once, then add this file:
 #

@@ -17,9 +17,8 @@ target_compile_options(pse_offpolicy PRIVATE -Wno-unused-parameter)
 
 # Torch-free, so that the checkpoint fuzzer links it alone.
 pse_library(pse_checkpoint_digest SRCS checkpoint_digest.cc DEPS pse_proto pse_core)
-pse_library(pse_trainer
-  SRCS trainer.cc offpolicy_trainer.cc train_log.cc symmetry_source.cc checkpoint_files.cc
-  DEPS pse_mappo pse_offpolicy pse_replay pse_rollout pse_checkpoint_digest)
-pse_library(pse_learner_loop SRCS learner_loop.cc DEPS pse_trainer spdlog::spdlog)
+# Checkpoint files: write, list, read the newest readable, prune.
+pse_library(pse_checkpoint_files SRCS checkpoint_files.cc DEPS pse_checkpoint_digest)
+pse_library(pse_learner_loop SRCS learner_loop.cc DEPS pse_mappo pse_offpolicy pse_checkpoint_files pse_rollout spdlog::spdlog)
 pse_library(pse_learner_service SRCS learner_service.cc DEPS pse_learner_loop pse_core pse_worker_thread)
 pse_executable(pse-learner SRCS main.cc DEPS pse_learner_service)

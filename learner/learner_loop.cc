@@ -14,25 +14,20 @@
 namespace pse::learner {
 namespace {
 
-// The quantifier's per-element λ in `elements` order; `overall` unchanged if
-// the estimate does not carry every element.
-symmetry::Lambdas ElementLambdasOf(const proto::SymmetryEstimate& e, const std::vector<symmetry::GroupElement>& elements,
-                                   symmetry::Lambdas overall) {
-  std::vector<double> augment(elements.size(), -1), loss(elements.size(), -1);
+// The quantifier's D_g in `elements` order; empty if the estimate does not
+// carry every element.
+std::vector<double> ElementDegreesOf(const proto::SymmetryEstimate& e, const std::vector<symmetry::GroupElement>& elements) {
+  std::vector<double> d(elements.size(), -1);
   for (const proto::GroupElementEstimate& el : e.per_element()) {
-    if (!el.has_lambda_augment()) continue;
     for (size_t k = 0; k < elements.size(); ++k) {
       if (static_cast<int>(el.quarter_turns()) == elements[k].quarter_turns() && el.reflected() == elements[k].reflected()) {
-        augment[k] = el.lambda_augment();
-        loss[k] = el.lambda_loss();
+        d[k] = el.d_mean();
       }
     }
   }
-  for (double a : augment)
-    if (a < 0) return overall;
-  overall.element_augment = augment;
-  overall.element_loss = loss;
-  return overall;
+  for (double v : d)
+    if (v < 0) return {};
+  return d;
 }
 
 }  // namespace
@@ -165,14 +160,14 @@ void LearnerLoop::Checkpoint() {
 
 symmetry::Lambdas LearnerLoop::CurrentLambdas() {
   symmetry::Lambdas lambdas;
+  // λ = D·e^{−βk} with this learner's own k: the estimate's λ were computed
+  // for the version the quantifier last saw, several updates ago.
+  const uint64_t k = mappo_ ? mappo_->iteration() : offpolicy_->schedule_iteration();
+  const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config_);
   if (estimate_) {
-    lambdas.augment = estimate_->lambda_augment();
-    lambdas.loss = estimate_->lambda_loss();
-    lambdas.partial_symmetry = estimate_->regime() != proto::C2_NONE;
-    if (config_.symmetry().per_element_lambda()) lambdas = ElementLambdasOf(*estimate_, elements(), lambdas);
+    lambdas = symmetry::ComputeElementLambdas(schedule, estimate_->d_mean(), ElementDegreesOf(*estimate_, elements()), k);
   } else {
-    const uint64_t k = mappo_ ? mappo_->iteration() : offpolicy_->schedule_iteration();
-    lambdas = symmetry::ComputeLambdas(symmetry::ScheduleFromConfig(config_), config_.symmetry().fallback_d(), k);
+    lambdas = symmetry::ComputeLambdas(schedule, config_.symmetry().fallback_d(), k);
     if (stats_.iterations == 0) {
       spdlog::info("learner: no symmetry estimate yet; using fallback D = {} (λ1 {:.3f}, λ2 {:.3f})",
                    config_.symmetry().fallback_d(), lambdas.augment, lambdas.loss);

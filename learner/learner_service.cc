@@ -88,7 +88,7 @@ class BusBatches : public BatchSource {
 
 class BusWeights : public WeightsSink {
  public:
-  // A new epoch per learner process: actors follow one (actor/weights_gate.h).
+  // A new epoch per learner process: actors follow one (rollout/weights_gate.h).
   BusWeights(bus::Participant& p, std::string run_id)
       : run_id_(std::move(run_id)),
         epoch_(std::random_device{}() * uint64_t{4294967296} + std::random_device{}() + 1),

@@ -9,7 +9,7 @@
 #include <deque>
 #include <random>
 
-#include "actor/weights_gate.h"
+#include "rollout/weights_gate.h"
 #include "core/bus/publisher.h"
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
@@ -69,7 +69,7 @@ void RunQuantifierService(ServiceContext& ctx) {
 
   bus::Subscriber<proto::TrajectoryChunk> chunks(ctx.bus(), bus::topics::kTrajectories);
   bus::Subscriber<proto::WeightsSnapshot> weights(ctx.bus(), bus::topics::kWeights);
-  actor::WeightsGate gate(config.services().max_version_jump());  // The actors' rules for whose weights count.
+  rollout::WeightsGate gate(config.services().max_version_jump());  // The actors' rules for whose weights count.
   bus::Publisher<proto::SymmetryEstimate> out(ctx.bus(), bus::topics::kSymmetry);
   std::deque<Sample> pending;
   std::vector<std::deque<double>> d_window(elements.size());
@@ -104,13 +104,13 @@ void RunQuantifierService(ServiceContext& ctx) {
       // k sets λ = D·e^{−βk}: a forged snapshot with a huge version would switch PSE off.
       std::string reason, detail;
       switch (gate.Check(*w, &reason, &detail)) {
-        case actor::WeightsGate::Verdict::kAdopt:
+        case rollout::WeightsGate::Verdict::kAdopt:
           gate.Adopt(*w);
           k = w->learner_iteration();
           break;
-        case actor::WeightsGate::Verdict::kNotNewer:
+        case rollout::WeightsGate::Verdict::kNotNewer:
           break;
-        case actor::WeightsGate::Verdict::kRefuse:
+        case rollout::WeightsGate::Verdict::kRefuse:
           ctx.bus().stats().RecordDrop(bus::topics::kWeights.name, reason, detail);
           break;
       }

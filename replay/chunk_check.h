@@ -11,7 +11,7 @@
 
 #include "proto/config.pb.h"
 #include "proto/trajectory.pb.h"
-#include "sim/task.h"
+#include "sim/task_spec.h"
 
 namespace pse::replay {
 

@@ -27,7 +27,7 @@ void RunOffPolicyReplay(ServiceContext& ctx, const sim::TaskSpec& task) {
   ctx.StartMetrics(static_cast<uint16_t>(config.services().replay_metrics_port()));
   auto& registry = ctx.metrics().registry();
   ReplayMetrics m(registry);
-  auto& refused = prometheus::BuildCounter().Name("pse_replay_requests_refused_total").Help("Sample requests that cannot be m.served.").Register(registry).Add({});
+  auto& refused = prometheus::BuildCounter().Name("pse_replay_requests_refused_total").Help("Sample requests that cannot be served.").Register(registry).Add({});
   auto& waits = prometheus::BuildCounter().Name("pse_replay_limiter_waits_total").Help("Inserts and samples the rate limiter held back.").Register(registry);
   auto& insert_waits = waits.Add({{"op", "insert"}});
   auto& sample_waits = waits.Add({{"op", "sample"}});

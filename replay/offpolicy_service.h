@@ -8,7 +8,7 @@
 #pragma once
 
 #include "core/service.h"
-#include "sim/task.h"
+#include "sim/task_spec.h"
 
 namespace pse::replay {
 

@@ -10,7 +10,7 @@
 // twin given side A's noise draws carried through g: positions that a step
 // hardly moves no longer swamp the comparison, and zero-mean noise (a world
 // symmetric in distribution) no longer reads as asymmetry, while a biased
-// noise still does (README, "The symmetry degree").
+// noise still does (docs/method.md, "Symmetry degree D").
 // Thread-compatible: one thread per PairedRollout.
 #pragma once
 

@@ -6,8 +6,8 @@
 #pragma once
 
 #include "proto/config.pb.h"
-#include "sim/env.h"
-#include "sim/task.h"
+#include "sim/env_options.h"
+#include "sim/task_spec.h"
 
 namespace pse::sim {
 

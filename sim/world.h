@@ -13,26 +13,9 @@
 #include <memory>
 #include <vector>
 
+#include "sim/world_options.h"
+
 namespace pse::sim {
-
-struct GroundOptions {
-  enum class Kind { kNone, kPlane, kHeightfield };
-  Kind kind = Kind::kNone;
-  double friction = 0.0;
-  // Heightfield: a square grid of heights (row-major, `grid`×`grid`) covering
-  // [−half_size, half_size]² around the arena centre.
-  int grid = 0;
-  double half_size = 1.0;
-  std::vector<float> heights;
-};
-
-struct WorldOptions {
-  bool planar = true;        // No gravity, bodies move in the z = 0 plane only.
-  double gravity = 9.81;     // m/s², when not planar.
-  double control_dt = 0.1;   // s per Step().
-  int substeps = 6;          // Physics sub-steps per Step().
-  GroundOptions ground;
-};
 
 struct BodyOptions {
   enum class Shape { kSphere, kBox };

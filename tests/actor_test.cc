@@ -88,18 +88,31 @@ TEST(ActorLoopTest, WaitsForNewerWeightsAfterItsRoundsPerVersion) {
   EXPECT_EQ(sink.chunks.back().policy_version(), 2u);
 }
 
+// A clock that moves only when the test says.
+struct ManualClock {
+  std::chrono::steady_clock::time_point t{std::chrono::hours(1)};
+  std::function<std::chrono::steady_clock::time_point()> Now() {
+    return [this] { return t; };
+  }
+  void Advance(std::chrono::milliseconds d) { t += d; }
+};
+
 TEST(ActorLoopTest, KeepsSteppingSlowlyWhileNoNewerWeightsCome) {
   FakeSink sink;
   FakeWeights weights;
+  ManualClock clock;
   ActorOptions options = Options();
   options.max_rounds_per_version = 1;
   options.stalled_round_period_s = 0.05;
+  options.now = clock.Now();
   ActorLoop loop(options, &sink, &weights);
   weights.queue.push_back(Weights(1, 14));
   EXPECT_TRUE(loop.RunRound());
-  EXPECT_FALSE(loop.RunRound());
-  std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  clock.Advance(std::chrono::milliseconds(49));
+  EXPECT_FALSE(loop.RunRound()) << "within the period: wait for newer weights";
+  clock.Advance(std::chrono::milliseconds(1));
   EXPECT_TRUE(loop.RunRound());  // The learner is away: one more round after the period.
+  EXPECT_FALSE(loop.RunRound());
 }
 
 class FakeCredit : public CreditLink {
@@ -114,8 +127,10 @@ TEST(ActorLoopTest, StepsOnlyTheRoundsTheReplaysCreditAllowsAndReportsWhereItIs)
   FakeSink sink;
   FakeWeights weights;
   FakeCredit credit;
+  ManualClock clock;
   ActorOptions options = Options();
   options.max_rounds_per_version = 1;  // Ignored under credit: the replay paces.
+  options.now = clock.Now();
   ActorLoop loop(options, &sink, &weights, &credit);
   weights.queue.push_back(Weights(1, 14));
   EXPECT_FALSE(loop.RunRound()) << "no grant yet";
@@ -130,10 +145,10 @@ TEST(ActorLoopTest, StepsOnlyTheRoundsTheReplaysCreditAllowsAndReportsWhereItIs)
   EXPECT_EQ(loop.stats().rounds, 2u);
   EXPECT_EQ(credit.reports[1].first, 1u);  // After each round, at once.
   EXPECT_EQ(credit.reports[2].first, 2u);
-  std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  clock.Advance(std::chrono::milliseconds(30));
   credit.allowed = 3;
   EXPECT_TRUE(loop.RunRound());
-  EXPECT_GT(loop.stats().wait_credit_seconds, 0.02) << "the idle time counts as waiting for credit";
+  EXPECT_DOUBLE_EQ(loop.stats().wait_credit_seconds, 0.03) << "the idle time counts as waiting for credit";
   EXPECT_EQ(loop.stats().env_steps, 60u);
 }
 
@@ -173,21 +188,21 @@ proto::WeightsSnapshot Stamped(uint64_t version, uint64_t epoch, int64_t started
 }
 
 TEST(WeightsGateTest, FollowsOneEpochAndRefusesJumpsAndOlderEpochs) {
-  WeightsGate gate(1000);
+  rollout::WeightsGate gate(1000);
   std::string reason, detail;
-  EXPECT_EQ(gate.Check(Stamped(50, 7, 100), &reason, &detail), WeightsGate::Verdict::kAdopt) << "the first is taken";
+  EXPECT_EQ(gate.Check(Stamped(50, 7, 100), &reason, &detail), rollout::WeightsGate::Verdict::kAdopt) << "the first is taken";
   gate.Adopt(Stamped(50, 7, 100));
-  EXPECT_EQ(gate.Check(Stamped(50, 7, 100), &reason, &detail), WeightsGate::Verdict::kNotNewer);
-  EXPECT_EQ(gate.Check(Stamped(51, 7, 100), &reason, &detail), WeightsGate::Verdict::kAdopt);
+  EXPECT_EQ(gate.Check(Stamped(50, 7, 100), &reason, &detail), rollout::WeightsGate::Verdict::kNotNewer);
+  EXPECT_EQ(gate.Check(Stamped(51, 7, 100), &reason, &detail), rollout::WeightsGate::Verdict::kAdopt);
   // The forged copy: the learner's own epoch, a version far ahead.
-  EXPECT_EQ(gate.Check(Stamped(999999, 7, 100), &reason, &detail), WeightsGate::Verdict::kRefuse);
-  EXPECT_EQ(reason, weights_refusal::kVersionJump);
+  EXPECT_EQ(gate.Check(Stamped(999999, 7, 100), &reason, &detail), rollout::WeightsGate::Verdict::kRefuse);
+  EXPECT_EQ(reason, rollout::weights_refusal::kVersionJump);
   EXPECT_NE(detail.find("999999"), std::string::npos) << detail;
   // A restarted learner: a later epoch, resumed below the version in use.
-  EXPECT_EQ(gate.Check(Stamped(40, 9, 200), &reason, &detail), WeightsGate::Verdict::kAdopt);
+  EXPECT_EQ(gate.Check(Stamped(40, 9, 200), &reason, &detail), rollout::WeightsGate::Verdict::kAdopt);
   // An epoch that began no later than the one in use.
-  EXPECT_EQ(gate.Check(Stamped(60, 3, 100), &reason, &detail), WeightsGate::Verdict::kRefuse);
-  EXPECT_EQ(reason, weights_refusal::kOldEpoch);
+  EXPECT_EQ(gate.Check(Stamped(60, 3, 100), &reason, &detail), rollout::WeightsGate::Verdict::kRefuse);
+  EXPECT_EQ(reason, rollout::weights_refusal::kOldEpoch);
 }
 
 TEST(ActorLoopTest, AForgedVersionIsRefusedAndTheLearnersNextVersionIsTaken) {
@@ -209,7 +224,7 @@ TEST(ActorLoopTest, AForgedVersionIsRefusedAndTheLearnersNextVersionIsTaken) {
   loop.RunRound();
   EXPECT_EQ(loop.stats().policy_version, 1u);
   EXPECT_EQ(loop.stats().weights_refused, 1u);
-  EXPECT_EQ(refusals, std::vector<std::string>{weights_refusal::kVersionJump});
+  EXPECT_EQ(refusals, std::vector<std::string>{rollout::weights_refusal::kVersionJump});
   weights.queue.push_back(stamped(2));
   loop.RunRound();
   EXPECT_EQ(loop.stats().policy_version, 2u) << "the learner's next version is still newer";

@@ -5,8 +5,6 @@
 
 #include <cstdio>
 
-#include <chrono>
-#include <iostream>
 #include <string>
 
 #include "core/error.h"
@@ -297,7 +295,8 @@ TEST(GraphNetworksTest, SamplesInABatchAreIndependent) {
 }
 
 // 80 transitions × 3 drones, as the reference's MAPPO batch: forward and
-// backward of policy and value; prints the time, checks the gradients exist.
+// backward of policy and value reach every parameter with finite gradients.
+// (Their cost is pse bench train's, on configs/wildlife.pbtxt.)
 TEST(GraphNetworksTest, ForwardBackwardOnATrainingBatch) {
   torch::manual_seed(8);
   for (int h : {5, 7}) {
@@ -305,17 +304,10 @@ TEST(GraphNetworksTest, ForwardBackwardOnATrainingBatch) {
       nn::GraphPolicy policy(Options(h, eq));
       nn::GraphValue value(Options(h, eq));
       const torch::Tensor obs = RandomObs(80, h);
-      const auto start = std::chrono::steady_clock::now();
-      const int reps = 5;
-      for (int r = 0; r < reps; ++r) {
-        policy->zero_grad();
-        value->zero_grad();
-        const torch::Tensor loss = torch::log_softmax(policy(obs), 1).select(1, 2).mean() + value(obs).square().mean();
-        loss.backward();
-      }
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / reps;
-      std::cout << "h=" << h << (eq ? " EQ-MPN" : " MPN") << ": forward+backward (policy+value, 240 rows) " << ms
-                << " ms\n";
+      policy->zero_grad();
+      value->zero_grad();
+      const torch::Tensor loss = torch::log_softmax(policy(obs), 1).select(1, 2).mean() + value(obs).square().mean();
+      loss.backward();
       for (const auto& p : policy->named_parameters()) {
         ASSERT_TRUE(p.value().grad().defined()) << p.key();
         EXPECT_TRUE(torch::isfinite(p.value().grad()).all().item<bool>()) << p.key();

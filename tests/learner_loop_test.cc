@@ -10,6 +10,7 @@
 #include "core/file_io.h"
 #include "learner/checkpoint_files.h"
 #include "learner/learner_loop.h"
+#include "symmetry/schedule.h"
 #include "tests/util/test_util.h"
 
 namespace pse::learner {
@@ -82,16 +83,22 @@ TEST(LearnerLoopTest, PublishesAVersionPerUpdateCheckpointsAndResumes) {
     }
     EXPECT_EQ(pipe.published, (std::vector<uint64_t>{0, 1, 2, 3}));
     EXPECT_TRUE(loop.stats().using_fallback);
+    // An estimate made when the quantifier had seen version 0: its λ are for
+    // k = 0; the learner takes its D and computes λ for its own k = 3.
     proto::SymmetryEstimate e;
     e.set_d_mean(0.9);
-    e.set_lambda_augment(0.25);
-    e.set_lambda_loss(0.5);
+    e.set_lambda_augment(0.9);
+    e.set_lambda_loss(0.9);
+    e.set_learner_iteration(0);
     e.set_regime(proto::C1_PARTIAL);
     pipe.estimate = e;
     ASSERT_TRUE(actor.RunRound());
     ASSERT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
     EXPECT_FALSE(loop.stats().using_fallback);
-    EXPECT_EQ(loop.stats().lambda_loss, 0.5);
+    const symmetry::Lambdas own = symmetry::ComputeLambdas(symmetry::ScheduleFromConfig(config), 0.9, 3);
+    ASSERT_LT(own.loss, 0.9);  // The schedule has decayed by k = 3: the two differ.
+    EXPECT_DOUBLE_EQ(loop.stats().lambda_loss, own.loss);
+    EXPECT_DOUBLE_EQ(loop.stats().lambda_augment, own.augment);
     EXPECT_EQ(actor.stats().policy_version, 3u);  // The actor ran on what the learner published.
   }
   // tiny.pbtxt checkpoints every 2 iterations: the newest is version 4.

@@ -9,10 +9,10 @@
 
 #include "core/config/config.h"
 #include "core/error.h"
-#include "learner/trainer.h"
+#include "train/trainer.h"
 #include "tests/util/test_util.h"
 
-namespace pse::learner {
+namespace pse::train {
 namespace {
 
 std::vector<std::string> DeterministicColumns(const std::string& csv) {
@@ -86,9 +86,9 @@ TEST(TrainTest, ResumeWithoutACheckpointIsAClearError) {
 }
 
 }  // namespace
-}  // namespace pse::learner
+}  // namespace pse::train
 
-namespace pse::learner {
+namespace pse::train {
 namespace {
 
 // Fidelity to MPE simple_spread: a uniformly random policy's team return.
@@ -182,4 +182,4 @@ TEST(TrainTest, QmixTrainsFromItsTableWritesItsColumnsAndResumes) {
 }
 
 }  // namespace
-}  // namespace pse::learner
+}  // namespace pse::train

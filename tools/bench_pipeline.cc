@@ -242,18 +242,19 @@ int BenchPipeline(const Args& args) {
         const std::optional<double> to_early = SecondsToReach(svc, early, window), to_late = SecondsToReach(svc, late, window);
         // Not reached: the ratio is at least the run's length over pse train's time.
         const double late_ratio = to_late ? *to_late / *train_late : svc.seconds / *train_late;
+        const double early_ratio = to_early ? *to_early / *train_early : svc.seconds / *train_early;
         std::printf("  pse up, %d actor%s: %.0f trained steps/s (%.2f× train), %.1f %% of the steps dropped stale; "
-                    "%.2f at %s (%.2f×), %.2f at %s (%s%.2f×)\n",
+                    "%.2f at %s (%s%.2f×), %.2f at %s (%s%.2f×)\n",
                     actors, actors > 1 ? "s" : "", svc.trained_steps / svc.seconds,
                     (svc.trained_steps / svc.seconds) / (train.trained_steps / train.seconds), 100 * svc.stale_share, early,
-                    Seconds(to_early).c_str(), to_early ? *to_early / *train_early : 0.0, late, Seconds(to_late).c_str(),
+                    Seconds(to_early).c_str(), to_early ? "" : "> ", early_ratio, late, Seconds(to_late).c_str(),
                     to_late ? "" : "> ", late_ratio);
         std::fflush(stdout);
         json += ", \"service_" + std::to_string(actors) + "\": {\"trained_steps_per_s\": " +
                 std::to_string(svc.trained_steps / svc.seconds) + ", \"stale_share\": " + std::to_string(svc.stale_share) +
                 ", \"seconds\": [" + std::to_string(to_early.value_or(-1)) + ", " + std::to_string(to_late.value_or(-1)) +
                 "], \"time_ratio\": " + std::to_string(late_ratio) + "}";
-        ratio_early[actors].push_back(to_early ? *to_early / *train_early : svc.seconds / *train_early);
+        ratio_early[actors].push_back(early_ratio);
         ratio_late[actors].push_back(late_ratio);
         d_wall[actors].push_back(TrailingMean(svc, train.seconds, window) - late);
         d_steps[actors].push_back(ReturnAtSteps(svc, train.trained_steps) - ReturnAtSteps(train, train.trained_steps));

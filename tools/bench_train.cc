@@ -8,7 +8,7 @@
 #include "core/config/config.h"
 #include "core/error.h"
 #include "core/flags.h"
-#include "learner/trainer.h"
+#include "train/trainer.h"
 #include "tools/commands.h"
 
 namespace pse::tools {
@@ -27,7 +27,7 @@ int BenchTrain(const Args& args) {
       .Bool("json", "end with one JSON line (always printed)");
   if (!flags.Parse(args)) return 0;
   if (flags.GetInt("steps") <= 0) throw Error("--steps must be positive");
-  learner::TrainOptions options;
+  train::TrainOptions options;
   options.config = config::LoadConfig(flags.GetString("config"));
   options.config.set_variant(proto::BASELINE);
   options.config.set_total_env_steps(static_cast<uint64_t>(flags.GetInt("steps")));
@@ -37,8 +37,8 @@ int BenchTrain(const Args& args) {
   options.progress_period_s = 10;
   const std::filesystem::path out = std::filesystem::temp_directory_path() / ("pse-bench-train-" + std::to_string(::getpid()));
   options.out_dir = out.string();
-  auto d = learner::FixedSymmetry(1.0);
-  const learner::TrainSummary s = learner::Train(options, *d);
+  auto d = train::FixedSymmetry(1.0);
+  const train::TrainSummary s = train::Train(options, *d);
   std::filesystem::remove_all(out);
 
   const double wall = s.seconds;

@@ -1,6 +1,6 @@
 // pse chaos: runs `pse up`, SIGKILLs a random service at random moments (both
 // drawn from --seed), lets `pse up` restart it, and at the end checks and
-// prints the run's invariants as JSON (README "Chaos").
+// prints the run's invariants as JSON (docs/operations.md, "Chaos").
 #include <signal.h>
 
 #include <algorithm>

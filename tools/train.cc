@@ -1,10 +1,10 @@
-// pse train: synchronous single-process training, MAPPO or QMIX (+PSE) (learner/trainer.h).
+// pse train: synchronous single-process training, MAPPO or QMIX (+PSE) (train/trainer.h).
 #include <cstdio>
 
 #include "core/config/config.h"
 #include "core/error.h"
 #include "core/flags.h"
-#include "learner/trainer.h"
+#include "train/trainer.h"
 #include "tools/commands.h"
 
 namespace pse::tools {
@@ -60,7 +60,7 @@ int Train(const Args& args) {
       .Bool("quiet", "no progress lines");
   if (!flags.Parse(args)) return 0;
   if (flags.GetString("config").empty()) throw Error("--config is required (see --help)");
-  learner::TrainOptions options;
+  train::TrainOptions options;
   options.config = config::LoadConfig(flags.GetString("config"));
   proto::ExperimentConfig& c = options.config;
   if (!flags.GetString("variant").empty()) ApplyVariant(flags.GetString("variant"), &c);
@@ -80,16 +80,16 @@ int Train(const Args& args) {
   }
   options.threads = static_cast<int>(flags.GetInt("threads"));
   options.quiet = flags.GetBool("quiet");
-  std::unique_ptr<learner::SymmetrySource> d;
+  std::unique_ptr<train::SymmetrySource> d;
   if (flags.WasSet("d")) {
     if (flags.GetDouble("d") < 0 || flags.GetDouble("d") > 1) throw Error("--d must be in [0, 1]");
-    d = learner::FixedSymmetry(flags.GetDouble("d"));
+    d = train::FixedSymmetry(flags.GetDouble("d"));
   } else if (c.variant() == proto::PSE) {
-    d = learner::EstimatedSymmetry(c, static_cast<int>(flags.GetInt("d-samples")));
+    d = train::EstimatedSymmetry(c, static_cast<int>(flags.GetInt("d-samples")));
   } else {
-    d = learner::FixedSymmetry(c.symmetry().fallback_d());
+    d = train::FixedSymmetry(c.symmetry().fallback_d());
   }
-  const learner::TrainSummary s = learner::Train(options, *d);
+  const train::TrainSummary s = train::Train(options, *d);
   std::printf("[train] done: %llu env steps, %llu iterations, %llu episodes in %.1f s; mean return (last 100 episodes) %.2f; %s\n",
               static_cast<unsigned long long>(s.env_steps), static_cast<unsigned long long>(s.iterations),
               static_cast<unsigned long long>(s.episodes), s.seconds, s.mean_return, s.csv_path.c_str());

@@ -7,7 +7,7 @@
 // loopback-only Cyclone configuration (deploy/cyclonedds/loopback.xml, compiled
 // in), so nothing leaves the machine unless the user asks for it. With
 // BusOptions::security the participant authenticates, is access-controlled and
-// encrypts through Cyclone's DDS Security plugins (README "Security").
+// encrypts through Cyclone's DDS Security plugins (docs/operations.md, "Security").
 // Construction throws pse::Error; the object is thread-safe and must outlive
 // the endpoints created from it.
 #pragma once

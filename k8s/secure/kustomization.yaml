@@ -1,4 +1,4 @@
-# DDS Security on Kubernetes (README "Security"): the manifests of k8s/ with
+# DDS Security on Kubernetes (docs/operations.md, "Security"): the manifests of k8s/ with
 # one Secret per role, generated from the material, mounted into that role's
 # pods only, and PSE_SECURITY_DIR set so that every service turns it on.
 #

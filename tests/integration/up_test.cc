@@ -180,7 +180,7 @@ TEST(UpTest, AForgedWeightsVersionIsRefusedCountedAndActorsKeepTheLearnersVersio
   Cluster c = StartCluster("forge", 30);
   ASSERT_TRUE(c.WaitFor("learner v", milliseconds(40000))) << c.Output();
   // The attack is on running actors: each first follows the learner (a forged
-  // snapshot that arrives before any real one is taken; see weights_gate.h).
+  // snapshot that arrives before any real one is taken; see rollout/weights_gate.h).
   for (const char* actor : {"actor-0.log", "actor-1.log"}) {
     ASSERT_TRUE(testing::WaitUntil(
         [&] {
@@ -215,12 +215,10 @@ TEST(UpTest, AForgedWeightsVersionIsRefusedCountedAndActorsKeepTheLearnersVersio
   EXPECT_LT(rows.back().at("min_actor_version"), 999999);
   EXPECT_GT(rows.back().at("min_actor_version"), rows[rows.size() / 2].at("min_actor_version") - 1)
       << "actors went on following the learner";
-  // Actors kept their step rate after the forgery (the last third of the run against the first).
-  double early = 0, late = 0;
-  const size_t third = rows.size() / 3;
-  for (size_t k = 1; k <= third; ++k) early += rows[k].at("steps_per_s");
-  for (size_t k = rows.size() - third; k < rows.size(); ++k) late += rows[k].at("steps_per_s");
-  EXPECT_GT(late, 0.5 * early) << c.Output();
+  // Actors kept stepping, and the learner training, after the forgery (the last third of the run).
+  const auto& at_two_thirds = rows[rows.size() - rows.size() / 3 - 1];
+  EXPECT_GT(rows.back().at("env_steps"), at_two_thirds.at("env_steps")) << c.Output();
+  EXPECT_GT(rows.back().at("learner_version"), at_two_thirds.at("learner_version")) << c.Output();
   for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
 

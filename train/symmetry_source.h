@@ -9,7 +9,7 @@
 
 #include "proto/config.pb.h"
 
-namespace pse::learner {
+namespace pse::train {
 
 class SymmetrySource {
  public:
@@ -28,4 +28,4 @@ std::unique_ptr<SymmetrySource> FixedSymmetry(double d);
 // group), then keeps it and its value per element.
 std::unique_ptr<SymmetrySource> EstimatedSymmetry(const proto::ExperimentConfig& config, int samples);
 
-}  // namespace pse::learner
+}  // namespace pse::train

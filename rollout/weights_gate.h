@@ -1,4 +1,5 @@
-// Which published weights an actor adopts. Weights carry the epoch of the
+// Which published weights an actor (or the quantifier, whose λ follows the
+// learner's version) adopts. Weights carry the epoch of the
 // learner process that made them (random, new on every learner start) and
 // when that epoch began. An actor follows one epoch: within it only newer
 // versions, and none more than `max_version_jump` ahead of the one in use
@@ -14,7 +15,7 @@
 
 #include "proto/weights.pb.h"
 
-namespace pse::actor {
+namespace pse::rollout {
 
 namespace weights_refusal {
 inline constexpr char kOldEpoch[] = "old_epoch";        // Another learner epoch that began no later.
@@ -40,4 +41,4 @@ class WeightsGate {
   int64_t epoch_started_ms_ = 0;
 };
 
-}  // namespace pse::actor
+}  // namespace pse::rollout

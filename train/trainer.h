@@ -8,10 +8,10 @@
 #include <functional>
 #include <string>
 
-#include "learner/symmetry_source.h"
+#include "train/symmetry_source.h"
 #include "proto/config.pb.h"
 
-namespace pse::learner {
+namespace pse::train {
 
 struct TrainOptions {
   proto::ExperimentConfig config;   // Validated; task, level, variant, seed, budget, hyper-parameters.
@@ -45,4 +45,4 @@ double RandomPolicyReturn(const proto::ExperimentConfig& config, int episodes);
 // The CSV columns, in order (the first ones are deterministic for a seed).
 extern const char* const kTrainCsvHeader;
 
-}  // namespace pse::learner
+}  // namespace pse::train

@@ -1,11 +1,11 @@
-#include "learner/symmetry_source.h"
+#include "train/symmetry_source.h"
 
 #include <cstdio>
 #include <utility>
 
 #include "rollout/symmetry_estimator.h"
 
-namespace pse::learner {
+namespace pse::train {
 namespace {
 
 class Fixed : public SymmetrySource {
@@ -44,4 +44,4 @@ std::unique_ptr<SymmetrySource> EstimatedSymmetry(const proto::ExperimentConfig&
   return std::make_unique<Estimated>(r.d.mean, std::move(per_element), samples);
 }
 
-}  // namespace pse::learner
+}  // namespace pse::train

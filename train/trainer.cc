@@ -1,4 +1,4 @@
-#include "learner/trainer.h"
+#include "train/trainer.h"
 
 #include <chrono>
 #include <cstdio>
@@ -11,15 +11,21 @@
 #include "core/error.h"
 #include "core/random_text.h"
 #include "learner/checkpoint_files.h"
-#include "learner/train_log.h"
+#include "train/train_log.h"
 #include "learner/mappo.h"
-#include "learner/offpolicy_trainer.h"
+#include "train/offpolicy_trainer.h"
 #include "rollout/policy_eval.h"
 #include "rollout/rollout.h"
 #include "nn/torch_policy.h"
 #include "sim/make_env.h"
 
-namespace pse::learner {
+namespace pse::train {
+
+// What the trainers compose from the learners.
+using learner::MappoLearner;
+using learner::SetLearnerThreads;
+using learner::UpdateStats;
+using learner::WriteCheckpoint;
 namespace fs = std::filesystem;
 
 const char* const kTrainCsvHeader =
@@ -148,4 +154,4 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   return summary;
 }
 
-}  // namespace pse::learner
+}  // namespace pse::train

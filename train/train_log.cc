@@ -1,4 +1,4 @@
-#include "learner/train_log.h"
+#include "train/train_log.h"
 
 #include <chrono>
 #include <cstdio>
@@ -11,7 +11,11 @@
 #include "learner/checkpoint_files.h"
 #include "sim/make_env.h"
 
-namespace pse::learner {
+namespace pse::train {
+
+// What the trainers compose from the learners.
+using learner::NewestCheckpoint;
+using learner::ReadCheckpoint;
 
 namespace {
 constexpr size_t kReturnWindow = 100;
@@ -102,4 +106,4 @@ void FillTrainerState(const proto::ExperimentConfig& config, const std::string& 
                              std::chrono::system_clock::now().time_since_epoch()).count());
 }
 
-}  // namespace pse::learner
+}  // namespace pse::train

@@ -8,10 +8,10 @@
 // starts with an empty table (the table is not checkpointed).
 #pragma once
 
-#include "learner/symmetry_source.h"
-#include "learner/trainer.h"
+#include "train/symmetry_source.h"
+#include "train/trainer.h"
 
-namespace pse::learner {
+namespace pse::train {
 
 TrainSummary TrainOffPolicy(const TrainOptions& options, SymmetrySource& symmetry);
 
@@ -19,4 +19,4 @@ TrainSummary TrainOffPolicy(const TrainOptions& options, SymmetrySource& symmetr
 // mean_return by position), then the off-policy losses.
 extern const char* const kOffPolicyCsvHeader;
 
-}  // namespace pse::learner
+}  // namespace pse::train

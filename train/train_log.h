@@ -14,7 +14,7 @@
 #include "proto/config.pb.h"
 #include "symmetry/group.h"
 
-namespace pse::learner {
+namespace pse::train {
 
 // Keeps the CSV's header and the rows whose first column is ≤ `iteration`.
 void TruncateCsv(const std::string& csv_path, uint64_t iteration);
@@ -48,4 +48,4 @@ void PushReturn(double ret, std::deque<double>* window);
 void FillTrainerState(const proto::ExperimentConfig& config, const std::string& rng_text, uint64_t env_steps,
                       uint64_t episodes, const std::deque<double>& window, proto::Checkpoint* checkpoint);
 
-}  // namespace pse::learner
+}  // namespace pse::train

@@ -1,6 +1,6 @@
-#include "actor/weights_gate.h"
+#include "rollout/weights_gate.h"
 
-namespace pse::actor {
+namespace pse::rollout {
 
 WeightsGate::Verdict WeightsGate::Check(const proto::WeightsSnapshot& w, std::string* reason, std::string* detail) const {
   if (!adopted_) return Verdict::kAdopt;
@@ -28,4 +28,4 @@ void WeightsGate::Adopt(const proto::WeightsSnapshot& w) {
   epoch_started_ms_ = w.epoch_started_unix_ms();
 }
 
-}  // namespace pse::actor
+}  // namespace pse::rollout

@@ -1,4 +1,4 @@
-#include "learner/offpolicy_trainer.h"
+#include "train/offpolicy_trainer.h"
 
 #include <chrono>
 #include <cstdio>
@@ -13,13 +13,21 @@
 #include "learner/episode_batch.h"
 #include "learner/mappo.h"
 #include "learner/offpolicy_learner.h"
-#include "learner/train_log.h"
+#include "train/train_log.h"
 #include "nn/eigen_policy.h"
 #include "replay/offpolicy_table.h"
 #include "rollout/episodes.h"
 #include "sim/make_env.h"
 
-namespace pse::learner {
+namespace pse::train {
+
+// What the trainers compose from the learners.
+using learner::BatchFromEpisodes;
+using learner::MakeOffPolicyLearner;
+using learner::OffPolicyLearner;
+using learner::OffPolicyStats;
+using learner::SetLearnerThreads;
+using learner::WriteCheckpoint;
 namespace fs = std::filesystem;
 
 const char* const kOffPolicyCsvHeader =
@@ -157,4 +165,4 @@ TrainSummary TrainOffPolicy(const TrainOptions& options, SymmetrySource& symmetr
   return summary;
 }
 
-}  // namespace pse::learner
+}  // namespace pse::train
