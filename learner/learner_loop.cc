@@ -19,6 +19,7 @@ namespace {
 std::vector<double> ElementDegreesOf(const proto::SymmetryEstimate& e, const std::vector<symmetry::GroupElement>& elements) {
   std::vector<double> d(elements.size(), -1);
   for (const proto::GroupElementEstimate& el : e.per_element()) {
+    if (!el.has_d_mean()) continue;  // An element without its D: the estimate's overall D serves all.
     for (size_t k = 0; k < elements.size(); ++k) {
       if (static_cast<int>(el.quarter_turns()) == elements[k].quarter_turns() && el.reflected() == elements[k].reflected()) {
         d[k] = el.d_mean();

@@ -5,7 +5,7 @@
 #pragma once
 
 #include "proto/trajectory.pb.h"
-#include "sim/task.h"
+#include "sim/task_spec.h"
 
 namespace pse::rollout {
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -53,8 +54,12 @@ std::vector<std::string> ProseLines(const std::string& text) {
   return out;
 }
 
-// GitHub's anchor of a heading: lower case, punctuation dropped, spaces to hyphens.
-std::string Anchor(const std::string& heading) {
+// GitHub's anchor of a heading: lower case, punctuation dropped, spaces to
+// hyphens. Non-ASCII letters stay; the punctuation these pages use goes.
+std::string Anchor(std::string heading) {
+  for (const char* p : {"\u2014", "\u2013", "\u00d7", "\u00b7", "\u2192", "\u2264", "\u2265", "\u2019", "\u2026"}) {
+    for (size_t at = heading.find(p); at != std::string::npos; at = heading.find(p)) heading.erase(at, std::strlen(p));
+  }
   std::string a;
   for (unsigned char c : heading) {
     if (c >= 0x80 || std::isalnum(c) || c == '-' || c == '_') {
@@ -127,6 +132,8 @@ TEST(DocsTest, AnchorsAreGitHubs) {
   EXPECT_EQ(Anchor("The experiment grid (the paper's Figure 7)"), "the-experiment-grid-the-papers-figure-7");
   EXPECT_EQ(Anchor("Chaos: killing services at random"), "chaos-killing-services-at-random");
   EXPECT_EQ(Anchor("Learning, shown"), "learning-shown");
+  EXPECT_EQ(Anchor("pse \u2014 multi-robot training"), "pse--multi-robot-training");
+  EXPECT_EQ(Anchor("Per-element \u03bb"), "per-element-\u03bb");
 }
 
 TEST(DocsTest, TheReadmeIsAFrontDoor) {
