@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <functional>
 #include <numeric>
 #include <sstream>
 
@@ -243,6 +244,21 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   auto copy_rows = [](size_t k, const torch::Tensor& x, int64_t rows) {
     return x.narrow(0, rows * static_cast<int64_t>(k + 1), rows);
   };
+  // Consistency (both halves): adds each copy's term, λ2_g-weighted and
+  // averaged over the copies that have one, to `loss`; returns the terms'
+  // mean for the stats (undefined without such copies). Reads shared state
+  // only, so both threads call it.
+  auto add_consistency = [&](torch::Tensor* loss, const std::function<torch::Tensor(size_t)>& term) {
+    torch::Tensor sum;
+    for (size_t k = 0; k < copies.size(); ++k) {
+      if (!copies[k].draw.consistency()) continue;
+      const torch::Tensor t = term(k);
+      *loss = *loss + (copies[k].draw.loss_weight / consistency_copies) * t;
+      sum = sum.defined() ? sum + t : t;
+    }
+    if (consistency_copies > 1) sum = sum / static_cast<double>(consistency_copies);
+    return sum;
+  };
   // One minibatch's rows: its states, and every agent of each.
   struct Rows {
     torch::Tensor states, agents;
@@ -282,17 +298,12 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     const torch::Tensor ratio = torch::exp(logp - all_old_logp);
     const torch::Tensor policy_loss = ClippedSurrogateLoss(ratio, joined(advs), m.cfg.clip_param());
     torch::Tensor loss = policy_loss - m.cfg.entropy_coef() * entropy;
-    // Consistency: λ2_g-weighted, averaged over the copies that have it.
-    torch::Tensor s_pi;
-    for (size_t k = 0; k < copies.size(); ++k) {
+    const torch::Tensor s_pi = add_consistency(&loss, [&](size_t k) {
       const Copy& c = copies[k];
-      if (!c.draw.consistency()) continue;
       const torch::Tensor out_g = copy_rows(k, out, na);
-      const torch::Tensor pi = m.discrete ? CategoricalConsistency(out_g, out_o, c.action_map)
-                                          : GaussianConsistency(out_g, out_o.mm(c.carry), m.actor->log_std());
-      loss = loss + (c.draw.loss_weight / consistency_copies) * pi;
-      s_pi = s_pi.defined() ? s_pi + pi : pi;
-    }
+      return m.discrete ? CategoricalConsistency(out_g, out_o, c.action_map)
+                        : GaussianConsistency(out_g, out_o.mm(c.carry), m.actor->log_std());
+    });
     if (group != nullptr) loss = loss * r.share;
     loss.backward();
 
@@ -300,8 +311,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     ActorTerms t;
     t.policy_loss = policy_loss.item<double>();
     t.entropy = entropy.item<double>();
-    if (consistency_copies > 1) s_pi = s_pi / static_cast<double>(consistency_copies);  // Mean over the copies.
-    if (consistency_copies > 0) t.consistency = s_pi.item<double>();
+    if (s_pi.defined()) t.consistency = s_pi.item<double>();
     t.approx_kl = (all_old_logp - logp).mean().item<double>();
     t.clip_fraction = ((ratio - 1.0).abs() > m.cfg.clip_param()).to(torch::kFloat32).mean().item<double>();
     return t;
@@ -334,22 +344,15 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     const torch::Tensor value_loss = ClippedValueLoss(joined(vs), joined(old_vs), joined(rets),
                                                       m.cfg.value_clip_param(), m.cfg.huber_delta());
     torch::Tensor loss = m.cfg.value_loss_coef() * value_loss;
-    torch::Tensor s_v;
-    for (size_t k = 0; k < copies.size(); ++k) {
-      const Copy& c = copies[k];
-      if (!c.draw.consistency()) continue;
-      const torch::Tensor v = ValueConsistency(v_o, copy_rows(k, values, ns));
-      loss = loss + (c.draw.loss_weight / consistency_copies) * v;
-      s_v = s_v.defined() ? s_v + v : v;
-    }
+    const torch::Tensor s_v =
+        add_consistency(&loss, [&](size_t k) { return ValueConsistency(v_o, copy_rows(k, values, ns)); });
     if (group != nullptr) loss = loss * r.share;
     loss.backward();
 
     torch::NoGradGuard no_grad;
     CriticTerms t;
     t.value_loss = value_loss.item<double>();
-    if (consistency_copies > 1) s_v = s_v / static_cast<double>(consistency_copies);
-    if (consistency_copies > 0) t.consistency = s_v.item<double>();
+    if (s_v.defined()) t.consistency = s_v.item<double>();
     return t;
   };
 
