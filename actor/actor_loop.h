@@ -34,12 +34,7 @@ class ChunkSink {
   virtual bool Send(const proto::TrajectoryChunk& chunk) = 0;
 };
 
-class WeightsSource {
- public:
-  virtual ~WeightsSource() = default;
-  // The newest snapshot that arrived since the last call, if any; never blocks.
-  virtual std::optional<proto::WeightsSnapshot> Poll() = 0;
-};
+using rollout::WeightsSource;  // rollout/weights_gate.h: the quantifier polls weights too.
 
 // The actor's side of the replay's flow control.
 class CreditLink {

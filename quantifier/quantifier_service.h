@@ -1,9 +1,6 @@
-// The quantifier service: replays (s, a) pairs taken from the trajectory
-// stream (each chunk carries its environment's saved state) in its own
-// simulations, against (g·s, g·a) for every non-identity rotation; keeps a
-// window of D values per rotation with ε and δ; and publishes
-// SymmetryEstimate with λ1, λ2 at the learner's current iteration (read from
-// the weights topic) every symmetry.publish_period_s.
+// The quantifier service: a QuantifierLoop (quantifier_loop.h) fed by the
+// trajectory and weights topics, publishing SymmetryEstimate on pse_symmetry,
+// with its stats and estimates as Prometheus series on its metrics port.
 #pragma once
 
 #include "core/service.h"

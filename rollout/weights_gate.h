@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "proto/weights.pb.h"
@@ -21,6 +22,14 @@ namespace weights_refusal {
 inline constexpr char kOldEpoch[] = "old_epoch";        // Another learner epoch that began no later.
 inline constexpr char kVersionJump[] = "version_jump";  // Too far ahead of the version in use.
 }  // namespace weights_refusal
+
+// Where a loop's weights come from (the bus in a service, a fake in tests).
+class WeightsSource {
+ public:
+  virtual ~WeightsSource() = default;
+  // The newest snapshot that arrived since the last call, if any; never blocks.
+  virtual std::optional<proto::WeightsSnapshot> Poll() = 0;
+};
 
 class WeightsGate {
  public:

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "core/config/config.h"
@@ -67,6 +68,56 @@ TEST(TrainTest, ResumedRunEqualsAnUninterruptedOne) {
     const bool evaluated = a[row].substr(a[row].size() - 3) != ",,,";
     EXPECT_EQ(evaluated, row % 3 == 0) << a[row];
   }
+}
+
+// pse train's D follows its own rollouts as pse up's quantifier does: the
+// PSE variant gets the online source, which starts at fallback_d and then
+// reads the window its rollouts fill; D changes in train.csv with the policy.
+TEST(TrainTest, PseFollowsDOnlineFromItsOwnRollouts) {
+  proto::ExperimentConfig c = TinyConfig();
+  c.set_level(8);  // Terrain: D below 1, and it moves with the states visited.
+  c.mutable_symmetry()->set_fallback_d(0.5);
+  std::unique_ptr<SymmetrySource> online = SymmetryFor(c, std::nullopt, 10);
+  ASSERT_TRUE(online->wants_rollouts()) << online->Describe();
+  EXPECT_EQ(online->D(), 0.5);  // Until the first rollout.
+  EXPECT_TRUE(online->DPerElement().empty());
+  EXPECT_FALSE(SymmetryFor(c, 0.7, 10)->wants_rollouts());
+  EXPECT_EQ(SymmetryFor(c, 0.7, 10)->D(), 0.7);
+  proto::ExperimentConfig once = c;
+  once.mutable_symmetry()->set_train_samples_per_iteration(0);
+  EXPECT_FALSE(SymmetryFor(once, std::nullopt, 10)->wants_rollouts());
+  proto::ExperimentConfig baseline = c;
+  baseline.set_variant(proto::BASELINE);
+  EXPECT_EQ(SymmetryFor(baseline, std::nullopt, 10)->D(), 0.5);
+
+  TrainOptions o;
+  o.config = c;
+  o.config.set_total_env_steps(4 * 2 * 25);
+  o.config.mutable_eval()->set_every_iterations(0);
+  o.out_dir = ::testing::TempDir() + "/online-d";
+  std::filesystem::remove_all(o.out_dir);
+  o.quiet = true;
+  o.threads = 1;
+  Train(o, *online);
+  EXPECT_NE(online->D(), 0.5);
+  EXPECT_EQ(online->DPerElement().size(), 3u);
+  std::ifstream in(o.out_dir + "/train.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<double> d;
+  for (; std::getline(in, line);) {
+    std::stringstream row(line);
+    std::string field;
+    for (int k = 0; k <= 4; ++k) std::getline(row, field, ',');  // iteration … D.
+    d.push_back(std::stod(field));
+  }
+  ASSERT_EQ(d.size(), 4u);
+  for (double v : d) {
+    EXPECT_GT(v, 0.0);
+    EXPECT_LE(v, 1.0);
+    EXPECT_NE(v, 0.5);  // Measured from the first iteration on, not the fallback.
+  }
+  EXPECT_NEAR(d.back(), online->D(), 1e-5);  // train.csv writes six digits.
 }
 
 TEST(TrainTest, ResumeWithoutACheckpointIsAClearError) {

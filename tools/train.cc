@@ -1,5 +1,6 @@
 // pse train: synchronous single-process training, MAPPO or QMIX (+PSE) (train/trainer.h).
 #include <cstdio>
+#include <optional>
 
 #include "core/config/config.h"
 #include "core/error.h"
@@ -55,7 +56,7 @@ int Train(const Args& args) {
       .String("out", "runs/train", "output folder")
       .String("resume", "", "DIR: continue the run in DIR from its newest checkpoint (DIR is then the output folder)")
       .Double("d", -1, "use this symmetry degree instead of estimating it")
-      .Int("d-samples", 100, "paired rollouts for the in-process D estimate")
+      .Int("d-samples", 100, "random-policy states for a D estimated once (symmetry.train_samples_per_iteration 0, off-policy learners)")
       .Int("threads", 1, "LibTorch threads (1 ran fastest on 2 cores: the update's matrices are small)")
       .Bool("quiet", "no progress lines");
   if (!flags.Parse(args)) return 0;
@@ -80,15 +81,12 @@ int Train(const Args& args) {
   }
   options.threads = static_cast<int>(flags.GetInt("threads"));
   options.quiet = flags.GetBool("quiet");
-  std::unique_ptr<train::SymmetrySource> d;
+  std::optional<double> fixed_d;
   if (flags.WasSet("d")) {
     if (flags.GetDouble("d") < 0 || flags.GetDouble("d") > 1) throw Error("--d must be in [0, 1]");
-    d = train::FixedSymmetry(flags.GetDouble("d"));
-  } else if (c.variant() == proto::PSE) {
-    d = train::EstimatedSymmetry(c, static_cast<int>(flags.GetInt("d-samples")));
-  } else {
-    d = train::FixedSymmetry(c.symmetry().fallback_d());
+    fixed_d = flags.GetDouble("d");
   }
+  const std::unique_ptr<train::SymmetrySource> d = train::SymmetryFor(c, fixed_d, static_cast<int>(flags.GetInt("d-samples")));
   const train::TrainSummary s = train::Train(options, *d);
   std::printf("[train] done: %llu env steps, %llu iterations, %llu episodes in %.1f s; mean return (last 100 episodes) %.2f; %s\n",
               static_cast<unsigned long long>(s.env_steps), static_cast<unsigned long long>(s.iterations),

@@ -1,8 +1,10 @@
 #include "train/symmetry_source.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <utility>
 
+#include "quantifier/symmetry_window.h"
 #include "rollout/symmetry_estimator.h"
 
 namespace pse::train {
@@ -42,6 +44,47 @@ std::unique_ptr<SymmetrySource> EstimatedSymmetry(const proto::ExperimentConfig&
     int n_;
   };
   return std::make_unique<Estimated>(r.d.mean, std::move(per_element), samples);
+}
+
+std::unique_ptr<SymmetrySource> OnlineSymmetry(const proto::ExperimentConfig& config) {
+  class Online : public SymmetrySource {
+   public:
+    explicit Online(const proto::ExperimentConfig& config)
+        : window_(config, /*measure_delta=*/false),
+          per_iteration_(static_cast<int>(config.symmetry().train_samples_per_iteration())),
+          horizon_(static_cast<int>(config.symmetry().horizon())),
+          fallback_(config.symmetry().fallback_d()) {}
+    double D() override { return window_.empty() ? fallback_ : window_.D(); }
+    std::vector<double> DPerElement() override { return window_.empty() ? std::vector<double>{} : window_.DPerElement(); }
+    std::string Describe() const override {
+      return "D followed online: " + std::to_string(per_iteration_) + " start states per iteration into a window of " +
+             std::to_string(window_.window_size()) + "; fallback D until the first";
+    }
+    bool wants_rollouts() const override { return true; }
+    void Observe(const rollout::RolloutBatch& batch) override {
+      const int n = batch.steps >= horizon_ ? std::min(per_iteration_, batch.envs) : 0;  // Each state once.
+      for (int j = 0; j < n; ++j) {
+        window_.Measure(quantifier::SampleOfBatch(batch, static_cast<int>(next_env_++ % batch.envs), horizon_));
+      }
+    }
+
+   private:
+    quantifier::SymmetryWindow window_;
+    int per_iteration_, horizon_;
+    double fallback_;
+    uint64_t next_env_ = 0;
+  };
+  return std::make_unique<Online>(config);
+}
+
+std::unique_ptr<SymmetrySource> SymmetryFor(const proto::ExperimentConfig& config, std::optional<double> fixed_d,
+                                            int estimate_samples) {
+  if (fixed_d) return FixedSymmetry(*fixed_d);
+  if (config.variant() != proto::PSE) return FixedSymmetry(config.symmetry().fallback_d());
+  if (config.algorithm() == proto::MAPPO && config.symmetry().train_samples_per_iteration() > 0) {
+    return OnlineSymmetry(config);
+  }
+  return EstimatedSymmetry(config, estimate_samples);
 }
 
 }  // namespace pse::train

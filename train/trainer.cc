@@ -72,8 +72,9 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   std::ofstream csv = OpenRunCsv(csv_path.string(), kTrainCsvHeader, options.resume, learner.iteration());
 
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
-  const double d = symmetry.D();
-  const std::vector<double> d_per_element = symmetry.DPerElement();
+  double d = symmetry.D();
+  std::vector<double> d_per_element = symmetry.DPerElement();
+  collector.set_record_start_states(symmetry.wants_rollouts());
   PrintRunHeader(config,
                  std::to_string(config.env().num_envs()) + " envs × " + std::to_string(mappo.rollout_steps()) +
                      " steps per iteration",
@@ -91,6 +92,11 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     const std::unique_ptr<nn::Policy> policy = nn::MakePolicy(learner.Snapshot());
     rollout::EpisodeStats ep;
     const rollout::RolloutBatch batch = collector.Collect(*policy, static_cast<int>(mappo.rollout_steps()), rng, &ep);
+    if (symmetry.wants_rollouts()) {  // D where this policy goes, as pse up's quantifier measures it.
+      symmetry.Observe(batch);
+      d = symmetry.D();
+      d_per_element = symmetry.DPerElement();
+    }
     const symmetry::Lambdas lambdas = symmetry::ComputeElementLambdas(schedule, d, d_per_element, learner.iteration());
     const auto update_start = Clock::now();
     const UpdateStats u = learner.Update(batch, lambdas, rng);

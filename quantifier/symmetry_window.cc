@@ -1,0 +1,142 @@
+#include "quantifier/symmetry_window.h"
+
+#include <string>
+#include <utility>
+
+#include "core/error.h"
+#include "sim/make_env.h"
+#include "symmetry/degree.h"
+#include "symmetry/schedule.h"
+
+namespace pse::quantifier {
+namespace {
+
+constexpr int kDeltaDraws = 4;  // Next-state draws per side for δ, as pse quantify takes.
+
+double MeanOf(const std::deque<double>& values) {
+  return symmetry::Summarize(std::vector<double>(values.begin(), values.end())).mean;
+}
+
+}  // namespace
+
+const char* RejectionName(SampleRejection r) {
+  switch (r) {
+    case SampleRejection::kNone: return "none";
+    case SampleRejection::kNoState: return "no_state";
+    case SampleRejection::kBadState: return "bad_state";
+    case SampleRejection::kTooShort: return "too_short";
+  }
+  return "unknown";
+}
+
+SampleRejection SampleOfChunk(const proto::TrajectoryChunk& c, int horizon, SymmetrySample* out) {
+  if (c.sim_states_size() == 0 || c.sim_states(0).step() != 0) return SampleRejection::kNoState;
+  const int n = static_cast<int>(c.num_agents()), d = static_cast<int>(c.action_dim());
+  if (static_cast<int>(c.num_steps()) < horizon || c.actions_size() < horizon * n * d) return SampleRejection::kTooShort;
+  if (!out->state.ParseFromString(c.sim_states(0).data())) return SampleRejection::kBadState;
+  out->actions.clear();
+  for (int t = 0; t < horizon; ++t) {
+    Eigen::MatrixXf a(n, d);
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < d; ++k) a(i, k) = c.actions((t * n + i) * d + k);
+    out->actions.push_back(std::move(a));
+  }
+  return SampleRejection::kNone;
+}
+
+SymmetrySample SampleOfBatch(const rollout::RolloutBatch& b, int env, int horizon) {
+  if (static_cast<int>(b.start_states.size()) != b.envs) throw Error("symmetry sample: the batch recorded no start states");
+  if (env < 0 || env >= b.envs) throw Error("symmetry sample: no environment " + std::to_string(env));
+  if (b.steps < horizon) {
+    throw Error("symmetry sample: " + std::to_string(b.steps) + " steps, the horizon is " + std::to_string(horizon));
+  }
+  SymmetrySample s;
+  s.state = b.start_states[static_cast<size_t>(env)];
+  for (int t = 0; t < horizon; ++t) s.actions.push_back(b.actions.middleRows((t * b.envs + env) * b.agents, b.agents));
+  return s;
+}
+
+SymmetryWindow::SymmetryWindow(const proto::ExperimentConfig& config, bool measure_delta)
+    : config_(config),
+      options_(rollout::QuantifyOptionsFromConfig(config)),
+      pair_(sim::MakeTask(options_.task, options_.env), options_.env),
+      elements_(symmetry::NonIdentityElements(options_.dihedral, pair_.spec().num_agents)),
+      measure_delta_(measure_delta && config.level() > 0),
+      window_(std::max<size_t>(1, config.symmetry().window())),
+      d_(elements_.size()),
+      rng_(config.seed() * 31337u + 7) {}
+
+void SymmetryWindow::Push(std::deque<double>& window, double value) const {
+  window.push_back(value);
+  if (window.size() > window_) window.pop_front();
+}
+
+void SymmetryWindow::Measure(const SymmetrySample& s) {
+  // Everything first, then the windows: a replay that fails halfway pushes nothing.
+  std::vector<rollout::PairedRollout::Degrees> degrees;
+  std::vector<double> deltas;
+  for (const symmetry::GroupElement& g : elements_) {
+    degrees.push_back(pair_.Measure(s.state, s.actions, g, options_.degree, rng_));
+    if (measure_delta_) deltas.push_back(rollout::TransitionMmd(pair_, s.state, s.actions, g, kDeltaDraws, rng_));
+  }
+  for (size_t r = 0; r < elements_.size(); ++r) {
+    Push(d_[r], degrees[r].d);
+    Push(d_eq3_, degrees[r].d_eq3);
+    Push(gaps_, degrees[r].reward_gap);
+  }
+  for (double delta : deltas) Push(deltas_, delta);
+  ++measured_;
+}
+
+double SymmetryWindow::D() const {
+  std::vector<double> all;
+  for (const auto& w : d_) all.insert(all.end(), w.begin(), w.end());
+  return symmetry::Summarize(all).mean;
+}
+
+std::vector<double> SymmetryWindow::DPerElement() const {
+  std::vector<double> out;
+  for (const auto& w : d_) out.push_back(MeanOf(w));
+  return out;
+}
+
+proto::SymmetryEstimate SymmetryWindow::Estimate(uint64_t k) const {
+  proto::SymmetryEstimate e;
+  e.set_run_id(config_.run_id());
+  std::vector<double> all, d_per_element;
+  for (size_t r = 0; r < elements_.size(); ++r) {
+    const std::vector<double> v(d_[r].begin(), d_[r].end());
+    all.insert(all.end(), v.begin(), v.end());
+    const symmetry::MeanStd m = symmetry::Summarize(v);
+    auto* el = e.add_per_element();
+    el->set_quarter_turns(static_cast<uint32_t>(elements_[r].quarter_turns()));
+    el->set_reflected(elements_[r].reflected());
+    el->set_d_mean(m.mean);
+    el->set_d_std(m.std);
+    el->set_samples(m.n);
+    d_per_element.push_back(m.mean);
+  }
+  const symmetry::MeanStd m = symmetry::Summarize(all);
+  const symmetry::Lambdas lam =
+      symmetry::ComputeElementLambdas(symmetry::ScheduleFromConfig(config_), m.mean, d_per_element, k);
+  for (int r = 0; r < e.per_element_size(); ++r) {
+    e.mutable_per_element(r)->set_lambda_augment(lam.AugmentFor(static_cast<size_t>(r)));
+    e.mutable_per_element(r)->set_lambda_loss(lam.LossFor(static_cast<size_t>(r)));
+  }
+  e.set_d_mean(m.mean);
+  e.set_d_std(m.std);
+  e.set_d_eq3_mean(MeanOf(d_eq3_));
+  e.set_definition(options_.degree.Name());
+  e.set_sample_count(m.n);
+  e.set_lambda_augment(lam.augment);
+  e.set_lambda_loss(lam.loss);
+  e.set_learner_iteration(k);
+  e.set_regime(lam.partial_symmetry ? proto::C1_PARTIAL : proto::C2_NONE);
+  e.set_epsilon(MeanOf(gaps_));
+  e.set_delta(deltas_.empty() ? 0.0 : MeanOf(deltas_));
+  e.set_bound(symmetry::Proposition1Bound(e.epsilon(), e.delta(), options_.gamma));
+  e.set_horizon(static_cast<uint32_t>(options_.horizon));
+  return e;
+}
+
+}  // namespace pse::quantifier

@@ -1,0 +1,94 @@
+// D where the policy goes: measures (s, a) samples taken from rollouts against
+// their transformed twins (rollout/symmetry_estimator.h) for every
+// non-identity element of the config's group, keeps the newest
+// `symmetry.window` values per element (with D_eq3, the reward gap ε and,
+// if asked, δ), and summarizes them as a SymmetryEstimate with λ at a learner
+// iteration. The quantifier service feeds it from the trajectory stream
+// (quantifier_loop.h), `pse train` from its own rollouts
+// (train/symmetry_source.h): both follow the same D. Thread-compatible.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <deque>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "proto/config.pb.h"
+#include "proto/sim_state.pb.h"
+#include "proto/symmetry.pb.h"
+#include "proto/trajectory.pb.h"
+#include "rollout/rollout.h"
+#include "rollout/symmetry_estimator.h"
+#include "symmetry/group.h"
+
+namespace pse::quantifier {
+
+// One (s, a) pair: an environment's exact state and the `horizon` joint
+// actions (agents × action dim each) taken from it.
+struct SymmetrySample {
+  proto::SimStateData state;
+  std::vector<Eigen::MatrixXf> actions;
+};
+
+// Why a trajectory chunk gave no sample.
+enum class SampleRejection {
+  kNone,
+  kNoState,   // It carries no saved state before step 0 (not an error: actors may not record one).
+  kBadState,  // Its saved state does not parse.
+  kTooShort,  // Fewer steps or actions than the horizon.
+};
+const char* RejectionName(SampleRejection r);  // "bad_state", …
+
+// The sample a chunk carries: its saved state before step 0 and its first
+// `horizon` joint actions.
+SampleRejection SampleOfChunk(const proto::TrajectoryChunk& chunk, int horizon, SymmetrySample* out);
+
+// Environment `env` of a batch collected with start states recorded
+// (RolloutCollector::set_record_start_states). Throws pse::Error if the batch
+// has no start states or fewer than `horizon` steps.
+SymmetrySample SampleOfBatch(const rollout::RolloutBatch& batch, int env, int horizon);
+
+class SymmetryWindow {
+ public:
+  // The config's task, level, group, horizon, D definition, window, schedule
+  // and seed. `measure_delta`: also δ (4 draws per side, for the
+  // Proposition-1 bound) when the level is above 0; it costs 8 rollouts per
+  // element and sample, and λ does not depend on it.
+  SymmetryWindow(const proto::ExperimentConfig& config, bool measure_delta);
+
+  // Measures `sample` against every element and pushes the values. Throws
+  // pse::Error if the simulator cannot replay it; nothing is pushed then.
+  void Measure(const SymmetrySample& sample);
+
+  bool empty() const { return measured_ == 0; }
+  uint64_t measured() const { return measured_; }  // Samples, in all.
+  double D() const;                       // Over the window and every element.
+  std::vector<double> DPerElement() const;  // NonIdentityElements order.
+  // Everything the quantifier publishes, λ at learner iteration k (run id,
+  // definition, per-element D and λ, D_eq3, ε, δ, bound, regime); not the time.
+  proto::SymmetryEstimate Estimate(uint64_t k) const;
+
+  const std::vector<symmetry::GroupElement>& elements() const { return elements_; }
+  const rollout::QuantifyOptions& options() const { return options_; }
+  size_t window_size() const { return window_; }  // Values kept per element.
+  const std::string& task_name() const { return pair_.spec().name; }
+
+ private:
+  void Push(std::deque<double>& window, double value) const;
+
+  proto::ExperimentConfig config_;
+  rollout::QuantifyOptions options_;
+  rollout::PairedRollout pair_;
+  std::vector<symmetry::GroupElement> elements_;
+  bool measure_delta_;
+  size_t window_;
+  std::vector<std::deque<double>> d_;  // Per element.
+  std::deque<double> d_eq3_, gaps_, deltas_;
+  std::mt19937_64 rng_;
+  uint64_t measured_ = 0;
+};
+
+}  // namespace pse::quantifier

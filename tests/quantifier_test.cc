@@ -1,0 +1,276 @@
+// The quantifier's core without DDS: the windowed estimator pse train and the
+// service share (SymmetryWindow), and the service's loop (QuantifierLoop) with
+// in-memory fakes for the trajectory stream, the weights topic, the estimate
+// sink and the clock.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+
+#include "core/config/config.h"
+#include "core/error.h"
+#include "nn/eigen_policy.h"
+#include "quantifier/quantifier_loop.h"
+#include "quantifier/symmetry_window.h"
+#include "rollout/chunks.h"
+#include "rollout/rollout.h"
+#include "sim/make_env.h"
+#include "tests/util/messages.h"
+
+namespace pse::quantifier {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+proto::ExperimentConfig NavigationConfig() {
+  proto::ExperimentConfig c = config::DefaultConfig();
+  c.set_task(proto::NAVIGATION);
+  c.set_run_id("q1");
+  c.set_seed(3);
+  c.mutable_symmetry()->set_window(8);
+  c.mutable_symmetry()->set_publish_period_s(1.0);
+  return c;
+}
+
+// A rollout of `envs` navigation environments under a uniform policy, with
+// start states recorded.
+rollout::RolloutBatch Rollout(const proto::ExperimentConfig& c, int envs, int steps, uint64_t seed) {
+  rollout::RolloutCollector collector(c.task(), sim::EnvOptionsFromConfig(c), envs, seed);
+  collector.set_record_start_states(true);
+  const auto policy = nn::EigenPolicy::FromSnapshot(testing::ConstantPolicyWeights(1, collector.spec().obs_dim));
+  std::mt19937_64 rng(seed);
+  rollout::EpisodeStats stats;
+  return collector.Collect(policy, steps, rng, &stats);
+}
+
+std::vector<proto::TrajectoryChunk> Chunks(const rollout::RolloutBatch& b) {
+  rollout::ChunkOrigin origin;
+  origin.run_id = "q1";
+  origin.task = proto::NAVIGATION;
+  return rollout::ChunksFromBatch(b, origin);
+}
+
+TEST(SymmetrySampleTest, AChunkAndItsBatchGiveTheSameSample) {
+  const proto::ExperimentConfig c = NavigationConfig();
+  const rollout::RolloutBatch b = Rollout(c, 3, 4, 1);
+  const auto chunks = Chunks(b);
+  for (int e = 0; e < 3; ++e) {
+    SymmetrySample from_chunk;
+    ASSERT_EQ(SampleOfChunk(chunks[static_cast<size_t>(e)], 2, &from_chunk), SampleRejection::kNone);
+    const SymmetrySample from_batch = SampleOfBatch(b, e, 2);
+    EXPECT_EQ(from_chunk.state.SerializeAsString(), from_batch.state.SerializeAsString());
+    ASSERT_EQ(from_chunk.actions.size(), 2u);
+    ASSERT_EQ(from_batch.actions.size(), 2u);
+    for (size_t t = 0; t < 2; ++t) EXPECT_TRUE(from_chunk.actions[t].isApprox(from_batch.actions[t])) << e << " " << t;
+  }
+}
+
+TEST(SymmetrySampleTest, ChunksWithoutAUsableStateAreNamed) {
+  const auto chunks = Chunks(Rollout(NavigationConfig(), 1, 2, 1));
+  SymmetrySample s;
+  proto::TrajectoryChunk none = chunks[0];
+  none.clear_sim_states();
+  EXPECT_EQ(SampleOfChunk(none, 1, &s), SampleRejection::kNoState);
+  EXPECT_EQ(SampleOfChunk(chunks[0], 3, &s), SampleRejection::kTooShort);
+  proto::TrajectoryChunk bad = chunks[0];
+  bad.mutable_sim_states(0)->set_data("\xff\xff not a state");
+  EXPECT_EQ(SampleOfChunk(bad, 1, &s), SampleRejection::kBadState);
+  EXPECT_STREQ(RejectionName(SampleRejection::kBadState), "bad_state");
+
+  rollout::RolloutBatch unrecorded = Rollout(NavigationConfig(), 1, 2, 1);
+  unrecorded.start_states.clear();
+  EXPECT_THROW(SampleOfBatch(unrecorded, 0, 1), Error);
+}
+
+TEST(SymmetryWindowTest, FlatNavigationIsSymmetricAndTheWindowIsBounded) {
+  const proto::ExperimentConfig c = NavigationConfig();  // Level 0: equivariant dynamics.
+  SymmetryWindow w(c, /*measure_delta=*/true);
+  EXPECT_TRUE(w.empty());
+  ASSERT_EQ(w.elements().size(), 3u);  // C4's rotations.
+  const rollout::RolloutBatch b = Rollout(c, 12, 2, 2);
+  for (int e = 0; e < 12; ++e) w.Measure(SampleOfBatch(b, e, 1));
+  EXPECT_EQ(w.measured(), 12u);
+  EXPECT_GT(w.D(), 0.99);
+  const proto::SymmetryEstimate e = w.Estimate(/*k=*/200);
+  ASSERT_EQ(e.per_element_size(), 3);
+  for (const auto& el : e.per_element()) EXPECT_EQ(el.samples(), 8u);  // The window, not all 12.
+  EXPECT_EQ(e.sample_count(), 24u);
+  EXPECT_EQ(e.run_id(), "q1");
+  EXPECT_EQ(e.learner_iteration(), 200u);
+  EXPECT_EQ(e.regime(), proto::C1_PARTIAL);
+  EXPECT_NEAR(e.lambda_augment(), e.d_mean() * std::exp(-c.symmetry().beta_augment() * 200), 1e-12);
+  EXPECT_NEAR(e.lambda_loss(), e.d_mean() * std::exp(-c.symmetry().beta_loss() * 200), 1e-12);
+  EXPECT_EQ(e.definition(), "state_change/shared");
+  EXPECT_EQ(e.delta(), 0.0);  // Level 0: δ is not measured.
+}
+
+TEST(SymmetryWindowTest, BelowTheThresholdPseIsSwitchedOff) {
+  proto::ExperimentConfig c = NavigationConfig();
+  c.mutable_symmetry()->set_d_threshold(1.01);  // No D can reach it.
+  SymmetryWindow w(c, false);
+  w.Measure(SampleOfBatch(Rollout(c, 1, 1, 4), 0, 1));
+  const proto::SymmetryEstimate e = w.Estimate(0);
+  EXPECT_EQ(e.regime(), proto::C2_NONE);
+  EXPECT_EQ(e.lambda_augment(), 0.0);
+  EXPECT_EQ(e.lambda_loss(), 0.0);
+}
+
+TEST(SymmetryWindowTest, TerrainBreaksTheSymmetryAndDeltaIsMeasured) {
+  proto::ExperimentConfig c = NavigationConfig();
+  c.set_level(8);
+  c.mutable_symmetry()->set_window(64);
+  SymmetryWindow w(c, true);
+  const rollout::RolloutBatch b = Rollout(c, 16, 1, 5);
+  for (int e = 0; e < 16; ++e) w.Measure(SampleOfBatch(b, e, 1));
+  SymmetryWindow flat(NavigationConfig(), true);
+  const rollout::RolloutBatch fb = Rollout(NavigationConfig(), 16, 1, 5);
+  for (int e = 0; e < 16; ++e) flat.Measure(SampleOfBatch(fb, e, 1));
+  EXPECT_LT(w.D(), flat.D());
+  EXPECT_GT(w.Estimate(0).delta(), 0.0);
+}
+
+TEST(SymmetryWindowTest, AStateOfAnotherTaskIsRefusedAndPushesNothing) {
+  const proto::ExperimentConfig c = NavigationConfig();
+  SymmetryWindow w(c, false);
+  proto::ExperimentConfig other = c;
+  other.set_task(proto::PREDATOR_PREY);
+  rollout::RolloutCollector collector(other.task(), sim::EnvOptionsFromConfig(other), 1, 1);
+  collector.set_record_start_states(true);
+  const auto policy = nn::EigenPolicy::FromSnapshot(testing::ConstantPolicyWeights(1, collector.spec().obs_dim));
+  std::mt19937_64 rng(1);
+  rollout::EpisodeStats stats;
+  const rollout::RolloutBatch b = collector.Collect(policy, 1, rng, &stats);
+  EXPECT_THROW(w.Measure(SampleOfBatch(b, 0, 1)), std::exception);
+  EXPECT_TRUE(w.empty());
+  EXPECT_EQ(w.Estimate(0).sample_count(), 0u);
+}
+
+// ---- The loop, with fakes ----
+
+class FakeChunks : public ChunkSource {
+ public:
+  void Poll(size_t max, const std::function<void(const proto::TrajectoryChunk&)>& each) override {
+    for (size_t n = 0; n < max && !queue.empty(); ++n) {
+      each(queue.front());
+      queue.pop_front();
+    }
+  }
+  std::deque<proto::TrajectoryChunk> queue;
+};
+
+class FakeWeights : public rollout::WeightsSource {
+ public:
+  std::optional<proto::WeightsSnapshot> Poll() override {
+    if (queue.empty()) return std::nullopt;
+    auto s = queue.front();
+    queue.pop_front();
+    return s;
+  }
+  std::deque<proto::WeightsSnapshot> queue;
+};
+
+class FakeSink : public EstimateSink {
+ public:
+  bool Publish(const proto::SymmetryEstimate& e) override {
+    published.push_back(e);
+    return accept;
+  }
+  std::vector<proto::SymmetryEstimate> published;
+  bool accept = true;
+};
+
+struct LoopFixture {
+  explicit LoopFixture(proto::ExperimentConfig config = NavigationConfig()) {
+    QuantifierOptions o;
+    o.config = std::move(config);
+    o.now = [this] { return now; };
+    o.on_weights_refused = [this](const std::string& reason, const std::string&) { refused.push_back(reason); };
+    loop = std::make_unique<QuantifierLoop>(std::move(o), &chunks, &weights, &sink);
+  }
+  void Offer(int n, uint64_t seed) {
+    for (const auto& c : Chunks(Rollout(NavigationConfig(), n, 1, seed))) chunks.queue.push_back(c);
+  }
+  Clock::time_point now = Clock::time_point() + std::chrono::hours(1);
+  FakeChunks chunks;
+  FakeWeights weights;
+  FakeSink sink;
+  std::vector<std::string> refused;
+  std::unique_ptr<QuantifierLoop> loop;
+};
+
+TEST(QuantifierLoopTest, IdleUntilChunksComeThenMeasuresAtItsRateAndPublishesEachPeriod) {
+  LoopFixture f;
+  EXPECT_FALSE(f.loop->RunOnce());  // Nothing to measure: nothing published.
+  EXPECT_TRUE(f.sink.published.empty());
+  // window 8, period 1 s: max(1, 8 / 10) = 1 sample per second.
+  EXPECT_DOUBLE_EQ(f.loop->samples_per_second(), 1.0);
+  f.Offer(3, 1);
+  EXPECT_TRUE(f.loop->RunOnce());
+  EXPECT_EQ(f.loop->stats().samples, 1u);  // One is due now; the others wait their turn.
+  ASSERT_EQ(f.sink.published.size(), 1u);
+  EXPECT_EQ(f.sink.published[0].sample_count(), 3u);  // One sample × 3 rotations.
+  EXPECT_GT(f.sink.published[0].created_unix_ms(), 0);
+  EXPECT_FALSE(f.loop->RunOnce());  // Same instant: no sample due, the period not up.
+  f.now += std::chrono::milliseconds(1000);
+  EXPECT_TRUE(f.loop->RunOnce());
+  EXPECT_EQ(f.loop->stats().samples, 2u);
+  ASSERT_EQ(f.sink.published.size(), 2u);
+  EXPECT_EQ(f.sink.published[1].sample_count(), 6u);
+  EXPECT_EQ(f.loop->stats().published, 2u);
+  EXPECT_EQ(f.loop->last_estimate().sample_count(), 6u);
+}
+
+TEST(QuantifierLoopTest, KeepsOnlyTheNewestPendingSamples) {
+  LoopFixture f;
+  f.Offer(static_cast<int>(QuantifierLoop::kPending) + 4, 2);
+  f.loop->RunOnce();
+  EXPECT_EQ(f.loop->stats().samples_skipped, 4u);
+  EXPECT_EQ(f.loop->stats().samples, 1u);
+}
+
+TEST(QuantifierLoopTest, LambdaFollowsTheLearnersIterationThroughTheGate) {
+  LoopFixture f;
+  proto::WeightsSnapshot w = testing::ExampleWeights(5);
+  w.set_learner_iteration(400);
+  f.weights.queue.push_back(w);
+  f.Offer(1, 3);
+  f.loop->RunOnce();
+  ASSERT_EQ(f.sink.published.size(), 1u);
+  const proto::SymmetryEstimate& e = f.sink.published[0];
+  EXPECT_EQ(e.learner_iteration(), 400u);
+  EXPECT_NEAR(e.lambda_augment(), e.d_mean() * std::exp(-0.001 * 400), 1e-12);
+  // A snapshot of the same epoch far ahead (a forged version) is refused: k stays.
+  proto::WeightsSnapshot forged = w;
+  forged.set_version(w.version() + NavigationConfig().services().max_version_jump() + 1);
+  forged.set_learner_iteration(1u << 30);
+  f.weights.queue.push_back(forged);
+  f.now += std::chrono::seconds(1);
+  f.Offer(1, 4);
+  f.loop->RunOnce();
+  ASSERT_EQ(f.refused.size(), 1u);
+  EXPECT_EQ(f.refused[0], rollout::weights_refusal::kVersionJump);
+  EXPECT_EQ(f.loop->stats().learner_iteration, 400u);
+  EXPECT_EQ(f.sink.published.back().learner_iteration(), 400u);
+}
+
+TEST(QuantifierLoopTest, BadMessagesAndFailedPublishesAreCountedAndTheLoopGoesOn) {
+  LoopFixture f;
+  auto chunks = Chunks(Rollout(NavigationConfig(), 2, 1, 5));
+  chunks[0].mutable_sim_states(0)->set_data("\xff\xff not a state");
+  for (const auto& c : chunks) f.chunks.queue.push_back(c);
+  f.sink.accept = false;
+  f.loop->RunOnce();
+  EXPECT_EQ(f.loop->stats().chunks_bad_state, 1u);
+  EXPECT_EQ(f.loop->stats().samples, 1u);  // The good chunk's.
+  EXPECT_EQ(f.loop->stats().publish_failed, 1u);
+  f.sink.accept = true;
+  f.now += std::chrono::seconds(1);
+  f.Offer(1, 6);
+  f.loop->RunOnce();
+  EXPECT_EQ(f.loop->stats().published, 1u);
+  EXPECT_EQ(f.loop->stats().samples, 2u);
+}
+
+}  // namespace
+}  // namespace pse::quantifier
