@@ -92,7 +92,7 @@ fuzz-build: configure
 SANITIZE_DIR ?= build-sanitize
 SANITIZE_TESTS := config_test flags_test bus_test metrics_test sha256_test symmetry_test sim_test gae_test \
   element_draw_test replay_test actor_credit_test grid_summary_test actor_test security_test worker_thread_test \
-  quantifier_test
+  quantifier_test replay_server_test
 test-sanitize: configure
 	[ -f $(SANITIZE_DIR)/CMakeCache.txt ] || cmake -S . -B $(SANITIZE_DIR) -DPSE_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
 	cmake --build $(SANITIZE_DIR) -j $(JOBS) --target $(SANITIZE_TESTS)

@@ -105,8 +105,9 @@ bool ActorLoop::RunRound() {
   if (credit_ != nullptr) ReportProgress(options_.now());
   stats_.episodes += episodes.returns.size();
   if (!episodes.returns.empty()) {
-    stats_.last_mean_return =
-        std::accumulate(episodes.returns.begin(), episodes.returns.end(), 0.0) / episodes.returns.size();
+    const double sum = std::accumulate(episodes.returns.begin(), episodes.returns.end(), 0.0);
+    stats_.last_mean_return = sum / episodes.returns.size();
+    stats_.return_sum += sum;
   }
   return true;
 }

@@ -74,6 +74,8 @@ struct ActorStats {
   uint64_t chunks_failed = 0;
   uint64_t episodes = 0;
   double last_mean_return = 0;  // Over the episodes that ended in the last round.
+  double return_sum = 0;        // Of every episode that ended: a reader windows the fleet's returns by
+                                // differences of (episodes, return_sum), as pse up's status does.
   uint64_t rounds = 0;          // Stepped and sent.
   double wait_credit_seconds = 0;   // Idle with a policy, waiting for the replay's credit.
   double wait_weights_seconds = 0;  // Idle waiting for (newer) weights.

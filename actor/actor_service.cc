@@ -105,6 +105,9 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   auto& steps = prometheus::BuildCounter().Name("pse_env_steps_total").Help("Environment steps.").Register(registry).Add(labels);
   auto& rate = prometheus::BuildGauge().Name("pse_env_steps_per_second").Help("Environment steps per second.").Register(registry).Add(labels);
   auto& ret = prometheus::BuildGauge().Name("pse_episode_return").Help("Mean team return of the last round's episodes.").Register(registry).Add(labels);
+  // Sums, so that a reader can window many actors' episodes alike (a gauge: returns may be negative).
+  auto& episodes = prometheus::BuildCounter().Name("pse_episodes_total").Help("Episodes that ended.").Register(registry).Add(labels);
+  auto& return_sum = prometheus::BuildGauge().Name("pse_episode_return_sum").Help("Sum of the team returns of every episode that ended.").Register(registry).Add(labels);
   auto& version = prometheus::BuildGauge().Name("pse_policy_version").Help("Weights version in use.").Register(registry).Add(labels);
   auto& lag = prometheus::BuildGauge().Name("pse_policy_lag").Help("Newest version seen minus version in use.").Register(registry).Add(labels);
   auto& failed = prometheus::BuildCounter().Name("pse_actor_chunks_failed_total").Help("Chunks the bus did not take.").Register(registry).Add(labels);
@@ -137,7 +140,7 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   spdlog::info("actor {}: {} envs of {}, seed {}, waiting for weights", actor_id, options.num_envs,
                sim::TaskName(options.task), options.seed);
 
-  uint64_t last_steps = 0, last_failed = 0;
+  uint64_t last_steps = 0, last_failed = 0, last_episodes = 0;
   double last_wait_credit = 0, last_wait_weights = 0;
   auto last_time = std::chrono::steady_clock::now();
   while (!ctx.stopping()) {
@@ -167,6 +170,9 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
     if (dt > 0) rate.Set(static_cast<double>(s.env_steps - steps_before) / dt);
     last_time = now;
     ret.Set(s.last_mean_return);
+    episodes.Increment(static_cast<double>(s.episodes - last_episodes));
+    last_episodes = s.episodes;
+    return_sum.Set(s.return_sum);
     version.Set(static_cast<double>(s.policy_version));
     lag.Set(static_cast<double>(std::max(s.newest_version_seen, s.policy_version) - s.policy_version));
   }

@@ -1,5 +1,6 @@
 #include "quantifier/symmetry_window.h"
 
+#include <algorithm>
 #include <string>
 #include <utility>
 

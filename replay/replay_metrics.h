@@ -1,5 +1,9 @@
-// The metrics both replay loops (on-policy FIFO, off-policy table) export,
-// registered in one place so that dashboards read the same names for both.
+// The replay servers' stats as Prometheus series: the one place the replay's
+// metrics are named. Both servers (on-policy FIFO, off-policy table) export
+// the shared names, so that dashboards read the same series for both; each
+// adds its own (the on-policy server's env-step accounting, credit and
+// ledger; the off-policy table's limiter). Counters advance by what the
+// stats gained since the last export.
 #pragma once
 
 #include <prometheus/counter.h>
@@ -7,27 +11,49 @@
 #include <prometheus/gauge.h>
 #include <prometheus/registry.h>
 
+#include <map>
+#include <memory>
+#include <string>
+
+#include "replay/ledger.h"
+#include "replay/offpolicy_server.h"
+#include "replay/onpolicy_server.h"
+
 namespace pse::replay {
 
-struct ReplayMetrics {
-  explicit ReplayMetrics(prometheus::Registry& registry)
-      : dropped(prometheus::BuildCounter().Name("pse_replay_dropped_total").Help("Chunks not stored, by reason.").Register(registry)),
-        inserts(prometheus::BuildCounter().Name("pse_replay_inserts_total").Help("Chunks stored.").Register(registry).Add({})),
-        served(prometheus::BuildCounter().Name("pse_replay_samples_total").Help("Chunks served to learners.").Register(registry).Add({})),
-        batches(prometheus::BuildCounter().Name("pse_replay_batches_total").Help("Batches served.").Register(registry).Add({})),
-        size(prometheus::BuildGauge().Name("pse_replay_size").Help("Stored data.").Register(registry)),
-        size_chunks(size.Add({{"unit", "chunks"}})),
-        size_steps(size.Add({{"unit", "steps"}})),
-        size_bytes(size.Add({{"unit", "bytes"}})) {}
+class ReplayMetrics {
+ public:
+  enum class Kind { kOnPolicy, kOffPolicy };
+  ReplayMetrics(prometheus::Registry& registry, Kind kind);
 
-  prometheus::Family<prometheus::Counter>& dropped;  // By reason.
-  prometheus::Counter& inserts;
-  prometheus::Counter& served;
-  prometheus::Counter& batches;
-  prometheus::Family<prometheus::Gauge>& size;       // By unit.
-  prometheus::Gauge& size_chunks;
-  prometheus::Gauge& size_steps;
-  prometheus::Gauge& size_bytes;   // Serialised size of what is stored.
+  void Export(const OnPolicyServerStats& s);
+  void Export(const OffPolicyServerStats& s);
+  // pse_replay_ledger_chunks (on-policy): a snapshot scrapes read whole; add it to the exposer.
+  std::shared_ptr<LedgerExport> ledger() const { return ledger_; }
+
+ private:
+  struct Exported {  // What the counters already carry.
+    std::map<std::string, uint64_t> rejected;
+    OnPolicyStats buffer;
+    uint64_t received_steps = 0, rejected_steps = 0, batches = 0, served = 0, rounds = 0;
+    uint64_t inserted = 0, overflow = 0, insert_waits = 0, sample_waits = 0, refused = 0, evicted = 0;
+  };
+  void Rejected(const std::map<std::string, uint64_t>& by_reason);
+
+  prometheus::Family<prometheus::Counter>& dropped_;  // By reason.
+  prometheus::Counter& inserts_;
+  prometheus::Counter& served_;
+  prometheus::Counter& batches_;
+  prometheus::Family<prometheus::Gauge>& size_;  // By unit.
+  // Registered for one kind only (null for the other).
+  prometheus::Family<prometheus::Counter>* steps_ = nullptr;   // On-policy: env steps, by entry.
+  prometheus::Gauge* credit_actors_ = nullptr;
+  prometheus::Gauge* credit_outstanding_ = nullptr;
+  prometheus::Counter* credit_rounds_ = nullptr;
+  prometheus::Counter* requests_refused_ = nullptr;            // Off-policy.
+  prometheus::Family<prometheus::Counter>* limiter_waits_ = nullptr;
+  std::shared_ptr<LedgerExport> ledger_ = std::make_shared<LedgerExport>();
+  Exported exported_;
 };
 
 }  // namespace pse::replay

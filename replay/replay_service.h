@@ -1,8 +1,8 @@
-// The replay service: receives trajectory chunks, rejects and counts malformed
-// ones, keeps the accepted ones in the on-policy FIFO and answers learners'
-// SampleRequests with SampleBatches; for QMIX and MADDPG it runs
-// replay/offpolicy_service.h instead. One thread; the loop never blocks on a
-// single topic for long, so requests and chunks are both served promptly.
+// The replay service: the on-policy server (onpolicy_server.h) or, for QMIX
+// and MADDPG, the off-policy one (offpolicy_server.h), fed by the bus's
+// trajectory, request and credit topics, with their stats as Prometheus
+// series (replay_metrics.h). One thread; the loop never blocks on a single
+// topic for long, so requests and chunks are both served promptly.
 #pragma once
 
 #include "core/service.h"

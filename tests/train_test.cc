@@ -10,6 +10,7 @@
 
 #include "core/config/config.h"
 #include "core/error.h"
+#include "train/train_log.h"
 #include "train/trainer.h"
 #include "tests/util/test_util.h"
 
@@ -118,6 +119,26 @@ TEST(TrainTest, PseFollowsDOnlineFromItsOwnRollouts) {
     EXPECT_NE(v, 0.5);  // Measured from the first iteration on, not the fallback.
   }
   EXPECT_NEAR(d.back(), online->D(), 1e-5);  // train.csv writes six digits.
+}
+
+// pse up's return column: the fleet's newest 100 episodes, however the
+// actors share them, and an actor that restarts counts from 0 again.
+TEST(FleetReturnWindowTest, AveragesTheNewestHundredEpisodesOfTheWholeFleet) {
+  FleetReturnWindow w;
+  EXPECT_EQ(w.EndRow(), 0.0);  // No episode yet.
+  w.Observe("a", 10, -100);    // 10 episodes of −10.
+  w.Observe("b", 30, -600);    // 30 of −20.
+  EXPECT_DOUBLE_EQ(w.EndRow(), -700.0 / 40);
+  w.Observe("a", 70, -100 + 60 * -1.0);  // 60 more of −1.
+  w.Observe("b", 30, -600);               // None new.
+  EXPECT_DOUBLE_EQ(w.EndRow(), (-700.0 - 60) / 100);  // Exactly 100: both rows.
+  w.Observe("a", 170, -160 + 100 * -2.0);  // 100 of −2: they alone cover the window.
+  w.Observe("b", 30, -600);
+  EXPECT_DOUBLE_EQ(w.EndRow(), -2.0);
+  w.Observe("a", 170, -360);
+  w.Observe("b", 5, -5);  // b restarted: its 5 new episodes of −1 count, not −25.
+  EXPECT_DOUBLE_EQ(w.EndRow(), (-200.0 - 5) / 105);
+  EXPECT_DOUBLE_EQ(w.EndRow(), (-200.0 - 5) / 105);  // A row without episodes keeps the window.
 }
 
 TEST(TrainTest, ResumeWithoutACheckpointIsAClearError) {

@@ -27,6 +27,7 @@
 #include "core/security/material.h"
 #include "core/service.h"
 #include "learner/checkpoint_files.h"
+#include "train/train_log.h"
 #include "tools/commands.h"
 
 namespace pse::tools {
@@ -175,6 +176,7 @@ int Up(const Args& args) {
   const auto begin = Clock::now();
   auto next_status = begin + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
   double last_steps = 0, last_time = 0, last_trained = 0;
+  train::FleetReturnWindow fleet_return;
   int exit_code = 0;
   bool stop = false;
   while (!stop) {
@@ -215,7 +217,7 @@ int Up(const Args& args) {
     std::fflush(stdout);
     if (Clock::now() < next_status) continue;
     next_status = Clock::now() + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
-    double steps = 0, returns = 0, min_version = 1e18, max_version = 0, max_lag = 0, waited = 0;
+    double steps = 0, min_version = 1e18, max_version = 0, max_lag = 0, waited = 0;
     int actors_ok = 0;
     for (auto& c : children) {
       if (c.metrics_port == 0) c.metrics_port = MetricsPortFromLog(c.log);
@@ -224,7 +226,8 @@ int Up(const Args& args) {
       if (c.name.rfind("actor", 0) == 0) {
         actors_ok += c.healthy ? 1 : 0;
         steps += Value(c.body, "pse_env_steps_total");
-        returns += Value(c.body, "pse_episode_return");
+        fleet_return.Observe(c.name, Value(c.body, "pse_episodes_total{actor=\"" + c.name + "\"}"),
+                             Value(c.body, "pse_episode_return_sum{actor=\"" + c.name + "\"}"));
         min_version = std::min(min_version, Value(c.body, "pse_policy_version"));
         max_version = std::max(max_version, Value(c.body, "pse_policy_version"));
         max_lag = std::max(max_lag, Value(c.body, "pse_policy_lag"));
@@ -242,6 +245,7 @@ int Up(const Args& args) {
       learners_ok = learners_ok && c.healthy;
       if (auto v = PrometheusValue(c.body, "pse_learner_weights_checksum")) checksums.insert(*v);
     }
+    const double mean_return = fleet_return.EndRow();  // The newest 100 episodes, as pse train's.
     const double d = Value(quantifier.body, "pse_symmetry_degree{element=\"all\"}", -1);
     const double l1 = Value(quantifier.body, "pse_lambda{schedule=\"augment\"}", -1);
     const double l2 = Value(quantifier.body, "pse_lambda{schedule=\"loss\"}", -1);
@@ -284,12 +288,12 @@ int Up(const Args& args) {
     }
     std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s, %.0f trained/s, %.1f%% dropped | return %.2f%s | "
                 "D %.4f λ1 %.3f λ2 %.3f | learner v%.0f | lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d%s\n",
-                elapsed, steps, rate, trained_rate, 100 * dropped_share, actors ? returns / actors : 0.0, mode, d, l1, l2,
+                elapsed, steps, rate, trained_rate, 100 * dropped_share, mean_return, mode, d, l1, l2,
                 version, max_lag,
                 replay.healthy ? "ok" : "--", quantifier.healthy ? "ok" : "--", learners_ok ? "ok" : "--", ranks.c_str(),
                 actors_ok, actors, anomaly.c_str());
     std::fflush(stdout);
-    csv << elapsed << ',' << steps << ',' << rate << ',' << (actors ? returns / actors : 0.0) << ',' << d << ',' << l1
+    csv << elapsed << ',' << steps << ',' << rate << ',' << mean_return << ',' << d << ',' << l1
         << ',' << l2 << ',' << version << ',' << min_version << ',' << max_lag << ',' << replay.healthy << ','
         << quantifier.healthy << ',' << learners_ok << ',' << actors_ok << ','
         << Value(replay.body, "pse_replay_size{unit=\"chunks\"}", 0) << ',' << trained << ',' << trained_rate << ','

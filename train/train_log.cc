@@ -94,6 +94,27 @@ void PushReturn(double ret, std::deque<double>* w) {
   if (w->size() > kReturnWindow) w->pop_front();
 }
 
+void FleetReturnWindow::Observe(const std::string& actor, double episodes, double return_sum) {
+  Totals& last = last_[actor];
+  if (episodes < last.episodes) last = Totals{};  // Restarted: its counts begin again.
+  row_.episodes += episodes - last.episodes;
+  row_.return_sum += return_sum - last.return_sum;
+  last = Totals{episodes, return_sum};
+}
+
+double FleetReturnWindow::EndRow() {
+  if (row_.episodes > 0) rows_.push_back(row_);
+  row_ = Totals{};
+  Totals covered;
+  size_t keep = 0;
+  for (auto it = rows_.rbegin(); it != rows_.rend() && covered.episodes < kReturnWindow; ++it, ++keep) {
+    covered.episodes += it->episodes;
+    covered.return_sum += it->return_sum;
+  }
+  while (rows_.size() > keep) rows_.pop_front();
+  return covered.episodes > 0 ? covered.return_sum / covered.episodes : 0.0;
+}
+
 void FillTrainerState(const proto::ExperimentConfig& config, const std::string& rng_text, uint64_t env_steps,
                       uint64_t episodes, const std::deque<double>& window, proto::Checkpoint* c) {
   *c->mutable_config() = config;

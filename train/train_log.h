@@ -1,11 +1,13 @@
 // What the synchronous trainers (MAPPO's and the off-policy one) share about
 // a run's files and progress lines: resuming a CSV, durations for ETAs, the
-// run's header, and checkpoint metadata. Not thread-safe.
+// run's header, and checkpoint metadata; and pse up's return, windowed as
+// theirs is. Not thread-safe.
 #pragma once
 
 #include <cstdint>
 #include <deque>
 #include <fstream>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -43,6 +45,26 @@ double MeanOf(const std::deque<double>& window);
 
 // Adds a finished episode's return to the window of the last 100.
 void PushReturn(double ret, std::deque<double>* window);
+
+// pse up's return, read as pse train's is: the mean over the fleet's newest
+// episodes, at least 100 of them (pse train's window) once there are. Fed
+// each status row with every actor's running totals (episodes ended, sum of
+// their returns); an actor that restarts begins again from 0.
+class FleetReturnWindow {
+ public:
+  void Observe(const std::string& actor, double episodes, double return_sum);
+  // Ends the row: the mean over the newest rows that cover 100 episodes
+  // (all rows before then); 0 before any episode ended.
+  double EndRow();
+
+ private:
+  struct Totals {
+    double episodes = 0, return_sum = 0;
+  };
+  std::map<std::string, Totals> last_;  // Per actor, at its last row.
+  Totals row_;                          // This row's new episodes.
+  std::deque<Totals> rows_;             // Newest last.
+};
 
 // Fills the trainer's part of a checkpoint: config, rng, counters, window, time.
 void FillTrainerState(const proto::ExperimentConfig& config, const std::string& rng_text, uint64_t env_steps,

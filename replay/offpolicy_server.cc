@@ -1,0 +1,124 @@
+#include "replay/offpolicy_server.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <utility>
+
+#include "core/error.h"
+#include "rollout/episode_check.h"
+
+namespace pse::replay {
+namespace {
+
+using std::chrono::milliseconds;
+
+RateLimiterOptions LimiterFor(size_t batch_size) {
+  RateLimiterOptions limiter;
+  limiter.samples_per_insert = double(batch_size);  // One update per inserted episode (supplement Table 2).
+  limiter.tolerance = double(batch_size) * 64;      // About 64 updates or episodes of slack either way.
+  limiter.min_size = batch_size;
+  return limiter;
+}
+
+}  // namespace
+
+OffPolicyServer::OffPolicyServer(const proto::ExperimentConfig& config, const sim::TaskSpec& task, ReplayInbox* inbox,
+                                 ReplayOutbox* outbox)
+    : config_(config),
+      task_(task),
+      spec_(ChunkSpecFor(config.run_id(), task, /*whole_episodes=*/true)),
+      inbox_(inbox),
+      outbox_(outbox),
+      batch_size_(std::max(1u, config.off_policy().batch_episodes())),
+      limiter_(LimiterFor(batch_size_)),
+      table_(std::max<size_t>(config.off_policy().buffer_episodes(), batch_size_), limiter_, config.seed() * 6151u + 5,
+             static_cast<size_t>(config.off_policy().buffer_bytes())),
+      queue_bound_(4 * batch_size_ + 256) {
+  if (inbox_ == nullptr || outbox_ == nullptr) throw Error("off-policy replay: null endpoint");
+}
+
+void OffPolicyServer::RunOnce() {
+  inbox_->PollChunks(256, [this](const proto::TrajectoryChunk& c) { OnChunk(c); });
+  InsertWaiting();
+  for (auto& r : inbox_->PollRequests()) {
+    learner_version_ = std::max(learner_version_.value_or(0), r.learner_version());
+    pending_.Add(std::move(r));
+  }
+  Serve();
+  stats_.evicted = table_.evicted();
+  stats_.size = table_.size();
+  stats_.bytes = table_.bytes();
+  stats_.size_steps = stats_.inserted == 0 ? 0.0 : double(stats_.size) * double(stats_.inserted_steps) / double(stats_.inserted);
+}
+
+void OffPolicyServer::Reject(const std::string& reason, const std::string& from, const std::string& detail) {
+  if (stats_.rejected[reason]++ == 0) {
+    spdlog::warn("replay: rejected a chunk from '{}' ({}): {}; further ones are only counted", from, reason, detail);
+  }
+}
+
+void OffPolicyServer::OnChunk(const proto::TrajectoryChunk& c) {
+  std::string detail;
+  const std::string reason = CheckChunk(c, spec_, &detail);
+  if (!reason.empty()) return Reject(reason, c.actor_id(), detail);
+  if (VersionAhead(c.policy_version(), learner_version_, &detail)) return Reject(reject::kVersionAhead, c.actor_id(), detail);
+  try {
+    rollout::CheckEpisode(c, task_);
+  } catch (const Error& e) {
+    return Reject(reject::kNotAnEpisode, c.actor_id(), e.what());
+  }
+  waiting_.push_back(c);
+  if (waiting_.size() > queue_bound_) {  // The learner is far behind: keep the newest.
+    waiting_.pop_front();
+    ++stats_.limiter_overflow;
+  }
+}
+
+void OffPolicyServer::InsertWaiting() {
+  while (!waiting_.empty()) {
+    const uint64_t steps = waiting_.front().num_steps();
+    if (!table_.Insert(waiting_.front(), milliseconds(0))) {
+      ++stats_.insert_waits;
+      return;
+    }
+    waiting_.pop_front();
+    ++stats_.inserted;
+    stats_.inserted_steps += steps;
+  }
+}
+
+void OffPolicyServer::Serve() {
+  while (!pending_.empty()) {
+    const proto::SampleRequest& request = pending_.front();
+    proto::SampleBatch batch;
+    batch.set_run_id(config_.run_id());
+    batch.set_learner_id(request.learner_id());
+    batch.set_request_id(request.request_id());
+    const size_t n = request.episodes();
+    std::optional<std::vector<proto::TrajectoryChunk>> sampled;
+    if (n == 0 || n > table_.capacity()) {
+      batch.set_error("asked for " + std::to_string(n) + " episodes; this table serves 1 to " +
+                      std::to_string(table_.capacity()) + " (off_policy.buffer_episodes)");
+      ++stats_.requests_refused;
+      spdlog::warn("replay: refused a request from '{}': {}", request.learner_id(), batch.error());
+    } else if ((sampled = table_.Sample(n, milliseconds(0)))) {
+      for (auto& c : *sampled) *batch.add_chunks() = std::move(c);
+    } else {
+      const std::string key = request.learner_id() + "/" + std::to_string(request.request_id());
+      if (waits_counted_for_ != key && table_.size() >= limiter_.min_size) ++stats_.sample_waits;
+      waits_counted_for_ = key;
+      return;  // The limiter holds samples until more is inserted.
+    }
+    batch.set_inserted_steps(stats_.inserted_steps);
+    if (!outbox_->SendBatch(batch)) {
+      spdlog::warn("replay: a batch for '{}' timed out on the bus", request.learner_id());
+      return;
+    }
+    stats_.served += static_cast<uint64_t>(batch.chunks_size());
+    if (!batch.has_error()) ++stats_.batches;
+    pending_.PopFront();
+  }
+}
+
+}  // namespace pse::replay

@@ -1,0 +1,77 @@
+// The off-policy replay's work (QMIX, MADDPG), without any transport: actors'
+// whole episodes go into the OffPolicyTable (bounded in episodes and bytes,
+// FIFO); learners' requests for N episodes are answered with N uniformly
+// sampled ones; the samples-per-insert limiter keeps both sides in step:
+// episodes it holds back wait in a bounded queue (then the oldest are
+// dropped, counted), requests it holds back wait (counted). Chunks that are
+// not whole episodes of the run's task are rejected and counted. The DDS
+// service (replay_service.cc) plugs bus endpoints in and maps the stats to
+// Prometheus; tests plug fakes. Not thread-safe: one thread runs it.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "proto/config.pb.h"
+#include "replay/chunk_check.h"
+#include "replay/offpolicy_table.h"
+#include "replay/pending_requests.h"
+#include "replay/replay_endpoints.h"
+#include "sim/task_spec.h"
+
+namespace pse::replay {
+
+struct OffPolicyServerStats {
+  std::map<std::string, uint64_t> rejected;  // Chunks, by reason (chunk_check.h's reject::…).
+  uint64_t inserted = 0;                     // Episodes stored.
+  uint64_t inserted_steps = 0;
+  uint64_t limiter_overflow = 0;   // Waiting episodes dropped: the learner is far behind.
+  uint64_t insert_waits = 0;       // Passes the limiter held inserts back.
+  uint64_t sample_waits = 0;       // Requests the limiter held back (each counted once).
+  uint64_t requests_refused = 0;   // Asked for 0 or more episodes than the table holds.
+  uint64_t served = 0;             // Episodes sent.
+  uint64_t batches = 0;            // Sent, without an error.
+  uint64_t evicted = 0;            // Pushed out of the table by either bound.
+  uint64_t size = 0, bytes = 0;    // Stored now.
+  double size_steps = 0;           // Stored now, from the mean episode length.
+};
+
+class OffPolicyServer {
+ public:
+  // Not owned; neither may be null.
+  OffPolicyServer(const proto::ExperimentConfig& config, const sim::TaskSpec& task, ReplayInbox* inbox,
+                  ReplayOutbox* outbox);
+
+  void RunOnce();  // Never blocks.
+  void Close() { table_.Close(); }
+
+  const OffPolicyServerStats& stats() const { return stats_; }
+  size_t capacity() const { return table_.capacity(); }
+  size_t batch_size() const { return batch_size_; }
+
+ private:
+  void OnChunk(const proto::TrajectoryChunk& c);
+  void InsertWaiting();
+  void Serve();
+  void Reject(const std::string& reason, const std::string& from, const std::string& detail);
+
+  proto::ExperimentConfig config_;
+  sim::TaskSpec task_;
+  ChunkSpec spec_;
+  ReplayInbox* inbox_;
+  ReplayOutbox* outbox_;
+  size_t batch_size_;
+  RateLimiterOptions limiter_;
+  OffPolicyTable table_;
+  size_t queue_bound_;
+  std::deque<proto::TrajectoryChunk> waiting_;
+  PendingRequests pending_;  // One per learner rank.
+  std::string waits_counted_for_;  // The request whose wait is already counted.
+  std::optional<uint64_t> learner_version_;  // Newest in the learners' requests.
+  OffPolicyServerStats stats_;
+};
+
+}  // namespace pse::replay

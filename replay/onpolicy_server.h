@@ -1,0 +1,77 @@
+// The on-policy replay's work, without any transport: check each arriving
+// chunk (chunk_check.h) and queue it in the OnPolicyBuffer; answer the
+// learners' sample requests in the order they first asked, each batch from
+// fresh chunks no other learner gets; and pace the actors with credit
+// (actor_credit.h) so that what is queued and being stepped covers the
+// waiting requests and services.prefetch_batches more. Every chunk is
+// accounted for in the Ledger. The DDS service (replay_service.cc) plugs bus
+// endpoints into the inbox and outbox and maps the stats to Prometheus; tests
+// plug fakes and move the clock by hand. Not thread-safe: one thread runs it.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "proto/config.pb.h"
+#include "replay/actor_credit.h"
+#include "replay/chunk_check.h"
+#include "replay/ledger.h"
+#include "replay/onpolicy_buffer.h"
+#include "replay/pending_requests.h"
+#include "replay/replay_endpoints.h"
+#include "sim/task_spec.h"
+
+namespace pse::replay {
+
+struct OnPolicyServerStats {
+  OnPolicyStats buffer;  // Stored, dropped (stale, full) and served, in chunks and env steps.
+  CreditStats credit;
+  Ledger ledger;         // Where every received chunk went.
+  std::map<std::string, uint64_t> rejected;  // Chunks, by reason (chunk_check.h's reject::…).
+  uint64_t received_steps = 0;
+  uint64_t rejected_steps = 0;
+  uint64_t batches = 0;  // Sent.
+  uint64_t credit_publish_failed = 0;
+};
+
+class OnPolicyServer {
+ public:
+  using Clock = std::chrono::steady_clock;
+  // Not owned; neither may be null. `now`: the server's clock (credit timing).
+  OnPolicyServer(const proto::ExperimentConfig& config, const sim::TaskSpec& task, ReplayInbox* inbox,
+                 ReplayOutbox* outbox, std::function<Clock::time_point()> now = [] { return Clock::now(); });
+
+  // Takes what arrived, serves what can be served, plans and (when changed,
+  // or once a second) sends credit. Never blocks.
+  void RunOnce();
+  void Close() { buffer_.Close(); }
+
+  const OnPolicyServerStats& stats() const { return stats_; }
+  std::optional<uint64_t> learner_version() const { return learner_version_; }
+
+ private:
+  void OnChunk(const proto::TrajectoryChunk& c);
+  void Serve();
+  void PaceActors(Clock::time_point now);
+  void Reject(const proto::TrajectoryChunk& c, const std::string& reason, const std::string& detail);
+
+  proto::ExperimentConfig config_;
+  ChunkSpec spec_;
+  ReplayInbox* inbox_;
+  ReplayOutbox* outbox_;
+  std::function<Clock::time_point()> now_;
+  OnPolicyBuffer buffer_;
+  CreditPlanner credit_;
+  PendingRequests pending_;  // One per learner rank.
+  bool fresh_batches_;
+  uint64_t batch_steps_;
+  Clock::time_point next_credit_publish_;
+  std::optional<uint64_t> learner_version_;  // Newest in the learners' requests.
+  OnPolicyServerStats stats_;
+};
+
+}  // namespace pse::replay

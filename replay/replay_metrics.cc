@@ -1,0 +1,87 @@
+#include "replay/replay_metrics.h"
+
+namespace pse::replay {
+namespace {
+
+// Advances `counter` to `total` from what it already carries.
+void Advance(prometheus::Counter& counter, uint64_t total, uint64_t* exported) {
+  if (total > *exported) counter.Increment(static_cast<double>(total - *exported));
+  *exported = total;
+}
+
+prometheus::Family<prometheus::Counter>& Counters(prometheus::Registry& r, const std::string& name, const std::string& help) {
+  return prometheus::BuildCounter().Name(name).Help(help).Register(r);
+}
+
+prometheus::Family<prometheus::Gauge>& Gauges(prometheus::Registry& r, const std::string& name, const std::string& help) {
+  return prometheus::BuildGauge().Name(name).Help(help).Register(r);
+}
+
+}  // namespace
+
+ReplayMetrics::ReplayMetrics(prometheus::Registry& registry, Kind kind)
+    : dropped_(Counters(registry, "pse_replay_dropped_total", "Chunks not stored, by reason.")),
+      inserts_(Counters(registry, "pse_replay_inserts_total", "Chunks stored.").Add({})),
+      served_(Counters(registry, "pse_replay_samples_total", "Chunks served to learners.").Add({})),
+      batches_(Counters(registry, "pse_replay_batches_total", "Batches served.").Add({})),
+      size_(Gauges(registry, "pse_replay_size", "Stored data.")) {
+  if (kind == Kind::kOnPolicy) {
+    steps_ = &Counters(registry, "pse_replay_steps_total", "Env steps of the chunks received, by where they went.");
+    credit_actors_ = &Gauges(registry, "pse_replay_credit_actors", "Actors paced by credit now.").Add({});
+    credit_outstanding_ =
+        &Gauges(registry, "pse_replay_credit_outstanding_steps", "Env steps granted to actors and not yet arrived.").Add({});
+    credit_rounds_ = &Counters(registry, "pse_replay_credit_rounds_total", "Rounds granted to actors.").Add({});
+  } else {
+    requests_refused_ = &Counters(registry, "pse_replay_requests_refused_total", "Sample requests that cannot be served.").Add({});
+    limiter_waits_ = &Counters(registry, "pse_replay_limiter_waits_total", "Inserts and samples the rate limiter held back.");
+  }
+}
+
+void ReplayMetrics::Rejected(const std::map<std::string, uint64_t>& by_reason) {
+  for (const auto& [reason, n] : by_reason) Advance(dropped_.Add({{"reason", reason}}), n, &exported_.rejected[reason]);
+}
+
+void ReplayMetrics::Export(const OnPolicyServerStats& s) {
+  Rejected(s.rejected);
+  OnPolicyStats& was = exported_.buffer;
+  const OnPolicyStats& b = s.buffer;
+  Advance(inserts_, b.inserted, &was.inserted);
+  Advance(dropped_.Add({{"reason", "stale"}}), b.dropped_stale, &was.dropped_stale);
+  Advance(dropped_.Add({{"reason", "full"}}), b.dropped_full, &was.dropped_full);
+  Advance(served_, s.ledger.served, &exported_.served);
+  Advance(batches_, s.batches, &exported_.batches);
+  // The actors' work in env steps, where it went (the stale share is what flow control keeps small).
+  if (steps_ != nullptr) {
+    Advance(steps_->Add({{"entry", "received"}}), s.received_steps, &exported_.received_steps);
+    Advance(steps_->Add({{"entry", "rejected"}}), s.rejected_steps, &exported_.rejected_steps);
+    Advance(steps_->Add({{"entry", "dropped_stale"}}), b.dropped_stale_steps, &was.dropped_stale_steps);
+    Advance(steps_->Add({{"entry", "dropped_full"}}), b.dropped_full_steps, &was.dropped_full_steps);
+    Advance(steps_->Add({{"entry", "served"}}), b.served_steps, &was.served_steps);
+    credit_actors_->Set(static_cast<double>(s.credit.actors_live));
+    credit_outstanding_->Set(static_cast<double>(s.credit.outstanding_steps));
+    Advance(*credit_rounds_, s.credit.rounds_granted, &exported_.rounds);
+  }
+  size_.Add({{"unit", "chunks"}}).Set(static_cast<double>(b.size_chunks));
+  size_.Add({{"unit", "steps"}}).Set(static_cast<double>(b.size_steps));
+  size_.Add({{"unit", "bytes"}}).Set(static_cast<double>(b.size_bytes));
+  ledger_->Set(s.ledger);
+}
+
+void ReplayMetrics::Export(const OffPolicyServerStats& s) {
+  Rejected(s.rejected);
+  Advance(inserts_, s.inserted, &exported_.inserted);
+  Advance(dropped_.Add({{"reason", "limiter_overflow"}}), s.limiter_overflow, &exported_.overflow);
+  Advance(dropped_.Add({{"reason", "evicted"}}), s.evicted, &exported_.evicted);
+  Advance(served_, s.served, &exported_.served);
+  Advance(batches_, s.batches, &exported_.batches);
+  if (requests_refused_ != nullptr) {
+    Advance(*requests_refused_, s.requests_refused, &exported_.refused);
+    Advance(limiter_waits_->Add({{"op", "insert"}}), s.insert_waits, &exported_.insert_waits);
+    Advance(limiter_waits_->Add({{"op", "sample"}}), s.sample_waits, &exported_.sample_waits);
+  }
+  size_.Add({{"unit", "chunks"}}).Set(static_cast<double>(s.size));
+  size_.Add({{"unit", "steps"}}).Set(s.size_steps);
+  size_.Add({{"unit", "bytes"}}).Set(static_cast<double>(s.bytes));
+}
+
+}  // namespace pse::replay

@@ -1,0 +1,291 @@
+// The replay servers without DDS (Reverb's Table is tested without gRPC the
+// same way): an inbox and an outbox in memory, a clock moved by hand, and
+// real chunks from real environments.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <memory>
+#include <utility>
+
+#include "core/config/config.h"
+#include "nn/eigen_policy.h"
+#include "replay/offpolicy_server.h"
+#include "replay/onpolicy_server.h"
+#include "rollout/chunks.h"
+#include "rollout/episodes.h"
+#include "rollout/rollout.h"
+#include "sim/make_env.h"
+#include "sim/task_specs.h"
+#include "tests/util/messages.h"
+
+namespace pse::replay {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+class FakeInbox : public ReplayInbox {
+ public:
+  void PollChunks(size_t max, const std::function<void(const proto::TrajectoryChunk&)>& each) override {
+    for (size_t n = 0; n < max && !chunks.empty(); ++n) {
+      each(chunks.front());
+      chunks.pop_front();
+    }
+  }
+  std::vector<proto::SampleRequest> PollRequests() override { return std::exchange(requests, {}); }
+  std::vector<proto::CreditRequest> PollCreditRequests() override { return std::exchange(credit, {}); }
+  std::deque<proto::TrajectoryChunk> chunks;
+  std::vector<proto::SampleRequest> requests;
+  std::vector<proto::CreditRequest> credit;
+};
+
+class FakeOutbox : public ReplayOutbox {
+ public:
+  bool SendBatch(const proto::SampleBatch& b) override {
+    if (accept) batches.push_back(b);
+    return accept;
+  }
+  bool SendCredit(const proto::ActorCredit& c) override {
+    credit.push_back(c);
+    return true;
+  }
+  std::vector<proto::SampleBatch> batches;
+  std::vector<proto::ActorCredit> credit;
+  bool accept = true;
+};
+
+// Navigation, 2 envs × 5 steps per learner batch, lag 1.
+proto::ExperimentConfig OnPolicyConfig() {
+  proto::ExperimentConfig c = config::DefaultConfig();
+  c.set_run_id("r1");
+  c.set_task(proto::NAVIGATION);
+  c.mutable_env()->set_num_envs(2);
+  c.mutable_mappo()->set_rollout_steps(5);
+  c.mutable_services()->set_max_policy_lag(1);
+  c.mutable_services()->set_prefetch_batches(1);
+  return c;
+}
+
+// One chunk per environment, acted by a uniform policy of `version`.
+std::vector<proto::TrajectoryChunk> Chunks(int envs, int steps, uint64_t version, uint64_t seed,
+                                           const std::string& actor = "actor-1") {
+  rollout::RolloutCollector collector(proto::NAVIGATION, {}, envs, seed);
+  const auto policy = nn::EigenPolicy::FromSnapshot(testing::ConstantPolicyWeights(version, collector.spec().obs_dim));
+  std::mt19937_64 rng(seed);
+  rollout::EpisodeStats stats;
+  rollout::ChunkOrigin origin;
+  origin.run_id = "r1";
+  origin.actor_id = actor;
+  origin.policy_version = version;
+  origin.task = proto::NAVIGATION;
+  origin.first_chunk_seq = seed * 100;
+  return rollout::ChunksFromBatch(collector.Collect(policy, steps, rng, &stats), origin);
+}
+
+proto::SampleRequest Request(const std::string& learner, uint64_t id, uint32_t min_steps, uint64_t version) {
+  proto::SampleRequest r;
+  r.set_run_id("r1");
+  r.set_learner_id(learner);
+  r.set_request_id(id);
+  r.set_min_steps(min_steps);
+  r.set_learner_version(version);
+  return r;
+}
+
+struct OnPolicyFixture {
+  explicit OnPolicyFixture(const proto::ExperimentConfig& c = OnPolicyConfig())
+      : server(c, sim::MakeTaskSpec(c.task(), sim::EnvOptionsFromConfig(c)), &inbox, &outbox, [this] { return now; }) {}
+  void Arrive(const std::vector<proto::TrajectoryChunk>& chunks) {
+    for (const auto& c : chunks) inbox.chunks.push_back(c);
+  }
+  Clock::time_point now = Clock::time_point() + std::chrono::hours(1);
+  FakeInbox inbox;
+  FakeOutbox outbox;
+  OnPolicyServer server;
+};
+
+TEST(OnPolicyServerTest, ServesAWaitingLearnerOnceEnoughFreshStepsArrived) {
+  OnPolicyFixture f;
+  f.inbox.requests.push_back(Request("learner-0", 1, 10, 3));
+  f.server.RunOnce();
+  EXPECT_TRUE(f.outbox.batches.empty());  // Nothing stored yet: the request waits.
+  f.Arrive(Chunks(1, 5, 3, 1));
+  f.server.RunOnce();
+  EXPECT_TRUE(f.outbox.batches.empty());  // 5 of the 10 steps.
+  f.Arrive(Chunks(1, 5, 3, 2));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 1u);
+  const proto::SampleBatch& b = f.outbox.batches[0];
+  EXPECT_EQ(b.learner_id(), "learner-0");
+  EXPECT_EQ(b.request_id(), 1u);
+  ASSERT_EQ(b.chunks_size(), 2);
+  EXPECT_EQ(b.chunks(0).chunk_seq(), 100u);  // In arrival order.
+  EXPECT_EQ(b.chunks(1).chunk_seq(), 200u);
+  const OnPolicyServerStats& s = f.server.stats();
+  EXPECT_EQ(s.batches, 1u);
+  EXPECT_EQ(s.received_steps, 10u);
+  EXPECT_EQ(s.buffer.served_steps, 10u);
+  EXPECT_EQ(s.ledger.served, 2u);
+  EXPECT_TRUE(s.ledger.Balances());
+  EXPECT_EQ(f.server.learner_version(), 3u);
+}
+
+TEST(OnPolicyServerTest, BadStaleAndAheadChunksAreCountedByReasonAndTheLedgerBalances) {
+  OnPolicyFixture f;
+  f.inbox.requests.push_back(Request("learner-0", 1, 1000, 5));  // Never filled: everything stays queued.
+  f.server.RunOnce();
+  auto good = Chunks(1, 5, 5, 1);
+  auto nan = Chunks(1, 5, 5, 2);
+  nan[0].set_rewards(0, std::nanf(""));
+  auto foreign = Chunks(1, 5, 5, 3);
+  foreign[0].set_run_id("someone-else");
+  f.Arrive(good);
+  f.Arrive(nan);
+  f.Arrive(foreign);
+  f.Arrive(Chunks(1, 5, 2, 4));  // Acted with version 2: more than one behind 5.
+  f.Arrive(Chunks(1, 5, 9, 5));  // Acted with a version the learner has not made.
+  f.server.RunOnce();
+  const OnPolicyServerStats& s = f.server.stats();
+  EXPECT_EQ(s.ledger.received, 5u);
+  EXPECT_EQ(s.ledger.rejected, 3u);
+  EXPECT_EQ(s.rejected.at(reject::kNonFinite), 1u);
+  EXPECT_EQ(s.rejected.at(reject::kVersionAhead), 1u);
+  EXPECT_EQ(s.rejected.size(), 3u);  // And the foreign run's, under its own reason.
+  EXPECT_EQ(s.rejected_steps, 15u);
+  EXPECT_EQ(s.ledger.dropped_stale, 1u);
+  EXPECT_EQ(s.buffer.dropped_stale_steps, 5u);
+  EXPECT_EQ(s.ledger.queued, 1u);  // The good one is kept.
+  EXPECT_TRUE(s.ledger.Balances()) << s.ledger.received << " vs " << s.ledger.Accounted();
+}
+
+TEST(OnPolicyServerTest, ABatchTheBusCouldNotTakeIsLostCountedAndTheRequestStays) {
+  OnPolicyFixture f;
+  f.inbox.requests.push_back(Request("learner-0", 1, 5, 1));
+  f.Arrive(Chunks(1, 5, 1, 1));
+  f.outbox.accept = false;
+  f.server.RunOnce();
+  EXPECT_EQ(f.server.stats().ledger.lost_unsent, 1u);
+  EXPECT_EQ(f.server.stats().batches, 0u);
+  f.outbox.accept = true;
+  f.Arrive(Chunks(1, 5, 1, 2));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 1u);  // The same request, served from fresh chunks.
+  EXPECT_EQ(f.outbox.batches[0].request_id(), 1u);
+  EXPECT_EQ(f.outbox.batches[0].chunks(0).chunk_seq(), 200u);
+  EXPECT_TRUE(f.server.stats().ledger.Balances());
+}
+
+TEST(OnPolicyServerTest, LearnersAreServedInTheOrderTheyFirstAsked) {
+  OnPolicyFixture f;
+  f.inbox.requests = {Request("learner-1", 1, 5, 1), Request("learner-0", 1, 5, 1)};
+  f.server.RunOnce();
+  f.Arrive(Chunks(2, 5, 1, 1));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 2u);
+  EXPECT_EQ(f.outbox.batches[0].learner_id(), "learner-1");
+  EXPECT_EQ(f.outbox.batches[1].learner_id(), "learner-0");
+  EXPECT_NE(f.outbox.batches[0].chunks(0).chunk_seq(), f.outbox.batches[1].chunks(0).chunk_seq());  // No chunk twice.
+}
+
+TEST(OnPolicyServerTest, ActorsGetCreditForTheWaitingRequestAndOneBatchAhead) {
+  OnPolicyFixture f;
+  proto::CreditRequest a;
+  a.set_run_id("r1");
+  a.set_actor_id("actor-1");
+  a.set_incarnation(42);
+  a.set_round_steps(10);  // 2 envs × 5 steps.
+  f.inbox.credit.push_back(a);
+  f.inbox.requests.push_back(Request("learner-0", 1, 10, 0));
+  f.server.RunOnce();
+  ASSERT_FALSE(f.outbox.credit.empty());
+  const proto::ActorCredit& grant = f.outbox.credit.back();
+  ASSERT_EQ(grant.grants_size(), 1);
+  EXPECT_EQ(grant.grants(0).actor_id(), "actor-1");
+  EXPECT_EQ(grant.grants(0).rounds_allowed(), 2u);  // The request's 10 steps and prefetch_batches (1) × 10.
+  EXPECT_EQ(f.server.stats().credit.actors_live, 1u);
+  EXPECT_EQ(f.server.stats().credit.outstanding_steps, 20u);
+  // Unchanged plans are re-sent once a second, not on every pass.
+  const size_t sent = f.outbox.credit.size();
+  f.server.RunOnce();
+  EXPECT_EQ(f.outbox.credit.size(), sent);
+  f.now += std::chrono::milliseconds(1001);
+  f.server.RunOnce();
+  EXPECT_EQ(f.outbox.credit.size(), sent + 1);
+}
+
+// ---- Off-policy ----
+
+proto::ExperimentConfig OffPolicyConfig() {
+  proto::ExperimentConfig c = config::DefaultConfig();
+  c.set_run_id("r1");
+  c.set_task(proto::NAVIGATION);
+  c.set_algorithm(proto::QMIX);
+  c.mutable_off_policy()->set_batch_episodes(2);
+  c.mutable_off_policy()->set_buffer_episodes(8);
+  return c;
+}
+
+std::vector<proto::TrajectoryChunk> Episodes(int n, uint64_t seed) {
+  sim::EnvOptions options;
+  options.episode_length = 10;
+  rollout::EpisodeCollector collector(proto::NAVIGATION, options, n, seed);
+  std::mt19937_64 rng(seed);
+  rollout::EpisodeStats stats;
+  auto episodes = collector.Collect(nullptr, rollout::Exploration::Uniform(), rng, &stats);
+  for (auto& e : episodes) e.set_run_id("r1");
+  return episodes;
+}
+
+struct OffPolicyFixture {
+  OffPolicyFixture() {
+    proto::ExperimentConfig c = OffPolicyConfig();
+    sim::EnvOptions options = sim::EnvOptionsFromConfig(c);
+    options.episode_length = 10;
+    server = std::make_unique<OffPolicyServer>(c, sim::MakeTaskSpec(c.task(), options), &inbox, &outbox);
+  }
+  FakeInbox inbox;
+  FakeOutbox outbox;
+  std::unique_ptr<OffPolicyServer> server;
+};
+
+TEST(OffPolicyServerTest, SamplesWholeEpisodesOnceTheTableHoldsABatch) {
+  OffPolicyFixture f;
+  proto::SampleRequest r = Request("learner-0", 1, 0, 0);
+  r.set_episodes(2);
+  f.inbox.requests.push_back(r);
+  for (const auto& e : Episodes(1, 1)) f.inbox.chunks.push_back(e);
+  f.server->RunOnce();
+  EXPECT_TRUE(f.outbox.batches.empty());  // One episode: below the table's minimum (a batch).
+  for (const auto& e : Episodes(1, 2)) f.inbox.chunks.push_back(e);
+  f.server->RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 1u);
+  EXPECT_EQ(f.outbox.batches[0].chunks_size(), 2);
+  EXPECT_FALSE(f.outbox.batches[0].has_error());
+  EXPECT_EQ(f.outbox.batches[0].inserted_steps(), 20u);
+  const OffPolicyServerStats& s = f.server->stats();
+  EXPECT_EQ(s.inserted, 2u);
+  EXPECT_EQ(s.served, 2u);
+  EXPECT_EQ(s.batches, 1u);
+  EXPECT_DOUBLE_EQ(s.size_steps, 20.0);
+}
+
+TEST(OffPolicyServerTest, PiecesOfEpisodesAndImpossibleRequestsAreRefusedByName) {
+  OffPolicyFixture f;
+  auto cut = Episodes(1, 3);
+  cut[0].set_num_steps(cut[0].num_steps() - 1);  // No longer a whole episode of the task's shape.
+  f.inbox.chunks.push_back(cut[0]);
+  proto::SampleRequest none = Request("learner-0", 1, 0, 0);
+  none.set_episodes(0);
+  f.inbox.requests.push_back(none);
+  f.server->RunOnce();
+  ASSERT_EQ(f.server->stats().rejected.size(), 1u);
+  EXPECT_EQ(f.server->stats().inserted, 0u);
+  ASSERT_EQ(f.outbox.batches.size(), 1u);  // Answered, with the reason.
+  EXPECT_NE(f.outbox.batches[0].error().find("asked for 0 episodes"), std::string::npos) << f.outbox.batches[0].error();
+  EXPECT_EQ(f.server->stats().requests_refused, 1u);
+  EXPECT_EQ(f.server->stats().batches, 0u);
+}
+
+}  // namespace
+}  // namespace pse::replay
