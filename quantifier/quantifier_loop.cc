@@ -42,8 +42,8 @@ bool QuantifierLoop::RunOnce() {
   FollowLearner();
   const Clock::time_point now = options_.now();
   const bool measured = MeasureDue(now);
-  const bool published = PublishIfDue(now);
-  return measured || published;
+  PublishIfDue(now);
+  return measured;
 }
 
 void QuantifierLoop::TakeChunks() {
@@ -104,8 +104,8 @@ bool QuantifierLoop::MeasureDue(Clock::time_point now) {
   return any;
 }
 
-bool QuantifierLoop::PublishIfDue(Clock::time_point now) {
-  if (window_.empty() || now < next_publish_) return false;
+void QuantifierLoop::PublishIfDue(Clock::time_point now) {
+  if (window_.empty() || now < next_publish_) return;
   next_publish_ = now + publish_period_;
   last_ = window_.Estimate(stats_.learner_iteration);
   last_.set_created_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -115,7 +115,6 @@ bool QuantifierLoop::PublishIfDue(Clock::time_point now) {
   } else {
     ++stats_.publish_failed;
   }
-  return true;
 }
 
 }  // namespace pse::quantifier

@@ -62,8 +62,8 @@ class QuantifierLoop {
   QuantifierLoop(QuantifierOptions options, ChunkSource* chunks, rollout::WeightsSource* weights, EstimateSink* sink);
 
   // Takes what arrived, measures the samples that are due, and publishes if
-  // the period is up and anything was measured. Returns true if it did work
-  // (call again at once), false if it is idle (wait a little first).
+  // the period is up and anything was measured. Returns true if it measured
+  // a sample (call again at once), false otherwise (wait a little first).
   bool RunOnce();
 
   const QuantifierStats& stats() const { return stats_; }
@@ -80,7 +80,7 @@ class QuantifierLoop {
   void TakeChunks();
   void FollowLearner();
   bool MeasureDue(Clock::time_point now);
-  bool PublishIfDue(Clock::time_point now);
+  void PublishIfDue(Clock::time_point now);
 
   QuantifierOptions options_;
   ChunkSource* chunks_;

@@ -127,10 +127,7 @@ void RunQuantifierService(ServiceContext& ctx) {
   uint64_t publish_failed = 0;
   bool warned = false;
   while (!ctx.stopping()) {
-    if (!loop.RunOnce()) {
-      ctx.SleepFor(5);
-      continue;
-    }
+    const bool measured = loop.RunOnce();
     const QuantifierStats& s = loop.stats();
     if (s.publish_failed > publish_failed) spdlog::warn("quantifier: publishing an estimate timed out");
     publish_failed = s.publish_failed;
@@ -139,6 +136,7 @@ void RunQuantifierService(ServiceContext& ctx) {
       warned = true;
     }
     metrics.Export(s, loop.last_estimate(), loop.window().elements());
+    if (!measured) ctx.SleepFor(5);
   }
   spdlog::info("quantifier: stopping after {} samples", loop.stats().samples);
 }

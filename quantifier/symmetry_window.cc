@@ -1,6 +1,8 @@
 #include "quantifier/symmetry_window.h"
 
 #include <algorithm>
+#include <iomanip>
+#include <sstream>
 #include <string>
 #include <utility>
 
@@ -99,6 +101,58 @@ std::vector<double> SymmetryWindow::DPerElement() const {
   std::vector<double> out;
   for (const auto& w : d_) out.push_back(MeanOf(w));
   return out;
+}
+
+std::string SymmetryWindow::SaveState() const {
+  std::ostringstream out;
+  out << std::setprecision(17) << "pse-symmetry-window 1 " << elements_.size() << ' ' << measured_ << '\n' << rng_ << '\n';
+  auto put = [&out](const std::deque<double>& w) {
+    out << w.size();
+    for (double v : w) out << ' ' << v;
+    out << '\n';
+  };
+  for (const auto& w : d_) put(w);
+  put(d_eq3_);
+  put(gaps_);
+  put(deltas_);
+  return out.str();
+}
+
+void SymmetryWindow::RestoreState(const std::string& text) {
+  std::istringstream in(text);
+  std::string magic;
+  int version = 0;
+  size_t elements = 0;
+  uint64_t measured = 0;
+  std::mt19937_64 rng;
+  in >> magic >> version >> elements >> measured >> rng;
+  if (!in || magic != "pse-symmetry-window" || version != 1 || elements != elements_.size()) {
+    throw Error("symmetry window: the saved state is not a window of " + std::to_string(elements_.size()) +
+                " group elements");
+  }
+  auto get = [&in](std::deque<double>* w) {
+    size_t n = 0;
+    in >> n;
+    w->clear();
+    for (size_t i = 0; i < n && in; ++i) {
+      double v = 0;
+      in >> v;
+      w->push_back(v);
+    }
+  };
+  std::vector<std::deque<double>> d(elements_.size());
+  std::deque<double> d_eq3, gaps, deltas;
+  for (auto& w : d) get(&w);
+  get(&d_eq3);
+  get(&gaps);
+  get(&deltas);
+  if (!in) throw Error("symmetry window: the saved state is cut short");
+  d_ = std::move(d);
+  d_eq3_ = std::move(d_eq3);
+  gaps_ = std::move(gaps);
+  deltas_ = std::move(deltas);
+  rng_ = rng;
+  measured_ = measured;
 }
 
 proto::SymmetryEstimate SymmetryWindow::Estimate(uint64_t k) const {

@@ -71,6 +71,12 @@ class SymmetryWindow {
   // definition, per-element D and λ, D_eq3, ε, δ, bound, regime); not the time.
   proto::SymmetryEstimate Estimate(uint64_t k) const;
 
+  // Everything the window holds (values, counts, its random stream) as text,
+  // and back: a resumed pse train reads the same D. Restore throws pse::Error
+  // on text that is not a window of this config's group.
+  std::string SaveState() const;
+  void RestoreState(const std::string& text);
+
   const std::vector<symmetry::GroupElement>& elements() const { return elements_; }
   const rollout::QuantifyOptions& options() const { return options_; }
   size_t window_size() const { return window_; }  // Values kept per element.

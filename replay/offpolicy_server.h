@@ -45,7 +45,7 @@ class OffPolicyServer {
   OffPolicyServer(const proto::ExperimentConfig& config, const sim::TaskSpec& task, ReplayInbox* inbox,
                   ReplayOutbox* outbox);
 
-  void RunOnce();  // Never blocks.
+  void RunOnce();  // Waits only as long as the inbox's polls do (see OnPolicyServer::RunOnce).
   void Close() { table_.Close(); }
 
   const OffPolicyServerStats& stats() const { return stats_; }

@@ -46,7 +46,8 @@ class OnPolicyServer {
                  ReplayOutbox* outbox, std::function<Clock::time_point()> now = [] { return Clock::now(); });
 
   // Takes what arrived, serves what can be served, plans and (when changed,
-  // or once a second) sends credit. Never blocks.
+  // or once a second) sends credit. Waits only as long as the inbox's polls
+  // do (the bus's chunk reader: up to 5 ms, the service loop's one pause).
   void RunOnce();
   void Close() { buffer_.Close(); }
 

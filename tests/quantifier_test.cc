@@ -146,6 +146,28 @@ TEST(SymmetryWindowTest, AStateOfAnotherTaskIsRefusedAndPushesNothing) {
   EXPECT_EQ(w.Estimate(0).sample_count(), 0u);
 }
 
+TEST(SymmetryWindowTest, ASavedWindowRestoresExactlyAndGarbageIsRefused) {
+  proto::ExperimentConfig c = NavigationConfig();
+  c.set_level(4);
+  SymmetryWindow w(c, false);
+  const rollout::RolloutBatch b = Rollout(c, 6, 1, 7);
+  for (int e = 0; e < 5; ++e) w.Measure(SampleOfBatch(b, e, 1));
+  SymmetryWindow restored(c, false);
+  restored.RestoreState(w.SaveState());
+  EXPECT_EQ(restored.measured(), 5u);
+  w.Measure(SampleOfBatch(b, 5, 1));  // Both measure the same next sample with their random streams.
+  restored.Measure(SampleOfBatch(b, 5, 1));
+  EXPECT_EQ(w.Estimate(3).SerializeAsString(), restored.Estimate(3).SerializeAsString());
+  EXPECT_THROW(restored.RestoreState("not a window"), Error);
+  proto::ExperimentConfig d4 = c;
+  d4.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+  EXPECT_THROW(SymmetryWindow(d4, false).RestoreState(w.SaveState()), Error);  // 3 elements, not 7.
+  std::string cut = w.SaveState();
+  cut.resize(cut.size() / 2);
+  EXPECT_THROW(restored.RestoreState(cut), Error);
+  EXPECT_EQ(restored.measured(), 6u);  // A refused state changes nothing.
+}
+
 // ---- The loop, with fakes ----
 
 class FakeChunks : public ChunkSource {

@@ -152,6 +152,7 @@ TEST(OnPolicyServerTest, BadStaleAndAheadChunksAreCountedByReasonAndTheLedgerBal
   EXPECT_EQ(s.rejected.at(reject::kNonFinite), 1u);
   EXPECT_EQ(s.rejected.at(reject::kVersionAhead), 1u);
   EXPECT_EQ(s.rejected.size(), 3u);  // And the foreign run's, under its own reason.
+  EXPECT_EQ(s.rejected.count(reject::kForeignRun), 1u);
   EXPECT_EQ(s.rejected_steps, 15u);
   EXPECT_EQ(s.ledger.dropped_stale, 1u);
   EXPECT_EQ(s.buffer.dropped_stale_steps, 5u);
@@ -280,6 +281,7 @@ TEST(OffPolicyServerTest, PiecesOfEpisodesAndImpossibleRequestsAreRefusedByName)
   f.inbox.requests.push_back(none);
   f.server->RunOnce();
   ASSERT_EQ(f.server->stats().rejected.size(), 1u);
+  EXPECT_EQ(f.server->stats().rejected.count(reject::kBadShape), 1u);  // Its arrays no longer fit its length.
   EXPECT_EQ(f.server->stats().inserted, 0u);
   ASSERT_EQ(f.outbox.batches.size(), 1u);  // Answered, with the reason.
   EXPECT_NE(f.outbox.batches[0].error().find("asked for 0 episodes"), std::string::npos) << f.outbox.batches[0].error();

@@ -121,24 +121,60 @@ TEST(TrainTest, PseFollowsDOnlineFromItsOwnRollouts) {
   EXPECT_NEAR(d.back(), online->D(), 1e-5);  // train.csv writes six digits.
 }
 
+// The online D resumes too: its window and sampling are in the checkpoint, so
+// a resumed PSE run reads the same D, λ and everything after them.
+TEST(TrainTest, AResumedRunFollowingDOnlineEqualsAnUninterruptedOne) {
+  const std::string dir = ::testing::TempDir() + "/resume-online";
+  std::filesystem::remove_all(dir);
+  TrainOptions full;
+  full.config = TinyConfig();
+  full.config.set_level(4);  // D moves with the states visited, so a lost window would show.
+  full.config.set_total_env_steps(6 * 2 * 25);
+  full.config.mutable_services()->set_checkpoint_every(3);
+  full.config.mutable_eval()->set_every_iterations(0);
+  full.out_dir = dir + "/full";
+  full.quiet = true;
+  full.threads = 1;
+  Train(full, *SymmetryFor(full.config, std::nullopt, 10));
+
+  TrainOptions first = full;
+  first.out_dir = dir + "/split";
+  first.config.set_total_env_steps(3 * 2 * 25);
+  Train(first, *SymmetryFor(first.config, std::nullopt, 10));
+  TrainOptions second = full;
+  second.out_dir = dir + "/split";
+  second.resume = true;
+  const std::unique_ptr<SymmetrySource> fresh = SymmetryFor(second.config, std::nullopt, 10);  // A new process's.
+  Train(second, *fresh);
+  const auto a = DeterministicColumns(dir + "/full/train.csv");
+  const auto b = DeterministicColumns(dir + "/split/train.csv");
+  ASSERT_EQ(a.size(), 7u);
+  EXPECT_EQ(a, b);
+}
+
 // pse up's return column: the fleet's newest 100 episodes, however the
 // actors share them, and an actor that restarts counts from 0 again.
 TEST(FleetReturnWindowTest, AveragesTheNewestHundredEpisodesOfTheWholeFleet) {
   FleetReturnWindow w;
   EXPECT_EQ(w.EndRow(), 0.0);  // No episode yet.
-  w.Observe("a", 10, -100);    // 10 episodes of −10.
-  w.Observe("b", 30, -600);    // 30 of −20.
+  w.Observe("a", 0, 10, -100);  // 10 episodes of −10.
+  w.Observe("b", 0, 30, -600);  // 30 of −20.
   EXPECT_DOUBLE_EQ(w.EndRow(), -700.0 / 40);
-  w.Observe("a", 70, -100 + 60 * -1.0);  // 60 more of −1.
-  w.Observe("b", 30, -600);               // None new.
+  w.Observe("a", 0, 70, -100 + 60 * -1.0);  // 60 more of −1.
+  w.Observe("b", 0, 30, -600);               // None new.
   EXPECT_DOUBLE_EQ(w.EndRow(), (-700.0 - 60) / 100);  // Exactly 100: both rows.
-  w.Observe("a", 170, -160 + 100 * -2.0);  // 100 of −2: they alone cover the window.
-  w.Observe("b", 30, -600);
+  w.Observe("a", 0, 170, -160 + 100 * -2.0);  // 100 of −2: they alone cover the window.
+  w.Observe("b", 0, 30, -600);
   EXPECT_DOUBLE_EQ(w.EndRow(), -2.0);
-  w.Observe("a", 170, -360);
-  w.Observe("b", 5, -5);  // b restarted: its 5 new episodes of −1 count, not −25.
-  EXPECT_DOUBLE_EQ(w.EndRow(), (-200.0 - 5) / 105);
-  EXPECT_DOUBLE_EQ(w.EndRow(), (-200.0 - 5) / 105);  // A row without episodes keeps the window.
+  w.Observe("a", 0, 170, -360);
+  w.Observe("b", 1, 40, -40);  // b restarted and has 40 episodes of −1 already: they count, its old 30 do not.
+  EXPECT_DOUBLE_EQ(w.EndRow(), (-200.0 - 40) / 140);
+  EXPECT_DOUBLE_EQ(w.EndRow(), (-200.0 - 40) / 140);  // A row without episodes (or scrapes) keeps the window.
+  w.Observe("b", 1, 45, -45);  // a's scrape failed this row: b's 5 new episodes only.
+  EXPECT_DOUBLE_EQ(w.EndRow(), (-5.0 - 40 - 200) / 145);
+  w.Observe("a", 0, 180, -370);  // a answers again: its 10 new since its last answer, −1 each, not a restart.
+  w.Observe("b", 1, 45, -45);
+  EXPECT_DOUBLE_EQ(w.EndRow(), (-10.0 - 5 - 40 - 200) / 155);
 }
 
 TEST(TrainTest, ResumeWithoutACheckpointIsAClearError) {

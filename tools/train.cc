@@ -46,8 +46,11 @@ int Train(const Args& args) {
               "writes OUT/train.csv (one row per iteration or round) and checkpoints to\n"
               "OUT/checkpoints every services.checkpoint_every iterations. --resume DIR continues\n"
               "from DIR's newest checkpoint; for MAPPO with the same results as an uninterrupted\n"
-              "run (same seed, same --threads), for QMIX with an empty replay table. D for the\n"
-              "pse variant is estimated in process from paired rollouts unless --d is given.");
+              "run (same seed, same --threads; the online D's window is in the checkpoint too), for\n"
+              "QMIX with an empty replay table. D for the pse variant follows this run's own\n"
+              "rollouts through the quantifier's window (symmetry.train_samples_per_iteration; 0 or\n"
+              "an off-policy learner: estimated once from --d-samples random-policy states) unless\n"
+              "--d is given.");
   flags.String("config", "", "experiment config (required)")
       .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element, all elements in C1 per update); overrides the config's variant and symmetry.group, per_element_lambda, element_draw and copies. Wildlife: mpn | eq-mpn | mpn-pse also set mappo.network")
       .Double("level", -1, "symmetry-breaking level (overrides the config)")

@@ -226,8 +226,10 @@ int Up(const Args& args) {
       if (c.name.rfind("actor", 0) == 0) {
         actors_ok += c.healthy ? 1 : 0;
         steps += Value(c.body, "pse_env_steps_total");
-        fleet_return.Observe(c.name, Value(c.body, "pse_episodes_total{actor=\"" + c.name + "\"}"),
-                             Value(c.body, "pse_episode_return_sum{actor=\"" + c.name + "\"}"));
+        // A scrape that failed says nothing (not "no episodes"); a restart begins the actor's counts again.
+        const auto ended = PrometheusValue(c.body, "pse_episodes_total{actor=\"" + c.name + "\"}");
+        const auto sum = PrometheusValue(c.body, "pse_episode_return_sum{actor=\"" + c.name + "\"}");
+        if (ended && sum) fleet_return.Observe(c.name, c.restarts, *ended, *sum);
         min_version = std::min(min_version, Value(c.body, "pse_policy_version"));
         max_version = std::max(max_version, Value(c.body, "pse_policy_version"));
         max_lag = std::max(max_lag, Value(c.body, "pse_policy_lag"));

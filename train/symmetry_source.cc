@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <utility>
 
+#include "core/error.h"
 #include "quantifier/symmetry_window.h"
 #include "rollout/symmetry_estimator.h"
 
@@ -62,10 +63,35 @@ std::unique_ptr<SymmetrySource> OnlineSymmetry(const proto::ExperimentConfig& co
     }
     bool wants_rollouts() const override { return true; }
     void Observe(const rollout::RolloutBatch& batch) override {
-      const int n = batch.steps >= horizon_ ? std::min(per_iteration_, batch.envs) : 0;  // Each state once.
-      for (int j = 0; j < n; ++j) {
-        window_.Measure(quantifier::SampleOfBatch(batch, static_cast<int>(next_env_++ % batch.envs), horizon_));
+      if (batch.steps < horizon_) {
+        if (!warned_short_) std::printf("[train] warning: rollouts of %d steps are shorter than symmetry.horizon %d: "
+                                        "D stays at fallback_d\n", batch.steps, horizon_);
+        warned_short_ = true;
+        return;
       }
+      const int n = std::min(per_iteration_, batch.envs);  // Each state once.
+      for (int j = 0; j < n; ++j) {
+        try {
+          window_.Measure(quantifier::SampleOfBatch(batch, static_cast<int>(next_env_++ % batch.envs), horizon_));
+        } catch (const std::exception& e) {  // As the service: counted, warned once, training goes on.
+          if (failed_++ == 0) std::printf("[train] warning: cannot measure D on a start state: %s\n", e.what());
+        }
+      }
+    }
+    void Save(proto::Checkpoint* c) const override {
+      c->mutable_rollout()->set_symmetry_window(std::to_string(next_env_) + "\n" + window_.SaveState());
+    }
+    bool Restore(const proto::Checkpoint& c) override {
+      if (!c.rollout().has_symmetry_window()) return false;
+      const std::string& text = c.rollout().symmetry_window();
+      const size_t line = text.find('\n');
+      const std::string next = text.substr(0, line == std::string::npos ? 0 : line);
+      if (next.empty() || next.find_first_not_of("0123456789") != std::string::npos) {
+        throw Error("checkpoint: a malformed symmetry window");
+      }
+      next_env_ = std::stoull(next);
+      window_.RestoreState(text.substr(line + 1));
+      return true;
     }
 
    private:
@@ -73,6 +99,8 @@ std::unique_ptr<SymmetrySource> OnlineSymmetry(const proto::ExperimentConfig& co
     int per_iteration_, horizon_;
     double fallback_;
     uint64_t next_env_ = 0;
+    uint64_t failed_ = 0;
+    bool warned_short_ = false;
   };
   return std::make_unique<Online>(config);
 }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "proto/checkpoint.pb.h"
 #include "proto/config.pb.h"
 #include "rollout/rollout.h"
 
@@ -25,6 +26,11 @@ class SymmetrySource {
   // with start states recorded (RolloutCollector::set_record_start_states).
   virtual bool wants_rollouts() const { return false; }
   virtual void Observe(const rollout::RolloutBatch&) {}
+  // What a resumed run needs to read the same D (into the checkpoint's
+  // rollout state, after the collector's). Restore returns false if the
+  // checkpoint carries none for a source that keeps one.
+  virtual void Save(proto::Checkpoint*) const {}
+  virtual bool Restore(const proto::Checkpoint&) { return true; }
 };
 
 // Always the same D (the config's fallback_d, or a value from the command line).

@@ -94,12 +94,13 @@ void PushReturn(double ret, std::deque<double>* w) {
   if (w->size() > kReturnWindow) w->pop_front();
 }
 
-void FleetReturnWindow::Observe(const std::string& actor, double episodes, double return_sum) {
-  Totals& last = last_[actor];
-  if (episodes < last.episodes) last = Totals{};  // Restarted: its counts begin again.
-  row_.episodes += episodes - last.episodes;
-  row_.return_sum += return_sum - last.return_sum;
-  last = Totals{episodes, return_sum};
+void FleetReturnWindow::Observe(const std::string& actor, int incarnation, double episodes, double return_sum) {
+  Seen& seen = last_[actor];
+  // A new incarnation counts from 0 (and so does one whose counts fell: restarted between two scrapes).
+  if (incarnation != seen.incarnation || episodes < seen.totals.episodes) seen = Seen{incarnation, Totals{}};
+  row_.episodes += episodes - seen.totals.episodes;
+  row_.return_sum += return_sum - seen.totals.return_sum;
+  seen.totals = Totals{episodes, return_sum};
 }
 
 double FleetReturnWindow::EndRow() {

@@ -49,10 +49,12 @@ void PushReturn(double ret, std::deque<double>* window);
 // pse up's return, read as pse train's is: the mean over the fleet's newest
 // episodes, at least 100 of them (pse train's window) once there are. Fed
 // each status row with every actor's running totals (episodes ended, sum of
-// their returns); an actor that restarts begins again from 0.
+// their returns) as scraped; `incarnation` changes when the actor restarts,
+// and its counts begin again from 0. An actor not observed in a row (a
+// failed scrape) adds nothing to it.
 class FleetReturnWindow {
  public:
-  void Observe(const std::string& actor, double episodes, double return_sum);
+  void Observe(const std::string& actor, int incarnation, double episodes, double return_sum);
   // Ends the row: the mean over the newest rows that cover 100 episodes
   // (all rows before then); 0 before any episode ended.
   double EndRow();
@@ -61,7 +63,11 @@ class FleetReturnWindow {
   struct Totals {
     double episodes = 0, return_sum = 0;
   };
-  std::map<std::string, Totals> last_;  // Per actor, at its last row.
+  struct Seen {
+    int incarnation = 0;
+    Totals totals;
+  };
+  std::map<std::string, Seen> last_;  // Per actor, at its last observation.
   Totals row_;                          // This row's new episodes.
   std::deque<Totals> rows_;             // Newest last.
 };

@@ -65,6 +65,10 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     const proto::Checkpoint c = ReadResumeCheckpoint(ckpt_dir.string(), &path, &rng, &env_steps, &episodes, &recent);
     learner.Load(c);
     collector.Restore(c);
+    if (!symmetry.Restore(c) && !options.quiet) {
+      std::printf("[train] the checkpoint carries no D window (written before pse train followed D online): "
+                  "D restarts from this run's rollouts\n");
+    }
     if (!options.quiet) std::printf("[train] resumed from %s: iteration %llu, %llu env steps\n", path.c_str(),
                                     static_cast<unsigned long long>(learner.iteration()),
                                     static_cast<unsigned long long>(env_steps));
@@ -131,6 +135,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
       proto::Checkpoint c;
       learner.Save(&c);
       collector.Save(&c);
+      symmetry.Save(&c);
       FillTrainerState(config, RandomStateText(rng), env_steps, episodes, recent, &c);
       WriteCheckpoint(ckpt_dir.string(), learner.iteration(), c);
     }
