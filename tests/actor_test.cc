@@ -9,6 +9,7 @@
 #include "rollout/policy_eval.h"
 #include "replay/chunk_check.h"
 #include "sim/make_env.h"
+#include "tests/util/fake_weights.h"
 #include "tests/util/messages.h"
 #include "tests/util/test_util.h"
 
@@ -25,16 +26,7 @@ class FakeSink : public ChunkSink {
   bool accept = true;
 };
 
-class FakeWeights : public WeightsSource {
- public:
-  std::optional<proto::WeightsSnapshot> Poll() override {
-    if (queue.empty()) return std::nullopt;
-    auto s = queue.front();
-    queue.pop_front();
-    return s;
-  }
-  std::deque<proto::WeightsSnapshot> queue;
-};
+using FakeWeights = testing::QueuedWeights;  // tests/util/fake_weights.h
 
 proto::WeightsSnapshot Weights(uint64_t version, int obs_dim) { return testing::ConstantPolicyWeights(version, obs_dim); }
 

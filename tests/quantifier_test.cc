@@ -16,6 +16,7 @@
 #include "rollout/chunks.h"
 #include "rollout/rollout.h"
 #include "sim/make_env.h"
+#include "tests/util/fake_weights.h"
 #include "tests/util/messages.h"
 
 namespace pse::quantifier {
@@ -181,16 +182,7 @@ class FakeChunks : public ChunkSource {
   std::deque<proto::TrajectoryChunk> queue;
 };
 
-class FakeWeights : public rollout::WeightsSource {
- public:
-  std::optional<proto::WeightsSnapshot> Poll() override {
-    if (queue.empty()) return std::nullopt;
-    auto s = queue.front();
-    queue.pop_front();
-    return s;
-  }
-  std::deque<proto::WeightsSnapshot> queue;
-};
+using FakeWeights = testing::QueuedWeights;  // tests/util/fake_weights.h
 
 class FakeSink : public EstimateSink {
  public:
