@@ -8,6 +8,7 @@
 #include "learner/checkpoint_files.h"
 #include "learner/episode_batch.h"
 #include "learner/learner_group.h"
+#include "learner/warm_start.h"
 #include "rollout/chunks.h"
 #include "sim/make_env.h"
 
@@ -74,6 +75,9 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
     RestoreRandomState(c.trainer_rng_state(), "learner: checkpoint " + newest, &rng_);
     resumed_ = true;
     spdlog::info("learner: resumed from {} at version {}", newest, version());
+  }
+  if (mappo_ && leader() && !resumed_ && config.mappo().warm_start().iterations() > 0) {
+    spdlog::info("learner: {}", DescribeWarmStart(WarmStart(config, *mappo_, rng_)));
   }
   if (group_ != nullptr) ShareRankZeroState();
   if (leader()) Publish();

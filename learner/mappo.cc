@@ -78,7 +78,79 @@ struct MappoLearner::Impl {
   torch::Tensor Entropy(const torch::Tensor& out) {
     return discrete ? CategoricalEntropy(out).mean() : GaussianEntropy(actor->log_std());
   }
+
+  // Throws pse::Error for a batch of another task's shapes or with NaN.
+  void CheckBatch(const rollout::RolloutBatch& b) const;
+
+  // What the losses are computed against: per-agent return targets (the
+  // critic's units: normalised with use_value_norm), advantages (GAE, return
+  // units), and the critic's own outputs on the batch's states before the
+  // update. Updates the reward and value normalisers with the batch's
+  // statistics (over every rank's data with a `group`).
+  struct Targets {
+    Eigen::VectorXf returns, advantages, old_values;
+  };
+  Targets ComputeTargets(const rollout::RolloutBatch& b, LearnerGroup* group);
 };
+
+void MappoLearner::Impl::CheckBatch(const rollout::RolloutBatch& b) const {
+  const int S = b.steps * b.envs;
+  if (b.obs.rows() != S * b.agents || b.obs.cols() != spec.obs_dim || b.states.cols() != spec.state_dim) {
+    throw Error("learner: batch shapes do not match the task");
+  }
+  if (!b.obs.allFinite() || !b.states.allFinite() || !b.rewards.allFinite()) {
+    throw Error("learner: batch holds NaN or infinite values");
+  }
+}
+
+MappoLearner::Impl::Targets MappoLearner::Impl::ComputeTargets(const rollout::RolloutBatch& b, LearnerGroup* group) {
+  const int T = b.steps, E = b.envs, N = b.agents, S = T * E;
+  // A batch statistic's moments: over this batch, or over every rank's.
+  auto moments = [group](const Eigen::VectorXf& x) {
+    const Eigen::VectorXd d = x.cast<double>();
+    return group->GlobalMoments(d.data(), d.size());
+  };
+  const bool normalise_values = cfg.use_value_norm();
+  // Values of every state and of the states after the rollout, in return units.
+  Eigen::VectorXf state_values, next_values;
+  {
+    torch::NoGradGuard no_grad;
+    state_values = ToVector(critic(ToTensor(b.states)));
+    next_values = ToVector(critic(ToTensor(b.next_states)));
+  }
+  Targets t;
+  t.old_values = state_values;  // The critic's own (normalised) outputs.
+  if (normalise_values) {
+    state_values = value_norm.Denormalize(state_values);
+    next_values = value_norm.Denormalize(next_values);
+  }
+  // The centralised critic gives one value per state; every agent uses it.
+  Eigen::VectorXf agent_values(S * N), agent_next(E * N);
+  for (int r = 0; r < S * N; ++r) agent_values(r) = state_values(r / N);
+  for (int r = 0; r < E * N; ++r) agent_next(r) = next_values(r / N);
+  Eigen::VectorXf rewards = b.rewards;
+  if (cfg.use_reward_norm()) {
+    if (group != nullptr) {
+      const LearnerGroup::Moments r = moments(rewards);
+      reward_norm.UpdateMoments(r.mean, r.mean_sq);
+    } else {
+      reward_norm.Update(rewards);
+    }
+    rewards /= static_cast<float>(reward_norm.stddev());
+  }
+  t.advantages = ComputeGae(rewards, agent_values, b.dones, agent_next, T, E, N, cfg.gamma(), cfg.gae_lambda());
+  t.returns = t.advantages + agent_values;
+  if (normalise_values) {
+    if (group != nullptr) {
+      const LearnerGroup::Moments r = moments(t.returns);
+      value_norm.UpdateMoments(r.mean, r.mean_sq);
+    } else {
+      value_norm.Update(t.returns);
+    }
+    t.returns = value_norm.Normalize(t.returns);
+  }
+  return t;
+}
 
 MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::TaskSpec& spec)
     : impl_(std::make_unique<Impl>()) {
@@ -114,12 +186,7 @@ const std::vector<symmetry::GroupElement>& MappoLearner::elements() const { retu
 UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) {
   Impl& m = *impl_;
   const int T = b.steps, E = b.envs, N = b.agents, S = T * E;
-  if (b.obs.rows() != S * N || b.obs.cols() != m.spec.obs_dim || b.states.cols() != m.spec.state_dim) {
-    throw Error("learner: batch shapes do not match the task");
-  }
-  if (!b.obs.allFinite() || !b.states.allFinite() || !b.rewards.allFinite()) {
-    throw Error("learner: batch holds NaN or infinite values");
-  }
+  m.CheckBatch(b);
   LearnerGroup* group = m.group != nullptr && m.group->distributed() ? m.group : nullptr;
   if (group != nullptr) {
     // Every rank holds an equal share: the minibatch layout below relies on it.
@@ -136,47 +203,9 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     return group->GlobalMoments(d.data(), d.size());
   };
   UpdateStats stats;
-  const bool value_norm = m.cfg.use_value_norm();
-
-  // Values of every state and of the states after the rollout, in return units.
-  torch::Tensor states = ToTensor(b.states);
-  Eigen::VectorXf state_values, next_values;
-  {
-    torch::NoGradGuard no_grad;
-    state_values = ToVector(m.critic(states));
-    next_values = ToVector(m.critic(ToTensor(b.next_states)));
-  }
-  const Eigen::VectorXf old_values_norm = state_values;  // The critic's own (normalised) outputs.
-  if (value_norm) {
-    state_values = m.value_norm.Denormalize(state_values);
-    next_values = m.value_norm.Denormalize(next_values);
-  }
-  // The centralised critic gives one value per state; every agent uses it.
-  Eigen::VectorXf agent_values(S * N), agent_next(E * N);
-  for (int r = 0; r < S * N; ++r) agent_values(r) = state_values(r / N);
-  for (int r = 0; r < E * N; ++r) agent_next(r) = next_values(r / N);
-  Eigen::VectorXf rewards = b.rewards;
-  if (m.cfg.use_reward_norm()) {
-    if (group != nullptr) {
-      const LearnerGroup::Moments r = moments(rewards);
-      m.reward_norm.UpdateMoments(r.mean, r.mean_sq);
-    } else {
-      m.reward_norm.Update(rewards);
-    }
-    rewards /= static_cast<float>(m.reward_norm.stddev());
-  }
-  const Eigen::VectorXf adv = ComputeGae(rewards, agent_values, b.dones, agent_next, T, E, N, m.cfg.gamma(),
-                                         m.cfg.gae_lambda());
-  Eigen::VectorXf returns = adv + agent_values;
-  if (value_norm) {
-    if (group != nullptr) {
-      const LearnerGroup::Moments r = moments(returns);
-      m.value_norm.UpdateMoments(r.mean, r.mean_sq);
-    } else {
-      m.value_norm.Update(returns);
-    }
-    returns = m.value_norm.Normalize(returns);
-  }
+  const Impl::Targets targets = m.ComputeTargets(b, group);
+  const Eigen::VectorXf& adv = targets.advantages;
+  const torch::Tensor states = ToTensor(b.states);
   float adv_mean = adv.mean();
   float adv_std = std::sqrt((adv.array() - adv_mean).square().mean());
   if (group != nullptr) {
@@ -228,7 +257,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     adv_t = adv_t * BehaviourWeights(proximal, old_logp, m.cfg.max_behaviour_weight());
     old_logp = proximal;
   }
-  const torch::Tensor returns_t = ToTensor(returns), old_v = ToTensor(old_values_norm);
+  const torch::Tensor returns_t = ToTensor(targets.returns), old_v = ToTensor(targets.old_values);
 
   // Minibatches over states (env steps), each with all of its agents. With
   // several ranks the permutation is over the whole batch's states (every
@@ -423,6 +452,63 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   stats.samples = S * N * (1 + augmented_copies);
   ++m.iteration;
   return stats;
+}
+
+ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t epochs, std::mt19937_64& rng) {
+  Impl& m = *impl_;
+  m.CheckBatch(b);
+  const int N = b.agents, S = b.steps * b.envs;
+  // One learner's own data, whatever its group: every rank imitates the same
+  // demonstrations (or rank 0 alone, then shares its state).
+  const Impl::Targets targets = m.ComputeTargets(b, nullptr);
+  const torch::Tensor obs = ToTensor(b.obs), actions = ToTensor(b.actions), states = ToTensor(b.states);
+  const torch::Tensor returns_t = ToTensor(targets.returns), old_v = ToTensor(targets.old_values);
+  const int minibatches = static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(m.cfg.num_minibatches(), S)));
+  std::vector<int64_t> order(static_cast<size_t>(S));
+  ImitationStats stats;
+  int updates = 0;
+  for (uint32_t epoch = 0; epoch < epochs; ++epoch) {
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    for (int mb = 0; mb < minibatches; ++mb) {
+      const int64_t begin = mb * int64_t{S} / minibatches, end = (mb + 1) * int64_t{S} / minibatches;
+      std::vector<int64_t> agent_rows;
+      for (int64_t k = begin; k < end; ++k)
+        for (int i = 0; i < N; ++i) agent_rows.push_back(order[static_cast<size_t>(k)] * N + i);
+      const torch::Tensor si = torch::tensor(std::vector<int64_t>(order.begin() + begin, order.begin() + end), torch::kLong);
+      const torch::Tensor ai = torch::tensor(agent_rows, torch::kLong);
+      // The actor: the demonstrated actions, σ left as it is (its exploration is PPO's to set).
+      const torch::Tensor out = m.actor(obs.index_select(0, ai)), demo = actions.index_select(0, ai);
+      const torch::Tensor action_loss = m.discrete ? -CategoricalLogProb(out, demo.view({-1})).mean()
+                                                   : (out - demo).pow(2).sum(1).mean();
+      m.actor_opt->zero_grad();
+      action_loss.backward();
+      torch::nn::utils::clip_grad_norm_(m.actor->parameters(), m.cfg.max_grad_norm());
+      m.actor_opt->step();
+      // The critic: the demonstrations' returns, as PPO's value loss fits them.
+      const torch::Tensor values = m.critic(states.index_select(0, si)).view({-1}).repeat_interleave(N);
+      const torch::Tensor value_loss =
+          ClippedValueLoss(values, old_v.index_select(0, si).repeat_interleave(N), returns_t.index_select(0, ai),
+                           m.cfg.value_clip_param(), m.cfg.huber_delta());
+      m.critic_opt->zero_grad();
+      (m.cfg.value_loss_coef() * value_loss).backward();
+      torch::nn::utils::clip_grad_norm_(m.critic->parameters(), m.cfg.max_grad_norm());
+      m.critic_opt->step();
+      stats.action_loss += action_loss.item<double>();
+      stats.value_loss += value_loss.item<double>();
+      ++updates;
+    }
+  }
+  stats.action_loss /= std::max(1, updates);
+  stats.value_loss /= std::max(1, updates);
+  return stats;
+}
+
+void MappoLearner::SetActionStd(double sigma) {
+  if (!(sigma > 0)) throw Error("learner: σ must be positive, got " + std::to_string(sigma));
+  if (impl_->discrete) return;
+  torch::NoGradGuard no_grad;
+  impl_->actor->log_std().fill_(std::log(sigma));
 }
 
 proto::WeightsSnapshot MappoLearner::Snapshot() const {

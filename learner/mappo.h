@@ -36,6 +36,12 @@ struct UpdateStats {
   int samples = 0;                // Agent-sample rows trained on (augmented copies included).
 };
 
+// One imitation pass (MappoLearner::Imitate), means over its minibatches.
+struct ImitationStats {
+  double action_loss = 0;  // Gaussian: squared error of the means to the demonstrated actions; discrete: −log π(a | o).
+  double value_loss = 0;   // The critic against the demonstrations' returns (PPO's value loss).
+};
+
 class MappoLearner {
  public:
   MappoLearner(const proto::ExperimentConfig& config, const sim::TaskSpec& spec);
@@ -43,6 +49,17 @@ class MappoLearner {
 
   // One iteration on fresh on-policy data; advances the iteration counter k.
   UpdateStats Update(const rollout::RolloutBatch& batch, const symmetry::Lambdas& lambdas, std::mt19937_64& rng);
+
+  // Fits the actor to the batch's actions (its σ untouched) and the critic
+  // to their returns, `epochs` passes of mappo.num_minibatches minibatches
+  // (mappo.warm_start: the batch is a demonstrator's). Updates the
+  // normalisers as Update does; leaves k alone (λ's schedule starts with
+  // PPO). Uses this learner's data only, whatever its group.
+  ImitationStats Imitate(const rollout::RolloutBatch& batch, uint32_t epochs, std::mt19937_64& rng);
+
+  // Gaussian actions: sets the actor's σ (every action dimension); no-op for
+  // discrete actions. Throws pse::Error unless σ > 0.
+  void SetActionStd(double sigma);
 
   // Weights for actors (version = iteration).
   proto::WeightsSnapshot Snapshot() const;

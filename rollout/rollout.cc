@@ -34,6 +34,24 @@ void RolloutCollector::ResetEnv(int e) {
 
 RolloutBatch RolloutCollector::Collect(const nn::Policy& policy, int steps, std::mt19937_64& rng,
                                        EpisodeStats* stats) {
+  return CollectWith(steps, stats,
+                     [&](const Eigen::Ref<const Eigen::MatrixXf>& obs, Eigen::MatrixXf*) { return policy.Act(obs, rng); });
+}
+
+RolloutBatch RolloutCollector::CollectDemonstration(int steps, EpisodeStats* stats, const nn::Policy* driver) {
+  std::mt19937_64 unused;  // The driver's mode draws nothing.
+  return CollectWith(steps, stats, [&](const Eigen::Ref<const Eigen::MatrixXf>& obs, Eigen::MatrixXf* drive) {
+    const int n = spec().num_agents;
+    nn::ActResult act;
+    act.actions.resize(obs.rows(), spec().action.dim);
+    for (int e = 0; e < num_envs(); ++e) act.actions.middleRows(e * n, n) = envs_[static_cast<size_t>(e)]->DemonstrationActions();
+    act.log_probs = Eigen::VectorXf::Zero(obs.rows());
+    if (driver != nullptr) *drive = driver->Act(obs, unused, /*deterministic=*/true).actions;
+    return act;
+  });
+}
+
+RolloutBatch RolloutCollector::CollectWith(int steps, EpisodeStats* stats, const ActFn& act_on) {
   const sim::TaskSpec& s = spec();
   const int E = num_envs(), N = s.num_agents;
   RolloutBatch b;
@@ -65,13 +83,15 @@ RolloutBatch RolloutCollector::Collect(const nn::Policy& policy, int steps, std:
     // networks (LibTorch's above all). Rows are sampled in (env, agent)
     // order, the order one call per environment would take.
     const Clock::time_point act_start = Clock::now();
-    const nn::ActResult act = policy.Act(b.obs.middleRows(t * E * N, E * N), rng);
+    Eigen::MatrixXf drive;  // Empty: the recorded actions step the envs.
+    const nn::ActResult act = act_on(b.obs.middleRows(t * E * N, E * N), &drive);
+    const Eigen::MatrixXf& stepped = drive.size() > 0 ? drive : act.actions;
     const Clock::time_point step_start = Clock::now();
     b.actions.middleRows(t * E * N, E * N) = act.actions;
     b.log_probs.segment(t * E * N, E * N) = act.log_probs;
     for (int e = 0; e < E; ++e) {
       const int row = (t * E + e) * N;
-      const sim::StepResult r = envs_[static_cast<size_t>(e)]->Step(act.actions.middleRows(e * N, N));
+      const sim::StepResult r = envs_[static_cast<size_t>(e)]->Step(stepped.middleRows(e * N, N));
       b.rewards.segment(row, N) = r.rewards;
       b.dones(t * E + e) = r.done ? 1.f : 0.f;
       running_return_[static_cast<size_t>(e)] += r.info.team_reward;

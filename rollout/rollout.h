@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
@@ -62,6 +63,12 @@ class RolloutCollector {
 
   // Steps every environment `steps` times with `policy`.
   RolloutBatch Collect(const nn::Policy& policy, int steps, std::mt19937_64& rng, EpisodeStats* stats);
+  // For imitation: `steps` steps of every environment whose actions are the
+  // task's demonstrator's (sim::Task::DemonstrationActions) at each state;
+  // log_probs are 0. The demonstrator drives, or with a `driver` that
+  // policy's mode does and the demonstrator only labels the states it visits
+  // (DAgger: the states a learner's own mistakes lead to, and what to do there).
+  RolloutBatch CollectDemonstration(int steps, EpisodeStats* stats, const nn::Policy* driver = nullptr);
 
   // Also save each environment's exact state before a rollout (for the
   // quantifier, which replays (s, a) pairs from the trajectory stream).
@@ -76,6 +83,10 @@ class RolloutCollector {
   void Restore(const proto::Checkpoint& checkpoint);
 
  private:
+  // The actions to record for a step's observations; filling `drive` steps
+  // the envs with those instead.
+  using ActFn = std::function<nn::ActResult(const Eigen::Ref<const Eigen::MatrixXf>& obs, Eigen::MatrixXf* drive)>;
+  RolloutBatch CollectWith(int steps, EpisodeStats* stats, const ActFn& act_on);
   void ResetEnv(int e);
   std::vector<std::unique_ptr<sim::Env>> envs_;
   std::vector<double> running_return_;

@@ -75,6 +75,8 @@ class Env {
 
   // The task's hand-written policy at the current state.
   Eigen::MatrixXf ScriptedActions() const { return task_->ScriptedActions(*world_, points_); }
+  // What a warm start imitates here (Task::DemonstrationActions).
+  Eigen::MatrixXf DemonstrationActions() const { return task_->DemonstrationActions(*world_, points_); }
   const TaskPoints& points() const { return points_; }
 
   // Uniformly random joint actions (for random-policy rollouts).

@@ -60,6 +60,12 @@ class Task {
   // A simple hand-written policy (go to your goal / landmark / the prey): a
   // sanity baseline for tests and what `pse render` draws by default.
   virtual Eigen::MatrixXf ScriptedActions(const World& world, const TaskPoints& points) const = 0;
+  // What a warm start imitates (mappo.warm_start): a hand-written policy
+  // worth learning from. ScriptedActions unless the task has a better one
+  // (formation change: its roundabout, which no robot pair ever touches in).
+  virtual Eigen::MatrixXf DemonstrationActions(const World& world, const TaskPoints& points) const {
+    return ScriptedActions(world, points);
+  }
 
   // Grid worlds only (spec.grid_world): one step of the points, in place of
   // ApplyActions, physics and Rewards, which the Env then never calls.

@@ -120,7 +120,9 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"off_policy {\n epsilon_start: 0.1\n epsilon_end: 0.5\n}\n", 3, "off_policy.epsilon_end"},
         RangeCase{"level: nan\n", 1, "level"},
         RangeCase{"algorithm: QMIX\nservices {\n  learners: 2\n}\n", 3, "services.learners"},
-        RangeCase{"services { learner_rendezvous_port: 0 }\n", 1, "services.learner_rendezvous_port"}));
+        RangeCase{"services { learner_rendezvous_port: 0 }\n", 1, "services.learner_rendezvous_port"},
+        RangeCase{"mappo {\n  warm_start { iterations: 4 epochs: 0 }\n}\n", 2, "mappo.warm_start.epochs"},
+        RangeCase{"algorithm: MADDPG\nmappo {\n  warm_start { iterations: 4 }\n}\n", 3, "mappo.warm_start.iterations"}));
 
 TEST(ConfigTest, EveryRuleNamesANumericField) { EXPECT_TRUE(AllRulePathsExist()); }
 

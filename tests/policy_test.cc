@@ -348,6 +348,64 @@ TEST(MappoLearnerTest, TheCopysValueClipIsAnchoredAtItsOwnOldValue) {
   EXPECT_NEAR(value_loss[0], value_loss[1], 1e-6 * value_loss[1]);
 }
 
+// The collector's demonstrations are the task's demonstrator acting at each
+// state (formation change: the roundabout), with no behaviour log-probability.
+TEST(RolloutCollectorTest, DemonstrationsAreTheDemonstratorsActions) {
+  constexpr int kEnvs = 2, kSteps = 5;
+  rollout::RolloutCollector collector(proto::FORMATION_CHANGE, sim::EnvOptions{}, kEnvs, 7);
+  rollout::EpisodeStats stats;
+  const rollout::RolloutBatch b = collector.CollectDemonstration(kSteps, &stats);
+  auto task = sim::MakeTask(proto::FORMATION_CHANGE, sim::EnvOptions{});
+  for (int e = 0; e < kEnvs; ++e) {
+    sim::Env env(task, sim::EnvOptions{});
+    env.Reset(7 + static_cast<uint64_t>(e));
+    for (int t = 0; t < kSteps; ++t) {
+      const int row = (t * kEnvs + e) * 8;
+      const Eigen::MatrixXf demo = env.DemonstrationActions();
+      ASSERT_TRUE(demo == b.actions.middleRows(row, 8)) << "step " << t << " env " << e;
+      EXPECT_FALSE(demo.isApprox(env.ScriptedActions())) << "the roundabout is not the straight path";
+      env.Step(demo);
+    }
+  }
+  EXPECT_TRUE(b.log_probs.isZero());
+}
+
+// Imitation fits the actor's means to the demonstrated actions and the critic
+// to their returns, leaves σ and k alone, and the PPO that follows starts
+// from what it fitted.
+TEST(MappoLearnerTest, ImitationFitsTheDemonstratorAndLeavesSigmaAndK) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::FORMATION_CHANGE);
+  config.set_algorithm(proto::MAPPO);
+  rollout::RolloutCollector collector(proto::FORMATION_CHANGE, sim::EnvOptions{}, 4, 3);
+  learner::MappoLearner learner(config, collector.spec());
+  const proto::WeightsSnapshot before = learner.Snapshot();
+  rollout::EpisodeStats stats;
+  std::mt19937_64 rng(2);
+  const rollout::RolloutBatch demo = collector.CollectDemonstration(50, &stats);
+  const learner::ImitationStats first = learner.Imitate(demo, 1, rng);
+  learner::ImitationStats last;
+  for (int i = 0; i < 30; ++i) last = learner.Imitate(demo, 10, rng);
+  EXPECT_GT(first.action_loss, 0.1);
+  EXPECT_LT(last.action_loss, 0.25 * first.action_loss);
+  EXPECT_LT(last.value_loss, first.value_loss);
+  EXPECT_EQ(learner.iteration(), 0u);
+  const proto::WeightsSnapshot after = learner.Snapshot();
+  int sigmas = 0;
+  for (int t = 0; t < after.tensors_size(); ++t) {
+    if (after.tensors(t).name() != "actor.log_std") continue;
+    ++sigmas;
+    EXPECT_EQ(after.tensors(t).SerializeAsString(), before.tensors(t).SerializeAsString()) << "σ moved";
+  }
+  EXPECT_EQ(sigmas, 1);
+  // The Eigen policy's means now are the demonstrated actions, near enough.
+  const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(after);
+  const Eigen::MatrixXf means = policy.Forward(demo.obs.topRows(64));
+  const float error = (means - demo.actions.topRows(64)).cwiseAbs().mean();
+  EXPECT_LT(error, 0.2f);
+  std::printf("imitation: loss %.4f -> %.4f, mean |mean - demonstrated| %.3f\n", first.action_loss, last.action_loss, error);
+}
+
 TEST(MappoLearnerTest, NonFiniteBatchIsRejected) {
   proto::ExperimentConfig config = NavigationMappo(0);
   rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);

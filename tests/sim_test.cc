@@ -104,6 +104,7 @@ TEST(SimTest, FormationChangeObservationOptionsStayEquivariant) {
   EnvOptions o;
   o.formation_change.observed_robots = 3;
   o.formation_change.observe_velocities = true;
+  o.formation_change.observe_centre = true;
   for (auto [body, scale] : {std::pair{false, 1.0}, {true, 1.0}, {true, 5.0 / 3}}) {
     o.formation_change.body_frame = body;
     o.formation_change.arena_scale = scale;
@@ -292,6 +293,43 @@ TEST(SimTest, FormationChangeContactsCanEndTheEpisodeAndObservationsCanWiden) {
   EnvOptions bad;
   bad.formation_change.observed_robots = 8;
   EXPECT_THROW(MakeEnv(proto::FORMATION_CHANGE, bad), Error);
+}
+
+// What warm starts imitate: formation change's roundabout solves the task
+// with no robot pair ever touching, where the straight path to the goal
+// (ScriptedActions) drives them through each other in the centre. With
+// observe_centre each observation carries the centre's offset in the robot's
+// frame, after the goal's: what a policy needs to drive the roundabout.
+TEST(SimTest, FormationChangeRoundaboutSolvesWithoutContactsWhereStraightPathsCollide) {
+  EnvOptions o;
+  o.formation_change.observe_centre = true;
+  o.formation_change.body_frame = true;
+  auto env = MakeEnv(proto::FORMATION_CHANGE, o);
+  ASSERT_EQ(env->spec().obs_dim, 2 * 5);
+  int straight_contacts = 0;
+  for (uint64_t seed : {1000u, 1001u, 1002u}) {
+    for (bool roundabout : {true, false}) {
+      env->Reset(seed);
+      StepResult r;
+      int contacts = 0;
+      for (int t = 0; t < env->episode_length() && !r.done; ++t) {
+        r = env->Step(roundabout ? env->DemonstrationActions() : env->ScriptedActions());
+        contacts += r.info.collisions;
+      }
+      if (roundabout) {
+        EXPECT_TRUE(r.info.success) << "seed " << seed;
+        EXPECT_EQ(contacts, 0) << "seed " << seed;
+      } else {
+        straight_contacts += contacts;
+      }
+    }
+  }
+  EXPECT_GT(straight_contacts, 0);
+  env->Reset(5);
+  const Eigen::MatrixXf obs = env->Observations();
+  const Eigen::Vector2d p = env->world().Position2(3), h = env->world().Heading(3), centre = -p;
+  EXPECT_NEAR(obs(3, 6), h.dot(centre), 1e-5);
+  EXPECT_NEAR(obs(3, 7), h.x() * centre.y() - h.y() * centre.x(), 1e-5);
 }
 
 // MPE's point-mass update, v ← 0.75·v + F·dt (mass 1, dt 0.1): a force

@@ -71,6 +71,49 @@ TEST(TrainTest, ResumedRunEqualsAnUninterruptedOne) {
   }
 }
 
+// A warm start's demonstrated steps count in the budget and come first; a
+// resumed run does not imitate again and ends as an uninterrupted one.
+TEST(TrainTest, AWarmStartCountsItsStepsAndAResumedRunDoesNotRepeatIt) {
+  const std::string dir = ::testing::TempDir() + "/warm";
+  std::filesystem::remove_all(dir);
+  auto d = FixedSymmetry(1.0);
+  TrainOptions full;
+  full.config = TinyConfig();
+  full.config.mutable_mappo()->mutable_warm_start()->set_iterations(3);  // 3 × 2 envs × 25 steps.
+  full.config.mutable_mappo()->mutable_warm_start()->set_epochs(2);
+  full.config.set_total_env_steps(3 * 50 + 4 * 50);
+  full.config.mutable_services()->set_checkpoint_every(2);
+  full.config.mutable_eval()->set_every_iterations(2);  // The first half's last (2), evaluated as a run's last is.
+  full.out_dir = dir + "/full";
+  full.quiet = true;
+  const TrainSummary whole = Train(full, *d);
+  EXPECT_EQ(whole.iterations, 4u);
+  EXPECT_EQ(whole.env_steps, 350u);
+  const auto a = DeterministicColumns(dir + "/full/train.csv");
+  ASSERT_EQ(a.size(), 5u);
+  EXPECT_EQ(a[1].substr(0, 6), "1,200,") << a[1];  // Iteration 1 after the 150 demonstrated steps.
+
+  TrainOptions first = full;
+  first.out_dir = dir + "/split";
+  first.config.set_total_env_steps(3 * 50 + 2 * 50);
+  Train(first, *d);
+  TrainOptions second = full;
+  second.out_dir = dir + "/split";
+  second.resume = true;
+  EXPECT_EQ(Train(second, *d).env_steps, 350u);
+  EXPECT_EQ(a, DeterministicColumns(dir + "/split/train.csv"));
+
+  TrainOptions cold = full;  // The same run without the warm start trains otherwise.
+  cold.config.mutable_mappo()->clear_warm_start();
+  cold.config.set_total_env_steps(4 * 50);
+  cold.out_dir = dir + "/cold";
+  Train(cold, *d);
+  const auto c = DeterministicColumns(dir + "/cold/train.csv");
+  ASSERT_EQ(c.size(), 5u);
+  EXPECT_EQ(c[1].substr(0, 5), "1,50,") << c[1];
+  EXPECT_NE(a[4].substr(a[4].find(',', 4)), c[4].substr(c[4].find(',', 4)));
+}
+
 // pse train's D follows its own rollouts as pse up's quantifier does: the
 // PSE variant gets the online source, which starts at fallback_d and then
 // reads the window its rollouts fill; D changes in train.csv with the policy.

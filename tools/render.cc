@@ -43,35 +43,6 @@ struct Episode {
 
 using ActFn = std::function<Eigen::MatrixXf(const sim::Env&)>;
 
-// Formation change by hand, the whole formation turning about the centre:
-// each robot drives counter-clockwise on its own circle (corners a little
-// inside theirs, clear of the walls) and leaves it for its goal when it is
-// nearly there. A rigid turn keeps every pair as far apart as at the start:
-// no contacts, though robots leaving the inner ring pass close to the outer
-// one (docs/formation_change.md). Radii scale with env.formation_change.arena_scale.
-Eigen::MatrixXf RoundaboutActions(const sim::Env& env) {
-  const int n = env.spec().num_agents;
-  const double scale = env.spec().arena_half_size / sim::FormationChangeTask::kArenaHalf;
-  Eigen::MatrixXf a(n, 2);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d p = env.world().Position2(i), h = env.world().Heading(i);
-    const Eigen::Vector2d goal(env.points()(2 * i), env.points()(2 * i + 1));
-    const double phi = std::atan2(p.y(), p.x());
-    const double left = std::remainder(std::atan2(goal.y(), goal.x()) - phi - M_PI, 2 * M_PI) + M_PI;  // [0, 2π).
-    Eigen::Vector2d want = goal - p;
-    if (left > 0.35 && want.norm() > 0.12 * scale) {
-      const double radius = std::min(goal.norm(), 0.54 * scale);  // Corners: clear of the walls.
-      want = Eigen::Vector2d(-std::sin(phi), std::cos(phi)) + 4.0 * (radius - p.norm()) * Eigen::Vector2d(std::cos(phi), std::sin(phi));
-    }
-    const double error = std::atan2(h.x() * want.y() - h.y() * want.x(), h.dot(want));
-    const double forward = std::clamp(want.norm() / 0.05, 0.0, 1.0) * std::max(0.0, std::cos(error));
-    const double turn = std::clamp(error, -1.0, 1.0) * 0.6;
-    a(i, 0) = static_cast<float>(std::clamp(forward - turn, -1.0, 1.0));
-    a(i, 1) = static_cast<float>(std::clamp(forward + turn, -1.0, 1.0));
-  }
-  return a;
-}
-
 Episode RunEpisode(sim::Env& env, const ActFn& act) {
   const sim::TaskSpec& spec = env.spec();
   Episode episode;
@@ -222,7 +193,7 @@ int Render(const Args& args) {
   if (frames < 0 || frames > 64) throw Error("--frames must be in [0, 64], got " + std::to_string(frames));
   const std::string policy_name = weights.empty() ? flags.GetString("policy") : "weights";
   if (policy_name != "scripted" && policy_name != "random" && policy_name != "weights" &&
-      !(policy_name == "roundabout" && task == proto::FORMATION_CHANGE && !options.discrete_wheels)) {
+      !(policy_name == "roundabout" && task == proto::FORMATION_CHANGE)) {
     throw Error("--policy must be scripted, random or (formation change) roundabout, or give --weights FILE");
   }
   std::unique_ptr<nn::Policy> policy;
@@ -239,7 +210,7 @@ int Render(const Args& args) {
   Eigen::MatrixXf obs;
   const ActFn act = [&](const sim::Env& e) -> Eigen::MatrixXf {
     if (policy_name == "scripted") return e.ScriptedActions();
-    if (policy_name == "roundabout") return RoundaboutActions(e);
+    if (policy_name == "roundabout") return e.DemonstrationActions();  // Formation change's.
     if (policy_name == "random") return e.RandomActions(rng);
     e.Observe(&obs);
     return policy->Act(obs, rng, deterministic).actions;

@@ -13,6 +13,7 @@
 #include "learner/checkpoint_files.h"
 #include "train/train_log.h"
 #include "learner/mappo.h"
+#include "learner/warm_start.h"
 #include "train/offpolicy_trainer.h"
 #include "rollout/policy_eval.h"
 #include "rollout/rollout.h"
@@ -74,6 +75,11 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
                                     static_cast<unsigned long long>(env_steps));
   }
   std::ofstream csv = OpenRunCsv(csv_path.string(), kTrainCsvHeader, options.resume, learner.iteration());
+  if (!options.resume && config.mappo().warm_start().iterations() > 0) {
+    const learner::WarmStartSummary warm = learner::WarmStart(config, learner, rng);
+    env_steps += warm.env_steps;  // Steps taken, though not by the learner's policy: they are in the budget.
+    if (!options.quiet) std::printf("[train] %s\n", learner::DescribeWarmStart(warm).c_str());
+  }
 
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
   double d = symmetry.D();

@@ -93,6 +93,9 @@ const Rule kRules[] = {
     {"mappo.chunk_length", AtLeastOne()},
     {"mappo.rollout_steps", AtLeastOne()},
     {"mappo.hidden_sizes", AtLeastOne()},
+    {"mappo.warm_start.epochs", AtLeastOne()},
+    {"mappo.warm_start.learner_drives", UnitInterval()},
+    {"mappo.warm_start.sigma", NonNegative()},
     {"off_policy.lr", Positive()},
     {"off_policy.gamma", UnitInterval()},
     {"off_policy.max_grad_norm", Positive()},
@@ -255,6 +258,10 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
   if (config.services().learners() > 1 && config.algorithm() != proto::MAPPO) {
     Fail(config, tree, filename, "services.learners",
          "more than one learner trains MAPPO only (QMIX and MADDPG run one learner)");
+  }
+  if (config.mappo().warm_start().iterations() > 0 && config.algorithm() != proto::MAPPO) {
+    Fail(config, tree, filename, "mappo.warm_start.iterations",
+         "is MAPPO's: QMIX and MADDPG start from their random episodes (off_policy.random_episodes)");
   }
   if (config.task() == proto::WILDLIFE && config.env().wind_strength() > 0) {
     Fail(config, tree, filename, "env.wind_strength",

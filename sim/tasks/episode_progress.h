@@ -38,6 +38,9 @@ class EpisodeProgressTask final : public Task {
   Eigen::MatrixXf ScriptedActions(const World& world, const TaskPoints& points) const override {
     return inner_->ScriptedActions(world, points);
   }
+  Eigen::MatrixXf DemonstrationActions(const World& world, const TaskPoints& points) const override {
+    return inner_->DemonstrationActions(world, points);
+  }
   bool GridStep(TaskPoints& points, const Eigen::MatrixXf& actions, double level, std::mt19937_64& rng,
                 const symmetry::GroupElement* carrier, Eigen::VectorXf* rewards, StepInfo* info) const override {
     return inner_->GridStep(points, actions, level, rng, carrier, rewards, info);

@@ -104,6 +104,7 @@ void FormationChangeTask::Observe(const World& world, const TaskPoints& points, 
     Put2(h, row.data(), k);
     put(obstacles_[static_cast<size_t>(ByDistance(obstacles_, p).front())] - p);
     put(Goal(points, i) - p);
+    if (options_.observe_centre) put(-p);
     const std::vector<int> nearest = ByDistance(pos, p, i);
     for (int r = 0; r < options_.observed_robots; ++r) put(pos[static_cast<size_t>(nearest[static_cast<size_t>(r)])] - p);
     for (int r = 0; options_.observe_velocities && r < options_.observed_robots; ++r) {
@@ -167,20 +168,56 @@ bool FormationChangeTask::Rewards(const World& world, const TaskPoints& points,
   return all_at_goal || (contact && options_.contact_ends_episode);
 }
 
+namespace {
+
+// Wheel speeds that turn a robot with heading `h` towards `want` and drive it
+// when roughly facing it, slowing within `slow_within` m of the target.
+Eigen::Vector2f Steer(const Eigen::Vector2d& h, const Eigen::Vector2d& want, double slow_within, double turn_gain) {
+  const double error = std::atan2(h.x() * want.y() - h.y() * want.x(), h.dot(want));
+  const double forward = std::clamp(want.norm() / slow_within, 0.0, 1.0) * std::max(0.0, std::cos(error));
+  const double turn = std::clamp(error, -1.0, 1.0) * turn_gain;
+  return {static_cast<float>(std::clamp(forward - turn, -1.0, 1.0)), static_cast<float>(std::clamp(forward + turn, -1.0, 1.0))};
+}
+
+}  // namespace
+
 Eigen::MatrixXf FormationChangeTask::ScriptedActions(const World& world, const TaskPoints& points) const {
-  Eigen::MatrixXf a(spec_.num_agents, 2);
-  for (int i = 0; i < spec_.num_agents; ++i) {  // Turn towards the goal, drive when roughly facing it.
-    const Eigen::Vector2d h = world.Heading(i), d = Goal(points, i) - world.Position2(i);
-    const double error = std::atan2(h.x() * d.y() - h.y() * d.x(), h.dot(d));
-    const double forward = std::clamp(d.norm() / 0.1, 0.0, 1.0) * std::max(0.0, std::cos(error));
-    const double turn = std::clamp(error, -1.0, 1.0) * 0.5;
-    a(i, 0) = static_cast<float>(std::clamp(forward - turn, -1.0, 1.0));
-    a(i, 1) = static_cast<float>(std::clamp(forward + turn, -1.0, 1.0));
+  Eigen::MatrixXf wheels(spec_.num_agents, 2);
+  for (int i = 0; i < spec_.num_agents; ++i) {
+    wheels.row(i) = Steer(world.Heading(i), Goal(points, i) - world.Position2(i), 0.1, 0.5).transpose();
   }
-  if (spec_.action.num_actions == 0) return a;
+  return AsActions(wheels);
+}
+
+// Each robot drives counter-clockwise on its own circle (corners a little
+// inside theirs, clear of the walls) and leaves it for its goal when it is
+// nearly there. A rigid turn keeps every pair as far apart as at the start:
+// no contacts, though robots leaving the inner ring pass close to the outer
+// one (docs/formation_change.md).
+Eigen::MatrixXf FormationChangeTask::DemonstrationActions(const World& world, const TaskPoints& points) const {
+  const double scale = options_.arena_scale;
+  Eigen::MatrixXf wheels(spec_.num_agents, 2);
+  for (int i = 0; i < spec_.num_agents; ++i) {
+    const Eigen::Vector2d p = world.Position2(i), goal = Goal(points, i);
+    const double phi = std::atan2(p.y(), p.x());
+    const double left = std::remainder(std::atan2(goal.y(), goal.x()) - phi - M_PI, 2 * M_PI) + M_PI;  // [0, 2π).
+    Eigen::Vector2d want = goal - p;
+    if (left > 0.35 && want.norm() > 0.12 * scale) {
+      const double radius = std::min(goal.norm(), 0.54 * scale);  // Corners: clear of the walls.
+      const Eigen::Vector2d outward(std::cos(phi), std::sin(phi));
+      want = Eigen::Vector2d(-outward.y(), outward.x()) + 4.0 * (radius - p.norm()) * outward;
+    }
+    wheels.row(i) = Steer(world.Heading(i), want, 0.05, 0.6).transpose();
+  }
+  return AsActions(wheels);
+}
+
+Eigen::MatrixXf FormationChangeTask::AsActions(const Eigen::MatrixXf& wheels) const {
+  if (spec_.action.num_actions == 0) return wheels;
   Eigen::MatrixXf indices(spec_.num_agents, 1);  // The nearest point of the wheel-speed grid.
   for (int i = 0; i < spec_.num_agents; ++i) {
-    const int l = static_cast<int>(std::lround((a(i, 0) + 1.0) / 0.2)), r = static_cast<int>(std::lround((a(i, 1) + 1.0) / 0.2));
+    const int l = static_cast<int>(std::lround((wheels(i, 0) + 1.0) / 0.2));
+    const int r = static_cast<int>(std::lround((wheels(i, 1) + 1.0) / 0.2));
     indices(i, 0) = static_cast<float>(l * kWheelLevels + r);
   }
   return indices;

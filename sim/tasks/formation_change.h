@@ -34,7 +34,10 @@ class FormationChangeTask : public Task {
   void State(const World& world, const TaskPoints& points, Eigen::VectorXf* state) const override;
   bool Rewards(const World& world, const TaskPoints& points, const std::vector<Eigen::Vector2d>& before,
                Eigen::VectorXf* rewards, StepInfo* info) const override;
+  // Turn towards the goal, drive when roughly facing it: straight through the centre.
   Eigen::MatrixXf ScriptedActions(const World& world, const TaskPoints& points) const override;
+  // The roundabout: the formation turning about the centre without a contact.
+  Eigen::MatrixXf DemonstrationActions(const World& world, const TaskPoints& points) const override;
 
   // Robot start positions (goals are their negatives) and obstacle centres.
   const std::vector<Eigen::Vector2d>& starts() const { return starts_; }
@@ -50,6 +53,9 @@ class FormationChangeTask : public Task {
 
  private:
   Eigen::Vector2d Goal(const TaskPoints& points, int i) const { return {points(2 * i), points(2 * i + 1)}; }
+  // Wheel speeds (num_agents × 2) as this task's actions: themselves, or the
+  // nearest point of the discrete wheel-speed grid.
+  Eigen::MatrixXf AsActions(const Eigen::MatrixXf& wheels) const;
   TaskSpec spec_;
   FormationChangeOptions options_;
   std::vector<Eigen::Vector2d> starts_;

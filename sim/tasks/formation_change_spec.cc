@@ -22,9 +22,10 @@ TaskSpec FormationChangeTask::MakeSpec(int robots, bool discrete_wheels, const F
   s.num_robots = robots;
   // Observation (supplement §3): heading, nearest obstacle, own goal, nearest
   // robot (and the next nearest, `observed_robots` in all), then their
-  // relative velocities if observed. In the body frame an offset is (ahead,
+  // relative velocities if observed; with observe_centre the arena centre
+  // between the goal and the robots. In the body frame an offset is (ahead,
   // left): unchanged by rotations, its left part negated by reflections.
-  const int offsets = 2 + observed_robots * (options.observe_velocities ? 2 : 1);
+  const int offsets = 2 + (options.observe_centre ? 1 : 0) + observed_robots * (options.observe_velocities ? 2 : 1);
   const std::vector<Slot> offset = options.body_frame ? std::vector<Slot>{Slot::kScalar, Slot::kPseudoScalar}
                                                       : std::vector<Slot>{Slot::kVec2};
   s.obs_layout.shared = {Slot::kVec2};  // The heading, in the arena's frame.
