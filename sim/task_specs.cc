@@ -45,6 +45,7 @@ EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.formation_change.observe_velocities = fc.observe_velocities();
   o.formation_change.body_frame = fc.body_frame();
   o.formation_change.observe_centre = fc.observe_centre();
+  o.formation_change.team_reward = fc.team_reward();
   o.formation_change.arena_scale = fc.arena_scale();
   o.formation_change.contact_penalty = fc.contact_penalty();
   o.formation_change.contact_ends_episode = fc.contact_ends_episode();

@@ -295,6 +295,26 @@ TEST(SimTest, FormationChangeContactsCanEndTheEpisodeAndObservationsCanWiden) {
   EXPECT_THROW(MakeEnv(proto::FORMATION_CHANGE, bad), Error);
 }
 
+// With team_reward every robot gets the team's mean reward: the same team
+// return, shared out equally, where robots otherwise earn their own.
+TEST(SimTest, FormationChangeTeamRewardSharesTheTeamsReturnEqually) {
+  EnvOptions own, team;
+  own.formation_change.robot_penalty = team.formation_change.robot_penalty = 0.35;
+  team.formation_change.team_reward = true;
+  auto a = MakeEnv(proto::FORMATION_CHANGE, own), b = MakeEnv(proto::FORMATION_CHANGE, team);
+  a->Reset(9);
+  b->Reset(9);
+  double spread = 0;
+  for (int t = 0; t < 40; ++t) {
+    const StepResult ra = a->Step(a->ScriptedActions()), rb = b->Step(b->ScriptedActions());
+    ASSERT_NEAR(ra.info.team_reward, rb.info.team_reward, 1e-9) << "step " << t;
+    EXPECT_NEAR(rb.rewards.sum(), ra.rewards.sum(), 1e-3) << "step " << t;
+    EXPECT_EQ(rb.rewards.maxCoeff(), rb.rewards.minCoeff()) << "step " << t;
+    spread = std::max(spread, static_cast<double>(ra.rewards.maxCoeff() - ra.rewards.minCoeff()));
+  }
+  EXPECT_GT(spread, 0.01);  // Robots' own rewards differ.
+}
+
 // What warm starts imitate: formation change's roundabout solves the task
 // with no robot pair ever touching, where the straight path to the goal
 // (ScriptedActions) drives them through each other in the centre. With

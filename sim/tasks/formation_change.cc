@@ -161,6 +161,7 @@ bool FormationChangeTask::Rewards(const World& world, const TaskPoints& points,
     rewards->array() += static_cast<float>(options_.success_bonus / n);
     team += options_.success_bonus;
   }
+  if (options_.team_reward) rewards->setConstant(static_cast<float>(team / n));
   info->team_reward = team;
   info->collisions = PairsCloserThan(pos, 2 * kRobotRadius + spec_.collision_margin);
   info->risky_pairs = PairsCloserThan(pos, 2 * kRobotRadius + spec_.risky_gap);

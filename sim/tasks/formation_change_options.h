@@ -13,6 +13,7 @@ struct FormationChangeOptions {
   int observed_robots = 1;          // Nearest robots in each observation, nearest first.
   bool observe_velocities = false;  // And each one's velocity relative to the observer's.
   bool body_frame = false;          // Offsets and velocities in the robot's frame (ahead, left).
+  bool team_reward = false;         // Each robot is rewarded with the team's mean reward.
   bool observe_centre = false;      // The arena centre's offset too (where the robot is, as motion capture knows).
   double arena_scale = 1.0;         // Arena, formation and obstacle positions (episode as much longer).
   double contact_penalty = 0.0;     // Per robot and step touching another robot.
