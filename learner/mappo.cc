@@ -166,6 +166,11 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
   torch::manual_seed(config.seed());  // Orthogonal initialisation.
   m.actor = nn::Actor(m.model);
   m.critic = nn::Critic(m.model);
+  if (!m.discrete && m.cfg.action_std() > 0) {  // Held: Adam skips a parameter without a gradient.
+    torch::NoGradGuard no_grad;
+    m.actor->log_std().fill_(std::log(m.cfg.action_std()));
+    m.actor->log_std().set_requires_grad(false);
+  }
   m.actor_opt = std::make_unique<torch::optim::Adam>(
       m.actor->parameters(), torch::optim::AdamOptions(m.cfg.actor_lr()).eps(m.cfg.adam_eps()));
   m.critic_opt = std::make_unique<torch::optim::Adam>(
@@ -454,9 +459,26 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   return stats;
 }
 
-ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t epochs, std::mt19937_64& rng) {
+namespace {
+
+// Sets every parameter group's learning rate of an Adam optimiser.
+void SetLearningRate(torch::optim::Adam& optimiser, double lr) {
+  for (auto& group : optimiser.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+}
+
+}  // namespace
+
+ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t epochs, std::mt19937_64& rng, double lr) {
   Impl& m = *impl_;
   m.CheckBatch(b);
+  if (lr > 0) SetLearningRate(*m.actor_opt, lr), SetLearningRate(*m.critic_opt, lr);
+  struct RestoreRates {  // PPO's own again, however this call ends.
+    Impl& m;
+    bool on;
+    ~RestoreRates() {
+      if (on) SetLearningRate(*m.actor_opt, m.cfg.actor_lr()), SetLearningRate(*m.critic_opt, m.cfg.critic_lr());
+    }
+  } restore{m, lr > 0};
   const int N = b.agents, S = b.steps * b.envs;
   // One learner's own data, whatever its group: every rank imitates the same
   // demonstrations (or rank 0 alone, then shares its state).
@@ -502,13 +524,6 @@ ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t ep
   stats.action_loss /= std::max(1, updates);
   stats.value_loss /= std::max(1, updates);
   return stats;
-}
-
-void MappoLearner::SetActionStd(double sigma) {
-  if (!(sigma > 0)) throw Error("learner: σ must be positive, got " + std::to_string(sigma));
-  if (impl_->discrete) return;
-  torch::NoGradGuard no_grad;
-  impl_->actor->log_std().fill_(std::log(sigma));
 }
 
 proto::WeightsSnapshot MappoLearner::Snapshot() const {

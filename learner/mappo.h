@@ -55,11 +55,8 @@ class MappoLearner {
   // (mappo.warm_start: the batch is a demonstrator's). Updates the
   // normalisers as Update does; leaves k alone (λ's schedule starts with
   // PPO). Uses this learner's data only, whatever its group.
-  ImitationStats Imitate(const rollout::RolloutBatch& batch, uint32_t epochs, std::mt19937_64& rng);
-
-  // Gaussian actions: sets the actor's σ (every action dimension); no-op for
-  // discrete actions. Throws pse::Error unless σ > 0.
-  void SetActionStd(double sigma);
+  // `lr` > 0: both optimisers' learning rate for this call (then PPO's again).
+  ImitationStats Imitate(const rollout::RolloutBatch& batch, uint32_t epochs, std::mt19937_64& rng, double lr = 0);
 
   // Weights for actors (version = iteration).
   proto::WeightsSnapshot Snapshot() const;

@@ -34,7 +34,7 @@ WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& 
     const rollout::RolloutBatch batch =
         i < demonstrated ? demonstrator.CollectDemonstration(steps, &episodes)
                          : demonstrator.CollectDemonstration(steps, &driven, nn::MakePolicy(learner.Snapshot()).get());
-    const ImitationStats pass = learner.Imitate(batch, warm.epochs(), rng);
+    const ImitationStats pass = learner.Imitate(batch, warm.epochs(), rng, warm.lr());
     if (i == 0) summary.first_action_loss = pass.action_loss;
     summary.last_action_loss = pass.action_loss;
     summary.last_value_loss = pass.value_loss;
@@ -42,7 +42,6 @@ WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& 
     ++summary.iterations;
     if (i >= demonstrated) ++summary.learner_driven;
   }
-  if (warm.sigma() > 0) learner.SetActionStd(warm.sigma());
   const double n = static_cast<double>(std::max<size_t>(1, episodes.returns.size()));
   summary.demonstrator_return = std::accumulate(episodes.returns.begin(), episodes.returns.end(), 0.0) / n;
   summary.demonstrator_success = std::accumulate(episodes.success.begin(), episodes.success.end(), 0.0) / n;

@@ -406,6 +406,39 @@ TEST(MappoLearnerTest, ImitationFitsTheDemonstratorAndLeavesSigmaAndK) {
   std::printf("imitation: loss %.4f -> %.4f, mean |mean - demonstrated| %.3f\n", first.action_loss, last.action_loss, error);
 }
 
+// mappo.action_std: σ starts there and PPO's updates leave it there.
+TEST(MappoLearnerTest, AFixedActionStdIsHeldThroughUpdates) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::FORMATION_CHANGE);
+  config.set_algorithm(proto::MAPPO);
+  config.mutable_mappo()->set_ppo_epochs(3);
+  config.mutable_mappo()->set_action_std(0.2);
+  rollout::RolloutCollector collector(proto::FORMATION_CHANGE, sim::EnvOptions{}, 2, 3);
+  learner::MappoLearner learner(config, collector.spec());
+  auto log_std = [&] {
+    const proto::WeightsSnapshot snapshot = learner.Snapshot();
+    for (const auto& t : snapshot.tensors())
+      if (t.name() == "actor.log_std") return std::vector<float>(t.data().begin(), t.data().end());
+    return std::vector<float>();
+  };
+  ASSERT_EQ(log_std().size(), 2u);
+  EXPECT_NEAR(log_std()[0], std::log(0.2f), 1e-6);
+  const proto::WeightsSnapshot before = learner.Snapshot();
+  std::mt19937_64 rng(3);
+  rollout::EpisodeStats stats;
+  for (int i = 0; i < 3; ++i) {
+    const auto batch = collector.Collect(nn::EigenPolicy::FromSnapshot(learner.Snapshot()), 20, rng, &stats);
+    learner.Update(batch, symmetry::Lambdas::Same(0, 0), rng);
+  }
+  EXPECT_EQ(log_std(), std::vector<float>(2, std::log(0.2f)));
+  const proto::WeightsSnapshot after = learner.Snapshot();
+  int changed = 0;
+  for (int t = 0; t < after.tensors_size(); ++t) {
+    changed += after.tensors(t).SerializeAsString() != before.tensors(t).SerializeAsString() ? 1 : 0;
+  }
+  EXPECT_GT(changed, 2) << "the means and the critic trained";
+}
+
 TEST(MappoLearnerTest, NonFiniteBatchIsRejected) {
   proto::ExperimentConfig config = NavigationMappo(0);
   rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 1, 3);

@@ -172,10 +172,12 @@ bool FormationChangeTask::Rewards(const World& world, const TaskPoints& points,
 namespace {
 
 // Wheel speeds that turn a robot with heading `h` towards `want` and drive it
-// when roughly facing it, slowing within `slow_within` m of the target.
-Eigen::Vector2f Steer(const Eigen::Vector2d& h, const Eigen::Vector2d& want, double slow_within, double turn_gain) {
+// at up to `speed` when roughly facing it, slowing within `slow_within` m of
+// the target.
+Eigen::Vector2f Steer(const Eigen::Vector2d& h, const Eigen::Vector2d& want, double slow_within, double turn_gain,
+                      double speed = 1.0) {
   const double error = std::atan2(h.x() * want.y() - h.y() * want.x(), h.dot(want));
-  const double forward = std::clamp(want.norm() / slow_within, 0.0, 1.0) * std::max(0.0, std::cos(error));
+  const double forward = speed * std::clamp(want.norm() / slow_within, 0.0, 1.0) * std::max(0.0, std::cos(error));
   const double turn = std::clamp(error, -1.0, 1.0) * turn_gain;
   return {static_cast<float>(std::clamp(forward - turn, -1.0, 1.0)), static_cast<float>(std::clamp(forward + turn, -1.0, 1.0))};
 }
@@ -192,9 +194,10 @@ Eigen::MatrixXf FormationChangeTask::ScriptedActions(const World& world, const T
 
 // Each robot drives counter-clockwise on its own circle (corners a little
 // inside theirs, clear of the walls) and leaves it for its goal when it is
-// nearly there. A rigid turn keeps every pair as far apart as at the start:
-// no contacts, though robots leaving the inner ring pass close to the outer
-// one (docs/formation_change.md).
+// nearly there. Every circle is driven at the outer one's angular speed, so
+// the formation turns rigidly and every pair stays about as far apart as at
+// the start (robots on the inner ring at full speed would overtake the outer
+// ones 16 cm away, close to the risky gap).
 Eigen::MatrixXf FormationChangeTask::DemonstrationActions(const World& world, const TaskPoints& points) const {
   const double scale = options_.arena_scale;
   Eigen::MatrixXf wheels(spec_.num_agents, 2);
@@ -203,12 +206,15 @@ Eigen::MatrixXf FormationChangeTask::DemonstrationActions(const World& world, co
     const double phi = std::atan2(p.y(), p.x());
     const double left = std::remainder(std::atan2(goal.y(), goal.x()) - phi - M_PI, 2 * M_PI) + M_PI;  // [0, 2π).
     Eigen::Vector2d want = goal - p;
+    const double outer = 0.54 * scale;  // The corners' circle: clear of the walls.
+    double speed = 1.0;
     if (left > 0.35 && want.norm() > 0.12 * scale) {
-      const double radius = std::min(goal.norm(), 0.54 * scale);  // Corners: clear of the walls.
+      const double radius = std::min(goal.norm(), outer);
       const Eigen::Vector2d outward(std::cos(phi), std::sin(phi));
       want = Eigen::Vector2d(-outward.y(), outward.x()) + 4.0 * (radius - p.norm()) * outward;
+      speed = radius / outer;
     }
-    wheels.row(i) = Steer(world.Heading(i), want, 0.05, 0.6).transpose();
+    wheels.row(i) = Steer(world.Heading(i), want, 0.05, 0.6, speed).transpose();
   }
   return AsActions(wheels);
 }
