@@ -56,6 +56,7 @@ int Train(const Args& args) {
       .Double("level", -1, "symmetry-breaking level (overrides the config)")
       .Int("steps", 0, "environment-step budget (overrides total_env_steps)")
       .Int("seed", -1, "seed (overrides the config)")
+      .Int("warm-start", -1, "MAPPO: iterations imitating the task's demonstrator before PPO (overrides mappo.warm_start.iterations; 0: none)")
       .String("out", "runs/train", "output folder")
       .String("resume", "", "DIR: continue the run in DIR from its newest checkpoint (DIR is then the output folder)")
       .Double("d", -1, "use this symmetry degree instead of estimating it")
@@ -77,6 +78,11 @@ int Train(const Args& args) {
     c.set_total_env_steps(static_cast<uint64_t>(flags.GetInt("steps")));
   }
   if (flags.WasSet("seed")) c.set_seed(static_cast<uint64_t>(flags.GetInt("seed")));
+  if (flags.WasSet("warm-start")) {
+    if (flags.GetInt("warm-start") < 0) throw Error("--warm-start must be ≥ 0");
+    if (flags.GetInt("warm-start") > 0 && c.algorithm() != proto::MAPPO) throw Error("--warm-start is MAPPO's");
+    c.mutable_mappo()->mutable_warm_start()->set_iterations(static_cast<uint32_t>(flags.GetInt("warm-start")));
+  }
   options.out_dir = flags.GetString("out");
   if (!flags.GetString("resume").empty()) {
     options.resume = true;

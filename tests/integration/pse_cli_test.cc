@@ -205,7 +205,9 @@ TEST(PseCliTest, FormationChangePolicyIsEvaluatedOnUnseenTerrainAndRendered) {
   const std::string out = ::testing::TempDir() + "/cli-fc";
   std::filesystem::remove_all(out);
   const std::string config = testing::SourcePath("configs/formation_change.pbtxt");
-  const testing::CommandOutcome train = RunPse({"train", "--config", config, "--steps", "800", "--out", out});
+  // Without the shipped warm start (40k demonstrated steps; train_test covers warm starts): 2 iterations.
+  const testing::CommandOutcome train =
+      RunPse({"train", "--config", config, "--steps", "800", "--warm-start", "0", "--out", out});
   ASSERT_EQ(train.exit_code, 0) << train.output;
   EXPECT_NE(train.output.find("mode: success"), std::string::npos) << train.output;
   std::ifstream csv(out + "/train.csv");
