@@ -22,13 +22,19 @@ data:
     algorithm: MAPPO
     variant: PSE
     seed: 1
-    total_env_steps: 500000   # The return levels off by ≈ 200k steps (docs/learning_experiments.md §7).
+    # The warm start's 40k imitated steps and one PPO iteration: PPO after the
+    # warm start drifts away from the roundabout (docs/formation_change.md), so
+    # pse train stops where the policy is one a robot could run. --steps for more.
+    total_env_steps: 40400
 
     env {
       num_envs: 8         # Per actor process.
       formation_change {  # Departures from the supplement: docs/formation_change.md.
         robot_penalty: 0.35  # Per other robot closer than 5 cm (the risky gap), as near an obstacle.
         body_frame: true     # Offsets in the robot's own frame: the mode finishes (success 0 -> 0.82 +- 0.14).
+        observe_centre: true # Where the robot is (motion capture knows): what driving the roundabout needs.
+        team_reward: true    # Each robot the team's mean: cutting through the centre costs the cutter too.
+        success_bonus: 20    # Team reward on the step every robot is at its goal.
       }
     }
 
@@ -46,12 +52,16 @@ data:
 
     mappo {
       entropy_coef: 0.0   # Clamped wheel speeds: an entropy bonus only widened the Gaussian past them.
-      actor_lr: 7e-4
+      action_std: 0.1     # Held: PPO explores near the imitated roundabout (a learned σ shrank until PPO broke).
+      actor_lr: 1e-4      # Fine-tuning: at 7e-4 PPO left the roundabout within 50 iterations.
       critic_lr: 7e-4
       ppo_epochs: 10
       num_minibatches: 1
       chunk_length: 10
       rollout_steps: 50
+      # Imitate the roundabout first (the last half driven by the policy, DAgger):
+      # PPO alone drives the robots through each other (risky-state rate 0.47).
+      warm_start { iterations: 100 epochs: 60 lr: 7e-4 }
     }
 
     services {

@@ -77,6 +77,8 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
     spdlog::info("learner: resumed from {} at version {}", newest, version());
   }
   if (mappo_ && leader() && !resumed_ && config.mappo().warm_start().iterations() > 0) {
+    spdlog::info("learner: imitating the task's demonstrator for {} iterations before the first weights",
+                 config.mappo().warm_start().iterations());
     spdlog::info("learner: {}", DescribeWarmStart(WarmStart(config, *mappo_, rng_)));
   }
   if (group_ != nullptr) ShareRankZeroState();

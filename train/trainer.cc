@@ -75,12 +75,6 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
                                     static_cast<unsigned long long>(env_steps));
   }
   std::ofstream csv = OpenRunCsv(csv_path.string(), kTrainCsvHeader, options.resume, learner.iteration());
-  if (!options.resume && config.mappo().warm_start().iterations() > 0) {
-    const learner::WarmStartSummary warm = learner::WarmStart(config, learner, rng);
-    env_steps += warm.env_steps;  // Steps taken, though not by the learner's policy: they are in the budget.
-    if (!options.quiet) std::printf("[train] %s\n", learner::DescribeWarmStart(warm).c_str());
-  }
-
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
   double d = symmetry.D();
   std::vector<double> d_per_element = symmetry.DPerElement();
@@ -89,10 +83,20 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
                  std::to_string(config.env().num_envs()) + " envs × " + std::to_string(mappo.rollout_steps()) +
                      " steps per iteration",
                  symmetry.Describe(), d, d_per_element, learner.elements(), schedule.per_element);
-
+  // From here: a warm start's time and steps are the run's.
   const auto start = Clock::now();
   auto last_print = start - std::chrono::hours(1);
   const uint64_t start_steps = env_steps;
+  if (!options.resume && config.mappo().warm_start().iterations() > 0) {
+    if (!options.quiet) {
+      std::printf("[train] imitating the task's demonstrator for %u iterations before PPO (mappo.warm_start)\n",
+                  config.mappo().warm_start().iterations());
+      std::fflush(stdout);
+    }
+    const learner::WarmStartSummary warm = learner::WarmStart(config, learner, rng);
+    env_steps += warm.env_steps;  // Steps taken, though not by the learner's policy: they are in the budget.
+    if (!options.quiet) std::printf("[train] %s\n", learner::DescribeWarmStart(warm).c_str());
+  }
   double update_seconds = 0;
   uint64_t update_samples = 0;
   const uint64_t per_iteration = uint64_t(mappo.rollout_steps()) * config.env().num_envs();

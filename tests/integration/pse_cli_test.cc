@@ -244,7 +244,7 @@ TEST(PseCliTest, FormationChangePolicyIsEvaluatedOnUnseenTerrainAndRendered) {
   EXPECT_NE(wrong.exit_code, 0);
   // Same size, other meaning: arena-frame observations for body-frame weights are refused.
   const std::string arena = out + "/arena_frame.pbtxt";
-  std::ofstream(arena) << "task: FORMATION_CHANGE\nlevel: 2\nenv { formation_change { body_frame: false } }\n";
+  std::ofstream(arena) << "task: FORMATION_CHANGE\nlevel: 2\nenv { formation_change { body_frame: false observe_centre: true } }\n";
   const testing::CommandOutcome frame = RunPse({"eval", "--weights", weights, "--config", arena, "--episodes", "1"});
   EXPECT_NE(frame.exit_code, 0);
   EXPECT_NE(frame.output.find("laid out as"), std::string::npos) << frame.output;
