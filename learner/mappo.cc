@@ -91,6 +91,16 @@ struct MappoLearner::Impl {
     Eigen::VectorXf returns, advantages, old_values;
   };
   Targets ComputeTargets(const rollout::RolloutBatch& b, LearnerGroup* group);
+
+  // Each network's step: its gradients clipped, then Adam.
+  void StepActor() {
+    torch::nn::utils::clip_grad_norm_(actor->parameters(), cfg.max_grad_norm());
+    actor_opt->step();
+  }
+  void StepCritic() {
+    torch::nn::utils::clip_grad_norm_(critic->parameters(), cfg.max_grad_norm());
+    critic_opt->step();
+  }
 };
 
 void MappoLearner::Impl::CheckBatch(const rollout::RolloutBatch& b) const {
@@ -390,18 +400,8 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     return t;
   };
 
-  // Each network's step: gradients in, clipped, Adam. Both halves finish
-  // before either steps (with several ranks the gradients are summed between),
-  // so a pass that throws leaves both networks as they were.
-  auto step_actor = [&] {
-    torch::nn::utils::clip_grad_norm_(m.actor->parameters(), m.cfg.max_grad_norm());
-    m.actor_opt->step();
-  };
-  auto step_critic = [&] {
-    torch::nn::utils::clip_grad_norm_(m.critic->parameters(), m.cfg.max_grad_norm());
-    m.critic_opt->step();
-  };
-
+  // Both halves finish before either network steps (with several ranks the
+  // gradients are summed between), so a pass that throws leaves both as they were.
   int updates = 0;
   for (uint32_t epoch = 0; epoch < m.cfg.ppo_epochs(); ++epoch) {
     std::iota(order.begin(), order.end(), 0);
@@ -437,7 +437,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
             if (rows.ns > 0) actor_terms = actor_pass(rows);
           });
       if (group != nullptr) group->SumGradients(parameters);
-      RunSideBySide(lane, step_critic, step_actor);
+      RunSideBySide(lane, [&] { m.StepCritic(); }, [&] { m.StepActor(); });
       if (rows.ns > 0) {
         stats.policy_loss += actor_terms.policy_loss;
         stats.value_loss += critic_terms.value_loss;
@@ -505,8 +505,7 @@ ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t ep
                                                    : (out - demo).pow(2).sum(1).mean();
       m.actor_opt->zero_grad();
       action_loss.backward();
-      torch::nn::utils::clip_grad_norm_(m.actor->parameters(), m.cfg.max_grad_norm());
-      m.actor_opt->step();
+      m.StepActor();
       // The critic: the demonstrations' returns, as PPO's value loss fits them.
       const torch::Tensor values = m.critic(states.index_select(0, si)).view({-1}).repeat_interleave(N);
       const torch::Tensor value_loss =
@@ -514,8 +513,7 @@ ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t ep
                            m.cfg.value_clip_param(), m.cfg.huber_delta());
       m.critic_opt->zero_grad();
       (m.cfg.value_loss_coef() * value_loss).backward();
-      torch::nn::utils::clip_grad_norm_(m.critic->parameters(), m.cfg.max_grad_norm());
-      m.critic_opt->step();
+      m.StepCritic();
       stats.action_loss += action_loss.item<double>();
       stats.value_loss += value_loss.item<double>();
       ++updates;
