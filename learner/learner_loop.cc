@@ -39,7 +39,8 @@ std::optional<BatchSource::Episodes> BatchSource::SampleEpisodes(uint32_t, uint6
 }
 
 LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::string& checkpoint_dir, BatchSource* batches,
-                         WeightsSink* weights, SymmetryFeed* symmetry, LearnerGroup* group)
+                         WeightsSink* weights, SymmetryFeed* symmetry, LearnerGroup* group,
+                         const WarmStartProgress& warm_start_progress)
     : config_(config),
       checkpoint_dir_(checkpoint_dir),
       batches_(batches),
@@ -68,6 +69,9 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
     }
     if (mappo_) {
       mappo_->Load(c);
+      // A checkpoint written before the count was kept: its updates' nominal batches.
+      env_steps_ = c.has_env_steps() ? c.env_steps()
+                                     : mappo_->iteration() * config.mappo().rollout_steps() * config.env().num_envs();
     } else {
       offpolicy_->Load(c);
       stats_.inserted_steps = c.env_steps();
@@ -79,7 +83,9 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
   if (mappo_ && leader() && !resumed_ && config.mappo().warm_start().iterations() > 0) {
     spdlog::info("learner: imitating the task's demonstrator for {} iterations before the first weights",
                  config.mappo().warm_start().iterations());
-    spdlog::info("learner: {}", DescribeWarmStart(WarmStart(config, *mappo_, rng_)));
+    const WarmStartSummary warm = WarmStart(config, *mappo_, rng_, warm_start_progress);
+    env_steps_ += warm.env_steps;  // Steps taken, though not by the learner's policy: they are in the budget (as in pse train).
+    spdlog::info("learner: {}", DescribeWarmStart(warm));
   }
   if (group_ != nullptr) ShareRankZeroState();
   if (leader()) Publish();
@@ -94,6 +100,7 @@ void LearnerLoop::ShareRankZeroState() {
   if (leader()) {
     mappo_->Save(&mine);
     mine.set_trainer_rng_state(RandomStateText(rng_));
+    mine.set_env_steps(env_steps_);
   }
   proto::Checkpoint shared;
   if (!shared.ParseFromString(group_->BroadcastBytes(leader() ? mine.SerializeAsString() : std::string()))) {
@@ -102,6 +109,7 @@ void LearnerLoop::ShareRankZeroState() {
   if (!leader()) {
     mappo_->Load(shared);
     RestoreRandomState(shared.trainer_rng_state(), "learner group: rank 0's state", &rng_);
+    env_steps_ = shared.env_steps();
     resumed_ = shared.iteration() > 0;
   }
   spdlog::info("learner: rank {} of {} holds rank 0's state at version {}", group_->rank(), group_->size(), version());
@@ -158,11 +166,16 @@ void LearnerLoop::Checkpoint() {
     mappo_->Save(&c);
   } else {
     offpolicy_->Save(&c);
-    c.set_env_steps(stats_.inserted_steps);
   }
+  c.set_env_steps(env_steps());
   c.set_trainer_rng_state(RandomStateText(rng_));
   WriteCheckpoint(checkpoint_dir_, version(), c);
   PruneCheckpoints(checkpoint_dir_, config_.services().keep_checkpoints());
+  checkpointed_version_ = version();
+}
+
+void LearnerLoop::Finish() {
+  if (leader() && checkpointed_version_ != version()) Checkpoint();
 }
 
 symmetry::Lambdas LearnerLoop::CurrentLambdas() {
@@ -228,6 +241,13 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
   stats_.last_update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ++stats_.iterations;
   stats_.trained_env_steps += held_steps_;
+  if (group_ != nullptr) {  // Every rank counts the group's steps, so all reach the budget together.
+    torch::Tensor steps = torch::tensor({static_cast<int64_t>(held_steps_)});
+    group_->Sum(steps);
+    env_steps_ += static_cast<uint64_t>(steps.item<int64_t>());
+  } else {
+    env_steps_ += held_steps_;
+  }
   if (!leader()) return true;
   Publish();
   if (version() % std::max(1u, config_.services().checkpoint_every()) == 0) Checkpoint();

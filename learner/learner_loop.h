@@ -15,6 +15,7 @@
 
 #include "learner/mappo.h"
 #include "learner/offpolicy_learner.h"
+#include "learner/warm_start.h"
 #include "rollout/rollout.h"
 #include "proto/config.pb.h"
 #include "proto/symmetry.pb.h"
@@ -83,14 +84,25 @@ class LearnerLoop {
   // batch (a rank without one keeps what it has for the next try), every rank
   // uses rank 0's λ, and only rank 0 publishes and checkpoints. A failed
   // collective throws pse::Error: the ranks restart together.
+  //
+  // A fresh MAPPO learner first runs mappo.warm_start (rank 0), reporting to
+  // `warm_start_progress` after every iteration.
   LearnerLoop(const proto::ExperimentConfig& config, const std::string& checkpoint_dir, BatchSource* batches,
-              WeightsSink* weights, SymmetryFeed* symmetry, LearnerGroup* group = nullptr);
+              WeightsSink* weights, SymmetryFeed* symmetry, LearnerGroup* group = nullptr,
+              const WarmStartProgress& warm_start_progress = nullptr);
   ~LearnerLoop();
 
   // One iteration; false if no batch came within `timeout`.
   bool RunIteration(std::chrono::milliseconds timeout);
 
   uint64_t version() const { return mappo_ ? mappo_->iteration() : offpolicy_->updates(); }
+  // Env steps trained on since the run began: MAPPO, the group's batches and
+  // the warm start's demonstrations, carried through checkpoints; off-policy,
+  // the replay table's inserted steps. What total_env_steps budgets.
+  uint64_t env_steps() const { return offpolicy_ ? stats_.inserted_steps : env_steps_; }
+  // The end of training: writes the final checkpoint (rank 0; unless this
+  // version has one already). The weights stay published.
+  void Finish();
   bool off_policy() const { return offpolicy_ != nullptr; }
   bool resumed() const { return resumed_; }
   // A digest of the current weights (the first 48 bits of their SHA-256), to
@@ -122,6 +134,8 @@ class LearnerLoop {
   LearnerGroup* group_ = nullptr;
   std::optional<rollout::RolloutBatch> held_batch_;  // A rank's batch waiting for the others'.
   uint64_t held_steps_ = 0;                           // Its env steps.
+  uint64_t env_steps_ = 0;                            // MAPPO: env_steps().
+  std::optional<uint64_t> checkpointed_version_;
   bool resumed_ = false;
   LearnerLoopStats stats_;
 };

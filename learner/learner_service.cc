@@ -168,7 +168,8 @@ LearnerPlace PlaceFromFlags(const proto::ExperimentConfig& config, int64_t rank,
   return place;
 }
 
-void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, const LearnerPlace& place) {
+void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, const LearnerPlace& place,
+                       uint64_t env_step_budget) {
   const proto::ExperimentConfig& config = ctx.config();
   const int learners = place.learners, rank = place.rank, rendezvous_port = place.rendezvous_port;
   // Every rank on its configured port: one per pod (Kubernetes) or machine;
@@ -220,7 +221,37 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
                            .Add({});
   // MAPPO's iterations only: an off-policy learner's versions count single updates.
   const uint32_t eval_every = rank == 0 && config.algorithm() == proto::MAPPO ? config.eval().every_iterations() : 0;
+  auto evaluate = [&](const proto::WeightsSnapshot& snapshot) {
+    try {
+      const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(snapshot), config);
+      eval_family.Add({{"measure", "return"}}).Set(e.mean_return);
+      eval_family.Add({{"measure", "success"}}).Set(e.success_rate);
+      if (e.defines_risky) eval_family.Add({{"measure", "risky"}}).Set(e.risky_state_rate);
+      eval_version.Set(static_cast<double>(snapshot.version()));
+    } catch (const std::exception& e) {  // Training goes on without its measures.
+      spdlog::error("learner: evaluating version {} failed: {}", snapshot.version(), e.what());
+    } catch (...) {
+      spdlog::error("learner: evaluating version {} failed", snapshot.version());
+    }
+  };
   WorkerThread evaluator;  // Declared after what its task uses, so it finishes (and joins) first.
+
+  auto& env_steps = prometheus::BuildGauge()
+                        .Name("pse_learner_env_steps")
+                        .Help("Env steps trained on since the run began (warm start and earlier processes included).")
+                        .Register(registry)
+                        .Add({});
+  prometheus::BuildGauge()
+      .Name("pse_learner_budget_steps")
+      .Help("The env steps training ends at (0: none).")
+      .Register(registry)
+      .Add({})
+      .Set(static_cast<double>(env_step_budget));
+  auto& done = prometheus::BuildGauge()
+                   .Name("pse_learner_done")
+                   .Help("1 once training reached its budget: the final weights are published and checkpointed.")
+                   .Register(registry)
+                   .Add({});
 
   std::unique_ptr<LearnerGroup> group = LearnerGroup::Single();
   if (learners > 1) {
@@ -237,13 +268,38 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
                      config.mappo().batch() == proto::MappoConfig::FRESH);
   BusWeights weights(ctx.bus(), config.run_id());
   BusSymmetry symmetry(ctx.bus());
-  LearnerLoop loop(config, checkpoint_dir, &batches, &weights, &symmetry, group.get());
+  auto& imitating = prometheus::BuildGauge()
+                        .Name("pse_learner_imitating")
+                        .Help("1 while the learner imitates the task's demonstrator (mappo.warm_start), before version 0.")
+                        .Register(registry)
+                        .Add({});
+  LearnerLoop loop(config, checkpoint_dir, &batches, &weights, &symmetry, group.get(),
+                   [&](const WarmStartSummary& so_far) {
+                     imitating.Set(so_far.iterations < config.mappo().warm_start().iterations() ? 1 : 0);
+                     env_steps.Set(static_cast<double>(so_far.env_steps));
+                   });
   if (group->distributed()) checksum.Set(loop.WeightsChecksum());
   iteration.Set(static_cast<double>(loop.version()));  // A resumed learner shows its version before the first update.
   int refusals = 0;
   spdlog::info("learner: {} at version {}, checkpoints in {}", loop.resumed() ? "resumed" : "starting", loop.version(),
                checkpoint_dir);
+  if (env_step_budget > 0) {
+    spdlog::info("learner: training ends at {} env steps ({} so far)", env_step_budget, loop.env_steps());
+  }
+  env_steps.Set(static_cast<double>(loop.env_steps()));
   while (!ctx.stopping()) {
+    if (env_step_budget > 0 && loop.env_steps() >= env_step_budget) {
+      loop.Finish();
+      if (eval_every > 0) {  // The run ends with what a robot would run measured.
+        evaluator.Wait();
+        if (eval_version.Value() != static_cast<double>(loop.version())) evaluate(loop.Snapshot());
+      }
+      done.Set(1);
+      spdlog::info("learner: done at version {} after {} env steps; serving the final weights until stopped",
+                   loop.version(), loop.env_steps());
+      while (!ctx.stopping()) ctx.SleepFor(200);
+      break;
+    }
     bool updated = false;
     try {
       updated = loop.RunIteration(milliseconds(500));
@@ -273,6 +329,7 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
       if (s.last_update_seconds > 0) rate.Set(s.last_update.samples / s.last_update_seconds);
     }
     update_s.Set(s.last_update_seconds);
+    env_steps.Set(static_cast<double>(loop.env_steps()));
     trained.Increment(static_cast<double>(s.trained_env_steps - trained_reported));
     trained_reported = s.trained_env_steps;
     wait_s.Increment(s.wait_seconds - wait_reported);
@@ -290,19 +347,7 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
         spdlog::warn("learner: version {} not evaluated: the evaluation of an earlier one is still running",
                      loop.version());
       } else {
-        evaluator.Start([&, snapshot = loop.Snapshot()] {
-          try {
-            const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(snapshot), config);
-            eval_family.Add({{"measure", "return"}}).Set(e.mean_return);
-            eval_family.Add({{"measure", "success"}}).Set(e.success_rate);
-            if (e.defines_risky) eval_family.Add({{"measure", "risky"}}).Set(e.risky_state_rate);
-            eval_version.Set(static_cast<double>(snapshot.version()));
-          } catch (const std::exception& e) {  // Training goes on without its measures.
-            spdlog::error("learner: evaluating version {} failed: {}", snapshot.version(), e.what());
-          } catch (...) {
-            spdlog::error("learner: evaluating version {} failed", snapshot.version());
-          }
-        });
+        evaluator.Start([&, snapshot = loop.Snapshot()] { evaluate(snapshot); });
       }
     }
   }

@@ -27,6 +27,13 @@ LearnerPlace PlaceFromFlags(const proto::ExperimentConfig& config, int64_t rank,
 
 // With more than one learner the process first joins the learner group at
 // services.learner_rendezvous_host and the rendezvous port.
-void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, const LearnerPlace& place = {});
+//
+// Training ends once the learner has trained on `env_step_budget` env steps
+// (LearnerLoop::env_steps; 0: never): it writes its final checkpoint,
+// measures the final weights' mode (config.eval), sets pse_learner_done to 1
+// and then idles until stopped, its weights still on the topic and its
+// metrics served. A learner resumed past the budget ends at once.
+void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, const LearnerPlace& place = {},
+                       uint64_t env_step_budget = 0);
 
 }  // namespace pse::learner

@@ -18,7 +18,8 @@ constexpr uint64_t kDemonstrationSeedOffset = 0x5157a27ull;
 
 }  // namespace
 
-WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& learner, std::mt19937_64& rng) {
+WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& learner, std::mt19937_64& rng,
+                           const WarmStartProgress& progress) {
   WarmStartSummary summary;
   const proto::WarmStartConfig& warm = config.mappo().warm_start();
   if (warm.iterations() == 0) return summary;
@@ -41,6 +42,8 @@ WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& 
     summary.env_steps += static_cast<uint64_t>(batch.steps) * static_cast<uint64_t>(batch.envs);
     ++summary.iterations;
     if (i >= demonstrated) ++summary.learner_driven;
+    summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (progress) progress(summary);
   }
   const double n = static_cast<double>(std::max<size_t>(1, episodes.returns.size()));
   summary.demonstrator_return = std::accumulate(episodes.returns.begin(), episodes.returns.end(), 0.0) / n;

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <string>
 
@@ -27,11 +28,15 @@ struct WarmStartSummary {
   double seconds = 0;
 };
 
+// Called after every iteration with the summary so far (for progress output).
+using WarmStartProgress = std::function<void(const WarmStartSummary& so_far)>;
+
 // Runs config.mappo().warm_start() on `learner`; does nothing when its
 // iterations are 0. The demonstrations step environments of their own,
 // seeded from the run's seed (so a run's own rollouts begin as without a
 // warm start); the imitation's minibatches are drawn from `rng`.
-WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& learner, std::mt19937_64& rng);
+WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& learner, std::mt19937_64& rng,
+                           const WarmStartProgress& progress = nullptr);
 
 // One line for logs: what was imitated and how well.
 std::string DescribeWarmStart(const WarmStartSummary& summary);

@@ -100,12 +100,21 @@ TEST(LearnerLoopTest, PublishesAVersionPerUpdateCheckpointsAndResumes) {
     EXPECT_DOUBLE_EQ(loop.stats().lambda_loss, own.loss);
     EXPECT_DOUBLE_EQ(loop.stats().lambda_augment, own.augment);
     EXPECT_EQ(actor.stats().policy_version, 3u);  // The actor ran on what the learner published.
+    const uint64_t round = config.env().num_envs() * config.mappo().rollout_steps();
+    EXPECT_EQ(loop.env_steps(), 4 * round);  // What total_env_steps budgets.
+    // One more update: version 5, which checkpoint_every 2 skips; Finish writes it.
+    ASSERT_TRUE(actor.RunRound());
+    ASSERT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
+    ASSERT_FALSE(std::filesystem::exists(dir + "/ckpt-00000005.pb"));
+    loop.Finish();
+    EXPECT_TRUE(std::filesystem::exists(dir + "/ckpt-00000005.pb"));
   }
-  // tiny.pbtxt checkpoints every 2 iterations: the newest is version 4.
+  // The final checkpoint is the newest: the count goes on from its steps.
   LearnerLoop restarted(config, dir, &pipe, &pipe, &pipe);
   EXPECT_TRUE(restarted.resumed());
-  EXPECT_EQ(restarted.version(), 4u);
-  EXPECT_EQ(pipe.published.back(), 4u);
+  EXPECT_EQ(restarted.version(), 5u);
+  EXPECT_EQ(pipe.published.back(), 5u);
+  EXPECT_EQ(restarted.env_steps(), 5u * config.env().num_envs() * config.mappo().rollout_steps());
   // Another run pointed at the same folder refuses, naming both runs.
   proto::ExperimentConfig other = config;
   other.set_run_id("someone-else");

@@ -148,7 +148,7 @@ Curve RunService(const std::string& self, const std::string& config, uint64_t se
   SpawnOptions spawn;
   spawn.stdout_file = out + ".log";
   ChildProcess up({self, "up", "--config", config, "--actors", std::to_string(actors), "--duration",
-                   std::to_string(seconds), "--out", out, "--seed", std::to_string(seed), "--run",
+                   std::to_string(seconds), "--steps", "0", "--out", out, "--seed", std::to_string(seed), "--run",
                    "bench-" + std::to_string(::getpid()) + "-" + std::to_string(actors), "--status-period", "1", "--learners", std::to_string(learners)},
                   spawn);
   const auto code = up.Wait(std::chrono::milliseconds(static_cast<int>(1000 * (seconds + 60))));

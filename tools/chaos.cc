@@ -292,7 +292,8 @@ int Chaos(const Args& args) {
   if (minutes <= 0 || mean <= 0) throw Error("--minutes and --mean-interval must be positive");
   const std::string run = config.run_id() + "-chaos-" + std::to_string(::getpid());
   ChildProcess up({SelfExecutable(), "up", "--config", flags.GetString("config"), "--actors",
-                   std::to_string(flags.GetInt("actors")), "--out", out + "/up", "--run", run, "--status-period", "2"},
+                   std::to_string(flags.GetInt("actors")), "--out", out + "/up", "--run", run, "--status-period", "2",
+                   "--steps", "0"},
                   SpawnOptions::CapturingStdout());
   ChaosRun chaos(out + "/up", static_cast<int>(config.services().checkpoint_every()));
   std::mt19937_64 rng(static_cast<uint64_t>(flags.GetInt("seed")));

@@ -83,12 +83,15 @@ int Up(const Args& args) {
               "quantifier that dies is reported and restarted; a learner that dies is restarted from\n"
               "its newest checkpoint, or the run stops if it has none. Prints a status line every few\n"
               "seconds (env steps, steps/s, mean return, D, λ1, λ2, learner version, policy lag,\n"
-              "health) and writes it to OUT/status.csv; logs go to OUT/logs/. Ctrl-C, or the end of\n"
-              "--duration, stops every child and exits 0.");
+              "health) and writes it to OUT/status.csv; logs go to OUT/logs/. The run ends when the\n"
+              "learner has trained on its budget of env steps (--steps, default total_env_steps), at the\n"
+              "end of --duration or on Ctrl-C: every child is stopped and pse up exits 0.");
   flags.String("config", "configs/formation_change.pbtxt", "experiment config")
       .Int("actors", -1, "actor processes (default: services.actors)")
       .Int("learners", -1, "data-parallel learner processes, MAPPO (default: services.learners)")
-      .Double("duration", 0, "seconds to run (0: until Ctrl-C)")
+      .Double("duration", 0, "seconds to run at most (0: no limit)")
+      .Int("steps", -1, "env steps the learner trains on before the run ends (default: total_env_steps; 0: no budget, "
+                        "until --duration or Ctrl-C)")
       .String("out", "", "output folder (default: runs/up-RUN)")
       .String("run", "", "run id (default: the config's run_id)")
       .Int("seed", -1, "seed (overrides the config's; the children read OUT/config.seed.pbtxt)")
@@ -110,6 +113,7 @@ int Up(const Args& args) {
   }
   const std::string out = flags.GetString("out").empty() ? "runs/up-" + run : flags.GetString("out");
   fs::create_directories(out + "/logs");
+  if (flags.WasSet("steps") && flags.GetInt("steps") < 0) throw Error("pse up: --steps must be ≥ 0");
   if (flags.WasSet("seed")) {
     if (flags.GetInt("seed") < 0) throw Error("pse up: --seed must be ≥ 0");
     config.set_seed(static_cast<uint64_t>(flags.GetInt("seed")));
@@ -128,6 +132,7 @@ int Up(const Args& args) {
   const uint16_t rendezvous = learners > 1 ? FreeLoopbackPort() : 0;
   for (int r = 0; r < learners; ++r) {
     std::vector<std::string> extra = {"--checkpoint-dir", out + "/checkpoints"};
+    if (flags.WasSet("steps")) extra.insert(extra.end(), {"--steps", std::to_string(flags.GetInt("steps"))});
     if (learners > 1) {
       extra.insert(extra.end(), {"--rank", std::to_string(r), "--learners", std::to_string(learners), "--rendezvous-port",
                                  std::to_string(rendezvous)});
@@ -161,18 +166,23 @@ int Up(const Args& args) {
     std::printf("[up] started %s (pid %d), log %s\n", c.name.c_str(), c.process->pid(), c.log.c_str());
   };
   InstallStopHandlers();
+  const uint64_t budget_steps = flags.WasSet("steps") ? static_cast<uint64_t>(flags.GetInt("steps")) : config.total_env_steps();
+  std::string until = budget_steps > 0 ? "until the learner has trained on " + std::to_string(budget_steps) + " env steps" : "";
+  if (flags.GetDouble("duration") > 0) {
+    until += (until.empty() ? "for " : " or for ") + std::to_string(static_cast<int>(flags.GetDouble("duration"))) + " s";
+  }
+  until += until.empty() ? "Ctrl-C to stop" : " (Ctrl-C stops it sooner)";
   const bool secure = flags.GetBool("secure") || config.bus().has_security();
   std::printf("[up] run '%s' on DDS domain %u%s: replay, quantifier, %d learner%s, %d actors; %s\n", run.c_str(),
               config.bus().dds_domain(), secure ? " with DDS Security" : "", learners, learners > 1 ? "s" : "", actors,
-              flags.GetDouble("duration") > 0 ? ("for " + std::to_string(int(flags.GetDouble("duration"))) + " s").c_str()
-                                              : "Ctrl-C to stop");
+              until.c_str());
   for (auto& c : children) start(c);
   std::fflush(stdout);
 
   std::ofstream csv(out + "/status.csv");
   csv << "seconds,env_steps,steps_per_s,mean_return,D,lambda_augment,lambda_loss,learner_version,min_actor_version,"
          "max_policy_lag,replay_ok,quantifier_ok,learner_ok,actors_ok,replay_chunks,trained_steps,trained_per_s,"
-         "stale_share,dropped_share,actor_wait_s,eval_version,eval_success,eval_risky\n";
+         "stale_share,dropped_share,actor_wait_s,eval_version,eval_success,eval_risky,learner_env_steps\n";
   const auto begin = Clock::now();
   auto next_status = begin + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
   double last_steps = 0, last_time = 0, last_trained = 0;
@@ -252,6 +262,14 @@ int Up(const Args& args) {
     const double l1 = Value(quantifier.body, "pse_lambda{schedule=\"augment\"}", -1);
     const double l2 = Value(quantifier.body, "pse_lambda{schedule=\"loss\"}", -1);
     const double version = Value(learner.body, "pse_learner_iteration", 0);
+    // Training's progress against its budget (warm start and earlier learner processes included).
+    const double learner_steps = Value(learner.body, "pse_learner_env_steps", 0);
+    const double budget = Value(learner.body, "pse_learner_budget_steps", 0);
+    const bool training_done = Value(learner.body, "pse_learner_done", 0) >= 1;
+    const bool imitating = Value(learner.body, "pse_learner_imitating", 0) >= 1;
+    char progress[64] = "";
+    if (budget > 0) std::snprintf(progress, sizeof(progress), " (%.0f%% of %.0f steps)", 100 * std::min(1.0, learner_steps / budget), budget);
+    if (imitating) std::snprintf(progress + std::strlen(progress), sizeof(progress) - std::strlen(progress), ", imitating the demonstrator");
     const double rate = elapsed > last_time ? (steps - last_steps) / (elapsed - last_time) : 0;
     // What the learners trained on, and the share of the actors' work that went unused.
     double trained = 0;
@@ -289,9 +307,9 @@ int Up(const Args& args) {
       if (eval_risky >= 0) std::snprintf(mode + std::strlen(mode), sizeof(mode) - std::strlen(mode), " risky %.3f", eval_risky);
     }
     std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s, %.0f trained/s, %.1f%% dropped | return %.2f%s | "
-                "D %.4f λ1 %.3f λ2 %.3f | learner v%.0f | lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d%s\n",
+                "D %.4f λ1 %.3f λ2 %.3f | learner v%.0f%s | lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d%s\n",
                 elapsed, steps, rate, trained_rate, 100 * dropped_share, mean_return, mode, d, l1, l2,
-                version, max_lag,
+                version, progress, max_lag,
                 replay.healthy ? "ok" : "--", quantifier.healthy ? "ok" : "--", learners_ok ? "ok" : "--", ranks.c_str(),
                 actors_ok, actors, anomaly.c_str());
     std::fflush(stdout);
@@ -300,8 +318,16 @@ int Up(const Args& args) {
         << quantifier.healthy << ',' << learners_ok << ',' << actors_ok << ','
         << Value(replay.body, "pse_replay_size{unit=\"chunks\"}", 0) << ',' << trained << ',' << trained_rate << ','
         << stale_share << ',' << dropped_share << ',' << waited << ',' << eval_version << ',' << eval_success << ','
-        << eval_risky << '\n';
+        << eval_risky << ',' << learner_steps << '\n';
     csv.flush();
+    if (training_done) {
+      const std::string newest = learner::NewestCheckpoint(out + "/checkpoints");
+      std::printf("[up] training done: the learner trained on %.0f env steps (budget %.0f) and stopped at v%.0f; "
+                  "newest checkpoint %s\n[up] its mode on unseen episodes: %s/pse eval --weights %s --config %s "
+                  "--episodes 100 --seed 1000\n",
+                  learner_steps, budget, version, newest.c_str(), bin.c_str(), newest.c_str(), config_path.c_str());
+      break;
+    }
   }
   std::printf("[up] stopping %zu processes\n", children.size());
   for (auto& c : children) c.process->Signal(SIGTERM);

@@ -93,7 +93,15 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
                   config.mappo().warm_start().iterations());
       std::fflush(stdout);
     }
-    const learner::WarmStartSummary warm = learner::WarmStart(config, learner, rng);
+    auto progress = [&](const learner::WarmStartSummary& so_far) {
+      if (options.quiet || std::chrono::duration<double>(Clock::now() - last_print).count() < options.progress_period_s) return;
+      last_print = Clock::now();
+      std::printf("[train] warm start %u/%u | %llu steps | imitation loss %.4f | %.0f s\n", so_far.iterations,
+                  config.mappo().warm_start().iterations(), static_cast<unsigned long long>(so_far.env_steps),
+                  so_far.last_action_loss, so_far.seconds);
+      std::fflush(stdout);
+    };
+    const learner::WarmStartSummary warm = learner::WarmStart(config, learner, rng, progress);
     env_steps += warm.env_steps;  // Steps taken, though not by the learner's policy: they are in the budget.
     if (!options.quiet) std::printf("[train] %s\n", learner::DescribeWarmStart(warm).c_str());
   }

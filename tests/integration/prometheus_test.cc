@@ -123,7 +123,7 @@ TEST(PrometheusTest, ScrapesEveryServiceOfARunAndAnswersTheDashboardsQueries) {
   const std::string out = ::testing::TempDir() + "/" + run;
   fs::remove_all(out);
   ChildProcess up({testing::BinaryPath("pse"), "up", "--config", testing::SourcePath("configs/tiny.pbtxt"), "--actors",
-                   "2", "--duration", "120", "--out", out, "--run", run},
+                   "2", "--duration", "120", "--steps", "0", "--out", out, "--run", run},
                   SpawnOptions::CapturingStdout());
   // The services bind free ports (tiny.pbtxt: port 0) and print them into their logs.
   const std::map<std::string, std::vector<std::string>> logs = {

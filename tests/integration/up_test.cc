@@ -23,6 +23,7 @@ namespace pse {
 namespace {
 
 using testing::Cluster;
+using testing::RestartCluster;
 using testing::StartCluster;
 
 using std::chrono::milliseconds;
@@ -67,6 +68,38 @@ TEST(UpTest, ClusterTrainsPublishesSymmetryAndStopsEverything) {
   }
   ASSERT_EQ(c.all_pids.size(), 5u) << c.Output();
   for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
+}
+
+// The run ends by itself once the learner has trained on its budget: the
+// final weights checkpointed, every child stopped, exit 0; run again, it
+// resumes past the budget and ends at once; a larger budget trains on.
+TEST(UpTest, TheRunEndsWhenTheLearnerHasTrainedOnItsBudget) {
+  const proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
+  const uint64_t round = config.env().num_envs() * config.mappo().rollout_steps();  // One batch: 50 steps.
+  Cluster first = StartCluster("budget", 150, "configs/tiny.pbtxt", {"--steps", std::to_string(9 * round)});
+  ASSERT_TRUE(first.WaitFor("[up] training done", milliseconds(120000))) << first.Output();
+  ASSERT_TRUE(first.WaitFor("[up] done", milliseconds(30000))) << first.Output();
+  EXPECT_EQ(first.up->Wait(milliseconds(10000)).value_or(-1), 0) << first.Output();
+  const auto rows = ReadStatusCsv(first.out + "/status.csv");
+  ASSERT_FALSE(rows.empty()) << first.Output();
+  EXPECT_EQ(rows.back().at("learner_version"), 9) << first.Output();
+  EXPECT_EQ(rows.back().at("learner_env_steps"), 9.0 * round);
+  EXPECT_TRUE(std::filesystem::exists(first.out + "/checkpoints/ckpt-00000009.pb")) << "the final weights, checkpointed";
+  EXPECT_NE(first.Output().find("(100% of 450 steps)"), std::string::npos) << first.Output();
+  for (pid_t p : first.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
+
+  // The same folder again: the learner resumes at its budget and the run ends without an update.
+  Cluster second = RestartCluster(first, 150, "configs/tiny.pbtxt", {"--steps", std::to_string(9 * round)});
+  ASSERT_TRUE(second.WaitFor("[up] training done", milliseconds(60000))) << second.Output();
+  EXPECT_EQ(second.up->Wait(milliseconds(30000)).value_or(-1), 0) << second.Output();
+  EXPECT_EQ(ReadStatusCsv(second.out + "/status.csv").back().at("learner_version"), 9) << second.Output();
+  // A larger budget: it trains on from there.
+  Cluster third = RestartCluster(first, 150, "configs/tiny.pbtxt", {"--steps", std::to_string(13 * round)});
+  ASSERT_TRUE(third.WaitFor("[up] training done", milliseconds(120000))) << third.Output();
+  EXPECT_EQ(third.up->Wait(milliseconds(30000)).value_or(-1), 0) << third.Output();
+  const auto resumed = ReadStatusCsv(third.out + "/status.csv");
+  EXPECT_EQ(resumed.back().at("learner_version"), 13) << third.Output();
+  EXPECT_EQ(resumed.back().at("learner_env_steps"), 13.0 * round);
 }
 
 TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {

@@ -27,7 +27,7 @@ TEST(WeightsCliTest, PullsTheNewestWeightsFromARunningClusterAndEvaluatesThem) {
   const std::string out = ::testing::TempDir() + "/" + run;
   std::filesystem::remove_all(out);
   const std::string config = testing::SourcePath("configs/tiny.pbtxt");
-  ChildProcess up({testing::BinaryPath("pse"), "up", "--config", config, "--actors", "1", "--duration", "90", "--out",
+  ChildProcess up({testing::BinaryPath("pse"), "up", "--config", config, "--actors", "1", "--duration", "90", "--steps", "0", "--out",
                    out, "--run", run},
                   SpawnOptions::CapturingStdout());
   ASSERT_TRUE(up.WaitForLine("started actor-0", milliseconds(20000)));

@@ -52,19 +52,35 @@ bool Cluster::HasCheckpointAtLeast(uint64_t iteration) const {
   return false;
 }
 
-Cluster StartCluster(const std::string& name, int duration_s, const std::string& config,
-                     const std::vector<std::string>& extra) {
+namespace {
+
+Cluster Launch(const std::string& run, const std::string& out, int duration_s, const std::string& config,
+               const std::vector<std::string>& extra) {
   Cluster c;
-  c.run = "up-" + name + "-" + std::to_string(::getpid());
-  c.out = ::testing::TempDir() + "/" + c.run;
-  std::filesystem::remove_all(c.out);
+  c.run = run;
+  c.out = out;
   const std::string config_path = config.front() == '/' ? config : SourcePath(config);
   std::vector<std::string> argv = {BinaryPath("pse"), "up", "--config", config_path, "--actors", "2",
                                    "--duration", std::to_string(duration_s), "--out", c.out, "--run", c.run,
-                                   "--status-period", "1"};
+                                   "--status-period", "1", "--steps", "0"};  // Until --duration: no budget.
   argv.insert(argv.end(), extra.begin(), extra.end());
   c.up = std::make_unique<ChildProcess>(argv, SpawnOptions::CapturingStdout());
   return c;
+}
+
+}  // namespace
+
+Cluster StartCluster(const std::string& name, int duration_s, const std::string& config,
+                     const std::vector<std::string>& extra) {
+  const std::string run = "up-" + name + "-" + std::to_string(::getpid());
+  const std::string out = ::testing::TempDir() + "/" + run;
+  std::filesystem::remove_all(out);
+  return Launch(run, out, duration_s, config, extra);
+}
+
+Cluster RestartCluster(const Cluster& ended, int duration_s, const std::string& config,
+                       const std::vector<std::string>& extra) {
+  return Launch(ended.run, ended.out, duration_s, config, extra);
 }
 
 }  // namespace pse::testing

@@ -39,4 +39,9 @@ struct Cluster {
 Cluster StartCluster(const std::string& name, int duration_s, const std::string& config = "configs/tiny.pbtxt",
                      const std::vector<std::string>& extra = {});
 
+// pse up again in an ended cluster's folder, under its run id: the learner
+// resumes from its checkpoints there.
+Cluster RestartCluster(const Cluster& ended, int duration_s, const std::string& config = "configs/tiny.pbtxt",
+                       const std::vector<std::string>& extra = {});
+
 }  // namespace pse::testing
