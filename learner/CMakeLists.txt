@@ -13,7 +13,7 @@ pse_library(pse_mappo SRCS mappo.cc ppo_terms.cc DEPS pse_rollout pse_consistenc
 target_compile_options(pse_mappo PRIVATE -Wno-unused-parameter)
 
 # Imitating the task's demonstrator before PPO (mappo.warm_start).
-pse_library(pse_warm_start SRCS warm_start.cc DEPS pse_mappo pse_rollout)
+pse_library(pse_warm_start SRCS warm_start.cc DEPS pse_mappo pse_rollout pse_worker_thread)
 
 pse_library(pse_offpolicy SRCS episode_batch.cc offpolicy_learner.cc offpolicy_terms.cc train_state_archive.cc qmix.cc maddpg.cc DEPS pse_rollout pse_consistency pse_networks ${TORCH_LIBRARIES})
 target_compile_options(pse_offpolicy PRIVATE -Wno-unused-parameter)

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "core/worker_thread.h"
 #include "nn/torch_policy.h"
 #include "rollout/rollout.h"
 #include "sim/make_env.h"
@@ -28,13 +29,34 @@ WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& 
                                          static_cast<int>(config.env().num_envs()),
                                          config.seed() * 1000003u + kDemonstrationSeedOffset);
   const auto demonstrated = static_cast<uint32_t>(std::lround((1 - warm.learner_drives()) * warm.iterations()));
+  const int steps = static_cast<int>(config.mappo().rollout_steps());
   rollout::EpisodeStats episodes;  // The demonstrator's own.
+  auto timed = [&](auto&& collect) {
+    const auto begin = std::chrono::steady_clock::now();
+    rollout::RolloutBatch batch = collect();
+    summary.collect_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    return batch;
+  };
+  // The demonstrator's batches do not depend on the learner: the next one is
+  // stepped on a thread of its own while the learner imitates this one (the
+  // same batches, in the same order, as stepped one after the other). The
+  // learner-driven ones need the newest weights, so they come in turn.
+  WorkerThread stepper;
+  rollout::RolloutBatch next;
+  auto step_next = [&] { next = timed([&] { return demonstrator.CollectDemonstration(steps, &episodes); }); };
+  if (demonstrated > 0) step_next();
   for (uint32_t i = 0; i < warm.iterations(); ++i) {
-    const int steps = static_cast<int>(config.mappo().rollout_steps());
-    rollout::EpisodeStats driven;
-    const rollout::RolloutBatch batch =
-        i < demonstrated ? demonstrator.CollectDemonstration(steps, &episodes)
-                         : demonstrator.CollectDemonstration(steps, &driven, nn::MakePolicy(learner.Snapshot()).get());
+    rollout::RolloutBatch batch;
+    if (i < demonstrated) {
+      stepper.Wait();
+      batch = std::move(next);
+      if (i + 1 < demonstrated) stepper.Start(step_next);
+    } else {
+      rollout::EpisodeStats driven;
+      batch = timed([&] {
+        return demonstrator.CollectDemonstration(steps, &driven, nn::MakePolicy(learner.Snapshot()).get());
+      });
+    }
     const ImitationStats pass = learner.Imitate(batch, warm.epochs(), rng, warm.lr());
     if (i == 0) summary.first_action_loss = pass.action_loss;
     summary.last_action_loss = pass.action_loss;
@@ -56,9 +78,9 @@ std::string DescribeWarmStart(const WarmStartSummary& s) {
   char text[256];
   std::snprintf(text, sizeof(text),
                 "warm start: %u iterations (the last %u driven by the learner), %llu steps (the demonstrator's return "
-                "%.1f, success %.2f) in %.1f s; imitation loss %.4f -> %.4f, value loss %.4f",
+                "%.1f, success %.2f) in %.1f s (%.1f s of it stepping them); imitation loss %.4f -> %.4f, value loss %.4f",
                 s.iterations, s.learner_driven, static_cast<unsigned long long>(s.env_steps), s.demonstrator_return,
-                s.demonstrator_success, s.seconds, s.first_action_loss, s.last_action_loss, s.last_value_loss);
+                s.demonstrator_success, s.seconds, s.collect_seconds, s.first_action_loss, s.last_action_loss, s.last_value_loss);
   return text;
 }
 

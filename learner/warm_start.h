@@ -26,6 +26,7 @@ struct WarmStartSummary {
   double demonstrator_return = 0;  // Mean team return of the demonstrator's finished episodes.
   double demonstrator_success = 0; // Their success rate.
   double seconds = 0;
+  double collect_seconds = 0;      // Stepping the demonstrations (the demonstrator's beside imitation).
 };
 
 // Called after every iteration with the summary so far (for progress output).
