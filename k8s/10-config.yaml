@@ -22,10 +22,11 @@ data:
     algorithm: MAPPO
     variant: PSE
     seed: 1
-    # The warm start's 40k imitated steps and one PPO iteration: PPO after the
-    # warm start drifts away from the roundabout (docs/formation_change.md), so
-    # pse train stops where the policy is one a robot could run. --steps for more.
-    total_env_steps: 40400
+    # The warm start's 40k imitated steps and nothing more: PPO after the warm
+    # start drifts away from the roundabout, and even its first update can cost
+    # the mode's success (docs/formation_change.md), so training stops where the
+    # policy is one a robot could run. --steps for more.
+    total_env_steps: 40000
 
     env {
       num_envs: 8         # Per actor process.

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <random>
@@ -216,11 +217,12 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
                           .Register(registry);
   auto& eval_version = prometheus::BuildGauge()
                            .Name("pse_eval_version")
-                           .Help("Weights version of the newest pse_eval (0 before the first; set after its measures).")
+                           .Help("Weights version of the newest pse_eval, set after its measures (0 before the first, or version 0 measured).")
                            .Register(registry)
                            .Add({});
   // MAPPO's iterations only: an off-policy learner's versions count single updates.
   const uint32_t eval_every = rank == 0 && config.algorithm() == proto::MAPPO ? config.eval().every_iterations() : 0;
+  std::atomic<int64_t> evaluated_version{-1};
   auto evaluate = [&](const proto::WeightsSnapshot& snapshot) {
     try {
       const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(snapshot), config);
@@ -228,6 +230,7 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
       eval_family.Add({{"measure", "success"}}).Set(e.success_rate);
       if (e.defines_risky) eval_family.Add({{"measure", "risky"}}).Set(e.risky_state_rate);
       eval_version.Set(static_cast<double>(snapshot.version()));
+      evaluated_version = static_cast<int64_t>(snapshot.version());
     } catch (const std::exception& e) {  // Training goes on without its measures.
       spdlog::error("learner: evaluating version {} failed: {}", snapshot.version(), e.what());
     } catch (...) {
@@ -292,7 +295,7 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
       loop.Finish();
       if (eval_every > 0) {  // The run ends with what a robot would run measured.
         evaluator.Wait();
-        if (eval_version.Value() != static_cast<double>(loop.version())) evaluate(loop.Snapshot());
+        if (evaluated_version != static_cast<int64_t>(loop.version())) evaluate(loop.Snapshot());
       }
       done.Set(1);
       spdlog::info("learner: done at version {} after {} env steps; serving the final weights until stopped",

@@ -13,6 +13,7 @@
 #include "train/train_log.h"
 #include "train/trainer.h"
 #include "tests/util/test_util.h"
+#include "tools/status_csv.h"
 
 namespace pse::train {
 namespace {
@@ -112,6 +113,20 @@ TEST(TrainTest, AWarmStartCountsItsStepsAndAResumedRunDoesNotRepeatIt) {
   ASSERT_EQ(c.size(), 5u);
   EXPECT_EQ(c[1].substr(0, 5), "1,50,") << c[1];
   EXPECT_NE(a[4].substr(a[4].find(',', 4)), c[4].substr(c[4].find(',', 4)));
+
+  TrainOptions imitation_only = full;  // A budget the warm start uses up: its weights are the run's.
+  imitation_only.config.set_total_env_steps(3 * 50);
+  imitation_only.out_dir = dir + "/imitation";
+  const TrainSummary imitated = Train(imitation_only, *d);
+  EXPECT_EQ(imitated.iterations, 0u);
+  EXPECT_EQ(imitated.env_steps, 150u);
+  const auto rows = tools::ReadStatusCsv(dir + "/imitation/train.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].at("iteration"), 0);
+  EXPECT_EQ(rows[0].at("env_steps"), 150);
+  EXPECT_EQ(rows[0].count("policy_loss"), 0u) << "no update, no update statistics";
+  EXPECT_GE(rows[0].at("eval_success"), 0) << "the imitated weights' mode, measured";
+  EXPECT_TRUE(std::filesystem::exists(dir + "/imitation/checkpoints/ckpt-00000000.pb"));
 }
 
 // pse train's D follows its own rollouts as pse up's quantifier does: the

@@ -185,6 +185,7 @@ int Up(const Args& args) {
          "stale_share,dropped_share,actor_wait_s,eval_version,eval_success,eval_risky,learner_env_steps\n";
   const auto begin = Clock::now();
   auto next_status = begin + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
+  auto next_done_check = begin;
   double last_steps = 0, last_time = 0, last_trained = 0;
   train::FleetReturnWindow fleet_return;
   int exit_code = 0;
@@ -225,6 +226,12 @@ int Up(const Args& args) {
       std::fflush(stdout);
     }
     std::fflush(stdout);
+    // The learner's end is looked for more often than the status is printed: the run stops soon after it.
+    Child& rank0 = children[2];
+    if (Clock::now() >= next_done_check && rank0.metrics_port != 0) {
+      next_done_check = Clock::now() + milliseconds(500);
+      if (Value(HttpGet("127.0.0.1", rank0.metrics_port, "/metrics"), "pse_learner_done", 0) >= 1) next_status = Clock::now();
+    }
     if (Clock::now() < next_status) continue;
     next_status = Clock::now() + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
     double steps = 0, min_version = 1e18, max_version = 0, max_lag = 0, waited = 0;
@@ -302,7 +309,7 @@ int Up(const Args& args) {
     const double eval_success = Value(learner.body, "pse_eval{measure=\"success\"}", -1);
     const double eval_risky = Value(learner.body, "pse_eval{measure=\"risky\"}", -1);
     char mode[96] = "";
-    if (eval_version > 0) {
+    if (eval_success >= 0) {  // Measured at least once (version 0 too: a warm start's weights).
       std::snprintf(mode, sizeof(mode), " | mode v%.0f: success %.2f", eval_version, eval_success);
       if (eval_risky >= 0) std::snprintf(mode + std::strlen(mode), sizeof(mode) - std::strlen(mode), " risky %.3f", eval_risky);
     }

@@ -110,6 +110,15 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   const uint64_t per_iteration = uint64_t(mappo.rollout_steps()) * config.env().num_envs();
   const uint32_t eval_every = config.eval().every_iterations();
   std::string last_eval;  // For the progress line.
+  auto save_checkpoint = [&] {
+    proto::Checkpoint c;
+    learner.Save(&c);
+    collector.Save(&c);
+    symmetry.Save(&c);
+    FillTrainerState(config, RandomStateText(rng), env_steps, episodes, recent, &c);
+    WriteCheckpoint(ckpt_dir.string(), learner.iteration(), c);
+  };
+  const uint64_t first_iteration = learner.iteration();
   while (env_steps < config.total_env_steps()) {
     const std::unique_ptr<nn::Policy> policy = nn::MakePolicy(learner.Snapshot());
     rollout::EpisodeStats ep;
@@ -149,14 +158,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
         << u.approx_kl << ',' << u.clip_fraction << ',' << eval_fields << ',' << rate << ',' << wall << '\n';
     csv.flush();
 
-    if (learner.iteration() % std::max(1u, config.services().checkpoint_every()) == 0 || last) {
-      proto::Checkpoint c;
-      learner.Save(&c);
-      collector.Save(&c);
-      symmetry.Save(&c);
-      FillTrainerState(config, RandomStateText(rng), env_steps, episodes, recent, &c);
-      WriteCheckpoint(ckpt_dir.string(), learner.iteration(), c);
-    }
+    if (learner.iteration() % std::max(1u, config.services().checkpoint_every()) == 0 || last) save_checkpoint();
     if (!options.quiet && (last || std::chrono::duration<double>(Clock::now() - last_print).count() >= options.progress_period_s)) {
       last_print = Clock::now();
       const double eta = (config.total_env_steps() - std::min(env_steps, config.total_env_steps())) / std::max(rate, 1e-9);
@@ -168,6 +170,25 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
                   FormatDuration(eta).c_str());
       std::fflush(stdout);
     }
+  }
+  if (learner.iteration() == first_iteration && env_steps > start_steps) {
+    // The warm start used the whole budget: the imitated weights are the run's, measured and kept
+    // (one train.csv row without update statistics).
+    std::string eval_fields = ",,";
+    if (eval_every > 0) {
+      const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(learner.Snapshot()), config);
+      eval_fields = rollout::EvalCsvFields(e);
+      if (!options.quiet) {
+        std::printf("[train] the warm start used the budget: its weights are the run's (mode: success %.2f", e.success_rate);
+        if (e.defines_risky) std::printf(" risky %.3f", e.risky_state_rate);
+        std::printf(")\n");
+      }
+    }
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    csv << learner.iteration() << ',' << env_steps << ',' << episodes << ",,,,,,,,,,,,," << eval_fields << ','
+        << (env_steps - start_steps) / std::max(wall, 1e-9) << ',' << wall << '\n';
+    csv.flush();
+    save_checkpoint();
   }
   TrainSummary summary;
   summary.env_steps = env_steps;
