@@ -60,9 +60,10 @@ data:
       num_minibatches: 1
       chunk_length: 10
       rollout_steps: 50
-      # Imitate the roundabout first (the last half driven by the policy, DAgger):
+      # Imitate the roundabout first (the last 70 % driven by the policy, DAgger:
+      # at half, two seeds' robots stopped beside their goals on flat ground):
       # PPO alone drives the robots through each other (risky-state rate 0.47).
-      warm_start { iterations: 100 epochs: 60 lr: 7e-4 }
+      warm_start { iterations: 100 epochs: 60 lr: 7e-4 learner_drives: 0.7 }
     }
 
     services {
