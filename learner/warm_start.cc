@@ -3,7 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <numeric>
+#include <vector>
 
 #include "core/worker_thread.h"
 #include "nn/torch_policy.h"
@@ -16,6 +18,8 @@ namespace {
 // Apart from every seed stream a run's own collectors use (seed + env index
 // + n · 1000003): the demonstrations are episodes the run never sees again.
 constexpr uint64_t kDemonstrationSeedOffset = 0x5157a27ull;
+// warm_start.terrains' further worlds: terrain seeds this far apart.
+constexpr uint64_t kTerrainSeedStride = 1000;
 
 }  // namespace
 
@@ -25,9 +29,16 @@ WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& 
   const proto::WarmStartConfig& warm = config.mappo().warm_start();
   if (warm.iterations() == 0) return summary;
   const auto start = std::chrono::steady_clock::now();
-  rollout::RolloutCollector demonstrator(config.task(), sim::EnvOptionsFromConfig(config),
-                                         static_cast<int>(config.env().num_envs()),
-                                         config.seed() * 1000003u + kDemonstrationSeedOffset);
+  // One collector per terrain; iteration i steps terrain i mod terrains.
+  std::vector<std::unique_ptr<rollout::RolloutCollector>> terrains;
+  for (uint32_t k = 0; k < std::max(1u, warm.terrains()); ++k) {
+    sim::EnvOptions options = sim::EnvOptionsFromConfig(config);
+    options.terrain_seed += kTerrainSeedStride * k;
+    terrains.push_back(std::make_unique<rollout::RolloutCollector>(
+        config.task(), options, static_cast<int>(config.env().num_envs()),
+        config.seed() * 1000003u + kDemonstrationSeedOffset + 7919u * k));
+  }
+  auto demonstrator = [&](uint32_t i) -> rollout::RolloutCollector& { return *terrains[i % terrains.size()]; };
   const auto demonstrated = static_cast<uint32_t>(std::lround((1 - warm.learner_drives()) * warm.iterations()));
   const int steps = static_cast<int>(config.mappo().rollout_steps());
   rollout::EpisodeStats episodes;  // The demonstrator's own.
@@ -43,18 +54,20 @@ WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& 
   // learner-driven ones need the newest weights, so they come in turn.
   WorkerThread stepper;
   rollout::RolloutBatch next;
-  auto step_next = [&] { next = timed([&] { return demonstrator.CollectDemonstration(steps, &episodes); }); };
-  if (demonstrated > 0) step_next();
+  auto step = [&](uint32_t i) {
+    next = timed([&] { return demonstrator(i).CollectDemonstration(steps, &episodes); });
+  };
+  if (demonstrated > 0) step(0);
   for (uint32_t i = 0; i < warm.iterations(); ++i) {
     rollout::RolloutBatch batch;
     if (i < demonstrated) {
       stepper.Wait();
       batch = std::move(next);
-      if (i + 1 < demonstrated) stepper.Start(step_next);
+      if (i + 1 < demonstrated) stepper.Start([&step, i] { step(i + 1); });
     } else {
       rollout::EpisodeStats driven;
       batch = timed([&] {
-        return demonstrator.CollectDemonstration(steps, &driven, nn::MakePolicy(learner.Snapshot()).get());
+        return demonstrator(i).CollectDemonstration(steps, &driven, nn::MakePolicy(learner.Snapshot()).get());
       });
     }
     const ImitationStats pass = learner.Imitate(batch, warm.epochs(), rng, warm.lr());

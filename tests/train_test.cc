@@ -114,6 +114,19 @@ TEST(TrainTest, AWarmStartCountsItsStepsAndAResumedRunDoesNotRepeatIt) {
   EXPECT_EQ(c[1].substr(0, 5), "1,50,") << c[1];
   EXPECT_NE(a[4].substr(a[4].find(',', 4)), c[4].substr(c[4].find(',', 4)));
 
+  TrainOptions worlds = full;  // Demonstrations from two worlds' collectors, in turn: as many steps, other weights.
+  worlds.config.mutable_mappo()->mutable_warm_start()->set_terrains(2);
+  worlds.out_dir = dir + "/worlds";
+  TrainOptions one_world = worlds;
+  one_world.config.mutable_mappo()->mutable_warm_start()->set_terrains(1);
+  one_world.out_dir = dir + "/one_world";
+  EXPECT_EQ(Train(worlds, *d).env_steps, 350u);
+  Train(one_world, *d);
+  const auto w = DeterministicColumns(dir + "/worlds/train.csv"), o = DeterministicColumns(dir + "/one_world/train.csv");
+  ASSERT_EQ(w.size(), 5u);
+  EXPECT_EQ(w[1].substr(0, 6), "1,200,") << w[1];
+  EXPECT_NE(w[4].substr(w[4].find(',', 4)), o[4].substr(o[4].find(',', 4))) << "the second world's demonstrations taught otherwise";
+
   TrainOptions imitation_only = full;  // A budget the warm start uses up: its weights are the run's.
   imitation_only.config.set_total_env_steps(3 * 50);
   imitation_only.out_dir = dir + "/imitation";

@@ -97,6 +97,7 @@ const Rule kRules[] = {
     {"mappo.warm_start.learner_drives", UnitInterval()},
     {"mappo.action_std", NonNegative()},
     {"mappo.warm_start.lr", NonNegative()},
+    {"mappo.warm_start.terrains", AtLeastOne()},
     {"off_policy.lr", Positive()},
     {"off_policy.gamma", UnitInterval()},
     {"off_policy.max_grad_norm", Positive()},
