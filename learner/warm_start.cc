@@ -42,10 +42,12 @@ WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& 
   const auto demonstrated = static_cast<uint32_t>(std::lround((1 - warm.learner_drives()) * warm.iterations()));
   const int steps = static_cast<int>(config.mappo().rollout_steps());
   rollout::EpisodeStats episodes;  // The demonstrator's own.
-  auto timed = [&](auto&& collect) {
+  // Stepping time into `seconds`: the stepper thread's own, added to the
+  // summary by this thread once it has waited for it.
+  auto timed = [](double* seconds, auto&& collect) {
     const auto begin = std::chrono::steady_clock::now();
     rollout::RolloutBatch batch = collect();
-    summary.collect_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    *seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     return batch;
   };
   // The demonstrator's batches do not depend on the learner: the next one is
@@ -54,8 +56,10 @@ WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& 
   // learner-driven ones need the newest weights, so they come in turn.
   WorkerThread stepper;
   rollout::RolloutBatch next;
+  double next_seconds = 0;
   auto step = [&](uint32_t i) {
-    next = timed([&] { return demonstrator(i).CollectDemonstration(steps, &episodes); });
+    next_seconds = 0;
+    next = timed(&next_seconds, [&] { return demonstrator(i).CollectDemonstration(steps, &episodes); });
   };
   if (demonstrated > 0) step(0);
   for (uint32_t i = 0; i < warm.iterations(); ++i) {
@@ -63,10 +67,11 @@ WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& 
     if (i < demonstrated) {
       stepper.Wait();
       batch = std::move(next);
+      summary.collect_seconds += next_seconds;
       if (i + 1 < demonstrated) stepper.Start([&step, i] { step(i + 1); });
     } else {
       rollout::EpisodeStats driven;
-      batch = timed([&] {
+      batch = timed(&summary.collect_seconds, [&] {
         return demonstrator(i).CollectDemonstration(steps, &driven, nn::MakePolicy(learner.Snapshot()).get());
       });
     }

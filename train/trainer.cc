@@ -35,6 +35,19 @@ const char* const kTrainCsvHeader =
 
 namespace {
 using Clock = std::chrono::steady_clock;
+
+// "success 0.98 risky 0.004" (risky where the task defines it).
+std::string ModeText(const rollout::EvalResult& e) {
+  char text[64];
+  std::snprintf(text, sizeof(text), "success %.2f", e.success_rate);
+  std::string out = text;
+  if (e.defines_risky) {
+    std::snprintf(text, sizeof(text), " risky %.3f", e.risky_state_rate);
+    out += text;
+  }
+  return out;
+}
+
 }  // namespace
 
 double RandomPolicyReturn(const proto::ExperimentConfig& config, int episodes) {
@@ -144,13 +157,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     if (eval_every > 0 && (learner.iteration() % eval_every == 0 || last)) {
       const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(learner.Snapshot()), config);
       eval_fields = rollout::EvalCsvFields(e);
-      char text[96];
-      std::snprintf(text, sizeof(text), " | mode: success %.2f", e.success_rate);
-      last_eval = text;
-      if (e.defines_risky) {
-        std::snprintf(text, sizeof(text), " risky %.3f", e.risky_state_rate);
-        last_eval += text;
-      }
+      last_eval = " | mode: " + ModeText(e);
     }
     csv << learner.iteration() << ',' << env_steps << ',' << episodes << ',' << mean_return << ',' << d << ','
         << lambdas.augment << ',' << lambdas.loss << ',' << (u.augmented ? 1 : 0) << ',' << u.policy_loss << ','
@@ -179,9 +186,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
       const rollout::EvalResult e = rollout::EvaluateModeDuringTraining(*nn::MakePolicy(learner.Snapshot()), config);
       eval_fields = rollout::EvalCsvFields(e);
       if (!options.quiet) {
-        std::printf("[train] the warm start used the budget: its weights are the run's (mode: success %.2f", e.success_rate);
-        if (e.defines_risky) std::printf(" risky %.3f", e.risky_state_rate);
-        std::printf(")\n");
+        std::printf("[train] the warm start used the budget: its weights are the run's (mode: %s)\n", ModeText(e).c_str());
       }
     }
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
