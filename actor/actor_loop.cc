@@ -7,8 +7,24 @@
 
 #include "core/error.h"
 #include "rollout/policy_eval.h"
+#include "sim/task_specs.h"
 
 namespace pse::actor {
+
+ActorOptions ActorOptionsFromConfig(const proto::ExperimentConfig& config) {
+  ActorOptions o;
+  o.run_id = config.run_id();
+  o.task = config.task();
+  o.env = sim::EnvOptionsFromConfig(config);
+  o.level = config.level();
+  o.num_envs = static_cast<int>(config.env().num_envs());
+  o.chunk_steps = static_cast<int>(config.mappo().rollout_steps());
+  o.whole_episodes = config.algorithm() != proto::MAPPO;
+  o.seed = config.seed();
+  o.max_rounds_per_version = static_cast<int>(config.services().actor_rounds_per_version());
+  o.max_version_jump = config.services().max_version_jump();
+  return o;
+}
 
 ActorLoop::ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource* weights, CreditLink* credit)
     : options_(options),

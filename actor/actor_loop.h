@@ -22,6 +22,7 @@
 #include "rollout/chunks.h"
 #include "rollout/episodes.h"
 #include "rollout/rollout.h"
+#include "proto/config.pb.h"
 #include "proto/trajectory.pb.h"
 #include "proto/weights.pb.h"
 
@@ -50,15 +51,15 @@ class CreditLink {
 struct ActorOptions {
   std::string run_id = "local";
   std::string actor_id = "actor-0";
-  proto::Task task = proto::NAVIGATION;
+  proto::Task task = proto::FORMATION_CHANGE;
   sim::EnvOptions env;
   double level = 0;
-  int num_envs = 4;
+  int num_envs = 8;
   int chunk_steps = 25;  // Steps per chunk (the learner's rollout length).
   bool whole_episodes = false;  // Off-policy learners: each chunk is one whole episode (chunk_steps unused).
   uint64_t seed = 1;     // Environments get seed + index; actions their own stream.
   bool record_sim_states = true;  // Each chunk carries its environment's state before step 0.
-  int max_rounds_per_version = 0;  // Then wait for newer weights (0 = never wait)…
+  int max_rounds_per_version = 2;  // Then wait for newer weights (0 = never wait)…
   double stalled_round_period_s = 0.5;  // …but while none come (a learner restarting), still step one round this often.
   uint64_t max_version_jump = 100000;  // Weights further ahead of the version in use are refused (rollout/weights_gate.h).
   // Called once per refused snapshot with the reason and a detail (the
@@ -67,6 +68,10 @@ struct ActorOptions {
   // The loop's clock (pacing, waits, reports); tests pass one they move by hand.
   std::function<std::chrono::steady_clock::time_point()> now = [] { return std::chrono::steady_clock::now(); };
 };
+
+// What a run's config sets: the task and its environments, chunking, pacing
+// and the weights gate. The caller names the actor and gives it its seed.
+ActorOptions ActorOptionsFromConfig(const proto::ExperimentConfig& config);
 
 struct ActorStats {
   uint64_t env_steps = 0;

@@ -118,18 +118,9 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   auto& wait_credit = wait.Add({{"actor", actor_id}, {"cause", "credit"}});
   auto& wait_weights = wait.Add({{"actor", actor_id}, {"cause", "weights"}});
 
-  ActorOptions options;
-  options.run_id = config.run_id();
+  ActorOptions options = ActorOptionsFromConfig(config);
   options.actor_id = actor_id;
-  options.task = config.task();
-  options.env = sim::EnvOptionsFromConfig(config);
-  options.level = config.level();
-  options.num_envs = static_cast<int>(config.env().num_envs());
-  options.chunk_steps = static_cast<int>(config.mappo().rollout_steps());
-  options.whole_episodes = config.algorithm() != proto::MAPPO;
   options.seed = config.seed() + (replica ? Fnv1a64(actor_id) : 1000003u * static_cast<uint64_t>(index + 1));
-  options.max_rounds_per_version = static_cast<int>(config.services().actor_rounds_per_version());
-  options.max_version_jump = config.services().max_version_jump();
   options.on_weights_refused = [&ctx](const std::string& reason, const std::string& detail) {
     ctx.bus().stats().RecordDrop(bus::topics::kWeights.name, reason, detail);  // Logged once per reason, then counted.
   };

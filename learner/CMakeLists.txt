@@ -6,7 +6,7 @@ pse_library(pse_consistency SRCS pse/consistency.cc tensors.cc DEPS pse_exploita
 target_compile_options(pse_consistency PRIVATE -Wno-unused-parameter)
 
 # Data-parallel learner ranks over LibTorch's c10d Gloo (its headers need libgloo-dev).
-pse_library(pse_learner_group SRCS learner_group.cc DEPS ${TORCH_LIBRARIES})
+pse_library(pse_learner_group SRCS learner_group.cc DEPS pse_proto ${TORCH_LIBRARIES})
 target_compile_options(pse_learner_group PRIVATE -Wno-unused-parameter)
 
 pse_library(pse_mappo SRCS mappo.cc ppo_terms.cc DEPS pse_rollout pse_consistency pse_networks pse_learner_group pse_worker_thread ${TORCH_LIBRARIES})

@@ -70,6 +70,14 @@ std::string DeviceHost(const LearnerGroupOptions& o) {
 
 std::unique_ptr<LearnerGroup> LearnerGroup::Single() { return std::make_unique<SingleLearner>(); }
 
+LearnerGroupOptions LearnerGroupOptionsFromConfig(const proto::ExperimentConfig& config) {
+  LearnerGroupOptions o;
+  o.host = config.services().learner_rendezvous_host();
+  o.port = static_cast<int>(config.services().learner_rendezvous_port());
+  o.timeout = std::chrono::milliseconds(static_cast<int64_t>(1000 * config.services().learner_group_timeout_s()));
+  return o;
+}
+
 std::unique_ptr<LearnerGroup> LearnerGroup::Join(const LearnerGroupOptions& o) {
   if (o.size < 1 || o.rank < 0 || o.rank >= o.size) {
     throw Error("learner group: rank " + std::to_string(o.rank) + " is not in a group of " + std::to_string(o.size));

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "proto/config.pb.h"
 
 namespace pse::learner {
 
@@ -30,13 +31,17 @@ struct LearnerGroupOptions {
   int rank = 0;
   int size = 1;
   std::string host = "127.0.0.1";  // Rank 0's address; it serves the rendezvous store.
-  int port = 29500;                // The store's TCP port.
-  std::chrono::milliseconds timeout{60000};  // Joining, and every collective.
+  int port = 29400;                // The store's TCP port.
+  std::chrono::milliseconds timeout{30000};  // Joining, and every collective.
   // The address this rank's Gloo transport binds: empty = 127.0.0.1 when
   // `host` is a loopback address (pse up, tests), else this machine's host
   // name (a pod's own address in Kubernetes).
   std::string device_host;
 };
+
+// The rendezvous and timeout a run's config sets (services.learner_*); the
+// caller gives the rank and the group's size.
+LearnerGroupOptions LearnerGroupOptionsFromConfig(const proto::ExperimentConfig& config);
 
 class LearnerGroup {
  public:

@@ -258,12 +258,11 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
 
   std::unique_ptr<LearnerGroup> group = LearnerGroup::Single();
   if (learners > 1) {
-    LearnerGroupOptions options;
+    LearnerGroupOptions options = LearnerGroupOptionsFromConfig(config);
     options.rank = rank;
     options.size = learners;
-    options.host = place.rendezvous_host.empty() ? config.services().learner_rendezvous_host() : place.rendezvous_host;
-    options.port = rendezvous_port > 0 ? rendezvous_port : static_cast<int>(config.services().learner_rendezvous_port());
-    options.timeout = milliseconds(static_cast<int64_t>(1000 * config.services().learner_group_timeout_s()));
+    if (!place.rendezvous_host.empty()) options.host = place.rendezvous_host;
+    if (rendezvous_port > 0) options.port = rendezvous_port;
     spdlog::info("learner: rank {} of {} joining the learner group at {}:{}", rank, learners, options.host, options.port);
     group = LearnerGroup::Join(options);
   }

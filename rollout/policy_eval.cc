@@ -89,12 +89,16 @@ EvalResult EvaluateRandomPolicy(proto::Task task, const sim::EnvOptions& env, co
   return Evaluate(nullptr, task, env, options);
 }
 
-EvalResult EvaluateModeDuringTraining(const nn::Policy& policy, const proto::ExperimentConfig& config) {
+EvalOptions EvalOptionsFromConfig(const proto::ExperimentConfig& config) {
   EvalOptions options;
   options.episodes = static_cast<int>(config.eval().episodes());
   options.seed = config.eval().seed();
   options.deterministic = true;
-  return Evaluate(&policy, config.task(), sim::EnvOptionsFromConfig(config), options);
+  return options;
+}
+
+EvalResult EvaluateModeDuringTraining(const nn::Policy& policy, const proto::ExperimentConfig& config) {
+  return Evaluate(&policy, config.task(), sim::EnvOptionsFromConfig(config), EvalOptionsFromConfig(config));
 }
 
 std::string EvalCsvFields(const EvalResult& r) {

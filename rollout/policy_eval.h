@@ -21,9 +21,13 @@ void CheckPolicyFitsTask(const proto::ModelSpec& policy, const sim::TaskSpec& ta
 
 struct EvalOptions {
   int episodes = 10;
-  uint64_t seed = 1;         // Episode e resets with seed + e: runs are reproducible.
+  uint64_t seed = 1000000;    // Episode e resets with seed + e: runs are reproducible.
   bool deterministic = true;  // The policy's mode (argmax / mean), as deployed on a robot.
 };
+
+// The evaluation a run's config asks of training (config.eval): its episodes
+// and seed, the mode.
+EvalOptions EvalOptionsFromConfig(const proto::ExperimentConfig& config);
 
 struct EvalResult {
   int episodes = 0;

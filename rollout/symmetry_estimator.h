@@ -90,7 +90,7 @@ double TransitionMmd(PairedRollout& pair, const proto::SimStateData& state, cons
                      const symmetry::GroupElement& g, int draws, std::mt19937_64& rng);
 
 struct QuantifyOptions {
-  proto::Task task = proto::NAVIGATION;
+  proto::Task task = proto::FORMATION_CHANGE;
   sim::EnvOptions env;
   int samples = 200;     // States drawn from rollouts of `policy` (random actions if null).
   int horizon = 1;       // H: steps of each paired rollout (H = 1 is Eq. 3 literally).

@@ -1,6 +1,7 @@
 // The options of an environment beyond its task: the symmetry-breaking level,
 // wind, episode length, the terrain's seed and the tasks' own settings.
-// Plain data, filled from a run's config (sim/task_specs.h).
+// Plain data, filled from a run's config (sim/task_specs.h); the defaults
+// are the config's (tests/config_defaults_test.cc pins them).
 #pragma once
 
 #include <cstdint>
@@ -16,7 +17,7 @@ struct EnvOptions {
   int episode_length = 0;      // 0 = the task's default.
   uint64_t terrain_seed = 1;   // The terrain is part of the environment, not the episode.
   bool mpe_self_collision = true;  // Navigation: count each agent colliding with itself (MPE quirk).
-  FormationChangeOptions formation_change = {};  // Beyond the supplement's task; defaults: as written.
+  FormationChangeOptions formation_change = {};  // Beyond the supplement's task.
   bool discrete_wheels = false;    // Formation change: 121 discrete wheel-speed pairs (value-based learners).
   bool state_episode_progress = false;  // Append t / T to the global state (tasks/episode_progress.h).
   double noise_bias = 1.0;  // Force-noise mean as a multiple of level (0: zero-mean, symmetric in distribution).

@@ -15,7 +15,7 @@ struct ScheduleParams {
   proto::Variant variant = proto::PSE;
   double beta_augment = 0.001;   // β1.
   double beta_loss = 0.0005;     // β2.
-  double d_threshold = 0.6;      // D below: regime C2 (no symmetry), λ = 0.
+  double d_threshold = 0.85;     // D below: regime C2 (no symmetry), λ = 0.
   double se_coefficient = 0.5;   // The `se` variant's fixed λ1 = λ2.
   bool per_element = false;      // λ_g from each element's own D_g (symmetry.per_element_lambda).
 };

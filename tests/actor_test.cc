@@ -37,6 +37,7 @@ ActorOptions Options() {
   o.task = proto::NAVIGATION;
   o.num_envs = 2;
   o.chunk_steps = 10;
+  o.max_rounds_per_version = 0;  // Unpaced, unless a test paces it.
   return o;
 }
 

@@ -6,6 +6,7 @@
 #include <functional>
 #include <thread>
 
+#include "core/config/config.h"
 #include "core/error.h"
 #include "core/free_port.h"
 #include "learner/learner_group.h"
@@ -27,6 +28,14 @@ LearnerGroupOptions Options(int rank, int size, uint16_t port) {
   o.port = port;
   o.timeout = std::chrono::seconds(30);
   return o;
+}
+
+// proto/config.proto is the one place a default lives (tests/config_defaults_test.cc).
+TEST(LearnerGroupTest, OptionsDefaultToTheConfigs) {
+  const LearnerGroupOptions plain, from = learner::LearnerGroupOptionsFromConfig(config::DefaultConfig());
+  EXPECT_EQ(plain.host, from.host);
+  EXPECT_EQ(plain.port, from.port);
+  EXPECT_EQ(plain.timeout, from.timeout);
 }
 
 // Every tensor of a snapshot, end to end.

@@ -66,12 +66,7 @@ TEST(LearnerLoopTest, PublishesAVersionPerUpdateCheckpointsAndResumes) {
   std::filesystem::remove_all(dir);
   Pipe pipe;
   ActorWeights actor_weights(&pipe);
-  actor::ActorOptions ao;
-  ao.run_id = config.run_id();
-  ao.task = config.task();
-  ao.num_envs = static_cast<int>(config.env().num_envs());
-  ao.chunk_steps = static_cast<int>(config.mappo().rollout_steps());
-  actor::ActorLoop actor(ao, &pipe, &actor_weights);
+  actor::ActorLoop actor(actor::ActorOptionsFromConfig(config), &pipe, &actor_weights);
   {
     LearnerLoop loop(config, dir, &pipe, &pipe, &pipe);
     EXPECT_FALSE(loop.resumed());

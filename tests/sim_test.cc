@@ -240,6 +240,7 @@ TEST(SimTest, TerrainIsTheConfigsNotTheRunSeeds) {
 // pays success_bonus to the team.
 TEST(SimTest, FormationChangeChargesRiskyNeighboursAndPaysTheTeamsSuccess) {
   EnvOptions plain, shaped;
+  plain.formation_change.robot_penalty = 0;  // The supplement's reward: no term between robots.
   shaped.formation_change.robot_penalty = 0.35;
   shaped.formation_change.success_bonus = 8.0;
   auto a = MakeEnv(proto::FORMATION_CHANGE, plain), b = MakeEnv(proto::FORMATION_CHANGE, shaped);
@@ -276,6 +277,7 @@ TEST(SimTest, FormationChangeContactsCanEndTheEpisodeAndObservationsCanWiden) {
   crash.formation_change.contact_ends_episode = true;
   crash.formation_change.observed_robots = 3;
   crash.formation_change.observe_velocities = true;
+  crash.formation_change.body_frame = false;  // Offsets in the arena's axes.
   auto env = MakeEnv(proto::FORMATION_CHANGE, crash);
   EXPECT_EQ(env->spec().obs_dim, 2 * (3 + 3 + 3));
   env->Reset(5);
