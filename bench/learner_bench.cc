@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <sstream>
 
-#include "learner/episode_batch.h"
-#include "learner/mappo.h"
-#include "learner/offpolicy_learner.h"
+#include "learner/offpolicy/episode_batch.h"
+#include "learner/mappo/mappo.h"
+#include "learner/offpolicy/offpolicy_learner.h"
 #include "rollout/episodes.h"
 #include "rollout/rollout.h"
 

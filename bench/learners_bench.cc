@@ -12,7 +12,7 @@
 #include "core/error.h"
 #include "core/free_port.h"
 #include "learner/learner_group.h"
-#include "learner/mappo.h"
+#include "learner/mappo/mappo.h"
 #include "nn/eigen_policy.h"
 #include "rollout/rollout.h"
 

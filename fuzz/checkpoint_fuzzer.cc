@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "learner/checkpoint_digest.h"
+#include "learner/checkpoint/checkpoint_digest.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);

@@ -5,10 +5,10 @@
 #include "core/error.h"
 #include "core/random_text.h"
 #include "core/sha256.h"
-#include "learner/checkpoint_files.h"
-#include "learner/episode_batch.h"
+#include "learner/checkpoint/checkpoint_files.h"
+#include "learner/offpolicy/episode_batch.h"
 #include "learner/learner_group.h"
-#include "learner/warm_start.h"
+#include "learner/mappo/warm_start.h"
 #include "rollout/chunks.h"
 #include "sim/make_env.h"
 

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "learner/mappo.h"
-#include "learner/offpolicy_learner.h"
-#include "learner/warm_start.h"
+#include "learner/mappo/mappo.h"
+#include "learner/offpolicy/offpolicy_learner.h"
+#include "learner/mappo/warm_start.h"
 #include "rollout/rollout.h"
 #include "proto/config.pb.h"
 #include "proto/symmetry.pb.h"

@@ -18,7 +18,7 @@
 #include "core/error.h"
 #include "core/worker_thread.h"
 #include "learner/learner_group.h"
-#include "learner/mappo.h"
+#include "learner/mappo/mappo.h"
 #include "nn/torch_policy.h"
 #include "rollout/policy_eval.h"
 

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "learner/gae.h"
+#include "learner/mappo/gae.h"
 #include "symmetry/schedule.h"
 
 namespace pse::learner {

@@ -8,7 +8,7 @@
 #include "core/config/config.h"
 #include "core/error.h"
 #include "core/file_io.h"
-#include "learner/checkpoint_files.h"
+#include "learner/checkpoint/checkpoint_files.h"
 #include "learner/learner_loop.h"
 #include "symmetry/schedule.h"
 #include "tests/util/test_util.h"

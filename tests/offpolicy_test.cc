@@ -4,12 +4,12 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "learner/episode_batch.h"
-#include "learner/offpolicy_learner.h"
-#include "learner/offpolicy_terms.h"
+#include "learner/offpolicy/episode_batch.h"
+#include "learner/offpolicy/offpolicy_learner.h"
+#include "learner/offpolicy/offpolicy_terms.h"
 #include "learner/pse/augment.h"
 #include "learner/pse/consistency.h"
-#include "learner/train_state_archive.h"
+#include "learner/offpolicy/train_state_archive.h"
 #include "nn/eigen_policy.h"
 #include "nn/qmix_mixer.h"
 #include "rollout/episodes.h"

@@ -6,7 +6,7 @@
 #include <set>
 
 #include "core/error.h"
-#include "learner/mappo.h"
+#include "learner/mappo/mappo.h"
 #include "rollout/rollout.h"
 #include "nn/eigen_policy.h"
 #include "nn/model_spec.h"

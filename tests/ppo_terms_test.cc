@@ -1,8 +1,8 @@
 #include <dlfcn.h>
 #include <gtest/gtest.h>
 
-#include "learner/mappo.h"
-#include "learner/ppo_terms.h"
+#include "learner/mappo/mappo.h"
+#include "learner/mappo/ppo_terms.h"
 #include "learner/pse/augment.h"
 #include "learner/pse/consistency.h"
 #include "nn/model_spec.h"

@@ -10,7 +10,7 @@
 
 #include "core/config/config.h"
 #include "core/error.h"
-#include "learner/mappo.h"
+#include "learner/mappo/mappo.h"
 #include "nn/eigen_policy.h"
 #include "nn/graph_networks.h"
 #include "nn/torch_policy.h"

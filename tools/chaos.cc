@@ -21,7 +21,7 @@
 #include "core/http_get.h"
 #include "core/process.h"
 #include "core/service.h"
-#include "learner/checkpoint_files.h"
+#include "learner/checkpoint/checkpoint_files.h"
 #include "tools/commands.h"
 
 namespace pse::tools {

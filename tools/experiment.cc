@@ -13,7 +13,7 @@
 #include "core/error.h"
 #include "core/flags.h"
 #include "core/process.h"
-#include "learner/checkpoint_files.h"
+#include "learner/checkpoint/checkpoint_files.h"
 #include "tools/commands.h"
 #include "tools/grid_summary.h"
 #include "tools/plots.h"

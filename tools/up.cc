@@ -26,7 +26,7 @@
 #include "core/process.h"
 #include "core/security/material.h"
 #include "core/service.h"
-#include "learner/checkpoint_files.h"
+#include "learner/checkpoint/checkpoint_files.h"
 #include "train/train_log.h"
 #include "tools/commands.h"
 

@@ -4,7 +4,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
-#include "learner/checkpoint_digest.h"
+#include "learner/checkpoint/checkpoint_digest.h"
 #include "proto/checkpoint.pb.h"
 
 namespace pse::tools {

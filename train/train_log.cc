@@ -8,7 +8,7 @@
 
 #include "core/error.h"
 #include "core/random_text.h"
-#include "learner/checkpoint_files.h"
+#include "learner/checkpoint/checkpoint_files.h"
 #include "sim/make_env.h"
 
 namespace pse::train {

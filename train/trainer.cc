@@ -10,10 +10,10 @@
 
 #include "core/error.h"
 #include "core/random_text.h"
-#include "learner/checkpoint_files.h"
+#include "learner/checkpoint/checkpoint_files.h"
 #include "train/train_log.h"
-#include "learner/mappo.h"
-#include "learner/warm_start.h"
+#include "learner/mappo/mappo.h"
+#include "learner/mappo/warm_start.h"
 #include "train/offpolicy_trainer.h"
 #include "rollout/policy_eval.h"
 #include "rollout/rollout.h"

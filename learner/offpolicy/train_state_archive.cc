@@ -1,4 +1,4 @@
-#include "learner/train_state_archive.h"
+#include "learner/offpolicy/train_state_archive.h"
 
 #include <sstream>
 

@@ -1,4 +1,4 @@
-#include "learner/checkpoint_digest.h"
+#include "learner/checkpoint/checkpoint_digest.h"
 
 #include "core/sha256.h"
 

@@ -12,7 +12,7 @@
 
 #include <memory>
 
-#include "learner/offpolicy_learner.h"
+#include "learner/offpolicy/offpolicy_learner.h"
 
 namespace pse::learner {
 

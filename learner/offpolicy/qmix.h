@@ -11,7 +11,7 @@
 
 #include <memory>
 
-#include "learner/offpolicy_learner.h"
+#include "learner/offpolicy/offpolicy_learner.h"
 
 namespace pse::learner {
 

@@ -1,4 +1,4 @@
-#include "learner/episode_batch.h"
+#include "learner/offpolicy/episode_batch.h"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "learner/mappo.h"
+#include "learner/mappo/mappo.h"
 
 #include <dlfcn.h>
 #include <torch/torch.h>
@@ -10,9 +10,9 @@
 
 #include "core/error.h"
 #include "core/worker_thread.h"
-#include "learner/gae.h"
+#include "learner/mappo/gae.h"
 #include "learner/learner_group.h"
-#include "learner/ppo_terms.h"
+#include "learner/mappo/ppo_terms.h"
 #include "learner/pse/augment.h"
 #include "learner/pse/consistency.h"
 #include "learner/pse/element_draw.h"

@@ -1,4 +1,4 @@
-#include "learner/gae.h"
+#include "learner/mappo/gae.h"
 
 #include <algorithm>
 #include <cmath>

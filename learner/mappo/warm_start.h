@@ -11,7 +11,7 @@
 #include <random>
 #include <string>
 
-#include "learner/mappo.h"
+#include "learner/mappo/mappo.h"
 #include "proto/config.pb.h"
 
 namespace pse::learner {

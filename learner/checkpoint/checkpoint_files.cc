@@ -1,4 +1,4 @@
-#include "learner/checkpoint_files.h"
+#include "learner/checkpoint/checkpoint_files.h"
 
 #include <spdlog/spdlog.h>
 
@@ -13,7 +13,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
-#include "learner/checkpoint_digest.h"
+#include "learner/checkpoint/checkpoint_digest.h"
 
 namespace pse::learner {
 namespace fs = std::filesystem;

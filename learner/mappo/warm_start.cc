@@ -1,4 +1,4 @@
-#include "learner/warm_start.h"
+#include "learner/mappo/warm_start.h"
 
 #include <chrono>
 #include <cmath>

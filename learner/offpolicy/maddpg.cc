@@ -1,16 +1,16 @@
-#include "learner/maddpg.h"
+#include "learner/offpolicy/maddpg.h"
 
 #include <torch/torch.h>
 
 #include <cmath>
 
 #include "core/error.h"
-#include "learner/offpolicy_terms.h"
+#include "learner/offpolicy/offpolicy_terms.h"
 #include "learner/pse/augment.h"
 #include "learner/pse/consistency.h"
 #include "learner/pse/element_draw.h"
 #include "learner/tensors.h"
-#include "learner/train_state_archive.h"
+#include "learner/offpolicy/train_state_archive.h"
 #include "nn/networks.h"
 
 namespace pse::learner {

@@ -1,4 +1,4 @@
-#include "learner/offpolicy_terms.h"
+#include "learner/offpolicy/offpolicy_terms.h"
 
 #include "core/error.h"
 

@@ -1,8 +1,8 @@
-#include "learner/offpolicy_learner.h"
+#include "learner/offpolicy/offpolicy_learner.h"
 
 #include "core/error.h"
-#include "learner/maddpg.h"
-#include "learner/qmix.h"
+#include "learner/offpolicy/maddpg.h"
+#include "learner/offpolicy/qmix.h"
 #include "nn/model_spec.h"
 
 namespace pse::learner {

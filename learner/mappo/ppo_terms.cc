@@ -1,4 +1,4 @@
-#include "learner/ppo_terms.h"
+#include "learner/mappo/ppo_terms.h"
 
 #include <cmath>
 

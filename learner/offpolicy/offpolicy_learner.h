@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "learner/episode_batch.h"
+#include "learner/offpolicy/episode_batch.h"
 #include "proto/checkpoint.pb.h"
 #include "proto/config.pb.h"
 #include "rollout/episodes.h"

@@ -1,4 +1,4 @@
-#include "learner/qmix.h"
+#include "learner/offpolicy/qmix.h"
 
 #include <torch/torch.h>
 
@@ -8,9 +8,9 @@
 #include "learner/pse/augment.h"
 #include "learner/pse/consistency.h"
 #include "learner/pse/element_draw.h"
-#include "learner/offpolicy_terms.h"
+#include "learner/offpolicy/offpolicy_terms.h"
 #include "learner/tensors.h"
-#include "learner/train_state_archive.h"
+#include "learner/offpolicy/train_state_archive.h"
 #include "nn/networks.h"
 #include "nn/qmix_mixer.h"
 
