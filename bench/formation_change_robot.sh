@@ -6,8 +6,9 @@
 # (mean, sample sd, 95 % t-interval) per measure.
 #   bench/formation_change_robot.sh CONFIG SEEDS OUT [LEVEL]
 #   bench/formation_change_robot.sh configs/formation_change.pbtxt "11 12 13 14 15" runs/fcr
-# About 5 minutes per seed and level at 500k steps, two at a time on 2 cores. One OUT per
-# level: a seed with OUT/sSEED.done is not trained again, only evaluated.
+# Two trainings at a time on 2 cores; JOBS=1 trains one at a time, so that each training's wall
+# time (OUT/sSEED.seconds, the "seconds" of its eval lines) is its own. One OUT per level: a seed
+# with OUT/sSEED.done is not trained again, only evaluated.
 set -eu
 CONFIG=$1
 SEEDS=$2
@@ -22,19 +23,22 @@ train() {
   seed=$1
   [ -f "$OUT/s$seed.done" ] && return 0  # Trained by an earlier call: rerun the evaluation only.
   # shellcheck disable=SC2086
+  t0=$(date +%s.%N)
   "$PSE" train --config "$CONFIG" --seed "$seed" $level_flag --out "$OUT/s$seed" > "$OUT/s$seed.log" 2>&1
+  awk "BEGIN { print $(date +%s.%N) - $t0 }" > "$OUT/s$seed.seconds"
   touch "$OUT/s$seed.done"
 }
 
-# Two trainings at a time; a failed one stops the script (its log names the cause).
+# Two trainings at a time (JOBS=1: one); a failed one stops the script (its log names the cause).
+JOBS=${JOBS:-2}
 set -- $SEEDS
 while [ $# -gt 0 ]; do
   train "$1" & first=$!
   second=""
-  if [ $# -gt 1 ]; then train "$2" & second=$!; fi
+  if [ $# -gt 1 ] && [ "$JOBS" -gt 1 ]; then train "$2" & second=$!; fi
   wait "$first" || { echo "training seed $1 failed: $OUT/s$1.log" >&2; exit 1; }
   [ -z "$second" ] || wait "$second" || { echo "training seed $2 failed: $OUT/s$2.log" >&2; exit 1; }
-  shift; [ $# -gt 0 ] && shift
+  shift; [ -n "$second" ] && shift
 done
 
 : > "$OUT/eval.jsonl"
@@ -46,7 +50,8 @@ for seed in $SEEDS; do
     [ "$terrain" = unseen ] && t_flag="--terrain-seed 2"
     # shellcheck disable=SC2086
     line=$("$PSE" eval --weights "$weights" --config "$CONFIG" $level_flag $t_flag --episodes 100 --seed 1000 --json)
-    echo "{\"seed\": $seed, \"terrain\": \"$terrain\", \"eval\": $line}" >> "$OUT/eval.jsonl"
+    seconds=$(cat "$OUT/s$seed.seconds" 2>/dev/null || echo null)
+    echo "{\"seed\": $seed, \"terrain\": \"$terrain\", \"seconds\": $seconds, \"eval\": $line}" >> "$OUT/eval.jsonl"
   done
 done
 

@@ -10,6 +10,8 @@
 
 #include "core/config/config.h"
 #include "core/error.h"
+#include "learner/mappo/warm_start.h"
+#include "sim/task_specs.h"
 #include "train/train_log.h"
 #include "train/trainer.h"
 #include "tests/util/test_util.h"
@@ -140,6 +142,30 @@ TEST(TrainTest, AWarmStartCountsItsStepsAndAResumedRunDoesNotRepeatIt) {
   EXPECT_EQ(rows[0].count("policy_loss"), 0u) << "no update, no update statistics";
   EXPECT_GE(rows[0].at("eval_success"), 0) << "the imitated weights' mode, measured";
   EXPECT_TRUE(std::filesystem::exists(dir + "/imitation/checkpoints/ckpt-00000000.pb"));
+}
+
+// warm_start.overlap_driven: the learner-driven batches after the first are
+// stepped beside the learner, one imitation pass behind. As many steps and
+// passes, reproducible, and other weights than stepping each in turn.
+TEST(TrainTest, WarmStartCanStepTheLearnersBatchesBesideIt) {
+  proto::ExperimentConfig config = TinyConfig();
+  proto::WarmStartConfig& warm = *config.mutable_mappo()->mutable_warm_start();
+  warm.set_iterations(4);
+  warm.set_epochs(2);
+  warm.set_learner_drives(0.75);  // One demonstrated batch, then three driven.
+  auto run = [&](bool overlap) {
+    warm.set_overlap_driven(overlap);
+    learner::MappoLearner learner(config, sim::MakeTaskSpec(config.task(), sim::EnvOptionsFromConfig(config)));
+    std::mt19937_64 rng(5);
+    const learner::WarmStartSummary s = learner::WarmStart(config, learner, rng, {});
+    EXPECT_EQ(s.iterations, 4u);
+    EXPECT_EQ(s.learner_driven, 3u);
+    EXPECT_EQ(s.env_steps, 4u * 50u);
+    return learner.Snapshot().SerializeAsString();
+  };
+  const std::string overlapped = run(true);
+  EXPECT_EQ(overlapped, run(true)) << "the same batches, whichever thread steps them";
+  EXPECT_NE(overlapped, run(false)) << "driven by older weights, the batches differ";
 }
 
 // pse train's D follows its own rollouts as pse up's quantifier does: the

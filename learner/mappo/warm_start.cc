@@ -53,27 +53,37 @@ WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& 
   // The demonstrator's batches do not depend on the learner: the next one is
   // stepped on a thread of its own while the learner imitates this one (the
   // same batches, in the same order, as stepped one after the other). The
-  // learner-driven ones need the newest weights, so they come in turn.
+  // learner-driven ones need the learner's weights: stepped in turn with the
+  // newest, or (overlap_driven) beside the learner with the weights from
+  // before its last pass.
   WorkerThread stepper;
   rollout::RolloutBatch next;
   double next_seconds = 0;
-  auto step = [&](uint32_t i) {
+  rollout::EpisodeStats driven;  // The learner's, while it drives.
+  auto step = [&](uint32_t i, std::shared_ptr<const nn::Policy> driver) {
     next_seconds = 0;
-    next = timed(&next_seconds, [&] { return demonstrator(i).CollectDemonstration(steps, &episodes); });
+    next = timed(&next_seconds, [&] {
+      return driver ? demonstrator(i).CollectDemonstration(steps, &driven, driver.get())
+                    : demonstrator(i).CollectDemonstration(steps, &episodes);
+    });
   };
-  if (demonstrated > 0) step(0);
+  auto stepped_beside = [&](uint32_t i) { return i < demonstrated || (warm.overlap_driven() && i > demonstrated); };
+  if (demonstrated > 0) step(0, nullptr);
   for (uint32_t i = 0; i < warm.iterations(); ++i) {
     rollout::RolloutBatch batch;
-    if (i < demonstrated) {
+    if (stepped_beside(i)) {
       stepper.Wait();
       batch = std::move(next);
       summary.collect_seconds += next_seconds;
-      if (i + 1 < demonstrated) stepper.Start([&step, i] { step(i + 1); });
     } else {
-      rollout::EpisodeStats driven;
       batch = timed(&summary.collect_seconds, [&] {
         return demonstrator(i).CollectDemonstration(steps, &driven, nn::MakePolicy(learner.Snapshot()).get());
       });
+    }
+    if (i + 1 < warm.iterations() && stepped_beside(i + 1)) {
+      std::shared_ptr<const nn::Policy> driver;
+      if (i + 1 >= demonstrated) driver = nn::MakePolicy(learner.Snapshot());
+      stepper.Start([&step, i, driver] { step(i + 1, driver); });
     }
     const ImitationStats pass = learner.Imitate(batch, warm.epochs(), rng, warm.lr());
     if (i == 0) summary.first_action_loss = pass.action_loss;
