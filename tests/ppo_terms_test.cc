@@ -76,6 +76,34 @@ TEST(PpoTermsTest, ConsistencyIsZeroForAnEquivariantPolicyAndPositiveForARandomO
   }
 }
 
+// The one weighting every learner uses: λ2_g / n per draw with a term, n the
+// draws that have one; the stats get the terms' plain mean.
+TEST(PpoTermsTest, ConsistencyTermsAreWeightedByEachDrawsLambdaOverTheirCount) {
+  std::vector<learner::SymmetryDraw> draws(3);
+  draws[0].loss_weight = 0.5;
+  draws[1].augment = true;  // Augments only: no term, never asked for one.
+  draws[2].loss_weight = 0.25;
+  const std::vector<double> terms = {2.0, 100.0, 6.0};
+  std::vector<size_t> asked;
+  torch::Tensor loss = torch::tensor(1.0, torch::kFloat64);
+  const torch::Tensor mean = learner::AddConsistencyTerms(&loss, draws, [&](size_t k) {
+    asked.push_back(k);
+    return torch::tensor(terms[k], torch::kFloat64);
+  });
+  EXPECT_EQ(asked, (std::vector<size_t>{0, 2}));
+  EXPECT_DOUBLE_EQ(loss.item<double>(), 1.0 + 0.5 / 2 * 2.0 + 0.25 / 2 * 6.0);
+  EXPECT_DOUBLE_EQ(mean.item<double>(), (2.0 + 6.0) / 2);
+
+  draws.resize(2);
+  draws[0].loss_weight = 0;  // No draw with a term: the loss stays, the mean is undefined.
+  loss = torch::tensor(1.0, torch::kFloat64);
+  EXPECT_FALSE(learner::AddConsistencyTerms(&loss, draws, [&](size_t) -> torch::Tensor {
+                 ADD_FAILURE() << "asked for a term no draw has";
+                 return {};
+               }).defined());
+  EXPECT_DOUBLE_EQ(loss.item<double>(), 1.0);
+}
+
 TEST(PpoTermsTest, GaussianConsistencyIsTheClosedFormKl) {
   const torch::Tensor mu_g = T({1.0f, 2.0f}).view({1, 2}), mu = T({0.0f, 0.0f}).view({1, 2});
   const torch::Tensor log_std = T({0.0f, std::log(2.0f)});

@@ -241,7 +241,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   };
   const torch::Tensor obs = ToTensor(b.obs), actions = ToTensor(b.actions);
   std::vector<Copy> copies;
-  int augmented_copies = 0, consistency_copies = 0;
+  int augmented_copies = 0;
   for (const SymmetryDraw& d : DrawSymmetries(m.elements, lambdas, m.draw, rng, forced_element_)) {
     if (!d.transformed()) continue;
     const symmetry::GroupElement& g = m.elements.at(d.element);
@@ -257,7 +257,6 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
       c.old_v = m.critic(c.states).view({-1});
       if (augmented_copies++ == 0) stats.augment_element = d.augment_element();
     }
-    if (d.consistency()) ++consistency_copies;
     copies.push_back(std::move(c));
   }
   stats.augmented = augmented_copies > 0;
@@ -288,21 +287,9 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   auto copy_rows = [](size_t k, const torch::Tensor& x, int64_t rows) {
     return x.narrow(0, rows * static_cast<int64_t>(k + 1), rows);
   };
-  // Consistency (both halves): adds each copy's term, λ2_g-weighted and
-  // averaged over the copies that have one, to `loss`; returns the terms'
-  // mean for the stats (undefined without such copies). Reads shared state
-  // only, so both threads call it.
-  auto add_consistency = [&](torch::Tensor* loss, const std::function<torch::Tensor(size_t)>& term) {
-    torch::Tensor sum;
-    for (size_t k = 0; k < copies.size(); ++k) {
-      if (!copies[k].draw.consistency()) continue;
-      const torch::Tensor t = term(k);
-      *loss = *loss + (copies[k].draw.loss_weight / consistency_copies) * t;
-      sum = sum.defined() ? sum + t : t;
-    }
-    if (consistency_copies > 1) sum = sum / static_cast<double>(consistency_copies);
-    return sum;
-  };
+  // The copies' draws, for the consistency terms of both halves (read-only: both threads use them).
+  std::vector<SymmetryDraw> draws;
+  for (const Copy& c : copies) draws.push_back(c.draw);
   // One minibatch's rows: its states, and every agent of each.
   struct Rows {
     torch::Tensor states, agents;
@@ -342,7 +329,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     const torch::Tensor ratio = torch::exp(logp - all_old_logp);
     const torch::Tensor policy_loss = ClippedSurrogateLoss(ratio, joined(advs), m.cfg.clip_param());
     torch::Tensor loss = policy_loss - m.cfg.entropy_coef() * entropy;
-    const torch::Tensor s_pi = add_consistency(&loss, [&](size_t k) {
+    const torch::Tensor s_pi = AddConsistencyTerms(&loss, draws, [&](size_t k) {
       const Copy& c = copies[k];
       const torch::Tensor out_g = copy_rows(k, out, na);
       return m.discrete ? CategoricalConsistency(out_g, out_o, c.action_map)
@@ -389,7 +376,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
                                                       m.cfg.value_clip_param(), m.cfg.huber_delta());
     torch::Tensor loss = m.cfg.value_loss_coef() * value_loss;
     const torch::Tensor s_v =
-        add_consistency(&loss, [&](size_t k) { return ValueConsistency(v_o, copy_rows(k, values, ns)); });
+        AddConsistencyTerms(&loss, draws, [&](size_t k) { return ValueConsistency(v_o, copy_rows(k, values, ns)); });
     if (group != nullptr) loss = loss * r.share;
     loss.backward();
 

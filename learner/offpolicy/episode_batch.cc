@@ -85,4 +85,10 @@ EpisodeBatch JoinEpisodes(const EpisodeBatch& a, const EpisodeBatch& b) {
   return out;
 }
 
+EpisodeBatch BatchUnderDraw(const sim::TaskSpec& spec, const std::vector<symmetry::GroupElement>& elements,
+                            const SymmetryDraw& draw, const EpisodeBatch& batch) {
+  if (!draw.transformed()) return batch;
+  return JoinEpisodes(batch, TransformEpisodes(spec, elements.at(draw.element), batch));
+}
+
 }  // namespace pse::learner

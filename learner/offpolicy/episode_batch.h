@@ -8,6 +8,7 @@
 
 #include <vector>
 
+#include "learner/pse/element_draw.h"
 #include "proto/trajectory.pb.h"
 #include "sim/task.h"
 #include "symmetry/group.h"
@@ -40,5 +41,11 @@ EpisodeBatch TransformEpisodes(const sim::TaskSpec& spec, const symmetry::GroupE
 
 // The episodes of `a` then of `b` (same T and N).
 EpisodeBatch JoinEpisodes(const EpisodeBatch& a, const EpisodeBatch& b);
+
+// What an off-policy update trains on under its PSE draw: [batch; its copy
+// under the drawn g] when the draw transforms, else the batch alone (QMIX
+// and MADDPG).
+EpisodeBatch BatchUnderDraw(const sim::TaskSpec& spec, const std::vector<symmetry::GroupElement>& elements,
+                            const SymmetryDraw& draw, const EpisodeBatch& batch);
 
 }  // namespace pse::learner

@@ -55,7 +55,7 @@ class MaddpgLearner : public OffPolicyLearner {
     stats.augmented = draw.augment;
     stats.augment_element = draw.augment_element();
     const symmetry::GroupElement& g = elements_.at(draw.element);
-    const EpisodeBatch joined = draw.transformed() ? JoinEpisodes(batch, TransformEpisodes(spec_, g, batch)) : batch;
+    const EpisodeBatch joined = BatchUnderDraw(spec_, elements_, draw, batch);
     const int64_t B = joined.episodes, T = joined.steps, N = joined.agents;
     const int64_t O = spec_.obs_dim, S = spec_.state_dim, W = action_width_;
 
@@ -95,11 +95,9 @@ class MaddpgLearner : public OffPolicyLearner {
     const torch::Tensor ones = torch::ones({trained});
     const torch::Tensor td_loss = MaskedMeanSquare(q.narrow(0, 0, trained) - targets.narrow(0, 0, trained), ones);
     torch::Tensor critic_loss = td_loss;
-    if (draw.consistency()) {
-      const torch::Tensor s_joint = ValueConsistency(q.narrow(0, 0, R0), q.narrow(0, R0, R0));
-      critic_loss = critic_loss + draw.loss_weight * s_joint;
-      stats.consistency_joint = s_joint.item<double>();
-    }
+    const torch::Tensor s_joint = AddConsistencyTerms(
+        &critic_loss, {draw}, [&](size_t) { return ValueConsistency(q.narrow(0, 0, R0), q.narrow(0, R0, R0)); });
+    if (s_joint.defined()) stats.consistency_joint = s_joint.item<double>();
     critic_opt_->zero_grad();
     critic_loss.backward();
     torch::nn::utils::clip_grad_norm_(critic_->parameters(), cfg_.max_grad_norm());
@@ -130,15 +128,14 @@ class MaddpgLearner : public OffPolicyLearner {
       actor_loss = actor_loss - critic_(torch::cat({s, joint}, 1)).view({-1}).narrow(0, 0, trained).mean() / double(N);
     }
     actor_loss = actor_loss + kLogitPenalty * out.pow(2).mean();
-    if (draw.consistency()) {
+    const torch::Tensor s_agent = AddConsistencyTerms(&actor_loss, {draw}, [&](size_t) {
       // The policy at g·o against the policy at o carried through g.
       const torch::Tensor mine = Deterministic(out.narrow(0, 0, R0 * N)), copy = Deterministic(out.narrow(0, R0 * N, R0 * N));
       const torch::Tensor carried =
           discrete_ ? CarryActionColumns(mine, DiscreteActionMap(spec_, g)) : mine.mm(CarryMatrix(spec_, g));
-      const torch::Tensor s_agent = ActionConsistency(copy, carried);
-      actor_loss = actor_loss + draw.loss_weight * s_agent;
-      stats.consistency_agent = s_agent.item<double>();
-    }
+      return ActionConsistency(copy, carried);
+    });
+    if (s_agent.defined()) stats.consistency_agent = s_agent.item<double>();
     actor_opt_->zero_grad();
     actor_loss.backward();
     torch::nn::utils::clip_grad_norm_(actor_->parameters(), cfg_.max_grad_norm());

@@ -45,8 +45,7 @@ class QmixLearner : public OffPolicyLearner {
     stats.augment_element = draw.augment_element();
     // One forward pass over [batch; its copy under g] serves the TD loss of
     // both halves (when augmenting) and the consistency terms.
-    const EpisodeBatch joined =
-        draw.transformed() ? JoinEpisodes(batch, TransformEpisodes(spec_, elements_.at(draw.element), batch)) : batch;
+    const EpisodeBatch joined = BatchUnderDraw(spec_, elements_, draw, batch);
     const int64_t B0 = batch.episodes, B = joined.episodes, T = joined.steps, N = joined.agents;
     const int64_t A = spec_.action.num_actions, S = spec_.state_dim;
 
@@ -77,7 +76,7 @@ class QmixLearner : public OffPolicyLearner {
     const torch::Tensor td_loss =
         MaskedMeanSquare(q_tot.narrow(0, 0, trained) - targets.narrow(0, 0, trained), mask.narrow(0, 0, trained));
     torch::Tensor loss = td_loss;
-    if (draw.consistency()) {
+    AddConsistencyTerms(&loss, {draw}, [&](size_t) {
       // Real steps of the original half and the same steps of the copy.
       const torch::Tensor valid = mask.narrow(0, 0, B0).reshape({-1}).nonzero().squeeze(1);
       auto steps_of = [&](const torch::Tensor& x, int64_t first) {  // x: B × T × … → valid rows.
@@ -87,10 +86,10 @@ class QmixLearner : public OffPolicyLearner {
       const torch::Tensor q_g = steps_of(q_all.narrow(1, 0, T), B0).reshape({-1, A});
       const torch::Tensor s_agent = QValueConsistency(q_g, q_o, DiscreteActionMap(spec_, elements_.at(draw.element)));
       const torch::Tensor s_joint = ValueConsistency(steps_of(q_tot, 0), steps_of(q_tot, B0));
-      loss = loss + draw.loss_weight * (s_agent + s_joint);
       stats.consistency_agent = s_agent.item<double>();
       stats.consistency_joint = s_joint.item<double>();
-    }
+      return s_agent + s_joint;
+    });
     optimizer_->zero_grad();
     loss.backward();
     std::vector<torch::Tensor> params = agent_->parameters();

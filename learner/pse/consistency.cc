@@ -5,6 +5,21 @@
 
 namespace pse::learner {
 
+torch::Tensor AddConsistencyTerms(torch::Tensor* loss, const std::vector<SymmetryDraw>& draws,
+                                  const std::function<torch::Tensor(size_t k)>& term) {
+  int with_term = 0;
+  for (const SymmetryDraw& d : draws) with_term += d.consistency() ? 1 : 0;
+  torch::Tensor sum;
+  for (size_t k = 0; k < draws.size(); ++k) {
+    if (!draws[k].consistency()) continue;
+    const torch::Tensor t = term(k);
+    *loss = *loss + (draws[k].loss_weight / with_term) * t;
+    sum = sum.defined() ? sum + t : t;
+  }
+  if (with_term > 1) sum = sum / static_cast<double>(with_term);
+  return sum;
+}
+
 torch::Tensor CarryActionColumns(const torch::Tensor& x, const std::vector<int64_t>& map) {
   std::vector<int64_t> inverse(map.size());
   for (size_t a = 0; a < map.size(); ++a) inverse[static_cast<size_t>(map[a])] = static_cast<int64_t>(a);

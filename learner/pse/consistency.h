@@ -6,12 +6,22 @@
 
 #include <torch/torch.h>
 
+#include <functional>
 #include <vector>
 
+#include "learner/pse/element_draw.h"
 #include "sim/task.h"
 #include "symmetry/group.h"
 
 namespace pse::learner {
+
+// PSE's one weighting of the consistency terms, for every learner: of the
+// draws of one update, each with a consistency term adds λ2_g / n · term(k)
+// to `loss`, n the number of such draws (MAPPO may draw several; QMIX and
+// MADDPG one). Returns the terms' plain mean for the stats, undefined when
+// no draw has a term (then `term` is never called).
+torch::Tensor AddConsistencyTerms(torch::Tensor* loss, const std::vector<SymmetryDraw>& draws,
+                                  const std::function<torch::Tensor(size_t k)>& term);
 
 // Per-action columns (logits, Q-values: batch × A) expressed in g's frame:
 // carried[:, map[a]] = x[:, a], with map = DiscreteActionMap(spec, g).
