@@ -92,6 +92,20 @@ struct MappoLearner::Impl {
   };
   Targets ComputeTargets(const rollout::RolloutBatch& b, LearnerGroup* group);
 
+  // The batch under one drawn element: what that copy's PPO terms (when it
+  // augments) and consistency terms are computed on.
+  struct Copy {
+    SymmetryDraw draw;
+    torch::Tensor obs, states, actions;
+    torch::Tensor old_v;  // Augmenting: the copy's value-clip anchor, the old critic on g·s (not on s).
+    std::vector<int64_t> action_map;
+    torch::Tensor carry;  // Continuous actions: the Gaussian means' map under g.
+  };
+  // This update's copies: one per drawn element that transforms, in draw
+  // order. Sets stats->augment_element to the first augmenting one's.
+  std::vector<Copy> MakeCopies(const rollout::RolloutBatch& b, const symmetry::Lambdas& lambdas, std::mt19937_64& rng,
+                               int forced_element, UpdateStats* stats);
+
   // Each network's step: its gradients clipped, then Adam.
   void StepActor() {
     torch::nn::utils::clip_grad_norm_(actor->parameters(), cfg.max_grad_norm());
@@ -198,67 +212,110 @@ uint64_t MappoLearner::iteration() const { return impl_->iteration; }
 
 const std::vector<symmetry::GroupElement>& MappoLearner::elements() const { return impl_->elements; }
 
+namespace {
+
+// Throws pse::Error unless every rank holds a batch of the same steps and
+// envs: the minibatch layout relies on equal shares.
+void CheckEqualShares(const rollout::RolloutBatch& b, LearnerGroup* group) {
+  if (group == nullptr) return;
+  const int64_t n = group->size();
+  torch::Tensor shape = torch::tensor({int64_t{b.steps}, int64_t{b.envs}});
+  group->Sum(shape);
+  if (shape[0].item<int64_t>() != n * b.steps || shape[1].item<int64_t>() != n * b.envs) {
+    throw Error("learner: the ranks' batches differ in shape (each rank needs the same steps and envs)");
+  }
+}
+
+// Advantages standardised over this batch, or over every rank's.
+Eigen::VectorXf StandardisedAdvantages(const Eigen::VectorXf& adv, LearnerGroup* group) {
+  float adv_mean = adv.mean();
+  float adv_std = std::sqrt((adv.array() - adv_mean).square().mean());
+  if (group != nullptr) {
+    const Eigen::VectorXd d = adv.cast<double>();
+    const LearnerGroup::Moments a = group->GlobalMoments(d.data(), d.size());
+    adv_mean = static_cast<float>(a.mean);
+    adv_std = static_cast<float>(std::sqrt(std::max(0.0, a.mean_sq - a.mean * a.mean)));
+  }
+  return (adv.array() - adv_mean) / (adv_std + 1e-5f);
+}
+
+// One minibatch's rows: its states, and every agent of each.
+struct Rows {
+  torch::Tensor states, agents;
+  int64_t ns = 0, na = 0;
+  double share = 1;  // Of the whole minibatch (all ranks') this rank holds.
+};
+
+// Minibatch `mb` of `minibatches` over `order`, a permutation of every
+// rank's states (S_all = T·E_all): the rows this rank (holding envs
+// rank·E … rank·E + E − 1 of E_all) has of it, with N agents per state.
+Rows MinibatchRows(const std::vector<int64_t>& order, int mb, int minibatches, int rank, int E, int64_t E_all, int N) {
+  const int64_t S_all = static_cast<int64_t>(order.size());
+  const int64_t begin = mb * S_all / minibatches, end = (mb + 1) * S_all / minibatches;
+  std::vector<int64_t> state_rows, agent_rows;
+  for (int64_t k = begin; k < end; ++k) {
+    const int64_t global = order[static_cast<size_t>(k)], env = global % E_all - int64_t{rank} * E;
+    if (env >= 0 && env < E) state_rows.push_back(global / E_all * E + env);  // This rank's row.
+  }
+  for (int64_t s : state_rows)
+    for (int i = 0; i < N; ++i) agent_rows.push_back(s * N + i);
+  Rows rows;
+  rows.ns = static_cast<int64_t>(state_rows.size());
+  rows.na = static_cast<int64_t>(agent_rows.size());
+  rows.share = static_cast<double>(rows.ns) / static_cast<double>(end - begin);
+  if (rows.ns > 0) {
+    rows.states = torch::tensor(state_rows, torch::kLong);
+    rows.agents = torch::tensor(agent_rows, torch::kLong);
+  }
+  return rows;
+}
+
+}  // namespace
+
+std::vector<MappoLearner::Impl::Copy> MappoLearner::Impl::MakeCopies(const rollout::RolloutBatch& b,
+                                                                     const symmetry::Lambdas& lambdas,
+                                                                     std::mt19937_64& rng, int forced_element,
+                                                                     UpdateStats* stats) {
+  std::vector<Copy> copies;
+  bool augmenting = false;
+  for (const SymmetryDraw& d : DrawSymmetries(elements, lambdas, draw, rng, forced_element)) {
+    if (!d.transformed()) continue;
+    const symmetry::GroupElement& g = elements.at(d.element);
+    Copy c;
+    c.draw = d;
+    c.obs = ToTensor(TransformObservations(spec, g, b.obs));
+    c.states = ToTensor(TransformStates(spec, g, b.states));
+    c.actions = ToTensor(TransformActions(spec, g, b.actions));
+    c.action_map = DiscreteActionMap(spec, g);
+    if (!discrete) c.carry = CarryMatrix(spec, g);
+    if (d.augment) {
+      torch::NoGradGuard no_grad;
+      c.old_v = critic(c.states).view({-1});
+      if (!augmenting) stats->augment_element = d.augment_element();
+      augmenting = true;
+    }
+    copies.push_back(std::move(c));
+  }
+  return copies;
+}
+
 UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) {
   Impl& m = *impl_;
   const int T = b.steps, E = b.envs, N = b.agents, S = T * E;
   m.CheckBatch(b);
   LearnerGroup* group = m.group != nullptr && m.group->distributed() ? m.group : nullptr;
-  if (group != nullptr) {
-    // Every rank holds an equal share: the minibatch layout below relies on it.
-    const int64_t n = group->size();
-    torch::Tensor shape = torch::tensor({int64_t{T}, int64_t{E}});
-    group->Sum(shape);
-    if (shape[0].item<int64_t>() != n * T || shape[1].item<int64_t>() != n * E) {
-      throw Error("learner: the ranks' batches differ in shape (each rank needs the same steps and envs)");
-    }
-  }
-  // A batch statistic's moments: over this batch, or over every rank's.
-  auto moments = [group](const Eigen::VectorXf& x) {
-    const Eigen::VectorXd d = x.cast<double>();
-    return group->GlobalMoments(d.data(), d.size());
-  };
+  CheckEqualShares(b, group);
   UpdateStats stats;
   const Impl::Targets targets = m.ComputeTargets(b, group);
-  const Eigen::VectorXf& adv = targets.advantages;
-  const torch::Tensor states = ToTensor(b.states);
-  float adv_mean = adv.mean();
-  float adv_std = std::sqrt((adv.array() - adv_mean).square().mean());
-  if (group != nullptr) {
-    const LearnerGroup::Moments a = moments(adv);
-    adv_mean = static_cast<float>(a.mean);
-    adv_std = static_cast<float>(std::sqrt(std::max(0.0, a.mean_sq - a.mean * a.mean)));
-  }
-  const Eigen::VectorXf adv_norm = (adv.array() - adv_mean) / (adv_std + 1e-5f);
+  const Eigen::VectorXf adv_norm = StandardisedAdvantages(targets.advantages, group);
+  const torch::Tensor obs = ToTensor(b.obs), actions = ToTensor(b.actions), states = ToTensor(b.states);
 
   // Symmetry: the elements of this iteration, each with its augmentation
   // decision and consistency weight, and the batch under each that is used.
-  struct Copy {
-    SymmetryDraw draw;
-    torch::Tensor obs, states, actions;
-    torch::Tensor old_v;  // Augmenting: the copy's value-clip anchor, the old critic on g·s (not on s).
-    std::vector<int64_t> action_map;
-    torch::Tensor carry;  // Continuous actions: the Gaussian means' map under g.
-  };
-  const torch::Tensor obs = ToTensor(b.obs), actions = ToTensor(b.actions);
-  std::vector<Copy> copies;
+  using Copy = Impl::Copy;
+  const std::vector<Copy> copies = m.MakeCopies(b, lambdas, rng, forced_element_, &stats);
   int augmented_copies = 0;
-  for (const SymmetryDraw& d : DrawSymmetries(m.elements, lambdas, m.draw, rng, forced_element_)) {
-    if (!d.transformed()) continue;
-    const symmetry::GroupElement& g = m.elements.at(d.element);
-    Copy c;
-    c.draw = d;
-    c.obs = ToTensor(TransformObservations(m.spec, g, b.obs));
-    c.states = ToTensor(TransformStates(m.spec, g, b.states));
-    c.actions = ToTensor(TransformActions(m.spec, g, b.actions));
-    c.action_map = DiscreteActionMap(m.spec, g);
-    if (!m.discrete) c.carry = CarryMatrix(m.spec, g);
-    if (d.augment) {
-      torch::NoGradGuard no_grad;
-      c.old_v = m.critic(c.states).view({-1});
-      if (augmented_copies++ == 0) stats.augment_element = d.augment_element();
-    }
-    copies.push_back(std::move(c));
-  }
+  for (const Copy& c : copies) augmented_copies += c.draw.augment ? 1 : 0;
   stats.augmented = augmented_copies > 0;
   // Lagged data (decoupled PPO): clip against the policy at this update's
   // start, and weight each sample by how much likelier that policy finds its
@@ -290,13 +347,6 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   // The copies' draws, for the consistency terms of both halves (read-only: both threads use them).
   std::vector<SymmetryDraw> draws;
   for (const Copy& c : copies) draws.push_back(c.draw);
-  // One minibatch's rows: its states, and every agent of each.
-  struct Rows {
-    torch::Tensor states, agents;
-    int64_t ns = 0, na = 0;
-    double share = 1;  // Of the whole minibatch (all ranks') this rank holds.
-  };
-
   // The actor's half of a minibatch: one pass over [o; each copy], the PPO
   // terms of the original and the augmented copies, the policy consistency;
   // backward into the actor's gradients.
@@ -394,22 +444,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), rng);
     for (int mb = 0; mb < minibatches; ++mb) {
-      const int64_t begin = mb * S_all / minibatches, end = (mb + 1) * S_all / minibatches;
-      std::vector<int64_t> state_rows, agent_rows;
-      for (int64_t k = begin; k < end; ++k) {
-        const int64_t global = order[static_cast<size_t>(k)], env = global % E_all - int64_t{rank} * E;
-        if (env >= 0 && env < E) state_rows.push_back(global / E_all * E + env);  // This rank's row.
-      }
-      for (int64_t s : state_rows)
-        for (int i = 0; i < N; ++i) agent_rows.push_back(s * N + i);
-      Rows rows;
-      rows.ns = static_cast<int64_t>(state_rows.size());
-      rows.na = static_cast<int64_t>(agent_rows.size());
-      rows.share = static_cast<double>(rows.ns) / static_cast<double>(end - begin);
-      if (rows.ns > 0) {
-        rows.states = torch::tensor(state_rows, torch::kLong);
-        rows.agents = torch::tensor(agent_rows, torch::kLong);
-      }
+      const Rows rows = MinibatchRows(order, mb, minibatches, rank, E, E_all, N);
       ActorTerms actor_terms;
       CriticTerms critic_terms;
       WorkerThread* lane = m.critic_lane.get();
