@@ -16,7 +16,6 @@ ActorOptions ActorOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.run_id = config.run_id();
   o.task = config.task();
   o.env = sim::EnvOptionsFromConfig(config);
-  o.level = config.level();
   o.num_envs = static_cast<int>(config.env().num_envs());
   o.chunk_steps = static_cast<int>(config.mappo().rollout_steps());
   o.whole_episodes = config.algorithm() != proto::MAPPO;
@@ -138,7 +137,7 @@ int ActorLoop::CollectRound(rollout::EpisodeStats* stats) {
       c.set_actor_id(options_.actor_id);
       c.set_chunk_seq(next_seq_ + e);
       c.set_policy_version(stats_.policy_version);
-      c.set_level(options_.level);
+      c.set_level(options_.env.level);
       c.set_env_seed(options_.seed);
     }
   } else {
@@ -149,7 +148,7 @@ int ActorLoop::CollectRound(rollout::EpisodeStats* stats) {
     origin.first_chunk_seq = next_seq_;
     origin.policy_version = stats_.policy_version;
     origin.task = options_.task;
-    origin.level = options_.level;
+    origin.level = options_.env.level;
     origin.env_seed = options_.seed;
     chunks = rollout::ChunksFromBatch(batch, origin);
   }

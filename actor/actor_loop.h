@@ -52,8 +52,7 @@ struct ActorOptions {
   std::string run_id = "local";
   std::string actor_id = "actor-0";
   proto::Task task = proto::FORMATION_CHANGE;
-  sim::EnvOptions env;
-  double level = 0;
+  sim::EnvOptions env;  // Its level is the one each chunk is stamped with.
   int num_envs = 8;
   int chunk_steps = 25;  // Steps per chunk (the learner's rollout length).
   bool whole_episodes = false;  // Off-policy learners: each chunk is one whole episode (chunk_steps unused).

@@ -65,7 +65,6 @@ TEST(ConfigDefaultsTest, ActorOptionsDefaultToTheConfigs) {
   EXPECT_EQ(plain.run_id, from.run_id);
   EXPECT_EQ(plain.task, from.task);
   ExpectSameEnv(plain.env, from.env);
-  EXPECT_EQ(plain.level, from.level);
   EXPECT_EQ(plain.num_envs, from.num_envs);
   EXPECT_EQ(plain.chunk_steps, from.chunk_steps);
   EXPECT_EQ(plain.whole_episodes, from.whole_episodes);

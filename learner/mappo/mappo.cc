@@ -101,10 +101,9 @@ struct MappoLearner::Impl {
     std::vector<int64_t> action_map;
     torch::Tensor carry;  // Continuous actions: the Gaussian means' map under g.
   };
-  // This update's copies: one per drawn element that transforms, in draw
-  // order. Sets stats->augment_element to the first augmenting one's.
+  // This update's copies: one per drawn element that transforms, in draw order.
   std::vector<Copy> MakeCopies(const rollout::RolloutBatch& b, const symmetry::Lambdas& lambdas, std::mt19937_64& rng,
-                               int forced_element, UpdateStats* stats);
+                               int forced_element);
 
   // Each network's step: its gradients clipped, then Adam.
   void StepActor() {
@@ -274,10 +273,8 @@ Rows MinibatchRows(const std::vector<int64_t>& order, int mb, int minibatches, i
 
 std::vector<MappoLearner::Impl::Copy> MappoLearner::Impl::MakeCopies(const rollout::RolloutBatch& b,
                                                                      const symmetry::Lambdas& lambdas,
-                                                                     std::mt19937_64& rng, int forced_element,
-                                                                     UpdateStats* stats) {
+                                                                     std::mt19937_64& rng, int forced_element) {
   std::vector<Copy> copies;
-  bool augmenting = false;
   for (const SymmetryDraw& d : DrawSymmetries(elements, lambdas, draw, rng, forced_element)) {
     if (!d.transformed()) continue;
     const symmetry::GroupElement& g = elements.at(d.element);
@@ -291,8 +288,6 @@ std::vector<MappoLearner::Impl::Copy> MappoLearner::Impl::MakeCopies(const rollo
     if (d.augment) {
       torch::NoGradGuard no_grad;
       c.old_v = critic(c.states).view({-1});
-      if (!augmenting) stats->augment_element = d.augment_element();
-      augmenting = true;
     }
     copies.push_back(std::move(c));
   }
@@ -313,9 +308,12 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   // Symmetry: the elements of this iteration, each with its augmentation
   // decision and consistency weight, and the batch under each that is used.
   using Copy = Impl::Copy;
-  const std::vector<Copy> copies = m.MakeCopies(b, lambdas, rng, forced_element_, &stats);
+  const std::vector<Copy> copies = m.MakeCopies(b, lambdas, rng, forced_element_);
   int augmented_copies = 0;
-  for (const Copy& c : copies) augmented_copies += c.draw.augment ? 1 : 0;
+  for (const Copy& c : copies) {
+    if (!c.draw.augment) continue;
+    if (augmented_copies++ == 0) stats.augment_element = c.draw.augment_element();
+  }
   stats.augmented = augmented_copies > 0;
   // Lagged data (decoupled PPO): clip against the policy at this update's
   // start, and weight each sample by how much likelier that policy finds its
