@@ -5,6 +5,7 @@
 #include "learner/mappo/ppo_terms.h"
 #include "learner/pse/augment.h"
 #include "learner/pse/consistency.h"
+#include "learner/pse/copies.h"
 #include "nn/model_spec.h"
 #include "nn/networks.h"
 #include "sim/make_env.h"
@@ -170,6 +171,45 @@ TEST(PpoTermsTest, GradientsReachEveryParameterThroughTheConsistencyLoss) {
       }
     }
   }
+}
+
+// The one orchestration: a copy per draw that transforms, in draw order, each
+// made under its own element and carrying action outputs through it.
+TEST(PseCopiesTest, OneCopyPerTransformingDrawInDrawOrder) {
+  const sim::TaskSpec nav = sim::MakeTask(proto::NAVIGATION)->spec();
+  const std::vector<symmetry::GroupElement> elements = symmetry::NonIdentityElements(true, 1);
+  std::vector<SymmetryDraw> draws(3);
+  draws[0].element = 4;
+  draws[0].loss_weight = 0.5;  // A term only.
+  draws[1].element = 1;        // Neither: no copy.
+  draws[2].element = 2;
+  draws[2].augment = true;
+  std::vector<std::string> made;
+  const auto copies = MakeCopies<std::string>(nav, elements, draws, [&](const symmetry::GroupElement& g) {
+    made.push_back(g.Label());
+    return g.Label();
+  });
+  ASSERT_EQ(copies.size(), 2u);
+  EXPECT_EQ(made, (std::vector<std::string>{elements[4].Label(), elements[2].Label()}));
+  EXPECT_EQ(copies[0].batch, elements[4].Label());
+  EXPECT_EQ(copies[1].draw.element, 2u);
+  EXPECT_EQ(AugmentingCopies(copies), 1);
+  EXPECT_EQ(FirstAugmentElement(copies), 3);
+  ASSERT_EQ(DrawsOf(copies).size(), 2u);
+  EXPECT_DOUBLE_EQ(DrawsOf(copies)[0].loss_weight, 0.5);
+
+  // Discrete: columns move to their actions' images; continuous: rows turn by g's matrix.
+  const symmetry::GroupElement rot90 = symmetry::GroupElement::Rotation(1, 1);
+  const torch::Tensor logits = torch::randn({3, nav.action.num_actions});
+  EXPECT_TRUE(torch::equal(ActionCarry(nav, rot90)(logits), CarryActionColumns(logits, DiscreteActionMap(nav, rot90))));
+  EXPECT_EQ(ActionCarry(nav, rot90).action_map(), DiscreteActionMap(nav, rot90));
+  const sim::TaskSpec fc = sim::MakeTask(proto::FORMATION_CHANGE)->spec();
+  const symmetry::GroupElement flip = symmetry::GroupElement::Reflection(0, 1);
+  const torch::Tensor wheels = torch::tensor({0.25f, -0.5f}).view({1, 2});
+  const torch::Tensor carried = ActionCarry(fc, flip)(wheels);  // A reflection swaps the wheels.
+  EXPECT_FLOAT_EQ(carried[0][0].item<float>(), -0.5f);
+  EXPECT_FLOAT_EQ(carried[0][1].item<float>(), 0.25f);
+  EXPECT_TRUE(ActionCarry(fc, flip).action_map().empty());
 }
 
 TEST(AugmentTest, TransformedSamplesCarryPermutedActionsAndRotatedObservations) {

@@ -15,6 +15,7 @@
 #include "learner/mappo/ppo_terms.h"
 #include "learner/pse/augment.h"
 #include "learner/pse/consistency.h"
+#include "learner/pse/copies.h"
 #include "learner/pse/element_draw.h"
 #include "learner/tensors.h"
 #include "nn/model_spec.h"
@@ -56,6 +57,17 @@ proto::ModelSpec MakeModelSpec(const proto::ExperimentConfig& config, const sim:
   return m;
 }
 
+namespace {
+
+// One minibatch's rows: its states, and every agent of each.
+struct Rows {
+  torch::Tensor states, agents;
+  int64_t ns = 0, na = 0;
+  double share = 1;  // Of the whole minibatch (all ranks') this rank holds.
+};
+
+}  // namespace
+
 struct MappoLearner::Impl {
   proto::MappoConfig cfg;
   sim::TaskSpec spec;
@@ -94,16 +106,43 @@ struct MappoLearner::Impl {
 
   // The batch under one drawn element: what that copy's PPO terms (when it
   // augments) and consistency terms are computed on.
-  struct Copy {
-    SymmetryDraw draw;
+  struct CopyTensors {
     torch::Tensor obs, states, actions;
     torch::Tensor old_v;  // Augmenting: the copy's value-clip anchor, the old critic on g·s (not on s).
-    std::vector<int64_t> action_map;
-    torch::Tensor carry;  // Continuous actions: the Gaussian means' map under g.
   };
+  using BatchCopy = Copy<CopyTensors>;
   // This update's copies: one per drawn element that transforms, in draw order.
-  std::vector<Copy> MakeCopies(const rollout::RolloutBatch& b, const symmetry::Lambdas& lambdas, std::mt19937_64& rng,
-                               int forced_element);
+  std::vector<BatchCopy> MakeCopies(const rollout::RolloutBatch& b, const symmetry::Lambdas& lambdas,
+                                    std::mt19937_64& rng, int forced_element);
+
+  // What every minibatch's two passes read: the batch, its targets and its
+  // copies, as tensors (read-only: both threads use them).
+  struct UpdateInputs {
+    torch::Tensor obs, actions, states;
+    torch::Tensor old_logp, advantages;  // PPO's anchor and the advantages it weights (standardised).
+    torch::Tensor returns, old_values;   // The value loss's targets and clip anchor.
+    std::vector<BatchCopy> copies;
+    std::vector<SymmetryDraw> draws;  // The copies' draws, for the consistency terms.
+    int augmenting = 0;               // Copies that join the PPO terms.
+    int agents = 1;
+  };
+  UpdateInputs MakeInputs(const rollout::RolloutBatch& b, const Targets& targets, const Eigen::VectorXf& advantages,
+                          std::vector<BatchCopy> copies);
+
+  // The actor's half of a minibatch: one pass over [o; each copy], the PPO
+  // terms of the original and the augmenting copies, the policy consistency;
+  // backward into the actor's gradients (scaled by the rows' share with a group).
+  struct ActorTerms {
+    double policy_loss = 0, entropy = 0, consistency = 0, approx_kl = 0, clip_fraction = 0;
+  };
+  ActorTerms ActorPass(const UpdateInputs& in, const Rows& r, bool shared);
+  // The critic's half: one pass over [s; each copy], the clipped value loss of
+  // the original and the augmenting copies, the value consistency; backward
+  // into the critic's gradients.
+  struct CriticTerms {
+    double value_loss = 0, consistency = 0;
+  };
+  CriticTerms CriticPass(const UpdateInputs& in, const Rows& r, bool shared);
 
   // Each network's step: its gradients clipped, then Adam.
   void StepActor() {
@@ -238,13 +277,6 @@ Eigen::VectorXf StandardisedAdvantages(const Eigen::VectorXf& adv, LearnerGroup*
   return (adv.array() - adv_mean) / (adv_std + 1e-5f);
 }
 
-// One minibatch's rows: its states, and every agent of each.
-struct Rows {
-  torch::Tensor states, agents;
-  int64_t ns = 0, na = 0;
-  double share = 1;  // Of the whole minibatch (all ranks') this rank holds.
-};
-
 // Minibatch `mb` of `minibatches` over `order`, a permutation of every
 // rank's states (S_all = T·E_all): the rows this rank (holding envs
 // rank·E … rank·E + E − 1 of E_all) has of it, with N agents per state.
@@ -271,27 +303,137 @@ Rows MinibatchRows(const std::vector<int64_t>& order, int mb, int minibatches, i
 
 }  // namespace
 
-std::vector<MappoLearner::Impl::Copy> MappoLearner::Impl::MakeCopies(const rollout::RolloutBatch& b,
-                                                                     const symmetry::Lambdas& lambdas,
-                                                                     std::mt19937_64& rng, int forced_element) {
-  std::vector<Copy> copies;
-  for (const SymmetryDraw& d : DrawSymmetries(elements, lambdas, draw, rng, forced_element)) {
-    if (!d.transformed()) continue;
-    const symmetry::GroupElement& g = elements.at(d.element);
-    Copy c;
-    c.draw = d;
-    c.obs = ToTensor(TransformObservations(spec, g, b.obs));
-    c.states = ToTensor(TransformStates(spec, g, b.states));
-    c.actions = ToTensor(TransformActions(spec, g, b.actions));
-    c.action_map = DiscreteActionMap(spec, g);
-    if (!discrete) c.carry = CarryMatrix(spec, g);
-    if (d.augment) {
-      torch::NoGradGuard no_grad;
-      c.old_v = critic(c.states).view({-1});
-    }
-    copies.push_back(std::move(c));
+std::vector<MappoLearner::Impl::BatchCopy> MappoLearner::Impl::MakeCopies(const rollout::RolloutBatch& b,
+                                                                          const symmetry::Lambdas& lambdas,
+                                                                          std::mt19937_64& rng, int forced_element) {
+  std::vector<BatchCopy> copies = learner::MakeCopies<CopyTensors>(
+      spec, elements, DrawSymmetries(elements, lambdas, draw, rng, forced_element),
+      [&](const symmetry::GroupElement& g) {
+        return CopyTensors{ToTensor(TransformObservations(spec, g, b.obs)), ToTensor(TransformStates(spec, g, b.states)),
+                           ToTensor(TransformActions(spec, g, b.actions)), {}};
+      });
+  torch::NoGradGuard no_grad;
+  for (BatchCopy& c : copies) {
+    if (c.draw.augment) c.batch.old_v = critic(c.batch.states).view({-1});
   }
   return copies;
+}
+
+MappoLearner::Impl::UpdateInputs MappoLearner::Impl::MakeInputs(const rollout::RolloutBatch& b, const Targets& targets,
+                                                                const Eigen::VectorXf& advantages,
+                                                                std::vector<BatchCopy> copies) {
+  UpdateInputs in;
+  in.obs = ToTensor(b.obs);
+  in.actions = ToTensor(b.actions);
+  in.states = ToTensor(b.states);
+  in.old_logp = ToTensor(b.log_probs);
+  in.advantages = ToTensor(advantages);
+  // Lagged data (decoupled PPO): clip against the policy at this update's
+  // start, and weight each sample by how much likelier that policy finds its
+  // action than the actor's policy did.
+  const bool lagged = b.oldest_policy_version && *b.oldest_policy_version < iteration;
+  if (lagged && cfg.max_behaviour_weight() > 0) {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor proximal = LogProb(actor(in.obs), in.actions);
+    in.advantages = in.advantages * BehaviourWeights(proximal, in.old_logp, cfg.max_behaviour_weight());
+    in.old_logp = proximal;
+  }
+  in.returns = ToTensor(targets.returns);
+  in.old_values = ToTensor(targets.old_values);
+  in.draws = DrawsOf(copies);
+  in.augmenting = AugmentingCopies(copies);
+  in.copies = std::move(copies);
+  in.agents = b.agents;
+  return in;
+}
+
+namespace {
+
+torch::Tensor Joined(const std::vector<torch::Tensor>& parts) { return parts.size() > 1 ? torch::cat(parts) : parts[0]; }
+
+// Copy k's rows of a pass over [original; each copy], `rows` rows each.
+torch::Tensor CopyRows(const torch::Tensor& x, size_t k, int64_t rows) {
+  return x.narrow(0, rows * static_cast<int64_t>(k + 1), rows);
+}
+
+}  // namespace
+
+MappoLearner::Impl::ActorTerms MappoLearner::Impl::ActorPass(const UpdateInputs& in, const Rows& r, bool shared) {
+  const torch::Tensor& ai = r.agents;
+  const int64_t na = r.na;
+  std::vector<torch::Tensor> obs_parts{in.obs.index_select(0, ai)};
+  for (const BatchCopy& c : in.copies) obs_parts.push_back(c.batch.obs.index_select(0, ai));
+  const torch::Tensor out = actor(Joined(obs_parts));
+  const torch::Tensor out_o = out.narrow(0, 0, na);
+  const torch::Tensor mb_old_logp = in.old_logp.index_select(0, ai), mb_adv = in.advantages.index_select(0, ai);
+  std::vector<torch::Tensor> logps{LogProb(out_o, in.actions.index_select(0, ai))}, old_logps{mb_old_logp};
+  std::vector<torch::Tensor> advs{mb_adv};
+  torch::Tensor entropy = Entropy(out_o);
+  for (size_t k = 0; k < in.copies.size(); ++k) {
+    const BatchCopy& c = in.copies[k];
+    if (!c.draw.augment) continue;
+    // Augmented ratio π(g·a | g·o) / π_old(a | o) with the original advantage (supplement Eq. 5).
+    const torch::Tensor out_g = CopyRows(out, k, na);
+    logps.push_back(LogProb(out_g, c.batch.actions.index_select(0, ai)));
+    old_logps.push_back(mb_old_logp);
+    advs.push_back(mb_adv);
+    entropy = entropy + Entropy(out_g);
+  }
+  const torch::Tensor logp = Joined(logps), all_old_logp = Joined(old_logps);
+  if (in.augmenting > 0) entropy = (1.0 / (1 + in.augmenting)) * entropy;
+  const torch::Tensor ratio = torch::exp(logp - all_old_logp);
+  const torch::Tensor policy_loss = ClippedSurrogateLoss(ratio, Joined(advs), cfg.clip_param());
+  torch::Tensor loss = policy_loss - cfg.entropy_coef() * entropy;
+  const torch::Tensor s_pi = AddConsistencyTerms(&loss, in.draws, [&](size_t k) {
+    const BatchCopy& c = in.copies[k];
+    const torch::Tensor out_g = CopyRows(out, k, na);
+    return discrete ? CategoricalConsistency(out_g, out_o, c.carry.action_map())
+                    : GaussianConsistency(out_g, c.carry(out_o), actor->log_std());
+  });
+  if (shared) loss = loss * r.share;
+  loss.backward();
+
+  torch::NoGradGuard no_grad;
+  ActorTerms t;
+  t.policy_loss = policy_loss.item<double>();
+  t.entropy = entropy.item<double>();
+  if (s_pi.defined()) t.consistency = s_pi.item<double>();
+  t.approx_kl = (all_old_logp - logp).mean().item<double>();
+  t.clip_fraction = ((ratio - 1.0).abs() > cfg.clip_param()).to(torch::kFloat32).mean().item<double>();
+  return t;
+}
+
+MappoLearner::Impl::CriticTerms MappoLearner::Impl::CriticPass(const UpdateInputs& in, const Rows& r, bool shared) {
+  const torch::Tensor &si = r.states, &ai = r.agents;
+  const int64_t ns = r.ns, N = in.agents;
+  std::vector<torch::Tensor> state_parts{in.states.index_select(0, si)};
+  for (const BatchCopy& c : in.copies) state_parts.push_back(c.batch.states.index_select(0, si));
+  const torch::Tensor values = critic(Joined(state_parts)).view({-1});
+  const torch::Tensor v_o = values.narrow(0, 0, ns);
+  // Per-agent targets against the per-state value: repeat each value N times.
+  const torch::Tensor mb_ret = in.returns.index_select(0, ai);
+  std::vector<torch::Tensor> rets{mb_ret}, vs{v_o.repeat_interleave(N)};
+  std::vector<torch::Tensor> old_vs{in.old_values.index_select(0, si).repeat_interleave(N)};
+  for (size_t k = 0; k < in.copies.size(); ++k) {
+    const BatchCopy& c = in.copies[k];
+    if (!c.draw.augment) continue;
+    rets.push_back(mb_ret);
+    vs.push_back(CopyRows(values, k, ns).repeat_interleave(N));
+    old_vs.push_back(c.batch.old_v.index_select(0, si).repeat_interleave(N));
+  }
+  const torch::Tensor value_loss =
+      ClippedValueLoss(Joined(vs), Joined(old_vs), Joined(rets), cfg.value_clip_param(), cfg.huber_delta());
+  torch::Tensor loss = cfg.value_loss_coef() * value_loss;
+  const torch::Tensor s_v =
+      AddConsistencyTerms(&loss, in.draws, [&](size_t k) { return ValueConsistency(v_o, CopyRows(values, k, ns)); });
+  if (shared) loss = loss * r.share;
+  loss.backward();
+
+  torch::NoGradGuard no_grad;
+  CriticTerms t;
+  t.value_loss = value_loss.item<double>();
+  if (s_v.defined()) t.consistency = s_v.item<double>();
+  return t;
 }
 
 UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) {
@@ -300,33 +442,11 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   m.CheckBatch(b);
   LearnerGroup* group = m.group != nullptr && m.group->distributed() ? m.group : nullptr;
   CheckEqualShares(b, group);
-  UpdateStats stats;
+  // Targets, then the symmetry of this iteration: the elements drawn, each
+  // with its augmentation decision and consistency weight, and the batch under each.
   const Impl::Targets targets = m.ComputeTargets(b, group);
-  const Eigen::VectorXf adv_norm = StandardisedAdvantages(targets.advantages, group);
-  const torch::Tensor obs = ToTensor(b.obs), actions = ToTensor(b.actions), states = ToTensor(b.states);
-
-  // Symmetry: the elements of this iteration, each with its augmentation
-  // decision and consistency weight, and the batch under each that is used.
-  using Copy = Impl::Copy;
-  const std::vector<Copy> copies = m.MakeCopies(b, lambdas, rng, forced_element_);
-  int augmented_copies = 0;
-  for (const Copy& c : copies) {
-    if (!c.draw.augment) continue;
-    if (augmented_copies++ == 0) stats.augment_element = c.draw.augment_element();
-  }
-  stats.augmented = augmented_copies > 0;
-  // Lagged data (decoupled PPO): clip against the policy at this update's
-  // start, and weight each sample by how much likelier that policy finds its
-  // action than the actor's policy did.
-  torch::Tensor old_logp = ToTensor(b.log_probs), adv_t = ToTensor(adv_norm);
-  const bool lagged = b.oldest_policy_version && *b.oldest_policy_version < m.iteration;
-  if (lagged && m.cfg.max_behaviour_weight() > 0) {
-    torch::NoGradGuard no_grad;
-    const torch::Tensor proximal = m.LogProb(m.actor(obs), actions);
-    adv_t = adv_t * BehaviourWeights(proximal, old_logp, m.cfg.max_behaviour_weight());
-    old_logp = proximal;
-  }
-  const torch::Tensor returns_t = ToTensor(targets.returns), old_v = ToTensor(targets.old_values);
+  const Eigen::VectorXf advantages = StandardisedAdvantages(targets.advantages, group);
+  const Impl::UpdateInputs in = m.MakeInputs(b, targets, advantages, m.MakeCopies(b, lambdas, rng, forced_element_));
 
   // Minibatches over states (env steps), each with all of its agents. With
   // several ranks the permutation is over the whole batch's states (every
@@ -338,103 +458,8 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   const int minibatches = static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(m.cfg.num_minibatches(), S_all)));
   std::vector<torch::Tensor> parameters = m.actor->parameters();
   for (const torch::Tensor& p : m.critic->parameters()) parameters.push_back(p);
-  auto joined = [](const std::vector<torch::Tensor>& parts) { return parts.size() > 1 ? torch::cat(parts) : parts[0]; };
-  auto copy_rows = [](size_t k, const torch::Tensor& x, int64_t rows) {
-    return x.narrow(0, rows * static_cast<int64_t>(k + 1), rows);
-  };
-  // The copies' draws, for the consistency terms of both halves (read-only: both threads use them).
-  std::vector<SymmetryDraw> draws;
-  for (const Copy& c : copies) draws.push_back(c.draw);
-  // The actor's half of a minibatch: one pass over [o; each copy], the PPO
-  // terms of the original and the augmented copies, the policy consistency;
-  // backward into the actor's gradients.
-  struct ActorTerms {
-    double policy_loss = 0, entropy = 0, consistency = 0, approx_kl = 0, clip_fraction = 0;
-  };
-  auto actor_pass = [&](const Rows& r) {
-    const torch::Tensor& ai = r.agents;
-    const int64_t na = r.na;
-    std::vector<torch::Tensor> obs_parts{obs.index_select(0, ai)};
-    for (const Copy& c : copies) obs_parts.push_back(c.obs.index_select(0, ai));
-    const torch::Tensor out = m.actor(joined(obs_parts));
-    const torch::Tensor out_o = out.narrow(0, 0, na);
-    const torch::Tensor mb_old_logp = old_logp.index_select(0, ai), mb_adv = adv_t.index_select(0, ai);
-    std::vector<torch::Tensor> logps{m.LogProb(out_o, actions.index_select(0, ai))}, old_logps{mb_old_logp};
-    std::vector<torch::Tensor> advs{mb_adv};
-    torch::Tensor entropy = m.Entropy(out_o);
-    for (size_t k = 0; k < copies.size(); ++k) {
-      const Copy& c = copies[k];
-      if (!c.draw.augment) continue;
-      // Augmented ratio π(g·a | g·o) / π_old(a | o) with the original advantage (supplement Eq. 5).
-      const torch::Tensor out_g = copy_rows(k, out, na);
-      logps.push_back(m.LogProb(out_g, c.actions.index_select(0, ai)));
-      old_logps.push_back(mb_old_logp);
-      advs.push_back(mb_adv);
-      entropy = entropy + m.Entropy(out_g);
-    }
-    const torch::Tensor logp = joined(logps), all_old_logp = joined(old_logps);
-    if (augmented_copies > 0) entropy = (1.0 / (1 + augmented_copies)) * entropy;
-    const torch::Tensor ratio = torch::exp(logp - all_old_logp);
-    const torch::Tensor policy_loss = ClippedSurrogateLoss(ratio, joined(advs), m.cfg.clip_param());
-    torch::Tensor loss = policy_loss - m.cfg.entropy_coef() * entropy;
-    const torch::Tensor s_pi = AddConsistencyTerms(&loss, draws, [&](size_t k) {
-      const Copy& c = copies[k];
-      const torch::Tensor out_g = copy_rows(k, out, na);
-      return m.discrete ? CategoricalConsistency(out_g, out_o, c.action_map)
-                        : GaussianConsistency(out_g, out_o.mm(c.carry), m.actor->log_std());
-    });
-    if (group != nullptr) loss = loss * r.share;
-    loss.backward();
-
-    torch::NoGradGuard no_grad;
-    ActorTerms t;
-    t.policy_loss = policy_loss.item<double>();
-    t.entropy = entropy.item<double>();
-    if (s_pi.defined()) t.consistency = s_pi.item<double>();
-    t.approx_kl = (all_old_logp - logp).mean().item<double>();
-    t.clip_fraction = ((ratio - 1.0).abs() > m.cfg.clip_param()).to(torch::kFloat32).mean().item<double>();
-    return t;
-  };
-
-  // The critic's half: one pass over [s; each copy], the clipped value loss
-  // of the original and the augmented copies, the value consistency;
-  // backward into the critic's gradients.
-  struct CriticTerms {
-    double value_loss = 0, consistency = 0;
-  };
-  auto critic_pass = [&](const Rows& r) {
-    const torch::Tensor &si = r.states, &ai = r.agents;
-    const int64_t ns = r.ns;
-    std::vector<torch::Tensor> state_parts{states.index_select(0, si)};
-    for (const Copy& c : copies) state_parts.push_back(c.states.index_select(0, si));
-    const torch::Tensor values = m.critic(joined(state_parts)).view({-1});
-    const torch::Tensor v_o = values.narrow(0, 0, ns);
-    // Per-agent targets against the per-state value: repeat each value N times.
-    const torch::Tensor mb_ret = returns_t.index_select(0, ai);
-    std::vector<torch::Tensor> rets{mb_ret}, vs{v_o.repeat_interleave(N)};
-    std::vector<torch::Tensor> old_vs{old_v.index_select(0, si).repeat_interleave(N)};
-    for (size_t k = 0; k < copies.size(); ++k) {
-      const Copy& c = copies[k];
-      if (!c.draw.augment) continue;
-      rets.push_back(mb_ret);
-      vs.push_back(copy_rows(k, values, ns).repeat_interleave(N));
-      old_vs.push_back(c.old_v.index_select(0, si).repeat_interleave(N));
-    }
-    const torch::Tensor value_loss = ClippedValueLoss(joined(vs), joined(old_vs), joined(rets),
-                                                      m.cfg.value_clip_param(), m.cfg.huber_delta());
-    torch::Tensor loss = m.cfg.value_loss_coef() * value_loss;
-    const torch::Tensor s_v =
-        AddConsistencyTerms(&loss, draws, [&](size_t k) { return ValueConsistency(v_o, copy_rows(k, values, ns)); });
-    if (group != nullptr) loss = loss * r.share;
-    loss.backward();
-
-    torch::NoGradGuard no_grad;
-    CriticTerms t;
-    t.value_loss = value_loss.item<double>();
-    if (s_v.defined()) t.consistency = s_v.item<double>();
-    return t;
-  };
-
+  const bool shared = group != nullptr;
+  UpdateStats stats;
   // Both halves finish before either network steps (with several ranks the
   // gradients are summed between), so a pass that throws leaves both as they were.
   int updates = 0;
@@ -443,18 +468,18 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     std::shuffle(order.begin(), order.end(), rng);
     for (int mb = 0; mb < minibatches; ++mb) {
       const Rows rows = MinibatchRows(order, mb, minibatches, rank, E, E_all, N);
-      ActorTerms actor_terms;
-      CriticTerms critic_terms;
+      Impl::ActorTerms actor_terms;
+      Impl::CriticTerms critic_terms;
       WorkerThread* lane = m.critic_lane.get();
       RunSideBySide(
           lane,
           [&] {
             m.critic_opt->zero_grad();
-            if (rows.ns > 0) critic_terms = critic_pass(rows);
+            if (rows.ns > 0) critic_terms = m.CriticPass(in, rows, shared);
           },
           [&] {
             m.actor_opt->zero_grad();
-            if (rows.ns > 0) actor_terms = actor_pass(rows);
+            if (rows.ns > 0) actor_terms = m.ActorPass(in, rows, shared);
           });
       if (group != nullptr) group->SumGradients(parameters);
       RunSideBySide(lane, [&] { m.StepCritic(); }, [&] { m.StepActor(); });
@@ -474,7 +499,9 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
                     &stats.consistency_value, &stats.approx_kl, &stats.clip_fraction}) {
     *v /= std::max(1, updates);
   }
-  stats.samples = S * N * (1 + augmented_copies);
+  stats.augmented = in.augmenting > 0;
+  stats.augment_element = FirstAugmentElement(in.copies);
+  stats.samples = S * N * (1 + in.augmenting);
   ++m.iteration;
   return stats;
 }

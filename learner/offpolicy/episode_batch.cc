@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "learner/pse/augment.h"
+#include "learner/pse/copies.h"
 #include "rollout/episode_check.h"
 
 namespace pse::learner {
@@ -87,8 +88,12 @@ EpisodeBatch JoinEpisodes(const EpisodeBatch& a, const EpisodeBatch& b) {
 
 EpisodeBatch BatchUnderDraw(const sim::TaskSpec& spec, const std::vector<symmetry::GroupElement>& elements,
                             const SymmetryDraw& draw, const EpisodeBatch& batch) {
-  if (!draw.transformed()) return batch;
-  return JoinEpisodes(batch, TransformEpisodes(spec, elements.at(draw.element), batch));
+  const std::vector<Copy<EpisodeBatch>> copies = MakeCopies<EpisodeBatch>(
+      spec, elements, {draw}, [&](const symmetry::GroupElement& g) { return TransformEpisodes(spec, g, batch); });
+  if (copies.empty()) return batch;
+  EpisodeBatch joined = JoinEpisodes(batch, copies[0].batch);
+  for (size_t k = 1; k < copies.size(); ++k) joined = JoinEpisodes(joined, copies[k].batch);
+  return joined;
 }
 
 }  // namespace pse::learner

@@ -6,8 +6,8 @@
 
 #include "core/error.h"
 #include "learner/offpolicy/offpolicy_terms.h"
-#include "learner/pse/augment.h"
 #include "learner/pse/consistency.h"
+#include "learner/pse/copies.h"
 #include "learner/pse/element_draw.h"
 #include "learner/tensors.h"
 #include "learner/offpolicy/train_state_archive.h"
@@ -131,9 +131,7 @@ class MaddpgLearner : public OffPolicyLearner {
     const torch::Tensor s_agent = AddConsistencyTerms(&actor_loss, {draw}, [&](size_t) {
       // The policy at g·o against the policy at o carried through g.
       const torch::Tensor mine = Deterministic(out.narrow(0, 0, R0 * N)), copy = Deterministic(out.narrow(0, R0 * N, R0 * N));
-      const torch::Tensor carried =
-          discrete_ ? CarryActionColumns(mine, DiscreteActionMap(spec_, g)) : mine.mm(CarryMatrix(spec_, g));
-      return ActionConsistency(copy, carried);
+      return ActionConsistency(copy, ActionCarry(spec_, g)(mine));
     });
     if (s_agent.defined()) stats.consistency_agent = s_agent.item<double>();
     actor_opt_->zero_grad();

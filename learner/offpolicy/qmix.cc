@@ -5,8 +5,8 @@
 #include <algorithm>
 
 #include "core/error.h"
-#include "learner/pse/augment.h"
 #include "learner/pse/consistency.h"
+#include "learner/pse/copies.h"
 #include "learner/pse/element_draw.h"
 #include "learner/offpolicy/offpolicy_terms.h"
 #include "learner/tensors.h"
@@ -84,7 +84,7 @@ class QmixLearner : public OffPolicyLearner {
       };
       const torch::Tensor q_o = steps_of(q_all.narrow(1, 0, T), 0).reshape({-1, A});
       const torch::Tensor q_g = steps_of(q_all.narrow(1, 0, T), B0).reshape({-1, A});
-      const torch::Tensor s_agent = QValueConsistency(q_g, q_o, DiscreteActionMap(spec_, elements_.at(draw.element)));
+      const torch::Tensor s_agent = QValueConsistency(q_g, q_o, ActionCarry(spec_, elements_.at(draw.element)).action_map());
       const torch::Tensor s_joint = ValueConsistency(steps_of(q_tot, 0), steps_of(q_tot, B0));
       stats.consistency_agent = s_agent.item<double>();
       stats.consistency_joint = s_joint.item<double>();
