@@ -32,6 +32,24 @@ void RolloutCollector::ResetEnv(int e) {
   running_return_[static_cast<size_t>(e)] = 0.0;
 }
 
+void RolloutCollector::set_two_lanes(bool on) {
+  if (!on) {
+    lane_.reset();
+  } else if (!lane_) {
+    lane_ = std::make_unique<WorkerThread>();
+  }
+}
+
+void RolloutCollector::ForEachEnv(const std::function<void(int e)>& fn) {
+  const int E = num_envs(), half = E / 2;
+  if (!lane_ || half == 0) {
+    for (int e = 0; e < E; ++e) fn(e);
+    return;
+  }
+  RunSideBySide(
+      lane_.get(), [&] { for (int e = 0; e < half; ++e) fn(e); }, [&] { for (int e = half; e < E; ++e) fn(e); });
+}
+
 RolloutBatch RolloutCollector::Collect(const nn::Policy& policy, int steps, std::mt19937_64& rng,
                                        EpisodeStats* stats) {
   return CollectWith(steps, stats,
@@ -44,7 +62,7 @@ RolloutBatch RolloutCollector::CollectDemonstration(int steps, EpisodeStats* sta
     const int n = spec().num_agents;
     nn::ActResult act;
     act.actions.resize(obs.rows(), spec().action.dim);
-    for (int e = 0; e < num_envs(); ++e) act.actions.middleRows(e * n, n) = envs_[static_cast<size_t>(e)]->DemonstrationActions();
+    ForEachEnv([&](int e) { act.actions.middleRows(e * n, n) = envs_[static_cast<size_t>(e)]->DemonstrationActions(); });
     act.log_probs = Eigen::VectorXf::Zero(obs.rows());
     if (driver != nullptr) *drive = driver->Act(obs, unused, /*deterministic=*/true).actions;
     return act;
@@ -68,17 +86,19 @@ RolloutBatch RolloutCollector::CollectWith(int steps, EpisodeStats* stats, const
   if (record_start_states_) {
     for (const auto& env : envs_) b.start_states.push_back(env->Save());
   }
-  Eigen::MatrixXf obs;
   Eigen::VectorXf state;
+  std::vector<sim::StepResult> results(static_cast<size_t>(E));
   for (int t = 0; t < steps; ++t) {
     const Clock::time_point observe = Clock::now();
-    for (int e = 0; e < E; ++e) {
+    ForEachEnv([&](int e) {
       sim::Env& env = *envs_[static_cast<size_t>(e)];
+      thread_local Eigen::MatrixXf obs;  // Each lane's own, kept between steps.
+      thread_local Eigen::VectorXf env_state;
       env.Observe(&obs);
-      env.State(&state);
+      env.State(&env_state);
       b.obs.middleRows((t * E + e) * N, N) = obs;
-      b.states.row(t * E + e) = state.transpose();
-    }
+      b.states.row(t * E + e) = env_state.transpose();
+    });
     // One forward for all environments: per-call overhead dominates small
     // networks (LibTorch's above all). Rows are sampled in (env, agent)
     // order, the order one call per environment would take.
@@ -89,9 +109,10 @@ RolloutBatch RolloutCollector::CollectWith(int steps, EpisodeStats* stats, const
     const Clock::time_point step_start = Clock::now();
     b.actions.middleRows(t * E * N, E * N) = act.actions;
     b.log_probs.segment(t * E * N, E * N) = act.log_probs;
-    for (int e = 0; e < E; ++e) {
+    ForEachEnv([&](int e) { results[static_cast<size_t>(e)] = envs_[static_cast<size_t>(e)]->Step(stepped.middleRows(e * N, N)); });
+    for (int e = 0; e < E; ++e) {  // In env order: the episodes' order in `stats`.
       const int row = (t * E + e) * N;
-      const sim::StepResult r = envs_[static_cast<size_t>(e)]->Step(stepped.middleRows(e * N, N));
+      const sim::StepResult& r = results[static_cast<size_t>(e)];
       b.rewards.segment(row, N) = r.rewards;
       b.dones(t * E + e) = r.done ? 1.f : 0.f;
       running_return_[static_cast<size_t>(e)] += r.info.team_reward;

@@ -16,6 +16,7 @@
 #include <random>
 #include <vector>
 
+#include "core/worker_thread.h"
 #include "nn/eigen_policy.h"
 #include "proto/checkpoint.pb.h"
 #include "sim/env.h"
@@ -70,6 +71,12 @@ class RolloutCollector {
   // (DAgger: the states a learner's own mistakes lead to, and what to do there).
   RolloutBatch CollectDemonstration(int steps, EpisodeStats* stats, const nn::Policy* driver = nullptr);
 
+  // Steps (and observes) the first half of the environments on a thread of
+  // the collector's own, beside the second half: for heavy simulations
+  // (Bullet) on a core that would idle. The batch is the same either way
+  // (each environment steps alone; bookkeeping stays in env order).
+  void set_two_lanes(bool on);
+
   // Also save each environment's exact state before a rollout (for the
   // quantifier, which replays (s, a) pairs from the trajectory stream).
   void set_record_start_states(bool on) { record_start_states_ = on; }
@@ -88,11 +95,14 @@ class RolloutCollector {
   using ActFn = std::function<nn::ActResult(const Eigen::Ref<const Eigen::MatrixXf>& obs, Eigen::MatrixXf* drive)>;
   RolloutBatch CollectWith(int steps, EpisodeStats* stats, const ActFn& act_on);
   void ResetEnv(int e);
+  // fn(e) for every environment: on two lanes when set_two_lanes.
+  void ForEachEnv(const std::function<void(int e)>& fn);
   std::vector<std::unique_ptr<sim::Env>> envs_;
   std::vector<double> running_return_;
   std::vector<uint64_t> episodes_;
   uint64_t seed_;
   bool record_start_states_ = false;
+  std::unique_ptr<WorkerThread> lane_;  // set_two_lanes: the first half's thread.
   CollectTiming timing_;
 };
 

@@ -201,6 +201,35 @@ TEST(RolloutCollectorTest, OneForwardForAllEnvsMatchesActingOneEnvAtATime) {
   EXPECT_EQ(stats.steps, kSteps * kEnvs);
 }
 
+// Two lanes step the first half of the environments on a thread of their
+// own: the batch, the episodes' order and the next rollout's starting states
+// are those of one lane, across episode ends and resets, with an odd count.
+TEST(RolloutCollectorTest, TwoLanesCollectWhatOneLaneCollects) {
+  constexpr int kEnvs = 3, kSteps = 60;  // Navigation's episodes last 25 steps.
+  const proto::ExperimentConfig config = NavigationMappo(0);
+  rollout::RolloutCollector one(proto::NAVIGATION, sim::EnvOptions{}, kEnvs, 11), two(proto::NAVIGATION, sim::EnvOptions{}, kEnvs, 11);
+  two.set_two_lanes(true);
+  learner::MappoLearner learner(config, one.spec());
+  const nn::EigenPolicy policy = nn::EigenPolicy::FromSnapshot(learner.Snapshot());
+  for (int round = 0; round < 2; ++round) {
+    std::mt19937_64 rng_one(5 + round), rng_two(5 + round);
+    rollout::EpisodeStats stats_one, stats_two;
+    const rollout::RolloutBatch a = one.Collect(policy, kSteps, rng_one, &stats_one);
+    const rollout::RolloutBatch b = two.Collect(policy, kSteps, rng_two, &stats_two);
+    EXPECT_TRUE(a.obs == b.obs && a.states == b.states && a.actions == b.actions) << "round " << round;
+    EXPECT_TRUE(a.rewards == b.rewards && a.dones == b.dones && a.next_states == b.next_states) << "round " << round;
+    EXPECT_GT(a.dones.sum(), 0) << "episodes must end within the round";
+    EXPECT_EQ(stats_one.returns, stats_two.returns);
+    EXPECT_EQ(stats_one.steps, stats_two.steps);
+  }
+  // Demonstrations (formation change, Bullet) too.
+  rollout::RolloutCollector fc_one(proto::FORMATION_CHANGE, sim::EnvOptions{}, kEnvs, 7), fc_two(proto::FORMATION_CHANGE, sim::EnvOptions{}, kEnvs, 7);
+  fc_two.set_two_lanes(true);
+  rollout::EpisodeStats s1, s2;
+  const rollout::RolloutBatch d1 = fc_one.CollectDemonstration(10, &s1), d2 = fc_two.CollectDemonstration(10, &s2);
+  EXPECT_TRUE(d1.obs == d2.obs && d1.actions == d2.actions && d1.rewards == d2.rewards);
+}
+
 TEST(MappoLearnerTest, CheckpointRoundTripContinuesIdentically) {
   proto::ExperimentConfig config = NavigationMappo(2);
   config.mutable_mappo()->add_hidden_sizes(16);

@@ -91,6 +91,9 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   const symmetry::ScheduleParams schedule = symmetry::ScheduleFromConfig(config);
   double d = symmetry.D();
   std::vector<double> d_per_element = symmetry.DPerElement();
+  // pse train acts and learns in turn: while it acts the learner's core is
+  // free, so half the environments step there (the same batches).
+  collector.set_two_lanes(true);
   collector.set_record_start_states(symmetry.wants_rollouts());
   PrintRunHeader(config,
                  std::to_string(config.env().num_envs()) + " envs × " + std::to_string(mappo.rollout_steps()) +

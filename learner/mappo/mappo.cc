@@ -546,21 +546,28 @@ ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t ep
         for (int i = 0; i < N; ++i) agent_rows.push_back(order[static_cast<size_t>(k)] * N + i);
       const torch::Tensor si = torch::tensor(std::vector<int64_t>(order.begin() + begin, order.begin() + end), torch::kLong);
       const torch::Tensor ai = torch::tensor(agent_rows, torch::kLong);
-      // The actor: the demonstrated actions, σ left as it is (its exploration is PPO's to set).
-      const torch::Tensor out = m.actor(obs.index_select(0, ai)), demo = actions.index_select(0, ai);
-      const torch::Tensor action_loss = m.discrete ? -CategoricalLogProb(out, demo.view({-1})).mean()
-                                                   : (out - demo).pow(2).sum(1).mean();
-      m.actor_opt->zero_grad();
-      action_loss.backward();
-      m.StepActor();
-      // The critic: the demonstrations' returns, as PPO's value loss fits them.
-      const torch::Tensor values = m.critic(states.index_select(0, si)).view({-1}).repeat_interleave(N);
-      const torch::Tensor value_loss =
-          ClippedValueLoss(values, old_v.index_select(0, si).repeat_interleave(N), returns_t.index_select(0, ai),
-                           m.cfg.value_clip_param(), m.cfg.huber_delta());
-      m.critic_opt->zero_grad();
-      (m.cfg.value_loss_coef() * value_loss).backward();
-      m.StepCritic();
+      // The two networks learn apart, side by side as in Update (the critic
+      // on its lane with mappo.critic_thread). The actor: the demonstrated
+      // actions, σ left as it is (its exploration is PPO's to set). The
+      // critic: the demonstrations' returns, as PPO's value loss fits them.
+      torch::Tensor action_loss, value_loss;
+      RunSideBySide(
+          m.critic_lane.get(),
+          [&] {
+            const torch::Tensor values = m.critic(states.index_select(0, si)).view({-1}).repeat_interleave(N);
+            value_loss = ClippedValueLoss(values, old_v.index_select(0, si).repeat_interleave(N),
+                                          returns_t.index_select(0, ai), m.cfg.value_clip_param(), m.cfg.huber_delta());
+            m.critic_opt->zero_grad();
+            (m.cfg.value_loss_coef() * value_loss).backward();
+            m.StepCritic();
+          },
+          [&] {
+            const torch::Tensor out = m.actor(obs.index_select(0, ai)), demo = actions.index_select(0, ai);
+            action_loss = m.discrete ? -CategoricalLogProb(out, demo.view({-1})).mean() : (out - demo).pow(2).sum(1).mean();
+            m.actor_opt->zero_grad();
+            action_loss.backward();
+            m.StepActor();
+          });
       stats.action_loss += action_loss.item<double>();
       stats.value_loss += value_loss.item<double>();
       ++updates;

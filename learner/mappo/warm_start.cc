@@ -37,6 +37,9 @@ WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& 
     terrains.push_back(std::make_unique<rollout::RolloutCollector>(
         config.task(), options, static_cast<int>(config.env().num_envs()),
         config.seed() * 1000003u + kDemonstrationSeedOffset + 7919u * k));
+    // Bullet's stepping is most of a demonstration; the learner-driven ones
+    // are stepped while the learner waits, on a core that would idle.
+    terrains.back()->set_two_lanes(true);
   }
   auto demonstrator = [&](uint32_t i) -> rollout::RolloutCollector& { return *terrains[i % terrains.size()]; };
   const auto demonstrated = static_cast<uint32_t>(std::lround((1 - warm.learner_drives()) * warm.iterations()));
