@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 
 #include "core/error.h"
@@ -40,6 +41,49 @@ torch::Tensor RegularToRegular(const torch::Tensor& theta) {
   return torch::stack(rows, 1).reshape({theta.size(0) * kGroup, theta.size(1) * kGroup});
 }
 
+// A constrained weight as one signed gather from its free coefficients:
+// W = sign ⊙ p[index], p the inputs flattened and joined. Every C4 weight is
+// such a map (turned, rolled and negated copies of coefficients), which the
+// recipes above build in dozens of small operations, and as many autograd
+// nodes, at every forward; the gather builds the same values in one, and its
+// backward is one index_add. The map is found once, by running the recipe on
+// inputs that hold their own (1-based) flat indices.
+class SignedGather {
+ public:
+  using Recipe = std::function<torch::Tensor(const std::vector<torch::Tensor>&)>;
+  SignedGather() = default;
+  SignedGather(const std::vector<torch::Tensor>& inputs, const Recipe& recipe) {
+    std::vector<torch::Tensor> numbered;
+    int64_t next = 1;
+    for (const torch::Tensor& t : inputs) {
+      numbered.push_back(torch::arange(next, next + t.numel(), torch::kFloat64).view(t.sizes()));
+      next += t.numel();
+    }
+    torch::Tensor w;
+    {
+      torch::NoGradGuard no_grad;
+      w = recipe(numbered);
+    }
+    if (!(w != 0).all().item<bool>()) Fail("internal: a C4 weight entry is not a signed copy of one coefficient");
+    shape_ = w.sizes().vec();
+    index_ = (w.abs() - 1).reshape({-1}).to(torch::kLong);
+    negated_ = (w < 0).any().item<bool>();
+    if (negated_) sign_ = w.sign().reshape(shape_).to(torch::kFloat32);
+  }
+
+  torch::Tensor operator()(const std::vector<torch::Tensor>& inputs) const {
+    std::vector<torch::Tensor> flat;
+    for (const torch::Tensor& t : inputs) flat.push_back(t.reshape({-1}));
+    torch::Tensor w = (flat.size() > 1 ? torch::cat(flat) : flat[0]).index_select(0, index_).view(shape_);
+    return negated_ ? w * sign_ : w;
+  }
+
+ private:
+  torch::Tensor index_, sign_;
+  std::vector<int64_t> shape_;
+  bool negated_ = false;
+};
+
 // Lifting (in = 0: one plain image channel) or group convolution, stride s,
 // no padding: C4 → C4 exactly when (input side − kernel) is a multiple of s.
 class C4ConvImpl : public torch::nn::Module {
@@ -49,24 +93,27 @@ class C4ConvImpl : public torch::nn::Module {
     filter_ = register_parameter("filter", lifting_ ? He({out_channels, 1, kernel, kernel}, fan_in)
                                                     : He({out_channels, in_channels, kGroup, kernel, kernel}, fan_in));
     bias_ = register_parameter("bias", He({out_channels}, fan_in));
+    weight_ = SignedGather({filter_}, [this](const std::vector<torch::Tensor>& p) { return Recipe(p[0], lifting_); });
   }
 
-  torch::Tensor forward(const torch::Tensor& x) {
-    // Output element k: the filter turned by k and, on a group input, its
-    // group axis rolled by k; then (g·x) gives out'[k] = rot90(out[k−1]).
-    std::vector<torch::Tensor> turned;
-    for (int k = 0; k < kGroup; ++k) {
-      turned.push_back(lifting_ ? torch::rot90(filter_, k, {2, 3}) : torch::rot90(torch::roll(filter_, k, 2), k, {3, 4}));
-    }
-    torch::Tensor w = torch::stack(turned, 1);  // (out, 4, in[, 4], K, K).
-    w = w.reshape({filter_.size(0) * kGroup, lifting_ ? 1 : filter_.size(1) * kGroup, filter_.size(-2), filter_.size(-1)});
-    return torch::conv2d(x, w, RegularBias(bias_), stride_);
-  }
+  torch::Tensor forward(const torch::Tensor& x) { return torch::conv2d(x, weight_({filter_}), RegularBias(bias_), stride_); }
 
  private:
+  // Output element k: the filter turned by k and, on a group input, its group
+  // axis rolled by k; then (g·x) gives out'[k] = rot90(out[k−1]).
+  static torch::Tensor Recipe(const torch::Tensor& filter, bool lifting) {
+    std::vector<torch::Tensor> turned;
+    for (int k = 0; k < kGroup; ++k) {
+      turned.push_back(lifting ? torch::rot90(filter, k, {2, 3}) : torch::rot90(torch::roll(filter, k, 2), k, {3, 4}));
+    }
+    const torch::Tensor w = torch::stack(turned, 1);  // (out, 4, in[, 4], K, K).
+    return w.reshape({filter.size(0) * kGroup, lifting ? 1 : filter.size(1) * kGroup, filter.size(-2), filter.size(-1)});
+  }
+
   bool lifting_;
   int stride_;
   torch::Tensor filter_, bias_;
+  SignedGather weight_;
 };
 TORCH_MODULE(C4Conv);
 
@@ -82,20 +129,26 @@ class C4MessageLinearImpl : public torch::nn::Module {
     vec_ = register_parameter("vec", He({out_channels, in_channels, 2}, fan_in));
     agg_ = register_parameter("agg", He({out_channels, in_channels, kGroup}, fan_in));
     bias_ = register_parameter("bias", He({out_channels}, fan_in));
+    weight_ = SignedGather({self_, vec_.sum(1), agg_},
+                           [](const std::vector<torch::Tensor>& p) { return Recipe(p[0], p[1], p[2]); });
   }
 
   torch::Tensor forward(const torch::Tensor& x) {
-    // Vector → regular maps commuting with g: rows M[k] = M[0]·R90^−k, M[0] = (a, b) free.
-    const torch::Tensor ab = vec_.sum(1);
-    const torch::Tensor a = ab.select(1, 0), b = ab.select(1, 1);
-    const torch::Tensor m0 = torch::stack({a, b}, 1), m1 = torch::stack({-b, a}, 1);
-    const torch::Tensor vec = torch::stack({m0, m1, -m0, -m1}, 1).reshape({-1, 2});
-    const torch::Tensor w = torch::cat({RegularToRegular(self_), vec, RegularToRegular(agg_)}, 1);
-    return torch::linear(x, w, RegularBias(bias_));
+    return torch::linear(x, weight_({self_, vec_.sum(1), agg_}), RegularBias(bias_));
   }
 
  private:
+  // [self; (a, b) per output channel; agg] → the layer's weight. Vector →
+  // regular maps commuting with g: rows M[k] = M[0]·R90^−k, M[0] = (a, b) free.
+  static torch::Tensor Recipe(const torch::Tensor& self, const torch::Tensor& ab, const torch::Tensor& agg) {
+    const torch::Tensor a = ab.select(1, 0), b = ab.select(1, 1);
+    const torch::Tensor m0 = torch::stack({a, b}, 1), m1 = torch::stack({-b, a}, 1);
+    const torch::Tensor vec = torch::stack({m0, m1, -m0, -m1}, 1).reshape({-1, 2});
+    return torch::cat({RegularToRegular(self), vec, RegularToRegular(agg)}, 1);
+  }
+
   torch::Tensor self_, vec_, agg_, bias_;
+  SignedGather weight_;
 };
 TORCH_MODULE(C4MessageLinear);
 
@@ -108,18 +161,32 @@ class C4HeadImpl : public torch::nn::Module {
     invariant_ = register_parameter("invariant", He({in_channels}, fan_in) * scale);
     if (moves) moves_ = register_parameter("moves", He({in_channels, kGroup}, fan_in) * scale);
     bias_ = register_parameter("bias", He({moves ? 2 : 1}, fan_in) * scale);
+    if (moves) {
+      weight_ = SignedGather({invariant_, moves_}, [](const std::vector<torch::Tensor>& p) {
+        return torch::cat({Invariant(p[0]), RegularToRegular(p[1].unsqueeze(0))}, 0);
+      });
+      // Stay's bias, and one bias shared by the four moves.
+      bias_map_ = SignedGather({bias_}, [](const std::vector<torch::Tensor>& p) {
+        return torch::cat({p[0].slice(0, 0, 1), p[0].slice(0, 1, 2).expand({kGroup})});
+      });
+    } else {
+      weight_ = SignedGather({invariant_}, [](const std::vector<torch::Tensor>& p) { return Invariant(p[0]); });
+    }
   }
 
   torch::Tensor forward(const torch::Tensor& x) {
-    const torch::Tensor inv = invariant_.unsqueeze(0).unsqueeze(2).expand({1, invariant_.size(0), kGroup}).reshape({1, -1});
-    if (!moves_.defined()) return torch::linear(x, inv, bias_);
-    const torch::Tensor w = torch::cat({inv, RegularToRegular(moves_.unsqueeze(0))}, 0);
-    const torch::Tensor b = torch::cat({bias_.slice(0, 0, 1), bias_.slice(0, 1, 2).expand({kGroup})});
-    return torch::linear(x, w, b);
+    if (!moves_.defined()) return torch::linear(x, weight_({invariant_}), bias_);
+    return torch::linear(x, weight_({invariant_, moves_}), bias_map_({bias_}));
   }
 
  private:
+  // One weight per regular channel, the same for its 4 group elements: (1, in·4).
+  static torch::Tensor Invariant(const torch::Tensor& w) {
+    return w.unsqueeze(0).unsqueeze(2).expand({1, w.size(0), kGroup}).reshape({1, -1});
+  }
+
   torch::Tensor invariant_, moves_, bias_;
+  SignedGather weight_, bias_map_;
 };
 TORCH_MODULE(C4Head);
 

@@ -19,7 +19,8 @@
 // g (image rot90, position (x, y) → (−y, x)) the logits permute as actions do
 // (stay fixed, moves 1→2→3→4→1) and the value is unchanged, exactly up to
 // rounding. Its weights are built at every forward from free coefficients in
-// closed form (rotated and rolled copies of one filter, circulant blocks), so
+// closed form (rotated and rolled copies of one filter, circulant blocks), as
+// one signed gather per weight whose index map is found at construction; so
 // the module has parameters only, no buffers, and nothing random besides the
 // initial coefficients (drawn from the global torch RNG like any module).
 //

@@ -15,12 +15,13 @@ namespace pse::tools {
 
 int BenchTrain(const Args& args) {
   Flags flags("pse bench train",
-              "Runs `pse train` (baseline variant, no checkpoints kept) on a config for a fixed\n"
+              "Runs `pse train` (--variant, baseline unless given; no checkpoints kept) on a config for a fixed\n"
               "step budget and reports env steps/s and the share of wall time spent stepping\n"
               "environments, in the Eigen policy (inference) and in MAPPO updates, with the\n"
               "update's agent-samples/s. The default budget takes about a minute on 2 cores.\n"
               "The last line is JSON.");
   flags.String("config", "configs/navigation.pbtxt", "experiment config")
+      .String("variant", "baseline", "as pse train's: baseline, se, pse, pse-d4; wildlife: mpn, eq-mpn, mpn-pse (D held at 1)")
       .Int("steps", 400000, "environment-step budget")
       .Int("threads", 1, "LibTorch threads for updates")
       .Int("seed", 1, "seed")
@@ -29,7 +30,7 @@ int BenchTrain(const Args& args) {
   if (flags.GetInt("steps") <= 0) throw Error("--steps must be positive");
   train::TrainOptions options;
   options.config = config::LoadConfig(flags.GetString("config"));
-  options.config.set_variant(proto::BASELINE);
+  ApplyVariant(flags.GetString("variant"), &options.config);
   options.config.set_total_env_steps(static_cast<uint64_t>(flags.GetInt("steps")));
   options.config.set_seed(static_cast<uint64_t>(flags.GetInt("seed")));
   options.config.mutable_services()->set_checkpoint_every(1u << 30);  // Only the final one.
@@ -50,7 +51,8 @@ int BenchTrain(const Args& args) {
               s.update_samples / s.update_seconds, s.mean_return);
   std::ostringstream json;
   json.precision(5);
-  json << "{\"bench\": \"train\", \"task\": \"" << proto::Task_Name(options.config.task()) << "\", \"env_steps\": "
+  json << "{\"bench\": \"train\", \"task\": \"" << proto::Task_Name(options.config.task()) << "\", \"variant\": \""
+       << flags.GetString("variant") << "\", \"env_steps\": "
        << s.env_steps << ", \"wall_s\": " << wall << ", \"env_steps_per_s\": " << s.env_steps / wall
        << ", \"env_share\": " << s.env_seconds / wall << ", \"inference_share\": " << s.inference_seconds / wall
        << ", \"update_share\": " << s.update_seconds / wall << ", \"other_share\": " << other / wall

@@ -6,6 +6,10 @@
 #include <string>
 #include <vector>
 
+namespace pse::proto {
+class ExperimentConfig;
+}  // namespace pse::proto
+
 namespace pse::tools {
 
 using Args = std::vector<std::string>;
@@ -29,5 +33,9 @@ int PullWeights(const Args& args);  // pse pull-weights --run RUN [--out FILE] [
 int Chaos(const Args& args);         // pse chaos --config C --minutes M --actors N --seed S
 int SecurityInit(const Args& args);  // pse security init --out DIR [--roles …] [--days N]
 int Eval(const Args& args);         // pse eval --weights FILE --task T --level L --episodes N   // pse experiment --config FILE --variants … --levels … --seeds N
+
+// Sets a --variant's config fields (baseline, se, pse, pse-d4; wildlife: mpn,
+// eq-mpn, mpn-pse, which also set the network); throws pse::Error for another name.
+void ApplyVariant(std::string name, proto::ExperimentConfig* config);
 
 }  // namespace pse::tools

@@ -9,7 +9,6 @@
 #include "tools/commands.h"
 
 namespace pse::tools {
-namespace {
 
 // baseline | se | pse (the paper's: C4, one λ from the mean D, one element
 // per update) | pse-d4 (the dihedral group, λ per element, every element in C1
@@ -33,8 +32,6 @@ void ApplyVariant(std::string name, proto::ExperimentConfig* c) {
   c->mutable_symmetry()->set_element_draw(d4 ? proto::SymmetryConfig::BY_LAMBDA : proto::SymmetryConfig::UNIFORM);
   c->mutable_symmetry()->set_copies(d4 ? 0 : 1);
 }
-
-}  // namespace
 
 int Train(const Args& args) {
   Flags flags("pse train",
