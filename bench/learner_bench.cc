@@ -10,6 +10,7 @@
 #include "learner/offpolicy/offpolicy_learner.h"
 #include "rollout/episodes.h"
 #include "rollout/rollout.h"
+#include "sim/task_specs.h"
 
 namespace pse::bench {
 
@@ -18,49 +19,66 @@ std::string LearnerBenchResult::Json() const {
   out.precision(5);
   out << "{\"bench\": \"learner\", \"samples\": " << samples << ", \"samples_per_s\": " << baseline_samples_per_s
       << ", \"pse_samples_per_s\": " << pse_samples_per_s << ", \"pse_overhead\": " << pse_overhead;
+  if (env_steps > 0) {
+    out << ", \"pse_d4_overhead\": " << pse_d4_overhead << ", \"env_steps\": " << env_steps
+        << ", \"baseline_ms\": " << baseline_ms << ", \"pse_ms\": " << pse_ms << ", \"pse_d4_ms\": " << pse_d4_ms
+        << ", \"baseline_us_per_env_step\": " << 1e3 * baseline_ms / env_steps
+        << ", \"pse_us_per_env_step\": " << 1e3 * pse_ms / env_steps
+        << ", \"pse_d4_us_per_env_step\": " << 1e3 * pse_d4_ms / env_steps << ", \"pse_copies\": " << pse_copies
+        << ", \"pse_d4_copies\": " << pse_d4_copies;
+  }
   if (critic_thread_speedup > 0) out << ", \"critic_thread_speedup\": " << critic_thread_speedup;
   out << "}";
   return out.str();
 }
 
-LearnerBenchResult RunLearnerBench(int rounds, int threads) {
+LearnerBenchResult RunLearnerBench(const MappoBenchConfigs& configs, int rounds, int threads) {
   using Clock = std::chrono::steady_clock;
   learner::SetLearnerThreads(threads);
-  proto::ExperimentConfig config;
-  config.set_task(proto::NAVIGATION);
-  config.set_algorithm(proto::MAPPO);
-  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 32, 1);
-  learner::MappoLearner baseline(config, collector.spec()), pse(config, collector.spec());
-  pse.set_forced_augmentation(1);  // Augmentation fires every time.
-  // The same pse update with the critic's passes on the caller's thread.
-  proto::ExperimentConfig serial_config = config;
+  const proto::ExperimentConfig& base_config = configs.baseline;
+  rollout::RolloutCollector collector(base_config.task(), sim::EnvOptionsFromConfig(base_config),
+                                      static_cast<int>(base_config.env().num_envs()), 1);
+  learner::MappoLearner baseline(base_config, collector.spec()), pse(configs.pse, collector.spec()),
+      pse_d4(configs.pse_d4, collector.spec());
+  // The config's pse update with the critic's passes on the caller's thread.
+  proto::ExperimentConfig serial_config = configs.pse;
   serial_config.mutable_mappo()->set_critic_thread(false);
   learner::MappoLearner pse_serial(serial_config, collector.spec());
-  pse_serial.set_forced_augmentation(1);
   std::mt19937_64 rng(5);
   rollout::EpisodeStats stats;
-  // One batch, the shape of the navigation config: 32 envs × 50 steps × 3 agents.
-  const rollout::RolloutBatch batch = collector.Collect(nn::EigenPolicy::FromSnapshot(baseline.Snapshot()), 50, rng, &stats);
+  const rollout::RolloutBatch batch = collector.Collect(nn::EigenPolicy::FromSnapshot(baseline.Snapshot()),
+                                                        static_cast<int>(base_config.mappo().rollout_steps()), rng, &stats);
   LearnerBenchResult r;
   r.samples = batch.samples();
-  double base_best = 1e30, pse_best = 1e30, serial_best = 1e30;
-  auto time_update = [&](learner::MappoLearner& learner, const symmetry::Lambdas& lambdas, double* best) {
+  r.env_steps = batch.steps * batch.envs;
+  double base_best = 1e30, pse_best = 1e30, d4_best = 1e30, serial_best = 1e30;
+  // Copies trained per update: the samples beyond the batch's own.
+  auto time_update = [&](learner::MappoLearner& learner, const symmetry::Lambdas& lambdas, double* best, double* copies) {
     std::mt19937_64 same = rng;
     const auto start = Clock::now();
-    learner.Update(batch, lambdas, same);
+    const learner::UpdateStats s = learner.Update(batch, lambdas, same);
     *best = std::min(*best, std::chrono::duration<double>(Clock::now() - start).count());
+    if (copies != nullptr) *copies = static_cast<double>(s.samples) / r.samples - 1;
   };
+  const symmetry::Lambdas on = symmetry::Lambdas::Same(1, 1);
   for (int round = 0; round < rounds; ++round) {  // Interleaved; the best of each counts.
-    time_update(baseline, symmetry::Lambdas::Same(0, 0), &base_best);
-    time_update(pse, symmetry::Lambdas::Same(1, 1), &pse_best);
-    time_update(pse_serial, symmetry::Lambdas::Same(1, 1), &serial_best);
-    std::printf("  round %d: baseline %.1f ms, pse %.1f ms per update (%u epochs); pse with the critic on the same thread %.1f ms\n",
-                round + 1, base_best * 1e3, pse_best * 1e3, config.mappo().ppo_epochs(), serial_best * 1e3);
+    time_update(baseline, symmetry::Lambdas::Same(0, 0), &base_best, nullptr);
+    time_update(pse, on, &pse_best, &r.pse_copies);
+    time_update(pse_d4, on, &d4_best, &r.pse_d4_copies);
+    time_update(pse_serial, on, &serial_best, nullptr);
+    std::printf("  round %d: per update (%u epochs, %d env steps) baseline %.1f ms, the config's pse %.1f ms (%.0f copies), "
+                "pse-d4 %.1f ms (%.0f copies); the config's pse with the critic on the same thread %.1f ms\n",
+                round + 1, base_config.mappo().ppo_epochs(), r.env_steps, base_best * 1e3, pse_best * 1e3, r.pse_copies,
+                d4_best * 1e3, r.pse_d4_copies, serial_best * 1e3);
     std::fflush(stdout);
   }
   r.baseline_samples_per_s = r.samples / base_best;
   r.pse_samples_per_s = r.samples / pse_best;
   r.pse_overhead = pse_best / base_best;
+  r.pse_d4_overhead = d4_best / base_best;
+  r.baseline_ms = base_best * 1e3;
+  r.pse_ms = pse_best * 1e3;
+  r.pse_d4_ms = d4_best * 1e3;
   r.critic_thread_speedup = serial_best / pse_best;
   return r;
 }

@@ -1,12 +1,15 @@
-// The learner benchmark: MAPPO update throughput, and the cost of PSE — a
-// `pse` update (augmentation firing, consistency loss on) against a
-// `baseline` update on the same batch, timed in the same run; and for MAPPO
-// what the critic's own thread saves.
+// The learner benchmark: the update cost of PSE as the configs run it. For
+// MAPPO a `baseline` update, the config's own PSE update and pse-d4's (every
+// element of D4 joining each update) on one batch of the config's shape,
+// λ = 1 (what D = 1 gives early in a run), timed interleaved in the same run,
+// per update and per env step of the batch; and what the critic's own thread
+// saves. For QMIX and MADDPG a baseline update against a pse one.
 #pragma once
 
 #include <string>
 
 #include "proto/common.pb.h"
+#include "proto/config.pb.h"
 
 namespace pse::bench {
 
@@ -14,14 +17,24 @@ struct LearnerBenchResult {
   double baseline_samples_per_s = 0;  // Agent-sample rows of the batch per second of update.
   double pse_samples_per_s = 0;       // Same rows (the augmented copies not counted).
   double pse_overhead = 0;            // pse update time / baseline update time.
-  // MAPPO: the pse update with the critic on the caller's thread / with its
-  // own (mappo.critic_thread, the default); 0 where not measured.
+  // MAPPO only (0 where not measured):
+  double pse_d4_overhead = 0;        // pse-d4 update time / baseline update time.
+  double baseline_ms = 0, pse_ms = 0, pse_d4_ms = 0;  // Per update (the best round).
+  double pse_copies = 0, pse_d4_copies = 0;           // Transformed copies trained per update.
+  int env_steps = 0;                                  // Of the batch: the per-env-step costs divide by it.
+  // The pse update with the critic on the caller's thread / with its own
+  // (mappo.critic_thread, the default).
   double critic_thread_speedup = 0;
   int samples = 0;
   std::string Json() const;
 };
 
-LearnerBenchResult RunLearnerBench(int rounds, int threads);
+// The configs a MAPPO bench times; the batch has the baseline's shape
+// (env.num_envs × mappo.rollout_steps of its task).
+struct MappoBenchConfigs {
+  proto::ExperimentConfig baseline, pse, pse_d4;
+};
+LearnerBenchResult RunLearnerBench(const MappoBenchConfigs& configs, int rounds, int threads);
 
 // The same for QMIX or MADDPG: one update on 32 sampled navigation episodes
 // (25 steps × 3 agents), baseline against pse (the batch joined by its copy,

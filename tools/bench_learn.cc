@@ -4,6 +4,7 @@
 #include "bench/inference_bench.h"
 #include "bench/learner_bench.h"
 #include "bench/learners_bench.h"
+#include "core/config/config.h"
 #include "core/error.h"
 #include "core/flags.h"
 #include "tools/commands.h"
@@ -27,15 +28,17 @@ int BenchInference(const Args& args) {
 
 int BenchLearner(const Args& args) {
   Flags flags("pse bench learner",
-              "Times MAPPO updates on one navigation batch (32 envs × 50 steps × 3 agents,\n"
-              "10 epochs) — or, with --algorithm qmix|maddpg, updates on 32 sampled episodes —\n"
-              "a baseline update against a pse update with augmentation firing and the\n"
-              "consistency loss on, interleaved in the same run. The last line is JSON with\n"
-              "samples_per_s and pse_overhead = pse time / baseline time (target <= 2.0); for MAPPO\n"
-              "also critic_thread_speedup: the pse update with the critic's passes on the same\n"
-              "thread as the actor's over the default, the critic on a thread of its own.");
+              "Times MAPPO updates on one batch of --config's shape (navigation: 128 envs × 25 steps\n"
+              "× 3 agents, 10 epochs): a baseline update, the config's own PSE update and pse-d4's\n"
+              "(every element of D4 joins each update), λ = 1, interleaved in the same run; per update\n"
+              "and per env step. With --algorithm qmix|maddpg, updates on 32 sampled navigation\n"
+              "episodes, baseline against pse. The last line is JSON with samples_per_s,\n"
+              "pse_overhead = the config's pse time / baseline time (target <= 2.0), pse_d4_overhead,\n"
+              "the per-update and per-env-step times and copies, and critic_thread_speedup: the pse\n"
+              "update with the critic's passes on the actor's thread over the default, its own thread.");
   flags.Bool("json", "end with one JSON line (always printed)")
       .String("algorithm", "mappo", "mappo | qmix | maddpg")
+      .String("config", "configs/navigation.pbtxt", "MAPPO: the config whose shape and PSE settings are timed")
       .Int("rounds", 3, "interleaved rounds; the best of each counts")
       .Int("threads", 1, "LibTorch threads");
   if (!flags.Parse(args)) return 0;
@@ -44,13 +47,24 @@ int BenchLearner(const Args& args) {
   const int rounds = static_cast<int>(flags.GetInt("rounds")), threads = static_cast<int>(flags.GetInt("threads"));
   bench::LearnerBenchResult r;
   if (algorithm == "mappo") {
-    r = bench::RunLearnerBench(rounds, threads);
+    bench::MappoBenchConfigs configs;
+    const proto::ExperimentConfig config = config::LoadConfig(flags.GetString("config"));
+    if (config.algorithm() != proto::MAPPO) throw Error("--config: " + flags.GetString("config") + " does not run MAPPO");
+    configs.baseline = configs.pse = configs.pse_d4 = config;
+    ApplyVariant("baseline", &configs.baseline);
+    if (config.variant() == proto::BASELINE) ApplyVariant("pse", &configs.pse);  // A baseline config: the paper's pse.
+    ApplyVariant("pse-d4", &configs.pse_d4);
+    r = bench::RunLearnerBench(configs, rounds, threads);
   } else if (algorithm == "qmix" || algorithm == "maddpg") {
     r = bench::RunOffPolicyLearnerBench(algorithm == "qmix" ? proto::QMIX : proto::MADDPG, rounds, threads);
   } else {
     throw Error("--algorithm: choose mappo, qmix or maddpg (got '" + algorithm + "')");
   }
   std::printf("learner: %.0f samples/s baseline, pse overhead %.2f (target <= 2.0)", r.baseline_samples_per_s, r.pse_overhead);
+  if (r.env_steps > 0) {
+    std::printf(", pse-d4 overhead %.2f; per env step %.1f / %.1f / %.1f us (baseline / pse / pse-d4)", r.pse_d4_overhead,
+                1e3 * r.baseline_ms / r.env_steps, 1e3 * r.pse_ms / r.env_steps, 1e3 * r.pse_d4_ms / r.env_steps);
+  }
   if (r.critic_thread_speedup > 0) std::printf(", critic thread %.2fx", r.critic_thread_speedup);
   std::printf("\n%s\n", r.Json().c_str());
   return 0;

@@ -256,11 +256,16 @@ TEST(PseCliTest, BenchInferenceAndLearnerPrintTheirRatios) {
   const std::string a = LastLine(inf.output);
   for (const char* key : {"eigen_us", "torch_us", "ratio_b1", "ratio_b32"}) EXPECT_GT(JsonNumber(a, key), 0.0) << key;
   EXPECT_LT(JsonNumber(a, "max_abs_diff"), 1e-5);
-  const testing::CommandOutcome learn = RunPse({"bench", "learner", "--json", "--rounds", "1"}, milliseconds(120000));
+  const testing::CommandOutcome learn = RunPse({"bench", "learner", "--json", "--rounds", "1", "--config", testing::SourcePath("configs/navigation.pbtxt")}, milliseconds(120000));
   ASSERT_EQ(learn.exit_code, 0) << learn.output;
   const std::string b = LastLine(learn.output);
   EXPECT_GT(JsonNumber(b, "samples_per_s"), 0.0);
   EXPECT_GT(JsonNumber(b, "pse_overhead"), 0.5);
+  // What runs: the shipped navigation config's pse trains one copy per update, pse-d4 all seven of D4's.
+  EXPECT_EQ(JsonNumber(b, "pse_copies"), 1.0);
+  EXPECT_EQ(JsonNumber(b, "pse_d4_copies"), 7.0);
+  EXPECT_GT(JsonNumber(b, "pse_d4_overhead"), JsonNumber(b, "pse_overhead"));
+  EXPECT_EQ(JsonNumber(b, "env_steps"), 3200.0);
 }
 
 TEST(PseCliTest, EvalMeasuresARandomPolicy) {
