@@ -21,7 +21,7 @@ ActorOptions ActorOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.whole_episodes = config.algorithm() != proto::MAPPO;
   o.seed = config.seed();
   o.max_rounds_per_version = static_cast<int>(config.services().actor_rounds_per_version());
-  o.max_version_jump = config.services().max_version_jump();
+  o.weights_gate = rollout::WeightsGateOptionsFromConfig(config);
   return o;
 }
 
@@ -30,7 +30,7 @@ ActorLoop::ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource
       sink_(sink),
       weights_(weights),
       credit_(options.whole_episodes ? nullptr : credit),  // Off-policy: the table's rate limiter paces.
-      gate_(options.max_version_jump),
+      gate_(options.weights_gate),
       rng_(options.seed * 2654435761u + 11) {
   if (options.whole_episodes) {
     episodes_ = std::make_unique<rollout::EpisodeCollector>(options.task, options.env, options.num_envs, options.seed);

@@ -60,7 +60,7 @@ struct ActorOptions {
   bool record_sim_states = true;  // Each chunk carries its environment's state before step 0.
   int max_rounds_per_version = 2;  // Then wait for newer weights (0 = never wait)…
   double stalled_round_period_s = 0.5;  // …but while none come (a learner restarting), still step one round this often.
-  uint64_t max_version_jump = 100000;  // Weights further ahead of the version in use are refused (rollout/weights_gate.h).
+  rollout::WeightsGateOptions weights_gate;  // Which snapshots it adopts (rollout/weights_gate.h).
   // Called once per refused snapshot with the reason and a detail (the
   // service counts them in pse_bus_dropped_total{topic="pse_weights"}).
   std::function<void(const std::string& reason, const std::string& detail)> on_weights_refused;

@@ -28,7 +28,7 @@ QuantifierLoop::QuantifierLoop(QuantifierOptions options, ChunkSource* chunks, r
       weights_(weights),
       sink_(sink),
       window_(options_.config, /*measure_delta=*/true),
-      gate_(options_.config.services().max_version_jump()),
+      gate_(rollout::WeightsGateOptionsFromConfig(options_.config)),
       samples_per_s_(SamplesPerSecond(options_.config.symmetry())),
       sample_interval_(Seconds(1.0 / samples_per_s_)),
       publish_period_(Seconds(options_.config.symmetry().publish_period_s())),

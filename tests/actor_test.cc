@@ -180,8 +180,17 @@ proto::WeightsSnapshot Stamped(uint64_t version, uint64_t epoch, int64_t started
   return w;
 }
 
+// A gate whose wall clock reads *now_ms.
+rollout::WeightsGate GateAt(const int64_t* now_ms, uint64_t max_version_jump = 100000) {
+  rollout::WeightsGateOptions o;
+  o.max_version_jump = max_version_jump;
+  o.now_unix_ms = [now_ms] { return *now_ms; };
+  return rollout::WeightsGate(o);
+}
+
 TEST(WeightsGateTest, FollowsOneEpochAndRefusesJumpsAndOlderEpochs) {
-  rollout::WeightsGate gate(1000);
+  const int64_t now = 1000;
+  rollout::WeightsGate gate = GateAt(&now, 1000);
   std::string reason, detail;
   EXPECT_EQ(gate.Check(Stamped(50, 7, 100), &reason, &detail), rollout::WeightsGate::Verdict::kAdopt) << "the first is taken";
   gate.Adopt(Stamped(50, 7, 100));
@@ -196,6 +205,55 @@ TEST(WeightsGateTest, FollowsOneEpochAndRefusesJumpsAndOlderEpochs) {
   // An epoch that began no later than the one in use.
   EXPECT_EQ(gate.Check(Stamped(60, 3, 100), &reason, &detail), rollout::WeightsGate::Verdict::kRefuse);
   EXPECT_EQ(reason, rollout::weights_refusal::kOldEpoch);
+}
+
+// The plain bus's two forgeries (issue 31): a copy of the learner's newest
+// weights under a new epoch that "began" an hour from now, and one that began
+// just after the learner's (within the skew bound, so believed) and then goes
+// quiet while the learner keeps publishing.
+TEST(WeightsGateTest, AFutureEpochIsRefusedAndASilentOneYieldsToTheLearnerThatIsAlive) {
+  const int64_t t0 = 1'797'000'000'000;  // The learner's epoch began here.
+  int64_t now = t0 + 600'000;
+  rollout::WeightsGate gate = GateAt(&now);
+  std::string reason, detail;
+  using V = rollout::WeightsGate::Verdict;
+  ASSERT_EQ(gate.Check(Stamped(2703, 7, t0), &reason, &detail), V::kAdopt);
+  gate.Adopt(Stamped(2703, 7, t0));
+  for (int copy = 0; copy < 3; ++copy) {  // Published three times, an hour ahead.
+    EXPECT_EQ(gate.Check(Stamped(7, 99, now + 3'600'000), &reason, &detail), V::kRefuse);
+    EXPECT_EQ(reason, rollout::weights_refusal::kFutureEpoch);
+  }
+  EXPECT_NE(detail.find("3600 s from now"), std::string::npos) << detail;
+  EXPECT_EQ(gate.Check(Stamped(2704, 7, t0), &reason, &detail), V::kAdopt) << "the learner keeps its actors";
+  gate.Adopt(Stamped(2704, 7, t0));
+  // Not even a fresh actor takes the first snapshot from the future.
+  int64_t fresh_now = now;
+  rollout::WeightsGate fresh = GateAt(&fresh_now);
+  EXPECT_EQ(fresh.Check(Stamped(7, 99, now + 3'600'000), &reason, &detail), V::kRefuse);
+
+  // Within the bound: believed (a restarted learner looks the same).
+  const int64_t forged_start = now + 10'000;
+  ASSERT_EQ(gate.Check(Stamped(7, 98, forged_start), &reason, &detail), V::kAdopt);
+  gate.Adopt(Stamped(7, 98, forged_start));
+  now += 1'000;
+  EXPECT_EQ(gate.Check(Stamped(2705, 7, t0), &reason, &detail), V::kRefuse);
+  EXPECT_EQ(reason, rollout::weights_refusal::kOldEpoch) << "while the stranger is heard";
+  now += 31'000;  // The stranger has said nothing for 31 s; the learner publishes on.
+  ASSERT_EQ(gate.Check(Stamped(2706, 7, t0), &reason, &detail), V::kAdopt) << detail;
+  gate.Adopt(Stamped(2706, 7, t0));
+  // Replaying the stranger's packets does not capture the actor again.
+  EXPECT_EQ(gate.Check(Stamped(7, 98, forged_start), &reason, &detail), V::kRefuse);
+  EXPECT_EQ(reason, rollout::weights_refusal::kSilentEpoch);
+  EXPECT_EQ(gate.Check(Stamped(2707, 7, t0), &reason, &detail), V::kAdopt);
+
+  // epoch_silence_s 0: the epoch followed never yields to an earlier one.
+  rollout::WeightsGateOptions never;
+  never.epoch_silence_ms = 0;
+  never.now_unix_ms = [&now] { return now; };
+  rollout::WeightsGate patient(never);
+  patient.Adopt(Stamped(7, 98, forged_start));
+  now += 3'600'000;
+  EXPECT_EQ(patient.Check(Stamped(2708, 7, t0), &reason, &detail), V::kRefuse);
 }
 
 TEST(ActorLoopTest, AForgedVersionIsRefusedAndTheLearnersNextVersionIsTaken) {
