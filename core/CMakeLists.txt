@@ -5,7 +5,7 @@ add_subdirectory(security)
 add_subdirectory(bus)
 
 pse_library(pse_core
-  SRCS logging.cc memory.cc metrics.cc bus_metrics.cc process_metrics.cc process.cc flags.cc service.cc http_get.cc sha256.cc free_port.cc
+  SRCS logging.cc memory.cc metrics.cc bus_metrics.cc process_metrics.cc process.cc crash_loop.cc flags.cc service.cc http_get.cc sha256.cc free_port.cc
   DEPS pse_bus pse_config prometheus-cpp::core PkgConfig::HTTPLIB spdlog::spdlog Threads::Threads)
 
 # One helper thread for work split in two halves (the learner's actor and critic passes).

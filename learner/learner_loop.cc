@@ -65,7 +65,8 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
     if (c.config().run_id() != config.run_id() || c.config().task() != config.task()) {
       throw Error("learner: " + newest + " belongs to run '" + c.config().run_id() + "' (" +
                   sim::TaskName(c.config().task()) + "), this learner runs '" + config.run_id() + "' (" +
-                  sim::TaskName(config.task()) + "): use another --checkpoint-dir, or remove that one to start afresh");
+                  sim::TaskName(config.task()) + "): use another --checkpoint-dir (pse up: --out elsewhere), or run '" +
+                  c.config().run_id() + "' again (pse up --run " + c.config().run_id() + "), or remove that one to start afresh");
     }
     if (mappo_) {
       mappo_->Load(c);

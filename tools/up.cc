@@ -18,6 +18,7 @@
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
 #include "core/config/config.h"
+#include "core/crash_loop.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/flags.h"
@@ -50,7 +51,34 @@ struct Child {
   int restarts = 0;
   std::string body;     // Last scrape.
   bool healthy = false;
+  CrashLoop crash_loop;                      // Quick failures in a row, and the back-off they earn.
+  std::chrono::steady_clock::time_point started, restart_at;
+  bool backing_off = false;                  // Exited; started again at restart_at.
+  std::string gave_up;                       // Not restarted any more: its last error.
 };
+
+// A child's last error from its log: its fatal line ("pse-learner: …", what
+// a service prints when it exits on an error) or the last line spdlog marked
+// error or critical, without its timestamp (so that two failures compare);
+// empty if none.
+std::string LastErrorLine(const std::string& log, const std::string& binary) {
+  const std::string text = ReadWholeFile(log).value_or("");
+  std::string last_error;
+  size_t begin = 0;
+  while (begin < text.size()) {
+    size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(begin, end - begin);
+    if (line.rfind(binary + ": ", 0) == 0) {
+      last_error = line;
+    } else if (line.find("[error]") != std::string::npos || line.find("[critical]") != std::string::npos) {
+      const size_t stamp_end = line.front() == '[' ? line.find("] ") : std::string::npos;
+      last_error = stamp_end == std::string::npos ? line : line.substr(stamp_end + 2);
+    }
+    begin = end + 1;
+  }
+  return last_error;
+}
 
 double Value(const std::string& body, const std::string& series, double fallback = 0) {
   return PrometheusValue(body, series).value_or(fallback);
@@ -163,6 +191,8 @@ int Up(const Args& args) {
     spawn.stdout_file = c.log;
     c.process = std::make_unique<ChildProcess>(argv, spawn);
     c.metrics_port = 0;
+    c.started = Clock::now();
+    c.backing_off = false;
     std::printf("[up] started %s (pid %d), log %s\n", c.name.c_str(), c.process->pid(), c.log.c_str());
   };
   InstallStopHandlers();
@@ -195,6 +225,13 @@ int Up(const Args& args) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - begin).count();
     if (StopRequested() || (flags.GetDouble("duration") > 0 && elapsed >= flags.GetDouble("duration"))) break;
     for (auto& c : children) {
+      if (!c.gave_up.empty()) continue;
+      if (c.backing_off) {
+        if (Clock::now() < c.restart_at) continue;
+        ++c.restarts;
+        start(c);
+        continue;
+      }
       const auto code = c.process->Wait(milliseconds(0));
       if (!code) continue;
       const bool has_checkpoint = !learner::NewestCheckpoint(out + "/checkpoints").empty();
@@ -219,6 +256,30 @@ int Up(const Args& args) {
           start(other);
         }
         break;
+      }
+      // A child that cannot start is not restarted every second forever.
+      // A child killed by a signal (status 128 + n) did not fail: chaos, the OOM killer, a user.
+      const std::string error = *code >= 128 ? "" : LastErrorLine(c.log, c.binary);
+      const std::optional<double> delay =
+          c.crash_loop.OnExit(std::chrono::duration<double>(Clock::now() - c.started).count(), error);
+      if (!delay) {
+        c.gave_up = error;
+        std::printf("[up] %s failed %d times in a row the same way, each soon after its start: not restarting it; its error: %s\n",
+                    c.name.c_str(), c.crash_loop.failures_in_a_row(), c.gave_up.c_str());
+        if (c.binary != "pse-actor") {
+          std::printf("[up] stopping the run: it cannot go on without the %s (see %s)\n", c.name.c_str(), c.log.c_str());
+          exit_code = 1;
+          stop = true;
+          break;
+        }
+        continue;
+      }
+      if (*delay > 0) {
+        std::printf("[up] restarting %s in %.1f s (%d quick failures in a row, each: %s)\n", c.name.c_str(), *delay,
+                    c.crash_loop.failures_in_a_row(), error.c_str());
+        c.backing_off = true;
+        c.restart_at = Clock::now() + milliseconds(static_cast<int>(1000 * *delay));
+        continue;
       }
       ++c.restarts;
       std::printf("[up] restarting %s%s\n", c.name.c_str(), c.restart ? "" : " from its newest checkpoint");
@@ -300,6 +361,10 @@ int Up(const Args& args) {
                                            : "";
     // An actor on a version the learner has not made: forged weights got through (scrapes are
     // ms apart, hence the slack).
+    std::string gave_up;  // Children not restarted any more, with their last errors.
+    for (const auto& c : children) {
+      if (!c.gave_up.empty()) gave_up += " | " + c.name + " stopped after crash-looping: " + c.gave_up;
+    }
     const std::string anomaly =
         max_version > version + 50 ? " | ANOMALY: an actor runs v" + std::to_string(static_cast<uint64_t>(max_version)) +
                                          ", ahead of the learner"
@@ -314,11 +379,11 @@ int Up(const Args& args) {
       if (eval_risky >= 0) std::snprintf(mode + std::strlen(mode), sizeof(mode) - std::strlen(mode), " risky %.3f", eval_risky);
     }
     std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s, %.0f trained/s, %.1f%% dropped | return %.2f%s | "
-                "D %.4f λ1 %.3f λ2 %.3f | learner v%.0f%s | lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d%s\n",
+                "D %.4f λ1 %.3f λ2 %.3f | learner v%.0f%s | lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d%s%s\n",
                 elapsed, steps, rate, trained_rate, 100 * dropped_share, mean_return, mode, d, l1, l2,
                 version, progress, max_lag,
                 replay.healthy ? "ok" : "--", quantifier.healthy ? "ok" : "--", learners_ok ? "ok" : "--", ranks.c_str(),
-                actors_ok, actors, anomaly.c_str());
+                actors_ok, actors, anomaly.c_str(), gave_up.c_str());
     std::fflush(stdout);
     csv << elapsed << ',' << steps << ',' << rate << ',' << mean_return << ',' << d << ',' << l1
         << ',' << l2 << ',' << version << ',' << min_version << ',' << max_lag << ',' << replay.healthy << ','

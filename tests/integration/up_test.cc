@@ -100,6 +100,18 @@ TEST(UpTest, TheRunEndsWhenTheLearnerHasTrainedOnItsBudget) {
   const auto resumed = ReadStatusCsv(third.out + "/status.csv");
   EXPECT_EQ(resumed.back().at("learner_version"), 13) << third.Output();
   EXPECT_EQ(resumed.back().at("learner_env_steps"), 13.0 * round);
+
+  // Another run id in the same folder: its learner refuses the checkpoints there and cannot start.
+  // pse up backs off and gives up on it after five quick failures instead of restarting it forever.
+  Cluster foreign = RestartCluster(first, 150, "configs/tiny.pbtxt", {"--run", "someone-else"});
+  ASSERT_TRUE(foreign.WaitFor("[up] stopping the run", milliseconds(90000))) << foreign.Output();
+  EXPECT_EQ(foreign.up->Wait(milliseconds(30000)).value_or(-1), 1) << foreign.Output();
+  const std::string said = foreign.Output();
+  EXPECT_NE(said.find("learner failed 5 times in a row the same way"), std::string::npos) << said;
+  EXPECT_NE(said.find("belongs to run"), std::string::npos) << "the learner's own words: " << said;
+  EXPECT_NE(said.find("pse up --run"), std::string::npos) << "what to do: " << said;
+  EXPECT_NE(said.find("restarting learner in 2.0 s"), std::string::npos) << "backed off: " << said;
+  for (pid_t p : foreign.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
 
 TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {
