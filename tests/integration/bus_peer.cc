@@ -8,6 +8,8 @@
 //                      one of another task, one cut short, and a SampleRequest for 10⁶ episodes
 //   forge-weights V N  take the learner's newest snapshot off the weights topic, set its version to V and
 //                      publish that copy N times, one per 100 ms (the forged-version attack of issue 14)
+//   forge-epoch V N    the same copy under a new learner epoch that "began" an hour from now, version V,
+//                      N times (issue 31's forgery: it had captured actors until the learner restarted)
 //   publish-weights V N  publish a made-up snapshot of version V N times, one per 100 ms
 //   count-weights S    take weights for S seconds, print "received N newest V"
 // Every mode takes --run RUN --domain D and gives up after 60 s. With
@@ -166,7 +168,7 @@ int RunBadEpisodes(bus::Participant& p, int rounds) {
   return 0;
 }
 
-int RunForgeWeights(bus::Participant& p, uint64_t version, int copies) {
+int RunForgeWeights(bus::Participant& p, uint64_t version, int copies, bool new_epoch) {
   bus::Subscriber<proto::WeightsSnapshot> weights(p, bus::topics::kWeights);
   bus::Publisher<proto::WeightsSnapshot> forged(p, bus::topics::kWeights);
   std::optional<proto::WeightsSnapshot> real;
@@ -174,6 +176,10 @@ int RunForgeWeights(bus::Participant& p, uint64_t version, int copies) {
   while (!real && std::chrono::steady_clock::now() < deadline) real = weights.TakeLatest(milliseconds(100));
   if (!real) return 3;
   real->set_version(version);
+  if (new_epoch) {
+    real->set_learner_epoch(real->learner_epoch() ^ 0x5bd1e995u);
+    real->set_epoch_started_unix_ms(real->epoch_started_unix_ms() + 3'600'000);
+  }
   Ready("forging");
   for (int k = 0; k < copies; ++k) {
     if (!forged.Publish(*real)) return 4;
@@ -238,8 +244,9 @@ int main(int argc, char** argv) {
     if (pos[0] == "stream" && pos.size() == 2) return pse::RunStream(participant, std::atoi(pos[1].c_str()));
     if (pos[0] == "garbage") return pse::RunGarbage(participant);
     if (pos[0] == "inject" && pos.size() == 3) return pse::RunInject(participant, pos[1], std::atoi(pos[2].c_str()));
-    if (pos[0] == "forge-weights" && pos.size() == 3) {
-      return pse::RunForgeWeights(participant, std::strtoull(pos[1].c_str(), nullptr, 10), std::atoi(pos[2].c_str()));
+    if ((pos[0] == "forge-weights" || pos[0] == "forge-epoch") && pos.size() == 3) {
+      return pse::RunForgeWeights(participant, std::strtoull(pos[1].c_str(), nullptr, 10), std::atoi(pos[2].c_str()),
+                                  pos[0] == "forge-epoch");
     }
     if (pos[0] == "publish-weights" && pos.size() == 3) {
       return pse::RunPublishWeights(participant, std::strtoull(pos[1].c_str(), nullptr, 10), std::atoi(pos[2].c_str()));

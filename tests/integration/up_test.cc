@@ -253,6 +253,23 @@ TEST(UpTest, AForgedWeightsVersionIsRefusedCountedAndActorsKeepTheLearnersVersio
   const std::string quantifier = HttpGet("127.0.0.1", c.MetricsPort("quantifier"), "/metrics");
   EXPECT_GT(PrometheusValue(quantifier, "pse_bus_dropped_total{topic=\"pse_weights\",reason=\"version_jump\"}").value_or(0), 0)
       << quantifier;
+  // A later epoch that "began" an hour from now, version 7, three times: refused, not followed.
+  ChildProcess epoch_peer({testing::BinaryPath("bus_peer"), "forge-epoch", "7", "3", "--run", c.run, "--domain",
+                           std::to_string(config.bus().dds_domain())},
+                          SpawnOptions::CapturingStdout());
+  EXPECT_EQ(epoch_peer.Wait(milliseconds(40000)).value_or(-1), 0);
+  for (const char* actor : {"actor-0.log", "actor-1.log"}) {
+    const uint16_t port = MetricsPortFromLog(c.out + "/logs/" + actor);
+    ASSERT_TRUE(testing::WaitUntil(
+        [&] {
+          return PrometheusValue(HttpGet("127.0.0.1", port, "/metrics"),
+                                 "pse_bus_dropped_total{topic=\"pse_weights\",reason=\"future_epoch\"}")
+                     .value_or(0) > 0;
+        },
+        milliseconds(10000)))
+        << actor << " did not refuse the future epoch";
+    EXPECT_GT(PrometheusValue(HttpGet("127.0.0.1", port, "/metrics"), "pse_policy_version").value_or(0), 7) << actor;
+  }
   ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
   EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0);
   const auto rows = ReadStatusCsv(c.out + "/status.csv");
