@@ -90,10 +90,7 @@ EpisodeBatch BatchUnderDraw(const sim::TaskSpec& spec, const std::vector<symmetr
                             const SymmetryDraw& draw, const EpisodeBatch& batch) {
   const std::vector<Copy<EpisodeBatch>> copies = MakeCopies<EpisodeBatch>(
       spec, elements, {draw}, [&](const symmetry::GroupElement& g) { return TransformEpisodes(spec, g, batch); });
-  if (copies.empty()) return batch;
-  EpisodeBatch joined = JoinEpisodes(batch, copies[0].batch);
-  for (size_t k = 1; k < copies.size(); ++k) joined = JoinEpisodes(joined, copies[k].batch);
-  return joined;
+  return copies.empty() ? batch : JoinEpisodes(batch, copies.front().batch);  // One draw: one copy at most.
 }
 
 }  // namespace pse::learner

@@ -236,10 +236,14 @@ TEST(UpTest, AForgedWeightsVersionIsRefusedCountedAndActorsKeepTheLearnersVersio
         << actor << " never ran a learner version\n" << c.Output();
   }
   const proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
-  ChildProcess peer({testing::BinaryPath("bus_peer"), "forge-weights", "999999", "20", "--run", c.run, "--domain",
-                     std::to_string(config.bus().dds_domain())},
-                    SpawnOptions::CapturingStdout());
-  EXPECT_EQ(peer.Wait(milliseconds(40000)).value_or(-1), 0);
+  // bus_peer's forgery `mode`, as a stranger on this run's bus would send it; its exit status.
+  auto forge = [&](const std::string& mode, const std::string& version, const std::string& copies) {
+    ChildProcess peer({testing::BinaryPath("bus_peer"), mode, version, copies, "--run", c.run, "--domain",
+                       std::to_string(config.bus().dds_domain())},
+                      SpawnOptions::CapturingStdout());
+    return peer.Wait(milliseconds(40000)).value_or(-1);
+  };
+  EXPECT_EQ(forge("forge-weights", "999999", "20"), 0);
   for (const char* actor : {"actor-0.log", "actor-1.log"}) {
     const uint16_t port = MetricsPortFromLog(c.out + "/logs/" + actor);
     ASSERT_GT(port, 0);
@@ -254,10 +258,7 @@ TEST(UpTest, AForgedWeightsVersionIsRefusedCountedAndActorsKeepTheLearnersVersio
   EXPECT_GT(PrometheusValue(quantifier, "pse_bus_dropped_total{topic=\"pse_weights\",reason=\"version_jump\"}").value_or(0), 0)
       << quantifier;
   // A later epoch that "began" an hour from now, version 7, three times: refused, not followed.
-  ChildProcess epoch_peer({testing::BinaryPath("bus_peer"), "forge-epoch", "7", "3", "--run", c.run, "--domain",
-                           std::to_string(config.bus().dds_domain())},
-                          SpawnOptions::CapturingStdout());
-  EXPECT_EQ(epoch_peer.Wait(milliseconds(40000)).value_or(-1), 0);
+  EXPECT_EQ(forge("forge-epoch", "7", "3"), 0);
   for (const char* actor : {"actor-0.log", "actor-1.log"}) {
     const uint16_t port = MetricsPortFromLog(c.out + "/logs/" + actor);
     ASSERT_TRUE(testing::WaitUntil(
