@@ -3,6 +3,7 @@
 // through a TCPStore on a free loopback port.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <thread>
 
@@ -191,41 +192,63 @@ TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
 }
 
 // Not data-parallel, but the same question: does splitting an update change
-// it? The critic's passes on their own thread must give the same parameters,
-// bit for bit, and the same reported terms as one thread doing both.
-// Navigation's actions are discrete (categorical), formation change's wheel
-// speeds continuous (Gaussian): both consistency terms and log-probabilities.
-class CriticThreadTest : public ::testing::TestWithParam<proto::Task> {};
-
-TEST_P(CriticThreadTest, MatchesOneThreadBitForBit) {
-  proto::ExperimentConfig config;
-  config.set_task(GetParam());
-  config.set_algorithm(proto::MAPPO);
-  config.set_seed(6);
-  config.mutable_mappo()->set_ppo_epochs(3);
-  config.mutable_mappo()->set_num_minibatches(2);
-  rollout::RolloutCollector collector(GetParam(), sim::EnvOptions{}, 4, 3);
-  std::mt19937_64 data_rng(9);
-  rollout::EpisodeStats episode_stats;
-  std::vector<rollout::RolloutBatch> batches;
-  {
-    learner::MappoLearner behaviour(config, collector.spec());
+// it? Navigation's actions are discrete (categorical), formation change's
+// wheel speeds continuous (Gaussian): both consistency terms and log-probabilities.
+class CriticThreadTest : public ::testing::TestWithParam<proto::Task> {
+ protected:
+  void SetUp() override {
+    config_.set_task(GetParam());
+    config_.set_algorithm(proto::MAPPO);
+    config_.set_seed(6);
+    config_.mutable_mappo()->set_ppo_epochs(3);
+    config_.mutable_mappo()->set_num_minibatches(2);
+    rollout::RolloutCollector collector(GetParam(), sim::EnvOptions{}, 4, 3);
+    spec_ = collector.spec();
+    std::mt19937_64 data_rng(9);
+    rollout::EpisodeStats episode_stats;
+    learner::MappoLearner behaviour(config_, spec_);
     for (int i = 0; i < 3; ++i) {
-      batches.push_back(collector.Collect(nn::EigenPolicy::FromSnapshot(behaviour.Snapshot()), 10, data_rng, &episode_stats));
+      batches_.push_back(collector.Collect(nn::EigenPolicy::FromSnapshot(behaviour.Snapshot()), 10, data_rng, &episode_stats));
     }
   }
-  const symmetry::Lambdas lambdas = symmetry::Lambdas::Same(1.0, 0.5);  // Augmentation and consistency both run.
-  auto train = [&](bool critic_thread, std::vector<learner::UpdateStats>* stats) {
-    proto::ExperimentConfig c = config;
+
+  proto::ExperimentConfig With(bool critic_thread, double actor_rows_on_critic_thread) const {
+    proto::ExperimentConfig c = config_;
     c.mutable_mappo()->set_critic_thread(critic_thread);
-    learner::MappoLearner learner(c, collector.spec());
+    c.mutable_mappo()->set_actor_rows_on_critic_thread(actor_rows_on_critic_thread);
+    return c;
+  }
+
+  // Three PPO updates with augmentation and consistency both on: the parameters after.
+  torch::Tensor Train(const proto::ExperimentConfig& c, std::vector<learner::UpdateStats>* stats) const {
+    learner::MappoLearner learner(c, spec_);
     learner.set_forced_augmentation(2);
     std::mt19937_64 rng(4);
-    for (const auto& b : batches) stats->push_back(learner.Update(b, lambdas, rng));
+    const symmetry::Lambdas lambdas = symmetry::Lambdas::Same(1.0, 0.5);
+    for (const auto& b : batches_) stats->push_back(learner.Update(b, lambdas, rng));
     return Flat(learner.Snapshot());
-  };
+  }
+
+  // Two imitation calls of two epochs on the batches' own actions.
+  torch::Tensor Imitate(const proto::ExperimentConfig& c, std::vector<learner::ImitationStats>* stats) const {
+    learner::MappoLearner learner(c, spec_);
+    std::mt19937_64 rng(5);
+    for (const auto& b : batches_) stats->push_back(learner.Imitate(b, 2, rng));
+    return Flat(learner.Snapshot());
+  }
+
+  torch::Tensor Initial() const { return Flat(learner::MappoLearner(config_, spec_).Snapshot()); }
+
+  proto::ExperimentConfig config_;
+  sim::TaskSpec spec_;
+  std::vector<rollout::RolloutBatch> batches_;
+};
+
+// The critic's passes on their own thread, every actor row on the actor's:
+// the same parameters, bit for bit, and the same reported terms as one thread doing both.
+TEST_P(CriticThreadTest, MatchesOneThreadBitForBit) {
   std::vector<learner::UpdateStats> one, two;
-  const torch::Tensor serial = train(false, &one), split = train(true, &two);
+  const torch::Tensor serial = Train(With(false, 0), &one), split = Train(With(true, 0), &two);
   EXPECT_TRUE(torch::equal(serial, split)) << "max difference " << (serial - split).abs().max().item<float>();
   ASSERT_EQ(one.size(), two.size());
   for (size_t i = 0; i < one.size(); ++i) {
@@ -238,7 +261,48 @@ TEST_P(CriticThreadTest, MatchesOneThreadBitForBit) {
     EXPECT_EQ(one[i].clip_fraction, two[i].clip_fraction);
     EXPECT_GT(one[i].consistency_value, 0.0);  // The consistency terms ran.
   }
-  EXPECT_GT((Flat(learner::MappoLearner(config, collector.spec()).Snapshot()) - split).abs().max().item<float>(), 1e-3f);
+  EXPECT_GT((Initial() - split).abs().max().item<float>(), 1e-3f);
+}
+
+// A share of the actor's rows on the critic's thread: both threads backward
+// into the actor's gradients, which sum to the whole minibatch's, so the
+// update is the one-thread update up to summation order; and a run with the
+// split is reproducible bit for bit.
+TEST_P(CriticThreadTest, ActorRowsOnTheCriticThreadGiveTheSameUpdate) {
+  std::vector<learner::UpdateStats> one, split_stats, again_stats;
+  const torch::Tensor serial = Train(With(false, 0), &one);
+  const torch::Tensor split = Train(With(true, 0.35), &split_stats), again = Train(With(true, 0.35), &again_stats);
+  EXPECT_FALSE(torch::equal(serial, split)) << "the split changed nothing: did the rows move?";
+  EXPECT_LT((serial - split).abs().max().item<float>(), 1e-4f);
+  EXPECT_TRUE(torch::equal(split, again)) << "a split run is not reproducible";
+  ASSERT_EQ(one.size(), split_stats.size());
+  for (size_t i = 0; i < one.size(); ++i) {
+    const auto near = [](double a, double b) { return std::abs(a - b) <= 1e-4 * (1 + std::abs(a)); };
+    EXPECT_TRUE(near(one[i].policy_loss, split_stats[i].policy_loss)) << one[i].policy_loss << " " << split_stats[i].policy_loss;
+    EXPECT_TRUE(near(one[i].value_loss, split_stats[i].value_loss));
+    EXPECT_TRUE(near(one[i].consistency_policy, split_stats[i].consistency_policy));
+    EXPECT_TRUE(near(one[i].entropy, split_stats[i].entropy)) << one[i].entropy << " " << split_stats[i].entropy;
+    EXPECT_TRUE(near(one[i].approx_kl, split_stats[i].approx_kl));
+    EXPECT_TRUE(near(one[i].clip_fraction, split_stats[i].clip_fraction));
+    EXPECT_GT(split_stats[i].consistency_policy, 0.0);
+  }
+  EXPECT_GT((Initial() - split).abs().max().item<float>(), 1e-3f);
+
+  // The warm start's imitation splits its actor rows the same way.
+  std::vector<learner::ImitationStats> imitate_one, imitate_split, imitate_again;
+  const torch::Tensor imitated = Imitate(With(false, 0), &imitate_one);
+  const torch::Tensor imitated_split = Imitate(With(true, 0.35), &imitate_split);
+  EXPECT_FALSE(torch::equal(imitated, imitated_split));
+  EXPECT_LT((imitated - imitated_split).abs().max().item<float>(), 1e-4f);
+  EXPECT_TRUE(torch::equal(imitated_split, Imitate(With(true, 0.35), &imitate_again)));
+  ASSERT_EQ(imitate_one.size(), imitate_split.size());
+  for (size_t i = 0; i < imitate_one.size(); ++i) {
+    EXPECT_NEAR(imitate_one[i].action_loss, imitate_split[i].action_loss, 1e-4 * (1 + std::abs(imitate_one[i].action_loss)));
+    EXPECT_EQ(imitate_one[i].value_loss, imitate_split[i].value_loss);  // The critic's passes did not change.
+  }
+  // Imitating with the critic on its lane and every actor row on the actor's thread stays bit for bit.
+  std::vector<learner::ImitationStats> imitate_lane;
+  EXPECT_TRUE(torch::equal(imitated, Imitate(With(true, 0), &imitate_lane)));
 }
 
 INSTANTIATE_TEST_SUITE_P(Tasks, CriticThreadTest, ::testing::Values(proto::NAVIGATION, proto::FORMATION_CHANGE));

@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <numeric>
 #include <sstream>
@@ -134,6 +135,8 @@ struct MappoLearner::Impl {
   // backward into the actor's gradients (scaled by the rows' share with a group).
   struct ActorTerms {
     double policy_loss = 0, entropy = 0, consistency = 0, approx_kl = 0, clip_fraction = 0;
+    // The terms of a minibatch whose rows this pass held `weight` of, `rest` the other part's.
+    ActorTerms MixedWith(const ActorTerms& rest, double weight) const;
   };
   ActorTerms ActorPass(const UpdateInputs& in, const Rows& r, bool shared);
   // The critic's half: one pass over [s; each copy], the clipped value loss of
@@ -280,6 +283,29 @@ Eigen::VectorXf StandardisedAdvantages(const Eigen::VectorXf& adv, LearnerGroup*
 // Minibatch `mb` of `minibatches` over `order`, a permutation of every
 // rank's states (S_all = T·E_all): the rows this rank (holding envs
 // rank·E … rank·E + E − 1 of E_all) has of it, with N agents per state.
+// A minibatch's agent rows in two parts, for mappo.actor_rows_on_critic_thread:
+// `here` on the actor's thread and `there` (the last `share` of them) on the
+// critic's, each with its share of the whole so that the parts' losses sum
+// to the minibatch's. Share 0 leaves `rows` whole and `there` empty.
+struct ActorRowSplit {
+  Rows here, there;
+  double here_weight = 1;  // here.na / rows.na.
+};
+
+ActorRowSplit SplitActorRows(const Rows& rows, double share) {
+  ActorRowSplit split{rows, {}, 1};
+  const int64_t there = std::llround(share * static_cast<double>(rows.na));
+  if (rows.na == 0 || there <= 0 || there >= rows.na) return split;
+  split.here_weight = static_cast<double>(rows.na - there) / static_cast<double>(rows.na);
+  split.here.na = rows.na - there;
+  split.here.agents = rows.agents.narrow(0, 0, split.here.na);
+  split.here.share = rows.share * split.here_weight;
+  split.there.na = there;
+  split.there.agents = rows.agents.narrow(0, split.here.na, there);
+  split.there.share = rows.share * (1 - split.here_weight);
+  return split;
+}
+
 Rows MinibatchRows(const std::vector<int64_t>& order, int mb, int minibatches, int rank, int E, int64_t E_all, int N) {
   const int64_t S_all = static_cast<int64_t>(order.size());
   const int64_t begin = mb * S_all / minibatches, end = (mb + 1) * S_all / minibatches;
@@ -403,6 +429,12 @@ MappoLearner::Impl::ActorTerms MappoLearner::Impl::ActorPass(const UpdateInputs&
   return t;
 }
 
+MappoLearner::Impl::ActorTerms MappoLearner::Impl::ActorTerms::MixedWith(const ActorTerms& rest, double weight) const {
+  const auto mix = [&](double mine, double theirs) { return weight * mine + (1 - weight) * theirs; };
+  return {mix(policy_loss, rest.policy_loss), mix(entropy, rest.entropy), mix(consistency, rest.consistency),
+          mix(approx_kl, rest.approx_kl), mix(clip_fraction, rest.clip_fraction)};
+}
+
 MappoLearner::Impl::CriticTerms MappoLearner::Impl::CriticPass(const UpdateInputs& in, const Rows& r, bool shared) {
   const torch::Tensor &si = r.states, &ai = r.agents;
   const int64_t ns = r.ns, N = in.agents;
@@ -468,19 +500,23 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
     std::shuffle(order.begin(), order.end(), rng);
     for (int mb = 0; mb < minibatches; ++mb) {
       const Rows rows = MinibatchRows(order, mb, minibatches, rank, E, E_all, N);
-      Impl::ActorTerms actor_terms;
+      Impl::ActorTerms actor_terms, lane_actor_terms;
       Impl::CriticTerms critic_terms;
       WorkerThread* lane = m.critic_lane.get();
+      const ActorRowSplit split = SplitActorRows(rows, lane != nullptr ? m.cfg.actor_rows_on_critic_thread() : 0);
+      const bool split_rows = split.there.na > 0;
+      m.critic_opt->zero_grad();
+      m.actor_opt->zero_grad();
       RunSideBySide(
           lane,
           [&] {
-            m.critic_opt->zero_grad();
             if (rows.ns > 0) critic_terms = m.CriticPass(in, rows, shared);
+            if (split_rows) lane_actor_terms = m.ActorPass(in, split.there, true);
           },
           [&] {
-            m.actor_opt->zero_grad();
-            if (rows.ns > 0) actor_terms = m.ActorPass(in, rows, shared);
+            if (rows.ns > 0) actor_terms = m.ActorPass(in, split.here, shared || split_rows);
           });
+      if (split_rows) actor_terms = actor_terms.MixedWith(lane_actor_terms, split.here_weight);
       if (group != nullptr) group->SumGradients(parameters);
       RunSideBySide(lane, [&] { m.StepCritic(); }, [&] { m.StepActor(); });
       if (rows.ns > 0) {
@@ -545,30 +581,43 @@ ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t ep
       for (int64_t k = begin; k < end; ++k)
         for (int i = 0; i < N; ++i) agent_rows.push_back(order[static_cast<size_t>(k)] * N + i);
       const torch::Tensor si = torch::tensor(std::vector<int64_t>(order.begin() + begin, order.begin() + end), torch::kLong);
-      const torch::Tensor ai = torch::tensor(agent_rows, torch::kLong);
       // The two networks learn apart, side by side as in Update (the critic
       // on its lane with mappo.critic_thread). The actor: the demonstrated
       // actions, σ left as it is (its exploration is PPO's to set). The
       // critic: the demonstrations' returns, as PPO's value loss fits them.
-      torch::Tensor action_loss, value_loss;
+      // The actor's rows split between the threads as in Update.
+      Rows rows;
+      rows.agents = torch::tensor(agent_rows, torch::kLong);
+      rows.na = static_cast<int64_t>(agent_rows.size());
+      WorkerThread* lane = m.critic_lane.get();
+      const ActorRowSplit split = SplitActorRows(rows, lane != nullptr ? m.cfg.actor_rows_on_critic_thread() : 0);
+      const bool split_rows = split.there.na > 0;
+      const auto action_loss_of = [&](const Rows& part) {
+        const torch::Tensor out = m.actor(obs.index_select(0, part.agents)), demo = actions.index_select(0, part.agents);
+        torch::Tensor loss =
+            m.discrete ? -CategoricalLogProb(out, demo.view({-1})).mean() : (out - demo).pow(2).sum(1).mean();
+        (split_rows ? loss * part.share : loss).backward();
+        return loss;
+      };
+      torch::Tensor action_loss, lane_action_loss, value_loss;
+      m.actor_opt->zero_grad();
       RunSideBySide(
-          m.critic_lane.get(),
+          lane,
           [&] {
             const torch::Tensor values = m.critic(states.index_select(0, si)).view({-1}).repeat_interleave(N);
             value_loss = ClippedValueLoss(values, old_v.index_select(0, si).repeat_interleave(N),
-                                          returns_t.index_select(0, ai), m.cfg.value_clip_param(), m.cfg.huber_delta());
+                                          returns_t.index_select(0, rows.agents), m.cfg.value_clip_param(),
+                                          m.cfg.huber_delta());
             m.critic_opt->zero_grad();
             (m.cfg.value_loss_coef() * value_loss).backward();
             m.StepCritic();
+            if (split_rows) lane_action_loss = action_loss_of(split.there);
           },
-          [&] {
-            const torch::Tensor out = m.actor(obs.index_select(0, ai)), demo = actions.index_select(0, ai);
-            action_loss = m.discrete ? -CategoricalLogProb(out, demo.view({-1})).mean() : (out - demo).pow(2).sum(1).mean();
-            m.actor_opt->zero_grad();
-            action_loss.backward();
-            m.StepActor();
-          });
-      stats.action_loss += action_loss.item<double>();
+          [&] { action_loss = action_loss_of(split.here); });
+      m.StepActor();
+      stats.action_loss += split_rows ? split.here_weight * action_loss.item<double>() +
+                                            (1 - split.here_weight) * lane_action_loss.item<double>()
+                                      : action_loss.item<double>();
       stats.value_loss += value_loss.item<double>();
       ++updates;
     }
