@@ -2,7 +2,7 @@
 pse_library(pse_eigen_policy SRCS policy.cc eigen_policy.cc DEPS pse_proto Eigen3::Eigen)
 
 # Only this target and the learner get LibTorch's flags and headers.
-pse_library(pse_networks SRCS networks.cc qmix_mixer.cc graph_networks.cc torch_policy.cc DEPS pse_proto pse_eigen_policy ${TORCH_LIBRARIES})
+pse_library(pse_networks SRCS networks.cc eigen_tanh.cc qmix_mixer.cc graph_networks.cc torch_policy.cc DEPS pse_proto pse_eigen_policy ${TORCH_LIBRARIES})
 target_compile_options(pse_networks PRIVATE -Wno-unused-parameter)
 
 # TorchScript export for robots that run LibTorch without pse (pse pull-weights --export).

@@ -4,6 +4,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "nn/eigen_tanh.h"
 
 namespace pse::nn {
 namespace {
@@ -70,7 +71,7 @@ torch::Tensor MlpTrunkImpl::forward(torch::Tensor x) {
   if (!input_norm_.is_empty()) x = input_norm_(x);
   for (size_t i = 0; i < fc_.size(); ++i) {
     x = fc_[i](x);
-    x = tanh_ ? torch::tanh(x) : torch::relu(x);
+    x = tanh_ ? EigenTanh(x) : torch::relu(x);
     x = ln_[i](x);
   }
   return x;

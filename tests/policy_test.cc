@@ -9,6 +9,7 @@
 #include "learner/mappo/mappo.h"
 #include "rollout/rollout.h"
 #include "nn/eigen_policy.h"
+#include "nn/eigen_tanh.h"
 #include "nn/model_spec.h"
 #include "nn/networks.h"
 #include "nn/torchscript_export.h"
@@ -44,6 +45,27 @@ proto::WeightsSnapshot RandomSnapshot(bool discrete, bool feature_norm) {
   nn::Critic critic(spec);
   Randomize(actor, critic);
   return nn::ToSnapshot(actor, critic, spec);
+}
+
+// The trunks' tanh (nn/eigen_tanh.h): LibTorch's values within Eigen's
+// approximation error, saturating at ±1, and tanh's own gradient.
+TEST(EigenTanhTest, MatchesTorchTanhAndItsGradient) {
+  torch::Tensor x = torch::cat({torch::linspace(-20, 20, 4001), torch::randn({997}) * 3}).set_requires_grad(true);
+  const torch::Tensor y = nn::EigenTanh(x);
+  const torch::Tensor expected = torch::tanh(x.detach());
+  EXPECT_LE((y.detach() - expected).abs().max().item<float>(), 1e-6f);
+  EXPECT_EQ(y.detach().max().item<float>(), 1.0f);
+  EXPECT_EQ(y.detach().min().item<float>(), -1.0f);
+  const torch::Tensor weights = torch::randn({x.size(0)});
+  (y * weights).sum().backward();
+  const torch::Tensor expected_grad = weights * (1 - expected * expected);
+  EXPECT_LE((x.grad() - expected_grad).abs().max().item<float>(), 1e-5f);
+  // Not contiguous, or not float: LibTorch's own tanh, the same values.
+  const torch::Tensor wide = torch::randn({8, 6});
+  const torch::Tensor strided = wide.t();
+  EXPECT_TRUE(torch::equal(nn::EigenTanh(strided), torch::tanh(strided)));
+  const torch::Tensor doubles = wide.to(torch::kFloat64);
+  EXPECT_TRUE(torch::equal(nn::EigenTanh(doubles), torch::tanh(doubles)));
 }
 
 TEST(EigenPolicyTest, MatchesLibTorchOnRandomWeightsAndInputs) {

@@ -1,0 +1,35 @@
+#include "nn/eigen_tanh.h"
+
+#include <Eigen/Core>
+
+namespace pse::nn {
+namespace {
+
+using torch::autograd::AutogradContext;
+using torch::autograd::tensor_list;
+
+void TanhInto(const torch::Tensor& x, torch::Tensor* y) {
+  Eigen::Map<Eigen::ArrayXf>(y->data_ptr<float>(), y->numel()) =
+      Eigen::Map<const Eigen::ArrayXf>(x.data_ptr<float>(), x.numel()).tanh();
+}
+
+struct EigenTanhFunction : torch::autograd::Function<EigenTanhFunction> {
+  static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& x) {
+    torch::Tensor y = torch::empty_like(x, torch::MemoryFormat::Contiguous);
+    TanhInto(x, &y);
+    ctx->save_for_backward({y});
+    return y;
+  }
+  static tensor_list backward(AutogradContext* ctx, tensor_list grads) {
+    return {at::tanh_backward(grads[0], ctx->get_saved_variables()[0])};
+  }
+};
+
+}  // namespace
+
+torch::Tensor EigenTanh(const torch::Tensor& x) {
+  if (x.scalar_type() != torch::kFloat32 || !x.device().is_cpu() || !x.is_contiguous()) return torch::tanh(x);
+  return EigenTanhFunction::apply(x);
+}
+
+}  // namespace pse::nn
