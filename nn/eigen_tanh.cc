@@ -20,8 +20,14 @@ struct EigenTanhFunction : torch::autograd::Function<EigenTanhFunction> {
     ctx->save_for_backward({y});
     return y;
   }
+  // (1 − y²)·grad; at::tanh_backward took as long as the forward's matmuls.
   static tensor_list backward(AutogradContext* ctx, tensor_list grads) {
-    return {at::tanh_backward(grads[0], ctx->get_saved_variables()[0])};
+    const torch::Tensor y = ctx->get_saved_variables()[0], grad = grads[0].contiguous();
+    if (grad.scalar_type() != torch::kFloat32) return {at::tanh_backward(grad, y)};
+    torch::Tensor dx = torch::empty_like(y);
+    const Eigen::Map<const Eigen::ArrayXf> yv(y.data_ptr<float>(), y.numel()), g(grad.data_ptr<float>(), grad.numel());
+    Eigen::Map<Eigen::ArrayXf>(dx.data_ptr<float>(), dx.numel()) = g * (1.0f - yv.square());
+    return {dx};
   }
 };
 
