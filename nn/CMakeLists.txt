@@ -2,7 +2,11 @@
 pse_library(pse_eigen_policy SRCS policy.cc eigen_policy.cc DEPS pse_proto Eigen3::Eigen)
 
 # Only this target and the learner get LibTorch's flags and headers.
-pse_library(pse_networks SRCS networks.cc eigen_tanh.cc qmix_mixer.cc graph_networks.cc torch_policy.cc DEPS pse_proto pse_eigen_policy ${TORCH_LIBRARIES})
+# LibTorch ops computed in Eigen where LibTorch 1.13's CPU kernels are slow on the learners' shapes.
+pse_library(pse_eigen_ops SRCS eigen_tanh.cc eigen_log_softmax.cc DEPS Eigen3::Eigen ${TORCH_LIBRARIES})
+target_compile_options(pse_eigen_ops PRIVATE -Wno-unused-parameter)
+
+pse_library(pse_networks SRCS networks.cc qmix_mixer.cc graph_networks.cc torch_policy.cc DEPS pse_proto pse_eigen_policy pse_eigen_ops ${TORCH_LIBRARIES})
 target_compile_options(pse_networks PRIVATE -Wno-unused-parameter)
 
 # TorchScript export for robots that run LibTorch without pse (pse pull-weights --export).

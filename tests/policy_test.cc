@@ -9,6 +9,7 @@
 #include "learner/mappo/mappo.h"
 #include "rollout/rollout.h"
 #include "nn/eigen_policy.h"
+#include "nn/eigen_log_softmax.h"
 #include "nn/eigen_tanh.h"
 #include "nn/model_spec.h"
 #include "nn/networks.h"
@@ -66,6 +67,32 @@ TEST(EigenTanhTest, MatchesTorchTanhAndItsGradient) {
   EXPECT_TRUE(torch::equal(nn::EigenTanh(strided), torch::tanh(strided)));
   const torch::Tensor doubles = wide.to(torch::kFloat64);
   EXPECT_TRUE(torch::equal(nn::EigenTanh(doubles), torch::tanh(doubles)));
+}
+
+// The categorical terms' log_softmax (nn/eigen_log_softmax.h): LibTorch's
+// values and gradient on 5 actions (navigation's) and 64, with logits large
+// enough that an unshifted exp would overflow.
+TEST(EigenLogSoftmaxTest, MatchesTorchLogSoftmaxAndItsGradient) {
+  torch::manual_seed(12);
+  for (int64_t actions : {5, 64}) {
+    torch::Tensor logits = torch::randn({300, actions}) * 4;
+    logits[0][0] = 200.0f;  // exp(200) overflows float.
+    const torch::Tensor upstream = torch::randn({300, actions});
+    auto run = [&](bool eigen) {
+      const torch::Tensor x = logits.clone().set_requires_grad(true);
+      const torch::Tensor y = eigen ? nn::EigenLogSoftmax(x) : torch::log_softmax(x, -1);
+      (y * upstream).sum().backward();
+      return std::make_pair(y.detach(), x.grad());
+    };
+    const auto [y, dx] = run(true);
+    const auto [expected_y, expected_dx] = run(false);
+    EXPECT_TRUE(torch::isfinite(y).all().item<bool>());
+    EXPECT_LE((y - expected_y).abs().max().item<float>(), 1e-5f) << actions << " actions";
+    EXPECT_LE((dx - expected_dx).abs().max().item<float>(), 1e-5f) << actions << " actions";
+  }
+  // A 1-D tensor is not the Eigen path's: LibTorch's own, the same values.
+  const torch::Tensor flat = torch::randn({7});
+  EXPECT_TRUE(torch::equal(nn::EigenLogSoftmax(flat), torch::log_softmax(flat, -1)));
 }
 
 TEST(EigenPolicyTest, MatchesLibTorchOnRandomWeightsAndInputs) {

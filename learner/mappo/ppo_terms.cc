@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "nn/eigen_log_softmax.h"
+
 namespace pse::learner {
 
 torch::Tensor Huber(const torch::Tensor& error, double delta) {
@@ -26,11 +28,11 @@ torch::Tensor ClippedValueLoss(const torch::Tensor& values, const torch::Tensor&
 }
 
 torch::Tensor CategoricalLogProb(const torch::Tensor& logits, const torch::Tensor& actions) {
-  return torch::log_softmax(logits, -1).gather(1, actions.to(torch::kLong).view({-1, 1})).squeeze(1);
+  return nn::EigenLogSoftmax(logits).gather(1, actions.to(torch::kLong).view({-1, 1})).squeeze(1);
 }
 
 torch::Tensor CategoricalEntropy(const torch::Tensor& logits) {
-  const torch::Tensor log_p = torch::log_softmax(logits, -1);
+  const torch::Tensor log_p = nn::EigenLogSoftmax(logits);
   return -(log_p.exp() * log_p).sum(-1);
 }
 

@@ -2,6 +2,7 @@
 
 #include "learner/pse/augment.h"
 #include "learner/tensors.h"
+#include "nn/eigen_log_softmax.h"
 
 namespace pse::learner {
 
@@ -32,8 +33,8 @@ torch::Tensor CarryMatrix(const sim::TaskSpec& spec, const symmetry::GroupElemen
 
 torch::Tensor CategoricalConsistency(const torch::Tensor& logits_g, const torch::Tensor& logits, const std::vector<int64_t>& map) {
   // The original policy expressed in g's frame against the policy at g·o.
-  const torch::Tensor carried = CarryActionColumns(torch::log_softmax(logits, -1), map);
-  const torch::Tensor log_q = torch::log_softmax(logits_g, -1);
+  const torch::Tensor carried = CarryActionColumns(nn::EigenLogSoftmax(logits), map);
+  const torch::Tensor log_q = nn::EigenLogSoftmax(logits_g);
   return (log_q.exp() * (log_q - carried)).sum(-1).mean();
 }
 
