@@ -280,13 +280,15 @@ Eigen::VectorXf StandardisedAdvantages(const Eigen::VectorXf& adv, LearnerGroup*
   return (adv.array() - adv_mean) / (adv_std + 1e-5f);
 }
 
-// Minibatch `mb` of `minibatches` over `order`, a permutation of every
-// rank's states (S_all = T·E_all): the rows this rank (holding envs
-// rank·E … rank·E + E − 1 of E_all) has of it, with N agents per state.
 // A minibatch's agent rows in two parts, for mappo.actor_rows_on_critic_thread:
 // `here` on the actor's thread and `there` (the last `share` of them) on the
 // critic's, each with its share of the whole so that the parts' losses sum
 // to the minibatch's. Share 0 leaves `rows` whole and `there` empty.
+// Both parts backward into the actor's gradients at once: LibTorch
+// accumulates a leaf's gradient under a lock, and two parts added into a
+// zeroed gradient give the same bits in either order, so a split update is
+// deterministic (though not the one-thread update's bits: its sums run in
+// another order).
 struct ActorRowSplit {
   Rows here, there;
   double here_weight = 1;  // here.na / rows.na.
@@ -306,6 +308,9 @@ ActorRowSplit SplitActorRows(const Rows& rows, double share) {
   return split;
 }
 
+// Minibatch `mb` of `minibatches` over `order`, a permutation of every
+// rank's states (S_all = T·E_all): the rows this rank (holding envs
+// rank·E … rank·E + E − 1 of E_all) has of it, with N agents per state.
 Rows MinibatchRows(const std::vector<int64_t>& order, int mb, int minibatches, int rank, int E, int64_t E_all, int N) {
   const int64_t S_all = static_cast<int64_t>(order.size());
   const int64_t begin = mb * S_all / minibatches, end = (mb + 1) * S_all / minibatches;
