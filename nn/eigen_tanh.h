@@ -1,9 +1,10 @@
 // tanh for the LibTorch networks, computed as the Eigen inference path
 // computes it (Eigen's vectorised rational approximation for float, within
-// 3e-7 of std::tanh), and its gradient in the same pass style. LibTorch
-// 1.13's own float tanh (Sleef, 1 ulp) took 18 % of the learner's CPU on
-// navigation, 8× Eigen's time per element, and its tanh_backward about as
-// long again. Includes LibTorch.
+// 3e-7 of std::tanh), with its gradient also in Eigen (first derivatives
+// only: the backward is not itself differentiable). LibTorch 1.13's own
+// float tanh (Sleef, 1 ulp) took 18 % of the learner's CPU on navigation, 8×
+// Eigen's time per element, and its tanh_backward about as long again.
+// Includes LibTorch.
 #pragma once
 
 #include <torch/torch.h>
