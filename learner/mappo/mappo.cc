@@ -281,9 +281,10 @@ Eigen::VectorXf StandardisedAdvantages(const Eigen::VectorXf& adv, LearnerGroup*
 }
 
 // A minibatch's agent rows in two parts, for mappo.actor_rows_on_critic_thread:
-// `here` on the actor's thread and `there` (the last `share` of them) on the
-// critic's, each with its share of the whole so that the parts' losses sum
-// to the minibatch's. Share 0 leaves `rows` whole and `there` empty.
+// `here` on the actor's thread and `there` (about the last `share` of them,
+// whole states of `agents` rows each: the graph networks take a team at a
+// time) on the critic's, each with its share of the whole so that the parts'
+// losses sum to the minibatch's. Share 0 leaves `rows` whole and `there` empty.
 // Both parts backward into the actor's gradients at once: LibTorch
 // accumulates a leaf's gradient under a lock, and two parts added into a
 // zeroed gradient give the same bits in either order, so a split update is
@@ -294,9 +295,9 @@ struct ActorRowSplit {
   double here_weight = 1;  // here.na / rows.na.
 };
 
-ActorRowSplit SplitActorRows(const Rows& rows, double share) {
+ActorRowSplit SplitActorRows(const Rows& rows, double share, int agents) {
   ActorRowSplit split{rows, {}, 1};
-  const int64_t there = std::llround(share * static_cast<double>(rows.na));
+  const int64_t there = std::llround(share * static_cast<double>(rows.na / agents)) * agents;
   if (rows.na == 0 || there <= 0 || there >= rows.na) return split;
   split.here_weight = static_cast<double>(rows.na - there) / static_cast<double>(rows.na);
   split.here.na = rows.na - there;
@@ -508,7 +509,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
       Impl::ActorTerms actor_terms, lane_actor_terms;
       Impl::CriticTerms critic_terms;
       WorkerThread* lane = m.critic_lane.get();
-      const ActorRowSplit split = SplitActorRows(rows, lane != nullptr ? m.cfg.actor_rows_on_critic_thread() : 0);
+      const ActorRowSplit split = SplitActorRows(rows, lane != nullptr ? m.cfg.actor_rows_on_critic_thread() : 0, N);
       const bool split_rows = split.there.na > 0;
       m.critic_opt->zero_grad();
       m.actor_opt->zero_grad();
@@ -595,7 +596,7 @@ ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t ep
       rows.agents = torch::tensor(agent_rows, torch::kLong);
       rows.na = static_cast<int64_t>(agent_rows.size());
       WorkerThread* lane = m.critic_lane.get();
-      const ActorRowSplit split = SplitActorRows(rows, lane != nullptr ? m.cfg.actor_rows_on_critic_thread() : 0);
+      const ActorRowSplit split = SplitActorRows(rows, lane != nullptr ? m.cfg.actor_rows_on_critic_thread() : 0, N);
       const bool split_rows = split.there.na > 0;
       const auto action_loss_of = [&](const Rows& part) {
         const torch::Tensor out = m.actor(obs.index_select(0, part.agents)), demo = actions.index_select(0, part.agents);
