@@ -8,22 +8,17 @@ namespace {
 using torch::autograd::AutogradContext;
 using torch::autograd::tensor_list;
 
-void TanhInto(const torch::Tensor& x, torch::Tensor* y) {
-  Eigen::Map<Eigen::ArrayXf>(y->data_ptr<float>(), y->numel()) =
-      Eigen::Map<const Eigen::ArrayXf>(x.data_ptr<float>(), x.numel()).tanh();
-}
-
 struct EigenTanhFunction : torch::autograd::Function<EigenTanhFunction> {
   static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& x) {
-    torch::Tensor y = torch::empty_like(x, torch::MemoryFormat::Contiguous);
-    TanhInto(x, &y);
+    torch::Tensor y = torch::empty_like(x);  // x is contiguous (EigenTanh), and so is y.
+    Eigen::Map<Eigen::ArrayXf>(y.data_ptr<float>(), y.numel()) =
+        Eigen::Map<const Eigen::ArrayXf>(x.data_ptr<float>(), x.numel()).tanh();
     ctx->save_for_backward({y});
     return y;
   }
   // (1 − y²)·grad; at::tanh_backward took as long as the forward's matmuls.
   static tensor_list backward(AutogradContext* ctx, tensor_list grads) {
-    const torch::Tensor y = ctx->get_saved_variables()[0], grad = grads[0].contiguous();
-    if (grad.scalar_type() != torch::kFloat32) return {at::tanh_backward(grad, y)};
+    const torch::Tensor y = ctx->get_saved_variables()[0], grad = grads[0].contiguous();  // float32, as y.
     torch::Tensor dx = torch::empty_like(y);
     const Eigen::Map<const Eigen::ArrayXf> yv(y.data_ptr<float>(), y.numel()), g(grad.data_ptr<float>(), grad.numel());
     Eigen::Map<Eigen::ArrayXf>(dx.data_ptr<float>(), dx.numel()) = g * (1.0f - yv.square());
