@@ -257,8 +257,11 @@ TEST(UpTest, AForgedWeightsVersionIsRefusedCountedAndActorsKeepTheLearnersVersio
   const std::string quantifier = HttpGet("127.0.0.1", c.MetricsPort("quantifier"), "/metrics");
   EXPECT_GT(PrometheusValue(quantifier, "pse_bus_dropped_total{topic=\"pse_weights\",reason=\"version_jump\"}").value_or(0), 0)
       << quantifier;
-  // A later epoch that "began" an hour from now, version 7, three times: refused, not followed.
-  EXPECT_EQ(forge("forge-epoch", "7", "3"), 0);
+  // A later epoch that "began" an hour from now, version 7, twenty times over two
+  // seconds: refused, not followed. An actor takes only the newest snapshot at each
+  // poll, so a copy that the learner's next version overtakes before the poll is
+  // never seen (on a loaded CI machine three copies all were, once).
+  EXPECT_EQ(forge("forge-epoch", "7", "20"), 0);
   for (const char* actor : {"actor-0.log", "actor-1.log"}) {
     const uint16_t port = MetricsPortFromLog(c.out + "/logs/" + actor);
     ASSERT_TRUE(testing::WaitUntil(
