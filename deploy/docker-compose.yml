@@ -7,7 +7,7 @@
 # Grafana: http://127.0.0.1:3000 (dashboard "PSE training", no login needed to
 # view), Prometheus: http://127.0.0.1:9090. Checkpoints live in the volume
 # "checkpoints", a folder per config: stop and start again and the learner
-# resumes. Another config: PSE_CONFIG=navigation.pbtxt docker compose up
+# resumes (and an off-policy replay its table, from the folder's replay/). Another config: PSE_CONFIG=navigation.pbtxt docker compose up
 # (any file in configs/, which is mounted read-only). Metrics ports are fixed
 # here (9101–9110) whatever the config says; prometheus/prometheus.yml scrapes them.
 version: "3.8"
@@ -31,7 +31,12 @@ services:
   replay:
     <<: *pse-service
     command: ["pse-replay", "--config", "/etc/pse/configs/${PSE_CONFIG:-formation_change.pbtxt}",
-              "--metrics-bind", "0.0.0.0", "--metrics-port", "9101"]
+              "--metrics-bind", "0.0.0.0", "--metrics-port", "9101",
+              "--checkpoint-dir", "/var/lib/pse/checkpoints/${PSE_CONFIG:-formation_change.pbtxt}/replay"]
+    volumes:  # QMIX / MADDPG: the table's saves, resumed after a restart.
+      - ../configs:/etc/pse/configs:ro
+      - ./cyclonedds:/etc/pse/cyclonedds:ro
+      - checkpoints:/var/lib/pse/checkpoints
     healthcheck:
       test: ["CMD-SHELL", "bash -c 'exec 3<>/dev/tcp/127.0.0.1/9101'"]
       interval: 10s

@@ -1,4 +1,6 @@
-# The replay service: one instance (actors and learners find it by name); Recreate, so two never overlap.
+# The replay service: one instance (actors and learners find it by name); Recreate, so two never overlap
+# (and the claim below, ReadWriteOnce, is free when the next pod starts). With QMIX or MADDPG it saves its
+# table to the claim every services.replay_checkpoint_every seconds and a restarted pod resumes from it.
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -42,6 +44,8 @@ spec:
             - "0.0.0.0"
             - "--metrics-port"
             - "9101"
+            - "--checkpoint-dir"
+            - "/var/lib/pse/replay"
           env:
             - name: CYCLONEDDS_URI
               value: file:///etc/pse/cyclonedds/cyclonedds.xml
@@ -85,6 +89,8 @@ spec:
             - name: cyclonedds
               mountPath: /etc/pse/cyclonedds
               readOnly: true
+            - name: replay-table
+              mountPath: /var/lib/pse/replay
       volumes:
         - name: run-config
           configMap:
@@ -92,3 +98,20 @@ spec:
         - name: cyclonedds
           configMap:
             name: pse-cyclonedds
+        - name: replay-table
+          persistentVolumeClaim:
+            claimName: pse-replay-table
+---
+# The off-policy table's saves: the two newest, each at most off_policy.buffer_bytes (256 MiB).
+apiVersion: v1
+kind: PersistentVolumeClaim
+metadata:
+  name: pse-replay-table
+  namespace: pse
+  labels:
+    app.kubernetes.io/part-of: pse
+spec:
+  accessModes: ["ReadWriteOnce"]
+  resources:
+    requests:
+      storage: 1Gi

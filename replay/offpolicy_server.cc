@@ -24,18 +24,27 @@ RateLimiterOptions LimiterFor(size_t batch_size) {
 }  // namespace
 
 OffPolicyServer::OffPolicyServer(const proto::ExperimentConfig& config, const sim::TaskSpec& task, ReplayInbox* inbox,
-                                 ReplayOutbox* outbox)
+                                 ReplayOutbox* outbox, TableCheckpoints* checkpoints)
     : config_(config),
       task_(task),
       spec_(ChunkSpecFor(config.run_id(), task, /*whole_episodes=*/true)),
       inbox_(inbox),
       outbox_(outbox),
+      checkpoints_(checkpoints),
       batch_size_(std::max(1u, config.off_policy().batch_episodes())),
       limiter_(LimiterFor(batch_size_)),
       table_(std::max<size_t>(config.off_policy().buffer_episodes(), batch_size_), limiter_, config.seed() * 6151u + 5,
              static_cast<size_t>(config.off_policy().buffer_bytes())),
       queue_bound_(4 * batch_size_ + 256) {
   if (inbox_ == nullptr || outbox_ == nullptr) throw Error("off-policy replay: null endpoint");
+  if (checkpoints_ == nullptr) return;
+  const TableCheckpoints::Restored restored = checkpoints_->Restore(&table_, [this](const proto::TrajectoryChunk& c) {
+    std::string detail;
+    const std::string reason = Refusal(c, &detail);
+    if (!reason.empty()) Reject(reason, c.actor_id(), "in the saved table: " + detail);
+    return reason.empty();
+  });
+  stats_.restored = restored.episodes;
 }
 
 void OffPolicyServer::RunOnce() {
@@ -46,6 +55,10 @@ void OffPolicyServer::RunOnce() {
     pending_.Add(std::move(r));
   }
   Serve();
+  if (checkpoints_ != nullptr) {
+    checkpoints_->MaybeSave(table_);
+    stats_.saves = checkpoints_->stats();
+  }
   stats_.evicted = table_.evicted();
   stats_.size = table_.size();
   stats_.bytes = table_.bytes();
@@ -58,16 +71,23 @@ void OffPolicyServer::Reject(const std::string& reason, const std::string& from,
   }
 }
 
-void OffPolicyServer::OnChunk(const proto::TrajectoryChunk& c) {
-  std::string detail;
-  const std::string reason = CheckChunk(c, spec_, &detail);
-  if (!reason.empty()) return Reject(reason, c.actor_id(), detail);
-  if (VersionAhead(c.policy_version(), learner_version_, &detail)) return Reject(reject::kVersionAhead, c.actor_id(), detail);
+std::string OffPolicyServer::Refusal(const proto::TrajectoryChunk& c, std::string* detail) const {
+  const std::string reason = CheckChunk(c, spec_, detail);
+  if (!reason.empty()) return reason;
+  if (VersionAhead(c.policy_version(), learner_version_, detail)) return reject::kVersionAhead;
   try {
     rollout::CheckEpisode(c, task_);
   } catch (const Error& e) {
-    return Reject(reject::kNotAnEpisode, c.actor_id(), e.what());
+    *detail = e.what();
+    return reject::kNotAnEpisode;
   }
+  return "";
+}
+
+void OffPolicyServer::OnChunk(const proto::TrajectoryChunk& c) {
+  std::string detail;
+  const std::string reason = Refusal(c, &detail);
+  if (!reason.empty()) return Reject(reason, c.actor_id(), detail);
   waiting_.push_back(c);
   if (waiting_.size() > queue_bound_) {  // The learner is far behind: keep the newest.
     waiting_.pop_front();

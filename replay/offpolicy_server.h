@@ -6,7 +6,10 @@
 // dropped, counted), requests it holds back wait (counted). Chunks that are
 // not whole episodes of the run's task are rejected and counted. The DDS
 // service (replay_service.cc) plugs bus endpoints in and maps the stats to
-// Prometheus; tests plug fakes. Not thread-safe: one thread runs it.
+// Prometheus; tests plug fakes. With TableCheckpoints the table is saved
+// every services.replay_checkpoint_every seconds and a new server starts
+// from the newest save, each saved episode checked again as a new one would
+// be. Not thread-safe: one thread runs it.
 #pragma once
 
 #include <cstdint>
@@ -20,6 +23,7 @@
 #include "replay/offpolicy_table.h"
 #include "replay/pending_requests.h"
 #include "replay/replay_endpoints.h"
+#include "replay/table_checkpoint.h"
 #include "sim/task_spec.h"
 
 namespace pse::replay {
@@ -37,13 +41,17 @@ struct OffPolicyServerStats {
   uint64_t evicted = 0;            // Pushed out of the table by either bound.
   uint64_t size = 0, bytes = 0;    // Stored now.
   double size_steps = 0;           // Stored now, from the mean episode length.
+  uint64_t restored = 0;           // Episodes a restart took back from the newest table save.
+  TableCheckpoints::Stats saves;   // The table's saves (all 0 without checkpoints).
 };
 
 class OffPolicyServer {
  public:
-  // Not owned; neither may be null.
+  // Not owned; inbox and outbox may not be null, checkpoints may (nothing
+  // saved or restored). Restores the table from `checkpoints` (see
+  // TableCheckpoints::Restore for what it throws).
   OffPolicyServer(const proto::ExperimentConfig& config, const sim::TaskSpec& task, ReplayInbox* inbox,
-                  ReplayOutbox* outbox);
+                  ReplayOutbox* outbox, TableCheckpoints* checkpoints = nullptr);
 
   void RunOnce();  // Waits only as long as the inbox's polls do (see OnPolicyServer::RunOnce).
   void Close() { table_.Close(); }
@@ -54,6 +62,8 @@ class OffPolicyServer {
 
  private:
   void OnChunk(const proto::TrajectoryChunk& c);
+  // Why `c` may not be stored (a chunk_check.h reject::… reason), or "".
+  std::string Refusal(const proto::TrajectoryChunk& c, std::string* detail) const;
   void InsertWaiting();
   void Serve();
   void Reject(const std::string& reason, const std::string& from, const std::string& detail);
@@ -63,6 +73,7 @@ class OffPolicyServer {
   ChunkSpec spec_;
   ReplayInbox* inbox_;
   ReplayOutbox* outbox_;
+  TableCheckpoints* checkpoints_;
   size_t batch_size_;
   RateLimiterOptions limiter_;
   OffPolicyTable table_;

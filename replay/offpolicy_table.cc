@@ -1,5 +1,8 @@
 #include "replay/offpolicy_table.h"
 
+#include <algorithm>
+#include <utility>
+
 #include "core/error.h"
 
 namespace pse::replay {
@@ -14,6 +17,13 @@ OffPolicyTable::OffPolicyTable(size_t capacity, const RateLimiterOptions& limite
 bool OffPolicyTable::Insert(proto::TrajectoryChunk chunk, std::chrono::milliseconds timeout) {
   std::unique_lock<std::mutex> lock(mu_);
   if (!changed_.wait_for(lock, timeout, [&] { return closed_ || CanInsert(); }) || closed_) return false;
+  PushLocked(std::move(chunk));
+  ++inserts_;
+  changed_.notify_all();
+  return true;
+}
+
+void OffPolicyTable::PushLocked(proto::TrajectoryChunk chunk) {
   const size_t size = chunk.ByteSizeLong();
   items_.push_back(std::move(chunk));
   item_bytes_.push_back(size);
@@ -25,9 +35,32 @@ bool OffPolicyTable::Insert(proto::TrajectoryChunk chunk, std::chrono::milliseco
     item_bytes_.pop_front();
     ++evicted_;
   }
-  ++inserts_;
+}
+
+void OffPolicyTable::SaveTo(proto::ReplayTableCheckpoint* out) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  out->clear_episodes();
+  out->mutable_episodes()->Reserve(static_cast<int>(items_.size()));
+  for (const proto::TrajectoryChunk& c : items_) *out->add_episodes() = c;
+  out->set_inserts(inserts_);
+  out->set_samples(samples_);
+  out->set_evicted(evicted_);
+}
+
+size_t OffPolicyTable::Restore(const proto::ReplayTableCheckpoint& saved,
+                               const std::function<bool(const proto::TrajectoryChunk&)>& accept) {
+  std::lock_guard<std::mutex> lock(mu_);
+  size_t taken = 0;
+  for (const proto::TrajectoryChunk& c : saved.episodes()) {
+    if (!accept(c)) continue;
+    PushLocked(c);
+    ++taken;
+  }
+  inserts_ = std::max<uint64_t>(saved.inserts(), taken);
+  samples_ = saved.samples();
+  evicted_ += saved.evicted();
   changed_.notify_all();
-  return true;
+  return taken;
 }
 
 std::optional<std::vector<proto::TrajectoryChunk>> OffPolicyTable::Sample(size_t n, std::chrono::milliseconds timeout) {

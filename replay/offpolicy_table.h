@@ -13,11 +13,13 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <random>
 #include <vector>
 
+#include "proto/replay.pb.h"
 #include "proto/trajectory.pb.h"
 
 namespace pse::replay {
@@ -39,6 +41,15 @@ class OffPolicyTable {
   // `n` chunks drawn uniformly with replacement; nullopt on timeout or Close().
   std::optional<std::vector<proto::TrajectoryChunk>> Sample(size_t n, std::chrono::milliseconds timeout);
 
+  // The table as saved to disk (replay/table_checkpoint.h): its items, oldest
+  // first, and the limiter's counts.
+  void SaveTo(proto::ReplayTableCheckpoint* out) const;
+  // Takes the saved items that `accept` passes, oldest first and within the
+  // bounds, and the saved counts; returns how many items it took. For a new
+  // table, before any insert.
+  size_t Restore(const proto::ReplayTableCheckpoint& saved,
+                 const std::function<bool(const proto::TrajectoryChunk&)>& accept);
+
   void Close();
   size_t size() const;
   size_t bytes() const;      // Serialised size of what is stored.
@@ -56,6 +67,7 @@ class OffPolicyTable {
     return items_.size() >= limiter_.min_size && Excess(double(n), 0) <= limiter_.tolerance;
   }
   bool CanInsert() const { return items_.size() < limiter_.min_size || Excess(0, 1) >= -limiter_.tolerance; }
+  void PushLocked(proto::TrajectoryChunk chunk);  // Stores, then evicts to the bounds.
 
   const size_t capacity_, max_bytes_;
   const RateLimiterOptions limiter_;

@@ -34,6 +34,10 @@ ReplayMetrics::ReplayMetrics(prometheus::Registry& registry, Kind kind)
   } else {
     requests_refused_ = &Counters(registry, "pse_replay_requests_refused_total", "Sample requests that cannot be served.").Add({});
     limiter_waits_ = &Counters(registry, "pse_replay_limiter_waits_total", "Inserts and samples the rate limiter held back.");
+    table_saves_ = &Counters(registry, "pse_replay_table_saves_total", "Saves of the table to disk, by result.");
+    table_save_seconds_ = &Gauges(registry, "pse_replay_table_save_seconds", "Time the last save of the table took.").Add({});
+    table_restored_ =
+        &Gauges(registry, "pse_replay_table_restored_episodes", "Episodes this replay took back from the newest save.").Add({});
   }
 }
 
@@ -78,6 +82,10 @@ void ReplayMetrics::Export(const OffPolicyServerStats& s) {
     Advance(*requests_refused_, s.requests_refused, &exported_.refused);
     Advance(limiter_waits_->Add({{"op", "insert"}}), s.insert_waits, &exported_.insert_waits);
     Advance(limiter_waits_->Add({{"op", "sample"}}), s.sample_waits, &exported_.sample_waits);
+    Advance(table_saves_->Add({{"result", "saved"}}), s.saves.saves, &exported_.saves);
+    Advance(table_saves_->Add({{"result", "failed"}}), s.saves.failures, &exported_.save_failures);
+    table_save_seconds_->Set(s.saves.last_seconds);
+    table_restored_->Set(static_cast<double>(s.restored));
   }
   size_.Add({{"unit", "chunks"}}).Set(static_cast<double>(s.size));
   size_.Add({{"unit", "steps"}}).Set(s.size_steps);

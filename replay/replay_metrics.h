@@ -2,7 +2,7 @@
 // metrics are named. Both servers (on-policy FIFO, off-policy table) export
 // the shared names, so that dashboards read the same series for both; each
 // adds its own (the on-policy server's env-step accounting, credit and
-// ledger; the off-policy table's limiter). Counters advance by what the
+// ledger; the off-policy table's limiter and its saves to disk). Counters advance by what the
 // stats gained since the last export.
 #pragma once
 
@@ -37,6 +37,7 @@ class ReplayMetrics {
     OnPolicyStats buffer;
     uint64_t received_steps = 0, rejected_steps = 0, batches = 0, served = 0, rounds = 0;
     uint64_t inserted = 0, overflow = 0, insert_waits = 0, sample_waits = 0, refused = 0, evicted = 0;
+    uint64_t saves = 0, save_failures = 0;
   };
   void Rejected(const std::map<std::string, uint64_t>& by_reason);
 
@@ -52,6 +53,9 @@ class ReplayMetrics {
   prometheus::Counter* credit_rounds_ = nullptr;
   prometheus::Counter* requests_refused_ = nullptr;            // Off-policy.
   prometheus::Family<prometheus::Counter>* limiter_waits_ = nullptr;
+  prometheus::Family<prometheus::Counter>* table_saves_ = nullptr;  // By result.
+  prometheus::Gauge* table_save_seconds_ = nullptr;
+  prometheus::Gauge* table_restored_ = nullptr;
   std::shared_ptr<LedgerExport> ledger_ = std::make_shared<LedgerExport>();
   Exported exported_;
 };

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <optional>
 
 #include "core/bus/publisher.h"
 #include "core/bus/subscriber.h"
@@ -10,6 +11,7 @@
 #include "replay/offpolicy_server.h"
 #include "replay/onpolicy_server.h"
 #include "replay/replay_metrics.h"
+#include "replay/table_checkpoint.h"
 #include "sim/task_specs.h"
 
 namespace pse::replay {
@@ -57,7 +59,7 @@ void Serve(ServiceContext& ctx, Server& server, ReplayMetrics& metrics) {
 
 }  // namespace
 
-void RunReplayService(ServiceContext& ctx) {
+void RunReplayService(ServiceContext& ctx, const std::string& table_dir) {
   const proto::ExperimentConfig& config = ctx.config();
   const sim::TaskSpec task = sim::MakeTaskSpec(config.task(), sim::EnvOptionsFromConfig(config));
   ctx.StartMetrics(static_cast<uint16_t>(config.services().replay_metrics_port()));
@@ -65,9 +67,15 @@ void RunReplayService(ServiceContext& ctx) {
   BusOutbox outbox(ctx.bus());
   if (config.algorithm() != proto::MAPPO) {
     ReplayMetrics metrics(ctx.metrics().registry(), ReplayMetrics::Kind::kOffPolicy);
-    OffPolicyServer server(config, task, &inbox, &outbox);
-    spdlog::info("replay: serving {} episodes to off-policy learners (table {} episodes / {} MiB, batch {})", task.name,
-                 server.capacity(), config.off_policy().buffer_bytes() >> 20, server.batch_size());
+    std::optional<TableCheckpoints> saves;
+    if (!table_dir.empty()) {
+      saves.emplace(table_dir, config.services().replay_checkpoint_every(), config.run_id(), config.task());
+    }
+    OffPolicyServer server(config, task, &inbox, &outbox, saves ? &*saves : nullptr);
+    spdlog::info("replay: serving {} episodes to off-policy learners (table {} episodes / {} MiB, batch {}; {} held; "
+                 "saved every {} s to {})",
+                 task.name, server.capacity(), config.off_policy().buffer_bytes() >> 20, server.batch_size(),
+                 server.stats().restored, config.services().replay_checkpoint_every(), saves ? table_dir : "nowhere");
     return Serve(ctx, server, metrics);
   }
   ReplayMetrics metrics(ctx.metrics().registry(), ReplayMetrics::Kind::kOnPolicy);

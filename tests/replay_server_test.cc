@@ -3,13 +3,21 @@
 // real chunks from real environments.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <filesystem>
 #include <memory>
+#include <thread>
 #include <utility>
 
 #include "core/config/config.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/sealed_files.h"
 #include "nn/eigen_policy.h"
 #include "replay/offpolicy_server.h"
 #include "replay/onpolicy_server.h"
@@ -239,11 +247,11 @@ std::vector<proto::TrajectoryChunk> Episodes(int n, uint64_t seed) {
 }
 
 struct OffPolicyFixture {
-  OffPolicyFixture() {
-    proto::ExperimentConfig c = OffPolicyConfig();
+  // With `saves`, the table is saved to and restored from it.
+  explicit OffPolicyFixture(TableCheckpoints* saves = nullptr, const proto::ExperimentConfig& c = OffPolicyConfig()) {
     sim::EnvOptions options = sim::EnvOptionsFromConfig(c);
     options.episode_length = 10;
-    server = std::make_unique<OffPolicyServer>(c, sim::MakeTaskSpec(c.task(), options), &inbox, &outbox);
+    server = std::make_unique<OffPolicyServer>(c, sim::MakeTaskSpec(c.task(), options), &inbox, &outbox, saves);
   }
   FakeInbox inbox;
   FakeOutbox outbox;
@@ -287,6 +295,111 @@ TEST(OffPolicyServerTest, PiecesOfEpisodesAndImpossibleRequestsAreRefusedByName)
   EXPECT_NE(f.outbox.batches[0].error().find("asked for 0 episodes"), std::string::npos) << f.outbox.batches[0].error();
   EXPECT_EQ(f.server->stats().requests_refused, 1u);
   EXPECT_EQ(f.server->stats().batches, 0u);
+}
+
+// ---- The table on disk (replay/table_checkpoint.h) ----
+
+// A fresh folder per test; saves on every pass (every 1 µs).
+struct SavedTable {
+  explicit SavedTable(const std::string& name)
+      : dir(::testing::TempDir() + "/replay-table-" + name + "-" + std::to_string(::getpid())) {
+    std::filesystem::remove_all(dir);
+  }
+  ~SavedTable() { std::filesystem::remove_all(dir); }
+  TableCheckpoints Saves(const std::string& run = "r1") const { return TableCheckpoints(dir, 1e-6, run, proto::NAVIGATION); }
+  std::vector<std::string> Files(const std::string& ending) const {
+    std::vector<std::string> out;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() >= ending.size() && name.compare(name.size() - ending.size(), ending.size(), ending) == 0) {
+        out.push_back(e.path().string());
+      }
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+  std::string dir;
+};
+
+TEST(TableCheckpointsTest, ARestartedReplayResumesItsTableAndServesFromIt) {
+  SavedTable t("resume");
+  {
+    TableCheckpoints saves = t.Saves();
+    OffPolicyFixture f(&saves);
+    for (const auto& e : Episodes(5, 7)) f.inbox.chunks.push_back(e);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    f.server->RunOnce();
+    ASSERT_EQ(f.server->stats().size, 5u);
+    for (int pass = 0; pass < 3; ++pass) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      f.server->RunOnce();
+    }
+    EXPECT_EQ(f.server->stats().saves.saves, 4u);
+    EXPECT_EQ(f.server->stats().saves.last_episodes, 5u);
+    EXPECT_EQ(f.server->stats().saves.failures, 0u);
+  }
+  EXPECT_EQ(t.Files(".pb").size(), 2u) << "the two newest saves are kept";
+  TableCheckpoints saves = t.Saves();
+  OffPolicyFixture restarted(&saves);  // No episode arrives: what it serves came from disk.
+  EXPECT_EQ(restarted.server->stats().restored, 5u);
+  proto::SampleRequest r = Request("learner-0", 1, 0, 0);
+  r.set_episodes(2);
+  restarted.inbox.requests.push_back(r);
+  restarted.server->RunOnce();
+  ASSERT_EQ(restarted.outbox.batches.size(), 1u);
+  EXPECT_EQ(restarted.outbox.batches[0].chunks_size(), 2);
+  EXPECT_FALSE(restarted.outbox.batches[0].has_error());
+  EXPECT_EQ(restarted.server->stats().size, 5u);
+}
+
+TEST(TableCheckpointsTest, ADamagedNewestSaveIsSetAsideAndTheOneBeforeItRead) {
+  SavedTable t("damaged");
+  {
+    TableCheckpoints saves = t.Saves();
+    OffPolicyFixture f(&saves);
+    for (const auto& e : Episodes(3, 8)) f.inbox.chunks.push_back(e);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    f.server->RunOnce();  // Saves 3 episodes.
+    for (const auto& e : Episodes(2, 9)) f.inbox.chunks.push_back(e);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    f.server->RunOnce();  // Saves 5.
+  }
+  const std::vector<std::string> files = t.Files(".pb");
+  ASSERT_EQ(files.size(), 2u);
+  std::string bytes = ReadWholeFile(files.back()).value();
+  bytes[bytes.size() / 2] ^= 0x5a;  // One damaged byte in the newest.
+  WriteFileAtomically(files.back(), bytes);
+  TableCheckpoints saves = t.Saves();
+  OffPolicyFixture restarted(&saves);
+  EXPECT_EQ(restarted.server->stats().restored, 3u) << "the save before the damaged one";
+  EXPECT_EQ(t.Files(".pb.unreadable").size(), 1u);
+}
+
+TEST(TableCheckpointsTest, AnotherRunsTableIsRefusedByNameAndBadSavedEpisodesAreCheckedAgain) {
+  SavedTable t("foreign");
+  proto::ReplayTableCheckpoint saved;
+  saved.set_run_id("r1");
+  saved.set_task(proto::NAVIGATION);
+  for (const auto& e : Episodes(3, 10)) *saved.add_episodes() = e;
+  saved.mutable_episodes(1)->set_rewards(0, std::nanf(""));  // Damaged before it was sealed: the checks catch it.
+  WriteSealedFile(t.dir, "table-", 1, SealMessage(saved, proto::ReplayTableCheckpoint::kPayloadSha256FieldNumber));
+  {
+    TableCheckpoints saves = t.Saves();
+    OffPolicyFixture f(&saves);
+    EXPECT_EQ(f.server->stats().restored, 2u);
+    EXPECT_EQ(f.server->stats().rejected.count(reject::kNonFinite), 1u);
+  }
+  proto::ExperimentConfig other = OffPolicyConfig();
+  other.set_run_id("r2");
+  TableCheckpoints saves = t.Saves("r2");
+  try {
+    OffPolicyFixture f(&saves, other);
+    FAIL() << "another run's table was taken";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("holds the table of run 'r1'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--checkpoint-dir"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

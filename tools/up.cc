@@ -153,7 +153,9 @@ int Up(const Args& args) {
   const std::vector<std::string> common = {"--config", config_path, "--run", run};
 
   std::vector<Child> children;
-  children.emplace_back("replay", "pse-replay", std::vector<std::string>{}, true);
+  // The off-policy replay's table is saved beside the learner's checkpoints (as the services' defaults).
+  children.emplace_back("replay", "pse-replay", std::vector<std::string>{"--checkpoint-dir", out + "/checkpoints/replay"},
+                        true);
   children.emplace_back("quantifier", "pse-quantifier", std::vector<std::string>{}, true);
   // Learner ranks follow the quantifier (children[2] is rank 0); one port for
   // their rendezvous for the whole run, so restarted ranks find each other.

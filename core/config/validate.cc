@@ -130,6 +130,7 @@ const Rule kRules[] = {
     {"services.prefetch_batches", {0, 8, false, false}},
     {"mappo.max_behaviour_weight", NonNegative()},  // More only ages data past the lag window.
     {"services.actor_credit_timeout_s", Positive()},
+    {"services.replay_checkpoint_every", NonNegative()},
     {"bus.max_blocking_ms", AtLeastOne()},
 };
 

@@ -146,8 +146,8 @@ TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {
   for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
 
-TEST(UpTest, QmixTrainsFromTheReplayTableAndAKilledLearnerResumesWithItsTargets) {
-  Cluster c = StartCluster("qmix", 35, "configs/tiny_qmix.pbtxt");
+TEST(UpTest, QmixTrainsFromTheReplayTableAndAKilledLearnerAndReplayResumeFromTheirSaves) {
+  Cluster c = StartCluster("qmix", 45, "configs/tiny_qmix.pbtxt");
   ASSERT_TRUE(c.WaitFor("learner v", milliseconds(30000))) << c.Output();
   ASSERT_TRUE(testing::WaitUntil([&] { return c.HasCheckpointAtLeast(8); },
                                  milliseconds(40000)))
@@ -170,9 +170,40 @@ TEST(UpTest, QmixTrainsFromTheReplayTableAndAKilledLearnerResumesWithItsTargets)
   EXPECT_GT(PrometheusValue(body, "pse_replay_requests_refused_total").value_or(0), 0) << body;
   const double stored = PrometheusValue(body, "pse_replay_size{unit=\"chunks\"}").value_or(0);
   EXPECT_GE(stored, 4) << "the table kept what it had accepted";
+  // The replay, SIGKILLed after a save of its table, comes back with at least what that save held.
+  const std::string replay_log_path = c.out + "/logs/replay.log";
+  const auto last_save = [&] {  // Episodes in the replay's newest save of its table, or -1.
+    static const std::regex save_line(R"(saved the table \((\d+) episodes)");
+    const std::string text = ReadWholeFile(replay_log_path).value_or("");
+    int episodes = -1;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), save_line); it != std::sregex_iterator(); ++it) {
+      episodes = std::stoi((*it)[1]);
+    }
+    return episodes;
+  };
+  ASSERT_TRUE(testing::WaitUntil([&] { return last_save() >= 4; }, milliseconds(20000)))
+      << ReadWholeFile(replay_log_path).value_or("");
+  const int saved_episodes = last_save();
+  ASSERT_EQ(::kill(c.pids.at("replay"), SIGKILL), 0);
+  ASSERT_TRUE(c.WaitFor("restarting replay", milliseconds(10000))) << c.Output();
+  std::smatch resumed;
+  ASSERT_TRUE(testing::WaitUntil(
+      [&] {
+        const std::string text = ReadWholeFile(c.out + "/logs/replay.1.log").value_or("");
+        return std::regex_search(text, resumed, std::regex(R"(resumed the table from \S+: (\d+) episodes)"));
+      },
+      milliseconds(20000)))
+      << ReadWholeFile(c.out + "/logs/replay.1.log").value_or("") << c.Output();
+  EXPECT_GE(std::stoi(resumed[1]), saved_episodes) << "the restarted table holds what the last save held";
+  const double version_at_restart = ReadStatusCsv(c.out + "/status.csv").back().at("learner_version");
   ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
   EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0);
-  EXPECT_EQ(c.Output().find("exited with status"), c.Output().rfind("exited with status")) << "only the killed learner exited";
+  const std::string output = c.Output();
+  int exits = 0;
+  for (size_t at = output.find("exited with status"); at != std::string::npos; at = output.find("exited with status", at + 1)) {
+    ++exits;
+  }
+  EXPECT_EQ(exits, 2) << "only the killed learner and the killed replay exited:\n" << output;
   std::smatch m;
   const std::string log = ReadWholeFile(c.out + "/logs/learner.1.log").value_or("");
   ASSERT_TRUE(std::regex_search(log, m, std::regex(R"(resumed from .*ckpt-(\d+)\.pb at version (\d+))"))) << log;
@@ -180,6 +211,7 @@ TEST(UpTest, QmixTrainsFromTheReplayTableAndAKilledLearnerResumesWithItsTargets)
   const auto rows = ReadStatusCsv(c.out + "/status.csv");
   ASSERT_GE(rows.size(), 10u);
   EXPECT_GT(rows.back().at("learner_version"), std::stod(m[2])) << "the resumed learner trained on";
+  EXPECT_GT(rows.back().at("learner_version"), version_at_restart) << "sampling went on from the restored table";
   EXPECT_GE(rows.back().at("replay_chunks"), 4) << "the replay table holds episodes";
   EXPECT_GT(rows.back().at("min_actor_version"), 0);
   EXPECT_GT(rows.back().at("D"), 0) << "the quantifier measured D on the actors' episodes";
