@@ -8,7 +8,8 @@
 #   bench/formation_change_robot.sh configs/formation_change.pbtxt "11 12 13 14 15" runs/fcr
 # Two trainings at a time on 2 cores; JOBS=1 trains one at a time, so that each training's wall
 # time (OUT/sSEED.seconds, the "seconds" of its eval lines) is its own. One OUT per level: a seed
-# with OUT/sSEED.done is not trained again, only evaluated.
+# with OUT/sSEED.done is not trained again, only evaluated. VARIANT=pse-d4 (any of pse train's
+# --variant) overrides the config's variant.
 set -eu
 CONFIG=$1
 SEEDS=$2
@@ -18,13 +19,15 @@ PSE=${PSE:-build/bin/pse}
 mkdir -p "$OUT"
 level_flag=""
 [ -n "$LEVEL" ] && level_flag="--level $LEVEL"
+variant_flag=""
+[ -n "${VARIANT:-}" ] && variant_flag="--variant $VARIANT"
 
 train() {
   seed=$1
   [ -f "$OUT/s$seed.done" ] && return 0  # Trained by an earlier call: rerun the evaluation only.
   # shellcheck disable=SC2086
   t0=$(date +%s.%N)
-  "$PSE" train --config "$CONFIG" --seed "$seed" $level_flag --out "$OUT/s$seed" > "$OUT/s$seed.log" 2>&1
+  "$PSE" train --config "$CONFIG" --seed "$seed" $level_flag $variant_flag --out "$OUT/s$seed" > "$OUT/s$seed.log" 2>&1
   awk "BEGIN { print $(date +%s.%N) - $t0 }" > "$OUT/s$seed.seconds"
   touch "$OUT/s$seed.done"
 }
