@@ -35,6 +35,7 @@ inline constexpr const char* kNonFinite = "non_finite";
 inline constexpr const char* kBadAction = "bad_action";
 inline constexpr const char* kNotAnEpisode = "not_an_episode";  // Off-policy: rollout::CheckEpisode refused it.
 inline constexpr const char* kVersionAhead = "version_ahead";    // Acted with weights newer than the learner's.
+inline constexpr const char* kDuplicate = "duplicate";            // Off-policy: an episode taken already.
 }  // namespace reject
 
 // A chunk acted with a policy version no learner has made yet: impossible

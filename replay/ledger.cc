@@ -1,28 +1,33 @@
 #include "replay/ledger.h"
 
-#include <string>
-#include <utility>
-
 namespace pse::replay {
 
-void LedgerExport::Set(const Ledger& ledger) {
+LedgerEntries Ledger::Entries() const {
+  return {{"received", received},         {"rejected", rejected}, {"dropped_stale", dropped_stale},
+          {"dropped_full", dropped_full}, {"served", served},     {"lost_unsent", lost_unsent},
+          {"queued", queued}};
+}
+
+LedgerEntries EpisodeLedger::Entries() const {
+  return {{"received", received}, {"restored", restored}, {"rejected", rejected}, {"duplicate", duplicate},
+          {"overflow", overflow}, {"evicted", evicted},   {"stored", stored},     {"waiting", waiting}};
+}
+
+void LedgerExport::Set(LedgerEntries entries) {
   std::lock_guard<std::mutex> lock(mu_);
-  ledger_ = ledger;
+  entries_ = std::move(entries);
 }
 
 std::vector<prometheus::MetricFamily> LedgerExport::Collect() const {
-  Ledger l;
+  LedgerEntries entries;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    l = ledger_;
+    entries = entries_;
   }
   prometheus::MetricFamily family;
-  family.name = "pse_replay_ledger_chunks";
-  family.help = "Where the chunks this replay received went (received = the sum of the others).";
+  family.name = family_;
+  family.help = help_;
   family.type = prometheus::MetricType::Gauge;
-  const std::pair<const char*, uint64_t> entries[] = {
-      {"received", l.received}, {"rejected", l.rejected}, {"dropped_stale", l.dropped_stale},
-      {"dropped_full", l.dropped_full}, {"served", l.served}, {"lost_unsent", l.lost_unsent}, {"queued", l.queued}};
   for (const auto& [entry, value] : entries) {
     prometheus::ClientMetric metric;
     metric.label = {{"entry", entry}};

@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <functional>
+#include <string>
 #include <utility>
 
 #include "core/error.h"
@@ -42,9 +44,25 @@ OffPolicyServer::OffPolicyServer(const proto::ExperimentConfig& config, const si
     std::string detail;
     const std::string reason = Refusal(c, &detail);
     if (!reason.empty()) Reject(reason, c.actor_id(), "in the saved table: " + detail);
-    return reason.empty();
+    return reason.empty() && Remember(c);
   });
+  // The ledger's restored: what the table holds after the restore (a save
+  // larger than today's bounds loses its oldest); saved episodes refused are
+  // counted by reason, not as episodes this replay received.
   stats_.restored = restored.episodes;
+  stats_.ledger.restored = table_.size();
+  evicted_before_ = table_.evicted();
+}
+
+bool OffPolicyServer::Remember(const proto::TrajectoryChunk& c) {
+  const uint64_t key = std::hash<std::string>{}(c.SerializeAsString());
+  if (!taken_.insert(key).second) return false;
+  taken_order_.push_back(key);
+  if (taken_order_.size() > 2 * table_.capacity() + queue_bound_) {
+    taken_.erase(taken_order_.front());
+    taken_order_.pop_front();
+  }
+  return true;
 }
 
 void OffPolicyServer::RunOnce() {
@@ -59,8 +77,12 @@ void OffPolicyServer::RunOnce() {
     checkpoints_->MaybeSave(table_);
     stats_.saves = checkpoints_->stats();
   }
-  stats_.evicted = table_.evicted();
+  stats_.evicted = table_.evicted() - evicted_before_;
   stats_.size = table_.size();
+  stats_.ledger.evicted = stats_.evicted;
+  stats_.ledger.stored = stats_.size;
+  stats_.ledger.waiting = waiting_.size();
+  stats_.ledger.overflow = stats_.limiter_overflow;
   stats_.bytes = table_.bytes();
   stats_.size_steps = stats_.inserted == 0 ? 0.0 : double(stats_.size) * double(stats_.inserted_steps) / double(stats_.inserted);
 }
@@ -85,9 +107,17 @@ std::string OffPolicyServer::Refusal(const proto::TrajectoryChunk& c, std::strin
 }
 
 void OffPolicyServer::OnChunk(const proto::TrajectoryChunk& c) {
+  ++stats_.ledger.received;
   std::string detail;
   const std::string reason = Refusal(c, &detail);
-  if (!reason.empty()) return Reject(reason, c.actor_id(), detail);
+  if (!reason.empty()) {
+    ++stats_.ledger.rejected;
+    return Reject(reason, c.actor_id(), detail);
+  }
+  if (!Remember(c)) {
+    ++stats_.ledger.duplicate;
+    return Reject(reject::kDuplicate, c.actor_id(), "the table holds or took this episode already");
+  }
   waiting_.push_back(c);
   if (waiting_.size() > queue_bound_) {  // The learner is far behind: keep the newest.
     waiting_.pop_front();

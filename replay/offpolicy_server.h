@@ -4,7 +4,9 @@
 // sampled ones; the samples-per-insert limiter keeps both sides in step:
 // episodes it holds back wait in a bounded queue (then the oldest are
 // dropped, counted), requests it holds back wait (counted). Chunks that are
-// not whole episodes of the run's task are rejected and counted. The DDS
+// not whole episodes of the run's task are rejected and counted, and so is an
+// episode byte-identical to one the table holds or took (restored ones too):
+// none is inserted twice. Every episode is in the EpisodeLedger. The DDS
 // service (replay_service.cc) plugs bus endpoints in and maps the stats to
 // Prometheus; tests plug fakes. With TableCheckpoints the table is saved
 // every services.replay_checkpoint_every seconds and a new server starts
@@ -17,9 +19,11 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <unordered_set>
 
 #include "proto/config.pb.h"
 #include "replay/chunk_check.h"
+#include "replay/ledger.h"
 #include "replay/offpolicy_table.h"
 #include "replay/pending_requests.h"
 #include "replay/replay_endpoints.h"
@@ -42,6 +46,7 @@ struct OffPolicyServerStats {
   uint64_t size = 0, bytes = 0;    // Stored now.
   double size_steps = 0;           // Stored now, from the mean episode length.
   uint64_t restored = 0;           // Episodes a restart took back from the newest table save.
+  EpisodeLedger ledger;            // Where every received or restored episode went.
   TableCheckpoints::Stats saves;   // The table's saves (all 0 without checkpoints).
 };
 
@@ -67,6 +72,8 @@ class OffPolicyServer {
   void InsertWaiting();
   void Serve();
   void Reject(const std::string& reason, const std::string& from, const std::string& detail);
+  // Remembers `c` as taken; false if an identical episode was taken already.
+  bool Remember(const proto::TrajectoryChunk& c);
 
   proto::ExperimentConfig config_;
   sim::TaskSpec task_;
@@ -82,6 +89,11 @@ class OffPolicyServer {
   PendingRequests pending_;  // One per learner rank.
   std::string waits_counted_for_;  // The request whose wait is already counted.
   std::optional<uint64_t> learner_version_;  // Newest in the learners' requests.
+  // Hashes of the serialised episodes taken, newest last, at most twice
+  // the table's capacity (older ones are long evicted).
+  std::deque<uint64_t> taken_order_;
+  std::unordered_set<uint64_t> taken_;
+  uint64_t evicted_before_ = 0;  // The table's evictions while it was restored (not this run's).
   OffPolicyServerStats stats_;
 };
 

@@ -58,7 +58,6 @@ size_t OffPolicyTable::Restore(const proto::ReplayTableCheckpoint& saved,
   }
   inserts_ = std::max<uint64_t>(saved.inserts(), taken);
   samples_ = saved.samples();
-  evicted_ += saved.evicted();
   changed_.notify_all();
   return taken;
 }

@@ -24,7 +24,13 @@ ReplayMetrics::ReplayMetrics(prometheus::Registry& registry, Kind kind)
       inserts_(Counters(registry, "pse_replay_inserts_total", "Chunks stored.").Add({})),
       served_(Counters(registry, "pse_replay_samples_total", "Chunks served to learners.").Add({})),
       batches_(Counters(registry, "pse_replay_batches_total", "Batches served.").Add({})),
-      size_(Gauges(registry, "pse_replay_size", "Stored data.")) {
+      size_(Gauges(registry, "pse_replay_size", "Stored data.")),
+      ledger_(kind == Kind::kOnPolicy
+                  ? std::make_shared<LedgerExport>("pse_replay_ledger_chunks",
+                                                   "Where the chunks this replay received went (received = the sum of the others).")
+                  : std::make_shared<LedgerExport>("pse_replay_ledger_episodes",
+                                                   "Where the episodes this replay received or restored went (received + "
+                                                   "restored = the sum of the others).")) {
   if (kind == Kind::kOnPolicy) {
     steps_ = &Counters(registry, "pse_replay_steps_total", "Env steps of the chunks received, by where they went.");
     credit_actors_ = &Gauges(registry, "pse_replay_credit_actors", "Actors paced by credit now.").Add({});
@@ -68,7 +74,7 @@ void ReplayMetrics::Export(const OnPolicyServerStats& s) {
   size_.Add({{"unit", "chunks"}}).Set(static_cast<double>(b.size_chunks));
   size_.Add({{"unit", "steps"}}).Set(static_cast<double>(b.size_steps));
   size_.Add({{"unit", "bytes"}}).Set(static_cast<double>(b.size_bytes));
-  ledger_->Set(s.ledger);
+  ledger_->Set(s.ledger.Entries());
 }
 
 void ReplayMetrics::Export(const OffPolicyServerStats& s) {
@@ -90,6 +96,7 @@ void ReplayMetrics::Export(const OffPolicyServerStats& s) {
   size_.Add({{"unit", "chunks"}}).Set(static_cast<double>(s.size));
   size_.Add({{"unit", "steps"}}).Set(s.size_steps);
   size_.Add({{"unit", "bytes"}}).Set(static_cast<double>(s.bytes));
+  ledger_->Set(s.ledger.Entries());
 }
 
 }  // namespace pse::replay

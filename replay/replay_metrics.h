@@ -28,7 +28,8 @@ class ReplayMetrics {
 
   void Export(const OnPolicyServerStats& s);
   void Export(const OffPolicyServerStats& s);
-  // pse_replay_ledger_chunks (on-policy): a snapshot scrapes read whole; add it to the exposer.
+  // pse_replay_ledger_chunks (on-policy) or _episodes (off-policy): a snapshot
+  // scrapes read whole; add it to the exposer.
   std::shared_ptr<LedgerExport> ledger() const { return ledger_; }
 
  private:
@@ -56,7 +57,7 @@ class ReplayMetrics {
   prometheus::Family<prometheus::Counter>* table_saves_ = nullptr;  // By result.
   prometheus::Gauge* table_save_seconds_ = nullptr;
   prometheus::Gauge* table_restored_ = nullptr;
-  std::shared_ptr<LedgerExport> ledger_ = std::make_shared<LedgerExport>();
+  std::shared_ptr<LedgerExport> ledger_;
   Exported exported_;
 };
 

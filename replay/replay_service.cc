@@ -67,6 +67,7 @@ void RunReplayService(ServiceContext& ctx, const std::string& table_dir) {
   BusOutbox outbox(ctx.bus());
   if (config.algorithm() != proto::MAPPO) {
     ReplayMetrics metrics(ctx.metrics().registry(), ReplayMetrics::Kind::kOffPolicy);
+    ctx.metrics().Add(metrics.ledger());
     std::optional<TableCheckpoints> saves;
     if (!table_dir.empty()) {
       saves.emplace(table_dir, config.services().replay_checkpoint_every(), config.run_id(), config.task());

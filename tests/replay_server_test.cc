@@ -277,6 +277,34 @@ TEST(OffPolicyServerTest, SamplesWholeEpisodesOnceTheTableHoldsABatch) {
   EXPECT_EQ(s.served, 2u);
   EXPECT_EQ(s.batches, 1u);
   EXPECT_DOUBLE_EQ(s.size_steps, 20.0);
+  EXPECT_EQ(s.ledger.received, 2u);
+  EXPECT_EQ(s.ledger.stored, 2u);
+  EXPECT_TRUE(s.ledger.Balances());
+}
+
+TEST(OffPolicyServerTest, AnEpisodeTakenAlreadyIsRefusedAsADuplicateAndTheLedgerBalances) {
+  OffPolicyFixture f;
+  const auto episodes = Episodes(3, 4);
+  for (const auto& e : episodes) f.inbox.chunks.push_back(e);
+  f.inbox.chunks.push_back(episodes[1]);  // The same bytes again (a redelivery, or a replayed save).
+  auto cut = Episodes(1, 5);
+  cut[0].set_num_steps(cut[0].num_steps() - 1);
+  f.inbox.chunks.push_back(cut[0]);
+  f.server->RunOnce();
+  const OffPolicyServerStats& s = f.server->stats();
+  EXPECT_EQ(s.inserted, 3u);
+  EXPECT_EQ(s.rejected.at(reject::kDuplicate), 1u);
+  EXPECT_EQ(s.ledger.received, 5u);
+  EXPECT_EQ(s.ledger.duplicate, 1u);
+  EXPECT_EQ(s.ledger.rejected, 1u);
+  EXPECT_EQ(s.ledger.stored, 3u);
+  EXPECT_TRUE(s.ledger.Balances()) << s.ledger.received << " vs " << s.ledger.Accounted();
+  // The table is bounded at 8: evictions keep the balance.
+  for (const auto& e : Episodes(9, 6)) f.inbox.chunks.push_back(e);
+  f.server->RunOnce();
+  EXPECT_EQ(f.server->stats().ledger.stored, 8u);
+  EXPECT_EQ(f.server->stats().ledger.evicted, 4u);
+  EXPECT_TRUE(f.server->stats().ledger.Balances());
 }
 
 TEST(OffPolicyServerTest, PiecesOfEpisodesAndImpossibleRequestsAreRefusedByName) {
@@ -343,6 +371,8 @@ TEST(TableCheckpointsTest, ARestartedReplayResumesItsTableAndServesFromIt) {
   TableCheckpoints saves = t.Saves();
   OffPolicyFixture restarted(&saves);  // No episode arrives: what it serves came from disk.
   EXPECT_EQ(restarted.server->stats().restored, 5u);
+  // An episode of the save arriving again is not inserted twice.
+  restarted.inbox.chunks.push_back(Episodes(5, 7)[2]);
   proto::SampleRequest r = Request("learner-0", 1, 0, 0);
   r.set_episodes(2);
   restarted.inbox.requests.push_back(r);
@@ -350,7 +380,11 @@ TEST(TableCheckpointsTest, ARestartedReplayResumesItsTableAndServesFromIt) {
   ASSERT_EQ(restarted.outbox.batches.size(), 1u);
   EXPECT_EQ(restarted.outbox.batches[0].chunks_size(), 2);
   EXPECT_FALSE(restarted.outbox.batches[0].has_error());
-  EXPECT_EQ(restarted.server->stats().size, 5u);
+  const OffPolicyServerStats& s = restarted.server->stats();
+  EXPECT_EQ(s.size, 5u);
+  EXPECT_EQ(s.ledger.restored, 5u);
+  EXPECT_EQ(s.ledger.duplicate, 1u);
+  EXPECT_TRUE(s.ledger.Balances()) << s.ledger.received << " + " << s.ledger.restored << " vs " << s.ledger.Accounted();
 }
 
 TEST(TableCheckpointsTest, ADamagedNewestSaveIsSetAsideAndTheOneBeforeItRead) {

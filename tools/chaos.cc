@@ -13,6 +13,7 @@
 #include <regex>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "core/config/config.h"
 #include "core/error.h"
@@ -40,23 +41,48 @@ struct Incarnation {
   std::string last_body;  // Newest /metrics.
 };
 
-// The replay ledger of one scrape (replay/ledger.h), nullopt if absent.
+// The replay ledger of one scrape (replay/ledger.h): chunks on-policy,
+// episodes off-policy (where `restored` joins `received` on the left); nullopt
+// if absent.
 struct LedgerScrape {
-  double received = 0, accounted = 0, queued = 0;
+  double received = 0, accounted = 0, queued = 0, duplicate = 0;
 };
 std::optional<LedgerScrape> ReadLedger(const std::string& body) {
-  LedgerScrape l;
+  const bool episodes = PrometheusValue(body, "pse_replay_ledger_episodes{entry=\"received\"}").has_value();
+  const std::string family = episodes ? "pse_replay_ledger_episodes" : "pse_replay_ledger_chunks";
   const auto entry = [&](const char* name) {
-    return PrometheusValue(body, std::string("pse_replay_ledger_chunks{entry=\"") + name + "\"}");
+    return PrometheusValue(body, family + "{entry=\"" + name + "\"}");
   };
   const auto received = entry("received");
   if (!received) return std::nullopt;
-  l.received = *received;
-  for (const char* e : {"rejected", "dropped_stale", "dropped_full", "served", "lost_unsent", "queued"}) {
-    l.accounted += entry(e).value_or(0);
-  }
-  l.queued = entry("queued").value_or(0);
+  LedgerScrape l;
+  l.received = *received + entry("restored").value_or(0);
+  const std::vector<const char*> accounted =
+      episodes ? std::vector<const char*>{"rejected", "duplicate", "overflow", "evicted", "stored", "waiting"}
+               : std::vector<const char*>{"rejected", "dropped_stale", "dropped_full", "served", "lost_unsent", "queued"};
+  for (const char* e : accounted) l.accounted += entry(e).value_or(0);
+  l.queued = entry(episodes ? "waiting" : "queued").value_or(0);
+  l.duplicate = entry("duplicate").value_or(0);
   return l;
+}
+
+// The off-policy replay's table across one restart, from the two incarnations'
+// logs (replay/table_checkpoint.h): the episodes of the killed one's last save,
+// and those the next one resumed with (-1: a line not found).
+int LastSavedEpisodes(const std::string& log) {
+  static const std::regex saved(R"(saved the table \((\d+) episodes)");
+  const std::string text = ReadWholeFile(log).value_or("");
+  int episodes = -1;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), saved); it != std::sregex_iterator(); ++it) {
+    episodes = std::stoi((*it)[1]);
+  }
+  return episodes;
+}
+int ResumedEpisodes(const std::string& log) {
+  static const std::regex resumed(R"(resumed the table from \S+: (\d+) episodes)");
+  const std::string text = ReadWholeFile(log).value_or("");
+  std::smatch m;
+  return std::regex_search(text, m, resumed) ? std::stoi(m[1]) : -1;
 }
 
 struct LearnerKill {
@@ -160,14 +186,23 @@ class ChaosRun {
 
   std::string Report(bool healthy, bool left_behind_none, int left_behind) const {
     // Sum the replay's ledger over its incarnations (the last scrape of each).
-    double received = 0, accounted = 0;
+    double received = 0, accounted = 0, duplicates = 0;
     std::vector<Incarnation> replays = previous_.count("replay") ? previous_.at("replay") : std::vector<Incarnation>{};
     if (current_.count("replay")) replays.push_back(current_.at("replay"));
     for (const Incarnation& inc : replays) {
       if (const auto ledger = ReadLedger(inc.last_body)) {
         received += ledger->received;
         accounted += ledger->accounted;
+        duplicates += ledger->duplicate;
       }
+    }
+    // Off-policy: each restarted replay holds at least its predecessor's last save.
+    int table_restarts = 0, table_shortfalls = 0;
+    for (size_t i = 1; i < replays.size(); ++i) {
+      const int saved = LastSavedEpisodes(replays[i - 1].log);
+      if (saved < 0) continue;  // On-policy, or killed before its first save.
+      ++table_restarts;
+      if (ResumedEpisodes(replays[i].log) < saved) ++table_shortfalls;
     }
     int unreadable = 0, checkpoints = 0;
     std::error_code ec;
@@ -192,7 +227,7 @@ class ChaosRun {
     }
     const bool ledger_ok = ledger_unbalanced_ == 0 && ledger_scrapes_ > 0;
     const bool ok = healthy && progress_kept && max_backwards_ <= MaxLoss() && unreadable == 0 && ledger_ok &&
-                    left_behind_none;
+                    table_shortfalls == 0 && left_behind_none;
     std::ostringstream j;
     j << "{\"invariants_hold\": " << (ok ? "true" : "false") << ", \"all_services_healthy\": " << Bool(healthy)
       << ", \"kills\": {";
@@ -205,7 +240,10 @@ class ChaosRun {
       << ", \"unreadable\": " << unreadable << "}, \"replay_ledger\": {\"balanced_every_scrape\": " << Bool(ledger_ok)
       << ", \"scrapes\": " << ledger_scrapes_ << ", \"unbalanced_scrapes\": " << ledger_unbalanced_
       << ", \"received\": " << Count(received) << ", \"accounted\": " << Count(accounted)
-      << ", \"queued_when_killed\": " << Count(lost_queued_at_kill_) << "}, \"processes_left_behind\": " << left_behind
+      << ", \"queued_when_killed\": " << Count(lost_queued_at_kill_) << ", \"duplicates_refused\": " << Count(duplicates)
+      << "}, \"replay_table\": {\"restarts_after_a_save\": " << table_restarts
+      << ", \"kept_every_save\": " << Bool(table_shortfalls == 0) << ", \"shortfalls\": " << table_shortfalls
+      << "}, \"processes_left_behind\": " << left_behind
       << ", \"peak_rss_mib\": {";
     first = true;
     for (const auto& [role, mib] : peak_rss_mib_) {
@@ -274,7 +312,8 @@ int Chaos(const Args& args) {
               "service is back, stops the run and prints the invariants as one JSON line: all\n"
               "services healthy; the learner never lost more than services.checkpoint_every\n"
               "versions at a restart nor went further back; every checkpoint reads; the replay's\n"
-              "ledger balanced at every scrape; no process left behind; peak RSS per service.\n"
+              "ledger (chunks, or off-policy episodes) balanced at every scrape; an off-policy replay\n"
+              "restarted with at least its last save's episodes; no process left behind; peak RSS per service.\n"
               "Exits 1 if an invariant fails.");
   flags.String("config", "configs/tiny.pbtxt", "experiment config")
       .Double("minutes", 2.0, "minutes of killing")

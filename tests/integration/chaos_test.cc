@@ -46,6 +46,33 @@ TEST(ChaosTest, TwoMinutesOfKillsKeepEveryInvariant) {
   EXPECT_GT(testing::JsonNumber(json, "replay"), 0) << "peak RSS per service: " << json;
 }
 
+// The same for QMIX (issue 31 item 2): the off-policy replay's episode ledger
+// balances, and every restarted replay comes back with its last save's table.
+TEST(ChaosTest, OffPolicyKillsKeepTheLedgerAndTheTable) {
+  const std::string out = ::testing::TempDir() + "/chaos-qmix-" + std::to_string(::getpid());
+  const testing::CommandOutcome chaos =
+      testing::RunPse({"chaos", "--config", testing::SourcePath("configs/tiny_qmix.pbtxt"), "--minutes", "1.5",
+                       "--actors", "2", "--seed", "5", "--mean-interval", "10", "--out", out},
+                      milliseconds(300000));
+  const std::string json = testing::LastLine(chaos.output);
+  EXPECT_EQ(chaos.exit_code, 0) << chaos.output;
+  EXPECT_NE(json.find("\"invariants_hold\": true"), std::string::npos) << chaos.output;
+  const size_t kills = json.find("\"kills\": {");
+  ASSERT_NE(kills, std::string::npos) << json;
+  for (const char* role : {"\"learner\": ", "\"replay\": "}) {
+    EXPECT_NE(json.substr(kills, json.find('}', kills) - kills).find(role), std::string::npos)
+        << role << "was never killed: " << json;
+  }
+  EXPECT_NE(json.find("\"balanced_every_scrape\": true"), std::string::npos) << json;
+  EXPECT_GT(testing::JsonNumber(json, "scrapes"), 40) << json;
+  EXPECT_GT(testing::JsonNumber(json, "received"), 0) << json;
+  EXPECT_EQ(testing::JsonNumber(json, "received"), testing::JsonNumber(json, "accounted")) << json;
+  EXPECT_GE(testing::JsonNumber(json, "restarts_after_a_save"), 1) << "a replay was killed after it saved: " << json;
+  EXPECT_NE(json.find("\"kept_every_save\": true"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"restarts_resumed\": true"), std::string::npos) << json;
+  EXPECT_EQ(testing::JsonNumber(json, "processes_left_behind"), 0) << json;
+}
+
 // Waits until the service log `name` matches `pattern`, reading pse up's
 // output meanwhile; *text holds the log (matched into *m, which refers to it).
 bool WaitForLogLine(testing::Cluster& c, const std::string& name, const std::regex& pattern, std::string* text,
