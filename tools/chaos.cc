@@ -93,7 +93,9 @@ struct LearnerKill {
 
 class ChaosRun {
  public:
-  ChaosRun(std::string out, int checkpoint_every) : out_(std::move(out)), checkpoint_every_(checkpoint_every) {}
+  // checkpoint_versions: the learner's versions between two checkpoints.
+  ChaosRun(std::string out, int checkpoint_versions)
+      : out_(std::move(out)), checkpoint_versions_(checkpoint_versions) {}
 
   // Reads what `pse up` printed: started services and their logs.
   void Record(const std::string& line) {
@@ -234,7 +236,7 @@ class ChaosRun {
     bool first = true;
     for (const auto& [role, n] : kills_) j << (first ? "" : ", ") << '"' << role << "\": " << n, first = false;
     j << "}, \"learner\": {\"restarts_resumed\": " << Bool(progress_kept) << ", \"kills\": " << learner_kills_.size()
-      << ", \"checkpoint_every\": " << checkpoint_every_
+      << ", \"checkpoint_versions\": " << checkpoint_versions_
       << ", \"worst_versions_lost\": " << Count(worst_loss) << ", \"max_version_backwards\": " << Count(max_backwards_)
       << ", \"final_version\": " << Count(learner_version_) << "}, \"checkpoints\": {\"files\": " << checkpoints
       << ", \"unreadable\": " << unreadable << "}, \"replay_ledger\": {\"balanced_every_scrape\": " << Bool(ledger_ok)
@@ -264,7 +266,7 @@ class ChaosRun {
   static std::string RoleOf(const std::string& name) { return name.rfind("actor-", 0) == 0 ? "actor" : name; }
   // One checkpoint interval, plus the one update that may finish between the
   // last read of the version and the signal.
-  double MaxLoss() const { return checkpoint_every_ + 1; }
+  double MaxLoss() const { return checkpoint_versions_ + 1; }
 
   // The learner's version, and after a restart the version it resumed at,
   // from its log (a scrape would come too late: it trains on at once).
@@ -290,7 +292,7 @@ class ChaosRun {
   }
 
   const std::string out_;
-  const int checkpoint_every_;
+  const int checkpoint_versions_;
   std::map<std::string, Incarnation> current_;
   std::map<std::string, std::vector<Incarnation>> previous_;
   std::vector<pid_t> all_pids_;
@@ -310,7 +312,7 @@ int Chaos(const Args& args) {
               "Runs `pse up` and SIGKILLs a random service (learner, replay, quantifier or an actor)\n"
               "at random moments, both drawn from --seed; `pse up` restarts it. Then waits until every\n"
               "service is back, stops the run and prints the invariants as one JSON line: all\n"
-              "services healthy; the learner never lost more than services.checkpoint_every\n"
+              "services healthy; the learner never lost more than one checkpoint interval of\n"
               "versions at a restart nor went further back; every checkpoint reads; the replay's\n"
               "ledger (chunks, or off-policy episodes) balanced at every scrape; an off-policy replay\n"
               "restarted with at least its last save's episodes; no process left behind; peak RSS per service.\n"
@@ -334,7 +336,13 @@ int Chaos(const Args& args) {
                    std::to_string(flags.GetInt("actors")), "--out", out + "/up", "--run", run, "--status-period", "2",
                    "--steps", "0"},
                   SpawnOptions::CapturingStdout());
-  ChaosRun chaos(out + "/up", static_cast<int>(config.services().checkpoint_every()));
+  // Versions between the learner's checkpoints: MAPPO's version is its iteration, an
+  // off-policy learner's its update, of which it checkpoints every publish_every ×
+  // checkpoint_every (learner/learner_loop.cc).
+  const uint32_t checkpoint_versions =
+      config.services().checkpoint_every() *
+      (config.algorithm() == proto::MAPPO ? 1u : std::max(1u, config.off_policy().publish_every()));
+  ChaosRun chaos(out + "/up", static_cast<int>(checkpoint_versions));
   std::mt19937_64 rng(static_cast<uint64_t>(flags.GetInt("seed")));
   std::uniform_real_distribution<double> interval(0.5 * mean, 1.5 * mean);
   const auto begin = Clock::now();
