@@ -216,7 +216,11 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
     stats_.wait_seconds += std::chrono::duration<double>(got - asked).count();
     if (chunks) {
       try {
-        held_batch_ = rollout::BatchFromChunks(*chunks);
+        // Checked here, before the ranks agree that each holds a batch: a
+        // rank whose batch is refused skips with the others, and theirs keep.
+        rollout::RolloutBatch batch = rollout::BatchFromChunks(*chunks);
+        mappo_->CheckBatch(batch);
+        held_batch_ = std::move(batch);
         held_steps_ = 0;
         for (const auto& c : *chunks) held_steps_ += c.num_steps();
         stats_.prepare_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - got).count();

@@ -62,7 +62,7 @@ struct LearnerLoopStats {
   uint64_t trained_env_steps = 0; // MAPPO: env steps of the batches this rank trained on.
   double wait_seconds = 0;        // Waiting for batches (a saturated learner waits ~0).
   double prepare_seconds = 0;     // Turning chunks into a batch.
-  uint64_t batches_rejected = 0;  // Chunks that did not form a batch.
+  uint64_t batches_rejected = 0;  // Batches dropped: chunks that did not form one, shapes, NaN.
   double lambda_augment = 0, lambda_loss = 0;  // In use.
   bool using_fallback = true;     // No symmetry estimate yet.
   double last_update_seconds = 0;
@@ -81,7 +81,8 @@ class LearnerLoop {
   // With a `group` of several ranks (MAPPO only; not owned): rank 0 resumes
   // and hands its whole state to the others, each rank asks for its share of
   // an iteration's env steps, an iteration runs only when every rank holds a
-  // batch (a rank without one keeps what it has for the next try), every rank
+  // batch it can train on (a rank without one keeps what it has for the next
+  // try; a refused batch, NaN say, is dropped and counted on its rank), every rank
   // uses rank 0's λ, and only rank 0 publishes and checkpoints. A failed
   // collective throws pse::Error: the ranks restart together.
   //

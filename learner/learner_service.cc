@@ -189,6 +189,12 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
                       .Register(registry)
                       .Add({});
   uint64_t trained_reported = 0;
+  auto& rejected = prometheus::BuildCounter()
+                       .Name("pse_learner_batches_rejected_total")
+                       .Help("Batches dropped before training: chunks that did not form one, shapes, NaN.")
+                       .Register(registry)
+                       .Add({});
+  uint64_t rejected_reported = 0;
   auto& time_family = prometheus::BuildCounter()
                           .Name("pse_learner_seconds_total")
                           .Help("Learner wall time by phase: wait (for a batch), prepare (chunks to batch), update.")
@@ -311,8 +317,10 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
       if (refusals++ == 0) spdlog::error("learner: {}", e.what());
       ctx.SleepFor(1000);
     }
-    if (!updated) continue;
     const LearnerLoopStats& s = loop.stats();
+    rejected.Increment(static_cast<double>(s.batches_rejected - rejected_reported));
+    rejected_reported = s.batches_rejected;
+    if (!updated) continue;
     // The checksum first and set next to the version, so a scrape sees the pair of one update.
     if (group->distributed()) checksum.Set(loop.WeightsChecksum());
     iteration.Set(static_cast<double>(loop.version()));

@@ -1,9 +1,10 @@
 // Data-parallel learners over c10d Gloo (learner/learner_group.h): ranks run
-// as threads of this process, each with its own process group, joined
-// through a TCPStore on a free loopback port.
+// as threads of this process (tests/util/learner_ranks.h).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <limits>
 #include <functional>
 #include <thread>
 
@@ -14,6 +15,7 @@
 #include "learner/mappo/mappo.h"
 #include "nn/eigen_policy.h"
 #include "rollout/rollout.h"
+#include "tests/util/learner_ranks.h"
 #include "tests/util/test_util.h"
 
 namespace pse {
@@ -21,15 +23,8 @@ namespace {
 
 using learner::LearnerGroup;
 using learner::LearnerGroupOptions;
-
-LearnerGroupOptions Options(int rank, int size, uint16_t port) {
-  LearnerGroupOptions o;
-  o.rank = rank;
-  o.size = size;
-  o.port = port;
-  o.timeout = std::chrono::seconds(30);
-  return o;
-}
+using testing::OnRanks;
+using testing::RankOptions;
 
 // proto/config.proto is the one place a default lives (tests/config_defaults_test.cc).
 TEST(LearnerGroupTest, OptionsDefaultToTheConfigs) {
@@ -44,26 +39,6 @@ torch::Tensor Flat(const proto::WeightsSnapshot& snapshot) {
   std::vector<float> values;
   for (const auto& t : snapshot.tensors()) values.insert(values.end(), t.data().begin(), t.data().end());
   return torch::tensor(values);
-}
-
-// Runs body(rank, group) on `size` ranks at once and waits for all of them.
-void OnRanks(int size, const std::function<void(int, LearnerGroup&)>& body) {
-  const uint16_t port = FreeLoopbackPort();
-  ASSERT_NE(port, 0);
-  std::vector<std::thread> threads;
-  std::vector<std::string> failures(static_cast<size_t>(size));
-  for (int r = 0; r < size; ++r) {
-    threads.emplace_back([&, r] {
-      try {
-        auto group = LearnerGroup::Join(Options(r, size, port));
-        body(r, *group);
-      } catch (const std::exception& e) {
-        failures[static_cast<size_t>(r)] = e.what();
-      }
-    });
-  }
-  for (auto& t : threads) t.join();
-  for (int r = 0; r < size; ++r) EXPECT_EQ(failures[static_cast<size_t>(r)], "") << "rank " << r;
 }
 
 TEST(LearnerGroupTest, SumsTensorsAndGradientsOverRanks) {
@@ -102,9 +77,9 @@ TEST(LearnerGroupTest, ASingleLearnerLeavesEverythingAlone) {
 }
 
 TEST(LearnerGroupTest, BadMembershipAndAnAbsentRankAreClearErrors) {
-  EXPECT_THROW(LearnerGroup::Join(Options(2, 2, 29500)), Error);
+  EXPECT_THROW(LearnerGroup::Join(RankOptions(2, 2, 29500)), Error);
   // Rank 1 of 2 with no rank 0 serving the store: refused within the timeout, naming the address.
-  LearnerGroupOptions lonely = Options(1, 2, FreeLoopbackPort());
+  LearnerGroupOptions lonely = RankOptions(1, 2, FreeLoopbackPort());
   lonely.timeout = std::chrono::milliseconds(1500);
   try {
     LearnerGroup::Join(lonely);
@@ -189,6 +164,52 @@ TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
   EXPECT_LT((ranks[0] - expected).abs().max().item<float>(), 1e-5f);
   // And training moved them: the comparison is not between two initial states.
   EXPECT_GT((Flat(learner::MappoLearner(config, spec).Snapshot()) - expected).abs().max().item<float>(), 1e-3f);
+}
+
+// A NaN in one rank's batch: Update refuses on every rank alike (the other
+// does not wait in a collective until the group times out), nothing moves,
+// and the next good batches train both ranks to the same weights.
+TEST(DataParallelMappoTest, OneRanksNaNBatchIsRefusedOnEveryRankAndTheGroupGoesOn) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  config.set_seed(5);
+  config.mutable_mappo()->set_ppo_epochs(1);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
+  const sim::TaskSpec spec = collector.spec();
+  std::mt19937_64 data_rng(8);
+  rollout::EpisodeStats stats;
+  learner::MappoLearner behaviour(config, spec);
+  const rollout::RolloutBatch good = collector.Collect(nn::EigenPolicy::FromSnapshot(behaviour.Snapshot()), 10, data_rng, &stats);
+  rollout::RolloutBatch poisoned = good;
+  poisoned.rewards(3) = std::numeric_limits<float>::quiet_NaN();
+  const symmetry::Lambdas lambdas = symmetry::Lambdas::Same(1.0, 0.5);
+  std::vector<std::unique_ptr<learner::MappoLearner>> learners;
+  for (int r = 0; r < 2; ++r) learners.push_back(std::make_unique<learner::MappoLearner>(config, spec));
+  const torch::Tensor initial = Flat(learners[0]->Snapshot());
+  std::vector<std::string> refusals(2);
+  std::vector<torch::Tensor> after(2);
+  OnRanks(2, [&](int rank, LearnerGroup& group) {
+    learner::MappoLearner& learner = *learners[static_cast<size_t>(rank)];
+    learner.set_group(&group);
+    std::mt19937_64 rng(3);
+    const auto started = std::chrono::steady_clock::now();
+    try {
+      learner.Update(rank == 1 ? poisoned : good, lambdas, rng);
+    } catch (const Error& e) {
+      refusals[static_cast<size_t>(rank)] = e.what();
+    }
+    // Refused at once, not after the group's 30 s timeout.
+    EXPECT_LT(std::chrono::steady_clock::now() - started, std::chrono::seconds(10)) << "rank " << rank;
+    EXPECT_EQ(learner.iteration(), 0u) << "rank " << rank;
+    learner.Update(good, lambdas, rng);
+    after[static_cast<size_t>(rank)] = Flat(learner.Snapshot());
+  });
+  EXPECT_NE(refusals[1].find("NaN"), std::string::npos) << refusals[1];
+  EXPECT_NE(refusals[0].find("another rank's batch was refused"), std::string::npos) << refusals[0];
+  ASSERT_TRUE(after[0].defined() && after[1].defined());
+  EXPECT_TRUE(torch::equal(after[0], after[1])) << "the ranks' parameters differ";
+  EXPECT_GT((after[0] - initial).abs().max().item<float>(), 1e-4f) << "the good update trained";
 }
 
 // Not data-parallel, but the same question: does splitting an update change

@@ -3,6 +3,7 @@
 
 #include <deque>
 #include <filesystem>
+#include <limits>
 
 #include "actor/actor_loop.h"
 #include "core/config/config.h"
@@ -10,7 +11,9 @@
 #include "core/file_io.h"
 #include "learner/checkpoint/checkpoint_files.h"
 #include "learner/learner_loop.h"
+#include "learner/learner_group.h"
 #include "symmetry/schedule.h"
+#include "tests/util/learner_ranks.h"
 #include "tests/util/test_util.h"
 
 namespace pse::learner {
@@ -180,6 +183,56 @@ TEST(LearnerLoopTest, AMalformedBatchIsDroppedAndTheLearnerGoesOn) {
   EXPECT_FALSE(loop.RunIteration(std::chrono::milliseconds(10)));
   EXPECT_EQ(loop.stats().batches_rejected, 1u);
   EXPECT_EQ(loop.version(), 0u);
+}
+
+// Two data-parallel ranks; rank 1's first batch holds a NaN reward. Rank 1
+// drops and counts it, both skip that iteration in agreement (rank 0 keeps
+// its batch), the group does not break, and both train on to equal weights.
+TEST(LearnerLoopTest, ANaNBatchOnOneRankIsSkippedByEveryRankAndTheGroupGoesOn) {
+  proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
+  const std::string dir = ::testing::TempDir() + "/learner-loop-nan-" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  // Chunks of version 0, two per actor round (one per env, 25 steps: one rank's share).
+  Pipe source;
+  {
+    LearnerLoop publisher(config, dir + "/source", &source, &source, &source);
+  }
+  ActorWeights actor_weights(&source);
+  actor::ActorOptions options = actor::ActorOptionsFromConfig(config);
+  options.max_rounds_per_version = 0;  // Three rounds on version 0 (no learner paces this actor).
+  actor::ActorLoop actor(options, &source, &actor_weights);
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(actor.RunRound());
+  std::vector<Pipe> pipes(2);
+  for (size_t i = 0; !source.chunks.empty(); ++i, source.chunks.pop_front()) {
+    pipes[i % 2].chunks.push_back(source.chunks.front());
+  }
+  ASSERT_EQ(pipes[1].chunks.size(), 3u);
+  ASSERT_GT(pipes[1].chunks.front().rewards_size(), 2);
+  pipes[1].chunks.front().set_rewards(2, std::numeric_limits<float>::quiet_NaN());
+  std::vector<LearnerLoopStats> stats(2);
+  std::vector<uint64_t> versions(2);
+  std::vector<double> checksums(2);
+  std::vector<std::vector<bool>> trained(2);
+  testing::OnRanks(2, [&](int rank, LearnerGroup& group) {
+    Pipe& pipe = pipes[static_cast<size_t>(rank)];
+    LearnerLoop loop(config, dir + "/rank-" + std::to_string(rank), &pipe, &pipe, &pipe, &group);
+    for (int i = 0; i < 3; ++i) trained[static_cast<size_t>(rank)].push_back(loop.RunIteration(std::chrono::milliseconds(200)));
+    stats[static_cast<size_t>(rank)] = loop.stats();
+    versions[static_cast<size_t>(rank)] = loop.version();
+    checksums[static_cast<size_t>(rank)] = loop.WeightsChecksum();
+  });
+  // Iteration 1 skipped on both; 2 and 3 train (rank 0 first on the batch it kept).
+  const std::vector<bool> expected{false, true, true};
+  EXPECT_EQ(trained[0], expected);
+  EXPECT_EQ(trained[1], expected);
+  EXPECT_EQ(stats[0].batches_rejected, 0u);
+  EXPECT_EQ(stats[1].batches_rejected, 1u);
+  EXPECT_EQ(versions[0], 2u);
+  EXPECT_EQ(versions[1], 2u);
+  EXPECT_EQ(checksums[0], checksums[1]) << "the ranks' weights differ";
+  // Rank 0 trained on its first two chunks (the one it kept, then the next): its third waits, none lost.
+  EXPECT_EQ(pipes[0].chunks.size(), 1u);
+  EXPECT_TRUE(pipes[1].chunks.empty());
 }
 
 }  // namespace

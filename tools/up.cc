@@ -30,6 +30,7 @@
 #include "learner/checkpoint/checkpoint_files.h"
 #include "train/train_log.h"
 #include "tools/commands.h"
+#include "tools/gated_weights.h"
 
 namespace pse::tools {
 namespace {
@@ -416,10 +417,12 @@ int Up(const Args& args) {
 int Status(const Args& args) {
   Flags flags("pse status",
               "Joins a run's weights and symmetry topics (late joiners get the newest sample at once)\n"
-              "and prints the learner's version and the quantifier's estimate.");
+              "and prints the learner's version and the quantifier's estimate. Weights pass the gate\n"
+              "actors use (epoch and version checks): what it refused is shown, not believed.");
   flags.String("config", "configs/formation_change.pbtxt", "experiment config (for the DDS domain)")
       .String("run", "", "run id (default: the config's)")
       .Double("wait", 5.0, "seconds to wait for the topics")
+      .Double("listen", 0.5, "seconds to go on listening once both arrived (strays and forgeries show)")
       .String("security-dir", SecurityDirFromEnvironment(),
               "DDS Security material; joins as role observer (default: $PSE_SECURITY_DIR, else the config's)");
   if (!flags.Parse(args)) return 0;
@@ -427,15 +430,22 @@ int Status(const Args& args) {
   if (!flags.GetString("run").empty()) config.set_run_id(flags.GetString("run"));
   UseSecurityDir(flags.GetString("security-dir"), &config);
   bus::Participant participant(bus::BusOptionsFromConfig(config, "observer"));
-  bus::Subscriber<proto::WeightsSnapshot> weights(participant, bus::topics::kWeights);
+  GatedWeightsReader weights(participant, config);
   bus::Subscriber<proto::SymmetryEstimate> symmetry(participant, bus::topics::kSymmetry);
-  std::optional<proto::WeightsSnapshot> w;
   std::optional<proto::SymmetryEstimate> s;
-  const auto deadline = Clock::now() + milliseconds(static_cast<int>(1000 * flags.GetDouble("wait")));
-  while (Clock::now() < deadline && (!w || !s)) {
-    if (auto x = weights.TakeLatest(milliseconds(50))) w = x;
-    if (auto x = symmetry.TakeLatest(milliseconds(50))) s = x;
+  auto deadline = Clock::now() + milliseconds(static_cast<int>(1000 * flags.GetDouble("wait")));
+  bool both = false;
+  while (Clock::now() < deadline) {
+    // Waiting on the weights only: a snapshot is taken as it arrives, before the
+    // next replaces it in the reader's history of one (a stray is not missed).
+    weights.Listen(milliseconds(50));
+    if (auto x = symmetry.TakeLatest(milliseconds(0))) s = x;
+    if (!both && weights.newest() && s) {
+      both = true;
+      deadline = std::min(deadline, Clock::now() + milliseconds(static_cast<int>(1000 * flags.GetDouble("listen"))));
+    }
   }
+  const std::optional<proto::WeightsSnapshot>& w = weights.newest();
   std::printf("run '%s': ", config.run_id().c_str());
   if (w) {
     std::printf("learner version %llu", static_cast<unsigned long long>(w->version()));
@@ -450,6 +460,7 @@ int Status(const Args& args) {
   } else {
     std::printf(" | no symmetry estimate yet\n");
   }
+  if (!weights.refused().empty()) std::printf("weights %s\n", weights.RefusalSummary().c_str());
   return w || s ? 0 : 1;
 }
 

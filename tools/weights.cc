@@ -6,8 +6,7 @@
 #include <cstdio>
 #include <optional>
 
-#include "core/bus/subscriber.h"
-#include "core/bus/topics.h"
+#include "core/bus/participant.h"
 #include "core/config/config.h"
 #include "core/error.h"
 #include "core/file_io.h"
@@ -20,6 +19,7 @@
 #include "nn/torchscript_export.h"
 #include "sim/make_env.h"
 #include "tools/commands.h"
+#include "tools/gated_weights.h"
 #include "tools/weights_file.h"
 
 namespace pse::tools {
@@ -41,7 +41,8 @@ int PullWeights(const Args& args) {
               "Prints the version, algorithm and the file's SHA-256 (compare with sha256sum). The\n"
               "file is a serialized pse.proto.WeightsSnapshot: pse eval runs it without DDS;\n"
               "--export also writes a TorchScript module of the actor (torch.jit.load; see\n"
-              "nn/torchscript_export.h). Exits 1 if no snapshot arrives within --wait.");
+              "nn/torchscript_export.h). Snapshots pass the gate actors use (learner epoch and version\n"
+              "checks); refused ones are named on stderr. Exits 1 if no snapshot arrives within --wait.");
   flags.String("run", "", "run id (default: the config's run_id)")
       .String("config", "", "config for the DDS domain and run id (default: built-in defaults)")
       .String("out", "", "output file (default: weights-RUN-vVERSION.pb)")
@@ -64,13 +65,14 @@ int PullWeights(const Args& args) {
     std::fflush(stdout);
   }
   bus::Participant participant(bus::BusOptionsFromConfig(config, "robot"));
-  bus::Subscriber<proto::WeightsSnapshot> weights(participant, bus::topics::kWeights);
-  std::optional<proto::WeightsSnapshot> newest;
+  GatedWeightsReader weights(participant, config);
   const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<int64_t>(1000 * wait_s));
-  while (Clock::now() < deadline && !(newest && newest->version() >= min_version)) {
-    auto w = weights.TakeLatest(std::chrono::milliseconds(100));
-    if (w && (!newest || w->version() > newest->version())) newest = std::move(w);
+  while (Clock::now() < deadline && !(weights.newest() && weights.newest()->version() >= min_version)) {
+    weights.Listen(std::chrono::milliseconds(100));
   }
+  // A robot drives what it pulls: a stranger's snapshot is refused as an actor refuses it, and said.
+  if (!weights.refused().empty()) std::fprintf(stderr, "pse pull-weights: %s\n", weights.RefusalSummary().c_str());
+  const std::optional<proto::WeightsSnapshot>& newest = weights.newest();
   if (!newest || newest->version() < min_version) {
     std::fprintf(stderr,
                  "pse pull-weights: no weights ≥ v%llu on run '%s' (DDS domain %u) within %.0f s%s; is a learner "

@@ -92,8 +92,8 @@ struct MappoLearner::Impl {
     return discrete ? CategoricalEntropy(out).mean() : GaussianEntropy(actor->log_std());
   }
 
-  // Throws pse::Error for a batch of another task's shapes or with NaN.
-  void CheckBatch(const rollout::RolloutBatch& b) const;
+  // Why a batch cannot be trained on (another task's shapes, NaN), or "".
+  std::string BatchFault(const rollout::RolloutBatch& b) const;
 
   // What the losses are computed against: per-agent return targets (the
   // critic's units: normalised with use_value_norm), advantages (GAE, return
@@ -158,14 +158,18 @@ struct MappoLearner::Impl {
   }
 };
 
-void MappoLearner::Impl::CheckBatch(const rollout::RolloutBatch& b) const {
+std::string MappoLearner::Impl::BatchFault(const rollout::RolloutBatch& b) const {
   const int S = b.steps * b.envs;
-  if (b.obs.rows() != S * b.agents || b.obs.cols() != spec.obs_dim || b.states.cols() != spec.state_dim) {
-    throw Error("learner: batch shapes do not match the task");
+  if (b.obs.rows() != S * b.agents || b.obs.cols() != spec.obs_dim || b.states.cols() != spec.state_dim ||
+      b.actions.rows() != b.obs.rows() || b.log_probs.size() != b.obs.rows() || b.rewards.size() != b.obs.rows() ||
+      b.next_states.cols() != spec.state_dim) {
+    return "learner: batch shapes do not match the task";
   }
-  if (!b.obs.allFinite() || !b.states.allFinite() || !b.rewards.allFinite()) {
-    throw Error("learner: batch holds NaN or infinite values");
+  if (!b.obs.allFinite() || !b.states.allFinite() || !b.actions.allFinite() || !b.log_probs.allFinite() ||
+      !b.rewards.allFinite() || !b.next_states.allFinite()) {
+    return "learner: batch holds NaN or infinite values";
   }
+  return "";
 }
 
 MappoLearner::Impl::Targets MappoLearner::Impl::ComputeTargets(const rollout::RolloutBatch& b, LearnerGroup* group) {
@@ -257,12 +261,21 @@ namespace {
 
 // Throws pse::Error unless every rank holds a batch of the same steps and
 // envs: the minibatch layout relies on equal shares.
-void CheckEqualShares(const rollout::RolloutBatch& b, LearnerGroup* group) {
-  if (group == nullptr) return;
+// Throws pse::Error, on every rank alike, if any rank's batch has a `fault`
+// (this one's or another's) or the ranks' batches differ in shape: one small
+// collective, so a NaN on one rank skips the update everywhere instead of
+// leaving the others waiting in the next collective until the group breaks.
+void CheckRanksAgree(const rollout::RolloutBatch& b, const std::string& fault, LearnerGroup* group) {
+  if (group == nullptr) {
+    if (!fault.empty()) throw Error(fault);
+    return;
+  }
   const int64_t n = group->size();
-  torch::Tensor shape = torch::tensor({int64_t{b.steps}, int64_t{b.envs}});
-  group->Sum(shape);
-  if (shape[0].item<int64_t>() != n * b.steps || shape[1].item<int64_t>() != n * b.envs) {
+  torch::Tensor votes = torch::tensor({int64_t{b.steps}, int64_t{b.envs}, int64_t{fault.empty() ? 0 : 1}});
+  group->Sum(votes);
+  if (!fault.empty()) throw Error(fault);
+  if (votes[2].item<int64_t>() > 0) throw Error("learner: another rank's batch was refused; every rank skips it");
+  if (votes[0].item<int64_t>() != n * b.steps || votes[1].item<int64_t>() != n * b.envs) {
     throw Error("learner: the ranks' batches differ in shape (each rank needs the same steps and envs)");
   }
 }
@@ -474,12 +487,15 @@ MappoLearner::Impl::CriticTerms MappoLearner::Impl::CriticPass(const UpdateInput
   return t;
 }
 
+void MappoLearner::CheckBatch(const rollout::RolloutBatch& b) const {
+  if (const std::string fault = impl_->BatchFault(b); !fault.empty()) throw Error(fault);
+}
+
 UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) {
   Impl& m = *impl_;
   const int T = b.steps, E = b.envs, N = b.agents, S = T * E;
-  m.CheckBatch(b);
   LearnerGroup* group = m.group != nullptr && m.group->distributed() ? m.group : nullptr;
-  CheckEqualShares(b, group);
+  CheckRanksAgree(b, m.BatchFault(b), group);
   // Targets, then the symmetry of this iteration: the elements drawn, each
   // with its augmentation decision and consistency weight, and the batch under each.
   const Impl::Targets targets = m.ComputeTargets(b, group);
@@ -559,7 +575,7 @@ void SetLearningRate(torch::optim::Adam& optimiser, double lr) {
 
 ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t epochs, std::mt19937_64& rng, double lr) {
   Impl& m = *impl_;
-  m.CheckBatch(b);
+  CheckBatch(b);
   if (lr > 0) SetLearningRate(*m.actor_opt, lr), SetLearningRate(*m.critic_opt, lr);
   struct RestoreRates {  // PPO's own again, however this call ends.
     Impl& m;

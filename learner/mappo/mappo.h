@@ -48,6 +48,8 @@ class MappoLearner {
   ~MappoLearner();
 
   // One iteration on fresh on-policy data; advances the iteration counter k.
+  // A batch CheckBatch refuses throws pse::Error before any step; with a
+  // group, on every rank alike (one rank's NaN skips the update on all).
   UpdateStats Update(const rollout::RolloutBatch& batch, const symmetry::Lambdas& lambdas, std::mt19937_64& rng);
 
   // Fits the actor to the batch's actions (its σ untouched) and the critic
@@ -57,6 +59,10 @@ class MappoLearner {
   // PPO). Uses this learner's data only, whatever its group.
   // `lr` > 0: both optimisers' learning rate for this call (then PPO's again).
   ImitationStats Imitate(const rollout::RolloutBatch& batch, uint32_t epochs, std::mt19937_64& rng, double lr = 0);
+
+  // Throws pse::Error naming why `batch` cannot be trained on: another
+  // task's shapes, or NaN or infinite values. Touches no other rank.
+  void CheckBatch(const rollout::RolloutBatch& batch) const;
 
   // Weights for actors (version = iteration).
   proto::WeightsSnapshot Snapshot() const;

@@ -9,6 +9,7 @@
 #include <optional>
 #include <regex>
 #include <set>
+#include <thread>
 
 #include "core/config/config.h"
 #include "core/file_io.h"
@@ -254,7 +255,7 @@ TEST(UpTest, MalformedAndForeignMessagesOnEveryTopicAreCountedAndTheRunGoesOn) {
 // snapshot off the topic and republishes it with version 999999. Actors
 // refuse it (counted), keep the learner's versions and keep stepping.
 TEST(UpTest, AForgedWeightsVersionIsRefusedCountedAndActorsKeepTheLearnersVersions) {
-  Cluster c = StartCluster("forge", 30);
+  Cluster c = StartCluster("forge", 45);
   ASSERT_TRUE(c.WaitFor("learner v", milliseconds(40000))) << c.Output();
   // The attack is on running actors: each first follows the learner (a forged
   // snapshot that arrives before any real one is taken; see rollout/weights_gate.h).
@@ -275,7 +276,29 @@ TEST(UpTest, AForgedWeightsVersionIsRefusedCountedAndActorsKeepTheLearnersVersio
                       SpawnOptions::CapturingStdout());
     return peer.Wait(milliseconds(40000)).value_or(-1);
   };
-  EXPECT_EQ(forge("forge-weights", "999999", "20"), 0);
+  // `pse status` started just before a forgery and listening through it: it must
+  // report the learner's version and name what it refused. It joins first, so the
+  // learner's snapshot is the first it hears (a gate takes the first snapshot it hears).
+  auto status_through = [&](const std::string& mode, const std::string& version) {
+    ChildProcess status({testing::BinaryPath("pse"), "status", "--config", testing::SourcePath("configs/tiny.pbtxt"),
+                         "--run", c.run, "--wait", "20", "--listen", "10"},
+                        SpawnOptions::CapturingStdout());
+    std::this_thread::sleep_for(milliseconds(2000));
+    EXPECT_EQ(forge(mode, version, "20"), 0);
+    EXPECT_EQ(status.Wait(milliseconds(30000)).value_or(-1), 0);
+    std::string said, line;
+    while (status.ReadLine(&line, milliseconds(1000))) said += line + "\n";
+    std::smatch m;
+    EXPECT_TRUE(std::regex_search(said, m, std::regex(R"(learner version (\d+))"))) << said;
+    if (!m.empty()) {
+      EXPECT_GT(std::stoll(m[1]), 7) << said;
+      EXPECT_LT(std::stoll(m[1]), 999999) << said;
+    }
+    return said;
+  };
+  const std::string status_version = status_through("forge-weights", "999999");
+  EXPECT_NE(status_version.find("weights refused"), std::string::npos) << status_version;
+  EXPECT_NE(status_version.find("version_jump"), std::string::npos) << status_version;
   for (const char* actor : {"actor-0.log", "actor-1.log"}) {
     const uint16_t port = MetricsPortFromLog(c.out + "/logs/" + actor);
     ASSERT_GT(port, 0);
@@ -293,7 +316,8 @@ TEST(UpTest, AForgedWeightsVersionIsRefusedCountedAndActorsKeepTheLearnersVersio
   // seconds: refused, not followed. An actor takes only the newest snapshot at each
   // poll, so a copy that the learner's next version overtakes before the poll is
   // never seen (on a loaded CI machine three copies all were, once).
-  EXPECT_EQ(forge("forge-epoch", "7", "20"), 0);
+  const std::string status_epoch = status_through("forge-epoch", "7");
+  EXPECT_NE(status_epoch.find("future_epoch"), std::string::npos) << status_epoch;
   for (const char* actor : {"actor-0.log", "actor-1.log"}) {
     const uint16_t port = MetricsPortFromLog(c.out + "/logs/" + actor);
     ASSERT_TRUE(testing::WaitUntil(
