@@ -1,6 +1,7 @@
 // Exports a process's BusStats to Prometheus at scrape time:
 //   pse_bus_dropped_total{topic,reason}
 //   pse_bus_messages_total{topic,direction="sent"|"received"|"timeout"}
+//   pse_bus_endpoints{topic,kind="reader"|"writer"}  (live DDS endpoints)
 #pragma once
 
 #include <prometheus/collectable.h>

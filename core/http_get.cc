@@ -30,4 +30,19 @@ std::optional<double> PrometheusValue(const std::string& body, const std::string
   return std::nullopt;
 }
 
+std::optional<double> PrometheusSum(const std::string& body, const std::string& name) {
+  std::optional<double> sum;
+  for (size_t at = 0; (at = body.find(name, at)) != std::string::npos; at += name.size()) {
+    const size_t after = at + name.size();
+    if ((at != 0 && body[at - 1] != '\n') || after >= body.size() || (body[after] != ' ' && body[after] != '{')) continue;
+    const size_t end = body.find('\n', after);
+    const std::string line = body.substr(after, end == std::string::npos ? std::string::npos : end - after);
+    const size_t labels_end = line[0] == '{' ? line.find('}') : 0;
+    const size_t space = line.find(' ', labels_end == std::string::npos ? 0 : labels_end);
+    if (space == std::string::npos) continue;
+    sum = sum.value_or(0) + std::strtod(line.c_str() + space + 1, nullptr);
+  }
+  return sum;
+}
+
 }  // namespace pse

@@ -15,4 +15,8 @@ std::string HttpGet(const std::string& host, uint16_t port, const std::string& p
 // with `series` (a name, optionally with its {labels}); nullopt if absent.
 std::optional<double> PrometheusValue(const std::string& body, const std::string& series);
 
+// The sum of every sample of metric `name` in `body`, over all its label
+// sets; nullopt if it has none.
+std::optional<double> PrometheusSum(const std::string& body, const std::string& name);
+
 }  // namespace pse

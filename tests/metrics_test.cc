@@ -7,12 +7,15 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/bus_metrics.h"
 #include "core/error.h"
 #include "core/http_get.h"
+#include "core/process_metrics.h"
 
 namespace pse {
 namespace {
@@ -58,6 +61,38 @@ TEST(MetricsTest, PortZeroPicksAFreePortAndServesRegistryAndBusStats) {
   EXPECT_NE(body.find("pse_bus_messages_total{topic=\"pse_weights\",direction=\"sent\"} 3"),
             std::string::npos)
       << body;
+}
+
+// What a soak watches (pse soak): threads and open descriptors follow the
+// process, and endpoint gauges follow the readers and writers alive now.
+TEST(MetricsTest, ProcessVitalsAndLiveEndpointsFollowWhatTheProcessHolds) {
+  MetricsServer server("127.0.0.1", 0);
+  server.Add(std::make_shared<ProcessMetrics>());
+  auto stats = std::make_shared<bus::BusStats>();
+  server.Add(std::make_shared<BusMetrics>(stats));
+  stats->RecordEndpoint("pse_weights", "reader", +1);
+  stats->RecordEndpoint("pse_weights", "writer", +1);
+  stats->RecordEndpoint("pse_trajectories", "writer", +1);
+  stats->RecordEndpoint("pse_trajectories", "writer", +1);
+  const std::string before = HttpGet("127.0.0.1", server.port(), "/metrics");
+  EXPECT_EQ(PrometheusSum(before, "pse_bus_endpoints"), 4.0) << before;
+  EXPECT_EQ(PrometheusValue(before, "pse_bus_endpoints{topic=\"pse_trajectories\",kind=\"writer\"}"), 2.0) << before;
+  const double threads = PrometheusValue(before, "pse_process_threads").value_or(0);
+  const double fds = PrometheusValue(before, "pse_process_open_fds").value_or(0);
+  EXPECT_GE(threads, 2) << "this thread and the server's";
+  EXPECT_GE(fds, 4) << "stdio and the listening socket";
+  std::thread extra([] { std::this_thread::sleep_for(std::chrono::milliseconds(500)); });
+  int fresh[2];
+  ASSERT_EQ(::pipe(fresh), 0);
+  stats->RecordEndpoint("pse_trajectories", "writer", -1);
+  const std::string after = HttpGet("127.0.0.1", server.port(), "/metrics");
+  extra.join();
+  ::close(fresh[0]);
+  ::close(fresh[1]);
+  EXPECT_EQ(PrometheusSum(after, "pse_bus_endpoints"), 3.0) << after;
+  EXPECT_EQ(PrometheusValue(after, "pse_process_threads"), threads + 1) << after;
+  EXPECT_EQ(PrometheusValue(after, "pse_process_open_fds"), fds + 2) << after;
+  EXPECT_FALSE(PrometheusSum(after, "pse_no_such_metric").has_value());
 }
 
 TEST(MetricsTest, HealthzAnswersOkAndOtherPathsAreNotFound) {

@@ -24,6 +24,7 @@
 #include "core/service.h"
 #include "learner/checkpoint/checkpoint_files.h"
 #include "tools/commands.h"
+#include "tools/up_watch.h"
 
 namespace pse::tools {
 namespace {
@@ -31,15 +32,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
-
-// One process `pse up` started: a service name's current incarnation.
-struct Incarnation {
-  pid_t pid = 0;
-  std::string log;
-  uint16_t port = 0;
-  bool killed = false;
-  std::string last_body;  // Newest /metrics.
-};
 
 // The replay ledger of one scrape (replay/ledger.h): chunks on-policy,
 // episodes off-policy (where `restored` joins `received` on the left); nullopt
@@ -99,40 +91,25 @@ class ChaosRun {
 
   // Reads what `pse up` printed: started services and their logs.
   void Record(const std::string& line) {
-    static const std::regex started(R"(\[up\] started (\S+) \(pid (\d+)\), log (\S+))");
-    std::smatch m;
-    if (!std::regex_search(line, m, started)) return;
-    const std::string name = m[1];
-    if (current_.count(name)) previous_[name].push_back(current_[name]);
-    current_[name] = Incarnation{std::stoi(m[2]), m[3], 0, false, ""};
-    all_pids_.push_back(std::stoi(m[2]));
-    if (name == "learner" && !learner_kills_.empty() && learner_kills_.back().resumed_at < 0) awaiting_resume_ = true;
+    if (watch_.Record(line) == "learner" && !learner_kills_.empty() && learner_kills_.back().resumed_at < 0) {
+      awaiting_resume_ = true;
+    }
   }
 
   // Scrapes every current service once and checks what can be checked now.
   void Scrape() {
-    for (auto& [name, inc] : current_) {
-      if (inc.port == 0) inc.port = MetricsPortFromLog(inc.log);
-      if (inc.port == 0) continue;
-      std::string body;
-      try {
-        body = HttpGet("127.0.0.1", inc.port, "/metrics", 2);
-      } catch (const Error&) {
-        continue;
-      }
-      if (body.empty()) continue;
-      inc.last_body = body;
-      const double peak = PrometheusValue(body, "pse_process_peak_resident_bytes").value_or(0);
+    watch_.Scrape([this](const std::string& name, Incarnation& inc) {
+      const double peak = PrometheusValue(inc.last_body, "pse_process_peak_resident_bytes").value_or(0);
       const std::string role = RoleOf(name);
       peak_rss_mib_[role] = std::max(peak_rss_mib_[role], peak / (1024.0 * 1024.0));
-      if (name == "learner") ObserveLearner(body, inc.log);
+      if (name == "learner") ObserveLearner(inc.last_body, inc.log);
       if (name == "replay") {
-        if (const auto ledger = ReadLedger(body)) {
+        if (const auto ledger = ReadLedger(inc.last_body)) {
           ++ledger_scrapes_;
           if (ledger->received != ledger->accounted) ++ledger_unbalanced_;
         }
       }
-    }
+    });
   }
 
   // The services that may be killed now (the learner only once it has a
@@ -142,7 +119,7 @@ class ChaosRun {
   std::vector<std::string> Killable() const {
     std::vector<std::string> names, fresh;
     const bool checkpointed = !learner::NewestCheckpoint(out_ + "/checkpoints").empty();
-    for (const auto& [name, inc] : current_) {
+    for (const auto& [name, inc] : watch_.current()) {
       if (inc.killed || inc.port == 0) continue;
       if (name == "learner" && (!checkpointed || awaiting_resume_)) continue;
       names.push_back(name);
@@ -152,7 +129,7 @@ class ChaosRun {
   }
 
   void Kill(const std::string& name, double now_s) {
-    Incarnation& inc = current_.at(name);
+    Incarnation& inc = watch_.current().at(name);
     double version_before_kill = learner_version_;
     if (name == "learner") {  // As close to the kill as we can read it.
       try {
@@ -173,24 +150,12 @@ class ChaosRun {
     std::fflush(stdout);
   }
 
-  // True when every service's current incarnation answers /metrics.
-  bool AllHealthy() const {
-    for (const auto& [name, inc] : current_) {
-      if (inc.port == 0) return false;
-      try {
-        if (HttpGet("127.0.0.1", inc.port, "/healthz", 2).find("ok") == std::string::npos) return false;
-      } catch (const Error&) {
-        return false;
-      }
-    }
-    return !current_.empty();
-  }
+  bool AllHealthy() const { return watch_.AllHealthy(); }
 
   std::string Report(bool healthy, bool left_behind_none, int left_behind) const {
     // Sum the replay's ledger over its incarnations (the last scrape of each).
     double received = 0, accounted = 0, duplicates = 0;
-    std::vector<Incarnation> replays = previous_.count("replay") ? previous_.at("replay") : std::vector<Incarnation>{};
-    if (current_.count("replay")) replays.push_back(current_.at("replay"));
+    const std::vector<Incarnation> replays = watch_.Incarnations("replay");
     for (const Incarnation& inc : replays) {
       if (const auto ledger = ReadLedger(inc.last_body)) {
         received += ledger->received;
@@ -256,14 +221,13 @@ class ChaosRun {
     return j.str();
   }
 
-  const std::vector<pid_t>& all_pids() const { return all_pids_; }
+  int LeftBehind() const { return watch_.LeftBehind(); }
   double learner_version() const { return learner_version_; }
 
  private:
   static const char* Bool(bool b) { return b ? "true" : "false"; }
   // Counts print as whole numbers (a double's default 6 digits would round them).
   static long long Count(double x) { return static_cast<long long>(std::llround(x)); }
-  static std::string RoleOf(const std::string& name) { return name.rfind("actor-", 0) == 0 ? "actor" : name; }
   // One checkpoint interval, plus the one update that may finish between the
   // last read of the version and the signal.
   double MaxLoss() const { return checkpoint_versions_ + 1; }
@@ -293,9 +257,7 @@ class ChaosRun {
 
   const std::string out_;
   const int checkpoint_versions_;
-  std::map<std::string, Incarnation> current_;
-  std::map<std::string, std::vector<Incarnation>> previous_;
-  std::vector<pid_t> all_pids_;
+  UpWatch watch_;
   std::map<std::string, int> kills_;
   std::map<std::string, double> peak_rss_mib_;
   std::vector<LearnerKill> learner_kills_;
@@ -383,8 +345,7 @@ int Chaos(const Args& args) {
   while (up.running() && Clock::now() < stop_until) pump(milliseconds(100));
   if (up.running()) up.Stop(milliseconds(1000));
   std::this_thread::sleep_for(milliseconds(500));
-  int left = 0;
-  for (pid_t pid : chaos.all_pids()) left += ::kill(pid, 0) == 0 ? 1 : 0;
+  const int left = chaos.LeftBehind();
   const std::string report = chaos.Report(healthy, left == 0, left);
   std::printf("[chaos] done after %.0f s, learner at v%.0f\n%s\n", seconds(), chaos.learner_version(), report.c_str());
   return report.find("\"invariants_hold\": true") != std::string::npos ? 0 : 1;

@@ -31,6 +31,7 @@ int Status(const Args& args);       // pse status --run RUN
 int Experiment(const Args& args);
 int PullWeights(const Args& args);  // pse pull-weights --run RUN [--out FILE] [--wait S] [--export FILE.pt]
 int Chaos(const Args& args);         // pse chaos --config C --minutes M --actors N --seed S
+int Soak(const Args& args);          // pse soak --config C --minutes M --actors N
 int SecurityInit(const Args& args);  // pse security init --out DIR [--roles …] [--days N]
 int Eval(const Args& args);         // pse eval --weights FILE --task T --level L --episodes N   // pse experiment --config FILE --variants … --levels … --seeds N
 

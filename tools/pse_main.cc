@@ -38,6 +38,7 @@ const Command kCommands[] = {
     {"status", "", "a run's newest weights version and symmetry estimate", pse::tools::Status},
     {"pull-weights", "", "the newest weights of a run to a file (and a TorchScript module)", pse::tools::PullWeights},
     {"chaos", "", "pse up with random SIGKILLs; checks and prints the invariants as JSON", pse::tools::Chaos},
+    {"soak", "", "pse up left alone for M minutes: every service's memory, threads, fds, DDS endpoints", pse::tools::Soak},
     {"security", "init", "DDS Security material: CA, per-role identities and permissions", pse::tools::SecurityInit},
     {"eval", "", "a weights file's return, success and risky-state rate over N episodes", pse::tools::Eval},
 };

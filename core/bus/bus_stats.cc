@@ -1,5 +1,7 @@
 #include "core/bus/bus_stats.h"
 
+#include <algorithm>
+
 #include <spdlog/spdlog.h>
 
 namespace pse::bus {
@@ -56,6 +58,18 @@ std::map<BusStats::Key, uint64_t> BusStats::Dropped() const {
 std::map<BusStats::Key, uint64_t> BusStats::Messages() const {
   std::lock_guard<std::mutex> lock(mu_);
   return messages_;
+}
+
+void BusStats::RecordEndpoint(std::string_view topic, std::string_view kind, int delta) {
+  std::lock_guard<std::mutex> lock(mu_);
+  endpoints_[Key(std::string(topic), std::string(kind))] += delta;
+}
+
+std::map<BusStats::Key, uint64_t> BusStats::Endpoints() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::map<Key, uint64_t> live;
+  for (const auto& [key, count] : endpoints_) live[key] = static_cast<uint64_t>(std::max<int64_t>(0, count));
+  return live;
 }
 
 }  // namespace pse::bus

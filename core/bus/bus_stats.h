@@ -30,6 +30,8 @@ class BusStats {
   void RecordSent(std::string_view topic, uint64_t n = 1);
   void RecordReceived(std::string_view topic, uint64_t n = 1);
   void RecordPublishTimeout(std::string_view topic);
+  // A DDS reader or writer of this process made (+1) or deleted (−1).
+  void RecordEndpoint(std::string_view topic, std::string_view kind, int delta);
 
   uint64_t dropped(std::string_view topic, std::string_view reason) const;
   uint64_t received(std::string_view topic) const;
@@ -37,6 +39,7 @@ class BusStats {
   // Copies of all counters, for exporting.
   std::map<Key, uint64_t> Dropped() const;
   std::map<Key, uint64_t> Messages() const;  // (topic, "sent"|"received"|"timeout")
+  std::map<Key, uint64_t> Endpoints() const;  // (topic, "reader"|"writer"): live now.
 
  private:
   void Add(std::map<Key, uint64_t>& counters, std::string_view topic, std::string_view what,
@@ -45,6 +48,7 @@ class BusStats {
   mutable std::mutex mu_;
   std::map<Key, uint64_t> dropped_;
   std::map<Key, uint64_t> messages_;
+  std::map<Key, int64_t> endpoints_;
 };
 
 }  // namespace pse::bus

@@ -34,9 +34,11 @@ RawPublisher::RawPublisher(Participant& participant, std::string_view topic, Qos
   if (writer_ < 0) {
     throw Error("bus: cannot create a writer on topic '" + topic_ + "': " + dds_strretcode(writer_));
   }
+  participant_.stats().RecordEndpoint(topic_, "writer", +1);
 }
 
 RawPublisher::~RawPublisher() {
+  participant_.stats().RecordEndpoint(topic_, "writer", -1);
   dds_delete(writer_);
   dds_delete(topic_entity_);
 }
@@ -92,9 +94,11 @@ RawSubscriber::RawSubscriber(Participant& participant, std::string_view topic, Q
       dds_waitset_attach(waitset_, read_condition_, read_condition_) != DDS_RETCODE_OK) {
     throw Error("bus: cannot set up waiting on topic '" + topic_ + "'");
   }
+  participant_.stats().RecordEndpoint(topic_, "reader", +1);
 }
 
 RawSubscriber::~RawSubscriber() {
+  participant_.stats().RecordEndpoint(topic_, "reader", -1);
   dds_delete(waitset_);
   dds_delete(read_condition_);
   dds_delete(reader_);

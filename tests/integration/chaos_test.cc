@@ -1,7 +1,7 @@
 // A chaos run that loses nothing (issue 14, part 2): `pse chaos` SIGKILLs
-// every kind of service for two minutes and the invariants hold; and a
-// learner killed in the middle of writing a checkpoint resumes from the one
-// before, naming the one it skipped.
+// every kind of service for two minutes and the invariants hold; a learner
+// killed in the middle of writing a checkpoint resumes from the one before,
+// naming the one it skipped; and `pse soak` reports every service's vitals.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <stdlib.h>
@@ -84,6 +84,37 @@ bool WaitForLogLine(testing::Cluster& c, const std::string& name, const std::reg
         return std::regex_search(*text, *m, pattern);
       },
       timeout);
+}
+
+// pse soak's mechanics on a short run (issue 31 item 6; the 30-minute soak is
+// in docs/operations.md): every service sampled, none restarted, threads and
+// fds held, DDS endpoints the same at the end, nothing left behind. The RSS
+// slope bound is lifted: a minute says nothing about an hour.
+TEST(SoakTest, AShortRunReportsEveryServicesVitalsWithinBounds) {
+  const std::string out = ::testing::TempDir() + "/soak-" + std::to_string(::getpid());
+  const testing::CommandOutcome soak =
+      testing::RunPse({"soak", "--config", testing::SourcePath("configs/tiny.pbtxt"), "--minutes", "1.2", "--actors",
+                       "2", "--sample-every", "3", "--warmup-minutes", "0.5", "--rss-slope-bound", "1e9", "--out", out},
+                      milliseconds(200000));
+  const std::string json = testing::LastLine(soak.output);
+  EXPECT_EQ(soak.exit_code, 0) << soak.output;
+  EXPECT_NE(json.find("\"bounds_hold\": true"), std::string::npos) << soak.output;
+  for (const char* service : {"replay", "quantifier", "learner", "actor-0", "actor-1"}) {
+    std::smatch m;
+    const std::regex row("\"" + std::string(service) +
+                         R"(": \{"within_bounds": true, "restarts": 0, "samples": (\d+), .*?"threads": \[(\d+), (\d+)\], )"
+                         R"("open_fds": \[(\d+), \d+\], "dds_endpoints": \[(\d+), (\d+)\]\})");
+    ASSERT_TRUE(std::regex_search(json, m, row)) << service << ": " << json;
+    EXPECT_GE(std::stoi(m[1]), 8) << service << ": a sample every 3 s for 40 s";
+    EXPECT_GE(std::stoi(m[2]), 2) << service;
+    EXPECT_GE(std::stoi(m[4]), 4) << service;
+    EXPECT_GE(std::stoi(m[5]), 2) << service << " holds DDS readers and writers";
+    EXPECT_EQ(m[5], m[6]) << service;
+  }
+  EXPECT_EQ(testing::JsonNumber(json, "processes_left_behind"), 0) << json;
+  const std::string csv = ReadWholeFile(out + "/vitals.csv").value_or("");
+  EXPECT_EQ(csv.rfind("t_s,service,rss_mib,threads,open_fds,dds_endpoints\n", 0), 0u) << csv.substr(0, 200);
+  EXPECT_NE(csv.find(",learner,"), std::string::npos);
 }
 
 TEST(ChaosTest, LearnerKilledMidCheckpointResumesFromThePreviousOne) {

@@ -34,7 +34,7 @@ TEST(PseCliTest, HelpListsCommandsAndEverySubcommandHasHelp) {
   EXPECT_EQ(top.exit_code, 0);
   EXPECT_NE(top.output.find("config check"), std::string::npos) << top.output;
   for (const std::string sub : {"config check", "bench bus", "bench sim", "bench inference", "bench learner", "quantify",
-                                "render", "train", "experiment", "up", "status", "bench pipeline", "bench train", "pull-weights", "eval"}) {
+                                "render", "train", "experiment", "up", "status", "bench pipeline", "bench train", "pull-weights", "eval", "chaos", "soak"}) {
     std::vector<std::string> args;
     std::istringstream words(sub);
     for (std::string w; words >> w;) args.push_back(w);
