@@ -20,12 +20,14 @@ namespace {
 namespace fs = std::filesystem;
 using std::chrono::milliseconds;
 
-std::string FreshMaterial(const std::string& name) {
+// Material whose grants cover the test runs (HermeticBusOptions: run ids test-*).
+std::string FreshMaterial(const std::string& name, const std::string& partition = "test-*") {
   const std::string dir = ::testing::TempDir() + "/security-" + name + "-" + std::to_string(::getpid());
   fs::remove_all(dir);
   MaterialOptions options;
   options.out_dir = dir;
   options.validity = ValidForDays(2);
+  options.partition = partition;
   WriteSecurityMaterial(options);
   return dir;
 }
@@ -147,6 +149,76 @@ std::string CreationRefusal(const std::function<void()>& create) {
   }
 }
 
+// The grants name the run's partition, not every partition; material without
+// a run is refused.
+TEST(SecurityTest, PermissionsNameTheRunsPartition) {
+  const std::string dir = FreshMaterial("partition", "navigation");
+  const std::string grant = ReadWholeFile(dir + "/learner/permissions.p7s").value_or("");
+  EXPECT_NE(grant.find("<partition>navigation</partition>"), std::string::npos) << grant;
+  EXPECT_EQ(grant.find("<partition>*</partition>"), std::string::npos) << grant;
+  MaterialOptions none;
+  none.out_dir = dir + "-none";
+  none.validity = ValidForDays(1);
+  try {
+    WriteSecurityMaterial(none);
+    ADD_FAILURE() << "material without a run id";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("run id"), std::string::npos) << e.what();
+  }
+}
+
+// Rotation keeps the CA and issues every role a new identity, keeping the old
+// certificate; the old identity stays valid until the replaced ones are
+// revoked, then it is refused by name, and the new one is not.
+TEST(SecurityTest, RotationReplacesIdentitiesAndRevocationRefusesTheReplacedOnes) {
+  const std::string dir = FreshMaterial("rotate");
+  const std::string stolen = dir + "-stolen";
+  fs::remove_all(stolen);
+  fs::copy(dir, stolen, fs::copy_options::recursive);
+  const std::string ca_before = ReadWholeFile(dir + "/ca.pem").value_or("");
+  const std::string old_cert = ReadWholeFile(dir + "/actor/identity.pem").value_or("");
+  MaterialOptions rotate;
+  rotate.out_dir = dir;
+  rotate.validity = ValidForDays(2);
+  rotate.partition = "test-*";
+  rotate.rotate = true;
+  WriteSecurityMaterial(rotate);
+  EXPECT_EQ(ReadWholeFile(dir + "/ca.pem").value_or(""), ca_before) << "the CA is kept";
+  const std::string new_cert = ReadWholeFile(dir + "/actor/identity.pem").value_or("");
+  EXPECT_NE(new_cert, old_cert);
+  EXPECT_EQ(ReadWholeFile(dir + "/actor/replaced/" + SerialOf(old_cert) + ".pem").value_or(""), old_cert);
+  // The old identity (a copy of the files as they were) with the rotated CA: still good.
+  SecurityFiles old_files = FilesForRole(stolen, "actor");
+  EXPECT_EQ(Refusal(old_files), "");
+  for (const RoleGrant& grant : DefaultRoles()) EXPECT_EQ(Refusal(FilesForRole(dir, grant.role)), "") << grant.role;
+
+  EXPECT_EQ(WriteRevocationList(dir, ValidForDays(2)), static_cast<int>(DefaultRoles().size()));
+  for (const RoleGrant& grant : DefaultRoles()) {
+    const SecurityFiles files = FilesForRole(dir, grant.role);
+    EXPECT_EQ(files.revocation_list, dir + "/crl.pem");
+    EXPECT_EQ(Refusal(files), "") << grant.role << ": the new identity is not revoked";
+  }
+  old_files.revocation_list = dir + "/crl.pem";
+  const std::string refusal = Refusal(old_files);
+  EXPECT_NE(refusal.find("revoked (serial " + SerialOf(old_cert) + ")"), std::string::npos) << refusal;
+  EXPECT_NE(refusal.find(old_files.identity_certificate), std::string::npos) << refusal;
+  // A revocation list of another CA is refused, not trusted.
+  const std::string other = FreshMaterial("rotate-other");
+  WriteRevocationList(other, ValidForDays(1));
+  SecurityFiles foreign_list = FilesForRole(dir, "actor");
+  foreign_list.revocation_list = other + "/crl.pem";
+  EXPECT_NE(Refusal(foreign_list).find("not signed by the identity CA"), std::string::npos) << Refusal(foreign_list);
+  // Rotating needs the CA: a new one would cut off every running service.
+  MaterialOptions nothing = rotate;
+  nothing.out_dir = dir + "-empty";
+  try {
+    WriteSecurityMaterial(nothing);
+    ADD_FAILURE() << "rotated without a CA";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs the run's CA"), std::string::npos) << e.what();
+  }
+}
+
 // Cyclone's access control enforces each role's grant when an endpoint is
 // created: an actor cannot make a weights writer, a robot no trajectory writer.
 // (One identity per process and domain, so each role runs in its own domain here.)
@@ -163,6 +235,14 @@ TEST(SecurityTest, RolesCannotCreateWritersTheirGrantDenies) {
   bus::Participant robot(robot_options);
   EXPECT_NE(CreationRefusal([&] { bus::Publisher<proto::TrajectoryChunk> w(robot, bus::topics::kTrajectories); }), "");
   EXPECT_EQ(CreationRefusal([&] { bus::Subscriber<proto::WeightsSnapshot> r(robot, bus::topics::kWeights); }), "");
+
+  // A learner of another run: its grant names that run's partition, so
+  // Cyclone refuses its weights writer in this one.
+  const std::string elsewhere = FreshMaterial("grants-other-run", "another-run");
+  bus::BusOptions stranger_options = SecureOptions(elsewhere, "learner");
+  stranger_options.domain_id = robot_options.domain_id == 230 ? 228 : robot_options.domain_id + 1;
+  bus::Participant stranger(stranger_options);
+  EXPECT_NE(CreationRefusal([&] { bus::Publisher<proto::WeightsSnapshot> w(stranger, bus::topics::kWeights); }), "");
 
   // A second identity in a domain this process already joined is refused.
   const std::string second = CreationRefusal([&] { bus::Participant other(SecureOptions(dir, "learner")); });

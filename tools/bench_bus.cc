@@ -28,6 +28,7 @@ SecureBench MeasureSecure(bench::BusBenchOptions options) {
   material.out_dir = options.security_dir;
   material.grants = {bench::BenchSecurityGrant()};
   material.validity = security::ValidForDays(1);
+  material.partition = "bench-*";  // The benchmark's run ids (bench/bus_bench.cc).
   security::WriteSecurityMaterial(material);
   SecureBench secure;
   try {

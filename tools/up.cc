@@ -87,14 +87,17 @@ double Value(const std::string& body, const std::string& series, double fallback
 
 // --secure: the run's DDS Security material in OUT/security (made once, then
 // reused) and a copy of the config that turns it on, for every child.
-std::string SecureConfig(proto::ExperimentConfig config, const std::string& out) {
+// The grants name the run's partition: material of another run is made again.
+std::string SecureConfig(proto::ExperimentConfig config, const std::string& out, const std::string& run) {
   const std::string dir = fs::absolute(out + "/security").lexically_normal().string();
-  if (!fs::exists(dir + "/governance.p7s")) {
+  const std::string grant = ReadWholeFile(dir + "/actor/permissions.p7s").value_or("");
+  if (!fs::exists(dir + "/governance.p7s") || grant.find("<partition>" + run + "</partition>") == std::string::npos) {
     security::MaterialOptions material;
     material.out_dir = dir;
     material.validity = security::ValidForDays(30);
+    material.partition = run;
     security::WriteSecurityMaterial(material);
-    std::printf("[up] DDS Security material for every role in %s\n", dir.c_str());
+    std::printf("[up] DDS Security material for every role of run '%s' in %s\n", run.c_str(), dir.c_str());
   }
   config.mutable_bus()->mutable_security()->set_directory(dir);
   config.mutable_bus()->mutable_security()->clear_role();
@@ -149,7 +152,7 @@ int Up(const Args& args) {
     config_path = out + "/config.seed.pbtxt";
     WriteFileAtomically(config_path, config::EffectiveConfigText(config));
   }
-  if (flags.GetBool("secure")) config_path = SecureConfig(config, out);
+  if (flags.GetBool("secure")) config_path = SecureConfig(config, out, run);
   const std::string bin = fs::path(SelfExecutable()).parent_path().string();
   const std::vector<std::string> common = {"--config", config_path, "--run", run};
 

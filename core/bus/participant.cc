@@ -10,6 +10,8 @@
 #include "core/bus/loopback_config.h"
 #include "core/bus/participant_security.h"
 #include "core/error.h"
+#include "core/file_io.h"
+#include "core/security/x509.h"
 #include "proto/config.pb.h"
 
 namespace pse::bus {
@@ -59,7 +61,7 @@ Participant::Participant(BusOptions options)
   }
   if (!UserGaveCycloneConfig()) EnsureLoopbackDomain(options_.domain_id);
   ProcessDomainIdentities().Check(options_.domain_id, options_.security);
-  if (options_.security) security::CheckSecurityFiles(*options_.security);  // Throws naming the file.
+  if (options_.security && options_.check_security_files) security::CheckSecurityFiles(*options_.security);  // Throws naming the file.
   dds_qos_t* participant_qos = dds_create_qos();
   if (options_.security) SetSecurityProperties(participant_qos, *options_.security);
   participant_ = dds_create_participant(options_.domain_id, participant_qos, nullptr);
@@ -81,8 +83,14 @@ Participant::Participant(BusOptions options)
     throw Error("bus: cannot create the DDS publisher/subscriber for partition '" +
                 options_.run_id + "'");
   }
-  spdlog::debug("bus: joined DDS domain {} partition '{}'{}", options_.domain_id, options_.run_id,
-                options_.security ? " with DDS Security" : "");
+  if (options_.security) {  // Which identity, so that an operator sees a rotation taken up.
+    const std::string certificate = ReadWholeFile(options_.security->identity_certificate).value_or("");
+    spdlog::info("bus: joined DDS domain {} partition '{}' with DDS Security as {} (certificate serial {}){}",
+                 options_.domain_id, options_.run_id, security::SubjectOf(certificate), security::SerialOf(certificate),
+                 options_.security->revocation_list.empty() ? "" : ", checking peers against " + options_.security->revocation_list);
+  } else {
+    spdlog::debug("bus: joined DDS domain {} partition '{}'", options_.domain_id, options_.run_id);
+  }
 }
 
 Participant::~Participant() { dds_delete(participant_); }

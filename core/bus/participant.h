@@ -35,6 +35,9 @@ struct BusOptions {
   // DDS Security: on when set. The files are checked when the participant is
   // created; a bad one throws pse::Error naming it.
   std::optional<security::SecurityFiles> security;
+  // Off only in tests that act as a stranger's DDS stack would, presenting an
+  // expired or revoked identity to the peers, which must refuse it themselves.
+  bool check_security_files = true;
 };
 
 // Bus options of a run, taken from its validated config. `role` is the

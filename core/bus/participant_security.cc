@@ -37,6 +37,10 @@ void SetSecurityProperties(dds_qos_t* qos, const security::SecurityFiles& files)
   dds_qset_prop(qos, "dds.sec.access.permissions_ca", uri(files.permissions_ca).c_str());
   dds_qset_prop(qos, "dds.sec.access.governance", uri(files.governance).c_str());
   dds_qset_prop(qos, "dds.sec.access.permissions", uri(files.permissions).c_str());
+  // Cyclone's own extension: peers whose certificate the CA's list revokes fail the handshake.
+  if (!files.revocation_list.empty()) {
+    dds_qset_prop(qos, "org.eclipse.cyclonedds.sec.auth.crl", uri(files.revocation_list).c_str());
+  }
 }
 
 security::SecurityFiles SecurityFilesFromConfig(const proto::BusSecurityConfig& config,

@@ -17,11 +17,13 @@ std::string XmlTime(TimePoint t) {
   return text;
 }
 
-void TopicList(std::ostringstream& xml, const char* element, const std::vector<std::string>& topics) {
+void TopicList(std::ostringstream& xml, const char* element, const std::vector<std::string>& topics,
+               const std::string& partition) {
   if (topics.empty()) return;
   xml << "        <" << element << ">\n          <topics>";
   for (const std::string& topic : topics) xml << "<topic>" << topic << "</topic>";
-  xml << "</topics>\n          <partitions><partition>*</partition></partitions>\n        </" << element << ">\n";
+  xml << "</topics>\n          <partitions><partition>" << partition << "</partition></partitions>\n        </"
+      << element << ">\n";
 }
 
 }  // namespace
@@ -57,7 +59,8 @@ std::string GovernanceXml() {
   return xml.str();
 }
 
-std::string PermissionsXml(const RoleGrant& grant, const std::string& subject, const Validity& validity) {
+std::string PermissionsXml(const RoleGrant& grant, const std::string& subject, const Validity& validity,
+                           const std::string& partition) {
   std::ostringstream xml;
   xml << R"(<?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
@@ -69,8 +72,8 @@ std::string PermissionsXml(const RoleGrant& grant, const std::string& subject, c
       << XmlTime(validity.not_after) << R"(</not_after></validity>
       <allow_rule>
         )" << kDomains << "\n";
-  TopicList(xml, "publish", grant.publish);
-  TopicList(xml, "subscribe", grant.subscribe);
+  TopicList(xml, "publish", grant.publish, partition);
+  TopicList(xml, "subscribe", grant.subscribe, partition);
   xml << R"(      </allow_rule>
       <default>DENY</default>
     </grant>

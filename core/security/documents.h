@@ -15,7 +15,9 @@ namespace pse::security {
 std::string GovernanceXml();
 
 // The grant of `grant.role` for the certificate subject `subject`, valid over
-// `validity`; everything not allowed is denied.
-std::string PermissionsXml(const RoleGrant& grant, const std::string& subject, const Validity& validity);
+// `validity`, in DDS partition `partition` only (a run's id: runs are
+// partitions; "*" any run); everything not allowed is denied.
+std::string PermissionsXml(const RoleGrant& grant, const std::string& subject, const Validity& validity,
+                           const std::string& partition);
 
 }  // namespace pse::security

@@ -33,9 +33,11 @@ void Require(const std::string& problem, const std::string& path, const char* wh
 
 SecurityFiles FilesForRole(const std::string& dir, const std::string& role) {
   const fs::path root(dir), mine = fs::path(dir) / role;
+  const fs::path crl = root / "crl.pem";
   return SecurityFiles{(root / "ca.pem").string(),        (root / "ca.pem").string(),
                        (root / "governance.p7s").string(), (mine / "identity.pem").string(),
-                       (mine / "identity.key").string(),   (mine / "permissions.p7s").string()};
+                       (mine / "identity.key").string(),   (mine / "permissions.p7s").string(),
+                       !dir.empty() && fs::exists(crl) ? crl.string() : ""};
 }
 
 Validity ValidForDays(int days) {
@@ -44,6 +46,12 @@ Validity ValidForDays(int days) {
 }
 
 std::vector<std::string> WriteSecurityMaterial(const MaterialOptions& options) {
+  if (options.partition.empty() ||
+      options.partition.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-*?") !=
+          std::string::npos) {
+    throw Error("security: the grants need the run id they are for (letters, digits, _ . - or the patterns * ?), not '" +
+                options.partition + "'");
+  }
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
   if (ec) throw Error("security: cannot create " + options.out_dir + ": " + ec.message());
@@ -53,6 +61,9 @@ std::vector<std::string> WriteSecurityMaterial(const MaterialOptions& options) {
   Pem ca;
   if (fs::exists(ca_cert_path) && fs::exists(ca_key_path)) {
     ca = Pem{ReadOrThrow(ca_cert_path, "CA certificate"), ReadOrThrow(ca_key_path, "CA key")};
+  } else if (options.rotate) {
+    throw Error("security: rotating needs the run's CA in " + options.out_dir +
+                " (ca.pem and ca.key): a new CA would cut off every running service");
   } else {
     ca = MakeCertificateAuthority(options.ca_subject, options.validity);
     WritePrivate(ca_key_path, ca.private_key, true);
@@ -64,22 +75,50 @@ std::vector<std::string> WriteSecurityMaterial(const MaterialOptions& options) {
   written.push_back(governance);
 
   std::vector<std::string> roles = options.roles;
-  if (roles.empty()) {
-    for (const RoleGrant& grant : options.grants) roles.push_back(grant.role);
+  if (roles.empty()) {  // Every role; when rotating, every role present.
+    for (const RoleGrant& grant : options.grants) {
+      const bool present = fs::exists(FilesForRole(options.out_dir, grant.role).identity_certificate);
+      if (!options.rotate || present) roles.push_back(grant.role);
+    }
   }
+  if (roles.empty()) throw Error("security: no role to rotate in " + options.out_dir);
   for (const std::string& role : roles) {
     const RoleGrant& grant = FindRole(options.grants, role);
     const SecurityFiles files = FilesForRole(options.out_dir, role);
     fs::create_directories(fs::path(files.identity_certificate).parent_path(), ec);
     if (ec) throw Error("security: cannot create the folder of role " + role + ": " + ec.message());
+    if (const std::optional<std::string> old = ReadWholeFile(files.identity_certificate)) {
+      const fs::path replaced = fs::path(files.identity_certificate).parent_path() / "replaced";
+      fs::create_directories(replaced, ec);
+      const std::string kept = (replaced / (SerialOf(*old) + ".pem")).string();
+      WritePrivate(kept, *old, false);
+      written.push_back(kept);
+    }
     const std::string subject = SubjectForRole(role);
     const Pem identity = IssueCertificate(ca, subject, options.validity);
     WritePrivate(files.private_key, identity.private_key, true);
     WritePrivate(files.identity_certificate, identity.certificate, false);
-    WritePrivate(files.permissions, SmimeSign(ca, PermissionsXml(grant, subject, options.validity)), false);
+    WritePrivate(files.permissions,
+                 SmimeSign(ca, PermissionsXml(grant, subject, options.validity, options.partition)), false);
     written.insert(written.end(), {files.identity_certificate, files.private_key, files.permissions});
   }
   return written;
+}
+
+int WriteRevocationList(const std::string& dir, const Validity& validity) {
+  const Pem ca{ReadOrThrow((fs::path(dir) / "ca.pem").string(), "CA certificate"),
+               ReadOrThrow((fs::path(dir) / "ca.key").string(), "CA key")};
+  std::vector<std::string> revoked;
+  std::error_code ec;
+  for (const auto& role : fs::directory_iterator(dir, ec)) {
+    const fs::path replaced = role.path() / "replaced";
+    if (!role.is_directory() || !fs::is_directory(replaced)) continue;
+    for (const auto& cert : fs::directory_iterator(replaced, ec)) {
+      if (cert.path().extension() == ".pem") revoked.push_back(ReadOrThrow(cert.path().string(), "replaced certificate"));
+    }
+  }
+  WritePrivate((fs::path(dir) / "crl.pem").string(), MakeRevocationList(ca, revoked, validity), false);
+  return static_cast<int>(revoked.size());
 }
 
 void CheckSecurityFiles(const SecurityFiles& files) {
@@ -93,6 +132,15 @@ void CheckSecurityFiles(const SecurityFiles& files) {
           "identity CA");
   Require(CertificateProblem(certificate, identity_ca, std::chrono::system_clock::now()),
           files.identity_certificate, "identity certificate");
+  if (!files.revocation_list.empty()) {
+    const std::string problem =
+        RevocationProblem(certificate, ReadOrThrow(files.revocation_list, "revocation list"), identity_ca);
+    if (problem.rfind("revoked", 0) == 0) {
+      throw Error("security: identity certificate " + files.identity_certificate + ": " + problem + " by " +
+                  files.revocation_list + ": a rotation replaced it; use the role's new identity");
+    }
+    Require(problem, files.revocation_list, "revocation list");
+  }
   Require(KeyProblem(key, certificate), files.private_key, "private key");
   Require(SignatureProblem(governance, permissions_ca), files.governance, "governance document");
   Require(SignatureProblem(permissions, permissions_ca), files.permissions, "permissions document");

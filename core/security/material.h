@@ -6,9 +6,18 @@
 //   DIR/<role>/identity.pem the role's certificate, subject CN=pse-<role>,O=pse
 //   DIR/<role>/identity.key its private key (0600)
 //   DIR/<role>/permissions.p7s  the role's grant (roles.h), signed by the CA
+//   DIR/<role>/replaced/<serial>.pem  certificates a rotation replaced
+//   DIR/crl.pem             the CA's revocation list, once replaced ones are revoked
 //
-// A service of role R reads DIR/ca.pem, DIR/governance.p7s and DIR/R/*: one
-// Kubernetes Secret per role holds exactly that.
+// A service of role R reads DIR/ca.pem, DIR/governance.p7s, DIR/crl.pem (if
+// there) and DIR/R/*: one Kubernetes Secret per role holds exactly that.
+//
+// Rotation: WriteSecurityMaterial with `rotate` issues every role present a
+// new identity under the same CA, keeping the old certificate in replaced/;
+// running services keep theirs (still valid) and take the new one at their
+// next restart, so no cluster-wide restart is needed. Once every service has
+// restarted, WriteRevocationList revokes the replaced ones: a participant that
+// presents one is refused by every peer that started after.
 #pragma once
 
 #include <string>
@@ -27,6 +36,7 @@ struct SecurityFiles {
   std::string identity_certificate;
   std::string private_key;
   std::string permissions;
+  std::string revocation_list;  // "" if the run has none.
 };
 
 SecurityFiles FilesForRole(const std::string& dir, const std::string& role);
@@ -37,18 +47,26 @@ struct MaterialOptions {
   std::vector<RoleGrant> grants = DefaultRoles();
   Validity validity;                              // Certificates and permissions.
   std::string ca_subject = "CN=pse CA,O=pse";
+  std::string partition;  // The run id the grants are for ("*": any run); required.
+  bool rotate = false;    // Needs the CA in out_dir; roles default to those present.
 };
 
 // Validity from an hour ago (clock skew between machines) to `days` from now.
 Validity ValidForDays(int days);
 
 // Writes the layout above; an existing CA in out_dir is reused, so roles can
-// be added later. Throws pse::Error naming the file on failure. Returns the
-// files written, for the user.
+// be added later, and a role's existing certificate is kept in replaced/.
+// Throws pse::Error naming the file on failure. Returns the files written.
 std::vector<std::string> WriteSecurityMaterial(const MaterialOptions& options);
 
-// Reads and checks the six files: each exists and is readable, the identity
-// certificate is valid now and chains to the identity CA, the key is its key,
+// Writes DIR/crl.pem, signed by DIR's CA, revoking every certificate in
+// DIR/*/replaced/, valid over `validity` (after it peers refuse everyone:
+// make it again before). Returns how many it revokes.
+int WriteRevocationList(const std::string& dir, const Validity& validity);
+
+// Reads and checks the files: each exists and is readable, the identity
+// certificate is valid now, chains to the identity CA and is not revoked by
+// the revocation list (if any, itself signed by the CA), the key is its key,
 // and both documents verify against the permissions CA. Throws pse::Error
 // naming the file and the cause, so that a misconfigured participant fails at
 // start with a message instead of DDS's bare "error".

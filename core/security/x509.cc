@@ -9,6 +9,7 @@
 #include <openssl/x509.h>
 #include <openssl/x509v3.h>
 
+#include <ctime>
 #include <memory>
 #include <sstream>
 #include <vector>
@@ -29,6 +30,7 @@ using StorePtr = std::unique_ptr<X509_STORE, Deleter<X509_STORE, X509_STORE_free
 using StoreCtxPtr = std::unique_ptr<X509_STORE_CTX, Deleter<X509_STORE_CTX, X509_STORE_CTX_free>>;
 using Pkcs7Ptr = std::unique_ptr<PKCS7, Deleter<PKCS7, PKCS7_free>>;
 using NamePtr = std::unique_ptr<X509_NAME, Deleter<X509_NAME, X509_NAME_free>>;
+using CrlPtr = std::unique_ptr<X509_CRL, Deleter<X509_CRL, X509_CRL_free>>;
 
 // OpenSSL's queued reasons, newest last, then cleared.
 std::string OpenSslReason() {
@@ -245,6 +247,70 @@ std::string SubjectOf(const std::string& certificate) {
   BioPtr out(BIO_new(BIO_s_mem()));
   X509_NAME_print_ex(out.get(), X509_get_subject_name(cert.get()), 0, XN_FLAG_RFC2253);
   return Drain(out.get());
+}
+
+std::string SerialOf(const std::string& certificate) {
+  CertPtr cert = ParseCertificate(certificate);
+  if (!cert) return "";
+  BIGNUM* bn = ASN1_INTEGER_to_BN(X509_get0_serialNumber(cert.get()), nullptr);
+  char* hex = BN_bn2hex(bn);
+  std::string serial = hex != nullptr ? hex : "";
+  OPENSSL_free(hex);
+  BN_free(bn);
+  return serial;
+}
+
+std::string MakeRevocationList(const Pem& ca, const std::vector<std::string>& revoked, const Validity& validity) {
+  CertPtr ca_cert = ParseCertificate(ca.certificate);
+  KeyPtr ca_key = ParseKey(ca.private_key);
+  if (!ca_cert || !ca_key) Fail("cannot read the CA certificate or key");
+  CrlPtr crl(X509_CRL_new());
+  X509_CRL_set_version(crl.get(), 1);  // v2
+  X509_CRL_set_issuer_name(crl.get(), X509_get_subject_name(ca_cert.get()));
+  using AsnTimePtr = std::unique_ptr<ASN1_TIME, Deleter<ASN1_TIME, ASN1_TIME_free>>;
+  AsnTimePtr last(ASN1_TIME_set(nullptr, std::chrono::system_clock::to_time_t(validity.not_before)));
+  AsnTimePtr next(ASN1_TIME_set(nullptr, std::chrono::system_clock::to_time_t(validity.not_after)));
+  if (!last || !next || !X509_CRL_set1_lastUpdate(crl.get(), last.get()) || !X509_CRL_set1_nextUpdate(crl.get(), next.get())) {
+    Fail("cannot set the revocation list's dates");
+  }
+  for (const std::string& pem : revoked) {
+    CertPtr cert = ParseCertificate(pem);
+    if (!cert) Fail("a certificate to revoke does not parse");
+    X509_REVOKED* entry = X509_REVOKED_new();
+    if (entry == nullptr || !X509_REVOKED_set_serialNumber(entry, X509_get_serialNumber(cert.get())) ||
+        !X509_REVOKED_set_revocationDate(entry, last.get()) || !X509_CRL_add0_revoked(crl.get(), entry)) {
+      X509_REVOKED_free(entry);
+      Fail("cannot add a certificate to the revocation list");
+    }
+  }
+  X509_CRL_sort(crl.get());
+  if (!X509_CRL_sign(crl.get(), ca_key.get(), EVP_sha256())) Fail("cannot sign the revocation list");
+  BioPtr out(BIO_new(BIO_s_mem()));
+  if (!PEM_write_bio_X509_CRL(out.get(), crl.get())) Fail("cannot write the revocation list");
+  return Drain(out.get());
+}
+
+std::string RevocationProblem(const std::string& certificate, const std::string& crl_pem, const std::string& ca) {
+  BioPtr in = ReadBio(crl_pem);
+  CrlPtr crl(PEM_read_bio_X509_CRL(in.get(), nullptr, nullptr, nullptr));
+  if (!crl) return "the revocation list is not a PEM CRL (" + OpenSslReason() + ")";
+  CertPtr ca_cert = ParseCertificate(ca);
+  if (!ca_cert) return "the CA file is not a PEM certificate (" + OpenSslReason() + ")";
+  KeyPtr ca_public(X509_get_pubkey(ca_cert.get()));
+  if (!ca_public || X509_CRL_verify(crl.get(), ca_public.get()) != 1) {
+    ERR_clear_error();
+    return "the revocation list is not signed by the identity CA";
+  }
+  const time_t now = std::time(nullptr);
+  if (X509_CRL_get0_nextUpdate(crl.get()) != nullptr &&
+      X509_cmp_time(X509_CRL_get0_nextUpdate(crl.get()), const_cast<time_t*>(&now)) < 0) {
+    return "the revocation list is past its next update (peers that check it refuse everyone): make it again";
+  }
+  CertPtr cert = ParseCertificate(certificate);
+  if (!cert) return "not a PEM certificate";
+  X509_REVOKED* entry = nullptr;
+  if (X509_CRL_get0_by_cert(crl.get(), &entry, cert.get()) == 1) return "revoked (serial " + SerialOf(certificate) + ")";
+  return "";
 }
 
 }  // namespace pse::security

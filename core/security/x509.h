@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <string>
+#include <vector>
 
 namespace pse::security {
 
@@ -48,5 +49,15 @@ std::string SignatureProblem(const std::string& smime, const std::string& ca);
 
 // The certificate's subject as "CN=…,O=…", for permissions documents and logs.
 std::string SubjectOf(const std::string& certificate);
+// The certificate's serial number in hex ("" if it does not parse).
+std::string SerialOf(const std::string& certificate);
+
+// A certificate revocation list signed by `ca` naming `revoked` (PEM
+// certificates), issued at validity.not_before and due for renewal at
+// validity.not_after (after that, peers that check it refuse everyone).
+std::string MakeRevocationList(const Pem& ca, const std::vector<std::string>& revoked, const Validity& validity);
+// `crl` parses and verifies against `ca`, and does not list `certificate`;
+// else the reason ("revoked (serial …)", …).
+std::string RevocationProblem(const std::string& certificate, const std::string& crl, const std::string& ca);
 
 }  // namespace pse::security

@@ -13,7 +13,8 @@
 //   publish-weights V N  publish a made-up snapshot of version V N times, one per 100 ms
 //   count-weights S    take weights for S seconds, print "received N newest V"
 // Every mode takes --run RUN --domain D and gives up after 60 s. With
-// --security-dir DIR --role R the peer joins with DDS Security as role R.
+// --security-dir DIR --role R the peer joins with DDS Security as role R
+// (--unchecked: without pse's own checks, as an outsider's stack would).
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -224,7 +225,8 @@ int main(int argc, char** argv) {
   pse::TuneAllocatorForLargeMessages();
   pse::Flags flags("bus_peer MODE ARGS", "Peer process of the bus tests.");
   flags.String("run", "", "run id").Int("domain", 0, "DDS domain")
-      .String("security-dir", "", "DDS Security material (pse security init)").String("role", "", "identity to take");
+      .String("security-dir", "", "DDS Security material (pse security init)").String("role", "", "identity to take")
+      .Bool("unchecked", "present the identity without pse's own checks (an outsider's stack)");
   try {
     if (!flags.Parse(args)) return 0;
     const auto& pos = flags.positional();
@@ -235,26 +237,40 @@ int main(int argc, char** argv) {
     options.max_blocking = std::chrono::milliseconds(20000);
     if (!flags.GetString("security-dir").empty()) {
       options.security = pse::security::FilesForRole(flags.GetString("security-dir"), flags.GetString("role"));
+      options.check_security_files = !flags.GetBool("unchecked");
     }
     pse::bus::Participant participant(options);
-    if (pos[0] == "echo" && pos.size() == 3) return pse::RunEcho(participant, pos[1], std::atoi(pos[2].c_str()));
-    if (pos[0] == "weights" && pos.size() == 3) {
-      return pse::RunWeights(participant, std::atoi(pos[1].c_str()), std::strtoull(pos[2].c_str(), nullptr, 10));
+    const int rc = [&] {
+      if (pos[0] == "echo" && pos.size() == 3) return pse::RunEcho(participant, pos[1], std::atoi(pos[2].c_str()));
+      if (pos[0] == "weights" && pos.size() == 3) {
+        return pse::RunWeights(participant, std::atoi(pos[1].c_str()), std::strtoull(pos[2].c_str(), nullptr, 10));
+      }
+      if (pos[0] == "stream" && pos.size() == 2) return pse::RunStream(participant, std::atoi(pos[1].c_str()));
+      if (pos[0] == "garbage") return pse::RunGarbage(participant);
+      if (pos[0] == "inject" && pos.size() == 3) return pse::RunInject(participant, pos[1], std::atoi(pos[2].c_str()));
+      if ((pos[0] == "forge-weights" || pos[0] == "forge-epoch") && pos.size() == 3) {
+        return pse::RunForgeWeights(participant, std::strtoull(pos[1].c_str(), nullptr, 10), std::atoi(pos[2].c_str()),
+                                    pos[0] == "forge-epoch");
+      }
+      if (pos[0] == "publish-weights" && pos.size() == 3) {
+        return pse::RunPublishWeights(participant, std::strtoull(pos[1].c_str(), nullptr, 10), std::atoi(pos[2].c_str()));
+      }
+      if (pos[0] == "count-weights" && pos.size() == 2) return pse::RunCountWeights(participant, std::atoi(pos[1].c_str()));
+      if (pos[0] == "bad-episodes" && pos.size() == 2) return pse::RunBadEpisodes(participant, std::atoi(pos[1].c_str()));
+      std::fprintf(stderr, "bus_peer: bad arguments\n");
+      return 2;
+    }();
+    // Debian's Cyclone 0.10.2 sometimes crashes in its "gc" thread while
+    // deleting a participant that holds DDS Security sessions (SIGSEGV in libc
+    // or libcrypto after the work is done, about one exit in fifteen here; cf.
+    // eclipse-cyclonedds/cyclonedds#1275 on that teardown): a secure peer leaves
+    // without it, so a test reads the peer's own exit status.
+    if (options.security) {
+      std::fflush(stdout);
+      std::fflush(stderr);
+      std::_Exit(rc);
     }
-    if (pos[0] == "stream" && pos.size() == 2) return pse::RunStream(participant, std::atoi(pos[1].c_str()));
-    if (pos[0] == "garbage") return pse::RunGarbage(participant);
-    if (pos[0] == "inject" && pos.size() == 3) return pse::RunInject(participant, pos[1], std::atoi(pos[2].c_str()));
-    if ((pos[0] == "forge-weights" || pos[0] == "forge-epoch") && pos.size() == 3) {
-      return pse::RunForgeWeights(participant, std::strtoull(pos[1].c_str(), nullptr, 10), std::atoi(pos[2].c_str()),
-                                  pos[0] == "forge-epoch");
-    }
-    if (pos[0] == "publish-weights" && pos.size() == 3) {
-      return pse::RunPublishWeights(participant, std::strtoull(pos[1].c_str(), nullptr, 10), std::atoi(pos[2].c_str()));
-    }
-    if (pos[0] == "count-weights" && pos.size() == 2) return pse::RunCountWeights(participant, std::atoi(pos[1].c_str()));
-    if (pos[0] == "bad-episodes" && pos.size() == 2) return pse::RunBadEpisodes(participant, std::atoi(pos[1].c_str()));
-    std::fprintf(stderr, "bus_peer: bad arguments\n");
-    return 2;
+    return rc;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bus_peer: %s\n", e.what());
     return 1;

@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 
@@ -45,15 +46,38 @@ struct Peer {
   std::string output;
 };
 
-// bus_peer MODE… in the cluster's run; `security` = {dir, role} or none.
+// bus_peer MODE… in the cluster's run; `security` = {dir, role, more flags…} or none.
 Peer RunPeer(const Cluster& c, std::vector<std::string> mode, const std::vector<std::string>& security = {}) {
   const proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
   std::vector<std::string> argv = {testing::BinaryPath("bus_peer")};
   argv.insert(argv.end(), mode.begin(), mode.end());
   argv.insert(argv.end(), {"--run", c.run, "--domain", std::to_string(config.bus().dds_domain())});
   if (!security.empty()) argv.insert(argv.end(), {"--security-dir", security[0], "--role", security[1]});
+  argv.insert(argv.end(), security.begin() + std::min<size_t>(2, security.size()), security.end());  // e.g. --unchecked
   const testing::CommandOutcome outcome = testing::RunCommand(argv, milliseconds(40000));
   return {outcome.exit_code, outcome.output};
+}
+
+// Snapshots that reached `service` over the bus and its gate refused, for any reason.
+double RefusedWeights(const Cluster& c, const std::string& service) {
+  const uint16_t port = c.MetricsPort(service);
+  if (port == 0) return -1;
+  std::istringstream lines(HttpGet("127.0.0.1", port, "/metrics"));
+  double sum = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("pse_bus_dropped_total{", 0) == 0 && line.find("topic=\"pse_weights\"") != std::string::npos) {
+      sum += std::stod(line.substr(line.rfind(' ') + 1));
+    }
+  }
+  return sum;
+}
+
+// The certificate serial a service's newest log says it joined with ("" if none yet).
+std::string JoinedSerial(const Cluster& c, const std::string& service) {
+  const auto log = c.logs.find(service);
+  const std::string text = log == c.logs.end() ? "" : ReadWholeFile(log->second).value_or("");
+  const size_t at = text.rfind("(certificate serial ");
+  return at == std::string::npos ? "" : text.substr(at + 20, text.find(')', at) - at - 20);
 }
 
 uint64_t Received(const Peer& peer) {
@@ -71,7 +95,7 @@ TEST(SecureClusterTest, TrainsAndRefusesEveryoneWithoutTheRightGrant) {
   }
   const std::string material = c.out + "/security";
   const std::string foreign = c.out + "/foreign-security";
-  ASSERT_EQ(testing::RunPse({"security", "init", "--out", foreign, "--roles", "learner,robot"}).exit_code, 0);
+  ASSERT_EQ(testing::RunPse({"security", "init", "--out", foreign, "--roles", "learner,robot", "--run", c.run}).exit_code, 0);
 
   // No credentials: reads nothing, and what it writes reaches no one.
   EXPECT_EQ(Received(RunPeer(c, {"count-weights", "6"})), 0u);
@@ -112,6 +136,86 @@ TEST(SecureClusterTest, TrainsAndRefusesEveryoneWithoutTheRightGrant) {
   ASSERT_GE(rows.size(), 10u);
   EXPECT_GT(rows.back().at("learner_version"), rows[rows.size() / 3].at("learner_version")) << "kept training";
   EXPECT_LT(rows.back().at("min_actor_version"), 999990);
+  for (pid_t p : c.all_pids) EXPECT_NE(::kill(p, 0), 0) << "pid " << p << " left behind";
+}
+
+// Rotation and revocation in a running secure cluster (issue 31 item 4). The
+// learner's identity is rotated and only the learner restarts: it takes its new
+// certificate, and the actors that never restarted go on following it. Until the
+// replaced certificate is revoked, its key (copied beforehand, as a thief would)
+// still joins; after `--revoke-replaced`, an actor that restarts checks peers
+// against the list and nothing the old identity publishes reaches it.
+TEST(SecureClusterTest, RotatedIdentitiesAreTakenAtRestartAndRevokedOnesRefused) {
+  Cluster c = testing::StartCluster("rotate", 150, "configs/tiny.pbtxt", {"--secure"});
+  ASSERT_TRUE(c.WaitFor("learner v", milliseconds(40000))) << c.Output();
+  ASSERT_TRUE(testing::WaitUntil([&] { c.Drain(milliseconds(200)); return c.HasCheckpointAtLeast(2); }, milliseconds(40000)))
+      << c.Output();
+  for (const char* actor : {"actor-0", "actor-1"}) {
+    ASSERT_TRUE(testing::WaitUntil([&] { return Metric(c, actor, {"pse_policy_version"}) > 0; }, milliseconds(30000)))
+        << actor << "\n" << c.Output();
+  }
+  const std::string material = c.out + "/security", stolen = c.out + "/stolen-security";
+  std::filesystem::copy(material, stolen, std::filesystem::copy_options::recursive);
+  const std::string old_serial = JoinedSerial(c, "learner");
+  ASSERT_FALSE(old_serial.empty()) << "the learner's log names its certificate";
+
+  const auto rotated =
+      testing::RunPse({"security", "init", "--out", material, "--run", c.run, "--rotate", "--roles", "learner"});
+  ASSERT_EQ(rotated.exit_code, 0) << rotated.output;
+  EXPECT_NE(rotated.output.find("next restart"), std::string::npos) << rotated.output;
+  // Not yet revoked: the old learner identity still joins, and what it publishes arrives (refused by the gate only).
+  EXPECT_EQ(RunPeer(c, {"publish-weights", "999999", "20"}, {stolen, "learner", "--unchecked"}).exit_code, 0);
+  EXPECT_GT(RefusedWeights(c, "actor-0"), 0) << "the stolen identity was still believed before revocation";
+
+  // Only the learner restarts: it comes back with its new certificate, and the actors follow it.
+  const double before = Metric(c, "learner", {"pse_learner_iteration"});
+  ASSERT_EQ(::kill(c.pids.at("learner"), SIGKILL), 0);
+  ASSERT_TRUE(testing::WaitUntil(
+      [&] {
+        c.Drain(milliseconds(200));
+        const std::string serial = JoinedSerial(c, "learner");
+        return !serial.empty() && serial != old_serial;
+      },
+      milliseconds(40000)))
+      << c.Output();
+  ASSERT_TRUE(testing::WaitUntil(
+      [&] {
+        c.Drain(milliseconds(200));
+        return Metric(c, "actor-1", {"pse_policy_version"}) > before + 2 &&
+               Metric(c, "actor-0", {"pse_policy_version"}) > before + 2;
+      },
+      milliseconds(60000)))
+      << "actors with their old certificates follow the learner's new one\n" << c.Output();
+
+  const auto revoked = testing::RunPse({"security", "init", "--out", material, "--revoke-replaced"});
+  ASSERT_EQ(revoked.exit_code, 0) << revoked.output;
+  EXPECT_NE(revoked.output.find("1 replaced certificate revoked"), std::string::npos) << revoked.output;
+  // pse's own start check refuses the revoked identity by name.
+  std::filesystem::copy_file(material + "/crl.pem", stolen + "/crl.pem");
+  const Peer refused = RunPeer(c, {"count-weights", "1"}, {stolen, "learner"});
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.output.find("revoked"), std::string::npos) << refused.output;
+  std::filesystem::remove(stolen + "/crl.pem");
+
+  // actor-0 restarts after the revocation: it takes the list, follows the learner, and the
+  // stolen identity's snapshots never reach it.
+  const pid_t old_actor = c.pids.at("actor-0");
+  ASSERT_EQ(::kill(old_actor, SIGKILL), 0);
+  ASSERT_TRUE(testing::WaitUntil(
+      [&] {
+        c.Drain(milliseconds(200));
+        return c.pids.at("actor-0") != old_actor && Metric(c, "actor-0", {"pse_policy_version"}) > before;
+      },
+      milliseconds(60000)))
+      << c.Output();
+  EXPECT_EQ(RunPeer(c, {"publish-weights", "999999", "20"}, {stolen, "learner", "--unchecked"}).exit_code, 0);
+  EXPECT_EQ(RefusedWeights(c, "actor-0"), 0) << "nothing the revoked identity published arrived";
+  EXPECT_LT(Metric(c, "actor-0", {"pse_policy_version"}), 999990);
+  const double now = Metric(c, "actor-0", {"pse_policy_version"});
+  EXPECT_TRUE(testing::WaitUntil([&] { return Metric(c, "actor-0", {"pse_policy_version"}) > now; }, milliseconds(20000)))
+      << "actor-0 still follows the learner";
+  c.up->Signal(SIGTERM);
+  EXPECT_EQ(c.up->Wait(milliseconds(30000)).value_or(-1), 0);
   for (pid_t p : c.all_pids) EXPECT_NE(::kill(p, 0), 0) << "pid " << p << " left behind";
 }
 

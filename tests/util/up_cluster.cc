@@ -24,11 +24,12 @@ bool Cluster::WaitFor(const std::string& needle, std::chrono::milliseconds timeo
 
 void Cluster::Record(const std::string& line) {
   lines.push_back(line);
-  static const std::regex started(R"(\[up\] started (\S+) \(pid (\d+)\))");
+  static const std::regex started(R"(\[up\] started (\S+) \(pid (\d+)\)(, log (\S+))?)");
   std::smatch m;
   if (std::regex_search(line, m, started)) {
     pids[m[1]] = std::stoi(m[2]);
     all_pids.push_back(std::stoi(m[2]));
+    if (m[4].matched) logs[m[1]] = m[4];
   }
 }
 
@@ -39,7 +40,8 @@ std::string Cluster::Output() const {
 }
 
 uint16_t Cluster::MetricsPort(const std::string& name) const {
-  return MetricsPortFromLog(out + "/logs/" + name + ".log");
+  const auto it = logs.find(name);
+  return MetricsPortFromLog(it != logs.end() ? it->second : out + "/logs/" + name + ".log");
 }
 
 bool Cluster::HasCheckpointAtLeast(uint64_t iteration) const {

@@ -19,6 +19,7 @@ struct Cluster {
   std::string out, run;
   std::vector<std::string> lines;
   std::map<std::string, pid_t> pids;  // Newest pid per service name.
+  std::map<std::string, std::string> logs;  // Newest incarnation's log per service name.
   std::vector<pid_t> all_pids;
 
   // Reads pse up's output until a line contains `needle` (true) or the timeout.
@@ -26,7 +27,7 @@ struct Cluster {
   void Record(const std::string& line);
   void Drain(std::chrono::milliseconds timeout) { WaitFor("\x01never", timeout); }
   std::string Output() const;
-  // The metrics port the service `name` (actor-0, learner, …) printed, 0 if none yet.
+  // The metrics port the newest incarnation of `name` (actor-0, learner, …) printed, 0 if none yet.
   uint16_t MetricsPort(const std::string& name) const;
   // Whether the learner has written a checkpoint of iteration ≥ `iteration`
   // (older ones are pruned: services.keep_checkpoints).
