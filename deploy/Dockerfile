@@ -5,7 +5,9 @@
 #
 # Stage "build" installs exactly the Makefile's build packages (make deps-build) and
 # builds the binaries; the runtime stage carries only the shared libraries they
-# link (plus cyclonedds-tools for debugging discovery). Stage "prometheus" is
+# link, plus cyclonedds-tools for debugging discovery and kubernetes-client
+# (kubectl), with which the Kubernetes Job k8s/05-security.yaml keeps the run's
+# DDS Security material in Secrets. Stage "prometheus" is
 # Debian's own Prometheus, the same server the integration test runs.
 
 FROM debian:bookworm AS build
@@ -19,7 +21,7 @@ RUN rm -rf build && cmake -S . -B build -DCMAKE_BUILD_TYPE=Release \
 
 FROM debian:bookworm-slim AS runtime
 RUN apt-get update && apt-get install -y --no-install-recommends \
-      libtorch1.13 libopenblas0-pthread libddsc0debian cyclonedds-tools \
+      libtorch1.13 libopenblas0-pthread libddsc0debian cyclonedds-tools kubernetes-client \
       libprometheus-cpp-core1.0 libprotobuf32 libspdlog1.10 libfmt9 libbullet3.24 libcpp-httplib0.11 libssl3 \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/bin/pse /src/build/bin/pse-replay /src/build/bin/pse-quantifier \

@@ -55,6 +55,8 @@ spec:
             - "--rendezvous-host"
             - "pse-learner-0.pse-learner"
           env:
+            - name: PSE_SECURITY_DIR  # DDS Security on: this role's Secret (05-security.yaml).
+              value: /etc/pse/security
             - name: CYCLONEDDS_URI
               value: file:///etc/pse/cyclonedds/cyclonedds.xml
             - name: PSE_DDS_PEERS
@@ -94,6 +96,9 @@ spec:
             periodSeconds: 5
             failureThreshold: 60
           volumeMounts:
+            - name: security
+              mountPath: /etc/pse/security/learner
+              readOnly: true
             - name: run-config
               mountPath: /etc/pse/run
               readOnly: true
@@ -103,6 +108,10 @@ spec:
             - name: checkpoints
               mountPath: /var/lib/pse/checkpoints
       volumes:
+        - name: security
+          secret:
+            secretName: pse-security-learner
+            defaultMode: 0400
         - name: run-config
           configMap:
             name: pse-config

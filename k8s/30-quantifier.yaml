@@ -43,6 +43,8 @@ spec:
             - "--metrics-port"
             - "9103"
           env:
+            - name: PSE_SECURITY_DIR  # DDS Security on: this role's Secret (05-security.yaml).
+              value: /etc/pse/security
             - name: CYCLONEDDS_URI
               value: file:///etc/pse/cyclonedds/cyclonedds.xml
             - name: PSE_DDS_PEERS
@@ -79,6 +81,9 @@ spec:
             periodSeconds: 5
             failureThreshold: 60
           volumeMounts:
+            - name: security
+              mountPath: /etc/pse/security/quantifier
+              readOnly: true
             - name: run-config
               mountPath: /etc/pse/run
               readOnly: true
@@ -86,6 +91,10 @@ spec:
               mountPath: /etc/pse/cyclonedds
               readOnly: true
       volumes:
+        - name: security
+          secret:
+            secretName: pse-security-quantifier
+            defaultMode: 0400
         - name: run-config
           configMap:
             name: pse-config

@@ -47,6 +47,8 @@ spec:
             - "--checkpoint-dir"
             - "/var/lib/pse/replay"
           env:
+            - name: PSE_SECURITY_DIR  # DDS Security on: this role's Secret (05-security.yaml).
+              value: /etc/pse/security
             - name: CYCLONEDDS_URI
               value: file:///etc/pse/cyclonedds/cyclonedds.xml
             - name: PSE_DDS_PEERS
@@ -83,6 +85,9 @@ spec:
             periodSeconds: 5
             failureThreshold: 60
           volumeMounts:
+            - name: security
+              mountPath: /etc/pse/security/replay
+              readOnly: true
             - name: run-config
               mountPath: /etc/pse/run
               readOnly: true
@@ -92,6 +97,10 @@ spec:
             - name: replay-table
               mountPath: /var/lib/pse/replay
       volumes:
+        - name: security
+          secret:
+            secretName: pse-security-replay
+            defaultMode: 0400
         - name: run-config
           configMap:
             name: pse-config

@@ -49,6 +49,8 @@ spec:
             - "--index"
             - "-1"
           env:
+            - name: PSE_SECURITY_DIR  # DDS Security on: this role's Secret (05-security.yaml).
+              value: /etc/pse/security
             - name: CYCLONEDDS_URI
               value: file:///etc/pse/cyclonedds/cyclonedds.xml
             - name: PSE_DDS_PEERS
@@ -85,6 +87,9 @@ spec:
             periodSeconds: 5
             failureThreshold: 60
           volumeMounts:
+            - name: security
+              mountPath: /etc/pse/security/actor
+              readOnly: true
             - name: run-config
               mountPath: /etc/pse/run
               readOnly: true
@@ -92,6 +97,10 @@ spec:
               mountPath: /etc/pse/cyclonedds
               readOnly: true
       volumes:
+        - name: security
+          secret:
+            secretName: pse-security-actor
+            defaultMode: 0400
         - name: run-config
           configMap:
             name: pse-config

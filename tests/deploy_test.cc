@@ -134,29 +134,47 @@ TEST_F(ComposeTest, ServicesReadMountedConfigsAndTheComposeCycloneConfig) {
   EXPECT_EQ(dir, "/var/lib/pse/checkpoints/formation_change.pbtxt") << "a folder per config: runs never share checkpoints";
 }
 
-TEST(ComposeSecureTest, EveryServiceSeesItsOwnRoleOnlyAndTurnsSecurityOn) {
-  const testing::CommandOutcome r = testing::RunCommand(
-      {"docker-compose", "--log-level", "ERROR", "-f", testing::SourcePath("deploy/docker-compose.yml"), "-f",
-       testing::SourcePath("deploy/docker-compose.secure.yml"), "config"});
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const YAML::Node services = YAML::Load(r.output)["services"];
+// DDS Security by default: the one-shot "security" service makes the material
+// (once per config), every pse service waits for it, turns security on and sees
+// its own role's folder only (never the CA's key); PSE_SECURITY_DIR= opts out.
+TEST_F(ComposeTest, SecurityIsOnByDefaultAndEveryServiceSeesItsOwnRoleOnly) {
+  const YAML::Node init = Service("security");
+  ASSERT_TRUE(init.IsDefined());
+  EXPECT_EQ(init["restart"].as<std::string>(""), "no") << "a one-shot init step";
+  const std::string out = FlagValue(init["command"], "--out");
+  EXPECT_EQ(out, "/var/lib/pse/security/formation_change.pbtxt") << "a folder per config: grants name the run";
+  EXPECT_EQ(FlagValue(init["command"], "--config"), "/etc/pse/configs/formation_change.pbtxt");
+  bool if_absent = false;
+  for (const auto& word : init["command"]) if_absent |= word.as<std::string>() == "--if-absent";
+  EXPECT_TRUE(if_absent) << "made once, then left as it is";
   const std::map<std::string, std::string> roles = {
       {"replay", "replay"}, {"quantifier", "quantifier"}, {"learner", "learner"}, {"learner-1", "learner"}, {"actor", "actor"}};
   for (const auto& [service, role] : roles) {
-    const YAML::Node svc = services[service];
+    const YAML::Node svc = Service(service);
     if (!svc.IsDefined()) continue;  // learner-1 is behind a profile.
     const std::string dir = svc["environment"]["PSE_SECURITY_DIR"].as<std::string>("");
-    ASSERT_FALSE(dir.empty()) << service;
+    ASSERT_EQ(dir, "/etc/pse/security") << service;
     std::set<std::string> seen;
     for (const auto& v : svc["volumes"]) {
       const Mount mount = ParseMount(v);
-      if (mount.target.rfind(dir + "/", 0) != 0) continue;
+      if (mount.source.find("/security") == std::string::npos) continue;
+      EXPECT_EQ(mount.target.rfind(dir + "/", 0), 0u) << service << " " << mount.target;
       seen.insert(mount.target.substr(dir.size() + 1));
-      EXPECT_EQ(mount.source.find("ca.key"), std::string::npos) << service;
-      EXPECT_EQ(fs::path(mount.source).filename(), fs::path(mount.target).filename()) << service << " " << mount.source;
+      EXPECT_EQ(fs::path(mount.source).filename(), role) << service << " " << mount.source;
+      EXPECT_NE(mount.source.find("/deploy/security/formation_change.pbtxt/"), std::string::npos) << mount.source;
     }
-    EXPECT_EQ(seen, (std::set<std::string>{"ca.pem", "governance.p7s", role})) << service;
+    EXPECT_EQ(seen, (std::set<std::string>{role})) << service << ": its own role's folder, nothing else";
+    if (service != "learner-1") {
+      EXPECT_EQ(svc["depends_on"]["security"]["condition"].as<std::string>(""), "service_completed_successfully")
+          << service << " starts after the material exists";
+    }
   }
+  // The opt-out: an empty PSE_SECURITY_DIR (services then join the plain bus).
+  const testing::CommandOutcome plain = testing::RunCommand(
+      {"env", "PSE_SECURITY_DIR=", "docker-compose", "--log-level", "ERROR", "-f",
+       testing::SourcePath("deploy/docker-compose.yml"), "config"});
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  EXPECT_EQ(YAML::Load(plain.output)["services"]["actor"]["environment"]["PSE_SECURITY_DIR"].as<std::string>("x"), "");
 }
 
 TEST_F(ComposeTest, PrometheusScrapesEveryServiceOnItsPortAndPortsAgreeWithTheConfig) {
@@ -467,56 +485,114 @@ TEST(KubernetesTest, ContainersHaveResourcesProbesAndPortsThatAgreeWithTheConfig
   }
 }
 
-// The five files of role `role` in the layout of pse security init, as
-// mount-relative paths: what a secure container must see, and nothing more.
-std::set<std::string> SecurityLayout(const std::string& role) {
-  return {"ca.pem", "governance.p7s", role + "/identity.pem", role + "/identity.key", role + "/permissions.p7s"};
+// DDS Security by default: every workload turns it on and mounts its own role's
+// Secret only (the folder `pse security init` writes per role), never the CA's;
+// the Job that makes them may touch Secrets only, and leaves existing material.
+TEST(KubernetesTest, SecurityIsOnByDefaultAndEachWorkloadMountsOnlyItsRolesSecret) {
+  const Manifests m = LoadManifests();
+  for (const auto& w : m.Workloads()) {
+    const std::string role = Role(w);
+    const YAML::Node pod = w["spec"]["template"]["spec"];
+    const YAML::Node container = pod["containers"][0];
+    EXPECT_EQ(container["env"][0]["name"].as<std::string>(), "PSE_SECURITY_DIR") << role;
+    EXPECT_EQ(container["env"][0]["value"].as<std::string>(), "/etc/pse/security") << role;
+    std::vector<std::string> secrets;
+    for (const auto& v : pod["volumes"]) {
+      if (v["secret"]) secrets.push_back(v["secret"]["secretName"].as<std::string>());
+    }
+    EXPECT_EQ(secrets, (std::vector<std::string>{"pse-security-" + role})) << role << ": its own role's Secret only";
+    EXPECT_EQ(pod["volumes"][0]["name"].as<std::string>(), "security") << role;
+    EXPECT_EQ(pod["volumes"][0]["secret"]["defaultMode"].as<int>(), 0400) << role;
+    EXPECT_FALSE(pod["volumes"][0]["secret"]["items"]) << role << ": every key, crl.pem too once it exists";
+    const YAML::Node mount = container["volumeMounts"][0];
+    EXPECT_EQ(mount["name"].as<std::string>(), "security") << role;
+    EXPECT_EQ(mount["mountPath"].as<std::string>(), "/etc/pse/security/" + role) << role;
+    EXPECT_TRUE(mount["readOnly"].as<bool>()) << role;
+  }
+  ASSERT_TRUE(m.Has("Job", "pse-security-init"));
+  const YAML::Node job = m.Find("Job", "pse-security-init")["spec"]["template"]["spec"];
+  const std::string account = job["serviceAccountName"].as<std::string>();
+  EXPECT_TRUE(m.Has("ServiceAccount", account));
+  bool bound = false;
+  for (const auto& binding : m.Kind("RoleBinding")) {
+    if (binding["subjects"][0]["name"].as<std::string>() != account) continue;
+    bound = true;
+    ASSERT_TRUE(m.Has("Role", binding["roleRef"]["name"].as<std::string>()));
+    const YAML::Node rules = m.Find("Role", binding["roleRef"]["name"].as<std::string>())["rules"];
+    ASSERT_EQ(rules.size(), 1u);
+    EXPECT_EQ(rules[0]["resources"].size(), 1u);
+    EXPECT_EQ(rules[0]["resources"][0].as<std::string>(), "secrets") << "the Job may touch Secrets only";
+  }
+  EXPECT_TRUE(bound) << "the Job's service account has no RoleBinding";
+  const std::string script = job["containers"][0]["args"][0].as<std::string>();
+  EXPECT_NE(script.find("pse security init --out /work/material --config /etc/pse/run/run.pbtxt"), std::string::npos)
+      << "the grants name the run of the mounted config";
+  EXPECT_NE(script.find("get secret pse-security-ca"), std::string::npos) << "made once: existing material is left";
+  std::smatch roles;
+  ASSERT_TRUE(std::regex_search(script, roles, std::regex("for role in ([a-z ]+); do"))) << script;
+  for (const auto& w : m.Workloads()) {
+    EXPECT_NE(std::string(roles[1]).find(Role(w)), std::string::npos) << Role(w) << " has no Secret made";
+  }
+  EXPECT_NE(std::string(roles[1]).find("robot"), std::string::npos) << "robots fetch pse-security-robot";
+  EXPECT_LT(script.find("pse-security-$role"), script.find("pse-security-ca \\"))
+      << "the CA's Secret, the mark of complete material, comes last";
 }
 
-TEST(KubernetesTest, SecureOverlayMountsEachRolesOwnSecretIntoItsWorkload) {
-  const std::string dir = testing::SourcePath("k8s/secure");
-  const YAML::Node kustomization = YAML::LoadFile(dir + "/kustomization.yaml");
-  std::map<std::string, std::set<std::string>> generated;  // Secret name -> "key=file".
-  for (const auto& secret : kustomization["secretGenerator"]) {
-    for (const auto& file : secret["files"]) generated[secret["name"].as<std::string>()].insert(file.as<std::string>());
+// A JSON-patch pointer into a YAML node ("/a/0/b"): the node, or a null one.
+YAML::Node AtPointer(YAML::Node node, const std::string& pointer, std::string* last = nullptr) {
+  std::vector<std::string> parts;
+  std::istringstream in(pointer.substr(1));
+  for (std::string part; std::getline(in, part, '/');) parts.push_back(part);
+  if (last != nullptr) {
+    *last = parts.back();
+    parts.pop_back();
   }
-  std::set<std::string> patches;
-  for (const auto& patch : kustomization["patches"]) patches.insert(patch["path"].as<std::string>());
-  const Manifests m = LoadManifests();
+  for (const std::string& part : parts) {
+    node.reset(node.IsSequence() ? node[std::stoi(part)] : node[part]);
+    if (!node) return YAML::Node();
+  }
+  return node;
+}
+
+// The opt-out overlay: every manifest but the Job's, and per workload patches
+// whose tests pass and whose removals leave no security in it (applied here).
+TEST(KubernetesTest, ThePlainOverlayRemovesExactlyTheSecurityOfEveryWorkload) {
+  const YAML::Node kustomization = YAML::LoadFile(testing::SourcePath("k8s/plain/kustomization.yaml"));
   std::set<std::string> resources;
   for (const auto& r : kustomization["resources"]) resources.insert(r.as<std::string>());
   for (const auto& e : fs::directory_iterator(testing::SourcePath("k8s"))) {
     if (e.path().extension() != ".yaml") continue;
-    EXPECT_TRUE(resources.count("../" + e.path().filename().string())) << e.path() << " is missing from the overlay";
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(resources.count("../" + name), name == "05-security.yaml" ? 0u : 1u) << name;
   }
-  for (const auto& w : m.Workloads()) {
-    const std::string role = Role(w);
-    ASSERT_TRUE(patches.count(role + ".yaml")) << role << " has no security patch";
-    const YAML::Node patch = YAML::LoadFile(dir + "/" + role + ".yaml");
-    EXPECT_EQ(patch["kind"].as<std::string>(), w["kind"].as<std::string>()) << role;
-    EXPECT_EQ(patch["metadata"]["name"].as<std::string>(), w["metadata"]["name"].as<std::string>()) << role;
-    const YAML::Node container = patch["spec"]["template"]["spec"]["containers"][0];
-    EXPECT_EQ(container["name"].as<std::string>(), w["spec"]["template"]["spec"]["containers"][0]["name"].as<std::string>())
-        << role << ": the patch must name the workload's container to merge into it";
-    std::string security_dir;
-    for (const auto& env : container["env"]) {
-      if (env["name"].as<std::string>() == "PSE_SECURITY_DIR") security_dir = env["value"].as<std::string>();
+  const Manifests m = LoadManifests();
+  std::set<std::string> patched;
+  for (const auto& p : kustomization["patches"]) {
+    const std::string kind = p["target"]["kind"].as<std::string>(), name = p["target"]["name"].as<std::string>();
+    ASSERT_TRUE(m.Has(kind, name)) << kind << " " << name;
+    YAML::Node workload = YAML::Clone(m.Find(kind, name));
+    for (const auto& op : YAML::Load(p["patch"].as<std::string>())) {
+      const std::string path = op["path"].as<std::string>();
+      if (op["op"].as<std::string>() == "test") {
+        const YAML::Node at = AtPointer(workload, path);
+        ASSERT_TRUE(at) << name << ": " << path;
+        EXPECT_EQ(at.as<std::string>(), op["value"].as<std::string>()) << name << ": " << path;
+      } else {
+        ASSERT_EQ(op["op"].as<std::string>(), "remove");
+        std::string index;
+        YAML::Node parent = AtPointer(workload, path, &index);
+        ASSERT_TRUE(parent && parent.IsSequence()) << name << ": " << path;
+        YAML::Node kept(YAML::NodeType::Sequence);
+        for (size_t i = 0; i < parent.size(); ++i) {
+          if (static_cast<int>(i) != std::stoi(index)) kept.push_back(parent[i]);
+        }
+        parent = kept;
+      }
     }
-    EXPECT_EQ(container["volumeMounts"][0]["mountPath"].as<std::string>(), security_dir) << role;
-    const YAML::Node secret = patch["spec"]["template"]["spec"]["volumes"][0]["secret"];
-    const std::string name = secret["secretName"].as<std::string>();
-    EXPECT_EQ(name, "pse-security-" + role);
-    std::set<std::string> paths;
-    for (const auto& item : secret["items"]) {
-      paths.insert(item["path"].as<std::string>());
-      const std::string key = item["key"].as<std::string>();
-      const std::string path = item["path"].as<std::string>();
-      EXPECT_TRUE(generated[name].count(key + "=material/" + path)) << name << " does not generate " << key << " from "
-                                                                     << path;
-    }
-    EXPECT_EQ(paths, SecurityLayout(role)) << role;
-    for (const std::string& file : generated[name]) EXPECT_EQ(file.find("ca.key"), std::string::npos) << file;
+    EXPECT_EQ(YAML::Dump(workload).find("security"), std::string::npos) << name << " keeps security after the patch";
+    patched.insert(name);
   }
+  for (const auto& w : m.Workloads()) EXPECT_TRUE(patched.count(w["metadata"]["name"].as<std::string>())) << Role(w);
 }
 
 TEST(KubernetesTest, LearnerRanksAreTheStatefulSetsReplicasAndMeetAtRankZerosStableName) {

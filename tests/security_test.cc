@@ -54,6 +54,14 @@ TEST(SecurityTest, MaterialPassesItsOwnChecksForEveryRole) {
   for (const RoleGrant& grant : DefaultRoles()) {
     EXPECT_EQ(Refusal(FilesForRole(dir, grant.role)), "") << grant.role;
   }
+  // A role folder stands alone: mounted by itself (compose, a Kubernetes Secret) it is all a service needs.
+  const std::string alone = dir + "-actor-alone";
+  fs::remove_all(alone);
+  fs::create_directories(alone);
+  fs::copy(dir + "/actor", alone + "/actor", fs::copy_options::recursive);
+  EXPECT_EQ(FilesForRole(alone, "actor").identity_ca, alone + "/actor/ca.pem");
+  EXPECT_EQ(Refusal(FilesForRole(alone, "actor")), "");
+  EXPECT_FALSE(fs::exists(alone + "/actor/ca.key")) << "the CA's key stays out of every role folder";
   EXPECT_EQ(fs::status(dir + "/ca.key").permissions() & fs::perms::group_read, fs::perms::none);
   EXPECT_EQ(fs::status(dir + "/actor/identity.key").permissions() & fs::perms::others_read, fs::perms::none);
 }
@@ -120,6 +128,7 @@ TEST(SecurityTest, MissingOrMismatchedFilesAreNamed) {
   files.private_key = FilesForRole(dir, "actor").private_key;
   EXPECT_NE(Refusal(files).find("the key does not belong to the certificate"), std::string::npos) << Refusal(files);
   fs::remove(dir + "/governance.p7s");
+  fs::remove(dir + "/replay/governance.p7s");  // And the role folder's copy.
   files = FilesForRole(dir, "replay");
   EXPECT_NE(Refusal(files).find("cannot read the governance document " + files.governance), std::string::npos)
       << Refusal(files);
@@ -195,7 +204,7 @@ TEST(SecurityTest, RotationReplacesIdentitiesAndRevocationRefusesTheReplacedOnes
   EXPECT_EQ(WriteRevocationList(dir, ValidForDays(2)), static_cast<int>(DefaultRoles().size()));
   for (const RoleGrant& grant : DefaultRoles()) {
     const SecurityFiles files = FilesForRole(dir, grant.role);
-    EXPECT_EQ(files.revocation_list, dir + "/crl.pem");
+    EXPECT_EQ(files.revocation_list, dir + "/" + grant.role + "/crl.pem") << "each role folder's copy";
     EXPECT_EQ(Refusal(files), "") << grant.role << ": the new identity is not revoked";
   }
   old_files.revocation_list = dir + "/crl.pem";

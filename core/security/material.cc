@@ -33,10 +33,13 @@ void Require(const std::string& problem, const std::string& path, const char* wh
 
 SecurityFiles FilesForRole(const std::string& dir, const std::string& role) {
   const fs::path root(dir), mine = fs::path(dir) / role;
-  const fs::path crl = root / "crl.pem";
-  return SecurityFiles{(root / "ca.pem").string(),        (root / "ca.pem").string(),
-                       (root / "governance.p7s").string(), (mine / "identity.pem").string(),
-                       (mine / "identity.key").string(),   (mine / "permissions.p7s").string(),
+  // The shared files: the role's own copy if it has one (a mounted role folder
+  // or Secret is then all a service needs), else the folder's.
+  const auto shared = [&](const char* name) { return (fs::exists(mine / name) ? mine : root) / name; };
+  const fs::path crl = shared("crl.pem");
+  return SecurityFiles{shared("ca.pem").string(),         shared("ca.pem").string(),
+                       shared("governance.p7s").string(), (mine / "identity.pem").string(),
+                       (mine / "identity.key").string(),  (mine / "permissions.p7s").string(),
                        !dir.empty() && fs::exists(crl) ? crl.string() : ""};
 }
 
@@ -101,6 +104,10 @@ std::vector<std::string> WriteSecurityMaterial(const MaterialOptions& options) {
     WritePrivate(files.permissions,
                  SmimeSign(ca, PermissionsXml(grant, subject, options.validity, options.partition)), false);
     written.insert(written.end(), {files.identity_certificate, files.private_key, files.permissions});
+    for (const char* name : {"ca.pem", "governance.p7s", "crl.pem"}) {  // The role folder stands alone.
+      const fs::path from = fs::path(options.out_dir) / name, to = fs::path(files.private_key).parent_path() / name;
+      if (fs::exists(from)) WritePrivate(to.string(), ReadOrThrow(from.string(), name), false);
+    }
   }
   return written;
 }
@@ -117,7 +124,13 @@ int WriteRevocationList(const std::string& dir, const Validity& validity) {
       if (cert.path().extension() == ".pem") revoked.push_back(ReadOrThrow(cert.path().string(), "replaced certificate"));
     }
   }
-  WritePrivate((fs::path(dir) / "crl.pem").string(), MakeRevocationList(ca, revoked, validity), false);
+  const std::string crl = MakeRevocationList(ca, revoked, validity);
+  WritePrivate((fs::path(dir) / "crl.pem").string(), crl, false);
+  for (const auto& role : fs::directory_iterator(dir, ec)) {  // Each role folder's copy.
+    if (role.is_directory() && fs::exists(role.path() / "identity.pem")) {
+      WritePrivate((role.path() / "crl.pem").string(), crl, false);
+    }
+  }
   return static_cast<int>(revoked.size());
 }
 

@@ -9,8 +9,9 @@
 //   DIR/<role>/replaced/<serial>.pem  certificates a rotation replaced
 //   DIR/crl.pem             the CA's revocation list, once replaced ones are revoked
 //
-// A service of role R reads DIR/ca.pem, DIR/governance.p7s, DIR/crl.pem (if
-// there) and DIR/R/*: one Kubernetes Secret per role holds exactly that.
+// Each role folder also holds copies of ca.pem, governance.p7s and crl.pem,
+// so DIR/R/ alone is all a service of role R needs (one bind mount in compose,
+// one Kubernetes Secret); FilesForRole takes the role folder's copies first.
 //
 // Rotation: WriteSecurityMaterial with `rotate` issues every role present a
 // new identity under the same CA, keeping the old certificate in replaced/;
