@@ -67,9 +67,11 @@ Participant::Participant(BusOptions options)
   participant_ = dds_create_participant(options_.domain_id, participant_qos, nullptr);
   dds_delete_qos(participant_qos);
   if (participant_ < 0 && options_.security) {
-    throw Error(std::string("bus: DDS Security refused the participant (") + dds_strretcode(participant_) +
-                "): its files passed pse's checks, so see Cyclone's log (CYCLONEDDS_URI with Tracing) for "
-                "the plugin's reason, e.g. a permissions document whose subject is not the certificate's");
+    throw Error(std::string("bus: DDS Security refused the participant (") + dds_strretcode(participant_) + "): " +
+                (options_.check_security_files ? "its files passed pse's checks, so see"
+                                               : "pse's own checks of its files were skipped; see") +
+                " Cyclone's log (CYCLONEDDS_URI with Tracing) for the plugin's reason, e.g. a permissions document "
+                "whose subject is not the certificate's");
   }
   Check(participant_, "DDS participant");
   ProcessDomainIdentities().Claim(options_.domain_id, options_.security);

@@ -13,6 +13,8 @@
 #include "core/file_io.h"
 #include "core/http_get.h"
 #include "core/process.h"
+#include "core/security/roles.h"
+#include "core/security/x509.h"
 #include "tests/util/test_util.h"
 #include "tests/util/up_cluster.h"
 #include "tools/status_csv.h"
@@ -139,12 +141,13 @@ TEST(SecureClusterTest, TrainsAndRefusesEveryoneWithoutTheRightGrant) {
   for (pid_t p : c.all_pids) EXPECT_NE(::kill(p, 0), 0) << "pid " << p << " left behind";
 }
 
-// Rotation and revocation in a running secure cluster (issue 31 item 4). The
+// Rotation, revocation and expiry in a running secure cluster (issue 31 item 4). The
 // learner's identity is rotated and only the learner restarts: it takes its new
 // certificate, and the actors that never restarted go on following it. Until the
 // replaced certificate is revoked, its key (copied beforehand, as a thief would)
 // still joins; after `--revoke-replaced`, an actor that restarts checks peers
-// against the list and nothing the old identity publishes reaches it.
+// against the list and nothing the old identity publishes reaches it. An expired
+// identity reaches no one at any time.
 TEST(SecureClusterTest, RotatedIdentitiesAreTakenAtRestartAndRevokedOnesRefused) {
   Cluster c = testing::StartCluster("rotate", 150, "configs/tiny.pbtxt", {"--secure"});
   ASSERT_TRUE(c.WaitFor("learner v", milliseconds(40000))) << c.Output();
@@ -186,6 +189,22 @@ TEST(SecureClusterTest, RotatedIdentitiesAreTakenAtRestartAndRevokedOnesRefused)
       },
       milliseconds(60000)))
       << "actors with their old certificates follow the learner's new one\n" << c.Output();
+
+  // An expired learner identity of this run's CA, presented as an outsider's stack would: Cyclone
+  // refuses it (the peer cannot even join), and nothing it publishes reaches an actor.
+  const std::string expired = c.out + "/expired-security";
+  std::filesystem::copy(material, expired, std::filesystem::copy_options::recursive);
+  const auto wall = std::chrono::system_clock::now();
+  const security::Pem lapsed = security::IssueCertificate(
+      {ReadWholeFile(material + "/ca.pem").value_or(""), ReadWholeFile(material + "/ca.key").value_or("")},
+      security::SubjectForRole("learner"), {wall - std::chrono::hours(48), wall - std::chrono::hours(24)});
+  WriteFileAtomically(expired + "/learner/identity.pem", lapsed.certificate);
+  WriteFileAtomically(expired + "/learner/identity.key", lapsed.private_key);
+  const double refused_before = RefusedWeights(c, "actor-1");
+  const Peer outsider = RunPeer(c, {"publish-weights", "999999", "20"}, {expired, "learner", "--unchecked"});
+  EXPECT_EQ(RefusedWeights(c, "actor-1"), refused_before) << "an expired identity reached an actor: " << outsider.output;
+  const Peer checked = RunPeer(c, {"count-weights", "1"}, {expired, "learner"});
+  EXPECT_NE(checked.output.find("expired"), std::string::npos) << checked.output;
 
   const auto revoked = testing::RunPse({"security", "init", "--out", material, "--revoke-replaced"});
   ASSERT_EQ(revoked.exit_code, 0) << revoked.output;
