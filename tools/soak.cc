@@ -166,29 +166,30 @@ int Soak(const Args& args) {
   if (up.running()) up.Stop(milliseconds(1000));
   std::this_thread::sleep_for(milliseconds(500));
   const int left = watch.LeftBehind();
-  std::ostringstream j;
   bool ok = ran_through && left == 0 && !samples.empty();
-  j << "{\"bounds_hold\": BOUNDS, \"minutes\": " << minutes << ", \"warmup_minutes\": " << warmup_s / 60
-    << ", \"bounds\": {\"rss_slope_mib_per_hour\": " << bounds.rss_slope_mib_per_hour
-    << ", \"handle_growth\": " << bounds.handle_growth << ", \"dds_endpoints\": \"unchanged\"}, \"services\": {";
+  std::ostringstream services;
   bool first = true;
   for (const auto& [name, all] : samples) {
     std::vector<Vitals> after;
     for (const Vitals& v : all) {
       if (v.t_s >= warmup_s) after.push_back(v);
     }
-    j << (first ? "" : ", ") << '"' << name << "\": ";
+    services << (first ? "" : ", ") << '"' << name << "\": ";
     first = false;
     if (after.size() < 2) {
-      j << "{\"within_bounds\": false, \"samples\": " << after.size() << "}";
+      services << "{\"within_bounds\": false, \"samples\": " << after.size() << "}";
       ok = false;
       continue;
     }
-    ok = ServiceReport(after, static_cast<int>(watch.Incarnations(name).size()) - 1, bounds, j) && ok;
+    ok = ServiceReport(after, static_cast<int>(watch.Incarnations(name).size()) - 1, bounds, services) && ok;
   }
-  j << "}, \"ran_through\": " << (ran_through ? "true" : "false") << ", \"processes_left_behind\": " << left << "}";
-  std::string report = j.str();
-  report.replace(report.find("BOUNDS"), 6, ok ? "true" : "false");
+  std::ostringstream j;
+  j << "{\"bounds_hold\": " << (ok ? "true" : "false") << ", \"minutes\": " << minutes
+    << ", \"warmup_minutes\": " << warmup_s / 60 << ", \"bounds\": {\"rss_slope_mib_per_hour\": "
+    << bounds.rss_slope_mib_per_hour << ", \"handle_growth\": " << bounds.handle_growth
+    << ", \"dds_endpoints\": \"unchanged\"}, \"services\": {" << services.str()
+    << "}, \"ran_through\": " << (ran_through ? "true" : "false") << ", \"processes_left_behind\": " << left << "}";
+  const std::string report = j.str();
   std::printf("[soak] done after %.0f s\n%s\n", seconds(), report.c_str());
   return ok ? 0 : 1;
 }
