@@ -55,6 +55,7 @@ TableCheckpoints::Restored TableCheckpoints::Restore(OffPolicyTable* table,
   });
   r.refused = offered - r.episodes;
   next_seq_ = saved.seq() + 1;
+  // replay/table_log.h reads this line and the save's back.
   spdlog::info("replay: resumed the table from {}: {} episodes ({} refused){}", r.path, r.episodes, r.refused,
                saved.has_created_unix_ms() ? fmt::format(", saved {:.1f} s ago", (UnixMs() - saved.created_unix_ms()) / 1000.0)
                                            : std::string());

@@ -23,6 +23,7 @@
 #include "core/process.h"
 #include "core/service.h"
 #include "learner/checkpoint/checkpoint_files.h"
+#include "replay/table_log.h"
 #include "tools/commands.h"
 #include "tools/up_watch.h"
 
@@ -56,25 +57,6 @@ std::optional<LedgerScrape> ReadLedger(const std::string& body) {
   l.queued = entry(episodes ? "waiting" : "queued").value_or(0);
   l.duplicate = entry("duplicate").value_or(0);
   return l;
-}
-
-// The off-policy replay's table across one restart, from the two incarnations'
-// logs (replay/table_checkpoint.h): the episodes of the killed one's last save,
-// and those the next one resumed with (-1: a line not found).
-int LastSavedEpisodes(const std::string& log) {
-  static const std::regex saved(R"(saved the table \((\d+) episodes)");
-  const std::string text = ReadWholeFile(log).value_or("");
-  int episodes = -1;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), saved); it != std::sregex_iterator(); ++it) {
-    episodes = std::stoi((*it)[1]);
-  }
-  return episodes;
-}
-int ResumedEpisodes(const std::string& log) {
-  static const std::regex resumed(R"(resumed the table from \S+: (\d+) episodes)");
-  const std::string text = ReadWholeFile(log).value_or("");
-  std::smatch m;
-  return std::regex_search(text, m, resumed) ? std::stoi(m[1]) : -1;
 }
 
 struct LearnerKill {
@@ -166,10 +148,11 @@ class ChaosRun {
     // Off-policy: each restarted replay holds at least its predecessor's last save.
     int table_restarts = 0, table_shortfalls = 0;
     for (size_t i = 1; i < replays.size(); ++i) {
-      const int saved = LastSavedEpisodes(replays[i - 1].log);
+      // The table across one restart, from the two incarnations' logs.
+      const int saved = replay::LastSavedEpisodes(ReadWholeFile(replays[i - 1].log).value_or(""));
       if (saved < 0) continue;  // On-policy, or killed before its first save.
       ++table_restarts;
-      if (ResumedEpisodes(replays[i].log) < saved) ++table_shortfalls;
+      if (replay::ResumedEpisodes(ReadWholeFile(replays[i].log).value_or("")) < saved) ++table_shortfalls;
     }
     int unreadable = 0, checkpoints = 0;
     std::error_code ec;

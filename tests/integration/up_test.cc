@@ -16,6 +16,7 @@
 #include "core/http_get.h"
 #include "core/process.h"
 #include "core/service.h"
+#include "replay/table_log.h"
 #include "tests/util/test_util.h"
 #include "tests/util/up_cluster.h"
 #include "tools/status_csv.h"
@@ -173,29 +174,16 @@ TEST(UpTest, QmixTrainsFromTheReplayTableAndAKilledLearnerAndReplayResumeFromThe
   EXPECT_GE(stored, 4) << "the table kept what it had accepted";
   // The replay, SIGKILLed after a save of its table, comes back with at least what that save held.
   const std::string replay_log_path = c.out + "/logs/replay.log";
-  const auto last_save = [&] {  // Episodes in the replay's newest save of its table, or -1.
-    static const std::regex save_line(R"(saved the table \((\d+) episodes)");
-    const std::string text = ReadWholeFile(replay_log_path).value_or("");
-    int episodes = -1;
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), save_line); it != std::sregex_iterator(); ++it) {
-      episodes = std::stoi((*it)[1]);
-    }
-    return episodes;
-  };
+  const auto last_save = [&] { return replay::LastSavedEpisodes(ReadWholeFile(replay_log_path).value_or("")); };
   ASSERT_TRUE(testing::WaitUntil([&] { return last_save() >= 4; }, milliseconds(20000)))
       << ReadWholeFile(replay_log_path).value_or("");
   const int saved_episodes = last_save();
   ASSERT_EQ(::kill(c.pids.at("replay"), SIGKILL), 0);
   ASSERT_TRUE(c.WaitFor("restarting replay", milliseconds(10000))) << c.Output();
-  std::smatch resumed;
-  ASSERT_TRUE(testing::WaitUntil(
-      [&] {
-        const std::string text = ReadWholeFile(c.out + "/logs/replay.1.log").value_or("");
-        return std::regex_search(text, resumed, std::regex(R"(resumed the table from \S+: (\d+) episodes)"));
-      },
-      milliseconds(20000)))
+  const auto resumed = [&] { return replay::ResumedEpisodes(ReadWholeFile(c.out + "/logs/replay.1.log").value_or("")); };
+  ASSERT_TRUE(testing::WaitUntil([&] { return resumed() >= 0; }, milliseconds(20000)))
       << ReadWholeFile(c.out + "/logs/replay.1.log").value_or("") << c.Output();
-  EXPECT_GE(std::stoi(resumed[1]), saved_episodes) << "the restarted table holds what the last save held";
+  EXPECT_GE(resumed(), saved_episodes) << "the restarted table holds what the last save held";
   const double version_at_restart = ReadStatusCsv(c.out + "/status.csv").back().at("learner_version");
   ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
   EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0);
