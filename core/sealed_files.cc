@@ -82,12 +82,17 @@ std::string SealedFilePath(const std::string& dir, const std::string& prefix, ui
   return (fs::path(dir) / (prefix + name)).string();
 }
 
-std::string WriteSealedFile(const std::string& dir, const std::string& prefix, uint64_t seq, const std::string& bytes) {
+std::string WriteSealedFile(const std::string& dir, const std::string& prefix, uint64_t seq, const std::string& bytes,
+                            const AtomicWrite& write) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error("cannot create " + dir + ": " + ec.message());
   const std::string path = SealedFilePath(dir, prefix, seq);
-  WriteFileAtomically(path, bytes);
+  if (write) {
+    write(path, bytes);
+  } else {
+    WriteFileAtomically(path, bytes);
+  }
   return path;
 }
 

@@ -31,9 +31,15 @@ std::string OpenSealedMessage(const std::string& bytes, int digest_field, google
 // dir/<prefix><seq>.pb.
 std::string SealedFilePath(const std::string& dir, const std::string& prefix, uint64_t seq);
 
+// Writes `bytes` to `path` atomically (WriteFileAtomically, or a test's
+// slower stand-in); throws pse::Error.
+using AtomicWrite = std::function<void(const std::string& path, const std::string& bytes)>;
+
 // Creates `dir` if needed and writes `bytes` (a sealed message) atomically as
-// SealedFilePath(dir, prefix, seq); returns the path. Throws pse::Error.
-std::string WriteSealedFile(const std::string& dir, const std::string& prefix, uint64_t seq, const std::string& bytes);
+// SealedFilePath(dir, prefix, seq) with `write` (default: WriteFileAtomically);
+// returns the path. Throws pse::Error.
+std::string WriteSealedFile(const std::string& dir, const std::string& prefix, uint64_t seq, const std::string& bytes,
+                            const AtomicWrite& write = nullptr);
 
 // The newest <prefix>*.pb in `dir`, or "" if there is none.
 std::string NewestSealedFile(const std::string& dir, const std::string& prefix);

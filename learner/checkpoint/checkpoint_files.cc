@@ -44,14 +44,12 @@ std::string WriteCheckpoint(const std::string& dir, uint64_t iteration, const pr
   const char* pause = std::getenv("PSE_TEST_CHECKPOINT_PAUSE_MS");
   const char* from = std::getenv("PSE_TEST_CHECKPOINT_PAUSE_FROM");
   if (from != nullptr && iteration < std::strtoull(from, nullptr, 10)) pause = nullptr;
+  AtomicWrite write;
+  if (pause != nullptr) {
+    write = [ms = std::atoi(pause)](const std::string& path, const std::string& bytes) { WriteWithPause(path, bytes, ms); };
+  }
   try {
-    if (pause == nullptr) return WriteSealedFile(dir, kPrefix, iteration, SealCheckpoint(checkpoint));
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw Error("cannot create " + dir + ": " + ec.message());
-    const std::string path = SealedFilePath(dir, kPrefix, iteration);
-    WriteWithPause(path, SealCheckpoint(checkpoint), std::atoi(pause));
-    return path;
+    return WriteSealedFile(dir, kPrefix, iteration, SealCheckpoint(checkpoint), write);
   } catch (const Error& e) {
     throw Error(std::string("checkpoint: ") + e.what());
   }
