@@ -21,44 +21,32 @@ prometheus::MetricFamily Gauge(const char* name, const char* help, uint64_t valu
 
 }  // namespace
 
-ResidentMemory ReadResidentMemory() {
-  ResidentMemory memory;
+ProcessVitals ReadProcessVitals() {
+  ProcessVitals vitals;
   std::ifstream status("/proc/self/status");
   for (std::string line; std::getline(status, line);) {
     std::istringstream fields(line);
     std::string key;
-    uint64_t kib = 0;
-    fields >> key >> kib;
-    if (key == "VmRSS:") memory.now_bytes = kib * 1024;
-    if (key == "VmHWM:") memory.peak_bytes = kib * 1024;
-  }
-  return memory;
-}
-
-ProcessHandles ReadProcessHandles() {
-  ProcessHandles handles;
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);) {
-    std::istringstream fields(line);
-    std::string key;
-    fields >> key;
-    if (key == "Threads:") fields >> handles.threads;
+    uint64_t value = 0;
+    fields >> key >> value;
+    if (key == "VmRSS:") vitals.resident_bytes = value * 1024;  // kB
+    if (key == "VmHWM:") vitals.peak_resident_bytes = value * 1024;
+    if (key == "Threads:") vitals.threads = value;
   }
   std::error_code error;
   for (std::filesystem::directory_iterator fd("/proc/self/fd", error), end; !error && fd != end; fd.increment(error)) {
-    ++handles.open_fds;
+    ++vitals.open_fds;
   }
-  if (handles.open_fds > 0) --handles.open_fds;  // The iterator's own descriptor.
-  return handles;
+  if (vitals.open_fds > 0) --vitals.open_fds;  // The iterator's own descriptor.
+  return vitals;
 }
 
 std::vector<prometheus::MetricFamily> ProcessMetrics::Collect() const {
-  const ResidentMemory memory = ReadResidentMemory();
-  const ProcessHandles handles = ReadProcessHandles();
-  return {Gauge("pse_process_resident_bytes", "Resident memory now (VmRSS).", memory.now_bytes),
-          Gauge("pse_process_peak_resident_bytes", "Most resident memory held so far (VmHWM).", memory.peak_bytes),
-          Gauge("pse_process_threads", "Threads of this process.", handles.threads),
-          Gauge("pse_process_open_fds", "Open file descriptors of this process.", handles.open_fds)};
+  const ProcessVitals v = ReadProcessVitals();
+  return {Gauge("pse_process_resident_bytes", "Resident memory now (VmRSS).", v.resident_bytes),
+          Gauge("pse_process_peak_resident_bytes", "Most resident memory held so far (VmHWM).", v.peak_resident_bytes),
+          Gauge("pse_process_threads", "Threads of this process.", v.threads),
+          Gauge("pse_process_open_fds", "Open file descriptors of this process.", v.open_fds)};
 }
 
 }  // namespace pse

@@ -15,20 +15,16 @@
 
 namespace pse {
 
-struct ResidentMemory {
-  uint64_t now_bytes = 0;
-  uint64_t peak_bytes = 0;
-};
-
-// This process's resident memory; zeros if /proc cannot be read.
-ResidentMemory ReadResidentMemory();
-
-// This process's threads and open file descriptors; zeros if /proc cannot be read.
-struct ProcessHandles {
+struct ProcessVitals {
+  uint64_t resident_bytes = 0;       // VmRSS
+  uint64_t peak_resident_bytes = 0;  // VmHWM
   uint64_t threads = 0;
   uint64_t open_fds = 0;
 };
-ProcessHandles ReadProcessHandles();
+
+// This process's vitals, from one read of /proc/self/status and a count of
+// /proc/self/fd; zeros if /proc cannot be read.
+ProcessVitals ReadProcessVitals();
 
 class ProcessMetrics : public prometheus::Collectable {
  public:

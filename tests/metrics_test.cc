@@ -65,7 +65,24 @@ TEST(MetricsTest, PortZeroPicksAFreePortAndServesRegistryAndBusStats) {
 
 // What a soak watches (pse soak): threads and open descriptors follow the
 // process, and endpoint gauges follow the readers and writers alive now.
+// The handles are counted in-process: a scrape's own connection may still be
+// open on the server's side when the next scrape counts descriptors.
 TEST(MetricsTest, ProcessVitalsAndLiveEndpointsFollowWhatTheProcessHolds) {
+  const ProcessVitals before = ReadProcessVitals();
+  EXPECT_GE(before.threads, 1u);
+  EXPECT_GE(before.open_fds, 3u) << "stdio";
+  EXPECT_GT(before.resident_bytes, 0u);
+  EXPECT_GE(before.peak_resident_bytes, before.resident_bytes);
+  std::thread extra([] { std::this_thread::sleep_for(std::chrono::milliseconds(500)); });
+  int fresh[2];
+  ASSERT_EQ(::pipe(fresh), 0);
+  const ProcessVitals after = ReadProcessVitals();
+  extra.join();
+  ::close(fresh[0]);
+  ::close(fresh[1]);
+  EXPECT_EQ(after.threads, before.threads + 1);
+  EXPECT_EQ(after.open_fds, before.open_fds + 2);
+
   MetricsServer server("127.0.0.1", 0);
   server.Add(std::make_shared<ProcessMetrics>());
   auto stats = std::make_shared<bus::BusStats>();
@@ -74,25 +91,15 @@ TEST(MetricsTest, ProcessVitalsAndLiveEndpointsFollowWhatTheProcessHolds) {
   stats->RecordEndpoint("pse_weights", "writer", +1);
   stats->RecordEndpoint("pse_trajectories", "writer", +1);
   stats->RecordEndpoint("pse_trajectories", "writer", +1);
-  const std::string before = HttpGet("127.0.0.1", server.port(), "/metrics");
-  EXPECT_EQ(PrometheusSum(before, "pse_bus_endpoints"), 4.0) << before;
-  EXPECT_EQ(PrometheusValue(before, "pse_bus_endpoints{topic=\"pse_trajectories\",kind=\"writer\"}"), 2.0) << before;
-  const double threads = PrometheusValue(before, "pse_process_threads").value_or(0);
-  const double fds = PrometheusValue(before, "pse_process_open_fds").value_or(0);
-  EXPECT_GE(threads, 2) << "this thread and the server's";
-  EXPECT_GE(fds, 4) << "stdio and the listening socket";
-  std::thread extra([] { std::this_thread::sleep_for(std::chrono::milliseconds(500)); });
-  int fresh[2];
-  ASSERT_EQ(::pipe(fresh), 0);
+  const std::string first = HttpGet("127.0.0.1", server.port(), "/metrics");
+  EXPECT_EQ(PrometheusSum(first, "pse_bus_endpoints"), 4.0) << first;
+  EXPECT_EQ(PrometheusValue(first, "pse_bus_endpoints{topic=\"pse_trajectories\",kind=\"writer\"}"), 2.0) << first;
+  EXPECT_GE(PrometheusValue(first, "pse_process_threads").value_or(0), 2) << "this thread and the server's";
+  EXPECT_GE(PrometheusValue(first, "pse_process_open_fds").value_or(0), 4) << "stdio and the listening socket";
   stats->RecordEndpoint("pse_trajectories", "writer", -1);
-  const std::string after = HttpGet("127.0.0.1", server.port(), "/metrics");
-  extra.join();
-  ::close(fresh[0]);
-  ::close(fresh[1]);
-  EXPECT_EQ(PrometheusSum(after, "pse_bus_endpoints"), 3.0) << after;
-  EXPECT_EQ(PrometheusValue(after, "pse_process_threads"), threads + 1) << after;
-  EXPECT_EQ(PrometheusValue(after, "pse_process_open_fds"), fds + 2) << after;
-  EXPECT_FALSE(PrometheusSum(after, "pse_no_such_metric").has_value());
+  const std::string second = HttpGet("127.0.0.1", server.port(), "/metrics");
+  EXPECT_EQ(PrometheusSum(second, "pse_bus_endpoints"), 3.0) << second;
+  EXPECT_FALSE(PrometheusSum(second, "pse_no_such_metric").has_value());
 }
 
 TEST(MetricsTest, HealthzAnswersOkAndOtherPathsAreNotFound) {
