@@ -3,6 +3,7 @@
 #include <httplib.h>
 
 #include <cstdlib>
+#include <functional>
 
 namespace pse {
 
@@ -16,32 +17,39 @@ std::string HttpGet(const std::string& host, uint16_t port, const std::string& p
   return res ? res->body : "";
 }
 
-std::optional<double> PrometheusValue(const std::string& body, const std::string& series) {
-  size_t at = 0;
-  while ((at = body.find(series, at)) != std::string::npos) {
-    const bool line_start = at == 0 || body[at - 1] == '\n';
+namespace {
+
+// Calls `each` with the value of every sample in Prometheus text `body` whose
+// line starts with `series` followed by a space or its {labels}, in order,
+// until `each` returns false.
+void ForEachSample(const std::string& body, const std::string& series, const std::function<bool(double)>& each) {
+  for (size_t at = body.find(series); at != std::string::npos; at = body.find(series, at + series.size())) {
     const size_t after = at + series.size();
-    if (line_start && after < body.size() && (body[after] == ' ' || body[after] == '{')) {
-      const size_t space = body.find(' ', after);
-      if (space != std::string::npos) return std::strtod(body.c_str() + space + 1, nullptr);
-    }
-    at = after;
+    if ((at != 0 && body[at - 1] != '\n') || after >= body.size() || (body[after] != ' ' && body[after] != '{')) continue;
+    const size_t labels_end = body[after] == '{' ? body.find('}', after) : after;
+    const size_t space = labels_end == std::string::npos ? labels_end : body.find(' ', labels_end);
+    if (space == std::string::npos) return;
+    if (!each(std::strtod(body.c_str() + space + 1, nullptr))) return;
   }
-  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<double> PrometheusValue(const std::string& body, const std::string& series) {
+  std::optional<double> first;
+  ForEachSample(body, series, [&](double v) {
+    first = v;
+    return false;
+  });
+  return first;
 }
 
 std::optional<double> PrometheusSum(const std::string& body, const std::string& name) {
   std::optional<double> sum;
-  for (size_t at = 0; (at = body.find(name, at)) != std::string::npos; at += name.size()) {
-    const size_t after = at + name.size();
-    if ((at != 0 && body[at - 1] != '\n') || after >= body.size() || (body[after] != ' ' && body[after] != '{')) continue;
-    const size_t end = body.find('\n', after);
-    const std::string line = body.substr(after, end == std::string::npos ? std::string::npos : end - after);
-    const size_t labels_end = line[0] == '{' ? line.find('}') : 0;
-    const size_t space = line.find(' ', labels_end == std::string::npos ? 0 : labels_end);
-    if (space == std::string::npos) continue;
-    sum = sum.value_or(0) + std::strtod(line.c_str() + space + 1, nullptr);
-  }
+  ForEachSample(body, name, [&](double v) {
+    sum = sum.value_or(0) + v;
+    return true;
+  });
   return sum;
 }
 

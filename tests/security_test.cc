@@ -168,12 +168,8 @@ TEST(SecurityTest, PermissionsNameTheRunsPartition) {
   MaterialOptions none;
   none.out_dir = dir + "-none";
   none.validity = ValidForDays(1);
-  try {
-    WriteSecurityMaterial(none);
-    ADD_FAILURE() << "material without a run id";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("run id"), std::string::npos) << e.what();
-  }
+  const std::string refused = CreationRefusal([&] { WriteSecurityMaterial(none); });
+  EXPECT_NE(refused.find("run id"), std::string::npos) << "material without a run id: " << refused;
 }
 
 // Rotation keeps the CA and issues every role a new identity, keeping the old
@@ -220,12 +216,8 @@ TEST(SecurityTest, RotationReplacesIdentitiesAndRevocationRefusesTheReplacedOnes
   // Rotating needs the CA: a new one would cut off every running service.
   MaterialOptions nothing = rotate;
   nothing.out_dir = dir + "-empty";
-  try {
-    WriteSecurityMaterial(nothing);
-    ADD_FAILURE() << "rotated without a CA";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("needs the run's CA"), std::string::npos) << e.what();
-  }
+  const std::string no_ca = CreationRefusal([&] { WriteSecurityMaterial(nothing); });
+  EXPECT_NE(no_ca.find("needs the run's CA"), std::string::npos) << "rotated without a CA: " << no_ca;
 }
 
 // Cyclone's access control enforces each role's grant when an endpoint is

@@ -259,12 +259,11 @@ const std::vector<symmetry::GroupElement>& MappoLearner::elements() const { retu
 
 namespace {
 
-// Throws pse::Error unless every rank holds a batch of the same steps and
-// envs: the minibatch layout relies on equal shares.
 // Throws pse::Error, on every rank alike, if any rank's batch has a `fault`
-// (this one's or another's) or the ranks' batches differ in shape: one small
-// collective, so a NaN on one rank skips the update everywhere instead of
-// leaving the others waiting in the next collective until the group breaks.
+// (this one's or another's) or the ranks' batches differ in steps or envs
+// (the minibatch layout relies on equal shares): one small collective, so a
+// NaN on one rank skips the update everywhere instead of leaving the others
+// waiting in the next collective until the group breaks.
 void CheckRanksAgree(const rollout::RolloutBatch& b, const std::string& fault, LearnerGroup* group) {
   if (group == nullptr) {
     if (!fault.empty()) throw Error(fault);
