@@ -27,6 +27,7 @@ find_package(GTest REQUIRED)
 find_package(yaml-cpp REQUIRED)  # Tests only: the deployment manifests.
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Torch REQUIRED)
+find_package(ONNX REQUIRED)  # Debian's libonnx-dev: the schema and checker of pse export's ONNX models.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # The metrics endpoints' HTTP server.
 
@@ -61,6 +62,7 @@ add_subdirectory(learner)
 add_subdirectory(replay)
 add_subdirectory(train)
 add_subdirectory(actor)
+add_subdirectory(robot)
 add_subdirectory(bench)
 add_subdirectory(tools)
 add_subdirectory(tests)

@@ -18,7 +18,7 @@ BUILD_PACKAGES := \
   libgtest-dev libgmock-dev libyaml-cpp-dev \
   libeigen3-dev libbullet-dev \
   libtorch-dev libgloo-dev libopenblas0-pthread \
-  libcpp-httplib-dev libssl-dev
+  libcpp-httplib-dev libssl-dev libonnx-dev
 # … and the programs the tools and tests run: gnuplot (pse experiment's
 # plots), docker-compose (validates deploy/docker-compose.yml; no Docker
 # engine needed), prometheus (the scrape integration test's real server).
@@ -36,7 +36,13 @@ FUZZERS := config weights chunk sim_state symmetry checkpoint
 SECONDS ?= 60
 FUZZ_TEST_RUNS ?= 50000
 
-.PHONY: all deps deps-build configure build run test test-sanitize bench clean fuzz fuzz-build fuzz-corpus
+# ONNX Runtime for the ONNX export's parity test (tests/onnx_export_test.cc):
+# not in Debian; npm's onnxruntime-node carries its CPU runtime inside the
+# package. --ignore-scripts: its post-install download would fail here.
+ONNXRUNTIME_NODE := onnxruntime-node@1.20.1
+NPM_DIR := $(BUILD_DIR)/npm
+
+.PHONY: all deps deps-build deps-node deps-node-debian configure build run test test-sanitize bench clean fuzz fuzz-build fuzz-corpus onnxruntime
 
 all: build
 
@@ -76,7 +82,23 @@ run: build
 	$(PSE) config check configs/formation_change.pbtxt --quiet
 	$(PSE) up --config configs/formation_change.pbtxt --out $(RUN_DIR)
 
-test: build fuzz-build
+# Debian's nodejs and npm, unless a node and npm are on PATH already.
+deps-node:
+	@if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then \
+	  $(MAKE) --no-print-directory deps-node-debian; fi
+deps-node-debian:
+	$(call install_missing,nodejs npm)
+
+# Once: a folder the build owns. A failed install is said, and the parity test
+# then says it is skipped (never silently).
+onnxruntime: deps-node
+	@if [ ! -f $(NPM_DIR)/node_modules/onnxruntime-node/package.json ]; then \
+	  echo "make: installing $(ONNXRUNTIME_NODE) into $(NPM_DIR) (npm install --ignore-scripts)"; \
+	  mkdir -p $(NPM_DIR) && npm install --prefix $(NPM_DIR) --ignore-scripts --no-audit --no-fund --no-save \
+	    $(ONNXRUNTIME_NODE) || echo "make: npm install $(ONNXRUNTIME_NODE) FAILED: onnx_export_test will skip its ONNX Runtime parity case"; \
+	fi
+
+test: build fuzz-build onnxruntime
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 	fuzz/run_fuzzers.sh $(FUZZ_DIR) runs=$(FUZZ_TEST_RUNS) $(FUZZERS)
 	$(MAKE) --no-print-directory test-sanitize

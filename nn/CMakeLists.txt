@@ -12,3 +12,6 @@ target_compile_options(pse_networks PRIVATE -Wno-unused-parameter)
 # TorchScript export for robots that run LibTorch without pse (pse pull-weights --export).
 pse_library(pse_torchscript_export SRCS torchscript_export.cc DEPS pse_eigen_policy ${TORCH_LIBRARIES})
 target_compile_options(pse_torchscript_export PRIVATE -Wno-unused-parameter)
+
+# ONNX export for robot stacks (pse export --onnx): Debian's ONNX schema and checker, no LibTorch.
+pse_library(pse_onnx_export SRCS onnx_export.cc DEPS pse_eigen_policy onnx)

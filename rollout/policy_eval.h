@@ -8,16 +8,14 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "nn/eigen_policy.h"
 #include "proto/config.pb.h"
+#include "rollout/policy_fit.h"
 #include "sim/env.h"
 
 namespace pse::rollout {
-
-// Throws pse::Error naming the mismatch if the policy cannot act in the task
-// (observation size, action size or kind, number of agents).
-void CheckPolicyFitsTask(const proto::ModelSpec& policy, const sim::TaskSpec& task);
 
 struct EvalOptions {
   int episodes = 10;
@@ -37,6 +35,23 @@ struct EvalResult {
   bool defines_risky = false;              // False: the task has no risky gap (rate stays 0).
   double risky_state_rate = 0;             // Steps with at least one risky pair / all steps.
   double collisions_per_episode = 0;
+};
+
+// Sums steps and episodes into an EvalResult: what EvaluatePolicy and the
+// motion-capture loop (robot/mocap_bridge.h) both count.
+class EvalTally {
+ public:
+  explicit EvalTally(const sim::TaskSpec& spec) { result_.defines_risky = spec.risky_gap > 0; }
+  // One step; an episode ends on the step whose result says done.
+  void AddStep(const sim::StepResult& step);
+  // The result of the episodes ended so far (zeros before the first).
+  EvalResult Result() const;
+
+ private:
+  EvalResult result_;
+  std::vector<double> returns_;
+  double episode_return_ = 0;
+  int successes_ = 0, risky_steps_ = 0, collisions_ = 0;
 };
 
 // Throws pse::Error if the policy does not fit the task.

@@ -5,13 +5,6 @@
 
 namespace pse::sim {
 
-std::vector<Eigen::Vector2d> Positions(const World& world, int first, int count) {
-  std::vector<Eigen::Vector2d> out;
-  out.reserve(static_cast<size_t>(count));
-  for (int i = 0; i < count; ++i) out.push_back(world.Position2(first + i));
-  return out;
-}
-
 std::vector<int> ByDistance(const std::vector<Eigen::Vector2d>& others, const Eigen::Vector2d& p, int self) {
   std::vector<int> idx;
   for (int i = 0; i < static_cast<int>(others.size()); ++i) {

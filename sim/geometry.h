@@ -12,7 +12,12 @@
 namespace pse::sim {
 
 // xy positions of bodies first..first+count−1.
-std::vector<Eigen::Vector2d> Positions(const World& world, int first, int count);
+inline std::vector<Eigen::Vector2d> Positions(const World& world, int first, int count) {
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(static_cast<size_t>(count));
+  for (int i = 0; i < count; ++i) out.push_back(world.Position2(first + i));
+  return out;
+}
 
 // Indices of `others` (excluding `self` if ≥ 0) ordered by distance to `p`;
 // ties keep index order.

@@ -29,7 +29,10 @@ int Train(const Args& args);        // pse train --config FILE
 int Up(const Args& args);           // pse up --config FILE [--actors N] [--duration S]
 int Status(const Args& args);       // pse status --run RUN
 int Experiment(const Args& args);
-int PullWeights(const Args& args);  // pse pull-weights --run RUN [--out FILE] [--wait S] [--export FILE.pt]
+int PullWeights(const Args& args);  // pse pull-weights --run RUN [--out FILE] [--wait S] [--export FILE.onnx]
+int Mocap(const Args& args);         // pse mocap --config C [--episodes N] [--speed X]
+int Robots(const Args& args);        // pse robots --config C --weights F [--robots 8]
+int Export(const Args& args);        // pse export --weights F --onnx OUT.onnx
 int Chaos(const Args& args);         // pse chaos --config C --minutes M --actors N --seed S
 int Soak(const Args& args);          // pse soak --config C --minutes M --actors N
 int SecurityInit(const Args& args);  // pse security init --out DIR [--roles …] [--days N]

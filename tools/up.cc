@@ -30,7 +30,7 @@
 #include "learner/checkpoint/checkpoint_files.h"
 #include "train/train_log.h"
 #include "tools/commands.h"
-#include "tools/gated_weights.h"
+#include "rollout/gated_weights.h"
 
 namespace pse::tools {
 namespace {
@@ -433,7 +433,7 @@ int Status(const Args& args) {
   if (!flags.GetString("run").empty()) config.set_run_id(flags.GetString("run"));
   UseSecurityDir(flags.GetString("security-dir"), &config);
   bus::Participant participant(bus::BusOptionsFromConfig(config, "observer"));
-  GatedWeightsReader weights(participant, config);
+  rollout::GatedWeightsReader weights(participant, config);
   bus::Subscriber<proto::SymmetryEstimate> symmetry(participant, bus::topics::kSymmetry);
   std::optional<proto::SymmetryEstimate> s;
   auto deadline = Clock::now() + milliseconds(static_cast<int>(1000 * flags.GetDouble("wait")));

@@ -16,10 +16,10 @@
 #include "proto/checkpoint.pb.h"
 #include "rollout/policy_eval.h"
 #include "nn/torch_policy.h"
-#include "nn/torchscript_export.h"
 #include "sim/make_env.h"
 #include "tools/commands.h"
-#include "tools/gated_weights.h"
+#include "tools/export_actor.h"
+#include "rollout/gated_weights.h"
 #include "tools/weights_file.h"
 
 namespace pse::tools {
@@ -35,20 +35,20 @@ proto::ExperimentConfig ConfigOrDefaults(const std::string& path) {
 }  // namespace
 
 int PullWeights(const Args& args) {
-  Flags flags("pse pull-weights --run RUN [--out FILE] [--wait S] [--min-version V] [--export FILE.pt]",
+  Flags flags("pse pull-weights --run RUN [--out FILE] [--wait S] [--min-version V] [--export FILE.onnx|FILE.pt]",
               "Joins a run's weights topic and writes the newest snapshot to a file. The topic keeps\n"
               "its last sample for late joiners, so a running learner's newest weights arrive at once.\n"
               "Prints the version, algorithm and the file's SHA-256 (compare with sha256sum). The\n"
               "file is a serialized pse.proto.WeightsSnapshot: pse eval runs it without DDS;\n"
-              "--export also writes a TorchScript module of the actor (torch.jit.load; see\n"
-              "nn/torchscript_export.h). Snapshots pass the gate actors use (learner epoch and version\n"
+              "--export also writes the actor for a robot stack: an ONNX model for a .onnx name\n"
+              "(nn/onnx_export.h), else a TorchScript module (nn/torchscript_export.h). Snapshots pass the gate actors use (learner epoch and version\n"
               "checks); refused ones are named on stderr. Exits 1 if no snapshot arrives within --wait.");
   flags.String("run", "", "run id (default: the config's run_id)")
       .String("config", "", "config for the DDS domain and run id (default: built-in defaults)")
       .String("out", "", "output file (default: weights-RUN-vVERSION.pb)")
       .Double("wait", 10.0, "seconds to wait for a snapshot")
       .Int("min-version", 1, "wait for at least this version")
-      .String("export", "", "also write a TorchScript module to this file")
+      .String("export", "", "also write the actor here: ONNX for .onnx, else TorchScript")
       .Bool("json", "print one JSON object")
       .String("security-dir", SecurityDirFromEnvironment(),
               "DDS Security material; joins as role robot (default: $PSE_SECURITY_DIR, else the config's)");
@@ -65,7 +65,7 @@ int PullWeights(const Args& args) {
     std::fflush(stdout);
   }
   bus::Participant participant(bus::BusOptionsFromConfig(config, "robot"));
-  GatedWeightsReader weights(participant, config);
+  rollout::GatedWeightsReader weights(participant, config);
   const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<int64_t>(1000 * wait_s));
   while (Clock::now() < deadline && !(weights.newest() && weights.newest()->version() >= min_version)) {
     weights.Listen(std::chrono::milliseconds(100));
@@ -89,7 +89,11 @@ int PullWeights(const Args& args) {
   const std::string bytes = newest->SerializeAsString();
   WriteFileAtomically(out, bytes);
   const std::string sha = Sha256Hex(bytes);
-  if (!flags.GetString("export").empty()) nn::ExportTorchScript(*newest, flags.GetString("export"));
+  const std::string export_path = flags.GetString("export");
+  if (!export_path.empty()) {
+    ExportActor(*newest, export_path,
+                flags.GetString("config").empty() ? std::nullopt : std::optional<proto::Task>(config.task()));
+  }
   const std::string algorithm = proto::Algorithm_Name(newest->algorithm());
   if (json) {
     std::printf("{\"run\": \"%s\", \"version\": %llu, \"algorithm\": \"%s\", \"learner_iteration\": %llu, "
@@ -102,7 +106,7 @@ int PullWeights(const Args& args) {
                 static_cast<unsigned long long>(newest->version()), algorithm.c_str(),
                 static_cast<unsigned long long>(newest->learner_iteration()), newest->tensors_size(), bytes.size(),
                 sha.c_str(), out.c_str());
-    if (!flags.GetString("export").empty()) std::printf("TorchScript module: %s\n", flags.GetString("export").c_str());
+    if (!export_path.empty()) std::printf("%s: %s\n", ExportKind(export_path).c_str(), export_path.c_str());
   }
   return 0;
 }

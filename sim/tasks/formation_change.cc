@@ -21,16 +21,11 @@ constexpr double kProgressWeight = 100.0, kObstaclePenalty = 0.35;  // Supplemen
 }  // namespace
 
 FormationChangeTask::FormationChangeTask(int robots, bool discrete_wheels, FormationChangeOptions options)
-    : spec_(MakeSpec(robots, discrete_wheels, options)),
+    : observer_(robots, discrete_wheels, options),
+      spec_(observer_.spec()),
       options_(options),
-      starts_(spec_.agent_anchors) {
-  // Eight obstacles: the quarter turns of one point beside the paths and of
-  // its mirror image, so that the flat world has the whole dihedral group.
-  for (const Eigen::Vector2d& p0 : {Eigen::Vector2d(0.27, 0.1), Eigen::Vector2d(0.27, -0.1)}) {
-    Eigen::Vector2d p = p0 * options.arena_scale;
-    for (int q = 0; q < 4; ++q, p = Eigen::Vector2d(-p.y(), p.x())) obstacles_.push_back(p);
-  }
-}
+      starts_(spec_.agent_anchors),
+      obstacles_(observer_.obstacles()) {}
 
 void FormationChangeTask::Build(World& world) const {
   for (int i = 0; i < spec_.num_agents; ++i) {
@@ -84,38 +79,14 @@ void FormationChangeTask::ApplyActions(World& world, const TaskPoints&, const Ei
   }
 }
 
-Eigen::Vector2d FormationChangeTask::WheelsOfAction(int action) {
-  return {-1.0 + 0.2 * (action / kWheelLevels), -1.0 + 0.2 * (action % kWheelLevels)};
-}
-
 void FormationChangeTask::Observe(const World& world, const TaskPoints& points, Eigen::MatrixXf* obs) const {
-  const int n = spec_.num_agents;
-  obs->resize(n, spec_.obs_dim);
-  const auto pos = Positions(world, 0, n);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d& p = pos[static_cast<size_t>(i)];
-    Eigen::RowVectorXf row(spec_.obs_dim);
-    int k = 0;
-    const Eigen::Vector2d h = world.Heading(i);
-    // An offset as observed: the arena's (x, y), or the robot's (ahead, left).
-    auto put = [&](const Eigen::Vector2d& d) {
-      Put2(options_.body_frame ? Eigen::Vector2d(h.dot(d), h.x() * d.y() - h.y() * d.x()) : d, row.data(), k);
-    };
-    Put2(h, row.data(), k);
-    put(obstacles_[static_cast<size_t>(ByDistance(obstacles_, p).front())] - p);
-    put(Goal(points, i) - p);
-    if (options_.observe_centre) put(-p);
-    const std::vector<int> nearest = ByDistance(pos, p, i);
-    for (int r = 0; r < options_.observed_robots; ++r) put(pos[static_cast<size_t>(nearest[static_cast<size_t>(r)])] - p);
-    for (int r = 0; options_.observe_velocities && r < options_.observed_robots; ++r) {
-      put(world.Velocity2(nearest[static_cast<size_t>(r)]) - world.Velocity2(i));
-    }
-    if (k != spec_.obs_dim) {
-      throw Error("formation change: observed " + std::to_string(k) + " values, the layout has " +
-                  std::to_string(spec_.obs_dim));
-    }
-    obs->row(i) = row;
+  RobotKinematics kinematics;
+  for (int i = 0; i < spec_.num_agents; ++i) {
+    kinematics.positions.push_back(world.Position2(i));
+    kinematics.headings.push_back(world.Heading(i));
+    if (options_.observe_velocities) kinematics.velocities.push_back(world.Velocity2(i));
   }
+  observer_.Observe(kinematics, points, obs);
 }
 
 void FormationChangeTask::State(const World& world, const TaskPoints& points, Eigen::VectorXf* state) const {

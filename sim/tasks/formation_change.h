@@ -4,6 +4,7 @@
 #pragma once
 
 #include "sim/task.h"
+#include "sim/tasks/formation_change_observer.h"
 #include "sim/tasks/formation_change_options.h"
 
 namespace pse::sim {
@@ -23,7 +24,9 @@ class FormationChangeTask : public Task {
   static constexpr double kArenaHalf = 0.6;      // m, inner face of the walls (arena_scale 1).
 
   // Wheel speeds of a discrete action index.
-  static Eigen::Vector2d WheelsOfAction(int action);
+  static Eigen::Vector2d WheelsOfAction(int action) {
+    return {-1.0 + 0.2 * (action / kWheelLevels), -1.0 + 0.2 * (action % kWheelLevels)};
+  }
   static constexpr int kWheelLevels = 11;
 
   const TaskSpec& spec() const override { return spec_; }
@@ -56,6 +59,7 @@ class FormationChangeTask : public Task {
   // Wheel speeds (num_agents × 2) as this task's actions: themselves, or the
   // nearest point of the discrete wheel-speed grid.
   Eigen::MatrixXf AsActions(const Eigen::MatrixXf& wheels) const;
+  FormationChangeObserver observer_;  // Observe's rules, shared with robots' policy nodes.
   TaskSpec spec_;
   FormationChangeOptions options_;
   std::vector<Eigen::Vector2d> starts_;

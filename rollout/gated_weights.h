@@ -1,4 +1,4 @@
-// The weights a one-shot tool (pse status, pse pull-weights) trusts: every
+// The weights a one-shot tool (pse status, pse pull-weights) or a robot's policy node trusts: every
 // snapshot heard on a run's weights topic goes through the gate the actors
 // use (rollout/weights_gate.h), so a stranger's copy with a huge version or
 // an epoch from the future is refused here too, and what was refused is
@@ -10,6 +10,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -20,7 +21,7 @@
 #include "proto/weights.pb.h"
 #include "rollout/weights_gate.h"
 
-namespace pse::tools {
+namespace pse::rollout {
 
 class GatedWeightsReader {
  public:
@@ -31,17 +32,20 @@ class GatedWeightsReader {
 
   // The newest snapshot the gate adopted, if any.
   const std::optional<proto::WeightsSnapshot>& newest() const { return newest_; }
-  // Snapshots refused, by reason (rollout::weights_refusal).
+  // Snapshots refused, by reason (weights_refusal).
   const std::map<std::string, int>& refused() const { return refused_; }
   // "refused 20 snapshots (future_epoch 20): <the first one's detail>", or "".
   std::string RefusalSummary() const;
 
+  // Called for every refusal with its reason and detail (a service counts them).
+  std::function<void(const std::string& reason, const std::string& detail)> on_refused;
+
  private:
   bus::Subscriber<proto::WeightsSnapshot> weights_;
-  rollout::WeightsGate gate_;
+  WeightsGate gate_;
   std::optional<proto::WeightsSnapshot> newest_;
   std::map<std::string, int> refused_;
   std::string first_detail_;
 };
 
-}  // namespace pse::tools
+}  // namespace pse::rollout

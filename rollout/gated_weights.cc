@@ -1,27 +1,28 @@
-#include "tools/gated_weights.h"
+#include "rollout/gated_weights.h"
 
 #include <utility>
 
 #include "core/bus/topics.h"
 
-namespace pse::tools {
+namespace pse::rollout {
 
 GatedWeightsReader::GatedWeightsReader(bus::Participant& participant, const proto::ExperimentConfig& config)
-    : weights_(participant, bus::topics::kWeights), gate_(rollout::WeightsGateOptionsFromConfig(config)) {}
+    : weights_(participant, bus::topics::kWeights), gate_(WeightsGateOptionsFromConfig(config)) {}
 
 void GatedWeightsReader::Listen(std::chrono::milliseconds timeout) {
   for (proto::WeightsSnapshot& w : weights_.Take(timeout)) {
     std::string reason, detail;
     switch (gate_.Check(w, &reason, &detail)) {
-      case rollout::WeightsGate::Verdict::kAdopt:
+      case WeightsGate::Verdict::kAdopt:
         gate_.Adopt(w);
         newest_ = std::move(w);
         break;
-      case rollout::WeightsGate::Verdict::kNotNewer:
+      case WeightsGate::Verdict::kNotNewer:
         break;
-      case rollout::WeightsGate::Verdict::kRefuse:
+      case WeightsGate::Verdict::kRefuse:
         if (refused_.empty()) first_detail_ = detail;
         ++refused_[reason];
+        if (on_refused) on_refused(reason, detail);
         break;
     }
   }
@@ -39,4 +40,4 @@ std::string GatedWeightsReader::RefusalSummary() const {
          "): " + first_detail_;
 }
 
-}  // namespace pse::tools
+}  // namespace pse::rollout
