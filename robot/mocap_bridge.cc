@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <thread>
 
 #include "core/error.h"
 #include "robot/robot_messages.h"
@@ -60,6 +59,8 @@ MocapResult RunMocap(bus::Participant& participant, const proto::ExperimentConfi
     commands.push_back(std::make_unique<Ros2Reader>(participant, &geometry_msgs_msg_dds__Twist__desc,
                                                     CommandTopic(options.namespace_prefix, i), Ros2Qos::kDefault));
   }
+  Ros2WaitSet arrivals(participant);
+  for (const auto& c : commands) arrivals.Add(*c);
   MocapResult result;
   rollout::EvalTally tally(env->spec());
   std::vector<HeardCommand> heard(static_cast<size_t>(n));
@@ -87,6 +88,11 @@ MocapResult RunMocap(bus::Participant& participant, const proto::ExperimentConfi
       });
     }
   };
+  // Takes commands as they arrive until `deadline` (so their latency is timed at arrival).
+  auto listen_until = [&](Clock::time_point deadline) {
+    listen();
+    while (arrivals.WaitUntil(deadline)) listen();
+  };
   auto answered = [&](int i) { return heard[static_cast<size_t>(i)].answers_ns >= episode_first_ns; };
 
   const auto period = std::chrono::duration_cast<Clock::duration>(
@@ -101,8 +107,7 @@ MocapResult RunMocap(bus::Participant& participant, const proto::ExperimentConfi
     const auto give_up = Clock::now() + options.start_timeout;
     for (auto next = Clock::now();; next += period) {
       publish_poses();
-      std::this_thread::sleep_until(next + period);
-      listen();
+      listen_until(next + period);
       int silent = 0;
       std::string who;
       for (int i = 0; i < n; ++i) {
@@ -121,8 +126,7 @@ MocapResult RunMocap(bus::Participant& participant, const proto::ExperimentConfi
     auto next = episode_start;
     for (bool done = false; !done && !options.stopping();) {
       next += period;
-      std::this_thread::sleep_until(next);
-      listen();
+      listen_until(next);
       for (int i = 0; i < n; ++i) {
         const HeardCommand& c = heard[static_cast<size_t>(i)];
         if (!answered(i)) {

@@ -137,4 +137,29 @@ int Ros2Reader::matched_writers() const {
                                                                                 : 0;
 }
 
+Ros2WaitSet::Ros2WaitSet(bus::Participant& participant)
+    : waitset_(dds_create_waitset(participant.dds_participant())) {
+  if (waitset_ < 0) throw Error(std::string("ros2: cannot create a waitset: ") + dds_strretcode(waitset_));
+}
+
+Ros2WaitSet::~Ros2WaitSet() {
+  for (dds_entity_t c : conditions_) dds_delete(c);
+  dds_delete(waitset_);
+}
+
+void Ros2WaitSet::Add(const Ros2Reader& reader) {
+  const dds_entity_t c = dds_create_readcondition(reader.reader_, DDS_ANY_STATE);
+  if (c < 0 || dds_waitset_attach(waitset_, c, c) != DDS_RETCODE_OK) {
+    throw Error("ros2: cannot wait on '" + reader.topic() + "'");
+  }
+  conditions_.push_back(c);
+}
+
+bool Ros2WaitSet::WaitUntil(std::chrono::steady_clock::time_point deadline) {
+  const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now());
+  if (left.count() <= 0) return false;
+  std::vector<dds_attach_t> triggered(conditions_.size() + 1);
+  return dds_waitset_wait(waitset_, triggered.data(), triggered.size(), left.count()) > 0;
+}
+
 }  // namespace pse::robot

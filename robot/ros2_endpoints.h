@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "core/bus/participant.h"
 
@@ -65,9 +66,29 @@ class Ros2Reader {
   const std::string& topic() const { return topic_; }
 
  private:
+  friend class Ros2WaitSet;
   bus::Participant& participant_;
   std::string topic_;
   dds_entity_t subscriber_ = 0, topic_entity_ = 0, reader_ = 0, condition_ = 0, waitset_ = 0;
+};
+
+// Waits for data on any of several readers, so that a loop takes each sample
+// as it arrives (and can time its arrival) instead of at its next tick.
+class Ros2WaitSet {
+ public:
+  explicit Ros2WaitSet(bus::Participant& participant);
+  ~Ros2WaitSet();
+  Ros2WaitSet(const Ros2WaitSet&) = delete;
+  Ros2WaitSet& operator=(const Ros2WaitSet&) = delete;
+
+  // The reader must outlive this waitset.
+  void Add(const Ros2Reader& reader);
+  // True when a reader has data, false at `deadline`.
+  bool WaitUntil(std::chrono::steady_clock::time_point deadline);
+
+ private:
+  dds_entity_t waitset_ = 0;
+  std::vector<dds_entity_t> conditions_;
 };
 
 }  // namespace pse::robot
