@@ -13,6 +13,7 @@
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
 #include "sim/make_env.h"
+#include "sim/task_specs.h"
 
 namespace pse::actor {
 namespace {
@@ -104,7 +105,9 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   const prometheus::Labels labels{{"actor", actor_id}};
   auto& steps = prometheus::BuildCounter().Name("pse_env_steps_total").Help("Environment steps.").Register(registry).Add(labels);
   auto& rate = prometheus::BuildGauge().Name("pse_env_steps_per_second").Help("Environment steps per second.").Register(registry).Add(labels);
-  auto& ret = prometheus::BuildGauge().Name("pse_episode_return").Help("Mean team return of the last round's episodes.").Register(registry).Add(labels);
+  auto& ret = prometheus::BuildGauge().Name("pse_episode_return").Help("Mean team return of the last round's episodes (the task's reported scale: the reference MAPPO's on navigation).").Register(registry).Add(labels);
+  auto& ret_per_agent = prometheus::BuildGauge().Name("pse_episode_return_per_agent").Help("pse_episode_return / agents (EPyMARL's common-reward scale).").Register(registry).Add(labels);
+  const int agents = sim::MakeTaskSpec(config.task(), sim::EnvOptionsFromConfig(config)).num_agents;
   // Sums, so that a reader can window many actors' episodes alike (a gauge: returns may be negative).
   auto& episodes = prometheus::BuildCounter().Name("pse_episodes_total").Help("Episodes that ended.").Register(registry).Add(labels);
   auto& return_sum = prometheus::BuildGauge().Name("pse_episode_return_sum").Help("Sum of the team returns of every episode that ended.").Register(registry).Add(labels);
@@ -161,6 +164,7 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
     if (dt > 0) rate.Set(static_cast<double>(s.env_steps - steps_before) / dt);
     last_time = now;
     ret.Set(s.last_mean_return);
+    ret_per_agent.Set(s.last_mean_return / agents);
     episodes.Increment(static_cast<double>(s.episodes - last_episodes));
     last_episodes = s.episodes;
     return_sum.Set(s.return_sum);

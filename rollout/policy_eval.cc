@@ -55,6 +55,7 @@ EvalResult EvalTally::Result() const {
   double sum = 0, sq = 0;
   for (double r : returns_) sum += r;
   result.mean_return = sum / result.episodes;
+  result.mean_return_per_agent = result.mean_return / std::max(1, agents_);
   for (double r : returns_) sq += (r - result.mean_return) * (r - result.mean_return);
   result.std_return = std::sqrt(sq / result.episodes);
   result.success_rate = static_cast<double>(successes_) / result.episodes;

@@ -30,7 +30,8 @@ EvalOptions EvalOptionsFromConfig(const proto::ExperimentConfig& config);
 struct EvalResult {
   int episodes = 0;
   int steps = 0;
-  double mean_return = 0, std_return = 0;  // Team return, the task's reported scale.
+  double mean_return = 0, std_return = 0;  // Team return, the task's reported scale (docs/tasks.md, "Returns").
+  double mean_return_per_agent = 0;        // mean_return / agents: EPyMARL's common-reward scale.
   double success_rate = 0;                 // Episodes that ended solved.
   bool defines_risky = false;              // False: the task has no risky gap (rate stays 0).
   double risky_state_rate = 0;             // Steps with at least one risky pair / all steps.
@@ -41,7 +42,7 @@ struct EvalResult {
 // motion-capture loop (robot/mocap_bridge.h) both count.
 class EvalTally {
  public:
-  explicit EvalTally(const sim::TaskSpec& spec) { result_.defines_risky = spec.risky_gap > 0; }
+  explicit EvalTally(const sim::TaskSpec& spec) : agents_(spec.num_agents) { result_.defines_risky = spec.risky_gap > 0; }
   // One step; an episode ends on the step whose result says done.
   void AddStep(const sim::StepResult& step);
   // The result of the episodes ended so far (zeros before the first).
@@ -49,6 +50,7 @@ class EvalTally {
 
  private:
   EvalResult result_;
+  int agents_;
   std::vector<double> returns_;
   double episode_return_ = 0;
   int successes_ = 0, risky_steps_ = 0, collisions_ = 0;

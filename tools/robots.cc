@@ -35,6 +35,7 @@ void AddMocapFlags(Flags& flags) {
       .Int("seed", 1000000, "first episode's seed (pse eval --seed)")
       .Double("speed", 1.0, "real-time factor: the world steps this many times faster than real time")
       .String("namespace-prefix", "robot_", "robot I's ROS 2 namespace is /<prefix>I")
+      .Double("level", -1, "symmetry-breaking level (default: the config's)")
       .Int("start-timeout", 20, "seconds for every robot to answer an episode's first poses")
       .Bool("json", "print one JSON object");
 }
@@ -53,10 +54,11 @@ robot::MocapOptions MocapOptionsFromFlags(const Flags& flags) {
 std::string EvalJson(const rollout::EvalResult& r) {
   char text[256];
   std::snprintf(text, sizeof(text),
-                "{\"episodes\": %d, \"steps\": %d, \"mean_return\": %.6g, \"std_return\": %.6g, \"success_rate\": "
-                "%.6g, \"risky_state_rate\": %.6g, \"collisions_per_episode\": %.6g}",
-                r.episodes, r.steps, r.mean_return, r.std_return, r.success_rate, r.risky_state_rate,
-                r.collisions_per_episode);
+                "{\"episodes\": %d, \"steps\": %d, \"mean_return\": %.6g, \"std_return\": %.6g, "
+                "\"mean_return_per_agent\": %.6g, \"success_rate\": %.6g, \"risky_state_rate\": %.6g, "
+                "\"collisions_per_episode\": %.6g}",
+                r.episodes, r.steps, r.mean_return, r.std_return, r.mean_return_per_agent, r.success_rate,
+                r.risky_state_rate, r.collisions_per_episode);
   return text;
 }
 
@@ -86,9 +88,13 @@ void PrintLoop(const robot::MocapResult& m, double speed) {
               m.LatencyQuantile(0.5), m.LatencyQuantile(0.99), m.latency_ms.size());
 }
 
+// The run's config, at --level if given. pse robots hands its robots the same file: they observe
+// what the level does not change (poses, goals, obstacles).
 proto::ExperimentConfig RequiredConfig(const Flags& flags) {
   if (flags.GetString("config").empty()) throw Error("give --config FILE (the run's config)");
-  return config::LoadConfig(flags.GetString("config"));
+  proto::ExperimentConfig config = config::LoadConfig(flags.GetString("config"));
+  if (flags.GetDouble("level") >= 0) config.set_level(flags.GetDouble("level"));
+  return config;
 }
 
 }  // namespace
@@ -174,6 +180,11 @@ int Robots(const Args& args) {
   }
   bus::Participant participant(bus::BusOptionsFromConfig(config, "robot"));
   robot::MocapOptions options = MocapOptionsFromFlags(flags);
+  int died = -1;  // A robot process that exited: the loop cannot go on without it.
+  options.stopping = [&] {
+    for (int p = 0; p < processes && died < 0; ++p) died = robots[static_cast<size_t>(p)]->running() ? -1 : p;
+    return died >= 0 || StopRequested();
+  };
   if (!json) {
     options.on_episode = [](int e, const rollout::EvalResult& r) {
       std::printf("episode %d: success %.2f, risky %.4f\n", e + 1, r.success_rate, r.risky_state_rate);
@@ -182,6 +193,14 @@ int Robots(const Args& args) {
   }
   const robot::MocapResult m = robot::RunMocap(participant, config, options);
   for (auto& r : robots) r->Stop(std::chrono::milliseconds(3000));
+  if (died >= 0) {
+    const std::string log = flags.GetString("logs") + "/robot-" + std::to_string(died) + ".log";
+    const std::string text = ReadWholeFile(log).value_or("");
+    const size_t cut = text.rfind('\n', text.size() >= 2 ? text.size() - 2 : 0);
+    throw Error("pse-robot process " + std::to_string(died) + " exited: " +
+                (cut == std::string::npos ? text : text.substr(cut + 1)) + " (" + log + ")");
+  }
+  if (StopRequested()) return 130;
 
   sim::EnvOptions env = sim::EnvOptionsFromConfig(config);
   env.discrete_wheels = false;

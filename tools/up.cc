@@ -29,6 +29,7 @@
 #include "core/service.h"
 #include "learner/checkpoint/checkpoint_files.h"
 #include "train/train_log.h"
+#include "sim/task_specs.h"
 #include "tools/commands.h"
 #include "rollout/gated_weights.h"
 
@@ -215,10 +216,12 @@ int Up(const Args& args) {
   for (auto& c : children) start(c);
   std::fflush(stdout);
 
+  const int agents = sim::MakeTaskSpec(config.task(), sim::EnvOptionsFromConfig(config)).num_agents;
   std::ofstream csv(out + "/status.csv");
   csv << "seconds,env_steps,steps_per_s,mean_return,D,lambda_augment,lambda_loss,learner_version,min_actor_version,"
          "max_policy_lag,replay_ok,quantifier_ok,learner_ok,actors_ok,replay_chunks,trained_steps,trained_per_s,"
-         "stale_share,dropped_share,actor_wait_s,eval_version,eval_success,eval_risky,learner_env_steps\n";
+         "stale_share,dropped_share,actor_wait_s,eval_version,eval_success,eval_risky,learner_env_steps,"
+         "mean_return_per_agent\n";
   const auto begin = Clock::now();
   auto next_status = begin + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
   auto next_done_check = begin;
@@ -396,7 +399,7 @@ int Up(const Args& args) {
         << quantifier.healthy << ',' << learners_ok << ',' << actors_ok << ','
         << Value(replay.body, "pse_replay_size{unit=\"chunks\"}", 0) << ',' << trained << ',' << trained_rate << ','
         << stale_share << ',' << dropped_share << ',' << waited << ',' << eval_version << ',' << eval_success << ','
-        << eval_risky << ',' << learner_steps << '\n';
+        << eval_risky << ',' << learner_steps << ',' << mean_return / agents << '\n';
     csv.flush();
     if (training_done) {
       const std::string newest = learner::NewestCheckpoint(out + "/checkpoints");

@@ -155,18 +155,20 @@ int Eval(const Args& args) {
   const std::string name = sim::TaskName(task);
   if (flags.GetBool("json")) {
     std::printf("{\"task\": \"%s\", \"level\": %g, \"version\": %llu, \"episodes\": %d, \"steps\": %d, "
-                "\"mean_return\": %.6g, \"std_return\": %.6g, \"success_rate\": %.6g, \"risky_state_rate\": %s, "
+                "\"mean_return\": %.6g, \"std_return\": %.6g, \"mean_return_per_agent\": %.6g, \"success_rate\": %.6g, "
+                "\"risky_state_rate\": %s, "
                 "\"collisions_per_episode\": %.6g, \"terrain_seed\": %llu, \"seconds\": %.3g}\n",
                 name.c_str(), env.level, static_cast<unsigned long long>(snapshot.version()), r.episodes, r.steps,
-                r.mean_return, r.std_return, r.success_rate,
+                r.mean_return, r.std_return, r.mean_return_per_agent, r.success_rate,
                 r.defines_risky ? std::to_string(r.risky_state_rate).c_str() : "null", r.collisions_per_episode,
                 static_cast<unsigned long long>(env.terrain_seed), seconds);
   } else {
     const std::string who = random ? std::string("random policy") : "weights v" + std::to_string(snapshot.version());
     std::printf("%s level %g, %s, %d episodes (%d steps, %.1f s)\n", name.c_str(), env.level, who.c_str(), r.episodes,
                 r.steps, seconds);
-    std::printf("  mean return       %.3f ± %.3f\n  success rate      %.3f\n", r.mean_return, r.std_return,
-                r.success_rate);
+    std::printf("  mean return       %.3f ± %.3f  (team: the task's reported scale; per agent %.3f)\n"
+                "  success rate      %.3f\n",
+                r.mean_return, r.std_return, r.mean_return_per_agent, r.success_rate);
     if (r.defines_risky) {
       std::printf("  risky-state rate  %.4f  (steps with two robots closer than the risky gap)\n", r.risky_state_rate);
     } else {

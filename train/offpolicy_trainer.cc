@@ -32,7 +32,7 @@ namespace fs = std::filesystem;
 
 const char* const kOffPolicyCsvHeader =
     "iteration,env_steps,episodes,mean_return,D,lambda_augment,lambda_loss,augmented,actor_loss,td_loss,"
-    "epsilon,s_agent,s_joint,q_mean,updates,steps_per_s,wall_s";
+    "epsilon,s_agent,s_joint,q_mean,updates,steps_per_s,wall_s,mean_return_per_agent";
 
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -129,7 +129,8 @@ TrainSummary TrainOffPolicy(const TrainOptions& options, SymmetrySource& symmetr
     csv << rounds << ',' << env_steps << ',' << episodes << ',' << mean_return << ',' << d << ',' << lambdas.augment
         << ',' << lambdas.loss << ',' << augmented << ',' << mean.actor_loss << ',' << mean.td_loss << ','
         << exploration.epsilon << ',' << mean.consistency_agent << ',' << mean.consistency_joint << ',' << mean.q_mean
-        << ',' << learner->updates() << ',' << rate << ',' << wall << '\n';
+        << ',' << learner->updates() << ',' << rate << ',' << wall << ',' << mean_return / collector.spec().num_agents
+        << '\n';
     csv.flush();
 
     const bool last = env_steps >= config.total_env_steps();

@@ -31,7 +31,8 @@ namespace fs = std::filesystem;
 
 const char* const kTrainCsvHeader =
     "iteration,env_steps,episodes,mean_return,D,lambda_augment,lambda_loss,augmented,policy_loss,value_loss,"
-    "entropy,s_pi,s_v,approx_kl,clip_fraction,eval_return,eval_success,eval_risky,steps_per_s,wall_s";
+    "entropy,s_pi,s_v,approx_kl,clip_fraction,eval_return,eval_success,eval_risky,steps_per_s,wall_s,"
+    "mean_return_per_agent";
 
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -165,7 +166,8 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     csv << learner.iteration() << ',' << env_steps << ',' << episodes << ',' << mean_return << ',' << d << ','
         << lambdas.augment << ',' << lambdas.loss << ',' << (u.augmented ? 1 : 0) << ',' << u.policy_loss << ','
         << u.value_loss << ',' << u.entropy << ',' << u.consistency_policy << ',' << u.consistency_value << ','
-        << u.approx_kl << ',' << u.clip_fraction << ',' << eval_fields << ',' << rate << ',' << wall << '\n';
+        << u.approx_kl << ',' << u.clip_fraction << ',' << eval_fields << ',' << rate << ',' << wall << ','
+        << mean_return / collector.spec().num_agents << '\n';
     csv.flush();
 
     if (learner.iteration() % std::max(1u, config.services().checkpoint_every()) == 0 || last) save_checkpoint();
