@@ -11,7 +11,7 @@ steps="" wall=""
 for seed_dir in "$DIR"/0-*; do
   seed=${seed_dir##*/0-}
   [ -f "$seed_dir/train/train.csv" ] && [ -f "$seed_dir/up2/status.csv" ] || continue
-  # train.csv: env_steps (2), mean_return (4), wall_s (last, 20); status.csv: seconds (1), mean_return (4), trained_steps (16).
+  # train.csv: env_steps (2), mean_return (4), wall_s (20); status.csv: seconds (1), mean_return (4), trained_steps (16).
   steps="$steps${steps:+, }'$seed_dir/train/train.csv' every ::1 using (\$2 / 1000):4 with lines lc rgb '#1f77b4' dt $seed title 'pse train, seed $seed', '$seed_dir/up2/status.csv' every ::1 using (\$16 / 1000):(\$16 > 0 ? \$4 : 1/0) with lines lc rgb '#d62728' dt $seed title 'pse up (2 actors), seed $seed'"
   wall="$wall${wall:+, }'$seed_dir/train/train.csv' every ::1 using 20:4 with lines lc rgb '#1f77b4' dt $seed notitle, '$seed_dir/up2/status.csv' every ::1 using 1:(\$16 > 0 ? \$4 : 1/0) with lines lc rgb '#d62728' dt $seed notitle"
 done

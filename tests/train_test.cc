@@ -20,13 +20,24 @@
 namespace pse::train {
 namespace {
 
+// Every column but steps_per_s and wall_s (wall-clock time), found by the header's names.
 std::vector<std::string> DeterministicColumns(const std::string& csv) {
   std::ifstream in(csv);
   std::vector<std::string> rows;
+  std::vector<bool> keep;
   for (std::string line; std::getline(in, line);) {
-    // Drop the last two columns (steps_per_s, wall_s): wall-clock time.
-    for (int k = 0; k < 2; ++k) line = line.substr(0, line.rfind(','));
-    rows.push_back(line);
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    if (keep.empty()) {
+      for (const std::string& name : cells) keep.push_back(name != "steps_per_s" && name != "wall_s");
+    }
+    std::string kept;
+    for (size_t k = 0; k < cells.size(); ++k) {
+      if (k < keep.size() && keep[k]) kept += (kept.empty() ? "" : ",") + cells[k];
+    }
+    rows.push_back(kept);
   }
   return rows;
 }
@@ -69,7 +80,9 @@ TEST(TrainTest, ResumedRunEqualsAnUninterruptedOne) {
   // eval_return, eval_success, eval_risky: filled every third iteration, empty between.
   EXPECT_NE(a[0].find(",eval_return,eval_success,eval_risky"), std::string::npos) << a[0];
   for (size_t row = 1; row < a.size(); ++row) {
-    const bool evaluated = a[row].substr(a[row].size() - 3) != ",,,";
+    // The last column kept, mean_return_per_agent, follows the three eval columns.
+    const std::string before_last = a[row].substr(0, a[row].rfind(','));
+    const bool evaluated = before_last.substr(before_last.size() - 3) != ",,,";
     EXPECT_EQ(evaluated, row % 3 == 0) << a[row];
   }
 }

@@ -196,7 +196,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     }
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     csv << learner.iteration() << ',' << env_steps << ',' << episodes << ",,,,,,,,,,,,," << eval_fields << ','
-        << (env_steps - start_steps) / std::max(wall, 1e-9) << ',' << wall << '\n';
+        << (env_steps - start_steps) / std::max(wall, 1e-9) << ',' << wall << ",\n";
     csv.flush();
     save_checkpoint();
   }

@@ -31,5 +31,5 @@ add_dependencies(chaos_test pse)
 # timing (step rates, probes) is measured under their load.
 set_tests_properties(load_test chaos_test PROPERTIES RUN_SERIAL TRUE)
 
-pse_test(robot_loop_test SRCS robot_loop_test.cc DEPS pse_core pse_ros2_msgs pse_task_specs LABELS integration TIMEOUT 300)
+pse_test(robot_loop_test SRCS robot_loop_test.cc DEPS pse_core pse_ros2_msgs pse_task_specs onnx LABELS integration TIMEOUT 300)
 add_dependencies(robot_loop_test pse pse-robot)

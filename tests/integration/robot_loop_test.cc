@@ -13,7 +13,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 
+#include <onnx/onnx_pb.h>
+
+#include "core/bus/publisher.h"
+#include "core/bus/topics.h"
 #include "core/config/config.h"
 #include "core/file_io.h"
 #include "core/http_get.h"
@@ -182,13 +187,38 @@ TEST(RobotWireTest, APlainCycloneReaderOfTheRos2InterfacesHearsTheNodeWhichStops
   EXPECT_FALSE(run(/*with_poses=*/false, 1500)) << "no pose for 1.5 s (stale after 300 ms): the robot stands";
   EXPECT_TRUE(run(/*with_poses=*/true, 1500)) << "fresh poses again: it drives again";
 
+  // A learner publishes newer weights: the node follows them through the gate. Then the learner goes away,
+  // and the node keeps driving with what it has.
+  {
+    bus::Publisher<proto::WeightsSnapshot> learner(participant, bus::topics::kWeights);
+    proto::WeightsSnapshot newer;
+    ASSERT_TRUE(newer.ParseFromString(ReadWholeFile(f.weights_path).value_or("")));
+    newer.set_run_id(options.run_id);
+    newer.set_version(7);
+    newer.set_learner_epoch(42);
+    newer.set_epoch_started_unix_ms(std::chrono::duration_cast<milliseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch()).count());
+    ASSERT_TRUE(learner.Publish(newer));
+    const uint16_t port = MetricsPortFromLog(f.dir + "/robot.log");
+    ASSERT_NE(port, 0);
+    EXPECT_TRUE(testing::WaitUntil(
+        [&] {
+          publish_poses();
+          return PrometheusValue(HttpGet("127.0.0.1", port, "/metrics"), "pse_policy_version{robot_node=\"3\"}")
+                     .value_or(0) == 7;
+        },
+        milliseconds(10000)))
+        << "the node did not adopt v7 from the weights topic";
+  }
+  EXPECT_TRUE(run(/*with_poses=*/true, 1000)) << "the learner is gone: the node drives with the weights it has";
+
   const uint16_t port = MetricsPortFromLog(f.dir + "/robot.log");
   ASSERT_NE(port, 0) << ReadWholeFile(f.dir + "/robot.log").value_or("");
   const std::string metrics = HttpGet("127.0.0.1", port, "/metrics");
   EXPECT_GT(PrometheusValue(metrics, "pse_robot_commands_total{robot=\"3\",set_by=\"stale_pose\"}").value_or(0), 10)
       << metrics;
   EXPECT_GT(PrometheusValue(metrics, "pse_robot_commands_total{robot=\"3\",set_by=\"policy\"}").value_or(0), 20);
-  EXPECT_EQ(PrometheusValue(metrics, "pse_policy_version{robot_node=\"3\"}").value_or(-1), 1);
+  EXPECT_EQ(PrometheusValue(metrics, "pse_policy_version{robot_node=\"3\"}").value_or(-1), 7);
   EXPECT_EQ(robot.Stop(milliseconds(5000)), 0) << "pse-robot stops cleanly on SIGTERM";
   const std::string log = ReadWholeFile(f.dir + "/robot.log").value_or("");
   EXPECT_NE(log.find("robot 3 stopped: the pose of robot"), std::string::npos) << log;
@@ -229,6 +259,26 @@ TEST(RobotLoopTest, PolicyNodesDrivingTheMocapWorldMeasureAsPseEvalOnTheSameWeig
   const double spread = std::max(testing::JsonNumber(loop, "std_return"), testing::JsonNumber(eval, "std_return"));
   EXPECT_LE(std::abs(loop_return - eval_return), std::max(2 * spread, 0.05 * std::abs(eval_return)) + 1) << json;
   EXPECT_NEAR(testing::JsonNumber(loop, "risky_state_rate"), testing::JsonNumber(eval, "risky_state_rate"), 0.1) << json;
+  EXPECT_NEAR(8 * testing::JsonNumber(eval, "mean_return_per_agent"), eval_return, 1e-3 * std::abs(eval_return))
+      << "the per-agent convention: the team return over the 8 robots";
+}
+
+TEST(RobotExportTest, TheOnnxModelNamesTheTaskAndItsWheelSpeeds) {
+  const RobotFixture f("robot-export");
+  const std::string model = f.dir + "/policy.onnx";
+  const testing::CommandOutcome r =
+      testing::RunPse({"export", "--weights", f.weights_path, "--onnx", model, "--config", f.config_path});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  onnx::ModelProto parsed;
+  ASSERT_TRUE(parsed.ParseFromString(ReadWholeFile(model).value_or("")));
+  std::map<std::string, std::string> meta;
+  for (const auto& e : parsed.metadata_props()) meta[e.key()] = e.value();
+  EXPECT_EQ(meta["pse.task"], "formation_change");
+  EXPECT_NE(meta["pse.action_meaning"].find("wheel speeds"), std::string::npos) << meta["pse.action_meaning"];
+  EXPECT_NE(meta["pse.action_meaning"].find("angular.z"), std::string::npos) << meta["pse.action_meaning"];
+  const testing::CommandOutcome none = testing::RunPse({"export", "--weights", f.weights_path});
+  EXPECT_EQ(none.exit_code, 1);
+  EXPECT_NE(none.output.find("--onnx"), std::string::npos) << none.output;
 }
 
 }  // namespace
