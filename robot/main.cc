@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
                      "--stale-ms stops the robot until fresh poses come. No LibTorch: the Eigen policy.");
     flags.String("robot", "", "robot index, or a list (0-3, 0,2) for one computer driving several")
         .String("weights", "", "drive with this weights file (pse pull-weights) until the topic brings newer")
+        .Bool("pin-weights", "drive the --weights file only, never the weights topic")
         .Double("hz", 10, "commands per second")
         .Int("stale-ms", 300, "a pose older than this stops the robot")
         .String("namespace-prefix", "robot_", "robot I's ROS 2 namespace is /<prefix>I")
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
     options.stale = std::chrono::milliseconds(ctx.flags().GetInt("stale-ms"));
     options.namespace_prefix = ctx.flags().GetString("namespace-prefix");
     options.weights_file = ctx.flags().GetString("weights");
+    options.pin_weights = ctx.flags().GetBool("pin-weights");
     options.duration_s = ctx.flags().GetDouble("duration");
     pse::robot::RunPolicyNode(ctx, options);
     return 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <set>
 
 #include "core/error.h"
 #include "robot/robot_messages.h"
@@ -64,10 +65,12 @@ MocapResult RunMocap(bus::Participant& participant, const proto::ExperimentConfi
   MocapResult result;
   rollout::EvalTally tally(env->spec());
   std::vector<HeardCommand> heard(static_cast<size_t>(n));
-  int64_t episode_first_ns = 0, last_stamp_ns = 0, received = 0;
+  int64_t last_stamp_ns = 0, received = 0, received_stepping = 0;
+  std::set<int64_t> episode_stamps;  // The stamps of this episode's poses: what a command can answer.
 
   auto publish_poses = [&] {
     last_stamp_ns = std::max(UnixNowNs(), last_stamp_ns + 1);  // Strictly increasing: stamps name the poses.
+    episode_stamps.insert(last_stamp_ns);
     const sim::World& world = env->world();
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector2d h = world.Heading(i);
@@ -82,7 +85,7 @@ MocapResult RunMocap(bus::Participant& participant, const proto::ExperimentConfi
         if (!wheels) return;  // Not finite: the robot's previous command stands.
         ++received;
         heard[static_cast<size_t>(i)] = {*wheels, source_ns};
-        if (source_ns >= episode_first_ns && source_ns <= last_stamp_ns) {
+        if (episode_stamps.count(source_ns)) {  // A stop (or a command of another episode) answers none.
           result.latency_ms.push_back(1e-6 * static_cast<double>(UnixNowNs() - source_ns));
         }
       });
@@ -93,17 +96,16 @@ MocapResult RunMocap(bus::Participant& participant, const proto::ExperimentConfi
     listen();
     while (arrivals.WaitUntil(deadline)) listen();
   };
-  auto answered = [&](int i) { return heard[static_cast<size_t>(i)].answers_ns >= episode_first_ns; };
+  auto answered = [&](int i) { return episode_stamps.count(heard[static_cast<size_t>(i)].answers_ns) > 0; };
 
   const auto period = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(env->spec().world.control_dt / options.speed));
-  const auto run_start = Clock::now();
   Clock::duration stepping{0};
   Eigen::MatrixXf actions(n, 2);
   for (int e = 0; e < options.episodes && !options.stopping(); ++e) {
     env->Reset(options.seed + static_cast<uint64_t>(e));
     // Poses until every robot has answered one of this episode's.
-    episode_first_ns = std::max(UnixNowNs(), last_stamp_ns + 1);
+    episode_stamps.clear();
     const auto give_up = Clock::now() + options.start_timeout;
     for (auto next = Clock::now();; next += period) {
       publish_poses();
@@ -123,6 +125,7 @@ MocapResult RunMocap(bus::Participant& participant, const proto::ExperimentConfi
       }
     }
     const auto episode_start = Clock::now();
+    const int64_t received_before = received;
     auto next = episode_start;
     for (bool done = false; !done && !options.stopping();) {
       next += period;
@@ -143,13 +146,13 @@ MocapResult RunMocap(bus::Participant& participant, const proto::ExperimentConfi
       publish_poses();
     }
     stepping += Clock::now() - episode_start;
+    received_stepping += received - received_before;
     result.eval = tally.Result();
     if (options.on_episode) options.on_episode(e, result.eval);
   }
-  const double wall = std::chrono::duration<double>(Clock::now() - run_start).count();
   const double stepped = std::chrono::duration<double>(stepping).count();
   result.eval = tally.Result();
-  result.command_hz = wall > 0 ? static_cast<double>(received) / (n * wall) : 0;
+  result.command_hz = stepped > 0 ? static_cast<double>(received_stepping) / (n * stepped) : 0;
   result.step_hz = stepped > 0 ? result.eval.steps / stepped : 0;
   return result;
 }

@@ -9,8 +9,9 @@
 // Each step of 1/speed × the task's control step applies each robot's newest
 // command: on time if it answers the poses just published (its DDS source
 // timestamp is their stamp, robot/policy_node.h), late if it answers older
-// ones, missing if none of this episode came (the robot stands). An episode
-// starts once every robot answered its first poses.
+// ones of this episode, missing if it answers none (a robot that stopped, or
+// none heard: the robot stands). An episode starts once every robot answered
+// one of its first poses.
 #pragma once
 
 #include <chrono>
@@ -39,7 +40,7 @@ struct MocapResult {
   rollout::EvalResult eval;  // As pse eval counts: return, success, risky-state rate.
   int64_t commands_on_time = 0, commands_late = 0, commands_missing = 0;  // Per robot and step.
   std::vector<double> latency_ms;  // Pose stamp → command received, one per command that answered a pose.
-  double command_hz = 0;           // Commands received per robot per second, over the episodes.
+  double command_hz = 0;           // Commands received per robot per second while the episodes stepped.
   double step_hz = 0;              // Steps per second achieved.
 
   // Quantile q ∈ [0, 1] of latency_ms (0 if none).

@@ -4,6 +4,7 @@
 #include <prometheus/gauge.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <random>
@@ -72,7 +73,10 @@ std::vector<int> ParseRobotList(const std::string& text, int robots) {
     const int first = number(dash == std::string::npos ? part : part.substr(0, dash));
     const int last = dash == std::string::npos ? first : number(part.substr(dash + 1));
     if (last < first) throw Error("--robot: range '" + part + "' runs backwards");
-    for (int i = first; i <= last; ++i) out.push_back(i);
+    for (int i = first; i <= last; ++i) {
+      if (std::find(out.begin(), out.end(), i) != out.end()) throw Error("--robot: robot " + std::to_string(i) + " twice");
+      out.push_back(i);
+    }
     start = comma + 1;
   }
   return out;
@@ -101,7 +105,7 @@ void RunPolicyNode(ServiceContext& ctx, const PolicyNodeOptions& options) {
                        .Register(registry);
   auto& poses_rejected = prometheus::BuildCounter()
                              .Name("pse_robot_poses_rejected_total")
-                             .Help("Poses dropped: a value not finite or no heading.")
+                             .Help("Poses dropped: a value not finite, no heading, or older than the one held.")
                              .Register(registry)
                              .Add({});
   auto& weights_unfit = prometheus::BuildCounter()
@@ -153,13 +157,22 @@ void RunPolicyNode(ServiceContext& ctx, const PolicyNodeOptions& options) {
     adopt(s, options.weights_file);
     if (!policy) throw Error("pse-robot: the weights in " + options.weights_file + " do not fit the config's task");
   }
+  if (options.pin_weights && !policy) throw Error("pse-robot: --pin-weights needs --weights FILE");
+  // Whatever ends the loop — a stop, the duration, an exception — the robots stand: none keeps its last command.
+  struct StandOnExit {
+    std::vector<DrivenRobot>& robots;
+    ~StandOnExit() {
+      const geometry_msgs_msg_dds__Twist_ zero{};
+      for (DrivenRobot& d : robots) d.command->Write(&zero);
+    }
+  } stand_on_exit{driven};
   rollout::GatedWeightsReader weights(ctx.bus(), config);
   weights.on_refused = [&ctx](const std::string& reason, const std::string& detail) {
     ctx.bus().stats().RecordDrop(bus::topics::kWeights.name, reason, detail);
   };
   bool following_topic = false;
   uint64_t topic_version = 0, topic_epoch = 0;
-  PoseBoard board(n);
+  PoseBoard board(n, options.stale);
   std::mt19937_64 rng(config.seed());  // Unused by the mode; Act takes a stream.
   Eigen::MatrixXf obs(1, observer.spec().obs_dim);
   spdlog::info("pse-robot: driving robot(s) {} at {} Hz on {}*/cmd_vel, poses from {}*/pose (stale after {} ms)",
@@ -176,14 +189,10 @@ void RunPolicyNode(ServiceContext& ctx, const PolicyNodeOptions& options) {
     for (int j = 0; j < n; ++j) {
       poses[static_cast<size_t>(j)]->Take([&](const void* sample, int64_t) {
         const auto pose = PlanarPoseOf(*static_cast<const geometry_msgs_msg_dds__PoseStamped_*>(sample));
-        if (pose) {
-          board.Record(j, *pose, Clock::now());
-        } else {
-          poses_rejected.Increment();
-        }
+        if (!pose || !board.Record(j, *pose, Clock::now())) poses_rejected.Increment();
       });
     }
-    weights.Listen(std::chrono::milliseconds(0));
+    if (!options.pin_weights) weights.Listen(std::chrono::milliseconds(0));
     if (weights.newest()) {  // The gate decided it is the one to follow; a file's weights yield only to newer ones.
       const proto::WeightsSnapshot& w = *weights.newest();
       const bool changed = following_topic ? w.version() != topic_version || w.learner_epoch() != topic_epoch
@@ -232,8 +241,6 @@ void RunPolicyNode(ServiceContext& ctx, const PolicyNodeOptions& options) {
     if (next < now) next = now;  // Fell behind: no burst of commands to catch up.
     std::this_thread::sleep_until(std::min(next, end));
   }
-  const geometry_msgs_msg_dds__Twist_ zero{};
-  for (DrivenRobot& d : driven) d.command->Write(&zero);  // Leaving: the robot must not keep its last command.
   spdlog::info("pse-robot: stopped; robots stand");
 }
 

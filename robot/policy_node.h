@@ -2,11 +2,14 @@
 // an actor without a simulator. It hears every robot's pose, builds its
 // robot's observation exactly as the formation-change task does
 // (sim/tasks/formation_change_observer.h), runs the policy's mode with the
-// Eigen path and publishes the wheel command as a ROS 2 Twist at a fixed rate.
+// Eigen path and publishes the wheel command as a ROS 2 Twist at a fixed rate
+// (velocities, where the config observes them, are estimated from successive
+// poses: motion capture measures none).
 // Weights follow the run's weights topic through the gate actors use; when
 // the learner goes away the node keeps driving with the weights it has. A
 // pose older than the stale limit stops the robot (zero Twist, counted); it
-// drives again when fresh poses come.
+// drives again when fresh poses come. Whatever ends the node, it leaves its
+// robots a zero command.
 //
 // Each command's DDS source timestamp is the stamp of the pose it answers, so
 // whoever reads cmd_vel (pse mocap) measures pose → command latency end to end.
@@ -26,6 +29,7 @@ struct PolicyNodeOptions {
   std::chrono::milliseconds stale{300};  // A pose older than this (at arrival) stops the robot.
   std::string namespace_prefix = "robot_";
   std::string weights_file;  // Drive with these until the topic brings newer weights ("" : wait for the topic).
+  bool pin_weights = false;  // Drive weights_file only; never follow the topic (pse robots' comparison with pse eval).
   double duration_s = 0;     // 0: until stopped.
 };
 

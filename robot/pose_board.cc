@@ -2,13 +2,19 @@
 
 namespace pse::robot {
 
-void PoseBoard::Record(int i, const PlanarPose& pose, Clock::time_point arrival) {
+bool PoseBoard::Record(int i, const PlanarPose& pose, Clock::time_point arrival) {
   Slot& s = slots_[static_cast<size_t>(i)];
-  if (s.heard && pose.stamp_ns <= s.pose.stamp_ns) return;
-  if (s.heard) s.velocity = (pose.position - s.pose.position) / (1e-9 * static_cast<double>(pose.stamp_ns - s.pose.stamp_ns));
+  const bool unstamped = pose.stamp_ns == 0 || s.pose.stamp_ns == 0;
+  if (s.heard && !unstamped && pose.stamp_ns <= s.pose.stamp_ns && arrival - s.arrival <= reorder_window_) return false;
+  // Velocity from the two poses, over their stamps (or arrivals, unstamped); none across a gap or a jump back.
+  const double dt = unstamped ? std::chrono::duration<double>(arrival - s.arrival).count()
+                              : 1e-9 * static_cast<double>(pose.stamp_ns - s.pose.stamp_ns);
+  s.velocity = s.heard && dt > 1e-3 && dt <= 1.0 ? Eigen::Vector2d((pose.position - s.pose.position) / dt)
+                                                  : Eigen::Vector2d::Zero();
   s.heard = true;
   s.pose = pose;
   s.arrival = arrival;
+  return true;
 }
 
 std::optional<sim::RobotKinematics> PoseBoard::Fresh(Clock::time_point now, std::chrono::milliseconds max_age,

@@ -17,11 +17,17 @@ namespace pse::robot {
 class PoseBoard {
  public:
   using Clock = std::chrono::steady_clock;
-  explicit PoseBoard(int robots) : slots_(static_cast<size_t>(robots)) {}
+  // `reorder_window`: how long a held pose outranks one with an older stamp.
+  PoseBoard(int robots, std::chrono::milliseconds reorder_window)
+      : slots_(static_cast<size_t>(robots)), reorder_window_(reorder_window) {}
 
-  // Records robot `i`'s pose, arrived at `arrival`. A pose older (by stamp)
-  // than the one held is ignored (best-effort samples may arrive reordered).
-  void Record(int i, const PlanarPose& pose, Clock::time_point arrival);
+  // Records robot `i`'s pose, arrived at `arrival`; false if it was ignored:
+  // a stamp no newer than the one held, which arrived within the reorder
+  // window (best-effort samples may arrive reordered). After the window a
+  // pose is taken whatever its stamp (a mocap whose clock was reset must not
+  // stop the robot for good), and stamp 0 (a bridge that stamps nothing) is
+  // always taken, timed by its arrival.
+  bool Record(int i, const PlanarPose& pose, Clock::time_point arrival);
 
   // Every robot's kinematics if each pose arrived within `max_age` of `now`;
   // otherwise nullopt and `*why` names the first robot missing or stale.
@@ -38,6 +44,7 @@ class PoseBoard {
     Clock::time_point arrival;
   };
   std::vector<Slot> slots_;
+  std::chrono::milliseconds reorder_window_;
 };
 
 }  // namespace pse::robot

@@ -13,8 +13,10 @@ std::string CommandTopic(const std::string& prefix, int robot) {
 
 geometry_msgs_msg_dds__PoseStamped_ MakePoseStamped(const Eigen::Vector3d& position, double yaw, int64_t stamp_ns) {
   geometry_msgs_msg_dds__PoseStamped_ m{};
-  m.header.stamp.sec = static_cast<int32_t>(stamp_ns / 1000000000);
-  m.header.stamp.nanosec = static_cast<uint32_t>(stamp_ns % 1000000000);
+  // builtin_interfaces/Time: whole seconds (floor) and the nanoseconds past them, in [0, 1e9).
+  const int64_t sec = stamp_ns >= 0 ? stamp_ns / 1000000000 : -((-stamp_ns + 999999999) / 1000000000);
+  m.header.stamp.sec = static_cast<int32_t>(sec);  // ROS 2's own limit: int32 seconds (year 2038).
+  m.header.stamp.nanosec = static_cast<uint32_t>(stamp_ns - sec * 1000000000);
   m.header.frame_id = const_cast<char*>(kWorldFrame);
   m.pose.position.x = position.x();
   m.pose.position.y = position.y();
@@ -28,7 +30,7 @@ std::optional<PlanarPose> PlanarPoseOf(const geometry_msgs_msg_dds__PoseStamped_
   const auto& p = m.pose.position;
   const auto& q = m.pose.orientation;
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) ||
-      !std::isfinite(q.w)) {
+      !std::isfinite(q.w) || m.header.stamp.nanosec >= 1000000000u) {
     return std::nullopt;
   }
   // The body x-axis, rotated by q, projected onto the plane (first column of R(q)).

@@ -34,8 +34,9 @@ struct PlanarPose {
 // A PoseStamped of a body at `position` turned by `yaw` about z. frame_id
 // points at kWorldFrame (static storage).
 geometry_msgs_msg_dds__PoseStamped_ MakePoseStamped(const Eigen::Vector3d& position, double yaw, int64_t stamp_ns);
-// The planar pose of a PoseStamped; nullopt if a value is not finite or the
-// quaternion's heading is undefined (a robot pointing straight up).
+// The planar pose of a PoseStamped; nullopt if a value is not finite, the
+// stamp's nanoseconds are not below 1e9, or the quaternion's heading is
+// undefined (a robot pointing straight up).
 std::optional<PlanarPose> PlanarPoseOf(const geometry_msgs_msg_dds__PoseStamped_& pose);
 
 // Wheel speeds in the task's units (−1..1 of the maximum) and the body twist

@@ -47,10 +47,18 @@ Ros2Writer::Ros2Writer(bus::Participant& participant, const dds_topic_descriptor
                        Ros2Qos qos)
     : participant_(participant), topic_(Ros2DdsTopic(ros_topic)) {
   publisher_ = dds_create_publisher(participant.dds_participant(), nullptr, nullptr);  // The default partition.
-  topic_entity_ = CreateTopic(participant, type, topic_);
+  if (publisher_ < 0) throw Error("ros2: cannot create a publisher for '" + topic_ + "': " + dds_strretcode(publisher_));
+  try {
+    topic_entity_ = CreateTopic(participant, type, topic_);
+  } catch (const Error&) {
+    dds_delete(publisher_);
+    throw;
+  }
   writer_ = dds_create_writer(publisher_, topic_entity_, MakeQos(qos).get(), nullptr);
-  if (publisher_ < 0 || writer_ < 0) {
-    throw Error("ros2: cannot create a writer on '" + topic_ + "': " + dds_strretcode(writer_ < 0 ? writer_ : publisher_));
+  if (writer_ < 0) {
+    dds_delete(topic_entity_);
+    dds_delete(publisher_);  // And the children Cyclone made under it.
+    throw Error("ros2: cannot create a writer on '" + topic_ + "': " + dds_strretcode(writer_));
   }
   participant_.stats().RecordEndpoint(topic_, "writer", +1);
 }
@@ -82,16 +90,22 @@ Ros2Reader::Ros2Reader(bus::Participant& participant, const dds_topic_descriptor
                        Ros2Qos qos)
     : participant_(participant), topic_(Ros2DdsTopic(ros_topic)) {
   subscriber_ = dds_create_subscriber(participant.dds_participant(), nullptr, nullptr);
-  topic_entity_ = CreateTopic(participant, type, topic_);
-  reader_ = dds_create_reader(subscriber_, topic_entity_, MakeQos(qos).get(), nullptr);
-  if (subscriber_ < 0 || reader_ < 0) {
-    throw Error("ros2: cannot create a reader on '" + topic_ + "': " +
-                dds_strretcode(reader_ < 0 ? reader_ : subscriber_));
+  if (subscriber_ < 0) throw Error("ros2: cannot create a subscriber for '" + topic_ + "': " + dds_strretcode(subscriber_));
+  try {
+    topic_entity_ = CreateTopic(participant, type, topic_);
+  } catch (const Error&) {
+    dds_delete(subscriber_);
+    throw;
   }
-  condition_ = dds_create_readcondition(reader_, DDS_ANY_STATE);
-  waitset_ = dds_create_waitset(participant.dds_participant());
-  if (condition_ < 0 || waitset_ < 0 || dds_waitset_attach(waitset_, condition_, condition_) != DDS_RETCODE_OK) {
-    throw Error("ros2: cannot set up waiting on '" + topic_ + "'");
+  reader_ = dds_create_reader(subscriber_, topic_entity_, MakeQos(qos).get(), nullptr);
+  if (reader_ >= 0) condition_ = dds_create_readcondition(reader_, DDS_ANY_STATE);
+  if (reader_ >= 0 && condition_ >= 0) waitset_ = dds_create_waitset(participant.dds_participant());
+  if (reader_ < 0 || condition_ < 0 || waitset_ < 0 ||
+      dds_waitset_attach(waitset_, condition_, condition_) != DDS_RETCODE_OK) {
+    if (waitset_ > 0) dds_delete(waitset_);
+    dds_delete(topic_entity_);
+    dds_delete(subscriber_);  // The reader and its condition with it.
+    throw Error("ros2: cannot create a reader on '" + topic_ + "': " + dds_strretcode(reader_ < 0 ? reader_ : condition_));
   }
   participant_.stats().RecordEndpoint(topic_, "reader", +1);
 }
@@ -150,6 +164,7 @@ Ros2WaitSet::~Ros2WaitSet() {
 void Ros2WaitSet::Add(const Ros2Reader& reader) {
   const dds_entity_t c = dds_create_readcondition(reader.reader_, DDS_ANY_STATE);
   if (c < 0 || dds_waitset_attach(waitset_, c, c) != DDS_RETCODE_OK) {
+    if (c > 0) dds_delete(c);
     throw Error("ros2: cannot wait on '" + reader.topic() + "'");
   }
   conditions_.push_back(c);

@@ -53,7 +53,7 @@ TEST(RobotObservationTest, PosesThroughRos2MessagesObserveAsTheSimulatedTask) {
     const sim::FormationChangeObserver observer(8, false, options.formation_change);
     env->Reset(11);
     std::mt19937_64 rng(3);
-    PoseBoard board(8);
+    PoseBoard board(8, milliseconds(300));
     int64_t stamp = 1'700'000'000'000'000'000;
     RecordWorld(*env, stamp, &board);
     double worst = 0;
@@ -99,6 +99,7 @@ TEST(RobotMessagesTest, TwistsInvertToTheWheelSpeedsTheyCameFrom) {
     EXPECT_LE((*back - w).cwiseAbs().maxCoeff(), 1e-12);
   }
   const auto clamped = WheelsOfTwist(drive, TwistOfWheels(drive, 3.0, -2.0));
+  ASSERT_TRUE(clamped.has_value());
   EXPECT_LE((*clamped - Eigen::Vector2d(1, -1)).cwiseAbs().maxCoeff(), 1e-12) << "wheels saturate at ±1";
   geometry_msgs_msg_dds__Twist_ bad{};
   bad.linear.x = std::nan("");
@@ -113,10 +114,14 @@ TEST(RobotMessagesTest, PosesWithoutAPlanarHeadingOrWithNaNAreRefused) {
   msg = MakePoseStamped({0.1, 0.2, 0.0}, 0.5, 1);
   msg.pose.orientation = {0, std::sqrt(0.5), 0, std::sqrt(0.5)};  // Body x-axis straight down: no heading.
   EXPECT_FALSE(PlanarPoseOf(msg).has_value());
+  msg = MakePoseStamped({0.1, 0.2, 0.0}, 0.5, 1);
+  msg.header.stamp.nanosec = 1000000000;
+  EXPECT_FALSE(PlanarPoseOf(msg).has_value());
+  EXPECT_EQ(PlanarPoseOf(MakePoseStamped({0, 0, 0}, 0, -1))->stamp_ns, -1) << "stamps before 1970 round-trip";
 }
 
 TEST(PoseBoardTest, AMissingOrStalePoseNamesTheRobotAndReorderedPosesAreIgnored) {
-  PoseBoard board(2);
+  PoseBoard board(2, milliseconds(300));
   std::string why;
   const auto now = Clock::now();
   EXPECT_FALSE(board.Fresh(now, milliseconds(300), &why).has_value());
@@ -129,9 +134,19 @@ TEST(PoseBoardTest, AMissingOrStalePoseNamesTheRobotAndReorderedPosesAreIgnored)
   auto k = board.Fresh(now, milliseconds(300), &why);
   ASSERT_TRUE(k.has_value()) << why;
   EXPECT_NEAR(k->velocities[1].x(), 1.0, 1e-9) << "0.1 m in 0.1 s";
-  board.Record(1, {{9, 9}, {1, 0}, 2'050'000'000}, now);  // Older than the one held: best effort reordered it.
+  EXPECT_FALSE(board.Record(1, {{9, 9}, {1, 0}, 2'050'000'000}, now));  // Older than the one held: reordered.
   k = board.Fresh(now, milliseconds(300), &why);
+  ASSERT_TRUE(k.has_value()) << why;
   EXPECT_NEAR(k->positions[1].x(), 1.1, 1e-12);
+  // A mocap whose clock went back: once the held pose is older than the window, the new one counts.
+  EXPECT_TRUE(board.Record(1, {{1.2, 0}, {1, 0}, 1'000'000'000}, now + milliseconds(400)));
+  k = board.Fresh(now + milliseconds(400), milliseconds(300), &why);
+  ASSERT_FALSE(k.has_value()) << "robot 0's pose is 400 ms old by now";
+  EXPECT_TRUE(board.Record(0, {{0, 0}, {1, 0}, 0}, now + milliseconds(400)));  // Unstamped: always taken.
+  k = board.Fresh(now + milliseconds(400), milliseconds(300), &why);
+  ASSERT_TRUE(k.has_value()) << why;
+  EXPECT_NEAR(k->positions[1].x(), 1.2, 1e-12);
+  EXPECT_EQ(k->velocities[1], Eigen::Vector2d::Zero()) << "no velocity across a jump back in time";
 }
 
 TEST(RobotNamesTest, Ros2TopicsAndRobotListsParseAsDocumented) {
@@ -146,6 +161,7 @@ TEST(RobotNamesTest, Ros2TopicsAndRobotListsParseAsDocumented) {
   EXPECT_THROW(ParseRobotList("8", 8), Error);
   EXPECT_THROW(ParseRobotList("3-1", 8), Error);
   EXPECT_THROW(ParseRobotList("x", 8), Error);
+  EXPECT_THROW(ParseRobotList("0,0-1", 8), Error) << "a robot twice: two writers on one topic";
   EXPECT_THROW(ParseRobotList("", 8), Error);
 }
 

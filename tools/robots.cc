@@ -167,6 +167,7 @@ int Robots(const Args& args) {
     spawn.stdout_file = flags.GetString("logs") + "/robot-" + std::to_string(p) + ".log";
     robots.push_back(std::make_unique<ChildProcess>(
         std::vector<std::string>{bin, "--config", flags.GetString("config"), "--robot", range, "--weights", weights,
+                                 "--pin-weights",
                                  "--hz", std::to_string(flags.GetDouble("hz") * speed), "--stale-ms",
                                  std::to_string(flags.GetInt("stale-ms")), "--namespace-prefix",
                                  flags.GetString("namespace-prefix")},

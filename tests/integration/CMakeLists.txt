@@ -33,3 +33,5 @@ set_tests_properties(load_test chaos_test PROPERTIES RUN_SERIAL TRUE)
 
 pse_test(robot_loop_test SRCS robot_loop_test.cc DEPS pse_core pse_ros2_msgs pse_task_specs onnx LABELS integration TIMEOUT 300)
 add_dependencies(robot_loop_test pse pse-robot)
+# Its loop runs in real time: alone, so that no other test's load makes its commands late.
+set_tests_properties(robot_loop_test PROPERTIES RUN_SERIAL TRUE)
