@@ -10,6 +10,12 @@
 
 namespace pse::sim {
 
+// Wildlife: what a slip does to a drone's move (env.slip).
+enum class GridSlip {
+  kReplace,  // The world's +x move instead of the chosen one.
+  kDrift,    // The chosen move, then one cell more along +x.
+};
+
 struct EnvOptions {
   double level = 0.0;          // Symmetry-breaking intensity.
   double wind_strength = 0.0;  // N at the field's peak; 0 = no wind.
@@ -22,6 +28,7 @@ struct EnvOptions {
   bool state_episode_progress = false;  // Append t / T to the global state (tasks/episode_progress.h).
   double noise_bias = 1.0;  // Force-noise mean as a multiple of level (0: zero-mean, symmetric in distribution).
   int grid_size = 7;        // Wildlife: cells per side of the torus (odd); env.grid_size's default.
+  GridSlip grid_slip = GridSlip::kReplace;  // Wildlife: env.slip.
 };
 
 }  // namespace pse::sim

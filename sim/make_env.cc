@@ -16,7 +16,7 @@ std::shared_ptr<const Task> MakeBareTask(proto::Task task, const EnvOptions& opt
     case proto::FORMATION_CHANGE: return std::make_shared<FormationChangeTask>(8, options.discrete_wheels, options.formation_change);
     case proto::NAVIGATION: return std::make_shared<NavigationTask>(NavigationOptions{options.mpe_self_collision});
     case proto::PREDATOR_PREY: return std::make_shared<PredatorPreyTask>();
-    case proto::WILDLIFE: return std::make_shared<WildlifeTask>(options.grid_size);
+    case proto::WILDLIFE: return std::make_shared<WildlifeTask>(options.grid_size, options.grid_slip);
     default: throw Error("sim: no such task (" + std::to_string(static_cast<int>(task)) + ")");
   }
 }

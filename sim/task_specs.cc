@@ -53,6 +53,7 @@ EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.state_episode_progress = config.env().state_episode_progress();
   o.noise_bias = config.env().noise_bias();
   o.grid_size = static_cast<int>(config.env().grid_size());
+  o.grid_slip = config.env().slip() == proto::EnvConfig::DRIFT ? GridSlip::kDrift : GridSlip::kReplace;
   return o;
 }
 

@@ -28,6 +28,7 @@ void ExpectSameEnv(const sim::EnvOptions& a, const sim::EnvOptions& b) {
   EXPECT_EQ(a.state_episode_progress, b.state_episode_progress);
   EXPECT_EQ(a.noise_bias, b.noise_bias);
   EXPECT_EQ(a.grid_size, b.grid_size);
+  EXPECT_EQ(a.grid_slip, b.grid_slip);
   const sim::FormationChangeOptions &fa = a.formation_change, &fb = b.formation_change;
   EXPECT_EQ(fa.robot_penalty, fb.robot_penalty);
   EXPECT_EQ(fa.robot_penalty_gap, fb.robot_penalty_gap);

@@ -1,7 +1,8 @@
 // The wildlife grid world's rules, as ../shared/wildlife.md §1 restates the
-// released environment: traps, collisions, the unwrapped adjacency, the +x
-// slip of the symmetry-breaking level, the egocentric images, and the
-// random-policy return the published curves start from.
+// released environment: traps, collisions, the unwrapped adjacency, the two
+// slip models of the symmetry-breaking level (+x instead, +x on top), the
+// egocentric images, and the random-policy return the published curves start
+// from.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -177,25 +178,45 @@ TEST(WildlifeTest, ThePoacherStaysAFifthOfTheTimeAndOtherwiseMovesOneCell) {
   EXPECT_NEAR(stays / double(trials), 0.2, 0.03);
 }
 
-TEST(WildlifeTest, TheSymmetryBreakingSlipDriftsAlongPlusX) {
-  // Level 10: every drone slips, one cell further along +x than it meant.
+TEST(WildlifeTest, AReplacingSlipTakesThePlusXMoveInsteadOfTheChosenOne) {
+  // Level 10: every drone slips (the default slip): each takes +x, whatever it chose.
   auto env = MakeEnv(proto::WILDLIFE, Grid(7, 10.0));
+  Place(*env, {{{0, 0}, {2, 2}, {-2, -2}}, {3, -3}});
+  env->Step(Actions({kStay, kPlusY, kMinusX}));
+  EXPECT_EQ(Drone(*env, 0), Eigen::Vector2i(1, 0));
+  EXPECT_EQ(Drone(*env, 1), Eigen::Vector2i(3, 2));
+  EXPECT_EQ(Drone(*env, 2), Eigen::Vector2i(-1, -2));
+  Place(*env, {{{3, 0}, {2, 2}, {-2, -2}}, {0, -3}});
+  env->Step(Actions({kPlusX, kStay, kStay}));
+  EXPECT_EQ(Drone(*env, 0), Eigen::Vector2i(-3, 0));  // Across the seam, as any move.
+}
+
+TEST(WildlifeTest, ADriftingSlipAddsAPlusXStepToTheChosenMove) {
+  EnvOptions options = Grid(7, 10.0);
+  options.grid_slip = GridSlip::kDrift;
+  auto env = MakeEnv(proto::WILDLIFE, options);
   Place(*env, {{{0, 0}, {2, 2}, {-2, -2}}, {3, -3}});
   env->Step(Actions({kStay, kPlusY, kMinusX}));
   EXPECT_EQ(Drone(*env, 0), Eigen::Vector2i(1, 0));
   EXPECT_EQ(Drone(*env, 1), Eigen::Vector2i(3, 3));
   EXPECT_EQ(Drone(*env, 2), Eigen::Vector2i(-2, -2));
-  // Level 4: 40 % of moves slip.
-  auto noisy = MakeEnv(proto::WILDLIFE, Grid(7, 4.0));
-  int slips = 0, moves = 0;
-  for (int t = 0; t < 1000; ++t) {
-    Place(*noisy, {{{0, 0}, {2, 2}, {-2, -2}}, {3, -3}});
-    noisy->ReseedNoise(static_cast<uint64_t>(t));
-    noisy->Step(Actions({kStay, kStay, kStay}));
-    for (int i = 0; i < 3; ++i) slips += Drone(*noisy, i).x() != (i == 0 ? 0 : (i == 1 ? 2 : -2));
-    moves += 3;
+}
+
+TEST(WildlifeTest, SlipsComeWithProbabilityATenthOfTheLevel) {
+  for (GridSlip slip : {GridSlip::kReplace, GridSlip::kDrift}) {
+    EnvOptions options = Grid(7, 4.0);
+    options.grid_slip = slip;
+    auto noisy = MakeEnv(proto::WILDLIFE, options);
+    int slips = 0, moves = 0;
+    for (int t = 0; t < 1000; ++t) {
+      Place(*noisy, {{{0, 0}, {2, 2}, {-2, -2}}, {3, -3}});
+      noisy->ReseedNoise(static_cast<uint64_t>(t));
+      noisy->Step(Actions({kStay, kStay, kStay}));  // A stay that slips lands on +x under either model.
+      for (int i = 0; i < 3; ++i) slips += Drone(*noisy, i).x() != (i == 0 ? 0 : (i == 1 ? 2 : -2));
+      moves += 3;
+    }
+    EXPECT_NEAR(slips / double(moves), 0.4, 0.04);
   }
-  EXPECT_NEAR(slips / double(moves), 0.4, 0.04);
 }
 
 TEST(WildlifeTest, EachDroneSeesItselfAtTheCentreAndThePoacherAtItsToroidalOffset) {

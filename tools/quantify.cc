@@ -36,6 +36,7 @@ int Quantify(const Args& args) {
       .Int("horizon", 1, "steps of each paired rollout (H)")
       .Double("wind", 0.0, "wind strength (0 = none)")
       .Int("grid-size", sim::EnvOptions{}.grid_size, "wildlife: cells per side (odd)")
+      .String("slip", "replace", "wildlife: what a slip does: replace (+x instead of the chosen move) | drift (+x on top)")
       .Double("noise-bias", 1.0, "force-noise mean as a multiple of the level (0 = zero-mean noise)")
       .String("estimator", "state_change", "what D compares: state_change | next_state (Eq. 3 as written)")
       .String("twin-noise", "shared", "the twin's noise: shared (side A's draws carried through g) | independent")
@@ -69,6 +70,13 @@ int Quantify(const Args& args) {
   }
   if (flags.WasSet("grid-size") || flags.GetString("config").empty()) options.env.grid_size = static_cast<int>(flags.GetInt("grid-size"));
   if (flags.WasSet("noise-bias") || flags.GetString("config").empty()) options.env.noise_bias = flags.GetDouble("noise-bias");
+  if (flags.WasSet("slip") || flags.GetString("config").empty()) {
+    proto::EnvConfig::Slip slip;
+    if (!proto::EnvConfig::Slip_Parse(EnumFlagName(flags.GetString("slip")), &slip)) {
+      throw Error("--slip must be replace or drift, not '" + flags.GetString("slip") + "'");
+    }
+    options.env.grid_slip = slip == proto::EnvConfig::DRIFT ? sim::GridSlip::kDrift : sim::GridSlip::kReplace;
+  }
   if (flags.WasSet("estimator") || flags.GetString("config").empty()) {
     if (!proto::SymmetryConfig::Estimator_Parse(EnumFlagName(flags.GetString("estimator")), &options.degree.quantity)) {
       throw Error("--estimator must be state_change or next_state, not '" + flags.GetString("estimator") + "'");

@@ -31,7 +31,8 @@ void SetCell(TaskPoints& points, int k, Cell c) {
 
 }  // namespace
 
-WildlifeTask::WildlifeTask(int grid_size, int drones) : spec_(MakeSpec(grid_size, drones)), half_((grid_size - 1) / 2) {}
+WildlifeTask::WildlifeTask(int grid_size, GridSlip slip, int drones)
+    : spec_(MakeSpec(grid_size, drones)), slip_(slip), half_((grid_size - 1) / 2) {}
 
 int WildlifeTask::Wrap(int v) const {
   const int n = spec_.grid_size;
@@ -75,7 +76,7 @@ bool WildlifeTask::GridStep(TaskPoints& points, const Eigen::MatrixXf& actions, 
       poacher_draw < kPoacherStay ? 0 : std::min(4, 1 + static_cast<int>((poacher_draw - kPoacherStay) / ((1 - kPoacherStay) / 4)));
   if (carrier != nullptr) {
     // The twin's poacher makes the carried move; drone σ(i) takes drone i's
-    // slip draw. The slip's +x direction belongs to the world: it stays.
+    // slip draw. The slip's +x belongs to the world: it stays.
     poacher_action = carrier->MapDiscreteAction(spec_.action, poacher_action);
     std::vector<double> carried(slip_draw.size());
     for (int i = 0; i < drones; ++i) carried[static_cast<size_t>(carrier->permutation()[static_cast<size_t>(i)])] = slip_draw[static_cast<size_t>(i)];
@@ -86,9 +87,10 @@ bool WildlifeTask::GridStep(TaskPoints& points, const Eigen::MatrixXf& actions, 
   std::vector<Cell> before(static_cast<size_t>(drones)), next(static_cast<size_t>(drones));
   for (int i = 0; i < drones; ++i) {
     const Cell c = CellAt(points, i);
-    const int a = static_cast<int>(actions(i, 0));
+    const bool slipped = slip_draw[static_cast<size_t>(i)] < slip;
+    const int a = slipped && slip_ == GridSlip::kReplace ? 1 : static_cast<int>(actions(i, 0));  // 1: +x.
     Cell t{Wrap(c.x + kMoves[a][0]), Wrap(c.y + kMoves[a][1])};
-    if (slip_draw[static_cast<size_t>(i)] < slip) t.x = Wrap(t.x + 1);
+    if (slipped && slip_ == GridSlip::kDrift) t.x = Wrap(t.x + 1);
     before[static_cast<size_t>(i)] = c;
     next[static_cast<size_t>(i)] = t;
   }

@@ -13,10 +13,13 @@
 //     from it: +1 to the lander and each assistant, the episode ends;
 //   - every drone gets the team sum: −0.05 per step plus the trap's reward;
 //     100-step episodes.
-// Symmetry breaking (PSE supplement §4.2): with probability 0.1·level a
-// drone ends one cell further along +x than it meant to. A uniformly random
-// wrong cell would keep the rotation symmetry in distribution; a drift along
-// a world axis (like the other tasks' +x noise bias) breaks it.
+// Symmetry breaking (PSE supplement §4.2: with probability 0.1·level a drone
+// "will transition to a different state than initially intended"): with
+// GridSlip::kReplace (the default) the drone's move is replaced by the
+// world's +x move; with kDrift it ends one cell further along +x than it
+// meant to. A uniformly random wrong cell would keep the rotation symmetry
+// in distribution; a slip along a world axis (like the other tasks' +x noise
+// bias) breaks it.
 //
 // Observation per drone: an S×S egocentric image (S = 3·grid_size; each cell
 // a 3×3 block, the drone a "+" at the centre block, the poacher an "×" at its
@@ -25,19 +28,20 @@
 // every Task.
 #pragma once
 
+#include "sim/env_options.h"
 #include "sim/task.h"
 
 namespace pse::sim {
 
 class WildlifeTask : public Task {
  public:
-  explicit WildlifeTask(int grid_size, int drones = 3);
+  explicit WildlifeTask(int grid_size, GridSlip slip = GridSlip::kReplace, int drones = 3);
 
   // The spec alone (wildlife_spec.cc). Throws pse::Error for an even or too
   // small grid.
   static TaskSpec MakeSpec(int grid_size, int drones = 3);
   static constexpr double kStepReward = -0.05;  // Team sum per step.
-  static constexpr double kSlipPerLevel = 0.1;  // Probability of the +x slip per unit of level.
+  static constexpr double kSlipPerLevel = 0.1;  // Probability of a slip per unit of level.
   static constexpr double kPoacherStay = 0.2;
 
   const TaskSpec& spec() const override { return spec_; }
@@ -59,6 +63,7 @@ class WildlifeTask : public Task {
   void DrawObservation(const TaskPoints& points, int drone, float* row) const;
 
   TaskSpec spec_;
+  GridSlip slip_;
   int half_;  // m = (grid_size − 1) / 2.
 };
 
