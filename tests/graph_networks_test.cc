@@ -61,9 +61,13 @@ double PolicyError(nn::GraphPolicy& policy, const torch::Tensor& obs, int k, int
   return worst;
 }
 
+// max |V(g^k·o) − V(o)|, relative to the values' size (at least 1): float32
+// sums in another order differ by a few ulps of what they add up to.
 double ValueError(nn::GraphValue& value, const torch::Tensor& obs, int k, int side) {
   torch::NoGradGuard no_grad;
-  return (value(Rotate(obs, k, side)) - value(obs)).abs().max().item<double>();
+  const torch::Tensor v = value(obs);
+  const double scale = std::max(1.0, v.abs().max().item<double>());
+  return (value(Rotate(obs, k, side)) - v).abs().max().item<double>() / scale;
 }
 
 int64_t Count(const torch::nn::Module& m) {
@@ -84,10 +88,10 @@ TEST(GraphNetworksTest, EqMpnIsExactlyC4Equivariant) {
       for (int k = 1; k <= 3; ++k) {
         SCOPED_TRACE("h=" + std::to_string(h) + " head scale " + std::to_string(head_scale) + " k=" + std::to_string(k));
         const double pi = PolicyError(policy, obs, k, 3 * h), v = ValueError(value, obs, k, 3 * h);
-        std::printf("EQ-MPN h=%d head scale %g, %d quarter turns: |π(g·o) − g·π(o)| %.2g, |V(g·o) − V(o)| %.2g\n", h,
-                    head_scale, k, pi, v);
-        EXPECT_LT(pi, 1e-5);
-        EXPECT_LT(v, 1e-5);
+        std::printf("EQ-MPN h=%d head scale %g, %d quarter turns: |π(g·o) − g·π(o)| %.2g, |V(g·o) − V(o)| / |V| %.2g\n",
+                    h, head_scale, k, pi, v);
+        EXPECT_LT(pi, 1e-6);
+        EXPECT_LT(v, 1e-6);
         // Not vacuous: the probabilities do move with the rotation.
         if (head_scale == 1.0) {
           EXPECT_GT(PolicyError(policy, obs, k, 3 * h, /*permute=*/false), 1e-3);

@@ -1,8 +1,11 @@
-// The experiment grid's numbers: final return, steps to reach the baseline's
-// final return, and the summary JSON, on hand-made curves.
+// The experiment grid's numbers: final return, steps and wall seconds to
+// reach the baseline's final return, the seed statistics (sample sd, t
+// interval) and the summary JSON, on hand-made curves.
 #include "tools/grid_summary.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace pse::tools {
 namespace {
@@ -31,27 +34,59 @@ TEST(GridSummary, StepsToReachUseTheTrailingMean) {
   EXPECT_FALSE(StepsToReach(c, 1000).has_value());
 }
 
+TEST(SeedStats, SampleSdAndTheStudentInterval) {
+  const SeedStats s = SummariseSeeds({1, 2, 3, 4, 5});
+  EXPECT_DOUBLE_EQ(s.mean, 3);
+  EXPECT_DOUBLE_EQ(s.sd, std::sqrt(2.5));  // n − 1 in the denominator, not n (√2 would be the population sd).
+  EXPECT_NEAR(s.half_width, 2.776 * std::sqrt(2.5) / std::sqrt(5.0), 1e-12);
+  EXPECT_DOUBLE_EQ(StudentT975(2), 4.303);
+  EXPECT_DOUBLE_EQ(StudentT975(100), 1.96);
+  const SeedStats one = SummariseSeeds({7});
+  EXPECT_EQ(one.n, 1);
+  EXPECT_EQ(one.sd, 0);
+  EXPECT_TRUE(std::isnan(one.half_width));  // One seed has no interval.
+  EXPECT_EQ(SeedStatsJson(one), "{\"mean\": 7, \"sd\": 0, \"n\": 1, \"ci95\": [null, null]}");
+}
+
 TEST(GridSummary, JsonPairsVariantsWithTheBaselineBySeed) {
   std::vector<GridRun> runs;
-  for (int seed : {1, 2}) {
-    runs.push_back({"baseline", 0, seed, Ramp(10, 0, 10 + seed)});
-    runs.push_back({"pse", 0, seed, Ramp(10, 0, 13 + seed)});
+  auto walls = [](int points, double per_point) {
+    std::vector<double> w;
+    for (int i = 0; i < points; ++i) w.push_back(per_point * (i + 1));
+    return w;
+  };
+  for (int seed : {3, 4}) {
+    runs.push_back({"baseline", 0, seed, Ramp(10, 0, 8 + seed), walls(10, 2)});
+    runs.push_back({"pse", 0, seed, Ramp(10, 0, 11 + seed), walls(10, 4)});  // Better per step, half as fast.
   }
-  const std::string json = GridSummaryJson(runs, "NAVIGATION");
+  const std::string json = GridSummaryJson(runs, "NAVIGATION", "baseline", {1, 2});
   EXPECT_NE(json.find("\"task\": \"NAVIGATION\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"seeds\": [3, 4], \"tuned_on_seeds\": [1, 2]"), std::string::npos) << json;
   // Finals: baseline 11 and 12, pse 14 and 15 (the last point of 10); paired difference 3 ± 0.
-  EXPECT_NE(json.find("\"variant\": \"pse\", \"level\": 0, \"seeds\": 2, \"final_mean\": 14.5"), std::string::npos)
+  EXPECT_NE(json.find("\"variant\": \"pse\", \"level\": 0, \"seeds\": 2, \"seed_list\": [3, 4], "
+                      "\"final\": {\"mean\": 14.5, \"sd\": 0.70710678, \"n\": 2, \"ci95\": [8.147, 20.853]}"),
+            std::string::npos)
       << json;
-  EXPECT_NE(json.find("\"final_minus_baseline_mean\": 3, \"final_minus_baseline_std\": 0"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"final_minus_baseline\": {\"mean\": 3, \"sd\": 0, \"n\": 2, \"ci95\": [3, 3]}"),
+            std::string::npos) << json;
   // The baseline's seed-mean curve ends at its final mean 11.5, reached at its last point (10 000
-  // steps) although seed 1 alone never gets there; pse's mean curve (0 … 14.5 over points 0 … 9)
-  // passes 11.5 at point 8 (8/9 · 14.5 = 12.9 ≥ 11.5 > 7/9 · 14.5): 9000 steps, ratio 0.9.
-  EXPECT_NE(json.find("\"variant\": \"baseline\", \"level\": 0, \"seeds\": 2, \"final_mean\": 11.5"),
+  // steps, 20 s) although seed 3 alone never gets there; pse's mean curve (0 … 14.5 over points
+  // 0 … 9) passes 11.5 at point 8 (8/9 · 14.5 = 12.9 ≥ 11.5 > 7/9 · 14.5): 9000 steps, ratio 0.9;
+  // but at 4 s a point that is 36 s against 20: at equal wall time it is behind, ratio 1.8.
+  EXPECT_NE(json.find("\"steps_to_baseline_final\": 10000, \"steps_to_baseline_final_ratio\": 1, "
+                      "\"wall_to_baseline_final\": 20, \"wall_to_baseline_final_ratio\": 1, \"final_wall_s\": 20"),
             std::string::npos) << json;
-  EXPECT_NE(json.find("\"steps_to_baseline_final\": 10000, \"steps_to_baseline_final_ratio\": 1,"),
+  EXPECT_NE(json.find("\"steps_to_baseline_final\": 9000, \"steps_to_baseline_final_ratio\": 0.9, "
+                      "\"wall_to_baseline_final\": 36, \"wall_to_baseline_final_ratio\": 1.8, \"final_wall_s\": 40"),
             std::string::npos) << json;
-  EXPECT_NE(json.find("\"steps_to_baseline_final\": 9000, \"steps_to_baseline_final_ratio\": 0.9,"),
-            std::string::npos) << json;
+}
+
+TEST(GridSummary, RunsWithoutWallTimesHaveNoWallCrossing) {
+  std::vector<GridRun> runs = {{"baseline", 0, 1, Ramp(10, 0, 10), {}}, {"pse", 0, 1, Ramp(10, 0, 12), {}}};
+  const std::string json = GridSummaryJson(runs, "NAVIGATION");
+  EXPECT_NE(json.find("\"tuned_on_seeds\": []"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"wall_to_baseline_final\": null, \"wall_to_baseline_final_ratio\": null"), std::string::npos)
+      << json;
 }
 
 }  // namespace

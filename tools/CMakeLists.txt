@@ -1,5 +1,5 @@
 # An experiment grid's numbers and plots (pure functions of the curves).
-pse_library(pse_grid SRCS grid_summary.cc plots.cc DEPS pse_symmetry pse_core)
+pse_library(pse_grid SRCS grid_summary.cc plots.cc seed_stats.cc DEPS pse_symmetry pse_core)
 
 # The `pse` command.
 pse_executable(pse

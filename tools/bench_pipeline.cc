@@ -24,6 +24,7 @@
 #include "core/flags.h"
 #include "core/process.h"
 #include "tools/commands.h"
+#include "tools/seed_stats.h"
 #include "tools/status_csv.h"
 
 namespace pse::tools {
@@ -66,39 +67,6 @@ double ReturnAtSteps(const Curve& c, double steps) {
     }
   }
   return n >= 3 ? sum / n : std::nan("");
-}
-
-// Over seeds: mean, sample standard deviation (n − 1) and the half-width of
-// the 95 % interval of the mean (Student's t).
-struct SeedStats {
-  double mean = 0, sd = 0, half_width = 0;
-  int n = 0;
-};
-SeedStats Summarise(const std::vector<double>& xs) {
-  static const double kT975[] = {0, 12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228};
-  SeedStats s;
-  s.n = static_cast<int>(xs.size());
-  if (s.n == 0) return s;
-  for (double x : xs) s.mean += x / s.n;
-  if (s.n < 2) return s;
-  double ss = 0;
-  for (double x : xs) ss += (x - s.mean) * (x - s.mean);
-  s.sd = std::sqrt(ss / (s.n - 1));
-  s.half_width = (s.n - 1 < 11 ? kT975[s.n - 1] : 1.96) * s.sd / std::sqrt(double(s.n));
-  return s;
-}
-
-std::string StatsText(const SeedStats& s) {
-  char buf[96];
-  std::snprintf(buf, sizeof(buf), "%.3f ± %.3f (sd, n = %d; 95 %% interval %.3f … %.3f)", s.mean, s.sd, s.n,
-                s.mean - s.half_width, s.mean + s.half_width);
-  return buf;
-}
-
-std::string StatsJson(const SeedStats& s) {
-  auto number = [](double x) { return std::isfinite(x) ? std::to_string(x) : std::string("null"); };
-  return "{\"mean\": " + number(s.mean) + ", \"sd\": " + number(s.sd) + ", \"n\": " + std::to_string(s.n) +
-         ", \"ci95\": [" + number(s.mean - s.half_width) + ", " + number(s.mean + s.half_width) + "]}";
 }
 
 // The first row time at which the trailing mean reaches `target`.
@@ -267,18 +235,18 @@ int BenchPipeline(const Args& args) {
       json += "}";
     }
     for (const auto& [actors, ratios] : ratio_late) {
-      const SeedStats e = Summarise(ratio_early[actors]), l = Summarise(ratios), w = Summarise(d_wall[actors]),
-                      st = Summarise(d_steps[actors]);
+      const SeedStats e = SummariseSeeds(ratio_early[actors]), l = SummariseSeeds(ratios),
+                      w = SummariseSeeds(d_wall[actors]), st = SummariseSeeds(d_steps[actors]);
       std::printf("%s, %d actor%s, over seeds:\n  time to the early return / pse train's: %s\n"
                   "  time to the final return / pse train's: %s\n"
                   "  return minus pse train's at its final wall time: %s\n"
                   "  return minus pse train's at its final trained steps: %s\n",
-                  config_path.c_str(), actors, actors > 1 ? "s" : "", StatsText(e).c_str(), StatsText(l).c_str(),
-                  StatsText(w).c_str(), StatsText(st).c_str());
+                  config_path.c_str(), actors, actors > 1 ? "s" : "", SeedStatsText(e).c_str(), SeedStatsText(l).c_str(),
+                  SeedStatsText(w).c_str(), SeedStatsText(st).c_str());
       summary_json += std::string(summary_json.empty() ? "" : ", ") + "{\"config\": \"" + config_path +
-                      "\", \"actors\": " + std::to_string(actors) + ", \"time_ratio_early\": " + StatsJson(e) +
-                      ", \"time_ratio_final\": " + StatsJson(l) + ", \"return_diff_at_equal_wall\": " + StatsJson(w) +
-                      ", \"return_diff_at_equal_steps\": " + StatsJson(st) + "}";
+                      "\", \"actors\": " + std::to_string(actors) + ", \"time_ratio_early\": " + SeedStatsJson(e) +
+                      ", \"time_ratio_final\": " + SeedStatsJson(l) + ", \"return_diff_at_equal_wall\": " + SeedStatsJson(w) +
+                      ", \"return_diff_at_equal_steps\": " + SeedStatsJson(st) + "}";
     }
   }
   if (!flags.GetString("keep").empty()) {

@@ -30,12 +30,17 @@ struct Job {
 
 int Experiment(const Args& args) {
   Flags flags("pse experiment",
-              "Runs `pse train` for every variant × level × seed (seeds 1..N), --jobs at a time\n"
-              "as child processes, each into OUT/VARIANT-lLEVEL-sSEED/. Then writes OUT/summary.csv\n"
-              "(final mean return per run), OUT/summary.json (per level and variant: final return\n"
-              "mean ± std, the difference to the baseline, steps to reach the baseline's final\n"
-              "return, area under the curve) and, with gnuplot, OUT/curves.png (mean ± std over\n"
-              "seeds, one panel per level) and OUT/final_vs_level.png (the paper's Fig. 7 form).\n"
+              "Runs `pse train` for every variant × level × seed (seeds F..F+N−1, F = --first-seed),\n"
+              "--jobs at a time as child processes, each into OUT/VARIANT-lLEVEL-sSEED/. Then writes\n"
+              "OUT/summary.csv (final mean return per run), OUT/summary.json (per level and variant:\n"
+              "final return mean, sample sd and 95 % t-interval, the same for the difference to the\n"
+              "baseline paired by seed, the env steps and the wall seconds to reach the baseline's\n"
+              "final return and their ratios to the baseline's, area under the curve) and, with\n"
+              "gnuplot, OUT/curves.png and OUT/curves_wall.png (mean ± sd over seeds against env steps\n"
+              "and against wall seconds, one panel per level) and OUT/final_vs_level.png (the paper's\n"
+              "Fig. 7 form). Wall times compare only between runs made under the same load: one grid,\n"
+              "one --jobs. Say with --tuned-on which seeds the config's settings were chosen on, and\n"
+              "report others.\n"
               "A run whose train.csv already reaches the step budget is reused, and one with a\n"
               "checkpoint resumes from it: an interrupted grid continues, and adding seeds or\n"
               "levels to a finished one trains only the new runs. \"Final\" is the mean return\n"
@@ -43,7 +48,9 @@ int Experiment(const Args& args) {
   flags.String("config", "", "experiment config (required)")
       .String("variants", "baseline,se,pse", "comma-separated variants: baseline, se, pse, pse-d4 (wildlife: mpn, eq-mpn, mpn-pse); the first is the one others are compared with unless 'baseline' is among them")
       .String("levels", "0,4,8", "comma-separated levels")
-      .Int("seeds", 3, "seeds per cell (1..N)")
+      .Int("seeds", 3, "seeds per cell")
+      .Int("first-seed", 1, "the first seed: a cell runs seeds first-seed .. first-seed + seeds − 1")
+      .String("tuned-on", "", "comma-separated seeds the config's settings were chosen on (recorded in summary.json)")
       .Int("steps", 0, "environment steps per run (0: the config's total_env_steps)")
       .Int("jobs", 1, "runs at a time")
       .Int("threads", 1, "LibTorch threads per run")
@@ -55,7 +62,17 @@ int Experiment(const Args& args) {
   const proto::ExperimentConfig config = config::LoadConfig(config_path);  // Fail early on a bad config.
   const auto variants = ListFlagItems(flags.GetString("variants")), levels = ListFlagItems(flags.GetString("levels"));
   const int seeds = static_cast<int>(flags.GetInt("seeds")), jobs = static_cast<int>(flags.GetInt("jobs"));
+  const int first_seed = static_cast<int>(flags.GetInt("first-seed"));
   if (variants.empty() || levels.empty() || seeds < 1 || jobs < 1) throw Error("empty grid (see --help)");
+  if (first_seed < 0) throw Error("--first-seed must be ≥ 0");
+  std::vector<int> tuned_on;
+  for (const std::string& seed : ListFlagItems(flags.GetString("tuned-on"))) {
+    try {
+      tuned_on.push_back(std::stoi(seed));
+    } catch (const std::exception&) {
+      throw Error("--tuned-on takes seeds, not '" + seed + "'");
+    }
+  }
   const std::string out = flags.GetString("out");
   std::filesystem::create_directories(out);
 
@@ -64,7 +81,7 @@ int Experiment(const Args& args) {
   std::deque<Job> pending;
   for (const auto& v : variants)
     for (const auto& l : levels)
-      for (int s = 1; s <= seeds; ++s) {
+      for (int s = first_seed; s < first_seed + seeds; ++s) {
         Job j;
         j.run.variant = v;
         j.run.level = std::stod(l);
@@ -73,8 +90,8 @@ int Experiment(const Args& args) {
         pending.push_back(j);
       }
   const size_t total = pending.size();
-  std::printf("[experiment] %zu runs (%zu variants × %zu levels × %d seeds), %d at a time -> %s\n", total,
-              variants.size(), levels.size(), seeds, jobs, out.c_str());
+  std::printf("[experiment] %zu runs (%zu variants × %zu levels × %d seeds from %d), %d at a time -> %s\n", total,
+              variants.size(), levels.size(), seeds, first_seed, jobs, out.c_str());
   std::fflush(stdout);
   std::list<std::pair<Job, std::unique_ptr<ChildProcess>>> running;
   std::vector<Job> finished;
@@ -83,7 +100,7 @@ int Experiment(const Args& args) {
   const bool replot = flags.GetBool("replot");
   for (auto it = pending.begin(); it != pending.end();) {
     const bool has_curve = std::filesystem::exists(it->dir + "/train.csv");
-    if (has_curve) it->run.curve = ReadCurve(it->dir + "/train.csv");
+    if (has_curve) it->run.curve = ReadCurve(it->dir + "/train.csv", &it->run.wall_s);
     if (has_curve && (replot || (!it->run.curve.empty() && it->run.curve.back().first >= budget))) {
       finished.push_back(*it);
       it = pending.erase(it);
@@ -127,7 +144,7 @@ int Experiment(const Args& args) {
                     j.run.variant.c_str(), j.run.level, j.run.seed, j.dir.c_str());
         continue;
       }
-      j.run.curve = ReadCurve(j.dir + "/train.csv");
+      j.run.curve = ReadCurve(j.dir + "/train.csv", &j.run.wall_s);
       finished.push_back(j);
       std::printf("[experiment] %zu/%zu %s level %g seed %d: final return %.2f\n", finished.size(), total,
                   j.run.variant.c_str(), j.run.level, j.run.seed, FinalReturn(j.run.curve));
@@ -146,12 +163,12 @@ int Experiment(const Args& args) {
   summary.close();
   const bool has_baseline = std::find(variants.begin(), variants.end(), "baseline") != variants.end();
   std::ofstream(out + "/summary.json") << GridSummaryJson(runs, proto::Task_Name(config.task()),
-                                                          has_baseline ? "baseline" : variants.front());
+                                                          has_baseline ? "baseline" : variants.front(), tuned_on);
   std::ostringstream title;
   title << proto::Task_Name(config.task()) << (config.algorithm() == proto::MAPPO ? "" : " " + proto::Algorithm_Name(config.algorithm()))
-        << ", " << seeds << " seeds";
+        << ", " << seeds << " seeds (" << first_seed << "–" << first_seed + seeds - 1 << ")";
   if (PlotGrid(runs, out, title.str())) {
-    std::printf("[experiment] plots: %s/curves.png, %s/final_vs_level.png\n", out.c_str(), out.c_str());
+    std::printf("[experiment] plots: %s/curves.png, curves_wall.png, final_vs_level.png\n", out.c_str());
   }
   std::printf("[experiment] summary: %s/summary.csv and summary.json (%d failed)\n", out.c_str(), failures);
   return failures == 0 ? 0 : 1;

@@ -4,9 +4,8 @@
 #include <cmath>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
-
-#include "symmetry/degree.h"
 
 namespace pse::tools {
 namespace {
@@ -26,18 +25,46 @@ double MeanOf(const Curve& c, size_t begin, size_t end) {
 double Auc(const Curve& c) { return MeanOf(c, 0, c.size()); }
 
 // The cell's curve averaged over seeds.
-Curve MeanCurve(const std::vector<const GridRun*>& runs) {
+Curve MeanCurve(const std::vector<SeedPoint>& points) {
   Curve mean;
-  for (const SeedPoint& p : SeedSummary(runs)) mean.emplace_back(p.steps, p.ret.mean);
+  for (const SeedPoint& p : points) mean.emplace_back(p.steps, p.ret.mean);
   return mean;
 }
 
 std::string Number(std::optional<double> v) {
-  if (!v) return "null";
+  if (!v || !std::isfinite(*v)) return "null";
   std::ostringstream out;
   out.precision(8);
   out << *v;
   return out.str();
+}
+
+std::string IntList(const std::vector<int>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return s + "]";
+}
+
+// Where a cell's seed-mean curve first reaches `target`: steps and, if every
+// run has its wall times, the seeds' mean wall seconds there.
+struct Crossing {
+  std::optional<double> steps, wall_s;
+};
+Crossing Reach(const std::vector<const GridRun*>& cell, double target) {
+  const std::vector<SeedPoint> points = SeedSummary(cell);
+  Crossing c;
+  const auto i = PointToReach(MeanCurve(points), target);
+  if (!i) return c;
+  c.steps = points[*i].steps;
+  bool timed = true;
+  for (const GridRun* r : cell) timed &= r->wall_s.size() == r->curve.size();
+  if (timed) c.wall_s = points[*i].wall_s;
+  return c;
+}
+
+std::optional<double> Ratio(std::optional<double> a, std::optional<double> b) {
+  if (a && b && *b > 0) return *a / *b;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -50,37 +77,58 @@ std::vector<SeedPoint> SeedSummary(const std::vector<const GridRun*>& runs) {
   std::vector<double> ys;
   for (size_t i = 0; i < points; ++i) {
     ys.clear();
-    for (const GridRun* r : runs) ys.push_back(r->curve[i].second);
-    out.push_back({runs.front()->curve[i].first, symmetry::Summarize(ys)});
+    double wall = 0;
+    for (const GridRun* r : runs) {
+      ys.push_back(r->curve[i].second);
+      if (i < r->wall_s.size()) wall += r->wall_s[i] / static_cast<double>(runs.size());
+    }
+    out.push_back({runs.front()->curve[i].first, wall, SummariseSeeds(ys)});
   }
   return out;
 }
 
 double FinalReturn(const Curve& c) { return MeanOf(c, c.size() - std::min(c.size(), Window(c)), c.size()); }
 
-std::optional<double> StepsToReach(const Curve& c, double target) {
+std::optional<size_t> PointToReach(const Curve& c, double target) {
   const size_t w = Window(c);
   for (size_t i = 0; i < c.size(); ++i) {
-    if (MeanOf(c, i + 1 - std::min(i + 1, w), i + 1) >= target) return c[i].first;
+    if (MeanOf(c, i + 1 - std::min(i + 1, w), i + 1) >= target) return i;
   }
   return std::nullopt;
 }
 
-std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string& task, const std::string& baseline) {
+std::optional<double> StepsToReach(const Curve& c, double target) {
+  const auto i = PointToReach(c, target);
+  if (!i) return std::nullopt;
+  return c[*i].first;
+}
+
+std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string& task, const std::string& baseline,
+                            const std::vector<int>& tuned_on_seeds) {
   std::map<std::pair<double, std::string>, std::vector<const GridRun*>> cells;
-  for (const GridRun& r : runs) cells[{r.level, r.variant}].push_back(&r);
+  std::set<int> all_seeds;
+  for (const GridRun& r : runs) {
+    cells[{r.level, r.variant}].push_back(&r);
+    all_seeds.insert(r.seed);
+  }
   std::ostringstream out;
-  out << "{\"task\": \"" << task << "\", \"baseline\": \"" << baseline << "\", \"cells\": [";
+  out << "{\"task\": \"" << task << "\", \"baseline\": \"" << baseline << "\", \"seeds\": "
+      << IntList({all_seeds.begin(), all_seeds.end()}) << ", \"tuned_on_seeds\": " << IntList(tuned_on_seeds)
+      << ", \"cells\": [";
   const char* sep = "";
   for (const auto& [key, cell] : cells) {
     const auto& [level, variant] = key;
-    std::vector<double> finals, aucs;
+    std::vector<double> finals, aucs, last_walls;
+    std::vector<int> seeds;
     for (const GridRun* r : cell) {
       finals.push_back(FinalReturn(r->curve));
       aucs.push_back(Auc(r->curve));
+      seeds.push_back(r->seed);
+      if (!r->wall_s.empty()) last_walls.push_back(r->wall_s.back());
     }
-    const symmetry::MeanStd final_stats = symmetry::Summarize(finals);
-    std::optional<double> diff_mean, diff_std, steps, ratio;
+    std::sort(seeds.begin(), seeds.end());
+    SeedStats diff;
+    Crossing crossing, base_crossing;
     const auto base = cells.find({level, baseline});
     if (base != cells.end()) {
       std::map<int, double> base_final;
@@ -93,25 +141,25 @@ std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string&
       for (const GridRun* r : cell) {
         if (base_final.count(r->seed)) diffs.push_back(FinalReturn(r->curve) - base_final[r->seed]);
       }
-      if (!diffs.empty()) {
-        const symmetry::MeanStd d = symmetry::Summarize(diffs);
-        diff_mean = d.mean;
-        diff_std = d.std;
-      }
-      const double target = symmetry::Summarize(base_finals).mean;
+      diff = SummariseSeeds(diffs);
+      const double target = SummariseSeeds(base_finals).mean;
       // Read on the seed-mean curves, so the baseline reaches its own final
       // return by its last point at the latest (up to rounding, hence the slack).
       const double slack = 1e-9 * std::max(1.0, std::abs(target));
-      steps = StepsToReach(MeanCurve(cell), target - slack);
-      const auto base_steps = StepsToReach(MeanCurve(base->second), target - slack);
-      if (steps && base_steps && *base_steps > 0) ratio = *steps / *base_steps;
+      crossing = Reach(cell, target - slack);
+      base_crossing = Reach(base->second, target - slack);
     }
+    const bool has_base = base != cells.end() && diff.n > 0;
     out << sep << "{\"variant\": \"" << variant << "\", \"level\": " << level << ", \"seeds\": " << cell.size()
-        << ", \"final_mean\": " << Number(final_stats.mean) << ", \"final_std\": " << Number(final_stats.std)
-        << ", \"final_minus_baseline_mean\": " << Number(diff_mean)
-        << ", \"final_minus_baseline_std\": " << Number(diff_std) << ", \"steps_to_baseline_final\": " << Number(steps)
-        << ", \"steps_to_baseline_final_ratio\": " << Number(ratio)
-        << ", \"auc\": " << Number(symmetry::Summarize(aucs).mean) << "}";
+        << ", \"seed_list\": " << IntList(seeds) << ", \"final\": " << SeedStatsJson(SummariseSeeds(finals))
+        << ", \"final_minus_baseline\": " << (has_base ? SeedStatsJson(diff) : "null")
+        << ", \"steps_to_baseline_final\": " << Number(crossing.steps)
+        << ", \"steps_to_baseline_final_ratio\": " << Number(Ratio(crossing.steps, base_crossing.steps))
+        << ", \"wall_to_baseline_final\": " << Number(crossing.wall_s)
+        << ", \"wall_to_baseline_final_ratio\": " << Number(Ratio(crossing.wall_s, base_crossing.wall_s))
+        << ", \"final_wall_s\": "
+        << Number(last_walls.size() == cell.size() ? std::optional<double>(SummariseSeeds(last_walls).mean) : std::nullopt)
+        << ", \"auc\": " << Number(SummariseSeeds(aucs).mean) << "}";
     sep = ", ";
   }
   out << "]}\n";

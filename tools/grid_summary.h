@@ -8,39 +8,48 @@
 #include <string>
 #include <vector>
 
-#include "symmetry/degree.h"
 #include "tools/plots.h"
+#include "tools/seed_stats.h"
 
 namespace pse::tools {
 
-// JSON object: {"task": …, "baseline": "baseline", "cells": [{"variant", "level",
-// "seeds", "final_mean", "final_std", "final_minus_baseline_mean",
-// "final_minus_baseline_std" (paired by seed), "steps_to_baseline_final" (the
-// first step at which the cell's seed-mean curve, trailing-averaged as in
-// StepsToReach, reaches the baseline's final mean; null if it never does),
+// JSON object: {"task": …, "baseline": …, "seeds": [the seeds run],
+// "tuned_on_seeds": [the seeds the config's settings were chosen on, as the
+// caller says; [] if not said], "cells": [{"variant", "level", "seeds" (count),
+// "seed_list", "final": {mean, sd, n, ci95}, "final_minus_baseline" (paired
+// by seed, {mean, sd, n, ci95}), "steps_to_baseline_final" (the first step at
+// which the cell's seed-mean curve, trailing-averaged as in StepsToReach,
+// reaches the baseline's final mean; null if it never does),
 // "steps_to_baseline_final_ratio" (that against the baseline's own, which is
-// at most its last step), "auc" (mean return over the curve, per seed then
-// averaged)}]}.
+// at most its last step), "wall_to_baseline_final" and its ratio (the same
+// crossing read in the seeds' mean wall-clock seconds at that point: equal
+// wall time), "final_wall_s" (mean over seeds of a run's last wall time),
+// "auc" (mean return over the curve, per seed then averaged)}]}. sd is the
+// sample standard deviation (n − 1), ci95 the t-interval of the mean
+// (tools/seed_stats.h).
 // "Final" is the mean of a run's last 10 % of curve points, and the steps to
 // reach a return are read from the trailing mean over as many points: one
 // noisy iteration decides neither. Levels without a `baseline` run get nulls
 // for the baseline-relative fields.
 // A cell's runs summarised point by point over seeds, up to the shortest run
-// (every run of a cell has the same iterations): steps and mean ± std.
+// (every run of a cell has the same iterations): steps, the mean wall-clock
+// seconds (0 if a run has none) and the return's mean ± sample sd.
 struct SeedPoint {
   double steps = 0;
-  symmetry::MeanStd ret;
+  double wall_s = 0;
+  SeedStats ret;
 };
 std::vector<SeedPoint> SeedSummary(const std::vector<const GridRun*>& runs);
 
 // The mean of the curve's last 10 % of points (at least one; 0 if empty).
 double FinalReturn(const Curve& curve);
 
-// The first step at which the trailing mean over 10 % of the points (fewer
-// at the start) reaches `target`; none if it never does.
+// The first point at which the trailing mean over 10 % of the points (fewer
+// at the start) reaches `target`, as an index and in steps; none if never.
+std::optional<size_t> PointToReach(const Curve& curve, double target);
 std::optional<double> StepsToReach(const Curve& curve, double target);
 
 std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string& task,
-                            const std::string& baseline = "baseline");
+                            const std::string& baseline = "baseline", const std::vector<int>& tuned_on_seeds = {});
 
 }  // namespace pse::tools

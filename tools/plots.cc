@@ -8,7 +8,6 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "symmetry/degree.h"
 #include "tools/grid_summary.h"
 
 namespace pse::tools {
@@ -22,17 +21,34 @@ std::string Tag(const std::string& variant, double level) {
 
 }  // namespace
 
-Curve ReadCurve(const std::string& path) {
+Curve ReadCurve(const std::string& path, std::vector<double>* wall_s) {
   std::ifstream in(path);
   if (!in) throw Error("cannot read " + path);
-  Curve c;
-  std::string line;
-  std::getline(in, line);  // Header.
-  while (std::getline(in, line)) {
+  auto split = [](const std::string& line) {
     std::vector<std::string> cols;
     std::istringstream row(line);
     for (std::string cell; std::getline(row, cell, ',');) cols.push_back(cell);
-    if (cols.size() > 3) c.emplace_back(std::stod(cols[1]), std::stod(cols[3]));
+    return cols;
+  };
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = split(line);
+  constexpr size_t kNone = std::string::npos;
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? kNone : static_cast<size_t>(it - header.begin());
+  };
+  const size_t steps = column("env_steps"), ret = column("mean_return");
+  if (steps == kNone || ret == kNone) throw Error(path + ": its header has no env_steps or no mean_return column");
+  if (wall_s != nullptr) wall_s->clear();
+  const size_t wall = wall_s != nullptr ? column("wall_s") : kNone;
+  const size_t needed = std::max({steps, ret, wall == kNone ? 0 : wall}) + 1;
+  Curve c;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cols = split(line);
+    if (cols.size() < needed) continue;  // A row cut short by a crash.
+    c.emplace_back(std::stod(cols[steps]), std::stod(cols[ret]));
+    if (wall != kNone) wall_s->push_back(std::stod(cols[wall]));
   }
   return c;
 }
@@ -48,9 +64,9 @@ bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out, const st
     variants.insert(r.variant);
     levels.insert(r.level);
   }
-  // Curves: mean ± std over seeds, row by row (every run of a cell has the same iterations).
+  // Curves: mean ± sample sd over seeds, row by row (every run of a cell has the same iterations).
   std::ofstream finals(out + "/final_vs_level.dat");
-  finals << "# variant level mean std\n";
+  finals << "# variant level mean sd\n";
   for (const auto& v : variants) {
     for (double l : levels) {
       std::vector<const GridRun*> cell;
@@ -59,37 +75,45 @@ bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out, const st
       }
       if (cell.empty()) continue;
       std::ofstream dat(out + "/curve_" + Tag(v, l) + ".dat");
-      dat << "# env_steps mean std\n";
-      for (const SeedPoint& p : SeedSummary(cell)) dat << p.steps << ' ' << p.ret.mean << ' ' << p.ret.std << '\n';
+      dat << "# env_steps mean sd mean_wall_s\n";
+      for (const SeedPoint& p : SeedSummary(cell)) {
+        dat << p.steps << ' ' << p.ret.mean << ' ' << p.ret.sd << ' ' << p.wall_s << '\n';
+      }
       std::vector<double> last;
       for (const auto* r : cell) last.push_back(FinalReturn(r->curve));
-      const symmetry::MeanStd s = symmetry::Summarize(last);
-      finals << v << ' ' << l << ' ' << s.mean << ' ' << s.std << '\n';
+      const SeedStats s = SummariseSeeds(last);
+      finals << v << ' ' << l << ' ' << s.mean << ' ' << s.sd << '\n';
     }
   }
   finals.close();
   const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
   std::ofstream gp(out + "/plots.gp");
-  gp << "set terminal pngcairo size " << 420 * levels.size() << ",360 font 'Sans,10'\n"
-     << "set output '" << out << "/curves.png'\n"
-     << "set multiplot layout 1," << levels.size() << " title '" << title << "' noenhanced\n"
-     << "set xlabel 'environment steps (millions)'\nset ylabel 'mean episode return (last 100 episodes)'\n"
-     << "set key bottom right\nset grid\n";
-  for (double l : levels) {
-    gp << "set title 'level " << l << "'\nplot ";
-    int k = 0;
-    for (const auto& v : variants) {
-      const std::string file = out + "/curve_" + Tag(v, l) + ".dat";
-      const char* c = colors[k % 4];
-      gp << (k ? ", " : "") << "'" << file << "' using ($1/1e6):($2-$3):($2+$3) with filledcurves fs transparent solid 0.2 lc rgb '"
-         << c << "' notitle, '" << file << "' using ($1/1e6):2 with lines lw 2 lc rgb '" << c << "' title '" << v << "'";
-      ++k;
+  // One panel per level; x is env steps (column 1) or the seeds' mean wall seconds (column 4).
+  auto panels = [&](const std::string& png, const std::string& x, const std::string& xlabel) {
+    gp << "set terminal pngcairo size " << 420 * levels.size() << ",360 font 'Sans,10'\n"
+       << "set output '" << out << "/" << png << "'\n"
+       << "set multiplot layout 1," << levels.size() << " title '" << title << "' noenhanced\n"
+       << "set xlabel '" << xlabel << "'\nset ylabel 'mean episode return (last 100 episodes)'\n"
+       << "set key bottom right\nset grid\n";
+    for (double l : levels) {
+      gp << "set title 'level " << l << "'\nplot ";
+      int k = 0;
+      for (const auto& v : variants) {
+        const std::string file = out + "/curve_" + Tag(v, l) + ".dat";
+        const char* c = colors[k % 4];
+        gp << (k ? ", " : "") << "'" << file << "' using " << x << ":($2-$3):($2+$3) with filledcurves fs transparent solid 0.2 lc rgb '"
+           << c << "' notitle, '" << file << "' using " << x << ":2 with lines lw 2 lc rgb '" << c << "' title '" << v << "'";
+        ++k;
+      }
+      gp << "\n";
     }
-    gp << "\n";
-  }
-  gp << "unset multiplot\n"
-     << "set terminal pngcairo size 520,380 font 'Sans,10'\nset output '" << out << "/final_vs_level.png'\n"
-     << "set title 'final return against symmetry-breaking level (mean ± std over seeds)'\n"
+    gp << "unset multiplot\n";
+  };
+  panels("curves.png", "($1/1e6)", "environment steps (millions)");
+  const bool timed = std::all_of(runs.begin(), runs.end(), [](const GridRun& r) { return !r.wall_s.empty(); });
+  if (timed) panels("curves_wall.png", "4", "wall-clock seconds (mean over seeds)");
+  gp << "set terminal pngcairo size 520,380 font 'Sans,10'\nset output '" << out << "/final_vs_level.png'\n"
+     << "set title 'final return against symmetry-breaking level (mean ± sd over seeds)'\n"
      << "set xlabel 'level'\nset ylabel 'final mean episode return'\nset key bottom left\nset offsets 0.3,0.3,0,0\nplot ";
   int k = 0;
   for (const auto& v : variants) {

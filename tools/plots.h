@@ -17,15 +17,21 @@ struct GridRun {
   double level = 0;
   int seed = 0;
   Curve curve;
+  std::vector<double> wall_s;  // Wall-clock seconds at each curve point (empty if unknown).
 };
 
-// Writes OUT/curves.png (one panel per level: mean ± std over seeds per
-// variant) and OUT/final_vs_level.png (final return against level per
-// variant, error bars = std over seeds), plus the .dat/.gp files behind them.
+// Writes OUT/curves.png (one panel per level: mean ± sample sd over seeds per
+// variant, against env steps), OUT/curves_wall.png (the same against the
+// seeds' mean wall-clock seconds: equal wall time) and OUT/final_vs_level.png
+// (final return against level per variant, error bars = sample sd over
+// seeds), plus the .dat/.gp files behind them.
 // Returns false (after saying why on stderr) if gnuplot is not available.
 bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out_dir, const std::string& title);
 
-// Reads a train.csv: (env_steps, mean_return) per row.
-Curve ReadCurve(const std::string& csv_path);
+// Reads a train.csv: (env_steps, mean_return) per row, and with `wall_s` the
+// rows' wall_s column (left empty if the file has none). Columns are found by
+// name in the header. Throws pse::Error if the file cannot be read or has no
+// env_steps or mean_return column.
+Curve ReadCurve(const std::string& csv_path, std::vector<double>* wall_s = nullptr);
 
 }  // namespace pse::tools

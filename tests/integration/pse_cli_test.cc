@@ -318,24 +318,28 @@ TEST(PseCliTest, TrainWritesCsvAndCheckpointsAndResumes) {
 }
 
 TEST(PseCliTest, ExperimentSummaryComparesEachVariantWithTheBaseline) {
-  // Fabricated curves (columns as train.csv: iteration, env_steps, episodes, mean_return):
-  // the baseline climbs to −150, "pse" reaches −150 at half the steps and ends at −140.
+  // Fabricated curves (columns as train.csv: iteration, env_steps, episodes, mean_return, …, wall_s):
+  // the baseline climbs to −150, "pse" reaches −150 at half the steps and ends at −140; its
+  // iterations take three times the wall time.
   const std::string out = ::testing::TempDir() + "/grid_summary";
   std::filesystem::remove_all(out);
-  auto write = [&](const std::string& run, const std::vector<std::pair<int, double>>& rows) {
+  auto write = [&](const std::string& run, const std::vector<std::pair<int, double>>& rows, double seconds) {
     std::filesystem::create_directories(out + "/" + run);
     std::ofstream csv(out + "/" + run + "/train.csv");
-    csv << "iteration,env_steps,episodes,mean_return\n";
+    csv << "iteration,env_steps,episodes,mean_return,D,wall_s\n";
     int it = 0;
-    for (const auto& [steps, ret] : rows) csv << ++it << ',' << steps << ",0," << ret << "\n";
+    for (const auto& [steps, ret] : rows) {
+      ++it;
+      csv << it << ',' << steps << ",0," << ret << ",1," << seconds * it << "\n";
+    }
   };
-  for (const char* seed : {"1", "2"}) {
-    write(std::string("baseline-l0-s") + seed, {{100, -200}, {200, -180}, {300, -160}, {400, -150}});
-    write(std::string("pse-l0-s") + seed, {{100, -180}, {200, -150}, {300, -145}, {400, -140}});
+  for (const char* seed : {"4", "5"}) {
+    write(std::string("baseline-l0-s") + seed, {{100, -200}, {200, -180}, {300, -160}, {400, -150}}, 1);
+    write(std::string("pse-l0-s") + seed, {{100, -180}, {200, -150}, {300, -145}, {400, -140}}, 3);
   }
   const testing::CommandOutcome r =
       RunPse({"experiment", "--config", testing::SourcePath("configs/navigation.pbtxt"), "--variants", "baseline,pse",
-              "--levels", "0", "--seeds", "2", "--out", out, "--replot"});
+              "--levels", "0", "--seeds", "2", "--first-seed", "4", "--tuned-on", "1,2", "--out", out, "--replot"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(out + "/summary.json");
   std::stringstream json;
@@ -343,11 +347,15 @@ TEST(PseCliTest, ExperimentSummaryComparesEachVariantWithTheBaseline) {
   const std::string s = json.str();
   const size_t pse = s.find("\"variant\": \"pse\"");
   ASSERT_NE(pse, std::string::npos) << s;
-  const std::string cell = s.substr(pse, s.find('}', pse) - pse);
-  for (const char* want : {"\"final_mean\": -140", "\"final_minus_baseline_mean\": 10", "\"steps_to_baseline_final\": 200",
-                           "\"steps_to_baseline_final_ratio\": 0.5", "\"auc\": -153.75"}) {
+  const std::string cell = s.substr(pse, s.find("\"auc\"", pse) - pse);
+  for (const char* want : {"\"seed_list\": [4, 5]", "\"final\": {\"mean\": -140, \"sd\": 0",
+                           "\"final_minus_baseline\": {\"mean\": 10, \"sd\": 0", "\"steps_to_baseline_final\": 200",
+                           "\"steps_to_baseline_final_ratio\": 0.5", "\"wall_to_baseline_final\": 6",
+                           "\"wall_to_baseline_final_ratio\": 1.5"}) {
     EXPECT_NE(cell.find(want), std::string::npos) << want << " in " << cell;
   }
+  EXPECT_NE(s.find("\"tuned_on_seeds\": [1, 2]"), std::string::npos) << s;
+  EXPECT_NE(s.find("\"auc\": -153.75", pse), std::string::npos) << s;
 }
 
 }  // namespace
