@@ -3,8 +3,8 @@
 # current build, with settings chosen on seeds nobody reports (issue 32):
 #   bench/wildlife_fig6.sh tune OUT      # seeds 1-2: MPN and MPN-PSE with three beta settings (~15 min, 2 cores)
 #   bench/wildlife_fig6.sh heldout OUT   # seeds 3-7 on configs/wildlife.pbtxt as committed (~40 min)
-# tune writes OUT/tune/{A,B,C}.pbtxt (configs/wildlife.pbtxt with beta as shipped, halved,
-# doubled; d_threshold 0.6 keeps PSE on at every level) and one grid per setting under OUT/tune;
+# tune writes OUT/tune/{A,B,C}.pbtxt (configs/wildlife.pbtxt with beta at the default 1e-3/5e-4,
+# half and double; d_threshold 0.6 keeps PSE on at every level) and one grid per setting under OUT/tune;
 # compare their summary.json, freeze the choice in configs/wildlife.pbtxt, then run heldout, which
 # records seeds 1-2 as the tuning seeds in OUT/heldout/summary.json. Both run two jobs at a time, so
 # wall times compare within a grid. Reproduce a single run: pse train --config configs/wildlife.pbtxt
@@ -18,8 +18,12 @@ case "$STAGE" in
     mkdir -p "$OUT/tune"
     for setting in A:0.001:0.0005 B:0.0005:0.00025 C:0.002:0.001; do
       name=${setting%%:*}; betas=${setting#*:}; b1=${betas%%:*}; b2=${betas#*:}
-      sed "s/^  d_threshold: 0.6$/  d_threshold: 0.6\n  beta_augment: $b1\n  beta_loss: $b2/" configs/wildlife.pbtxt > "$OUT/tune/$name.pbtxt"
-      grep -q "beta_augment: $b1" "$OUT/tune/$name.pbtxt" || { echo "wildlife_fig6: no d_threshold line to set beta after" >&2; exit 1; }
+      # The config's own beta lines out, the setting's in after d_threshold (a field given twice is an error).
+      sed -e '/^  beta_augment:/d' -e '/^  beta_loss:/d' \
+          -e "s/^  d_threshold: 0.6$/  d_threshold: 0.6\n  beta_augment: $b1\n  beta_loss: $b2/" \
+          configs/wildlife.pbtxt > "$OUT/tune/$name.pbtxt"
+      [ "$(grep -c '^  beta_' "$OUT/tune/$name.pbtxt")" = 2 ] && grep -q "^  beta_augment: $b1$" "$OUT/tune/$name.pbtxt" ||
+        { echo "wildlife_fig6: could not set beta in $OUT/tune/$name.pbtxt (no 'd_threshold: 0.6' line?)" >&2; exit 1; }
       variants=mpn-pse
       [ "$name" = A ] && variants=mpn,mpn-pse
       "$PSE" experiment --config "$OUT/tune/$name.pbtxt" --variants "$variants" --levels 0,4,8 --seeds 2 --jobs 2 \

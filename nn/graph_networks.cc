@@ -84,14 +84,6 @@ class SignedGather {
   bool negated_ = false;
 };
 
-// conv2d without padding; as one matrix product where the kernel covers the
-// whole input (one output pixel: the CNN's last layer here), which is the same
-// sum and costs LibTorch's CPU convolution twice as much at these sizes.
-torch::Tensor Convolve(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias, int stride) {
-  if (x.size(2) != weight.size(2) || x.size(3) != weight.size(3)) return torch::conv2d(x, weight, bias, stride);
-  return torch::linear(x.flatten(1), weight.flatten(1), bias).view({x.size(0), weight.size(0), 1, 1});
-}
-
 // Lifting (in = 0: one plain image channel) or group convolution, stride s,
 // no padding: C4 → C4 exactly when (input side − kernel) is a multiple of s.
 class C4ConvImpl : public torch::nn::Module {
@@ -104,7 +96,9 @@ class C4ConvImpl : public torch::nn::Module {
     weight_ = SignedGather({filter_}, [this](const std::vector<torch::Tensor>& p) { return Recipe(p[0], lifting_); });
   }
 
-  torch::Tensor forward(const torch::Tensor& x) { return Convolve(x, weight_({filter_}), RegularBias(bias_), stride_); }
+  torch::Tensor forward(const torch::Tensor& x) {
+    return ConvolveUnpadded(x, weight_({filter_}), RegularBias(bias_), stride_);
+  }
 
  private:
   // Output element k: the filter turned by k and, on a group input, its group
@@ -228,6 +222,12 @@ torch::nn::AnyModule MakeHead(torch::nn::Module& owner, const GraphNetOptions& o
 
 }  // namespace
 
+torch::Tensor ConvolveUnpadded(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
+                               int stride) {
+  if (x.size(2) != weight.size(2) || x.size(3) != weight.size(3)) return torch::conv2d(x, weight, bias, stride);
+  return torch::linear(x.flatten(1), weight.flatten(1), bias).view({x.size(0), weight.size(0), 1, 1});
+}
+
 void ValidateGraphNetOptions(const GraphNetOptions& o) {
   if (o.agents < 1) Fail("agents must be ≥ 1, got " + std::to_string(o.agents));
   if (o.image_side < 1) Fail("image_side must be ≥ 1, got " + std::to_string(o.image_side));
@@ -314,7 +314,7 @@ torch::Tensor GraphEncoderImpl::forward(torch::Tensor obs) {
       x = torch::relu(convs_[l].forward(x));
     } else {
       const torch::nn::Conv2d& conv = convs_[l].get<torch::nn::Conv2d>();
-      x = torch::relu(Convolve(x, conv->weight, conv->bias, options_.strides[l]));
+      x = torch::relu(ConvolveUnpadded(x, conv->weight, conv->bias, options_.strides[l]));
     }
   }
   x = x.amax({2, 3}).view({batch, n, -1});  // Keeps EQ-MPN's group axis.

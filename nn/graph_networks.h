@@ -51,6 +51,13 @@ struct GraphNetOptions {
   double policy_head_scale = 0.01;      // Initial policy-head weights ×this: near-uniform first policy.
 };
 
+// conv2d without padding, as both networks' convolutions run it: where the
+// kernel covers the whole input (one output pixel, the CNN's last layer on
+// the 5 × 5 grid) as one matrix product, the same sum, which LibTorch 1.13's
+// CPU convolution computes at twice the cost at these sizes.
+torch::Tensor ConvolveUnpadded(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
+                               int stride);
+
 // Throws pse::Error naming the first option that cannot work (sizes that do
 // not fit the image, EQ-MPN with an even image side, odd channel counts, a
 // stride that breaks rotation alignment, num_actions ≠ 5, …).

@@ -101,6 +101,25 @@ TEST(GraphNetworksTest, EqMpnIsExactlyC4Equivariant) {
   }
 }
 
+TEST(GraphNetworksTest, ConvolutionsAsMatrixProductsEqualConv2d) {
+  torch::manual_seed(3);
+  for (int side : {5, 7}) {  // 5: the kernel covers the input (one matrix product); 7: conv2d itself.
+    for (int stride : {1, 2}) {
+      const torch::Tensor x = torch::randn({6, 3, side, side}, torch::requires_grad());
+      const torch::Tensor w = torch::randn({4, 3, 5, 5}, torch::requires_grad());
+      const torch::Tensor b = torch::randn({4}, torch::requires_grad());
+      const torch::Tensor ours = nn::ConvolveUnpadded(x, w, b, stride), theirs = torch::conv2d(x, w, b, stride);
+      ASSERT_EQ(ours.sizes(), theirs.sizes());
+      EXPECT_TRUE(torch::allclose(ours, theirs, 1e-5, 1e-5)) << "side " << side << " stride " << stride;
+      const auto g_ours = torch::autograd::grad({ours.square().sum()}, {x, w, b});
+      const auto g_theirs = torch::autograd::grad({theirs.square().sum()}, {x, w, b});
+      for (size_t k = 0; k < g_ours.size(); ++k) {
+        EXPECT_TRUE(torch::allclose(g_ours[k], g_theirs[k], 1e-4, 1e-4)) << "gradient " << k << ", side " << side;
+      }
+    }
+  }
+}
+
 TEST(GraphNetworksTest, MpnFailsTheSameCheck) {
   torch::manual_seed(2);
   for (int h : {5, 7}) {

@@ -34,18 +34,28 @@ TEST(GridSummary, StepsToReachUseTheTrailingMean) {
   EXPECT_FALSE(StepsToReach(c, 1000).has_value());
 }
 
+TEST(GridSummary, AHighFirstPointDoesNotCountAsReachingAReturn) {
+  // Wildlife's first iterations read ≈ 1.9 (only trapped, short episodes have ended), then drop.
+  Curve c = Ramp(20, 0, 1.9);
+  c[0].second = 1.9;
+  // The window is 2 points: the first full one ends at point 1, (1.9 + 0.1) / 2 = 1.0.
+  EXPECT_DOUBLE_EQ(*StepsToReach(c, 0.9), 2000);
+  EXPECT_DOUBLE_EQ(*StepsToReach(c, 1.5), 17000);  // Then the ramp's own crossing: (1.5 + 1.6) / 2 at point 16.
+}
+
 TEST(SeedStats, SampleSdAndTheStudentInterval) {
   const SeedStats s = SummariseSeeds({1, 2, 3, 4, 5});
   EXPECT_DOUBLE_EQ(s.mean, 3);
   EXPECT_DOUBLE_EQ(s.sd, std::sqrt(2.5));  // n − 1 in the denominator, not n (√2 would be the population sd).
   EXPECT_NEAR(s.half_width, 2.776 * std::sqrt(2.5) / std::sqrt(5.0), 1e-12);
   EXPECT_DOUBLE_EQ(StudentT975(2), 4.303);
-  EXPECT_DOUBLE_EQ(StudentT975(100), 1.96);
+  EXPECT_NEAR(StudentT975(100), 1.984, 0.001);  // The table says 1.984.
+  EXPECT_NEAR(StudentT975(31), 2.040, 0.003);
   const SeedStats one = SummariseSeeds({7});
   EXPECT_EQ(one.n, 1);
-  EXPECT_EQ(one.sd, 0);
-  EXPECT_TRUE(std::isnan(one.half_width));  // One seed has no interval.
-  EXPECT_EQ(SeedStatsJson(one), "{\"mean\": 7, \"sd\": 0, \"n\": 1, \"ci95\": [null, null]}");
+  EXPECT_TRUE(std::isnan(one.sd));  // One seed has no spread and no interval.
+  EXPECT_EQ(SeedStatsJson(one), "{\"mean\": 7, \"sd\": null, \"n\": 1, \"ci95\": [null, null]}");
+  EXPECT_EQ(SeedStatsJson(SummariseSeeds({})), "{\"mean\": null, \"sd\": null, \"n\": 0, \"ci95\": [null, null]}");
 }
 
 TEST(GridSummary, JsonPairsVariantsWithTheBaselineBySeed) {
@@ -67,8 +77,11 @@ TEST(GridSummary, JsonPairsVariantsWithTheBaselineBySeed) {
                       "\"final\": {\"mean\": 14.5, \"sd\": 0.70710678, \"n\": 2, \"ci95\": [8.147, 20.853]}"),
             std::string::npos)
       << json;
-  EXPECT_NE(json.find("\"final_minus_baseline\": {\"mean\": 3, \"sd\": 0, \"n\": 2, \"ci95\": [3, 3]}"),
+  EXPECT_NE(json.find("\"final_minus_baseline\": {\"mean\": 3, \"sd\": 0, \"n\": 2, \"ci95\": [3, 3]}, "
+                      "\"final_minus\": {\"baseline\": {\"mean\": 3,"),
             std::string::npos) << json;
+  // The baseline against pse: the same pairs the other way round.
+  EXPECT_NE(json.find("\"final_minus\": {\"pse\": {\"mean\": -3, \"sd\": 0, \"n\": 2"), std::string::npos) << json;
   // The baseline's seed-mean curve ends at its final mean 11.5, reached at its last point (10 000
   // steps, 20 s) although seed 3 alone never gets there; pse's mean curve (0 … 14.5 over points
   // 0 … 9) passes 11.5 at point 8 (8/9 · 14.5 = 12.9 ≥ 11.5 > 7/9 · 14.5): 9000 steps, ratio 0.9;

@@ -191,6 +191,30 @@ TEST(WildlifeTest, AReplacingSlipTakesThePlusXMoveInsteadOfTheChosenOne) {
   EXPECT_EQ(Drone(*env, 0), Eigen::Vector2i(-3, 0));  // Across the seam, as any move.
 }
 
+// The slip's +x belongs to the world: in a paired rollout's rotated twin a
+// slipping drone still moves +x, not g(+x), which is how the level breaks
+// the symmetry D measures.
+TEST(WildlifeTest, ATwinsSlipsGoAlongTheWorldsPlusX) {
+  const EnvOptions options = Grid(7, 10.0);  // Every drone slips.
+  auto a = MakeEnv(proto::WILDLIFE, options), b = MakeEnv(proto::WILDLIFE, options);
+  Place(*a, {{{0, 0}, {2, 1}, {-2, -1}}, {3, -3}});
+  const symmetry::GroupElement quarter_turn(1, {0, 1, 2});
+  b->Restore(TransformSimState(a->spec(), quarter_turn, a->Save()));
+  std::vector<Eigen::Vector2i> twin_before;
+  for (int i = 0; i < 3; ++i) twin_before.push_back(Drone(*b, i));
+  ASSERT_EQ(twin_before[1], Eigen::Vector2i(-1, 2));  // (x, y) → (−y, x).
+  a->ReseedNoise(5);
+  b->ReseedNoise(5);
+  b->CarryNoiseThrough(&quarter_turn);
+  const Eigen::MatrixXf act = Actions({kPlusY, kStay, kMinusX});
+  a->Step(act);
+  b->Step(quarter_turn.ApplyActions(a->spec().action, act));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(Drone(*a, i).x(), (i == 0 ? 0 : (i == 1 ? 2 : -2)) + 1) << "drone " << i;
+    EXPECT_EQ(Drone(*b, i), twin_before[static_cast<size_t>(i)] + Eigen::Vector2i(1, 0)) << "twin drone " << i;
+  }
+}
+
 TEST(WildlifeTest, ADriftingSlipAddsAPlusXStepToTheChosenMove) {
   EnvOptions options = Grid(7, 10.0);
   options.grid_slip = GridSlip::kDrift;

@@ -168,7 +168,8 @@ int Experiment(const Args& args) {
   title << proto::Task_Name(config.task()) << (config.algorithm() == proto::MAPPO ? "" : " " + proto::Algorithm_Name(config.algorithm()))
         << ", " << seeds << " seeds (" << first_seed << "–" << first_seed + seeds - 1 << ")";
   if (PlotGrid(runs, out, title.str())) {
-    std::printf("[experiment] plots: %s/curves.png, curves_wall.png, final_vs_level.png\n", out.c_str());
+    std::printf("[experiment] plots: %s/curves.png, final_vs_level.png%s\n", out.c_str(),
+                std::filesystem::exists(out + "/curves_wall.png") ? ", curves_wall.png" : "");
   }
   std::printf("[experiment] summary: %s/summary.csv and summary.json (%d failed)\n", out.c_str(), failures);
   return failures == 0 ? 0 : 1;

@@ -62,6 +62,18 @@ Crossing Reach(const std::vector<const GridRun*>& cell, double target) {
   return c;
 }
 
+// A's final return minus B's, paired by seed (seeds in only one are left out).
+SeedStats PairedFinalDifference(const std::vector<const GridRun*>& a, const std::vector<const GridRun*>& b) {
+  std::map<int, double> b_final;
+  for (const GridRun* r : b) b_final[r->seed] = FinalReturn(r->curve);
+  std::vector<double> diffs;
+  for (const GridRun* r : a) {
+    const auto it = b_final.find(r->seed);
+    if (it != b_final.end()) diffs.push_back(FinalReturn(r->curve) - it->second);
+  }
+  return SummariseSeeds(diffs);
+}
+
 std::optional<double> Ratio(std::optional<double> a, std::optional<double> b) {
   if (a && b && *b > 0) return *a / *b;
   return std::nullopt;
@@ -91,8 +103,8 @@ double FinalReturn(const Curve& c) { return MeanOf(c, c.size() - std::min(c.size
 
 std::optional<size_t> PointToReach(const Curve& c, double target) {
   const size_t w = Window(c);
-  for (size_t i = 0; i < c.size(); ++i) {
-    if (MeanOf(c, i + 1 - std::min(i + 1, w), i + 1) >= target) return i;
+  for (size_t i = w - 1; i < c.size(); ++i) {
+    if (MeanOf(c, i + 1 - w, i + 1) >= target) return i;
   }
   return std::nullopt;
 }
@@ -131,17 +143,9 @@ std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string&
     Crossing crossing, base_crossing;
     const auto base = cells.find({level, baseline});
     if (base != cells.end()) {
-      std::map<int, double> base_final;
       std::vector<double> base_finals;
-      for (const GridRun* r : base->second) {
-        base_final[r->seed] = FinalReturn(r->curve);
-        base_finals.push_back(FinalReturn(r->curve));
-      }
-      std::vector<double> diffs;
-      for (const GridRun* r : cell) {
-        if (base_final.count(r->seed)) diffs.push_back(FinalReturn(r->curve) - base_final[r->seed]);
-      }
-      diff = SummariseSeeds(diffs);
+      for (const GridRun* r : base->second) base_finals.push_back(FinalReturn(r->curve));
+      diff = PairedFinalDifference(cell, base->second);
       const double target = SummariseSeeds(base_finals).mean;
       // Read on the seed-mean curves, so the baseline reaches its own final
       // return by its last point at the latest (up to rounding, hence the slack).
@@ -150,9 +154,18 @@ std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string&
       base_crossing = Reach(base->second, target - slack);
     }
     const bool has_base = base != cells.end() && diff.n > 0;
+    // Against every other variant of the level, so that any two can be compared.
+    std::string versus;
+    for (const auto& [other_key, other] : cells) {
+      if (other_key.first != level || other_key.second == variant) continue;
+      const SeedStats d = PairedFinalDifference(cell, other);
+      if (d.n == 0) continue;
+      versus += (versus.empty() ? "" : ", ") + ("\"" + other_key.second + "\": ") + SeedStatsJson(d);
+    }
     out << sep << "{\"variant\": \"" << variant << "\", \"level\": " << level << ", \"seeds\": " << cell.size()
         << ", \"seed_list\": " << IntList(seeds) << ", \"final\": " << SeedStatsJson(SummariseSeeds(finals))
         << ", \"final_minus_baseline\": " << (has_base ? SeedStatsJson(diff) : "null")
+        << ", \"final_minus\": {" << versus << "}"
         << ", \"steps_to_baseline_final\": " << Number(crossing.steps)
         << ", \"steps_to_baseline_final_ratio\": " << Number(Ratio(crossing.steps, base_crossing.steps))
         << ", \"wall_to_baseline_final\": " << Number(crossing.wall_s)

@@ -17,7 +17,8 @@ namespace pse::tools {
 // "tuned_on_seeds": [the seeds the config's settings were chosen on, as the
 // caller says; [] if not said], "cells": [{"variant", "level", "seeds" (count),
 // "seed_list", "final": {mean, sd, n, ci95}, "final_minus_baseline" (paired
-// by seed, {mean, sd, n, ci95}), "steps_to_baseline_final" (the first step at
+// by seed, {mean, sd, n, ci95}), "final_minus" ({"<other variant>": the same
+// against each other variant of the level}), "steps_to_baseline_final" (the first step at
 // which the cell's seed-mean curve, trailing-averaged as in StepsToReach,
 // reaches the baseline's final mean; null if it never does),
 // "steps_to_baseline_final_ratio" (that against the baseline's own, which is
@@ -29,7 +30,8 @@ namespace pse::tools {
 // (tools/seed_stats.h).
 // "Final" is the mean of a run's last 10 % of curve points, and the steps to
 // reach a return are read from the trailing mean over as many points: one
-// noisy iteration decides neither. Levels without a `baseline` run get nulls
+// noisy iteration decides neither. Differences pair runs by seed; seeds in
+// only one cell are left out of them (their "n" says how many pairs). Levels without a `baseline` run get nulls
 // for the baseline-relative fields.
 // A cell's runs summarised point by point over seeds, up to the shortest run
 // (every run of a cell has the same iterations): steps, the mean wall-clock
@@ -44,8 +46,10 @@ std::vector<SeedPoint> SeedSummary(const std::vector<const GridRun*>& runs);
 // The mean of the curve's last 10 % of points (at least one; 0 if empty).
 double FinalReturn(const Curve& curve);
 
-// The first point at which the trailing mean over 10 % of the points (fewer
-// at the start) reaches `target`, as an index and in steps; none if never.
+// The first point at which the trailing mean over 10 % of the points reaches
+// `target`, as an index and in steps; none if never. Only full windows count:
+// a run's first points average the few episodes that have ended, and on
+// wildlife those are the short ones, the traps (≈ 1.9 at the first iteration).
 std::optional<size_t> PointToReach(const Curve& curve, double target);
 std::optional<double> StepsToReach(const Curve& curve, double target);
 

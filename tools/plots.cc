@@ -1,6 +1,7 @@
 #include "tools/plots.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -9,6 +10,7 @@
 
 #include "core/error.h"
 #include "tools/grid_summary.h"
+#include "tools/status_csv.h"
 
 namespace pse::tools {
 namespace {
@@ -19,36 +21,31 @@ std::string Tag(const std::string& variant, double level) {
   return t.str();
 }
 
+// One seed has no sd: drawn as a band of width 0.
+double Finite(double x) { return std::isfinite(x) ? x : 0.0; }
+
 }  // namespace
 
 Curve ReadCurve(const std::string& path, std::vector<double>* wall_s) {
-  std::ifstream in(path);
-  if (!in) throw Error("cannot read " + path);
-  auto split = [](const std::string& line) {
-    std::vector<std::string> cols;
-    std::istringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) cols.push_back(cell);
-    return cols;
-  };
-  std::string line;
-  std::getline(in, line);
-  const std::vector<std::string> header = split(line);
-  constexpr size_t kNone = std::string::npos;
-  auto column = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    return it == header.end() ? kNone : static_cast<size_t>(it - header.begin());
-  };
-  const size_t steps = column("env_steps"), ret = column("mean_return");
-  if (steps == kNone || ret == kNone) throw Error(path + ": its header has no env_steps or no mean_return column");
-  if (wall_s != nullptr) wall_s->clear();
-  const size_t wall = wall_s != nullptr ? column("wall_s") : kNone;
-  const size_t needed = std::max({steps, ret, wall == kNone ? 0 : wall}) + 1;
+  if (!std::ifstream(path)) throw Error("cannot read " + path);
   Curve c;
-  while (std::getline(in, line)) {
-    const std::vector<std::string> cols = split(line);
-    if (cols.size() < needed) continue;  // A row cut short by a crash.
-    c.emplace_back(std::stod(cols[steps]), std::stod(cols[ret]));
-    if (wall != kNone) wall_s->push_back(std::stod(cols[wall]));
+  if (wall_s != nullptr) wall_s->clear();
+  bool timed = wall_s != nullptr;
+  double offset = 0, last_wall = 0;
+  for (const StatusRow& row : ReadStatusCsv(path)) {
+    const auto steps = row.find("env_steps"), ret = row.find("mean_return"), wall = row.find("wall_s");
+    if (steps == row.end() || ret == row.end()) continue;  // A row without a return (the warm start's) or cut short.
+    c.emplace_back(steps->second, ret->second);
+    if (!timed) continue;
+    if (wall == row.end()) {
+      timed = false;
+      wall_s->clear();
+      continue;
+    }
+    // A resumed run's clock starts again at 0: its wall time continues from the last row before.
+    if (wall->second + offset < last_wall) offset = last_wall;
+    last_wall = wall->second + offset;
+    wall_s->push_back(last_wall);
   }
   return c;
 }
@@ -77,12 +74,12 @@ bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out, const st
       std::ofstream dat(out + "/curve_" + Tag(v, l) + ".dat");
       dat << "# env_steps mean sd mean_wall_s\n";
       for (const SeedPoint& p : SeedSummary(cell)) {
-        dat << p.steps << ' ' << p.ret.mean << ' ' << p.ret.sd << ' ' << p.wall_s << '\n';
+        dat << p.steps << ' ' << p.ret.mean << ' ' << Finite(p.ret.sd) << ' ' << p.wall_s << '\n';
       }
       std::vector<double> last;
       for (const auto* r : cell) last.push_back(FinalReturn(r->curve));
       const SeedStats s = SummariseSeeds(last);
-      finals << v << ' ' << l << ' ' << s.mean << ' ' << s.sd << '\n';
+      finals << v << ' ' << l << ' ' << s.mean << ' ' << Finite(s.sd) << '\n';
     }
   }
   finals.close();

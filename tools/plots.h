@@ -28,10 +28,10 @@ struct GridRun {
 // Returns false (after saying why on stderr) if gnuplot is not available.
 bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out_dir, const std::string& title);
 
-// Reads a train.csv: (env_steps, mean_return) per row, and with `wall_s` the
-// rows' wall_s column (left empty if the file has none). Columns are found by
-// name in the header. Throws pse::Error if the file cannot be read or has no
-// env_steps or mean_return column.
+// Reads a train.csv: (env_steps, mean_return) per row that has both, and with
+// `wall_s` the rows' wall_s (left empty if a row has none; a resumed run's
+// clock, which restarts at 0, continues from the row before). Columns are
+// found by name in the header. Throws pse::Error if the file cannot be read.
 Curve ReadCurve(const std::string& csv_path, std::vector<double>* wall_s = nullptr);
 
 }  // namespace pse::tools

@@ -11,14 +11,18 @@ double StudentT975(int dof) {
                                       2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
                                       2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
   if (dof < 1) return std::numeric_limits<double>::quiet_NaN();
-  return dof <= 30 ? kTable[dof - 1] : 1.96;
+  return dof <= 30 ? kTable[dof - 1] : 1.96 + 2.4 / dof;  // The expansion's first term: 2.037 at 31, within 0.003.
 }
 
 SeedStats SummariseSeeds(const std::vector<double>& values) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   SeedStats s;
   s.n = static_cast<int>(values.size());
-  s.half_width = std::numeric_limits<double>::quiet_NaN();
-  if (s.n == 0) return s;
+  s.sd = s.half_width = kNaN;
+  if (s.n == 0) {
+    s.mean = kNaN;
+    return s;
+  }
   for (double x : values) s.mean += x / s.n;
   if (s.n < 2) return s;
   double squares = 0;

@@ -10,8 +10,8 @@
 namespace pse::tools {
 
 struct SeedStats {
-  double mean = 0;
-  double sd = 0;          // Sample standard deviation; 0 for fewer than 2 values.
+  double mean = 0;        // NaN for no values.
+  double sd = 0;          // Sample standard deviation; NaN for fewer than 2 values.
   double half_width = 0;  // Of the 95 % interval of the mean; NaN for fewer than 2 values.
   int n = 0;
   double low() const { return mean - half_width; }
@@ -21,7 +21,7 @@ struct SeedStats {
 SeedStats SummariseSeeds(const std::vector<double>& values);
 
 // The two-sided 95 % quantile of Student's t with `dof` degrees of freedom
-// (≥ 1; 1.96 beyond the table's 30).
+// (≥ 1; beyond the table's 30, 1.96 + 2.4 / dof).
 double StudentT975(int dof);
 
 // {"mean": …, "sd": …, "n": …, "ci95": [low, high]} (null where not finite).

@@ -348,14 +348,14 @@ TEST(PseCliTest, ExperimentSummaryComparesEachVariantWithTheBaseline) {
   const size_t pse = s.find("\"variant\": \"pse\"");
   ASSERT_NE(pse, std::string::npos) << s;
   const std::string cell = s.substr(pse, s.find("\"auc\"", pse) - pse);
-  for (const char* want : {"\"seed_list\": [4, 5]", "\"final\": {\"mean\": -140, \"sd\": 0",
-                           "\"final_minus_baseline\": {\"mean\": 10, \"sd\": 0", "\"steps_to_baseline_final\": 200",
-                           "\"steps_to_baseline_final_ratio\": 0.5", "\"wall_to_baseline_final\": 6",
-                           "\"wall_to_baseline_final_ratio\": 1.5"}) {
+  for (const char* want : {"\"seed_list\": [4, 5],", "\"final\": {\"mean\": -140, \"sd\": 0, \"n\": 2,",
+                           "\"final_minus_baseline\": {\"mean\": 10, \"sd\": 0, \"n\": 2,", "\"steps_to_baseline_final\": 200,",
+                           "\"steps_to_baseline_final_ratio\": 0.5,", "\"wall_to_baseline_final\": 6,",
+                           "\"wall_to_baseline_final_ratio\": 1.5,"}) {
     EXPECT_NE(cell.find(want), std::string::npos) << want << " in " << cell;
   }
   EXPECT_NE(s.find("\"tuned_on_seeds\": [1, 2]"), std::string::npos) << s;
-  EXPECT_NE(s.find("\"auc\": -153.75", pse), std::string::npos) << s;
+  EXPECT_NE(s.find("\"auc\": -153.75}", pse), std::string::npos) << s;
 }
 
 }  // namespace
