@@ -53,8 +53,12 @@ EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.state_episode_progress = config.env().state_episode_progress();
   o.noise_bias = config.env().noise_bias();
   o.grid_size = static_cast<int>(config.env().grid_size());
-  o.grid_slip = config.env().slip() == proto::EnvConfig::DRIFT ? GridSlip::kDrift : GridSlip::kReplace;
+  o.grid_slip = GridSlipOf(config.env().slip());
   return o;
+}
+
+GridSlip GridSlipOf(proto::EnvConfig::Slip slip) {
+  return slip == proto::EnvConfig::DRIFT ? GridSlip::kDrift : GridSlip::kReplace;
 }
 
 }  // namespace pse::sim

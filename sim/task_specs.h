@@ -20,4 +20,7 @@ void AppendEpisodeProgress(TaskSpec* spec);
 // Env options of a run, from its validated config.
 EnvOptions EnvOptionsFromConfig(const proto::ExperimentConfig& config);
 
+// The wildlife slip model an env.slip value names.
+GridSlip GridSlipOf(proto::EnvConfig::Slip slip);
+
 }  // namespace pse::sim

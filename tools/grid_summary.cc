@@ -56,9 +56,7 @@ Crossing Reach(const std::vector<const GridRun*>& cell, double target) {
   const auto i = PointToReach(MeanCurve(points), target);
   if (!i) return c;
   c.steps = points[*i].steps;
-  bool timed = true;
-  for (const GridRun* r : cell) timed &= r->wall_s.size() == r->curve.size();
-  if (timed) c.wall_s = points[*i].wall_s;
+  if (std::all_of(cell.begin(), cell.end(), [](const GridRun* r) { return r->timed(); })) c.wall_s = points[*i].wall_s;
   return c;
 }
 
@@ -136,7 +134,7 @@ std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string&
       finals.push_back(FinalReturn(r->curve));
       aucs.push_back(Auc(r->curve));
       seeds.push_back(r->seed);
-      if (!r->wall_s.empty()) last_walls.push_back(r->wall_s.back());
+      if (r->timed()) last_walls.push_back(r->wall_s.back());
     }
     std::sort(seeds.begin(), seeds.end());
     SeedStats diff;

@@ -107,7 +107,7 @@ bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out, const st
     gp << "unset multiplot\n";
   };
   panels("curves.png", "($1/1e6)", "environment steps (millions)");
-  const bool timed = std::all_of(runs.begin(), runs.end(), [](const GridRun& r) { return !r.wall_s.empty(); });
+  const bool timed = std::all_of(runs.begin(), runs.end(), [](const GridRun& r) { return r.timed(); });
   if (timed) panels("curves_wall.png", "4", "wall-clock seconds (mean over seeds)");
   gp << "set terminal pngcairo size 520,380 font 'Sans,10'\nset output '" << out << "/final_vs_level.png'\n"
      << "set title 'final return against symmetry-breaking level (mean ± sd over seeds)'\n"

@@ -18,6 +18,7 @@ struct GridRun {
   int seed = 0;
   Curve curve;
   std::vector<double> wall_s;  // Wall-clock seconds at each curve point (empty if unknown).
+  bool timed() const { return !curve.empty() && wall_s.size() == curve.size(); }
 };
 
 // Writes OUT/curves.png (one panel per level: mean ± sample sd over seeds per

@@ -9,6 +9,7 @@
 #include "rollout/symmetry_estimator.h"
 #include "nn/torch_policy.h"
 #include "sim/make_env.h"
+#include "sim/task_specs.h"
 #include "tools/commands.h"
 #include "tools/weights_file.h"
 
@@ -75,7 +76,7 @@ int Quantify(const Args& args) {
     if (!proto::EnvConfig::Slip_Parse(EnumFlagName(flags.GetString("slip")), &slip)) {
       throw Error("--slip must be replace or drift, not '" + flags.GetString("slip") + "'");
     }
-    options.env.grid_slip = slip == proto::EnvConfig::DRIFT ? sim::GridSlip::kDrift : sim::GridSlip::kReplace;
+    options.env.grid_slip = sim::GridSlipOf(slip);
   }
   if (flags.WasSet("estimator") || flags.GetString("config").empty()) {
     if (!proto::SymmetryConfig::Estimator_Parse(EnumFlagName(flags.GetString("estimator")), &options.degree.quantity)) {
