@@ -116,10 +116,16 @@ class MaddpgLearner : public OffPolicyLearner {
       const torch::Tensor agent = torch::zeros({1, N, 1}).index_fill_(1, torch::tensor({i}), 1.0);
       if (expected) {
         // E_{a~π(·|oᵢ)} Q(s, a₋ᵢ, a): every action of agent i, weighted by its probability.
-        const torch::Tensor each = torch::eye(W).view({1, W, 1, W});  // Agent i's action a, one-hot.
-        const torch::Tensor joint =
-            (batch_actions.unsqueeze(1) * (1 - agent.unsqueeze(1)) + each * agent.unsqueeze(1)).reshape({R * W, N * W});
-        const torch::Tensor q = critic_(torch::cat({s.repeat_interleave(W, 0), joint}, 1)).view({R, W});
+        // The gradient reaches the actor through the probabilities only, so the
+        // critic runs without a graph: its backward was 40 % of an update.
+        torch::Tensor q;
+        {
+          torch::NoGradGuard no_grad;
+          const torch::Tensor each = torch::eye(W).view({1, W, 1, W});  // Agent i's action a, one-hot.
+          const torch::Tensor joint =
+              (batch_actions.unsqueeze(1) * (1 - agent.unsqueeze(1)) + each * agent.unsqueeze(1)).reshape({R * W, N * W});
+          q = critic_(torch::cat({s.repeat_interleave(W, 0), joint}, 1)).view({R, W});
+        }
         const torch::Tensor value = (probs.select(1, i) * q).sum(1);
         actor_loss = actor_loss - value.narrow(0, 0, trained).mean() / double(N);
         continue;
