@@ -87,10 +87,37 @@ TEST(GridSummary, JsonPairsVariantsWithTheBaselineBySeed) {
   // 0 … 9) passes 11.5 at point 8 (8/9 · 14.5 = 12.9 ≥ 11.5 > 7/9 · 14.5): 9000 steps, ratio 0.9;
   // but at 4 s a point that is 36 s against 20: at equal wall time it is behind, ratio 1.8.
   EXPECT_NE(json.find("\"steps_to_baseline_final\": 10000, \"steps_to_baseline_final_ratio\": 1, "
-                      "\"wall_to_baseline_final\": 20, \"wall_to_baseline_final_ratio\": 1, \"final_wall_s\": 20"),
+                      "\"wall_to_baseline_final\": 20, \"wall_to_baseline_final_ratio\": 1, \"ahead_at_equal_wall\": null, "
+                      "\"final_wall_s\": 20"),
             std::string::npos) << json;
   EXPECT_NE(json.find("\"steps_to_baseline_final\": 9000, \"steps_to_baseline_final_ratio\": 0.9, "
-                      "\"wall_to_baseline_final\": 36, \"wall_to_baseline_final_ratio\": 1.8, \"final_wall_s\": 40"),
+                      "\"wall_to_baseline_final\": 36, \"wall_to_baseline_final_ratio\": 1.8, "),
+            std::string::npos) << json;
+  // At equal wall time, from 20 % of the baseline's 20 s to its end: at t seconds the baseline's mean curve
+  // reads 11.5·(t/2 − 1)/9 and pse's 14.5·(t/4 − 1)/9, so pse is behind at all 9 of the baseline's points
+  // from 4 to 20 s, by (2.125·t + 3)/9 (5.06 at 20 s).
+  EXPECT_NE(json.find("\"ahead_at_equal_wall\": {\"from_s\": 4, \"to_s\": 20, \"points\": 9, \"share_ahead\": 0, "
+                      "\"min_margin\": -5.0555556}, \"final_wall_s\": 40"),
+            std::string::npos) << json;
+}
+
+TEST(GridSummary, AFasterBetterVariantIsAheadAtEqualWallTime) {
+  // pse: better per step and twice as fast. Compared from 4 s (20 % of the baseline's 20 s) to 10 s, where
+  // pse's runs end: at t it reads 12·(t − 1)/9 against the baseline's 11.5·(t/2 − 1)/9, ahead by
+  // (6.25·t − 0.5)/9, least at 4 s (2.72).
+  std::vector<GridRun> runs;
+  for (int seed : {3, 4}) {
+    std::vector<double> slow, fast;
+    for (int i = 0; i < 10; ++i) {
+      slow.push_back(2.0 * (i + 1));
+      fast.push_back(1.0 * (i + 1));
+    }
+    runs.push_back({"baseline", 0, seed, Ramp(10, 0, 8 + seed), slow});
+    runs.push_back({"pse", 0, seed, Ramp(10, 0, 12), fast});
+  }
+  const std::string json = GridSummaryJson(runs, "NAVIGATION");
+  EXPECT_NE(json.find("\"ahead_at_equal_wall\": {\"from_s\": 4, \"to_s\": 10, \"points\": 4, \"share_ahead\": 1, "
+                      "\"min_margin\": 2.7222222}"),
             std::string::npos) << json;
 }
 
@@ -98,8 +125,9 @@ TEST(GridSummary, RunsWithoutWallTimesHaveNoWallCrossing) {
   std::vector<GridRun> runs = {{"baseline", 0, 1, Ramp(10, 0, 10), {}}, {"pse", 0, 1, Ramp(10, 0, 12), {}}};
   const std::string json = GridSummaryJson(runs, "NAVIGATION");
   EXPECT_NE(json.find("\"tuned_on_seeds\": []"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"wall_to_baseline_final\": null, \"wall_to_baseline_final_ratio\": null"), std::string::npos)
-      << json;
+  EXPECT_NE(json.find("\"wall_to_baseline_final\": null, \"wall_to_baseline_final_ratio\": null, "
+                      "\"ahead_at_equal_wall\": null"),
+            std::string::npos) << json;
 }
 
 }  // namespace

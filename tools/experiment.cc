@@ -42,7 +42,8 @@ int Experiment(const Args& args) {
               "one --jobs. Say with --tuned-on which seeds the config's settings were chosen on, and\n"
               "report others.\n"
               "A run whose train.csv already reaches the step budget is reused, and one with a\n"
-              "checkpoint resumes from it: an interrupted grid continues, and adding seeds or\n"
+              "checkpoint resumes from it (QMIX and MADDPG runs start again, also when --steps\n"
+              "grows: their replay is not in the checkpoint): an interrupted grid continues, and adding seeds or\n"
               "levels to a finished one trains only the new runs. \"Final\" is the mean return\n"
               "over a run's last 10 % of iterations.");
   flags.String("config", "", "experiment config (required)")
@@ -117,13 +118,25 @@ int Experiment(const Args& args) {
     while (!pending.empty() && static_cast<int>(running.size()) < jobs) {
       Job j = pending.front();
       pending.pop_front();
-      // An interrupted run continues from its newest checkpoint.
-      const bool resume = !learner::NewestCheckpoint(j.dir + "/checkpoints").empty();
+      // An interrupted run continues from its newest checkpoint; an off-policy
+      // one starts again, since its replay table is not in the checkpoint and
+      // a resumed run would not be the one an uninterrupted run makes.
+      bool resume = !learner::NewestCheckpoint(j.dir + "/checkpoints").empty();
+      if (resume && config.algorithm() != proto::MAPPO) {
+        std::printf("[experiment] restarting %s: a resumed %s run would start with an empty replay\n", j.dir.c_str(),
+                    proto::Algorithm_Name(config.algorithm()).c_str());
+        std::fflush(stdout);
+        std::error_code error;
+        std::filesystem::remove_all(j.dir, error);
+        if (error) throw Error("experiment: cannot remove " + j.dir + " to restart it: " + error.message());
+        resume = false;
+      }
       std::vector<std::string> argv = {self, "train", "--config", config_path, "--variant", j.run.variant, "--level",
                                        std::to_string(j.run.level), "--seed", std::to_string(j.run.seed),
                                        resume ? "--resume" : "--out", j.dir, "--quiet", "--threads",
                                        std::to_string(flags.GetInt("threads"))};
       if (resume) std::printf("[experiment] resuming %s from its newest checkpoint\n", j.dir.c_str());
+      std::fflush(stdout);
       if (flags.GetInt("steps") > 0) argv.insert(argv.end(), {"--steps", std::to_string(flags.GetInt("steps"))});
       std::filesystem::create_directories(j.dir);
       SpawnOptions spawn;

@@ -72,6 +72,60 @@ SeedStats PairedFinalDifference(const std::vector<const GridRun*>& a, const std:
   return SummariseSeeds(diffs);
 }
 
+// A cell against the baseline at equal wall time. Both seed-mean curves are
+// trailing-averaged as for the crossings (full windows only), and the cell's
+// is read, linearly between its points, at each baseline point from 20 % of
+// the baseline's run (its last mean wall time) to the earlier of the two ends.
+struct EqualWall {
+  double from_s = 0, to_s = 0;
+  int points = 0, ahead = 0;
+  double min_margin = 0;
+};
+std::optional<EqualWall> CompareAtEqualWall(const std::vector<const GridRun*>& cell,
+                                            const std::vector<const GridRun*>& base) {
+  auto timed = [](const std::vector<const GridRun*>& runs) {
+    return std::all_of(runs.begin(), runs.end(), [](const GridRun* r) { return r->timed(); });
+  };
+  if (!timed(cell) || !timed(base)) return std::nullopt;
+  // (mean wall seconds, trailing mean of the seed-mean return) at every full window.
+  auto smoothed = [](const std::vector<const GridRun*>& runs) {
+    const std::vector<SeedPoint> points = SeedSummary(runs);
+    const Curve mean = MeanCurve(points);
+    std::vector<std::pair<double, double>> out;
+    const size_t w = Window(mean);
+    for (size_t i = w - 1; i < mean.size(); ++i) out.emplace_back(points[i].wall_s, MeanOf(mean, i + 1 - w, i + 1));
+    return out;
+  };
+  const auto c = smoothed(cell), b = smoothed(base);
+  if (c.empty() || b.empty()) return std::nullopt;
+  EqualWall e;
+  e.from_s = std::max(0.2 * b.back().first, c.front().first);  // The cell's first full window may come later.
+  e.to_s = std::min(b.back().first, c.back().first);
+  size_t j = 0;
+  for (const auto& [t, base_return] : b) {
+    if (t < e.from_s || t > e.to_s) continue;
+    while (j + 1 < c.size() && c[j + 1].first < t) ++j;
+    const auto& [t0, r0] = c[j];
+    const auto& [t1, r1] = c[std::min(j + 1, c.size() - 1)];
+    const double at = t1 > t0 ? r0 + (r1 - r0) * (t - t0) / (t1 - t0) : r0;
+    const double margin = at - base_return;
+    e.min_margin = e.points == 0 ? margin : std::min(e.min_margin, margin);
+    ++e.points;
+    if (margin > 0) ++e.ahead;
+  }
+  if (e.points == 0) return std::nullopt;
+  return e;
+}
+
+std::string EqualWallJson(const std::optional<EqualWall>& e) {
+  if (!e) return "null";
+  std::ostringstream out;
+  out << "{\"from_s\": " << Number(e->from_s) << ", \"to_s\": " << Number(e->to_s) << ", \"points\": " << e->points
+      << ", \"share_ahead\": " << Number(static_cast<double>(e->ahead) / e->points)
+      << ", \"min_margin\": " << Number(e->min_margin) << "}";
+  return out.str();
+}
+
 std::optional<double> Ratio(std::optional<double> a, std::optional<double> b) {
   if (a && b && *b > 0) return *a / *b;
   return std::nullopt;
@@ -139,8 +193,10 @@ std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string&
     std::sort(seeds.begin(), seeds.end());
     SeedStats diff;
     Crossing crossing, base_crossing;
+    std::optional<EqualWall> equal_wall;
     const auto base = cells.find({level, baseline});
     if (base != cells.end()) {
+      if (variant != baseline) equal_wall = CompareAtEqualWall(cell, base->second);
       std::vector<double> base_finals;
       for (const GridRun* r : base->second) base_finals.push_back(FinalReturn(r->curve));
       diff = PairedFinalDifference(cell, base->second);
@@ -168,7 +224,7 @@ std::string GridSummaryJson(const std::vector<GridRun>& runs, const std::string&
         << ", \"steps_to_baseline_final_ratio\": " << Number(Ratio(crossing.steps, base_crossing.steps))
         << ", \"wall_to_baseline_final\": " << Number(crossing.wall_s)
         << ", \"wall_to_baseline_final_ratio\": " << Number(Ratio(crossing.wall_s, base_crossing.wall_s))
-        << ", \"final_wall_s\": "
+        << ", \"ahead_at_equal_wall\": " << EqualWallJson(equal_wall) << ", \"final_wall_s\": "
         << Number(last_walls.size() == cell.size() ? std::optional<double>(SummariseSeeds(last_walls).mean) : std::nullopt)
         << ", \"auc\": " << Number(SummariseSeeds(aucs).mean) << "}";
     sep = ", ";

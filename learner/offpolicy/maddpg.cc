@@ -144,7 +144,7 @@ class MaddpgLearner : public OffPolicyLearner {
     actor_loss.backward();
     torch::nn::utils::clip_grad_norm_(actor_->parameters(), cfg_.max_grad_norm());
     actor_opt_->step();
-    critic_opt_->zero_grad();  // The actor loss reached the critic's gradients too; they are not applied.
+    critic_opt_->zero_grad();  // The actor loss (without expected-Q) reached the critic's gradients too; not applied.
 
     PolyakUpdate(*actor_, *target_actor_, cfg_.target_update_tau());
     PolyakUpdate(*critic_, *target_critic_, cfg_.target_update_tau());

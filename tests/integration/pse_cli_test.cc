@@ -317,6 +317,44 @@ TEST(PseCliTest, TrainWritesCsvAndCheckpointsAndResumes) {
   EXPECT_NE(bad.output.find("--config is required"), std::string::npos) << bad.output;
 }
 
+TEST(PseCliTest, ExperimentStartsAnInterruptedOffPolicyRunAgain) {
+  // A QMIX run cut short after its last checkpoint (its final row lost): a resume would
+  // start with an empty replay, so the grid trains it again from the start.
+  const std::string out = ::testing::TempDir() + "/grid_offpolicy";
+  const std::string run = out + "/baseline-l0-s1";
+  std::filesystem::remove_all(out);
+  const std::string config = testing::SourcePath("configs/navigation_qmix.pbtxt");
+  const testing::CommandOutcome first =
+      RunPse({"train", "--config", config, "--variant", "baseline", "--seed", "1", "--steps", "400", "--out", run, "--quiet"});
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  ASSERT_TRUE(std::filesystem::exists(run + "/checkpoints/ckpt-00000002.pb"));
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(run + "/train.csv");
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  ASSERT_EQ(lines.size(), 3u);  // Header and two rounds of 8 × 25 steps.
+  std::ofstream(run + "/train.csv") << lines[0] << "\n" << lines[1] << "\n";
+  const testing::CommandOutcome grid = RunPse({"experiment", "--config", config, "--variants", "baseline", "--levels", "0",
+                                               "--seeds", "1", "--steps", "400", "--out", out});
+  ASSERT_EQ(grid.exit_code, 0) << grid.output;
+  EXPECT_NE(grid.output.find("restarting " + run), std::string::npos) << grid.output;
+  EXPECT_EQ(grid.output.find("resuming"), std::string::npos) << grid.output;
+  std::ifstream in(run + "/train.csv");
+  std::vector<std::string> again;
+  for (std::string line; std::getline(in, line);) again.push_back(line);
+  ASSERT_EQ(again.size(), 3u);
+  // The same run as the uninterrupted one: iteration, env steps, episodes, return.
+  auto head = [](const std::string& row) {
+    size_t at = 0;
+    for (int i = 0; i < 4; ++i) at = row.find(',', at) + 1;
+    return row.substr(0, at);
+  };
+  EXPECT_EQ(head(again[1]), head(lines[1]));
+  EXPECT_EQ(head(again[2]), head(lines[2]));
+  EXPECT_EQ(again[2].substr(0, 6), "2,400,");
+}
+
 TEST(PseCliTest, ExperimentSummaryComparesEachVariantWithTheBaseline) {
   // Fabricated curves (columns as train.csv: iteration, env_steps, episodes, mean_return, …, wall_s):
   // the baseline climbs to −150, "pse" reaches −150 at half the steps and ends at −140; its
