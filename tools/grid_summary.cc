@@ -45,6 +45,11 @@ std::string IntList(const std::vector<int>& v) {
   return s + "]";
 }
 
+// Whether every run of a cell has its wall times (wall-time fields need all).
+bool AllTimed(const std::vector<const GridRun*>& runs) {
+  return std::all_of(runs.begin(), runs.end(), [](const GridRun* r) { return r->timed(); });
+}
+
 // Where a cell's seed-mean curve first reaches `target`: steps and, if every
 // run has its wall times, the seeds' mean wall seconds there.
 struct Crossing {
@@ -56,7 +61,7 @@ Crossing Reach(const std::vector<const GridRun*>& cell, double target) {
   const auto i = PointToReach(MeanCurve(points), target);
   if (!i) return c;
   c.steps = points[*i].steps;
-  if (std::all_of(cell.begin(), cell.end(), [](const GridRun* r) { return r->timed(); })) c.wall_s = points[*i].wall_s;
+  if (AllTimed(cell)) c.wall_s = points[*i].wall_s;
   return c;
 }
 
@@ -83,10 +88,7 @@ struct EqualWall {
 };
 std::optional<EqualWall> CompareAtEqualWall(const std::vector<const GridRun*>& cell,
                                             const std::vector<const GridRun*>& base) {
-  auto timed = [](const std::vector<const GridRun*>& runs) {
-    return std::all_of(runs.begin(), runs.end(), [](const GridRun* r) { return r->timed(); });
-  };
-  if (!timed(cell) || !timed(base)) return std::nullopt;
+  if (!AllTimed(cell) || !AllTimed(base)) return std::nullopt;
   // (mean wall seconds, trailing mean of the seed-mean return) at every full window.
   auto smoothed = [](const std::vector<const GridRun*>& runs) {
     const std::vector<SeedPoint> points = SeedSummary(runs);
