@@ -4,8 +4,8 @@
 # chosen on seeds 1-3 (navigation, formation change) or 1-2 (predator-prey, QMIX, MADDPG) and is
 # frozen in configs/; these runs use later seeds and record the tuning seeds in each summary.json:
 #   bench/heldout_grids.sh navigation OUT       # seeds 4-8, 4 variants x 4 levels, 500k steps (~40 min, 2 cores)
-#   bench/heldout_grids.sh formation_change OUT # seeds 4-8, 4 variants x 2 levels, 200k steps (~15 min)
-#   bench/heldout_grids.sh predator_prey OUT    # seeds 4-8, 4 variants x 2 levels, 1M steps (~40 min)
+#   bench/heldout_grids.sh formation_change OUT # seeds 4-8, 4 variants x 2 levels, 200k steps (~35 min)
+#   bench/heldout_grids.sh predator_prey OUT    # seeds 4-8, 4 variants x 2 levels, 1M steps (~60 min: pse-d4 ~7 min a run)
 #   bench/heldout_grids.sh qmix OUT             # seeds 3-7, baseline/se/pse x levels 0, 4, 1M steps (~70 min)
 #   bench/heldout_grids.sh maddpg OUT           # seeds 3-7, as qmix (~6 h: two runs of 1M take ~25 min)
 # Budgets are the earlier grids' (docs/results/README.md, "Budgets"), so the tuned and held-out seeds

@@ -49,6 +49,9 @@ data:
       beta_loss: 0.0005   # λ2 = D·exp(−0.0005·k)
       d_threshold: 0.85    # Below: regime C2, symmetry switched off.
       horizon: 1          # Paired rollouts of one step: paper Eq. 3 as written.
+      # Rotations only: the roundabout is chiral, and a mirrored copy is the other
+      # direction of travel (docs/formation_change.md, PSE past the warm start).
+      group: C4
     }
 
     mappo {
