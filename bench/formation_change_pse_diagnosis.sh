@@ -10,7 +10,7 @@
 #   arena_frame  baseline and pse with the offsets in the arena's axes (body_frame false)
 # Prints, per run, the final mean return and the mode's success and risky-state rate at the
 # last evaluation; every run's train.csv stays in OUT/<setting>-<variant>-s<seed>.
-#   bench/formation_change_pse_diagnosis.sh [OUT] [SEEDS]      # ~8 min for seeds 1-3 on 2 cores
+#   bench/formation_change_pse_diagnosis.sh [OUT] [SEEDS]      # ~13 min for seeds 1-3 on 2 cores
 set -eu
 OUT=${1:-runs/fc_diagnosis}
 SEEDS=${2:-"1 2 3"}
