@@ -33,17 +33,22 @@ run() {  # setting variant seed
   "$PSE" train --config "$OUT/$1.pbtxt" --variant "$2" --level 0 --seed "$3" --steps 200000 --quiet --out "$dir" \
     > "$dir.log" 2>&1 || { echo "$dir failed: $dir.log" >&2; return 1; }
 }
+# Two at a time (the grids' load); a failed run stops the script (run names its log).
+pending=""
 for seed in $SEEDS; do
   for pair in "shipped baseline" "shipped pse" "aug_only pse" "loss_only pse" "sigma_0.3 baseline" "sigma_0.3 pse" \
               "arena_frame baseline" "arena_frame pse"; do
     set -- $pair
     echo "[diagnosis] $1 $2 seed $seed" >&2
     run "$1" "$2" "$seed" &
-    # Two at a time (the grids' load): wait for every second run.
-    [ -n "${odd:-}" ] && { wait; odd=; } || odd=1
+    pending="$pending $!"
+    if [ "$(echo $pending | wc -w)" -eq 2 ]; then
+      for pid in $pending; do wait "$pid" || exit 1; done
+      pending=""
+    fi
   done
 done
-wait
+for pid in $pending; do wait "$pid" || exit 1; done
 printf "%-12s %-9s %4s %10s %8s %7s\n" setting variant seed final success risky
 for dir in "$OUT"/*-s*/; do
   name=$(basename "$dir")
