@@ -20,6 +20,7 @@ ActorOptions ActorOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.chunk_steps = static_cast<int>(config.mappo().rollout_steps());
   o.whole_episodes = config.algorithm() != proto::MAPPO;
   o.seed = config.seed();
+  o.sim_state_horizon = static_cast<int>(config.symmetry().horizon());
   o.max_rounds_per_version = static_cast<int>(config.services().actor_rounds_per_version());
   o.weights_gate = rollout::WeightsGateOptionsFromConfig(config);
   return o;
@@ -34,10 +35,10 @@ ActorLoop::ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource
       rng_(options.seed * 2654435761u + 11) {
   if (options.whole_episodes) {
     episodes_ = std::make_unique<rollout::EpisodeCollector>(options.task, options.env, options.num_envs, options.seed);
-    episodes_->set_record_start_states(options.record_sim_states);
+    episodes_->set_record_sim_states(options.record_sim_states);
   } else {
     collector_ = std::make_unique<rollout::RolloutCollector>(options.task, options.env, options.num_envs, options.seed);
-    collector_->set_record_start_states(options.record_sim_states);
+    collector_->set_record_sim_states(options.record_sim_states, options.sim_state_horizon);
   }
 }
 

@@ -57,7 +57,11 @@ struct ActorOptions {
   int chunk_steps = 25;  // Steps per chunk (the learner's rollout length).
   bool whole_episodes = false;  // Off-policy learners: each chunk is one whole episode (chunk_steps unused).
   uint64_t seed = 1;     // Environments get seed + index; actions their own stream.
-  bool record_sim_states = true;  // Each chunk carries its environment's state before step 0.
+  // Each chunk carries its environment's simulator state before one step,
+  // drawn among those with `sim_state_horizon` actions after it in the chunk
+  // (the quantifier's paired rollouts; rollout/sim_state_draw.h).
+  bool record_sim_states = true;
+  int sim_state_horizon = 1;
   int max_rounds_per_version = 2;  // Then wait for newer weights (0 = never wait)…
   double stalled_round_period_s = 0.5;  // …but while none come (a learner restarting), still step one round this often.
   rollout::WeightsGateOptions weights_gate;  // Which snapshots it adopts (rollout/weights_gate.h).

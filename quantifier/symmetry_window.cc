@@ -33,12 +33,15 @@ const char* RejectionName(SampleRejection r) {
 }
 
 SampleRejection SampleOfChunk(const proto::TrajectoryChunk& c, int horizon, SymmetrySample* out) {
-  if (c.sim_states_size() == 0 || c.sim_states(0).step() != 0) return SampleRejection::kNoState;
+  if (c.sim_states_size() == 0) return SampleRejection::kNoState;
   const int n = static_cast<int>(c.num_agents()), d = static_cast<int>(c.action_dim());
-  if (static_cast<int>(c.num_steps()) < horizon || c.actions_size() < horizon * n * d) return SampleRejection::kTooShort;
+  const int from = static_cast<int>(std::min<uint32_t>(c.sim_states(0).step(), c.num_steps()));
+  if (static_cast<int>(c.num_steps()) < from + horizon || c.actions_size() < (from + horizon) * n * d) {
+    return SampleRejection::kTooShort;
+  }
   if (!out->state.ParseFromString(c.sim_states(0).data())) return SampleRejection::kBadState;
   out->actions.clear();
-  for (int t = 0; t < horizon; ++t) {
+  for (int t = from; t < from + horizon; ++t) {
     Eigen::MatrixXf a(n, d);
     for (int i = 0; i < n; ++i)
       for (int k = 0; k < d; ++k) a(i, k) = c.actions((t * n + i) * d + k);
@@ -48,14 +51,18 @@ SampleRejection SampleOfChunk(const proto::TrajectoryChunk& c, int horizon, Symm
 }
 
 SymmetrySample SampleOfBatch(const rollout::RolloutBatch& b, int env, int horizon) {
-  if (static_cast<int>(b.start_states.size()) != b.envs) throw Error("symmetry sample: the batch recorded no start states");
+  if (static_cast<int>(b.sim_states.size()) != b.envs) throw Error("symmetry sample: the batch recorded no simulator states");
   if (env < 0 || env >= b.envs) throw Error("symmetry sample: no environment " + std::to_string(env));
-  if (b.steps < horizon) {
-    throw Error("symmetry sample: " + std::to_string(b.steps) + " steps, the horizon is " + std::to_string(horizon));
+  const rollout::RecordedSimState& recorded = b.sim_states[static_cast<size_t>(env)];
+  if (recorded.step < 0 || recorded.step + horizon > b.steps) {
+    throw Error("symmetry sample: a state at step " + std::to_string(recorded.step) + " of " + std::to_string(b.steps) +
+                " steps leaves fewer than the horizon's " + std::to_string(horizon) + " actions");
   }
   SymmetrySample s;
-  s.state = b.start_states[static_cast<size_t>(env)];
-  for (int t = 0; t < horizon; ++t) s.actions.push_back(b.actions.middleRows((t * b.envs + env) * b.agents, b.agents));
+  s.state = recorded.state;
+  for (int t = recorded.step; t < recorded.step + horizon; ++t) {
+    s.actions.push_back(b.actions.middleRows((t * b.envs + env) * b.agents, b.agents));
+  }
   return s;
 }
 

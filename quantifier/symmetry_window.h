@@ -36,19 +36,21 @@ struct SymmetrySample {
 // Why a trajectory chunk gave no sample.
 enum class SampleRejection {
   kNone,
-  kNoState,   // It carries no saved state before step 0 (not an error: actors may not record one).
+  kNoState,   // It carries no saved state (not an error: actors may not record one).
   kBadState,  // Its saved state does not parse.
-  kTooShort,  // Fewer steps or actions than the horizon.
+  kTooShort,  // Fewer than `horizon` actions from its saved state's step on.
 };
 const char* RejectionName(SampleRejection r);  // "bad_state", …
 
-// The sample a chunk carries: its saved state before step 0 and its first
-// `horizon` joint actions.
+// The sample a chunk carries: its saved state (before step `step`, drawn by
+// the actor; rollout/sim_state_draw.h) and the `horizon` joint actions from
+// that step on.
 SampleRejection SampleOfChunk(const proto::TrajectoryChunk& chunk, int horizon, SymmetrySample* out);
 
-// Environment `env` of a batch collected with start states recorded
-// (RolloutCollector::set_record_start_states). Throws pse::Error if the batch
-// has no start states or fewer than `horizon` steps.
+// Environment `env` of a batch collected with simulator states recorded
+// (RolloutCollector::set_record_sim_states), the same sample. Throws
+// pse::Error if the batch has no states or fewer than `horizon` actions from
+// the state's step on.
 SymmetrySample SampleOfBatch(const rollout::RolloutBatch& batch, int env, int horizon);
 
 class SymmetryWindow {

@@ -43,10 +43,11 @@ std::vector<proto::TrajectoryChunk> ChunksFromBatch(const RolloutBatch& b, const
       c.add_dones(b.dones(row) > 0.5f);
     }
     Append(c.mutable_next_state(), ns.row(e).data(), state);
-    if (static_cast<int>(b.start_states.size()) == E) {
+    if (static_cast<int>(b.sim_states.size()) == E) {
+      const RecordedSimState& recorded = b.sim_states[static_cast<size_t>(e)];
       proto::SavedSimState* saved = c.add_sim_states();
-      saved->set_step(0);
-      saved->set_data(b.start_states[static_cast<size_t>(e)].SerializeAsString());
+      saved->set_step(static_cast<uint32_t>(recorded.step));
+      saved->set_data(recorded.state.SerializeAsString());
     }
   }
   return chunks;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "rollout/sim_state_draw.h"
 #include "sim/make_env.h"
 
 namespace pse::rollout {
@@ -73,6 +74,7 @@ std::vector<proto::TrajectoryChunk> EpisodeCollector::Collect(const nn::Policy* 
   std::vector<proto::TrajectoryChunk> chunks(static_cast<size_t>(E));
   std::vector<double> returns(static_cast<size_t>(E), 0.0);
   std::vector<bool> running(static_cast<size_t>(E), true);
+  std::vector<uint64_t> episode(static_cast<size_t>(E));  // Each env's episode number: its state draws.
   for (int e = 0; e < E; ++e) {
     // seed + env index for the first episode (STYLE.md §7), then a fresh seed per episode.
     const uint64_t n = episodes_[static_cast<size_t>(e)]++;
@@ -84,11 +86,7 @@ std::vector<proto::TrajectoryChunk> EpisodeCollector::Collect(const nn::Policy* 
     c.set_state_dim(static_cast<uint32_t>(s.state_dim));
     c.set_obs_dim(static_cast<uint32_t>(s.obs_dim));
     c.set_action_dim(static_cast<uint32_t>(s.action.dim));
-    if (record_start_states_) {
-      proto::SavedSimState* saved = c.add_sim_states();
-      saved->set_step(0);
-      saved->set_data(envs_[static_cast<size_t>(e)]->Save().SerializeAsString());
-    }
+    episode[static_cast<size_t>(e)] = n;
   }
   Eigen::MatrixXf obs, actions;
   Eigen::VectorXf state;
@@ -97,6 +95,12 @@ std::vector<proto::TrajectoryChunk> EpisodeCollector::Collect(const nn::Policy* 
       if (!running[static_cast<size_t>(e)]) continue;
       sim::Env& env = *envs_[static_cast<size_t>(e)];
       proto::TrajectoryChunk& c = chunks[static_cast<size_t>(e)];
+      const int t = static_cast<int>(c.num_steps());
+      if (record_sim_states_ && KeepSimStateAt(seed_, e, episode[static_cast<size_t>(e)], t)) {
+        proto::SavedSimState* saved = c.sim_states_size() == 0 ? c.add_sim_states() : c.mutable_sim_states(0);
+        saved->set_step(static_cast<uint32_t>(t));
+        saved->set_data(env.Save().SerializeAsString());
+      }
       env.Observe(&obs);
       env.State(&state);
       AppendRows(c.mutable_observations(), obs);

@@ -51,9 +51,10 @@ class EpisodeCollector {
   std::vector<proto::TrajectoryChunk> Collect(const nn::Policy* policy, const Exploration& exploration,
                                               std::mt19937_64& rng, EpisodeStats* stats);
 
-  // Also save each environment's exact state at the episode's start (the
-  // quantifier replays (s, a) pairs from the trajectory stream).
-  void set_record_start_states(bool on) { record_start_states_ = on; }
+  // Also save each environment's exact state before one step of its episode,
+  // every step equally likely (rollout/sim_state_draw.h): the quantifier
+  // replays (s, a) pairs from the trajectory stream there.
+  void set_record_sim_states(bool on) { record_sim_states_ = on; }
 
   const sim::TaskSpec& spec() const { return envs_.front()->spec(); }
   int num_envs() const { return static_cast<int>(envs_.size()); }
@@ -68,7 +69,7 @@ class EpisodeCollector {
   std::vector<std::unique_ptr<sim::Env>> envs_;
   std::vector<uint64_t> episodes_;
   uint64_t seed_;
-  bool record_start_states_ = false;
+  bool record_sim_states_ = false;
 };
 
 }  // namespace pse::rollout

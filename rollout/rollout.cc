@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "rollout/sim_state_draw.h"
 #include "sim/make_env.h"
 
 namespace pse::rollout {
@@ -83,8 +84,13 @@ RolloutBatch RolloutCollector::CollectWith(int steps, EpisodeStats* stats, const
   b.rewards.resize(steps * E * N);
   b.dones.resize(steps * E);
   b.next_states.resize(E, s.state_dim);
-  if (record_start_states_) {
-    for (const auto& env : envs_) b.start_states.push_back(env->Save());
+  std::vector<int> record_at;  // Per env: the step whose state is saved.
+  if (record_sim_states_) {
+    b.sim_states.resize(static_cast<size_t>(E));
+    for (int e = 0; e < E; ++e) {
+      record_at.push_back(DrawSimStateStep(seed_, e, episodes_[static_cast<size_t>(e)],
+                                           envs_[static_cast<size_t>(e)]->episode_step(), steps, sim_state_horizon_));
+    }
   }
   Eigen::VectorXf state;
   std::vector<sim::StepResult> results(static_cast<size_t>(E));
@@ -92,6 +98,9 @@ RolloutBatch RolloutCollector::CollectWith(int steps, EpisodeStats* stats, const
     const Clock::time_point observe = Clock::now();
     ForEachEnv([&](int e) {
       sim::Env& env = *envs_[static_cast<size_t>(e)];
+      if (!record_at.empty() && record_at[static_cast<size_t>(e)] == t) {
+        b.sim_states[static_cast<size_t>(e)] = {t, env.Save()};
+      }
       thread_local Eigen::MatrixXf obs;  // Each lane's own, kept between steps.
       thread_local Eigen::VectorXf env_state;
       env.Observe(&obs);
@@ -186,7 +195,7 @@ RolloutBatch SelectEnvs(const RolloutBatch& b, int first, int count) {
     out.rewards.segment(to * N, count * N) = b.rewards.segment(from * N, count * N);
   }
   out.next_states = b.next_states.middleRows(first, count);
-  if (!b.start_states.empty()) out.start_states.assign(b.start_states.begin() + first, b.start_states.begin() + first + count);
+  if (!b.sim_states.empty()) out.sim_states.assign(b.sim_states.begin() + first, b.sim_states.begin() + first + count);
   return out;
 }
 

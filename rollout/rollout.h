@@ -23,6 +23,12 @@
 
 namespace pse::rollout {
 
+// One environment's exact simulator state before step `step` of a rollout.
+struct RecordedSimState {
+  int step = 0;
+  proto::SimStateData state;
+};
+
 struct RolloutBatch {
   int steps = 0, envs = 0, agents = 0;
   Eigen::MatrixXf obs;          // T·E·N × obs_dim.
@@ -32,7 +38,7 @@ struct RolloutBatch {
   Eigen::VectorXf rewards;      // T·E·N.
   Eigen::VectorXf dones;        // T·E, 1 where the episode ended after step t.
   Eigen::MatrixXf next_states;  // E × state_dim: the states after the last step.
-  std::vector<proto::SimStateData> start_states;  // Per env, before step 0 (if recorded).
+  std::vector<RecordedSimState> sim_states;  // Per env, one at a drawn step (if recorded).
   // Oldest policy version that acted in it (service batches carry their
   // chunks'); unset: the learner's current policy acted (pse train).
   std::optional<uint64_t> oldest_policy_version;
@@ -77,9 +83,13 @@ class RolloutCollector {
   // (each environment steps alone; bookkeeping stays in env order).
   void set_two_lanes(bool on);
 
-  // Also save each environment's exact state before a rollout (for the
-  // quantifier, which replays (s, a) pairs from the trajectory stream).
-  void set_record_start_states(bool on) { record_start_states_ = on; }
+  // Also save each environment's exact state once per rollout, before a step
+  // drawn among those whose `horizon` actions lie in the rollout
+  // (rollout/sim_state_draw.h): the quantifier replays (s, a) pairs from there.
+  void set_record_sim_states(bool on, int horizon = 1) {
+    record_sim_states_ = on;
+    sim_state_horizon_ = horizon;
+  }
 
   const sim::TaskSpec& spec() const { return envs_.front()->spec(); }
   const CollectTiming& timing() const { return timing_; }
@@ -101,7 +111,8 @@ class RolloutCollector {
   std::vector<double> running_return_;
   std::vector<uint64_t> episodes_;
   uint64_t seed_;
-  bool record_start_states_ = false;
+  bool record_sim_states_ = false;
+  int sim_state_horizon_ = 1;
   std::unique_ptr<WorkerThread> lane_;  // set_two_lanes: the first half's thread.
   CollectTiming timing_;
 };

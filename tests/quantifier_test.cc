@@ -4,6 +4,7 @@
 // sink and the clock.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -14,7 +15,9 @@
 #include "quantifier/quantifier_loop.h"
 #include "quantifier/symmetry_window.h"
 #include "rollout/chunks.h"
+#include "rollout/episodes.h"
 #include "rollout/rollout.h"
+#include "rollout/sim_state_draw.h"
 #include "sim/make_env.h"
 #include "tests/util/fake_weights.h"
 #include "tests/util/messages.h"
@@ -35,10 +38,10 @@ proto::ExperimentConfig NavigationConfig() {
 }
 
 // A rollout of `envs` navigation environments under a uniform policy, with
-// start states recorded.
+// simulator states recorded.
 rollout::RolloutBatch Rollout(const proto::ExperimentConfig& c, int envs, int steps, uint64_t seed) {
   rollout::RolloutCollector collector(c.task(), sim::EnvOptionsFromConfig(c), envs, seed);
-  collector.set_record_start_states(true);
+  collector.set_record_sim_states(true);
   const auto policy = nn::EigenPolicy::FromSnapshot(testing::ConstantPolicyWeights(1, collector.spec().obs_dim));
   std::mt19937_64 rng(seed);
   rollout::EpisodeStats stats;
@@ -74,14 +77,128 @@ TEST(SymmetrySampleTest, ChunksWithoutAUsableStateAreNamed) {
   none.clear_sim_states();
   EXPECT_EQ(SampleOfChunk(none, 1, &s), SampleRejection::kNoState);
   EXPECT_EQ(SampleOfChunk(chunks[0], 3, &s), SampleRejection::kTooShort);
+  proto::TrajectoryChunk beyond = chunks[0];
+  beyond.mutable_sim_states(0)->set_step(2);  // A foreign chunk's state after its last step.
+  EXPECT_EQ(SampleOfChunk(beyond, 1, &s), SampleRejection::kTooShort);
   proto::TrajectoryChunk bad = chunks[0];
   bad.mutable_sim_states(0)->set_data("\xff\xff not a state");
   EXPECT_EQ(SampleOfChunk(bad, 1, &s), SampleRejection::kBadState);
   EXPECT_STREQ(RejectionName(SampleRejection::kBadState), "bad_state");
 
   rollout::RolloutBatch unrecorded = Rollout(NavigationConfig(), 1, 2, 1);
-  unrecorded.start_states.clear();
+  unrecorded.sim_states.clear();
   EXPECT_THROW(SampleOfBatch(unrecorded, 0, 1), Error);
+}
+
+// The state a batch recorded for env `e` is the one that env was in before
+// the recorded step: its global state there reads the batch's row.
+void ExpectStateIsTheBatchsAtItsStep(const proto::ExperimentConfig& c, const rollout::RolloutBatch& b, int e) {
+  const rollout::RecordedSimState& r = b.sim_states[static_cast<size_t>(e)];
+  sim::Env env(sim::MakeTask(c.task(), sim::EnvOptionsFromConfig(c)), sim::EnvOptionsFromConfig(c));
+  env.Restore(r.state);
+  Eigen::VectorXf state;
+  env.State(&state);
+  EXPECT_TRUE(state.transpose().isApprox(b.states.row(r.step * b.envs + e))) << "env " << e << " step " << r.step;
+}
+
+TEST(RecordedSimStateTest, StatesAreDrawnOverTheWholeRolloutNotOnlyAtItsStart) {
+  // Rollouts as long as an episode start at a reset every time: D measured
+  // only there never sees the states the policy reaches.
+  const proto::ExperimentConfig c = NavigationConfig();
+  const int steps = sim::Env(sim::MakeTask(c.task(), sim::EnvOptionsFromConfig(c)), sim::EnvOptionsFromConfig(c)).episode_length();
+  rollout::RolloutCollector collector(c.task(), sim::EnvOptionsFromConfig(c), 16, 9);
+  collector.set_record_sim_states(true);
+  const auto policy = nn::EigenPolicy::FromSnapshot(testing::ConstantPolicyWeights(1, collector.spec().obs_dim));
+  std::mt19937_64 rng(9);
+  rollout::EpisodeStats stats;
+  std::vector<int> per_step(static_cast<size_t>(steps), 0);
+  for (int round = 0; round < 8; ++round) {
+    const rollout::RolloutBatch b = collector.Collect(policy, steps, rng, &stats);
+    ASSERT_EQ(b.sim_states.size(), 16u);
+    for (int e = 0; e < 16; ++e) {
+      const int t = b.sim_states[static_cast<size_t>(e)].step;
+      ASSERT_GE(t, 0);
+      ASSERT_LT(t, steps);
+      ++per_step[static_cast<size_t>(t)];
+      if (round == 0) ExpectStateIsTheBatchsAtItsStep(c, b, e);
+    }
+  }
+  // 128 draws over 25 steps: most steps are hit, none holds a large share.
+  int hit = 0;
+  for (int n : per_step) {
+    hit += n > 0;
+    EXPECT_LT(n, 20);
+  }
+  EXPECT_GE(hit, 18);
+}
+
+TEST(RecordedSimStateTest, TheHorizonsActionsLieInTheRolloutAndDrawsAreSeeded) {
+  const proto::ExperimentConfig c = NavigationConfig();
+  auto steps_of = [&](uint64_t seed, int horizon) {
+    rollout::RolloutCollector collector(c.task(), sim::EnvOptionsFromConfig(c), 32, seed);
+    collector.set_record_sim_states(true, horizon);
+    const auto policy = nn::EigenPolicy::FromSnapshot(testing::ConstantPolicyWeights(1, collector.spec().obs_dim));
+    std::mt19937_64 rng(seed);
+    rollout::EpisodeStats stats;
+    const rollout::RolloutBatch b = collector.Collect(policy, 5, rng, &stats);
+    std::vector<int> out;
+    for (const auto& r : b.sim_states) out.push_back(r.step);
+    for (int e = 0; e < 32; ++e) {
+      const SymmetrySample s = SampleOfBatch(b, e, horizon);
+      EXPECT_EQ(s.actions.size(), static_cast<size_t>(horizon));
+      EXPECT_TRUE(s.actions[0].isApprox(b.actions.middleRows((out[static_cast<size_t>(e)] * 32 + e) * b.agents, b.agents)));
+    }
+    return out;
+  };
+  const std::vector<int> h3 = steps_of(1, 3);
+  EXPECT_LE(*std::max_element(h3.begin(), h3.end()), 2);  // 5 steps, 3 actions: from step 0, 1 or 2.
+  EXPECT_GT(*std::max_element(h3.begin(), h3.end()), 0);
+  EXPECT_EQ(steps_of(1, 3), h3);  // The same seed draws the same steps…
+  EXPECT_NE(steps_of(2, 3), h3);  // …another seed others.
+  const std::vector<int> h5 = steps_of(1, 5);
+  EXPECT_TRUE(std::all_of(h5.begin(), h5.end(), [](int t) { return t == 0; }));  // Only step 0 leaves 5 actions.
+}
+
+TEST(RecordedSimStateTest, WholeEpisodesKeepOneStateAtAnyOfTheirSteps) {
+  const proto::ExperimentConfig c = NavigationConfig();
+  rollout::EpisodeCollector collector(c.task(), sim::EnvOptionsFromConfig(c), 16, 4);
+  collector.set_record_sim_states(true);
+  std::mt19937_64 rng(4);
+  rollout::EpisodeStats stats;
+  std::vector<int> kept;
+  for (int round = 0; round < 4; ++round) {
+    for (const proto::TrajectoryChunk& chunk : collector.Collect(nullptr, rollout::Exploration::Uniform(), rng, &stats)) {
+      ASSERT_EQ(chunk.sim_states_size(), 1);
+      const int t = static_cast<int>(chunk.sim_states(0).step());
+      ASSERT_LT(t, static_cast<int>(chunk.num_steps()));
+      kept.push_back(t);
+      proto::SimStateData data;
+      ASSERT_TRUE(data.ParseFromString(chunk.sim_states(0).data()));
+      sim::Env env(sim::MakeTask(c.task(), sim::EnvOptionsFromConfig(c)), sim::EnvOptionsFromConfig(c));
+      env.Restore(data);
+      Eigen::VectorXf state;
+      env.State(&state);
+      const int dim = static_cast<int>(chunk.state_dim());
+      for (int k = 0; k < dim; ++k) ASSERT_FLOAT_EQ(state(k), chunk.states(t * dim + k)) << "step " << t;
+      SymmetrySample s;
+      EXPECT_EQ(SampleOfChunk(chunk, 1, &s), SampleRejection::kNone);
+    }
+  }
+  EXPECT_GT(std::count_if(kept.begin(), kept.end(), [](int t) { return t > 0; }), 48);  // Of 64: not the resets.
+}
+
+TEST(RecordedSimStateTest, KeepingOneStateOfAnEpisodeLeavesEveryStepEquallyLikely) {
+  constexpr int kSteps = 10, kEpisodes = 20000;
+  std::vector<int> kept_at(kSteps, 0);
+  for (uint64_t episode = 0; episode < kEpisodes; ++episode) {
+    int kept = -1;
+    for (int t = 0; t < kSteps; ++t) {
+      if (rollout::KeepSimStateAt(7, 3, episode, t)) kept = t;
+    }
+    ASSERT_GE(kept, 0);  // Step 0 is always kept first.
+    ++kept_at[static_cast<size_t>(kept)];
+  }
+  for (int t = 0; t < kSteps; ++t) EXPECT_NEAR(kept_at[static_cast<size_t>(t)], kEpisodes / kSteps, 200) << t;  // ±10 %.
 }
 
 TEST(SymmetryWindowTest, FlatNavigationIsSymmetricAndTheWindowIsBounded) {
@@ -137,7 +254,7 @@ TEST(SymmetryWindowTest, AStateOfAnotherTaskIsRefusedAndPushesNothing) {
   proto::ExperimentConfig other = c;
   other.set_task(proto::PREDATOR_PREY);
   rollout::RolloutCollector collector(other.task(), sim::EnvOptionsFromConfig(other), 1, 1);
-  collector.set_record_start_states(true);
+  collector.set_record_sim_states(true);
   const auto policy = nn::EigenPolicy::FromSnapshot(testing::ConstantPolicyWeights(1, collector.spec().obs_dim));
   std::mt19937_64 rng(1);
   rollout::EpisodeStats stats;

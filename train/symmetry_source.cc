@@ -58,7 +58,7 @@ std::unique_ptr<SymmetrySource> OnlineSymmetry(const proto::ExperimentConfig& co
     double D() override { return window_.empty() ? fallback_ : window_.D(); }
     std::vector<double> DPerElement() override { return window_.empty() ? std::vector<double>{} : window_.DPerElement(); }
     std::string Describe() const override {
-      return "D followed online: " + std::to_string(per_iteration_) + " start states per iteration into a window of " +
+      return "D followed online: " + std::to_string(per_iteration_) + " states per iteration (one per env, at a drawn step) into a window of " +
              std::to_string(window_.window_size()) + "; fallback D until the first";
     }
     bool wants_rollouts() const override { return true; }
@@ -74,7 +74,7 @@ std::unique_ptr<SymmetrySource> OnlineSymmetry(const proto::ExperimentConfig& co
         try {
           window_.Measure(quantifier::SampleOfBatch(batch, static_cast<int>(next_env_++ % batch.envs), horizon_));
         } catch (const std::exception& e) {  // As the service: counted, warned once, training goes on.
-          if (failed_++ == 0) std::printf("[train] warning: cannot measure D on a start state: %s\n", e.what());
+          if (failed_++ == 0) std::printf("[train] warning: cannot measure D on a recorded state: %s\n", e.what());
         }
       }
     }

@@ -23,7 +23,7 @@ class SymmetrySource {
   virtual std::vector<double> DPerElement() { return {}; }
   virtual std::string Describe() const = 0;
   // A source that follows the policy sees each iteration's rollout, collected
-  // with start states recorded (RolloutCollector::set_record_start_states).
+  // with simulator states recorded (RolloutCollector::set_record_sim_states).
   virtual bool wants_rollouts() const { return false; }
   virtual void Observe(const rollout::RolloutBatch&) {}
   // What a resumed run needs to read the same D (into the checkpoint's
@@ -42,8 +42,9 @@ std::unique_ptr<SymmetrySource> FixedSymmetry(double d);
 std::unique_ptr<SymmetrySource> EstimatedSymmetry(const proto::ExperimentConfig& config, int samples);
 
 // D where the policy goes, as the quantifier service follows it: each
-// rollout's start states, symmetry.train_samples_per_iteration of them (the
-// environments in turn), measured into a quantifier::SymmetryWindow; the
+// rollout's recorded states (one per environment, at a drawn step),
+// symmetry.train_samples_per_iteration of them (the environments in turn),
+// measured into a quantifier::SymmetryWindow; the
 // config's fallback_d until the first. δ is not measured (λ does not use it).
 std::unique_ptr<SymmetrySource> OnlineSymmetry(const proto::ExperimentConfig& config);
 

@@ -95,7 +95,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   // pse train acts and learns in turn: while it acts the learner's core is
   // free, so half the environments step there (the same batches).
   collector.set_two_lanes(true);
-  collector.set_record_start_states(symmetry.wants_rollouts());
+  collector.set_record_sim_states(symmetry.wants_rollouts(), static_cast<int>(config.symmetry().horizon()));
   PrintRunHeader(config,
                  std::to_string(config.env().num_envs()) + " envs × " + std::to_string(mappo.rollout_steps()) +
                      " steps per iteration",
