@@ -61,7 +61,7 @@ void QuantifierLoop::TakeChunks() {
       case SampleRejection::kBadState:
         ++stats_.chunks_bad_state;
         break;
-      case SampleRejection::kNoState:  // Chunks after an episode's first, or actors that record none.
+      case SampleRejection::kNoState:  // Actors that record none.
       case SampleRejection::kTooShort:
         break;
     }

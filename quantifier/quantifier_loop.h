@@ -1,6 +1,6 @@
 // The quantifier's work, without any transport: take (s, a) samples from the
 // trajectory chunks a source delivers (each chunk carries its environment's
-// state before step 0), measure them in a SymmetryWindow at a bounded rate,
+// state before one drawn step, SavedSimState.step), measure them in a SymmetryWindow at a bounded rate,
 // follow the learner's iteration k from its weights (through the actors'
 // WeightsGate), and hand an estimate with λ at k to a sink every
 // symmetry.publish_period_s. The DDS service (quantifier_service.cc) plugs bus

@@ -34,17 +34,16 @@ const char* RejectionName(SampleRejection r) {
 
 SampleRejection SampleOfChunk(const proto::TrajectoryChunk& c, int horizon, SymmetrySample* out) {
   if (c.sim_states_size() == 0) return SampleRejection::kNoState;
-  const int n = static_cast<int>(c.num_agents()), d = static_cast<int>(c.action_dim());
-  const int from = static_cast<int>(std::min<uint32_t>(c.sim_states(0).step(), c.num_steps()));
-  if (static_cast<int>(c.num_steps()) < from + horizon || c.actions_size() < (from + horizon) * n * d) {
-    return SampleRejection::kTooShort;
-  }
+  // In 64 bits: every size here is the sender's, and a foreign chunk's may be huge.
+  const int64_t n = c.num_agents(), d = c.action_dim(), steps = c.num_steps(), from = c.sim_states(0).step();
+  if (n < 1 || d < 1 || c.actions_size() != steps * n * d) return SampleRejection::kBadState;
+  if (horizon < 1 || from + horizon > steps) return SampleRejection::kTooShort;
   if (!out->state.ParseFromString(c.sim_states(0).data())) return SampleRejection::kBadState;
   out->actions.clear();
-  for (int t = from; t < from + horizon; ++t) {
+  for (int64_t t = from; t < from + horizon; ++t) {
     Eigen::MatrixXf a(n, d);
-    for (int i = 0; i < n; ++i)
-      for (int k = 0; k < d; ++k) a(i, k) = c.actions((t * n + i) * d + k);
+    for (int64_t i = 0; i < n; ++i)
+      for (int64_t k = 0; k < d; ++k) a(i, k) = c.actions(static_cast<int>((t * n + i) * d + k));
     out->actions.push_back(std::move(a));
   }
   return SampleRejection::kNone;

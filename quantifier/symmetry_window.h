@@ -37,7 +37,7 @@ struct SymmetrySample {
 enum class SampleRejection {
   kNone,
   kNoState,   // It carries no saved state (not an error: actors may not record one).
-  kBadState,  // Its saved state does not parse.
+  kBadState,  // Its saved state does not parse, or its sizes do not add up.
   kTooShort,  // Fewer than `horizon` actions from its saved state's step on.
 };
 const char* RejectionName(SampleRejection r);  // "bad_state", …

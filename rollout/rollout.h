@@ -88,7 +88,7 @@ class RolloutCollector {
   // (rollout/sim_state_draw.h): the quantifier replays (s, a) pairs from there.
   void set_record_sim_states(bool on, int horizon = 1) {
     record_sim_states_ = on;
-    sim_state_horizon_ = horizon;
+    sim_state_horizon_ = horizon < 1 ? 1 : horizon;  // A state needs at least the action taken from it.
   }
 
   const sim::TaskSpec& spec() const { return envs_.front()->spec(); }

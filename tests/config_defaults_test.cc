@@ -71,6 +71,10 @@ TEST(ConfigDefaultsTest, ActorOptionsDefaultToTheConfigs) {
   EXPECT_EQ(plain.whole_episodes, from.whole_episodes);
   EXPECT_EQ(plain.seed, from.seed);
   EXPECT_EQ(plain.max_rounds_per_version, from.max_rounds_per_version);
+  EXPECT_EQ(plain.sim_state_horizon, from.sim_state_horizon);
+  proto::ExperimentConfig longer = config::DefaultConfig();
+  longer.mutable_symmetry()->set_horizon(3);
+  EXPECT_EQ(actor::ActorOptionsFromConfig(longer).sim_state_horizon, 3);  // Chunks keep the horizon's actions.
   EXPECT_EQ(plain.weights_gate.max_version_jump, from.weights_gate.max_version_jump);
   EXPECT_EQ(plain.weights_gate.max_clock_skew_ms, from.weights_gate.max_clock_skew_ms);
   EXPECT_EQ(plain.weights_gate.epoch_silence_ms, from.weights_gate.epoch_silence_ms);

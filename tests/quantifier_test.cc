@@ -39,9 +39,9 @@ proto::ExperimentConfig NavigationConfig() {
 
 // A rollout of `envs` navigation environments under a uniform policy, with
 // simulator states recorded.
-rollout::RolloutBatch Rollout(const proto::ExperimentConfig& c, int envs, int steps, uint64_t seed) {
+rollout::RolloutBatch Rollout(const proto::ExperimentConfig& c, int envs, int steps, uint64_t seed, int horizon = 1) {
   rollout::RolloutCollector collector(c.task(), sim::EnvOptionsFromConfig(c), envs, seed);
-  collector.set_record_sim_states(true);
+  collector.set_record_sim_states(true, horizon);
   const auto policy = nn::EigenPolicy::FromSnapshot(testing::ConstantPolicyWeights(1, collector.spec().obs_dim));
   std::mt19937_64 rng(seed);
   rollout::EpisodeStats stats;
@@ -57,7 +57,7 @@ std::vector<proto::TrajectoryChunk> Chunks(const rollout::RolloutBatch& b) {
 
 TEST(SymmetrySampleTest, AChunkAndItsBatchGiveTheSameSample) {
   const proto::ExperimentConfig c = NavigationConfig();
-  const rollout::RolloutBatch b = Rollout(c, 3, 4, 1);
+  const rollout::RolloutBatch b = Rollout(c, 3, 4, 1, /*horizon=*/2);
   const auto chunks = Chunks(b);
   for (int e = 0; e < 3; ++e) {
     SymmetrySample from_chunk;
@@ -80,6 +80,14 @@ TEST(SymmetrySampleTest, ChunksWithoutAUsableStateAreNamed) {
   proto::TrajectoryChunk beyond = chunks[0];
   beyond.mutable_sim_states(0)->set_step(2);  // A foreign chunk's state after its last step.
   EXPECT_EQ(SampleOfChunk(beyond, 1, &s), SampleRejection::kTooShort);
+  proto::TrajectoryChunk huge = chunks[0];  // Sizes whose products overflow 32 bits.
+  huge.set_num_steps(1u << 30);
+  huge.mutable_sim_states(0)->set_step((1u << 30) - 1);
+  huge.set_action_dim(1u << 20);
+  EXPECT_EQ(SampleOfChunk(huge, 1, &s), SampleRejection::kBadState);
+  proto::TrajectoryChunk no_agents = chunks[0];
+  no_agents.set_num_agents(0);
+  EXPECT_EQ(SampleOfChunk(no_agents, 1, &s), SampleRejection::kBadState);
   proto::TrajectoryChunk bad = chunks[0];
   bad.mutable_sim_states(0)->set_data("\xff\xff not a state");
   EXPECT_EQ(SampleOfChunk(bad, 1, &s), SampleRejection::kBadState);
