@@ -74,7 +74,6 @@ std::vector<proto::TrajectoryChunk> EpisodeCollector::Collect(const nn::Policy* 
   std::vector<proto::TrajectoryChunk> chunks(static_cast<size_t>(E));
   std::vector<double> returns(static_cast<size_t>(E), 0.0);
   std::vector<bool> running(static_cast<size_t>(E), true);
-  std::vector<uint64_t> episode(static_cast<size_t>(E));  // Each env's episode number: its state draws.
   for (int e = 0; e < E; ++e) {
     // seed + env index for the first episode (STYLE.md §7), then a fresh seed per episode.
     const uint64_t n = episodes_[static_cast<size_t>(e)]++;
@@ -86,7 +85,6 @@ std::vector<proto::TrajectoryChunk> EpisodeCollector::Collect(const nn::Policy* 
     c.set_state_dim(static_cast<uint32_t>(s.state_dim));
     c.set_obs_dim(static_cast<uint32_t>(s.obs_dim));
     c.set_action_dim(static_cast<uint32_t>(s.action.dim));
-    episode[static_cast<size_t>(e)] = n;
   }
   Eigen::MatrixXf obs, actions;
   Eigen::VectorXf state;
@@ -96,7 +94,8 @@ std::vector<proto::TrajectoryChunk> EpisodeCollector::Collect(const nn::Policy* 
       sim::Env& env = *envs_[static_cast<size_t>(e)];
       proto::TrajectoryChunk& c = chunks[static_cast<size_t>(e)];
       const int t = static_cast<int>(c.num_steps());
-      if (record_sim_states_ && KeepSimStateAt(seed_, e, episode[static_cast<size_t>(e)], t)) {
+      const uint64_t episode = episodes_[static_cast<size_t>(e)] - 1;  // This Collect's, counted above.
+      if (record_sim_states_ && KeepSimStateAt(seed_, e, episode, t)) {
         proto::SavedSimState* saved = c.sim_states_size() == 0 ? c.add_sim_states() : c.mutable_sim_states(0);
         saved->set_step(static_cast<uint32_t>(t));
         saved->set_data(env.Save().SerializeAsString());
