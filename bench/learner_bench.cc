@@ -25,7 +25,8 @@ std::string LearnerBenchResult::Json() const {
         << ", \"baseline_us_per_env_step\": " << 1e3 * baseline_ms / env_steps
         << ", \"pse_us_per_env_step\": " << 1e3 * pse_ms / env_steps
         << ", \"pse_d4_us_per_env_step\": " << 1e3 * pse_d4_ms / env_steps << ", \"pse_copies\": " << pse_copies
-        << ", \"pse_d4_copies\": " << pse_d4_copies;
+        << ", \"pse_d4_copies\": " << pse_d4_copies << ", \"pse_augment\": \"" << (pse_in_place ? "in_place" : "join")
+        << "\"";
   }
   if (critic_thread_speedup > 0) out << ", \"critic_thread_speedup\": " << critic_thread_speedup;
   out << "}";
@@ -51,6 +52,7 @@ LearnerBenchResult RunLearnerBench(const MappoBenchConfigs& configs, int rounds,
   LearnerBenchResult r;
   r.samples = batch.samples();
   r.env_steps = batch.steps * batch.envs;
+  r.pse_in_place = configs.pse.symmetry().augment() == proto::SymmetryConfig::IN_PLACE;
   double base_best = 1e30, pse_best = 1e30, d4_best = 1e30, serial_best = 1e30;
   // Copies trained per update: the samples beyond the batch's own.
   auto time_update = [&](learner::MappoLearner& learner, const symmetry::Lambdas& lambdas, double* best, double* copies) {
@@ -66,9 +68,9 @@ LearnerBenchResult RunLearnerBench(const MappoBenchConfigs& configs, int rounds,
     time_update(pse, on, &pse_best, &r.pse_copies);
     time_update(pse_d4, on, &d4_best, &r.pse_d4_copies);
     time_update(pse_serial, on, &serial_best, nullptr);
-    std::printf("  round %d: per update (%u epochs, %d env steps) baseline %.1f ms, the config's pse %.1f ms (%.0f copies), "
+    std::printf("  round %d: per update (%u epochs, %d env steps) baseline %.1f ms, the config's pse %.1f ms (%.0f copies%s), "
                 "pse-d4 %.1f ms (%.0f copies); the config's pse with the critic on the same thread %.1f ms\n",
-                round + 1, base_config.mappo().ppo_epochs(), r.env_steps, base_best * 1e3, pse_best * 1e3, r.pse_copies,
+                round + 1, base_config.mappo().ppo_epochs(), r.env_steps, base_best * 1e3, pse_best * 1e3, r.pse_copies, r.pse_in_place ? ", in place" : "",
                 d4_best * 1e3, r.pse_d4_copies, serial_best * 1e3);
     std::fflush(stdout);
   }

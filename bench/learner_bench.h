@@ -21,6 +21,7 @@ struct LearnerBenchResult {
   double pse_d4_overhead = 0;        // pse-d4 update time / baseline update time.
   double baseline_ms = 0, pse_ms = 0, pse_d4_ms = 0;  // Per update (the best round).
   double pse_copies = 0, pse_d4_copies = 0;           // Transformed copies trained per update.
+  bool pse_in_place = false;  // The config's pse replaces samples in place (symmetry.augment IN_PLACE): 0 copies.
   int env_steps = 0;                                  // Of the batch: the per-env-step costs divide by it.
   // The pse update with the critic on the caller's thread / with its own
   // (mappo.critic_thread, the default).

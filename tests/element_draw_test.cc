@@ -56,6 +56,35 @@ TEST(ElementDrawTest, WeightedDrawsOnlyTheElementsInC1AndShareEveryDrawAmongThem
   EXPECT_NEAR(augmented / double(draws), 0.85, 0.03);
 }
 
+TEST(ElementDrawTest, EachSampleTakesACopyDrawnByLambdaWithProbabilityLambda) {
+  // flip (index 3) λ1 1, rot90 (index 0) λ1 0.25, the rest 0: a sample takes
+  // flip with P = 0.8·1, rot90 with P = 0.2·0.25, and stays itself otherwise.
+  const symmetry::Lambdas lambdas = PerElement({0.25, 0, 0, 1, 0, 0, 0}, std::vector<double>(7, 0.9));
+  std::mt19937_64 rng(4);
+  const int samples = 20000;
+  const std::vector<int> picks = DrawSampleElements(lambdas, 7, samples, rng);
+  ASSERT_EQ(picks.size(), static_cast<size_t>(samples));
+  int flip = 0, rot90 = 0, itself = 0;
+  for (int p : picks) {
+    ASSERT_TRUE(p == 0 || p == 1 || p == 4) << p;  // 1-based; λ2 alone never replaces.
+    flip += p == 4, rot90 += p == 1, itself += p == 0;
+  }
+  EXPECT_NEAR(flip / double(samples), 0.8, 0.015);
+  EXPECT_NEAR(rot90 / double(samples), 0.05, 0.006);
+  EXPECT_NEAR(itself / double(samples), 0.15, 0.012);
+  // No λ1 anywhere: every sample itself, and the stream does not move.
+  std::mt19937_64 a(9), b(9);
+  const std::vector<int> none = DrawSampleElements(PerElement(std::vector<double>(7, 0), {}), 7, 50, a);
+  EXPECT_EQ(none, std::vector<int>(50, 0));
+  EXPECT_EQ(a(), b());
+  // One λ for all (per_element_lambda off): uniform over the elements.
+  std::mt19937_64 c(2);
+  std::vector<int> counts(8, 0);
+  for (int p : DrawSampleElements(symmetry::Lambdas::Same(1, 0), 7, 7000, c)) ++counts[static_cast<size_t>(p)];
+  EXPECT_EQ(counts[0], 0);
+  for (int k = 1; k <= 7; ++k) EXPECT_NEAR(counts[static_cast<size_t>(k)], 1000, 120) << k;
+}
+
 TEST(ElementDrawTest, WeightedDrawWithoutAnyLambdaDrawsNothing) {
   DrawParams params;
   params.by_lambda = true;

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "learner/mappo/mappo.h"
+#include "learner/pse/augment.h"
 #include "rollout/rollout.h"
 #include "nn/eigen_policy.h"
 #include "nn/eigen_log_softmax.h"
@@ -399,6 +400,56 @@ TEST(MappoLearnerTest, EveryDrawableElementJoinsTheBatchWithCopiesZero) {
     EXPECT_EQ(u.augment_element, 4);
     EXPECT_EQ(u.samples, 2 * 10 * 3);
   }
+}
+
+// symmetry.augment IN_PLACE with λ1 = 1 on flip alone: every sample of every
+// epoch is its flip copy, with its own advantage and old log-probability. On
+// a batch whose states flip leaves unchanged (all zero, so the critic, the
+// advantages and the value targets are the same either way) that is a
+// baseline update on the flipped batch, up to the order of the rows' sums.
+TEST(MappoLearnerTest, InPlaceAugmentationTrainsOnEachSamplesCopyInItsPlace) {
+  proto::ExperimentConfig config = NavigationMappo(2);
+  config.mutable_mappo()->set_num_minibatches(1);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
+  learner::MappoLearner probe(config, collector.spec());
+  std::mt19937_64 rng(12);
+  rollout::EpisodeStats stats;
+  rollout::RolloutBatch batch = collector.Collect(nn::EigenPolicy::FromSnapshot(probe.Snapshot()), 10, rng, &stats);
+  batch.states.setZero();
+  batch.next_states.setZero();
+  const symmetry::GroupElement flip = symmetry::GroupElement::Reflection(0, 1);
+  rollout::RolloutBatch flipped = batch;
+  flipped.obs = learner::TransformObservations(collector.spec(), flip, batch.obs);
+  flipped.actions = learner::TransformActions(collector.spec(), flip, batch.actions);
+
+  proto::ExperimentConfig in_place = config;
+  in_place.set_variant(proto::PSE);
+  in_place.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+  in_place.mutable_symmetry()->set_augment(proto::SymmetryConfig::IN_PLACE);
+  learner::MappoLearner a(in_place, collector.spec()), b(config, collector.spec()), c(config, collector.spec());
+  ASSERT_EQ(a.elements()[3].Label(), "flip");
+  symmetry::Lambdas flip_only = symmetry::Lambdas::Same(1.0 / 7, 0);
+  flip_only.element_augment = {0, 0, 0, 1, 0, 0, 0};
+  flip_only.element_loss = std::vector<double>(7, 0);
+  std::mt19937_64 rng_a(3), rng_b(3), rng_c(3);
+  const auto ua = a.Update(batch, flip_only, rng_a);
+  const auto ub = b.Update(flipped, symmetry::Lambdas::Same(0, 0), rng_b);
+  const auto uc = c.Update(batch, symmetry::Lambdas::Same(0, 0), rng_c);
+  EXPECT_TRUE(ua.augmented);
+  EXPECT_EQ(ua.samples, 2 * 10 * 3);  // The baseline's rows: nothing joined.
+  EXPECT_EQ(ua.consistency_policy, 0.0);
+  EXPECT_NEAR(ua.policy_loss, ub.policy_loss, 1e-5);
+  EXPECT_NEAR(ua.entropy, ub.entropy, 1e-5);
+  EXPECT_NEAR(ua.value_loss, ub.value_loss, 1e-5);
+  EXPECT_NEAR(ua.approx_kl, ub.approx_kl, 1e-6);
+  // The networks after the update: the flipped batch's, not the batch's own.
+  const Eigen::MatrixXf probe_obs = Eigen::MatrixXf::Random(6, collector.spec().obs_dim);
+  const Eigen::MatrixXf la = nn::EigenPolicy::FromSnapshot(a.Snapshot()).Forward(probe_obs);
+  const Eigen::MatrixXf lb = nn::EigenPolicy::FromSnapshot(b.Snapshot()).Forward(probe_obs);
+  const Eigen::MatrixXf lc = nn::EigenPolicy::FromSnapshot(c.Snapshot()).Forward(probe_obs);
+  EXPECT_LT((la - lb).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_GT((la - lc).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_GT(std::abs(ua.entropy - uc.entropy), 1e-5);
 }
 
 // On the first minibatch the critic still is the old critic, so every clipped

@@ -267,6 +267,26 @@ TEST(AugmentTest, FormationChangeCopiesKeepEveryRobotOnItsOwnSlot) {
   EXPECT_EQ(TransformStates(nav, rot90, x).row(0), rot90.Apply(nav.state_layout, Eigen::VectorXf(x.row(0).transpose())).transpose());
 }
 
+// The batch transforms gather signed columns (augment.cc); they must give the
+// per-row Apply's values bit for bit, or committed runs would not replay.
+TEST(AugmentTest, BatchTransformsEqualTheRowByRowGroupActionOnEveryTask) {
+  for (proto::Task task : {proto::NAVIGATION, proto::PREDATOR_PREY, proto::FORMATION_CHANGE, proto::WILDLIFE}) {
+    const sim::TaskSpec spec = sim::MakeTask(task)->spec();
+    const Eigen::MatrixXf obs = Eigen::MatrixXf::Random(7, spec.obs_dim);
+    const Eigen::MatrixXf states = Eigen::MatrixXf::Random(5, spec.state_dim);
+    for (const symmetry::GroupElement& g : symmetry::NonIdentityElements(true, 1)) {
+      const Eigen::MatrixXf go = TransformObservations(spec, g, obs), gs = TransformStates(spec, g, states);
+      const symmetry::GroupElement g_obs = g.SpatialPart(spec.obs_layout.agents);
+      for (Eigen::Index r = 0; r < obs.rows(); ++r) {
+        const Eigen::VectorXf want = g_obs.Apply(spec.obs_layout, Eigen::VectorXf(obs.row(r).transpose()));
+        ASSERT_EQ(go.row(r), want.transpose()) << spec.name << " " << g.Label() << " obs row " << r;
+      }
+      // States relabel robots with fixed roles; the inverse undoes the copy exactly.
+      ASSERT_EQ(TransformStates(spec, g.Inverse(), gs), states) << spec.name << " " << g.Label();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pse::learner
 

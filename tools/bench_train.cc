@@ -21,7 +21,7 @@ int BenchTrain(const Args& args) {
               "update's agent-samples/s. The default budget takes about a minute on 2 cores.\n"
               "The last line is JSON.");
   flags.String("config", "configs/navigation.pbtxt", "experiment config")
-      .String("variant", "baseline", "as pse train's: baseline, se, pse, pse-d4; wildlife: mpn, eq-mpn, mpn-pse (D held at 1)")
+      .String("variant", "baseline", "as pse train's: baseline, se, pse, pse-d4, pse-in-place; wildlife: mpn, eq-mpn, mpn-pse (D held at 1)")
       .Int("steps", 400000, "environment-step budget")
       .Int("threads", 1, "LibTorch threads for updates")
       .Int("seed", 1, "seed")

@@ -12,7 +12,9 @@ namespace pse::tools {
 
 // baseline | se | pse (the paper's: C4, one λ from the mean D, one element
 // per update) | pse-d4 (the dihedral group, λ per element, every element in C1
-// joins each update: docs/learning_experiments.md §11), whatever the
+// joins each update: docs/learning_experiments.md §11) | pse-in-place (the
+// dihedral group, λ per element, each sample replaced by a copy drawn by λ1:
+// the baseline's rows per update, §13), whatever the
 // config's symmetry settings. Wildlife's three methods (the paper's Fig. 6)
 // also set the network: mpn (baseline MPN), eq-mpn (baseline EQ-MPN, the
 // symmetry built in) and mpn-pse (pse on MPN).
@@ -21,16 +23,18 @@ void ApplyVariant(std::string name, proto::ExperimentConfig* c) {
     c->mutable_mappo()->set_network(name == "eq-mpn" ? proto::EQ_MPN : proto::MPN);
     name = name == "mpn-pse" ? "pse" : "baseline";
   }
-  const bool d4 = name == "pse-d4";
+  const bool in_place = name == "pse-in-place", d4 = name == "pse-d4" || in_place;
   proto::Variant v = proto::PSE;
   if (!d4 && (!proto::Variant_Parse(EnumFlagName(name), &v) || v == proto::VARIANT_UNSPECIFIED)) {
-    throw Error("unknown variant '" + name + "' (choose baseline, se, pse, pse-d4, or for wildlife mpn, eq-mpn, mpn-pse)");
+    throw Error("unknown variant '" + name +
+                "' (choose baseline, se, pse, pse-d4, pse-in-place, or for wildlife mpn, eq-mpn, mpn-pse)");
   }
   c->set_variant(v);
   c->mutable_symmetry()->set_group(d4 ? proto::SymmetryConfig::D4 : proto::SymmetryConfig::C4);
   c->mutable_symmetry()->set_per_element_lambda(d4);
   c->mutable_symmetry()->set_element_draw(d4 ? proto::SymmetryConfig::BY_LAMBDA : proto::SymmetryConfig::UNIFORM);
-  c->mutable_symmetry()->set_copies(d4 ? 0 : 1);
+  c->mutable_symmetry()->set_copies(d4 && !in_place ? 0 : 1);
+  c->mutable_symmetry()->set_augment(in_place ? proto::SymmetryConfig::IN_PLACE : proto::SymmetryConfig::JOIN);
 }
 
 int Train(const Args& args) {
@@ -49,7 +53,7 @@ int Train(const Args& args) {
               "an off-policy learner: estimated once from --d-samples random-policy states) unless\n"
               "--d is given.");
   flags.String("config", "", "experiment config (required)")
-      .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element, all elements in C1 per update); overrides the config's variant and symmetry.group, per_element_lambda, element_draw and copies. Wildlife: mpn | eq-mpn | mpn-pse also set mappo.network")
+      .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element, all elements in C1 per update) | pse-in-place (D4, λ per element, each sample replaced by a copy in place); overrides the config's variant and symmetry.group, per_element_lambda, element_draw, copies and augment. Wildlife: mpn | eq-mpn | mpn-pse also set mappo.network")
       .Double("level", -1, "symmetry-breaking level (overrides the config)")
       .Int("steps", 0, "environment-step budget (overrides total_env_steps)")
       .Int("seed", -1, "seed (overrides the config)")

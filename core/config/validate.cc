@@ -266,6 +266,10 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
     Fail(config, tree, filename, "mappo.warm_start.iterations",
          "is MAPPO's: QMIX and MADDPG start from their random episodes (off_policy.random_episodes)");
   }
+  if (config.symmetry().augment() == proto::SymmetryConfig::IN_PLACE && config.algorithm() != proto::MAPPO) {
+    Fail(config, tree, filename, "symmetry.augment",
+         "IN_PLACE is MAPPO's: QMIX and MADDPG join each drawn copy to their sampled batch (JOIN)");
+  }
   if (config.task() == proto::WILDLIFE && config.env().wind_strength() > 0) {
     Fail(config, tree, filename, "env.wind_strength",
          "has no effect on wildlife, a grid world: its symmetry breaking is the level's +x slip");

@@ -84,6 +84,7 @@ struct MappoLearner::Impl {
   std::vector<symmetry::GroupElement> elements;  // Non-identity, spatial part only.
   DrawParams draw;                               // How an iteration picks its elements.
   std::unique_ptr<WorkerThread> critic_lane;     // mappo.critic_thread: the critic's passes run here.
+  bool in_place = false;                         // symmetry.augment: IN_PLACE.
 
   torch::Tensor LogProb(const torch::Tensor& out, const torch::Tensor& actions) {
     return discrete ? CategoricalLogProb(out, actions.view({-1})) : GaussianLogProb(out, actor->log_std(), actions);
@@ -126,9 +127,21 @@ struct MappoLearner::Impl {
     std::vector<SymmetryDraw> draws;  // The copies' draws, for the consistency terms.
     int augmenting = 0;               // Copies that join the PPO terms.
     int agents = 1;
+    // symmetry.augment IN_PLACE: every tensor above holds the batch and then
+    // its copy under each element with λ1_g > 0, `states` state rows each;
+    // slot[k + 1] is element k's block (slot[0] = 0, the batch itself).
+    std::vector<int64_t> slot;
+    int64_t states_per_slot = 0;
   };
   UpdateInputs MakeInputs(const rollout::RolloutBatch& b, const Targets& targets, const Eigen::VectorXf& advantages,
                           std::vector<BatchCopy> copies);
+  // IN_PLACE: MakeInputs without copies, then each augmenting element's copy
+  // stacked under the batch, with the batch's own old log-probabilities,
+  // advantages, targets and value anchors: under the invariance the copy
+  // stands for, V(g·s) = V(s) (the old critic on g·s would cost a fifth of
+  // the critic's update on navigation).
+  UpdateInputs MakeInPlaceInputs(const rollout::RolloutBatch& b, const Targets& targets,
+                                 const Eigen::VectorXf& advantages, const symmetry::Lambdas& lambdas);
 
   // The actor's half of a minibatch: one pass over [o; each copy], the PPO
   // terms of the original and the augmenting copies, the policy consistency;
@@ -232,6 +245,7 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
   // The se variant keeps the paper's rotations; pse may use the dihedral group.
   m.elements = LearnerElements(config);
   m.draw = DrawParamsFromConfig(config);
+  m.in_place = config.symmetry().augment() == proto::SymmetryConfig::IN_PLACE;
   torch::manual_seed(config.seed());  // Orthogonal initialisation.
   m.actor = nn::Actor(m.model);
   m.critic = nn::Critic(m.model);
@@ -345,6 +359,25 @@ Rows MinibatchRows(const std::vector<int64_t>& order, int mb, int minibatches, i
   return rows;
 }
 
+// symmetry.augment IN_PLACE: `rows` moved to the blocks of the copies that
+// stand in for their states. `picks` (DrawSampleElements) is indexed by
+// every rank's state (as `order`), `slot` and `states_per_slot` as in UpdateInputs.
+Rows InPlaceRows(Rows rows, const std::vector<int>& picks, const std::vector<int64_t>& slot, int64_t states_per_slot,
+                 int rank, int E, int64_t E_all, int N) {
+  if (rows.ns == 0) return rows;
+  rows.states = rows.states.clone();
+  rows.agents = rows.agents.clone();
+  int64_t* state = rows.states.data_ptr<int64_t>();
+  int64_t* agent = rows.agents.data_ptr<int64_t>();
+  for (int64_t i = 0; i < rows.ns; ++i) {
+    const int64_t local = state[i], global = local / E * E_all + int64_t{rank} * E + local % E;
+    const int64_t block = slot.at(static_cast<size_t>(picks.at(static_cast<size_t>(global)))) * states_per_slot;
+    state[i] += block;
+    for (int a = 0; a < N; ++a) agent[i * N + a] += block * N;
+  }
+  return rows;
+}
+
 }  // namespace
 
 std::vector<MappoLearner::Impl::BatchCopy> MappoLearner::Impl::MakeCopies(const rollout::RolloutBatch& b,
@@ -388,6 +421,34 @@ MappoLearner::Impl::UpdateInputs MappoLearner::Impl::MakeInputs(const rollout::R
   in.augmenting = AugmentingCopies(copies);
   in.copies = std::move(copies);
   in.agents = b.agents;
+  return in;
+}
+
+MappoLearner::Impl::UpdateInputs MappoLearner::Impl::MakeInPlaceInputs(const rollout::RolloutBatch& b,
+                                                                       const Targets& targets,
+                                                                       const Eigen::VectorXf& advantages,
+                                                                       const symmetry::Lambdas& lambdas) {
+  UpdateInputs in = MakeInputs(b, targets, advantages, {});
+  in.slot.assign(elements.size() + 1, 0);
+  std::vector<torch::Tensor> obs{in.obs}, states{in.states}, actions{in.actions};
+  for (size_t k = 0; k < elements.size(); ++k) {
+    if (!(lambdas.AugmentFor(k) > 0)) continue;
+    const symmetry::GroupElement& g = elements[k];
+    in.slot[k + 1] = static_cast<int64_t>(obs.size());
+    obs.push_back(ToTensor(TransformObservations(spec, g, b.obs)));
+    states.push_back(ToTensor(TransformStates(spec, g, b.states)));
+    actions.push_back(ToTensor(TransformActions(spec, g, b.actions)));
+  }
+  in.states_per_slot = in.states.size(0);
+  const int64_t slots = static_cast<int64_t>(obs.size());
+  if (slots == 1) return in;
+  in.obs = torch::cat(obs);
+  in.states = torch::cat(states);
+  in.actions = torch::cat(actions);
+  in.old_values = in.old_values.repeat({slots});
+  in.old_logp = in.old_logp.repeat({slots});
+  in.advantages = in.advantages.repeat({slots});
+  in.returns = in.returns.repeat({slots});
   return in;
 }
 
@@ -499,7 +560,10 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   // with its augmentation decision and consistency weight, and the batch under each.
   const Impl::Targets targets = m.ComputeTargets(b, group);
   const Eigen::VectorXf advantages = StandardisedAdvantages(targets.advantages, group);
-  const Impl::UpdateInputs in = m.MakeInputs(b, targets, advantages, m.MakeCopies(b, lambdas, rng, forced_element_));
+  const Impl::UpdateInputs in = m.in_place ? m.MakeInPlaceInputs(b, targets, advantages, lambdas)
+                                           : m.MakeInputs(b, targets, advantages, m.MakeCopies(b, lambdas, rng, forced_element_));
+  const bool in_place = in.states_per_slot > 0 && in.states.size(0) > in.states_per_slot;
+  int64_t replaced = 0;  // IN_PLACE: samples (states × epochs) a copy stood in for.
 
   // Minibatches over states (env steps), each with all of its agents. With
   // several ranks the permutation is over the whole batch's states (every
@@ -519,8 +583,15 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   for (uint32_t epoch = 0; epoch < m.cfg.ppo_epochs(); ++epoch) {
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), rng);
+    // IN_PLACE: which copy stands in for each state this epoch (the same on every rank).
+    std::vector<int> picks;
+    if (in_place) {
+      picks = DrawSampleElements(lambdas, m.elements.size(), S_all, rng);
+      replaced += std::count_if(picks.begin(), picks.end(), [](int p) { return p != 0; });
+    }
     for (int mb = 0; mb < minibatches; ++mb) {
-      const Rows rows = MinibatchRows(order, mb, minibatches, rank, E, E_all, N);
+      Rows rows = MinibatchRows(order, mb, minibatches, rank, E, E_all, N);
+      if (in_place) rows = InPlaceRows(std::move(rows), picks, in.slot, in.states_per_slot, rank, E, E_all, N);
       Impl::ActorTerms actor_terms, lane_actor_terms;
       Impl::CriticTerms critic_terms;
       WorkerThread* lane = m.critic_lane.get();
@@ -556,8 +627,8 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
                     &stats.consistency_value, &stats.approx_kl, &stats.clip_fraction}) {
     *v /= std::max(1, updates);
   }
-  stats.augmented = in.augmenting > 0;
-  stats.augment_element = FirstAugmentElement(in.copies);
+  stats.augmented = in.augmenting > 0 || replaced > 0;
+  stats.augment_element = FirstAugmentElement(in.copies);  // 0 with IN_PLACE: every sample has its own.
   stats.samples = S * N * (1 + in.augmenting);
   ++m.iteration;
   return stats;

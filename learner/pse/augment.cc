@@ -1,5 +1,6 @@
 #include "learner/pse/augment.h"
 
+#include <cmath>
 #include <string>
 #include <utility>
 
@@ -8,11 +9,36 @@
 namespace pse::learner {
 namespace {
 
+// Every group action on a layout moves each value to one place and at most
+// negates it (quarter turns, reflections, image rot90s, agent relabelling):
+// out[j] = sign[j]·in[source[j]], exactly. Found by applying g once to a row
+// that holds its own 1-based indices; then a batch is one signed column
+// gather (column-major: each column contiguous) instead of one Apply per row.
+// A layout whose action were anything else falls back to the per-row Apply.
 Eigen::MatrixXf TransformRows(const symmetry::Layout& row_layout, const symmetry::GroupElement& g,
                               const Eigen::MatrixXf& rows) {
-  Eigen::MatrixXf out(rows.rows(), rows.cols());
-  for (Eigen::Index r = 0; r < rows.rows(); ++r) {
-    out.row(r) = g.Apply(row_layout, Eigen::VectorXf(rows.row(r).transpose())).transpose();
+  const Eigen::Index n = rows.cols();
+  Eigen::VectorXd numbered = Eigen::VectorXd::LinSpaced(n, 1.0, static_cast<double>(n));
+  const Eigen::VectorXd image = g.Apply(row_layout, numbered);
+  bool signed_gather = true;
+  for (Eigen::Index j = 0; j < n && signed_gather; ++j) {
+    const double a = std::abs(image(j));
+    signed_gather = a >= 1 && a <= static_cast<double>(n) && a == std::round(a);
+  }
+  Eigen::MatrixXf out(rows.rows(), n);
+  if (!signed_gather) {
+    for (Eigen::Index r = 0; r < rows.rows(); ++r) {
+      out.row(r) = g.Apply(row_layout, Eigen::VectorXf(rows.row(r).transpose())).transpose();
+    }
+    return out;
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Eigen::Index source = static_cast<Eigen::Index>(std::abs(image(j))) - 1;
+    if (image(j) > 0) {
+      out.col(j) = rows.col(source);
+    } else {
+      out.col(j) = -rows.col(source);
+    }
   }
   return out;
 }

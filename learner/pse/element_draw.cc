@@ -90,6 +90,20 @@ SymmetryDraw DrawSymmetry(const std::vector<symmetry::GroupElement>& elements, c
   return draws.empty() ? SymmetryDraw{} : draws.front();
 }
 
+std::vector<int> DrawSampleElements(const symmetry::Lambdas& lambdas, size_t elements, int64_t samples,
+                                    std::mt19937_64& rng) {
+  std::vector<double> weights(elements);
+  for (size_t i = 0; i < elements; ++i) weights[i] = std::max(0.0, lambdas.AugmentFor(i));
+  std::vector<int> picks(static_cast<size_t>(std::max<int64_t>(0, samples)), 0);
+  if (std::none_of(weights.begin(), weights.end(), [](double w) { return w > 0; })) return picks;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int& pick : picks) {
+    const size_t g = PickWeighted(weights, unit(rng));
+    if (unit(rng) < weights[g]) pick = static_cast<int>(g) + 1;
+  }
+  return picks;
+}
+
 std::vector<symmetry::GroupElement> LearnerElements(const proto::ExperimentConfig& config) {
   return symmetry::NonIdentityElements(
       config.variant() == proto::PSE && config.symmetry().group() == proto::SymmetryConfig::D4, 1);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -44,6 +45,13 @@ std::vector<SymmetryDraw> DrawSymmetries(const std::vector<symmetry::GroupElemen
 // a draw that neither augments nor has a loss weight.
 SymmetryDraw DrawSymmetry(const std::vector<symmetry::GroupElement>& elements, const symmetry::Lambdas& lambdas,
                           const DrawParams& params, std::mt19937_64& rng, int forced_element = 0);
+
+// symmetry.augment: IN_PLACE — for each of `samples` samples, which copy
+// stands in for it: 0 the sample itself, k + 1 element k. Per sample: u ~
+// U[0, 1) picks g with weight λ1_g, then r ~ U[0, 1) keeps it when r < λ1_g.
+// All zeros when no λ1_g is positive (and the stream does not move).
+std::vector<int> DrawSampleElements(const symmetry::Lambdas& lambdas, size_t elements, int64_t samples,
+                                    std::mt19937_64& rng);
 
 // The elements a learner draws from: the paper's rotations for se and for pse
 // with group C4, the dihedral group for pse with group D4; spatial part only.
