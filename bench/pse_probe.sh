@@ -6,13 +6,14 @@
 # return, the paired difference's mean, sample sd and 95 % interval). Run from the repository root with nothing
 # else running:
 #
-#   [VARIANT=pse-d4] bench/pse_probe.sh BASE_CONFIG LEVEL FIRST_SEED SEEDS STEPS OUT PROBE.pbtxt...
+#   [VARIANT=pse-d4] [TUNED=1,2,3] bench/pse_probe.sh BASE_CONFIG LEVEL FIRST_SEED SEEDS STEPS OUT PROBE.pbtxt...
 #
+# TUNED names the seeds the probes' settings were chosen on (summary.json's tuned_on_seeds), for held-out runs.
 # Without VARIANT each probe trains as its config says (its own `variant: PSE` settings); with it, `pse train
 # --variant VARIANT` overrides them as the grid's cells do.
-# A run stopped part-way starts again from nothing: delete its folder, or the whole OUT, before rerunning.
+# Rerunning reuses finished runs; one stopped part-way starts again from nothing.
 set -eu
-[ $# -ge 7 ] || { sed -n 2,14p "$0" >&2; exit 2; }
+[ $# -ge 7 ] || { sed -n 2,16p "$0" >&2; exit 2; }
 BASE=$1 LEVEL=$2 FIRST=$3 SEEDS=$4 STEPS=$5 OUT=$6
 shift 6
 PSE=${PSE:-build/bin/pse}
@@ -20,8 +21,10 @@ CELL=${VARIANT:-pse}
 "$PSE" experiment --config "$BASE" --variants baseline --levels "$LEVEL" --seeds "$SEEDS" --first-seed "$FIRST" \
   --steps "$STEPS" --jobs 2 --out "$OUT/base"
 
-# pse train on probe $1, seed $2, into run folder $3 (log beside it).
+# pse train on probe $1, seed $2, into run folder $3 (log beside it); a run whose train.csv reached the
+# budget is kept, as pse experiment keeps its own.
 train() {
+  if [ -f "$3/train.csv" ] && [ "$(tail -n 1 "$3/train.csv" | cut -d, -f2)" -ge "$STEPS" ] 2>/dev/null; then return 0; fi
   "$PSE" train --config "$1" ${VARIANT:+--variant "$VARIANT"} --level "$LEVEL" --seed "$2" --steps "$STEPS" --out "$3" > "$3.log" 2>&1 ||
     { echo "seed $2 failed: $3.log" >&2; return 1; }
 }
@@ -45,5 +48,5 @@ for probe in "$@"; do
     fi
   done
   "$PSE" experiment --config "$BASE" --variants baseline,"$CELL" --levels "$LEVEL" --seeds "$SEEDS" --first-seed "$FIRST" \
-    --steps "$STEPS" --jobs 2 --out "$OUT/$name"
+    --steps "$STEPS" --jobs 2 ${TUNED:+--tuned-on "$TUNED"} --out "$OUT/$name"
 done

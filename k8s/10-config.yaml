@@ -52,6 +52,13 @@ data:
       # Rotations only: the roundabout is chiral, and a mirrored copy is the other
       # direction of travel (docs/formation_change.md, PSE past the warm start).
       group: C4
+      per_element_lambda: true
+      # Copies in place of samples, each ratio against the old policy at the copy:
+      # the imitated roundabout is not symmetric, and a pull towards symmetry (Eq.
+      # 5's anchor, or the consistency loss of joined copies) tears it apart
+      # (docs/learning_experiments.md §13).
+      augment: IN_PLACE
+      copy_anchor: COPY
     }
 
     mappo {

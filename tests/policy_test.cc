@@ -452,6 +452,39 @@ TEST(MappoLearnerTest, InPlaceAugmentationTrainsOnEachSamplesCopyInItsPlace) {
   EXPECT_GT(std::abs(ua.entropy - uc.entropy), 1e-5);
 }
 
+// symmetry.copy_anchor: a copy's ratio is against the sample's behaviour
+// log-probability (SAMPLE, Eq. 5) or the old policy at the copy (COPY). With
+// every sample replaced and behaviour log-probabilities that the policy does
+// not have, SAMPLE's ratios all leave the clip range; COPY's start at 1.
+TEST(MappoLearnerTest, ACopysRatioIsAnchoredWhereCopyAnchorSays) {
+  proto::ExperimentConfig config = NavigationMappo(1);
+  config.mutable_mappo()->set_num_minibatches(1);
+  config.set_variant(proto::PSE);
+  config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+  config.mutable_symmetry()->set_augment(proto::SymmetryConfig::IN_PLACE);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
+  std::mt19937_64 rng(5);
+  rollout::EpisodeStats stats;
+  learner::MappoLearner probe(config, collector.spec());
+  rollout::RolloutBatch batch = collector.Collect(nn::EigenPolicy::FromSnapshot(probe.Snapshot()), 10, rng, &stats);
+  batch.log_probs.setConstant(std::log(0.05f));  // The near-uniform policy gives ≈ 0.2 to each of 5 actions.
+  symmetry::Lambdas flip_only = symmetry::Lambdas::Same(1.0 / 7, 0);
+  flip_only.element_augment = {0, 0, 0, 1, 0, 0, 0};
+  flip_only.element_loss = std::vector<double>(7, 0);
+  for (auto anchor : {proto::SymmetryConfig::SAMPLE, proto::SymmetryConfig::COPY}) {
+    config.mutable_symmetry()->set_copy_anchor(anchor);
+    learner::MappoLearner learner(config, collector.spec());
+    std::mt19937_64 same(7);
+    const auto u = learner.Update(batch, flip_only, same);
+    if (anchor == proto::SymmetryConfig::SAMPLE) {
+      EXPECT_EQ(u.clip_fraction, 1.0);
+    } else {
+      EXPECT_EQ(u.clip_fraction, 0.0);
+      EXPECT_NEAR(u.approx_kl, 0.0, 1e-6);
+    }
+  }
+}
+
 // On the first minibatch the critic still is the old critic, so every clipped
 // value equals the unclipped one — for the transformed copy too, if its clip
 // anchor is V_old(g·s). (It used to be V_old(s), which clipped the copies'

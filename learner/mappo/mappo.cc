@@ -85,6 +85,7 @@ struct MappoLearner::Impl {
   DrawParams draw;                               // How an iteration picks its elements.
   std::unique_ptr<WorkerThread> critic_lane;     // mappo.critic_thread: the critic's passes run here.
   bool in_place = false;                         // symmetry.augment: IN_PLACE.
+  bool copy_anchor = false;                      // symmetry.copy_anchor: COPY.
 
   torch::Tensor LogProb(const torch::Tensor& out, const torch::Tensor& actions) {
     return discrete ? CategoricalLogProb(out, actions.view({-1})) : GaussianLogProb(out, actor->log_std(), actions);
@@ -111,6 +112,7 @@ struct MappoLearner::Impl {
   struct CopyTensors {
     torch::Tensor obs, states, actions;
     torch::Tensor old_v;  // Augmenting: the copy's value-clip anchor, the old critic on g·s (not on s).
+    torch::Tensor old_logp;  // Augmenting with copy_anchor COPY: π_old(g·a | g·o); else undefined.
   };
   using BatchCopy = Copy<CopyTensors>;
   // This update's copies: one per drawn element that transforms, in draw order.
@@ -136,10 +138,10 @@ struct MappoLearner::Impl {
   UpdateInputs MakeInputs(const rollout::RolloutBatch& b, const Targets& targets, const Eigen::VectorXf& advantages,
                           std::vector<BatchCopy> copies);
   // IN_PLACE: MakeInputs without copies, then each augmenting element's copy
-  // stacked under the batch, with the batch's own old log-probabilities,
-  // advantages, targets and value anchors: under the invariance the copy
-  // stands for, V(g·s) = V(s) (the old critic on g·s would cost a fifth of
-  // the critic's update on navigation).
+  // stacked under the batch, with the batch's own advantages, targets and
+  // value anchors: under the invariance the copy stands for, V(g·s) = V(s)
+  // (the old critic on g·s would cost a fifth of the critic's update on
+  // navigation). Old log-probabilities as copy_anchor says.
   UpdateInputs MakeInPlaceInputs(const rollout::RolloutBatch& b, const Targets& targets,
                                  const Eigen::VectorXf& advantages, const symmetry::Lambdas& lambdas);
 
@@ -246,6 +248,7 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
   m.elements = LearnerElements(config);
   m.draw = DrawParamsFromConfig(config);
   m.in_place = config.symmetry().augment() == proto::SymmetryConfig::IN_PLACE;
+  m.copy_anchor = config.symmetry().copy_anchor() == proto::SymmetryConfig::COPY;
   torch::manual_seed(config.seed());  // Orthogonal initialisation.
   m.actor = nn::Actor(m.model);
   m.critic = nn::Critic(m.model);
@@ -387,11 +390,13 @@ std::vector<MappoLearner::Impl::BatchCopy> MappoLearner::Impl::MakeCopies(const 
       spec, elements, DrawSymmetries(elements, lambdas, draw, rng, forced_element),
       [&](const symmetry::GroupElement& g) {
         return CopyTensors{ToTensor(TransformObservations(spec, g, b.obs)), ToTensor(TransformStates(spec, g, b.states)),
-                           ToTensor(TransformActions(spec, g, b.actions)), {}};
+                           ToTensor(TransformActions(spec, g, b.actions)), {}, {}};
       });
   torch::NoGradGuard no_grad;
   for (BatchCopy& c : copies) {
-    if (c.draw.augment) c.batch.old_v = critic(c.batch.states).view({-1});
+    if (!c.draw.augment) continue;
+    c.batch.old_v = critic(c.batch.states).view({-1});
+    if (copy_anchor) c.batch.old_logp = LogProb(actor(c.batch.obs), c.batch.actions);
   }
   return copies;
 }
@@ -446,8 +451,15 @@ MappoLearner::Impl::UpdateInputs MappoLearner::Impl::MakeInPlaceInputs(const rol
   in.states = torch::cat(states);
   in.actions = torch::cat(actions);
   in.old_values = in.old_values.repeat({slots});
-  in.old_logp = in.old_logp.repeat({slots});
   in.advantages = in.advantages.repeat({slots});
+  if (copy_anchor) {
+    torch::NoGradGuard no_grad;
+    const int64_t na = in.states_per_slot * b.agents;
+    in.old_logp = torch::cat({in.old_logp, LogProb(actor(in.obs.narrow(0, na, (slots - 1) * na)),
+                                                   in.actions.narrow(0, na, (slots - 1) * na))});
+  } else {
+    in.old_logp = in.old_logp.repeat({slots});
+  }
   in.returns = in.returns.repeat({slots});
   return in;
 }
@@ -477,10 +489,11 @@ MappoLearner::Impl::ActorTerms MappoLearner::Impl::ActorPass(const UpdateInputs&
   for (size_t k = 0; k < in.copies.size(); ++k) {
     const BatchCopy& c = in.copies[k];
     if (!c.draw.augment) continue;
-    // Augmented ratio π(g·a | g·o) / π_old(a | o) with the original advantage (supplement Eq. 5).
+    // Augmented ratio π(g·a | g·o) / π_old(a | o) with the original advantage (supplement Eq. 5;
+    // copy_anchor COPY: / π_old(g·a | g·o)).
     const torch::Tensor out_g = CopyRows(out, k, na);
     logps.push_back(LogProb(out_g, c.batch.actions.index_select(0, ai)));
-    old_logps.push_back(mb_old_logp);
+    old_logps.push_back(c.batch.old_logp.defined() ? c.batch.old_logp.index_select(0, ai) : mb_old_logp);
     advs.push_back(mb_adv);
     entropy = entropy + Entropy(out_g);
   }

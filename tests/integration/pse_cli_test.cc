@@ -261,8 +261,10 @@ TEST(PseCliTest, BenchInferenceAndLearnerPrintTheirRatios) {
   const std::string b = LastLine(learn.output);
   EXPECT_GT(JsonNumber(b, "samples_per_s"), 0.0);
   EXPECT_GT(JsonNumber(b, "pse_overhead"), 0.5);
-  // What runs: the shipped navigation config's pse trains one copy per update, pse-d4 all seven of D4's.
-  EXPECT_EQ(JsonNumber(b, "pse_copies"), 1.0);
+  // What runs: the shipped navigation config's pse replaces samples in place (no rows added), pse-d4
+  // joins all seven of D4's copies.
+  EXPECT_EQ(JsonNumber(b, "pse_copies"), 0.0);
+  EXPECT_NE(b.find("\"pse_augment\": \"in_place\""), std::string::npos) << b;
   EXPECT_EQ(JsonNumber(b, "pse_d4_copies"), 7.0);
   EXPECT_GT(JsonNumber(b, "pse_d4_overhead"), JsonNumber(b, "pse_overhead"));
   EXPECT_EQ(JsonNumber(b, "env_steps"), 3200.0);
