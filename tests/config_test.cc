@@ -122,7 +122,9 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"algorithm: QMIX\nservices {\n  learners: 2\n}\n", 3, "services.learners"},
         RangeCase{"services { learner_rendezvous_port: 0 }\n", 1, "services.learner_rendezvous_port"},
         RangeCase{"mappo {\n  warm_start { iterations: 4 epochs: 0 }\n}\n", 2, "mappo.warm_start.epochs"},
-        RangeCase{"algorithm: MADDPG\nmappo {\n  warm_start { iterations: 4 }\n}\n", 3, "mappo.warm_start.iterations"}));
+        RangeCase{"algorithm: MADDPG\nmappo {\n  warm_start { iterations: 4 }\n}\n", 3, "mappo.warm_start.iterations"},
+        RangeCase{"algorithm: QMIX\nsymmetry {\n  augment: IN_PLACE\n}\n", 3, "symmetry.augment"},
+        RangeCase{"algorithm: MADDPG\nsymmetry { copy_anchor: COPY }\n", 2, "symmetry.copy_anchor"}));
 
 TEST(ConfigTest, EveryRuleNamesANumericField) { EXPECT_TRUE(AllRulePathsExist()); }
 

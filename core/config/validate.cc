@@ -270,6 +270,9 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
     Fail(config, tree, filename, "symmetry.augment",
          "IN_PLACE is MAPPO's: QMIX and MADDPG join each drawn copy to their sampled batch (JOIN)");
   }
+  if (config.symmetry().copy_anchor() == proto::SymmetryConfig::COPY && config.algorithm() != proto::MAPPO) {
+    Fail(config, tree, filename, "symmetry.copy_anchor", "COPY anchors PPO's ratio: MAPPO's only");
+  }
   if (config.task() == proto::WILDLIFE && config.env().wind_strength() > 0) {
     Fail(config, tree, filename, "env.wind_strength",
          "has no effect on wildlife, a grid world: its symmetry breaking is the level's +x slip");

@@ -130,7 +130,7 @@ struct MappoLearner::Impl {
     int augmenting = 0;               // Copies that join the PPO terms.
     int agents = 1;
     // symmetry.augment IN_PLACE: every tensor above holds the batch and then
-    // its copy under each element with λ1_g > 0, `states` state rows each;
+    // its copy under each element with λ1_g > 0, `states_per_slot` state rows each;
     // slot[k + 1] is element k's block (slot[0] = 0, the batch itself).
     std::vector<int64_t> slot;
     int64_t states_per_slot = 0;
