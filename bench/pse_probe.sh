@@ -22,7 +22,7 @@ CELL=${VARIANT:-pse}
   --steps "$STEPS" --jobs 2 --out "$OUT/base"
 
 # pse train on probe $1, seed $2, into run folder $3 (log beside it); a run whose train.csv reached the
-# budget is kept, as pse experiment keeps its own.
+# budget is kept, as pse experiment keeps its own (so a changed probe config needs a fresh OUT).
 train() {
   if [ -f "$3/train.csv" ] && [ "$(tail -n 1 "$3/train.csv" | cut -d, -f2)" -ge "$STEPS" ] 2>/dev/null; then return 0; fi
   "$PSE" train --config "$1" ${VARIANT:+--variant "$VARIANT"} --level "$LEVEL" --seed "$2" --steps "$STEPS" --out "$3" > "$3.log" 2>&1 ||
@@ -39,8 +39,10 @@ for probe in "$@"; do
     if [ "$s" -lt "$last" ]; then
       train "$probe" "$s" "$OUT/$name/$CELL-l$LEVEL-s$s" &
       first=$!
-      train "$probe" $((s + 1)) "$OUT/$name/$CELL-l$LEVEL-s$((s + 1))" || { kill "$first" 2>/dev/null; exit 1; }
-      wait "$first"
+      failed=0
+      train "$probe" $((s + 1)) "$OUT/$name/$CELL-l$LEVEL-s$((s + 1))" || failed=1
+      wait "$first" || failed=1
+      [ "$failed" = 0 ] || exit 1
       s=$((s + 2))
     else
       train "$probe" "$s" "$OUT/$name/$CELL-l$LEVEL-s$s"

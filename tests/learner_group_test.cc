@@ -166,6 +166,66 @@ TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
   EXPECT_GT((Flat(learner::MappoLearner(config, spec).Snapshot()) - expected).abs().max().item<float>(), 1e-3f);
 }
 
+// The same with copies in place of samples (symmetry.augment IN_PLACE) and λ1
+// below 1, so each epoch some states keep their sample and others take one of
+// two elements' copies: the draw runs over every rank's states, and a rank
+// must move its own rows to the blocks the whole batch's draw picked.
+TEST(DataParallelMappoTest, TwoRanksInPlaceMatchOneLearnerOnTheWhole) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  config.set_variant(proto::PSE);
+  config.set_seed(5);
+  config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+  config.mutable_symmetry()->set_augment(proto::SymmetryConfig::IN_PLACE);
+  config.mutable_mappo()->set_ppo_epochs(2);
+  config.mutable_mappo()->set_num_minibatches(3);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 4, 3);
+  const sim::TaskSpec spec = collector.spec();
+  std::mt19937_64 data_rng(8);
+  rollout::EpisodeStats stats;
+  std::vector<rollout::RolloutBatch> batches;
+  {
+    learner::MappoLearner behaviour(config, spec);
+    for (int i = 0; i < 2; ++i) {
+      batches.push_back(collector.Collect(nn::EigenPolicy::FromSnapshot(behaviour.Snapshot()), 10, data_rng, &stats));
+    }
+  }
+  symmetry::Lambdas lambdas = symmetry::Lambdas::Same(0.2, 0);
+  lambdas.element_augment = {0.6, 0, 0, 0.8, 0, 0, 0};  // rot90 and flip.
+  lambdas.element_loss = std::vector<double>(7, 0);
+
+  proto::ExperimentConfig serial = config;
+  serial.mutable_mappo()->set_critic_thread(false);
+  learner::MappoLearner whole(serial, spec);
+  std::mt19937_64 rng(3);
+  for (const auto& b : batches) EXPECT_TRUE(whole.Update(b, lambdas, rng).augmented);
+  const torch::Tensor expected = Flat(whole.Snapshot());
+
+  std::vector<torch::Tensor> ranks(2);
+  std::vector<std::unique_ptr<learner::MappoLearner>> learners;
+  for (int r = 0; r < 2; ++r) learners.push_back(std::make_unique<learner::MappoLearner>(config, spec));
+  OnRanks(2, [&](int rank, LearnerGroup& group) {
+    learner::MappoLearner& learner = *learners[static_cast<size_t>(rank)];
+    learner.set_group(&group);
+    std::mt19937_64 rank_rng(3);
+    for (const auto& b : batches) {
+      const auto [first, end] = learner::RankShare(b.envs, rank, 2);
+      learner.Update(rollout::SelectEnvs(b, static_cast<int>(first), static_cast<int>(end - first)), lambdas, rank_rng);
+    }
+    ranks[static_cast<size_t>(rank)] = Flat(learner.Snapshot());
+  });
+  ASSERT_TRUE(ranks[0].defined() && ranks[1].defined());
+  EXPECT_TRUE(torch::equal(ranks[0], ranks[1])) << "the ranks' parameters differ";
+  EXPECT_LT((ranks[0] - expected).abs().max().item<float>(), 1e-5f);
+  // And the copies mattered: training without them (λ = 0) ends elsewhere.
+  learner::MappoLearner plain(serial, spec);
+  std::mt19937_64 plain_rng(3);
+  const symmetry::Lambdas none = symmetry::Lambdas::Same(0, 0);
+  for (const auto& b : batches) plain.Update(b, none, plain_rng);
+  EXPECT_GT((Flat(plain.Snapshot()) - expected).abs().max().item<float>(), 1e-4f);
+}
+
 // A NaN in one rank's batch: Update refuses on every rank alike (the other
 // does not wait in a collective until the group times out), nothing moves,
 // and the next good batches train both ranks to the same weights.

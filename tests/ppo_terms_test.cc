@@ -1,4 +1,5 @@
 #include <dlfcn.h>
+#include <cstring>
 #include <gtest/gtest.h>
 
 #include "learner/mappo/mappo.h"
@@ -279,7 +280,9 @@ TEST(AugmentTest, BatchTransformsEqualTheRowByRowGroupActionOnEveryTask) {
       const symmetry::GroupElement g_obs = g.SpatialPart(spec.obs_layout.agents);
       for (Eigen::Index r = 0; r < obs.rows(); ++r) {
         const Eigen::VectorXf want = g_obs.Apply(spec.obs_layout, Eigen::VectorXf(obs.row(r).transpose()));
-        ASSERT_EQ(go.row(r), want.transpose()) << spec.name << " " << g.Label() << " obs row " << r;
+        const Eigen::RowVectorXf got = go.row(r);  // Bit for bit: −0 and +0 differ here.
+        ASSERT_EQ(std::memcmp(got.data(), want.data(), sizeof(float) * static_cast<size_t>(want.size())), 0)
+            << spec.name << " " << g.Label() << " obs row " << r;
       }
       // States relabel robots with fixed roles; the inverse undoes the copy exactly.
       ASSERT_EQ(TransformStates(spec, g.Inverse(), gs), states) << spec.name << " " << g.Label();

@@ -24,6 +24,9 @@ void ApplyVariant(std::string name, proto::ExperimentConfig* c) {
     name = name == "mpn-pse" ? "pse" : "baseline";
   }
   const bool in_place = name == "pse-in-place", d4 = name == "pse-d4" || in_place;
+  if (in_place && c->algorithm() != proto::MAPPO) {
+    throw Error("--variant pse-in-place replaces samples in MAPPO's update; QMIX and MADDPG join their copies (use pse)");
+  }
   proto::Variant v = proto::PSE;
   if (!d4 && (!proto::Variant_Parse(EnumFlagName(name), &v) || v == proto::VARIANT_UNSPECIFIED)) {
     throw Error("unknown variant '" + name +

@@ -4,5 +4,5 @@
 # running: docs/results/navigation/epochs_probe/run.sh [OUT]
 set -eu
 P=docs/results/navigation/epochs_probe
-VARIANT=pse-d4 exec bench/pse_probe.sh configs/navigation.pbtxt 0 1 3 500000 "${1:-runs/epochs_probe}" \
+exec env VARIANT=pse-d4 bench/pse_probe.sh configs/navigation.pbtxt 0 1 3 500000 "${1:-runs/epochs_probe}" \
   "$P/e1m32.pbtxt" "$P/e2m16.pbtxt"
