@@ -111,6 +111,43 @@ TEST(RolloutSelectEnvsTest, TakesEachEnvsRowsInTheSameLayout) {
   EXPECT_THROW(rollout::SelectEnvs(b, 3, 2), Error);
 }
 
+// `count` batches of 10 steps acted by a fresh learner's initial policy.
+std::vector<rollout::RolloutBatch> BehaviourBatches(const proto::ExperimentConfig& config,
+                                                    rollout::RolloutCollector& collector, int count) {
+  std::mt19937_64 data_rng(8);
+  rollout::EpisodeStats stats;
+  learner::MappoLearner behaviour(config, collector.spec());
+  std::vector<rollout::RolloutBatch> batches;
+  for (int i = 0; i < count; ++i) {
+    batches.push_back(collector.Collect(nn::EigenPolicy::FromSnapshot(behaviour.Snapshot()), 10, data_rng, &stats));
+  }
+  return batches;
+}
+
+// Each rank's parameters after it trained on its half of every batch's envs
+// (stream seeded 3, `forced_element` as set_forced_augmentation; 0: none).
+std::vector<torch::Tensor> TrainOnTwoRanks(const proto::ExperimentConfig& config, const sim::TaskSpec& spec,
+                                           const std::vector<rollout::RolloutBatch>& batches,
+                                           const symmetry::Lambdas& lambdas, int forced_element) {
+  std::vector<torch::Tensor> ranks(2);
+  // Built here, one after the other: initialisation draws from LibTorch's
+  // process-wide generator, which two threads would interleave.
+  std::vector<std::unique_ptr<learner::MappoLearner>> learners;
+  for (int r = 0; r < 2; ++r) learners.push_back(std::make_unique<learner::MappoLearner>(config, spec));
+  OnRanks(2, [&](int rank, LearnerGroup& group) {
+    learner::MappoLearner& learner = *learners[static_cast<size_t>(rank)];
+    learner.set_group(&group);
+    if (forced_element != 0) learner.set_forced_augmentation(forced_element);
+    std::mt19937_64 rank_rng(3);
+    for (const auto& b : batches) {
+      const auto [first, end] = learner::RankShare(b.envs, rank, 2);
+      learner.Update(rollout::SelectEnvs(b, static_cast<int>(first), static_cast<int>(end - first)), lambdas, rank_rng);
+    }
+    ranks[static_cast<size_t>(rank)] = Flat(learner.Snapshot());
+  });
+  return ranks;
+}
+
 // Two ranks, each given half of every iteration's envs, end with the same
 // parameters as one learner given the whole batch — with the reward and value
 // normalisers, several minibatches, augmentation and the consistency loss on.
@@ -124,15 +161,7 @@ TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
   config.mutable_mappo()->set_use_reward_norm(true);
   rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 4, 3);
   const sim::TaskSpec spec = collector.spec();
-  std::mt19937_64 data_rng(8);
-  rollout::EpisodeStats stats;
-  std::vector<rollout::RolloutBatch> batches;
-  {
-    learner::MappoLearner behaviour(config, spec);
-    for (int i = 0; i < 3; ++i) {
-      batches.push_back(collector.Collect(nn::EigenPolicy::FromSnapshot(behaviour.Snapshot()), 10, data_rng, &stats));
-    }
-  }
+  const std::vector<rollout::RolloutBatch> batches = BehaviourBatches(config, collector, 3);
   const symmetry::Lambdas lambdas = symmetry::Lambdas::Same(1.0, 0.5);
 
   proto::ExperimentConfig serial = config;  // The ranks run the critic on its own thread (the default); this one not.
@@ -143,22 +172,7 @@ TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
   for (const auto& b : batches) whole.Update(b, lambdas, rng);
   const torch::Tensor expected = Flat(whole.Snapshot());
 
-  std::vector<torch::Tensor> ranks(2);
-  // Built here, one after the other: initialisation draws from LibTorch's
-  // process-wide generator, which two threads would interleave.
-  std::vector<std::unique_ptr<learner::MappoLearner>> learners;
-  for (int r = 0; r < 2; ++r) learners.push_back(std::make_unique<learner::MappoLearner>(config, spec));
-  OnRanks(2, [&](int rank, LearnerGroup& group) {
-    learner::MappoLearner& learner = *learners[static_cast<size_t>(rank)];
-    learner.set_group(&group);
-    learner.set_forced_augmentation(1);
-    std::mt19937_64 rank_rng(3);
-    for (const auto& b : batches) {
-      const auto [first, end] = learner::RankShare(b.envs, rank, 2);
-      learner.Update(rollout::SelectEnvs(b, static_cast<int>(first), static_cast<int>(end - first)), lambdas, rank_rng);
-    }
-    ranks[static_cast<size_t>(rank)] = Flat(learner.Snapshot());
-  });
+  const std::vector<torch::Tensor> ranks = TrainOnTwoRanks(config, spec, batches, lambdas, 1);
   ASSERT_TRUE(ranks[0].defined() && ranks[1].defined());
   EXPECT_TRUE(torch::equal(ranks[0], ranks[1])) << "the ranks' parameters differ";
   EXPECT_LT((ranks[0] - expected).abs().max().item<float>(), 1e-5f);
@@ -182,15 +196,7 @@ TEST(DataParallelMappoTest, TwoRanksInPlaceMatchOneLearnerOnTheWhole) {
   config.mutable_mappo()->set_num_minibatches(3);
   rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 4, 3);
   const sim::TaskSpec spec = collector.spec();
-  std::mt19937_64 data_rng(8);
-  rollout::EpisodeStats stats;
-  std::vector<rollout::RolloutBatch> batches;
-  {
-    learner::MappoLearner behaviour(config, spec);
-    for (int i = 0; i < 2; ++i) {
-      batches.push_back(collector.Collect(nn::EigenPolicy::FromSnapshot(behaviour.Snapshot()), 10, data_rng, &stats));
-    }
-  }
+  const std::vector<rollout::RolloutBatch> batches = BehaviourBatches(config, collector, 2);
   symmetry::Lambdas lambdas = symmetry::Lambdas::Same(0.2, 0);
   lambdas.element_augment = {0.6, 0, 0, 0.8, 0, 0, 0};  // rot90 and flip.
   lambdas.element_loss = std::vector<double>(7, 0);
@@ -202,19 +208,7 @@ TEST(DataParallelMappoTest, TwoRanksInPlaceMatchOneLearnerOnTheWhole) {
   for (const auto& b : batches) EXPECT_TRUE(whole.Update(b, lambdas, rng).augmented);
   const torch::Tensor expected = Flat(whole.Snapshot());
 
-  std::vector<torch::Tensor> ranks(2);
-  std::vector<std::unique_ptr<learner::MappoLearner>> learners;
-  for (int r = 0; r < 2; ++r) learners.push_back(std::make_unique<learner::MappoLearner>(config, spec));
-  OnRanks(2, [&](int rank, LearnerGroup& group) {
-    learner::MappoLearner& learner = *learners[static_cast<size_t>(rank)];
-    learner.set_group(&group);
-    std::mt19937_64 rank_rng(3);
-    for (const auto& b : batches) {
-      const auto [first, end] = learner::RankShare(b.envs, rank, 2);
-      learner.Update(rollout::SelectEnvs(b, static_cast<int>(first), static_cast<int>(end - first)), lambdas, rank_rng);
-    }
-    ranks[static_cast<size_t>(rank)] = Flat(learner.Snapshot());
-  });
+  const std::vector<torch::Tensor> ranks = TrainOnTwoRanks(config, spec, batches, lambdas, 0);
   ASSERT_TRUE(ranks[0].defined() && ranks[1].defined());
   EXPECT_TRUE(torch::equal(ranks[0], ranks[1])) << "the ranks' parameters differ";
   EXPECT_LT((ranks[0] - expected).abs().max().item<float>(), 1e-5f);

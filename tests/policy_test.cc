@@ -33,6 +33,14 @@ proto::ModelSpec Spec(bool discrete, bool feature_norm) {
   return nn::MlpSpec(14, 18, discrete ? 5 : 2, discrete, {64, 32}, feature_norm);
 }
 
+// λ per D4 element with only flip (index 3) in C1: λ1 = 1, λ2 = `loss`.
+symmetry::Lambdas FlipOnly(double loss) {
+  symmetry::Lambdas l = symmetry::Lambdas::Same(1.0 / 7, loss / 7);
+  l.element_augment = {0, 0, 0, 1, 0, 0, 0};
+  l.element_loss = {0, 0, 0, loss, 0, 0, 0};
+  return l;
+}
+
 // Non-trivial weights everywhere (LayerNorm gains and biases included).
 void Randomize(nn::Actor& actor, nn::Critic& critic) {
   torch::NoGradGuard no_grad;
@@ -392,9 +400,7 @@ TEST(MappoLearnerTest, EveryDrawableElementJoinsTheBatchWithCopiesZero) {
   EXPECT_GT(all.consistency_policy, 0.0);
   EXPECT_TRUE(std::isfinite(all.policy_loss));
   // Only flip in C1: one copy, always flip.
-  symmetry::Lambdas flip_only = symmetry::Lambdas::Same(1.0 / 7, 0.5 / 7);
-  flip_only.element_augment = {0, 0, 0, 1, 0, 0, 0};
-  flip_only.element_loss = {0, 0, 0, 0.5, 0, 0, 0};
+  const symmetry::Lambdas flip_only = FlipOnly(0.5);
   for (int i = 0; i < 3; ++i) {
     const auto u = learner.Update(batch, flip_only, rng);
     EXPECT_EQ(u.augment_element, 4);
@@ -428,9 +434,7 @@ TEST(MappoLearnerTest, InPlaceAugmentationTrainsOnEachSamplesCopyInItsPlace) {
   in_place.mutable_symmetry()->set_augment(proto::SymmetryConfig::IN_PLACE);
   learner::MappoLearner a(in_place, collector.spec()), b(config, collector.spec()), c(config, collector.spec());
   ASSERT_EQ(a.elements()[3].Label(), "flip");
-  symmetry::Lambdas flip_only = symmetry::Lambdas::Same(1.0 / 7, 0);
-  flip_only.element_augment = {0, 0, 0, 1, 0, 0, 0};
-  flip_only.element_loss = std::vector<double>(7, 0);
+  const symmetry::Lambdas flip_only = FlipOnly(0);
   std::mt19937_64 rng_a(3), rng_b(3), rng_c(3);
   const auto ua = a.Update(batch, flip_only, rng_a);
   const auto ub = b.Update(flipped, symmetry::Lambdas::Same(0, 0), rng_b);
@@ -468,9 +472,7 @@ TEST(MappoLearnerTest, ACopysRatioIsAnchoredWhereCopyAnchorSays) {
   learner::MappoLearner probe(config, collector.spec());
   rollout::RolloutBatch batch = collector.Collect(nn::EigenPolicy::FromSnapshot(probe.Snapshot()), 10, rng, &stats);
   batch.log_probs.setConstant(std::log(0.05f));  // The near-uniform policy gives ≈ 0.2 to each of 5 actions.
-  symmetry::Lambdas flip_only = symmetry::Lambdas::Same(1.0 / 7, 0);
-  flip_only.element_augment = {0, 0, 0, 1, 0, 0, 0};
-  flip_only.element_loss = std::vector<double>(7, 0);
+  const symmetry::Lambdas flip_only = FlipOnly(0);
   for (auto anchor : {proto::SymmetryConfig::SAMPLE, proto::SymmetryConfig::COPY}) {
     config.mutable_symmetry()->set_copy_anchor(anchor);
     learner::MappoLearner learner(config, collector.spec());
