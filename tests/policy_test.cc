@@ -412,7 +412,9 @@ TEST(MappoLearnerTest, EveryDrawableElementJoinsTheBatchWithCopiesZero) {
 // epoch is its flip copy, with its own advantage and old log-probability. On
 // a batch whose states flip leaves unchanged (all zero, so the critic, the
 // advantages and the value targets are the same either way) that is a
-// baseline update on the flipped batch, up to the order of the rows' sums.
+// baseline update on the flipped batch, up to the order of the rows' sums;
+// with symmetry.in_place_lr_scale s, one at (1 + (s − 1)·λ1) × the rates, λ1
+// the mean over the seven elements (1/7 here).
 TEST(MappoLearnerTest, InPlaceAugmentationTrainsOnEachSamplesCopyInItsPlace) {
   proto::ExperimentConfig config = NavigationMappo(2);
   config.mutable_mappo()->set_num_minibatches(1);
@@ -427,33 +429,89 @@ TEST(MappoLearnerTest, InPlaceAugmentationTrainsOnEachSamplesCopyInItsPlace) {
   rollout::RolloutBatch flipped = batch;
   flipped.obs = learner::TransformObservations(collector.spec(), flip, batch.obs);
   flipped.actions = learner::TransformActions(collector.spec(), flip, batch.actions);
-
-  proto::ExperimentConfig in_place = config;
-  in_place.set_variant(proto::PSE);
-  in_place.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
-  in_place.mutable_symmetry()->set_augment(proto::SymmetryConfig::IN_PLACE);
-  learner::MappoLearner a(in_place, collector.spec()), b(config, collector.spec()), c(config, collector.spec());
-  ASSERT_EQ(a.elements()[3].Label(), "flip");
   const symmetry::Lambdas flip_only = FlipOnly(0);
-  std::mt19937_64 rng_a(3), rng_b(3), rng_c(3);
-  const auto ua = a.Update(batch, flip_only, rng_a);
-  const auto ub = b.Update(flipped, symmetry::Lambdas::Same(0, 0), rng_b);
-  const auto uc = c.Update(batch, symmetry::Lambdas::Same(0, 0), rng_c);
-  EXPECT_TRUE(ua.augmented);
-  EXPECT_EQ(ua.samples, 2 * 10 * 3);  // The baseline's rows: nothing joined.
-  EXPECT_EQ(ua.consistency_policy, 0.0);
-  EXPECT_NEAR(ua.policy_loss, ub.policy_loss, 1e-5);
-  EXPECT_NEAR(ua.entropy, ub.entropy, 1e-5);
-  EXPECT_NEAR(ua.value_loss, ub.value_loss, 1e-5);
-  EXPECT_NEAR(ua.approx_kl, ub.approx_kl, 1e-6);
-  // The networks after the update: the flipped batch's, not the batch's own.
   const Eigen::MatrixXf probe_obs = Eigen::MatrixXf::Random(6, collector.spec().obs_dim);
-  const Eigen::MatrixXf la = nn::EigenPolicy::FromSnapshot(a.Snapshot()).Forward(probe_obs);
-  const Eigen::MatrixXf lb = nn::EigenPolicy::FromSnapshot(b.Snapshot()).Forward(probe_obs);
-  const Eigen::MatrixXf lc = nn::EigenPolicy::FromSnapshot(c.Snapshot()).Forward(probe_obs);
-  EXPECT_LT((la - lb).cwiseAbs().maxCoeff(), 1e-4);
-  EXPECT_GT((la - lc).cwiseAbs().maxCoeff(), 1e-3);
-  EXPECT_GT(std::abs(ua.entropy - uc.entropy), 1e-5);
+
+  for (double lr_scale : {1.0, 2.0}) {
+    SCOPED_TRACE(lr_scale);
+    proto::ExperimentConfig in_place = config;
+    in_place.set_variant(proto::PSE);
+    in_place.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+    in_place.mutable_symmetry()->set_augment(proto::SymmetryConfig::IN_PLACE);
+    in_place.mutable_symmetry()->set_in_place_lr_scale(lr_scale);
+    const double rate = 1 + (lr_scale - 1) * flip_only.augment;
+    proto::ExperimentConfig scaled = config;
+    scaled.mutable_mappo()->set_actor_lr(config.mappo().actor_lr() * rate);
+    scaled.mutable_mappo()->set_critic_lr(config.mappo().critic_lr() * rate);
+    learner::MappoLearner a(in_place, collector.spec()), b(scaled, collector.spec()), c(config, collector.spec());
+    ASSERT_EQ(a.elements()[3].Label(), "flip");
+    std::mt19937_64 rng_a(3), rng_b(3), rng_c(3);
+    const auto ua = a.Update(batch, flip_only, rng_a);
+    const auto ub = b.Update(flipped, symmetry::Lambdas::Same(0, 0), rng_b);
+    const auto uc = c.Update(batch, symmetry::Lambdas::Same(0, 0), rng_c);
+    EXPECT_TRUE(ua.augmented);
+    EXPECT_EQ(ua.samples, 2 * 10 * 3);  // The baseline's rows: nothing joined.
+    EXPECT_EQ(ua.consistency_policy, 0.0);
+    EXPECT_NEAR(ua.policy_loss, ub.policy_loss, 1e-5);
+    EXPECT_NEAR(ua.entropy, ub.entropy, 1e-5);
+    EXPECT_NEAR(ua.value_loss, ub.value_loss, 1e-5);
+    EXPECT_NEAR(ua.approx_kl, ub.approx_kl, 1e-6);
+    // The networks after the update: the flipped batch's, not the batch's own.
+    const Eigen::MatrixXf la = nn::EigenPolicy::FromSnapshot(a.Snapshot()).Forward(probe_obs);
+    const Eigen::MatrixXf lb = nn::EigenPolicy::FromSnapshot(b.Snapshot()).Forward(probe_obs);
+    const Eigen::MatrixXf lc = nn::EigenPolicy::FromSnapshot(c.Snapshot()).Forward(probe_obs);
+    EXPECT_LT((la - lb).cwiseAbs().maxCoeff(), 1e-4);
+    EXPECT_GT((la - lc).cwiseAbs().maxCoeff(), 1e-3);
+    EXPECT_GT(std::abs(ua.entropy - uc.entropy), 1e-5);
+  }
+}
+
+// The flat parameters of a learner's policy and critic, in snapshot order.
+std::vector<float> FlatWeights(const learner::MappoLearner& learner) {
+  const proto::WeightsSnapshot snapshot = learner.Snapshot();
+  std::vector<float> flat;
+  for (const proto::NamedTensor& t : snapshot.tensors()) flat.insert(flat.end(), t.data().begin(), t.data().end());
+  return flat;
+}
+
+// symmetry.in_place_lr_scale follows λ1: with every element at λ1 = 1 the
+// rates are s × mappo's (a equals b, which has 3 × the rates and no scale);
+// in the next update, without copies (λ1 = 0, D in C2), a is back at mappo's
+// rates, so its one Adam step is a third of b's from the same state.
+TEST(MappoLearnerTest, InPlaceLrScaleFollowsLambda) {
+  proto::ExperimentConfig config = NavigationMappo(1);
+  config.mutable_mappo()->set_num_minibatches(1);
+  config.set_variant(proto::PSE);
+  config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+  config.mutable_symmetry()->set_augment(proto::SymmetryConfig::IN_PLACE);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
+  std::mt19937_64 rng(21);
+  rollout::EpisodeStats stats;
+  learner::MappoLearner probe(config, collector.spec());
+  const rollout::RolloutBatch batch = collector.Collect(nn::EigenPolicy::FromSnapshot(probe.Snapshot()), 10, rng, &stats);
+  proto::ExperimentConfig scaled = config, tripled = config;
+  scaled.mutable_symmetry()->set_in_place_lr_scale(3.0);
+  tripled.mutable_mappo()->set_actor_lr(config.mappo().actor_lr() * 3);
+  tripled.mutable_mappo()->set_critic_lr(config.mappo().critic_lr() * 3);
+  learner::MappoLearner a(scaled, collector.spec()), b(tripled, collector.spec());
+  std::mt19937_64 rng_a(4), rng_b(4);
+  const symmetry::Lambdas whole_orbit = symmetry::Lambdas::Same(1, 0);
+  a.Update(batch, whole_orbit, rng_a);
+  b.Update(batch, whole_orbit, rng_b);
+  const std::vector<float> start = FlatWeights(a);
+  ASSERT_EQ(start, FlatWeights(b));
+  const symmetry::Lambdas none = symmetry::Lambdas::Same(0, 0);
+  EXPECT_FALSE(a.Update(batch, none, rng_a).augmented);
+  b.Update(batch, none, rng_b);
+  const std::vector<float> after_a = FlatWeights(a), after_b = FlatWeights(b);
+  int compared = 0;
+  for (size_t i = 0; i < start.size(); ++i) {
+    const double step_a = after_a[i] - start[i], step_b = after_b[i] - start[i];
+    if (std::abs(step_b) < 1e-5) continue;  // Below float resolution's comfort.
+    EXPECT_NEAR(step_b / step_a, 3.0, 0.05) << "parameter " << i;
+    ++compared;
+  }
+  EXPECT_GT(compared, 100);
 }
 
 // symmetry.copy_anchor: a copy's ratio is against the sample's behaviour

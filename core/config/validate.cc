@@ -77,6 +77,7 @@ const Rule kRules[] = {
     {"symmetry.horizon", AtLeastOne()},
     {"symmetry.window", AtLeastOne()},
     {"symmetry.publish_period_s", Positive()},
+    {"symmetry.in_place_lr_scale", Positive()},
     {"mappo.actor_lr", Positive()},
     {"mappo.critic_lr", Positive()},
     {"mappo.adam_eps", Positive()},
@@ -272,6 +273,10 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
   }
   if (config.symmetry().copy_anchor() == proto::SymmetryConfig::COPY && config.algorithm() != proto::MAPPO) {
     Fail(config, tree, filename, "symmetry.copy_anchor", "COPY anchors PPO's ratio: MAPPO's only");
+  }
+  if (config.symmetry().in_place_lr_scale() != 1.0 && config.symmetry().augment() != proto::SymmetryConfig::IN_PLACE) {
+    Fail(config, tree, filename, "symmetry.in_place_lr_scale",
+         "scales the learning rates by the share of samples copies stand in for: set symmetry.augment IN_PLACE");
   }
   if (config.task() == proto::WILDLIFE && config.env().wind_strength() > 0) {
     Fail(config, tree, filename, "env.wind_strength",

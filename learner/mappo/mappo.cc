@@ -86,6 +86,7 @@ struct MappoLearner::Impl {
   std::unique_ptr<WorkerThread> critic_lane;     // mappo.critic_thread: the critic's passes run here.
   bool in_place = false;                         // symmetry.augment: IN_PLACE.
   bool copy_anchor = false;                      // symmetry.copy_anchor: COPY.
+  double in_place_lr_scale = 1.0;                // symmetry.in_place_lr_scale.
 
   torch::Tensor LogProb(const torch::Tensor& out, const torch::Tensor& actions) {
     return discrete ? CategoricalLogProb(out, actions.view({-1})) : GaussianLogProb(out, actor->log_std(), actions);
@@ -248,6 +249,7 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
   m.elements = LearnerElements(config);
   m.draw = DrawParamsFromConfig(config);
   m.in_place = config.symmetry().augment() == proto::SymmetryConfig::IN_PLACE;
+  m.in_place_lr_scale = m.in_place ? config.symmetry().in_place_lr_scale() : 1.0;
   m.copy_anchor = config.symmetry().copy_anchor() == proto::SymmetryConfig::COPY;
   torch::manual_seed(config.seed());  // Orthogonal initialisation.
   m.actor = nn::Actor(m.model);
@@ -380,6 +382,38 @@ Rows InPlaceRows(Rows rows, const std::vector<int>& picks, const std::vector<int
   }
   return rows;
 }
+
+// Sets every parameter group's learning rate of an Adam optimiser.
+void SetLearningRate(torch::optim::Adam& optimiser, double lr) {
+  for (auto& group : optimiser.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+}
+
+// Overrides the actor's and critic's learning rates for one call; mappo's own
+// again when it goes, however the call ends (so a checkpoint keeps the config's).
+class RateOverride {
+ public:
+  RateOverride(torch::optim::Adam& actor, torch::optim::Adam& critic, const proto::MappoConfig& cfg)
+      : actor_(actor), critic_(critic), cfg_(cfg) {}
+  ~RateOverride() { Scale(1.0); }
+  RateOverride(const RateOverride&) = delete;
+  RateOverride& operator=(const RateOverride&) = delete;
+
+  // mappo's rates × `scale`.
+  void Scale(double scale) {
+    SetLearningRate(actor_, cfg_.actor_lr() * scale);
+    SetLearningRate(critic_, cfg_.critic_lr() * scale);
+  }
+  // `lr` for both.
+  void Both(double lr) {
+    SetLearningRate(actor_, lr);
+    SetLearningRate(critic_, lr);
+  }
+
+ private:
+  torch::optim::Adam& actor_;
+  torch::optim::Adam& critic_;
+  const proto::MappoConfig& cfg_;
+};
 
 }  // namespace
 
@@ -593,6 +627,10 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   // Both halves finish before either network steps (with several ranks the
   // gradients are summed between), so a pass that throws leaves both as they were.
   int updates = 0;
+  // symmetry.in_place_lr_scale: larger steps the more of the orbit the copies
+  // draw from (λ1's mean over the elements), mappo's rates without copies.
+  RateOverride rates(*m.actor_opt, *m.critic_opt, m.cfg);
+  if (in_place && m.in_place_lr_scale != 1.0) rates.Scale(1.0 + (m.in_place_lr_scale - 1.0) * lambdas.augment);
   for (uint32_t epoch = 0; epoch < m.cfg.ppo_epochs(); ++epoch) {
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), rng);
@@ -647,26 +685,11 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   return stats;
 }
 
-namespace {
-
-// Sets every parameter group's learning rate of an Adam optimiser.
-void SetLearningRate(torch::optim::Adam& optimiser, double lr) {
-  for (auto& group : optimiser.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-}
-
-}  // namespace
-
 ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t epochs, std::mt19937_64& rng, double lr) {
   Impl& m = *impl_;
   CheckBatch(b);
-  if (lr > 0) SetLearningRate(*m.actor_opt, lr), SetLearningRate(*m.critic_opt, lr);
-  struct RestoreRates {  // PPO's own again, however this call ends.
-    Impl& m;
-    bool on;
-    ~RestoreRates() {
-      if (on) SetLearningRate(*m.actor_opt, m.cfg.actor_lr()), SetLearningRate(*m.critic_opt, m.cfg.critic_lr());
-    }
-  } restore{m, lr > 0};
+  RateOverride rates(*m.actor_opt, *m.critic_opt, m.cfg);  // PPO's own again after it.
+  if (lr > 0) rates.Both(lr);
   const int N = b.agents, S = b.steps * b.envs;
   // One learner's own data, whatever its group: every rank imitates the same
   // demonstrations (or rank 0 alone, then shares its state).

@@ -1,0 +1,9 @@
+#!/bin/sh
+# Probe (learning experiments §14) on the tuning seeds 1-3, formation change level 0, 200k steps (the grid's
+# budget): the config's in-place PSE as shipped and with symmetry.in_place_lr_scale 2 and 3, against the baseline.
+# Run from the repository root with nothing else running:
+#   docs/results/formation_change/in_place_lr_probe/run.sh [OUT]   (about 8 minutes)
+set -eu
+P=docs/results/formation_change/in_place_lr_probe
+OUT=${1:-runs/fc_in_place_lr_probe}
+bench/pse_probe.sh configs/formation_change.pbtxt 0 1 3 200000 "$OUT" configs/formation_change.pbtxt "$P/in_place_scale2.pbtxt" "$P/in_place_scale3.pbtxt"
