@@ -244,6 +244,11 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
     return false;
   }
   stats_.last_update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (stats_.last_update.skipped_steps > 0 && stats_.skipped_steps == 0) {
+    spdlog::warn("learner: update {} skipped {} optimiser steps whose gradient was not finite (the weights kept; "
+                 "learning rates too large for this task?)", stats_.iterations + 1, stats_.last_update.skipped_steps);
+  }
+  stats_.skipped_steps += static_cast<uint64_t>(stats_.last_update.skipped_steps);
   ++stats_.iterations;
   stats_.trained_env_steps += held_steps_;
   if (group_ != nullptr) {  // Every rank counts the group's steps, so all reach the budget together.

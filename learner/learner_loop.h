@@ -63,6 +63,7 @@ struct LearnerLoopStats {
   double wait_seconds = 0;        // Waiting for batches (a saturated learner waits ~0).
   double prepare_seconds = 0;     // Turning chunks into a batch.
   uint64_t batches_rejected = 0;  // Batches dropped: chunks that did not form one, shapes, NaN.
+  uint64_t skipped_steps = 0;     // MAPPO optimiser steps skipped: a gradient that was not finite.
   double lambda_augment = 0, lambda_loss = 0;  // In use.
   bool using_fallback = true;     // No symmetry estimate yet.
   double last_update_seconds = 0;

@@ -195,6 +195,12 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
                        .Register(registry)
                        .Add({});
   uint64_t rejected_reported = 0;
+  auto& skipped = prometheus::BuildCounter()
+                      .Name("pse_learner_skipped_steps_total")
+                      .Help("MAPPO optimiser steps skipped because their gradient was not finite (the weights kept).")
+                      .Register(registry)
+                      .Add({});
+  uint64_t skipped_reported = 0;
   auto& time_family = prometheus::BuildCounter()
                           .Name("pse_learner_seconds_total")
                           .Help("Learner wall time by phase: wait (for a batch), prepare (chunks to batch), update.")
@@ -320,6 +326,8 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
     const LearnerLoopStats& s = loop.stats();
     rejected.Increment(static_cast<double>(s.batches_rejected - rejected_reported));
     rejected_reported = s.batches_rejected;
+    skipped.Increment(static_cast<double>(s.skipped_steps - skipped_reported));
+    skipped_reported = s.skipped_steps;
     if (!updated) continue;
     // The checksum first and set next to the version, so a scrape sees the pair of one update.
     if (group->distributed()) checksum.Set(loop.WeightsChecksum());

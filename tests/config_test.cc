@@ -124,7 +124,9 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"mappo {\n  warm_start { iterations: 4 epochs: 0 }\n}\n", 2, "mappo.warm_start.epochs"},
         RangeCase{"algorithm: MADDPG\nmappo {\n  warm_start { iterations: 4 }\n}\n", 3, "mappo.warm_start.iterations"},
         RangeCase{"algorithm: QMIX\nsymmetry {\n  augment: IN_PLACE\n}\n", 3, "symmetry.augment"},
-        RangeCase{"algorithm: MADDPG\nsymmetry { copy_anchor: COPY }\n", 2, "symmetry.copy_anchor"}));
+        RangeCase{"algorithm: MADDPG\nsymmetry { copy_anchor: COPY }\n", 2, "symmetry.copy_anchor"},
+        RangeCase{"symmetry {\n  in_place_lr_scale: 2\n}\n", 2, "symmetry.in_place_lr_scale"},  // JOIN.
+        RangeCase{"symmetry { augment: IN_PLACE in_place_lr_scale: 0 }\n", 1, "symmetry.in_place_lr_scale"}));
 
 TEST(ConfigTest, EveryRuleNamesANumericField) { EXPECT_TRUE(AllRulePathsExist()); }
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <torch/script.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -432,7 +433,7 @@ TEST(MappoLearnerTest, InPlaceAugmentationTrainsOnEachSamplesCopyInItsPlace) {
   const symmetry::Lambdas flip_only = FlipOnly(0);
   const Eigen::MatrixXf probe_obs = Eigen::MatrixXf::Random(6, collector.spec().obs_dim);
 
-  for (double lr_scale : {1.0, 2.0}) {
+  for (double lr_scale : {1.0, 8.0}) {  // 8: the rates × 1 + 7/7 = 2.
     SCOPED_TRACE(lr_scale);
     proto::ExperimentConfig in_place = config;
     in_place.set_variant(proto::PSE);
@@ -512,6 +513,35 @@ TEST(MappoLearnerTest, InPlaceLrScaleFollowsLambda) {
     ++compared;
   }
   EXPECT_GT(compared, 100);
+}
+
+// A finite batch can still overflow a loss: a behaviour log-probability of
+// −1e30 (a corrupt trajectory) makes PPO's ratio infinite and the actor's
+// gradient NaN. That step is skipped and counted, and the actor keeps its
+// weights (without the check they all became NaN); the critic, whose loss
+// does not read log-probabilities, still steps.
+TEST(MappoLearnerTest, AStepWithANonFiniteGradientIsSkippedAndCounted) {
+  proto::ExperimentConfig config = NavigationMappo(1);
+  config.mutable_mappo()->set_num_minibatches(1);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
+  learner::MappoLearner learner(config, collector.spec());
+  std::mt19937_64 rng(8);
+  rollout::EpisodeStats stats;
+  rollout::RolloutBatch batch = collector.Collect(nn::EigenPolicy::FromSnapshot(learner.Snapshot()), 10, rng, &stats);
+  batch.log_probs.setConstant(-1e30f);
+  learner.CheckBatch(batch);  // Finite: accepted.
+  const Eigen::MatrixXf probe_obs = Eigen::MatrixXf::Random(6, collector.spec().obs_dim);
+  const Eigen::MatrixXf before = nn::EigenPolicy::FromSnapshot(learner.Snapshot()).Forward(probe_obs);
+  const std::vector<float> weights_before = FlatWeights(learner);
+  const auto u = learner.Update(batch, symmetry::Lambdas::Same(0, 0), rng);
+  EXPECT_EQ(u.skipped_steps, 1);  // The actor's one step; the critic's went.
+  const std::vector<float> weights_after = FlatWeights(learner);
+  EXPECT_TRUE(std::all_of(weights_after.begin(), weights_after.end(), [](float w) { return std::isfinite(w); }));
+  EXPECT_NE(weights_before, weights_after);  // The critic stepped.
+  EXPECT_EQ(nn::EigenPolicy::FromSnapshot(learner.Snapshot()).Forward(probe_obs), before);
+  // The count is per call: a clean batch steps both.
+  batch.log_probs.setConstant(std::log(0.2f));
+  EXPECT_EQ(learner.Update(batch, symmetry::Lambdas::Same(0, 0), rng).skipped_steps, 0);
 }
 
 // symmetry.copy_anchor: a copy's ratio is against the sample's behaviour

@@ -124,6 +124,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   }
   double update_seconds = 0;
   uint64_t update_samples = 0;
+  uint64_t skipped_steps = 0;  // Optimiser steps the learner skipped (non-finite gradients).
   const uint64_t per_iteration = uint64_t(mappo.rollout_steps()) * config.env().num_envs();
   const uint32_t eval_every = config.eval().every_iterations();
   std::string last_eval;  // For the progress line.
@@ -150,6 +151,12 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     const UpdateStats u = learner.Update(batch, lambdas, rng);
     update_seconds += std::chrono::duration<double>(Clock::now() - update_start).count();
     update_samples += static_cast<uint64_t>(u.samples);
+    if (u.skipped_steps > 0 && skipped_steps == 0) {
+      std::fprintf(stderr, "[train] warning: update %llu skipped %d optimiser steps whose gradient was not finite "
+                   "(the weights kept; learning rates too large for this task?)\n",
+                   static_cast<unsigned long long>(learner.iteration()), u.skipped_steps);
+    }
+    skipped_steps += static_cast<uint64_t>(u.skipped_steps);
     env_steps += per_iteration;
     episodes += ep.returns.size();
     for (double r : ep.returns) PushReturn(r, &recent);

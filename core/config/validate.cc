@@ -276,7 +276,7 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
   }
   if (config.symmetry().in_place_lr_scale() != 1.0 && config.symmetry().augment() != proto::SymmetryConfig::IN_PLACE) {
     Fail(config, tree, filename, "symmetry.in_place_lr_scale",
-         "scales the learning rates by the share of samples copies stand in for: set symmetry.augment IN_PLACE");
+         "scales an in-place update's learning rates with λ1: set symmetry.augment IN_PLACE");
   }
   if (config.task() == proto::WILDLIFE && config.env().wind_strength() > 0) {
     Fail(config, tree, filename, "env.wind_strength",

@@ -163,14 +163,23 @@ struct MappoLearner::Impl {
   };
   CriticTerms CriticPass(const UpdateInputs& in, const Rows& r, bool shared);
 
-  // Each network's step: its gradients clipped, then Adam.
-  void StepActor() {
-    torch::nn::utils::clip_grad_norm_(actor->parameters(), cfg.max_grad_norm());
-    actor_opt->step();
+  // Each network's step: its gradients clipped, then Adam; a step whose
+  // gradient is not finite (a loss that overflowed) is skipped and counted,
+  // so the weights stay finite and the next minibatch starts from them.
+  void StepActor() { skipped_steps += ClippedStep(actor->parameters(), *actor_opt) ? 0 : 1; }
+  void StepCritic() { skipped_critic_steps += ClippedStep(critic->parameters(), *critic_opt) ? 0 : 1; }
+  bool ClippedStep(const std::vector<torch::Tensor>& parameters, torch::optim::Adam& optimiser) const {
+    if (!std::isfinite(torch::nn::utils::clip_grad_norm_(parameters, cfg.max_grad_norm()))) return false;
+    optimiser.step();
+    return true;
   }
-  void StepCritic() {
-    torch::nn::utils::clip_grad_norm_(critic->parameters(), cfg.max_grad_norm());
-    critic_opt->step();
+  // Steps skipped since the last Update or Imitate began (the critic's apart:
+  // it steps on its own thread).
+  int skipped_steps = 0, skipped_critic_steps = 0;
+  int TakeSkippedSteps() {
+    const int n = skipped_steps + skipped_critic_steps;
+    skipped_steps = skipped_critic_steps = 0;
+    return n;
   }
 };
 
@@ -603,6 +612,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   const int T = b.steps, E = b.envs, N = b.agents, S = T * E;
   LearnerGroup* group = m.group != nullptr && m.group->distributed() ? m.group : nullptr;
   CheckRanksAgree(b, m.BatchFault(b), group);
+  m.TakeSkippedSteps();  // Counted per call.
   // Targets, then the symmetry of this iteration: the elements drawn, each
   // with its augmentation decision and consistency weight, and the batch under each.
   const Impl::Targets targets = m.ComputeTargets(b, group);
@@ -678,6 +688,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
                     &stats.consistency_value, &stats.approx_kl, &stats.clip_fraction}) {
     *v /= std::max(1, updates);
   }
+  stats.skipped_steps = m.TakeSkippedSteps();
   stats.augmented = in.augmenting > 0 || replaced > 0;
   stats.augment_element = FirstAugmentElement(in.copies);  // 0 with IN_PLACE: every sample has its own.
   stats.samples = S * N * (1 + in.augmenting);
@@ -689,6 +700,7 @@ ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t ep
   Impl& m = *impl_;
   CheckBatch(b);
   RateOverride rates(*m.actor_opt, *m.critic_opt, m.cfg);  // PPO's own again after it.
+  m.TakeSkippedSteps();  // Counted per call.
   if (lr > 0) rates.Both(lr);
   const int N = b.agents, S = b.steps * b.envs;
   // One learner's own data, whatever its group: every rank imitates the same
@@ -751,6 +763,7 @@ ImitationStats MappoLearner::Imitate(const rollout::RolloutBatch& b, uint32_t ep
     }
   }
   stats.action_loss /= std::max(1, updates);
+  stats.skipped_steps = m.TakeSkippedSteps();
   stats.value_loss /= std::max(1, updates);
   return stats;
 }
@@ -793,6 +806,9 @@ void MappoLearner::Load(const proto::Checkpoint& c) {
   } catch (const c10::Error& e) {
     throw Error(std::string("checkpoint: optimiser state does not load: ") + e.what_without_backtrace());
   }
+  // The config's rates, not the ones saved with Adam's state.
+  SetLearningRate(*impl_->actor_opt, impl_->cfg.actor_lr());
+  SetLearningRate(*impl_->critic_opt, impl_->cfg.critic_lr());
   if (c.value_norm_state_size() != 6) throw Error("checkpoint: normaliser state needs 6 values");
   const auto& n = c.value_norm_state();
   impl_->value_norm.SetState({n.Get(0), n.Get(1), n.Get(2)});

@@ -34,12 +34,14 @@ struct UpdateStats {
   bool augmented = false;         // Augmentation fired this iteration.
   int augment_element = 0;        // 1-based index into the learner's group elements (NonIdentityElements order); 0: none.
   int samples = 0;                // Agent-sample rows trained on (augmented copies included).
+  int skipped_steps = 0;          // Optimiser steps skipped: their gradient was not finite (the weights kept).
 };
 
 // One imitation pass (MappoLearner::Imitate), means over its minibatches.
 struct ImitationStats {
   double action_loss = 0;  // Gaussian: squared error of the means to the demonstrated actions; discrete: −log π(a | o).
   double value_loss = 0;   // The critic against the demonstrations' returns (PPO's value loss).
+  int skipped_steps = 0;   // As UpdateStats'.
 };
 
 class MappoLearner {

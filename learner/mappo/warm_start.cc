@@ -92,6 +92,7 @@ WarmStartSummary WarmStart(const proto::ExperimentConfig& config, MappoLearner& 
     if (i == 0) summary.first_action_loss = pass.action_loss;
     summary.last_action_loss = pass.action_loss;
     summary.last_value_loss = pass.value_loss;
+    summary.skipped_steps += static_cast<uint64_t>(pass.skipped_steps);
     summary.env_steps += static_cast<uint64_t>(batch.steps) * static_cast<uint64_t>(batch.envs);
     ++summary.iterations;
     if (i >= demonstrated) ++summary.learner_driven;
@@ -112,7 +113,11 @@ std::string DescribeWarmStart(const WarmStartSummary& s) {
                 "%.1f, success %.2f) in %.1f s (%.1f s of it stepping them); imitation loss %.4f -> %.4f, value loss %.4f",
                 s.iterations, s.learner_driven, static_cast<unsigned long long>(s.env_steps), s.demonstrator_return,
                 s.demonstrator_success, s.seconds, s.collect_seconds, s.first_action_loss, s.last_action_loss, s.last_value_loss);
-  return text;
+  std::string description = text;
+  if (s.skipped_steps > 0) {
+    description += "; " + std::to_string(s.skipped_steps) + " steps skipped (a gradient that was not finite)";
+  }
+  return description;
 }
 
 }  // namespace pse::learner

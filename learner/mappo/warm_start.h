@@ -27,6 +27,7 @@ struct WarmStartSummary {
   double demonstrator_success = 0; // Their success rate.
   double seconds = 0;
   double collect_seconds = 0;      // Stepping the demonstrations (the demonstrator's beside imitation).
+  uint64_t skipped_steps = 0;      // Imitation steps skipped: a gradient that was not finite.
 };
 
 // Called after every iteration with the summary so far (for progress output).
