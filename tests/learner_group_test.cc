@@ -180,6 +180,40 @@ TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
   EXPECT_GT((Flat(learner::MappoLearner(config, spec).Snapshot()) - expected).abs().max().item<float>(), 1e-3f);
 }
 
+// A gradient that is not finite on one rank is a non-finite sum on every
+// rank: all skip that optimiser step together (a rank that stepped alone
+// would leave the group for good), and their weights stay equal and finite.
+TEST(DataParallelMappoTest, ANonFiniteGradientOnOneRankMakesEveryRankSkipTheStep) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  config.set_seed(5);
+  config.mutable_mappo()->set_ppo_epochs(1);
+  config.mutable_mappo()->set_num_minibatches(1);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 4, 3);
+  const sim::TaskSpec spec = collector.spec();
+  const rollout::RolloutBatch batch = BehaviourBatches(config, collector, 1).at(0);
+  std::vector<std::unique_ptr<learner::MappoLearner>> learners;
+  for (int r = 0; r < 2; ++r) learners.push_back(std::make_unique<learner::MappoLearner>(config, spec));
+  std::vector<torch::Tensor> weights(2);
+  std::vector<int> skipped(2, -1);
+  OnRanks(2, [&](int rank, LearnerGroup& group) {
+    learner::MappoLearner& learner = *learners[static_cast<size_t>(rank)];
+    learner.set_group(&group);
+    const auto [first, end] = learner::RankShare(batch.envs, rank, 2);
+    rollout::RolloutBatch mine = rollout::SelectEnvs(batch, static_cast<int>(first), static_cast<int>(end - first));
+    if (rank == 1) mine.log_probs.setConstant(-1e30f);  // PPO's ratio overflows: this rank's actor gradient is NaN.
+    std::mt19937_64 rng(3);
+    skipped[static_cast<size_t>(rank)] = learner.Update(mine, symmetry::Lambdas::Same(0, 0), rng).skipped_steps;
+    weights[static_cast<size_t>(rank)] = Flat(learner.Snapshot());
+  });
+  EXPECT_EQ(skipped[0], 1);  // The actor's one step, on both ranks; the critic's went.
+  EXPECT_EQ(skipped[1], 1);
+  ASSERT_TRUE(weights[0].defined() && weights[1].defined());
+  EXPECT_TRUE(torch::isfinite(weights[0]).all().item<bool>());
+  EXPECT_TRUE(torch::equal(weights[0], weights[1])) << "the ranks' parameters differ";
+}
+
 // The same with copies in place of samples (symmetry.augment IN_PLACE) and λ1
 // below 1, so each epoch some states keep their sample and others take one of
 // two elements' copies: the draw runs over every rank's states, and a rank
