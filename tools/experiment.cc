@@ -47,7 +47,7 @@ int Experiment(const Args& args) {
               "levels to a finished one trains only the new runs. \"Final\" is the mean return\n"
               "over a run's last 10 % of iterations.");
   flags.String("config", "", "experiment config (required)")
-      .String("variants", "baseline,se,pse", "comma-separated variants: baseline, se, pse, pse-d4, pse-in-place (wildlife: mpn, eq-mpn, mpn-pse); the first is the one others are compared with unless 'baseline' is among them")
+      .String("variants", "baseline,se,pse", "comma-separated variants: baseline, se, pse, pse-d4, pse-in-place, config (the config's own variant and symmetry settings) (wildlife: mpn, eq-mpn, mpn-pse); the first is the one others are compared with unless 'baseline' is among them")
       .String("levels", "0,4,8", "comma-separated levels")
       .Int("seeds", 3, "seeds per cell")
       .Int("first-seed", 1, "the first seed: a cell runs seeds first-seed .. first-seed + seeds − 1")

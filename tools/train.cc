@@ -17,8 +17,11 @@ namespace pse::tools {
 // the baseline's rows per update, §13), whatever the
 // config's symmetry settings. Wildlife's three methods (the paper's Fig. 6)
 // also set the network: mpn (baseline MPN), eq-mpn (baseline EQ-MPN, the
-// symmetry built in) and mpn-pse (pse on MPN).
+// symmetry built in) and mpn-pse (pse on MPN). config: the config as it is
+// (its own variant, as `pse train` without --variant), so that a grid can
+// pair a config's shipped PSE with the others.
 void ApplyVariant(std::string name, proto::ExperimentConfig* c) {
+  if (name == "config") return;  // The config's own variant and symmetry settings, as without --variant.
   if (name == "mpn" || name == "eq-mpn" || name == "mpn-pse") {
     c->mutable_mappo()->set_network(name == "eq-mpn" ? proto::EQ_MPN : proto::MPN);
     name = name == "mpn-pse" ? "pse" : "baseline";
@@ -30,7 +33,7 @@ void ApplyVariant(std::string name, proto::ExperimentConfig* c) {
   proto::Variant v = proto::PSE;
   if (!d4 && (!proto::Variant_Parse(EnumFlagName(name), &v) || v == proto::VARIANT_UNSPECIFIED)) {
     throw Error("unknown variant '" + name +
-                "' (choose baseline, se, pse, pse-d4, pse-in-place, or for wildlife mpn, eq-mpn, mpn-pse)");
+                "' (choose baseline, se, pse, pse-d4, pse-in-place, config, or for wildlife mpn, eq-mpn, mpn-pse)");
   }
   c->set_variant(v);
   c->mutable_symmetry()->set_group(d4 ? proto::SymmetryConfig::D4 : proto::SymmetryConfig::C4);
@@ -58,7 +61,7 @@ int Train(const Args& args) {
               "an off-policy learner: estimated once from --d-samples random-policy states) unless\n"
               "--d is given.");
   flags.String("config", "", "experiment config (required)")
-      .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element, all elements in C1 per update) | pse-in-place (D4, λ per element, each sample replaced by a copy in place); overrides the config's variant and symmetry.group, per_element_lambda, element_draw, copies, augment, copy_anchor and in_place_lr_scale. Wildlife: mpn | eq-mpn | mpn-pse also set mappo.network")
+      .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element, all elements in C1 per update) | pse-in-place (D4, λ per element, each sample replaced by a copy in place) | config (the config's own, as without --variant); the others override the config's variant and symmetry.group, per_element_lambda, element_draw, copies, augment, copy_anchor and in_place_lr_scale. Wildlife: mpn | eq-mpn | mpn-pse also set mappo.network")
       .Double("level", -1, "symmetry-breaking level (overrides the config)")
       .Int("steps", 0, "environment-step budget (overrides total_env_steps)")
       .Int("seed", -1, "seed (overrides the config)")

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -317,6 +318,35 @@ TEST(PseCliTest, TrainWritesCsvAndCheckpointsAndResumes) {
   const testing::CommandOutcome bad = RunPse({"train", "--steps", "10"});
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("--config is required"), std::string::npos) << bad.output;
+}
+
+// --variant config trains the config as it is (navigation's own PSE: in
+// place at scaled rates), as pse train without --variant does; pse-in-place
+// is §13's definition (mappo's rates), which differs from the first update on.
+TEST(PseCliTest, VariantConfigTrainsTheConfigsOwnSettings) {
+  const std::string config = testing::SourcePath("configs/navigation.pbtxt");
+  auto losses = [&](const std::vector<std::string>& variant, const std::string& name) {
+    const std::string out = ::testing::TempDir() + "/cli-variant-" + name;
+    std::filesystem::remove_all(out);
+    std::vector<std::string> args = {"train", "--config", config, "--seed", "2", "--steps", "6400", "--out", out, "--quiet"};
+    args.insert(args.end(), variant.begin(), variant.end());
+    const testing::CommandOutcome r = RunPse(args);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream csv(out + "/train.csv");
+    std::string line, rows;
+    std::getline(csv, line);  // The header.
+    while (std::getline(csv, line)) {  // Iteration … clip_fraction: the 15 fields before the timings.
+      size_t end = 0;
+      for (int field = 0; field < 15 && end != std::string::npos; ++field) end = line.find(',', end + 1);
+      rows += line.substr(0, end) + "\n";
+    }
+    return rows;
+  };
+  const std::string own = losses({}, "own"), config_variant = losses({"--variant", "config"}, "config");
+  const std::string in_place = losses({"--variant", "pse-in-place"}, "in-place");
+  ASSERT_EQ(std::count(own.begin(), own.end(), '\n'), 2) << own;
+  EXPECT_EQ(config_variant, own);
+  EXPECT_NE(in_place, own);
 }
 
 TEST(PseCliTest, ExperimentStartsAnInterruptedOffPolicyRunAgain) {
