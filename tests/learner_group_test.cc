@@ -35,6 +35,17 @@ TEST(LearnerGroupTest, OptionsDefaultToTheConfigs) {
 }
 
 // Every tensor of a snapshot, end to end.
+// The data-parallel tests' navigation MAPPO: seed 5, `epochs` × `minibatches`.
+proto::ExperimentConfig NavigationMappoSeed5(uint32_t epochs, uint32_t minibatches) {
+  proto::ExperimentConfig config;
+  config.set_task(proto::NAVIGATION);
+  config.set_algorithm(proto::MAPPO);
+  config.set_seed(5);
+  config.mutable_mappo()->set_ppo_epochs(epochs);
+  config.mutable_mappo()->set_num_minibatches(minibatches);
+  return config;
+}
+
 torch::Tensor Flat(const proto::WeightsSnapshot& snapshot) {
   std::vector<float> values;
   for (const auto& t : snapshot.tensors()) values.insert(values.end(), t.data().begin(), t.data().end());
@@ -152,12 +163,7 @@ std::vector<torch::Tensor> TrainOnTwoRanks(const proto::ExperimentConfig& config
 // parameters as one learner given the whole batch — with the reward and value
 // normalisers, several minibatches, augmentation and the consistency loss on.
 TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
-  proto::ExperimentConfig config;
-  config.set_task(proto::NAVIGATION);
-  config.set_algorithm(proto::MAPPO);
-  config.set_seed(5);
-  config.mutable_mappo()->set_ppo_epochs(2);
-  config.mutable_mappo()->set_num_minibatches(3);
+  proto::ExperimentConfig config = NavigationMappoSeed5(2, 3);
   config.mutable_mappo()->set_use_reward_norm(true);
   rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 4, 3);
   const sim::TaskSpec spec = collector.spec();
@@ -184,12 +190,7 @@ TEST(DataParallelMappoTest, TwoRanksOnHalvesMatchOneLearnerOnTheWhole) {
 // rank: all skip that optimiser step together (a rank that stepped alone
 // would leave the group for good), and their weights stay equal and finite.
 TEST(DataParallelMappoTest, ANonFiniteGradientOnOneRankMakesEveryRankSkipTheStep) {
-  proto::ExperimentConfig config;
-  config.set_task(proto::NAVIGATION);
-  config.set_algorithm(proto::MAPPO);
-  config.set_seed(5);
-  config.mutable_mappo()->set_ppo_epochs(1);
-  config.mutable_mappo()->set_num_minibatches(1);
+  proto::ExperimentConfig config = NavigationMappoSeed5(1, 1);
   rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 4, 3);
   const sim::TaskSpec spec = collector.spec();
   const rollout::RolloutBatch batch = BehaviourBatches(config, collector, 1).at(0);
@@ -219,15 +220,10 @@ TEST(DataParallelMappoTest, ANonFiniteGradientOnOneRankMakesEveryRankSkipTheStep
 // two elements' copies: the draw runs over every rank's states, and a rank
 // must move its own rows to the blocks the whole batch's draw picked.
 TEST(DataParallelMappoTest, TwoRanksInPlaceMatchOneLearnerOnTheWhole) {
-  proto::ExperimentConfig config;
-  config.set_task(proto::NAVIGATION);
-  config.set_algorithm(proto::MAPPO);
+  proto::ExperimentConfig config = NavigationMappoSeed5(2, 3);
   config.set_variant(proto::PSE);
-  config.set_seed(5);
   config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
   config.mutable_symmetry()->set_augment(proto::SymmetryConfig::IN_PLACE);
-  config.mutable_mappo()->set_ppo_epochs(2);
-  config.mutable_mappo()->set_num_minibatches(3);
   rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 4, 3);
   const sim::TaskSpec spec = collector.spec();
   const std::vector<rollout::RolloutBatch> batches = BehaviourBatches(config, collector, 2);

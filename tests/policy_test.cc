@@ -30,6 +30,16 @@ proto::ExperimentConfig NavigationMappo(uint32_t epochs) {
   return config;
 }
 
+// NavigationMappo(1) with one minibatch and PSE's copies in place over D4.
+proto::ExperimentConfig InPlaceNavigationMappo() {
+  proto::ExperimentConfig config = NavigationMappo(1);
+  config.mutable_mappo()->set_num_minibatches(1);
+  config.set_variant(proto::PSE);
+  config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+  config.mutable_symmetry()->set_augment(proto::SymmetryConfig::IN_PLACE);
+  return config;
+}
+
 proto::ModelSpec Spec(bool discrete, bool feature_norm) {
   return nn::MlpSpec(14, 18, discrete ? 5 : 2, discrete, {64, 32}, feature_norm);
 }
@@ -480,11 +490,7 @@ std::vector<float> FlatWeights(const learner::MappoLearner& learner) {
 // in the next update, without copies (λ1 = 0, D in C2), a is back at mappo's
 // rates, so its one Adam step is a third of b's from the same state.
 TEST(MappoLearnerTest, InPlaceLrScaleFollowsLambda) {
-  proto::ExperimentConfig config = NavigationMappo(1);
-  config.mutable_mappo()->set_num_minibatches(1);
-  config.set_variant(proto::PSE);
-  config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
-  config.mutable_symmetry()->set_augment(proto::SymmetryConfig::IN_PLACE);
+  proto::ExperimentConfig config = InPlaceNavigationMappo();
   rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
   std::mt19937_64 rng(21);
   rollout::EpisodeStats stats;
@@ -549,11 +555,7 @@ TEST(MappoLearnerTest, AStepWithANonFiniteGradientIsSkippedAndCounted) {
 // every sample replaced and behaviour log-probabilities that the policy does
 // not have, SAMPLE's ratios all leave the clip range; COPY's start at 1.
 TEST(MappoLearnerTest, ACopysRatioIsAnchoredWhereCopyAnchorSays) {
-  proto::ExperimentConfig config = NavigationMappo(1);
-  config.mutable_mappo()->set_num_minibatches(1);
-  config.set_variant(proto::PSE);
-  config.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
-  config.mutable_symmetry()->set_augment(proto::SymmetryConfig::IN_PLACE);
+  proto::ExperimentConfig config = InPlaceNavigationMappo();
   rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
   std::mt19937_64 rng(5);
   rollout::EpisodeStats stats;
