@@ -86,7 +86,7 @@ struct MappoLearner::Impl {
   std::unique_ptr<WorkerThread> critic_lane;     // mappo.critic_thread: the critic's passes run here.
   bool in_place = false;                         // symmetry.augment: IN_PLACE.
   bool copy_anchor = false;                      // symmetry.copy_anchor: COPY.
-  double in_place_lr_scale = 1.0;                // symmetry.in_place_lr_scale.
+  double in_place_lr_scale = 1.0;                // symmetry.in_place_lr_scale (1 unless IN_PLACE).
 
   torch::Tensor LogProb(const torch::Tensor& out, const torch::Tensor& actions) {
     return discrete ? CategoricalLogProb(out, actions.view({-1})) : GaussianLogProb(out, actor->log_std(), actions);
@@ -640,7 +640,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   // symmetry.in_place_lr_scale: larger steps the more of the orbit the copies
   // draw from (λ1's mean over the elements), mappo's rates without copies.
   RateOverride rates(*m.actor_opt, *m.critic_opt, m.cfg);
-  if (in_place && m.in_place_lr_scale != 1.0) rates.Scale(1.0 + (m.in_place_lr_scale - 1.0) * lambdas.augment);
+  if (m.in_place_lr_scale != 1.0) rates.Scale(1.0 + (m.in_place_lr_scale - 1.0) * lambdas.augment);
   for (uint32_t epoch = 0; epoch < m.cfg.ppo_epochs(); ++epoch) {
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), rng);
