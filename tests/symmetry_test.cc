@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "symmetry/copy_novelty.h"
 #include "symmetry/degree.h"
 #include "symmetry/estimate_check.h"
 #include "symmetry/group.h"
@@ -172,6 +173,89 @@ TEST(GroupTest, RejectsBadInput) {
   const Layout layout = MixedLayout(3);
   EXPECT_THROW(GroupElement::Rotation(1, 3).Apply(layout, Eigen::VectorXd::Zero(3)), pse::Error);
   EXPECT_THROW(GroupElement::Rotation(1, 2).Apply(layout, Eigen::VectorXd::Zero(layout.size())), pse::Error);
+}
+
+// One agent's observation in the novelty tests: its position and its heading,
+// both in the world frame.
+Layout PositionHeading() {
+  Layout l;
+  l.shared = {Slot::kVec2, Slot::kVec2};  // A row layout: no agent blocks.
+  return l;
+}
+
+// `states` states of 4 agents in a square: agent k at R^k·p with heading
+// R^k·h, p and h drawn per state. A quarter turn maps agent k onto agent k+1.
+Eigen::MatrixXf SquareFormations(int states, std::mt19937_64& rng) {
+  std::normal_distribution<float> d;
+  Eigen::MatrixXf rows(states * 4, 4);
+  for (int s = 0; s < states; ++s) {
+    Eigen::Vector2f p(d(rng), d(rng)), h(d(rng), d(rng));
+    for (int k = 0; k < 4; ++k) {
+      rows.row(s * 4 + k) << p.x(), p.y(), h.x(), h.y();
+      p = Eigen::Vector2f(-p.y(), p.x());
+      h = Eigen::Vector2f(-h.y(), h.x());
+    }
+  }
+  return rows;
+}
+
+Eigen::MatrixXf GaussianRows(int rows, int cols, std::mt19937_64& rng) {
+  std::normal_distribution<float> d;
+  Eigen::MatrixXf m(rows, cols);
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < cols; ++j) m(i, j) = d(rng);
+  return m;
+}
+
+TEST(CopyNoveltyTest, CopiesOfSymmetricStatesAreAlreadyInTheBatch) {
+  std::mt19937_64 rng(3);
+  const Eigen::MatrixXf batch = SquareFormations(100, rng), fresh = SquareFormations(50, rng);
+  for (int q = 1; q < 4; ++q) {
+    const CopyNovelty n = MeasureCopyNovelty(PositionHeading(), 4, batch, fresh, GroupElement::Rotation(q, 4));
+    EXPECT_EQ(n.copy_distance, 0) << q;  // Quarter turns are exact: each copy is another agent's row.
+    EXPECT_GT(n.fresh_distance, 0.05) << q;
+    EXPECT_EQ(n.ratio(), 0) << q;
+    EXPECT_EQ(n.same_state_share, 1) << q;
+    EXPECT_EQ(n.copies, 400);
+    EXPECT_EQ(n.fresh, 200);
+  }
+}
+
+TEST(CopyNoveltyTest, CopiesOfIsotropicStatesAreAsNewAsFreshRows) {
+  // Rows from a rotation-invariant distribution, no two alike: a copy is
+  // distributed as a fresh row, so it is as far from the batch.
+  for (uint64_t seed : {1, 2, 3}) {
+    std::mt19937_64 rng(seed);
+    const Eigen::MatrixXf batch = GaussianRows(1600, 4, rng), fresh = GaussianRows(800, 4, rng);
+    const CopyNovelty n = MeasureCopyNovelty(PositionHeading(), 2, batch, fresh, GroupElement::Rotation(1, 2));
+    EXPECT_GT(n.ratio(), 0.85) << seed;
+    EXPECT_LT(n.ratio(), 1.15) << seed;
+    EXPECT_LT(n.same_state_share, 0.02) << seed;  // One state's other agent of 1,600 rows.
+    // The same rows in square formations: nothing new.
+    const Eigen::MatrixXf square = SquareFormations(400, rng), square_fresh = SquareFormations(200, rng);
+    EXPECT_EQ(MeasureCopyNovelty(PositionHeading(), 4, square, square_fresh, GroupElement::Rotation(1, 4)).ratio(), 0);
+  }
+}
+
+TEST(CopyNoveltyTest, AnInvariantObservationCopiesToItself) {
+  Layout scalars;
+  scalars.shared = {Slot::kScalar, Slot::kScalar};
+  std::mt19937_64 rng(5);
+  const Eigen::MatrixXf batch = GaussianRows(60, 2, rng), fresh = GaussianRows(30, 2, rng);
+  const CopyNovelty n = MeasureCopyNovelty(scalars, 3, batch, fresh, GroupElement::Rotation(2, 3), /*stride=*/2);
+  EXPECT_EQ(n.copy_distance, 0);
+  EXPECT_EQ(n.copies, 30);  // Every second of 20 states, 3 agents each.
+  EXPECT_EQ(n.fresh, 15);
+}
+
+TEST(CopyNoveltyTest, RejectsShapesThatDoNotMatch) {
+  std::mt19937_64 rng(7);
+  const Eigen::MatrixXf rows = GaussianRows(8, 4, rng);
+  const GroupElement g = GroupElement::Rotation(1, 2);
+  EXPECT_THROW(MeasureCopyNovelty(PositionHeading(), 2, GaussianRows(7, 4, rng), rows, g), Error);  // Not whole states.
+  EXPECT_THROW(MeasureCopyNovelty(PositionHeading(), 2, rows, GaussianRows(8, 3, rng), g), Error);  // Wrong width.
+  EXPECT_THROW(MeasureCopyNovelty(PositionHeading(), 4, rows, rows, g), Error);  // The element's agents.
+  EXPECT_THROW(MeasureCopyNovelty(PositionHeading(), 2, rows, rows, g, 0), Error);
 }
 
 TEST(DegreeTest, MatchesEquationThree) {

@@ -6,7 +6,9 @@
 #include "core/config/config.h"
 #include "core/error.h"
 #include "core/flags.h"
+#include "rollout/rollout.h"
 #include "rollout/symmetry_estimator.h"
+#include "symmetry/copy_novelty.h"
 #include "nn/torch_policy.h"
 #include "sim/make_env.h"
 #include "sim/task_specs.h"
@@ -14,6 +16,46 @@
 #include "tools/weights_file.h"
 
 namespace pse::tools {
+namespace {
+
+// Copies are measured on at most this many states of the batch (and fresh
+// rows taken from as many): the cost is rows measured × batch rows.
+constexpr int kNoveltyStates = 500;
+
+// --copy-novelty: how new each element's copies are to one update's batch
+// (symmetry/copy_novelty.h). Two batches of num_envs × rollout_steps from the
+// policy, seeds apart; the second gives the fresh rows.
+void PrintCopyNovelty(const rollout::QuantifyOptions& options, const proto::ExperimentConfig& config,
+                      const nn::Policy& policy, bool json) {
+  const int envs = static_cast<int>(config.env().num_envs()), steps = static_cast<int>(config.mappo().rollout_steps());
+  rollout::RolloutCollector batch_envs(options.task, options.env, envs, options.seed * 1000003u);
+  rollout::RolloutCollector fresh_envs(options.task, options.env, envs, options.seed * 1000003u + 7777777u);
+  std::mt19937_64 rng(options.seed);
+  rollout::EpisodeStats unused;
+  const rollout::RolloutBatch batch = batch_envs.Collect(policy, steps, rng, &unused);
+  const rollout::RolloutBatch fresh = fresh_envs.Collect(policy, steps, rng, &unused);
+  const sim::TaskSpec& spec = batch_envs.spec();
+  const int states = batch.steps * batch.envs, stride = std::max(1, states / kNoveltyStates);
+  std::printf("copy novelty over one batch (%d envs × %d steps × %d agents; copies of every %d-th state):\n", envs, steps,
+              batch.agents, stride);
+  std::string rows;
+  for (const symmetry::GroupElement& g : symmetry::NonIdentityElements(options.dihedral, spec.num_agents)) {
+    const symmetry::CopyNovelty n = symmetry::MeasureCopyNovelty(spec.obs_layout, batch.agents, batch.obs, fresh.obs, g, stride);
+    std::printf("  %-11s copy/fresh %.3f (to the nearest batch row: copy %.4g, fresh %.4g; between rows %.4g); "
+                "nearest in the copied state %.1f %%\n",
+                g.Label().c_str(), n.ratio(), n.copy_distance, n.fresh_distance, n.spread, 100 * n.same_state_share);
+    char row[256];
+    std::snprintf(row, sizeof(row),
+                  "%s{\"element\": \"%s\", \"ratio\": %.6g, \"copy_distance\": %.6g, \"fresh_distance\": %.6g, "
+                  "\"spread\": %.6g, \"same_state_share\": %.6g}",
+                  rows.empty() ? "" : ", ", g.Label().c_str(), n.ratio(), n.copy_distance, n.fresh_distance, n.spread,
+                  n.same_state_share);
+    rows += row;
+  }
+  if (json) std::printf("{\"copy_novelty\": [%s]}\n", rows.c_str());
+}
+
+}  // namespace
 
 int Quantify(const Args& args) {
   Flags flags("pse quantify",
@@ -42,6 +84,8 @@ int Quantify(const Args& args) {
       .String("estimator", "state_change", "what D compares: state_change | next_state (Eq. 3 as written)")
       .String("twin-noise", "shared", "the twin's noise: shared (side A's draws carried through g) | independent")
       .String("policy", "", "weights file or checkpoint whose sampled actions make the states and actions (default: random)")
+      .Bool("copy-novelty", "instead of D: how new each element's copies are to one update's batch of the policy's\n"
+            "observations (copy / fresh distance to the batch: ~1 new data, ~0 the batch holds them; needs --policy)")
       .Bool("json", "end with one JSON line");
   if (!flags.Parse(args)) return 0;
   rollout::QuantifyOptions options;
@@ -94,6 +138,13 @@ int Quantify(const Args& args) {
   if (!flags.GetString("policy").empty()) {
     policy = nn::MakePolicy(ReadWeightsFile(flags.GetString("policy")));
     options.policy = policy.get();
+  }
+  if (flags.GetBool("copy-novelty")) {
+    if (policy == nullptr) throw Error("--copy-novelty needs --policy: the batch is the policy's own rollouts");
+    const proto::ExperimentConfig config =
+        flags.GetString("config").empty() ? proto::ExperimentConfig() : config::LoadConfig(flags.GetString("config"));
+    PrintCopyNovelty(options, config, *policy, flags.GetBool("json"));
+    return 0;
   }
   const rollout::QuantifyResult r = rollout::Quantify(options);
   const std::string task = sim::TaskName(options.task);

@@ -154,6 +154,28 @@ TEST(PseCliTest, WildlifeNetworksTrainAndEvaluate) {
   EXPECT_NE(up.output.find("pse train"), std::string::npos) << up.output;
 }
 
+// --copy-novelty on a policy's own batch: navigation's random landmarks make
+// every copy a state the batch has not seen, as far from it as fresh rows.
+TEST(PseCliTest, QuantifyCopyNoveltyMeasuresAPolicysBatch) {
+  const std::string out = ::testing::TempDir() + "/cli-novelty";
+  std::filesystem::remove_all(out);
+  const std::string config = testing::SourcePath("configs/tiny.pbtxt");
+  const testing::CommandOutcome train = RunPse({"train", "--config", config, "--steps", "100", "--out", out});
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  const std::string ckpt = out + "/checkpoints/ckpt-00000002.pb";
+  const testing::CommandOutcome q =
+      RunPse({"quantify", "--config", config, "--policy", ckpt, "--copy-novelty", "--group", "d4", "--json"});
+  ASSERT_EQ(q.exit_code, 0) << q.output;
+  EXPECT_NE(q.output.find("flip_rot270"), std::string::npos) << q.output;  // Every D4 element.
+  const std::string json = LastLine(q.output);
+  EXPECT_GT(testing::JsonNumber(json, "ratio"), 0.5) << json;
+  EXPECT_LT(testing::JsonNumber(json, "ratio"), 2.0) << json;
+  EXPECT_GT(testing::JsonNumber(json, "fresh_distance"), 0.1 * testing::JsonNumber(json, "spread")) << json;
+  const testing::CommandOutcome no_policy = RunPse({"quantify", "--config", config, "--copy-novelty"});
+  EXPECT_NE(no_policy.exit_code, 0);
+  EXPECT_NE(no_policy.output.find("--copy-novelty needs --policy"), std::string::npos) << no_policy.output;
+}
+
 TEST(PseCliTest, QuantifyRejectsAnUnknownTask) {
   const testing::CommandOutcome q = RunPse({"quantify", "--task", "soccer"});
   EXPECT_NE(q.exit_code, 0);
