@@ -126,7 +126,8 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"algorithm: QMIX\nsymmetry {\n  augment: IN_PLACE\n}\n", 3, "symmetry.augment"},
         RangeCase{"algorithm: MADDPG\nsymmetry { copy_anchor: COPY }\n", 2, "symmetry.copy_anchor"},
         RangeCase{"symmetry {\n  in_place_lr_scale: 2\n}\n", 2, "symmetry.in_place_lr_scale"},  // JOIN.
-        RangeCase{"symmetry { augment: IN_PLACE in_place_lr_scale: 0 }\n", 1, "symmetry.in_place_lr_scale"}));
+        RangeCase{"symmetry { augment: IN_PLACE in_place_lr_scale: 0 }\n", 1, "symmetry.in_place_lr_scale"},
+        RangeCase{"symmetry {\n  join_at_most: 1\n}\n", 2, "symmetry.join_at_most"}));  // JOIN.
 
 TEST(ConfigTest, EveryRuleNamesANumericField) { EXPECT_TRUE(AllRulePathsExist()); }
 

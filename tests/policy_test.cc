@@ -521,6 +521,48 @@ TEST(MappoLearnerTest, InPlaceLrScaleFollowsLambda) {
   EXPECT_GT(compared, 100);
 }
 
+// symmetry.join_at_most: an in-place update with at most that many elements
+// in C1 joins their copies instead, as pse-d4 does (every such element, by λ,
+// the consistency terms on, mappo's rates whatever in_place_lr_scale says);
+// with more elements in C1 it stays in place.
+TEST(MappoLearnerTest, JoinAtMostJoinsTheCopiesWhenFewElementsAreInC1) {
+  proto::ExperimentConfig hybrid = InPlaceNavigationMappo();
+  hybrid.mutable_symmetry()->set_in_place_lr_scale(3.0);
+  hybrid.mutable_symmetry()->set_join_at_most(1);
+  proto::ExperimentConfig joined = NavigationMappo(1), in_place = hybrid;
+  joined.mutable_mappo()->set_num_minibatches(1);
+  joined.set_variant(proto::PSE);
+  joined.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);
+  joined.mutable_symmetry()->set_element_draw(proto::SymmetryConfig::BY_LAMBDA);
+  joined.mutable_symmetry()->set_copies(0);
+  in_place.mutable_symmetry()->set_join_at_most(0);
+  rollout::RolloutCollector collector(proto::NAVIGATION, sim::EnvOptions{}, 2, 3);
+  std::mt19937_64 rng(21);
+  rollout::EpisodeStats stats;
+  learner::MappoLearner probe(hybrid, collector.spec());
+  const rollout::RolloutBatch batch = collector.Collect(nn::EigenPolicy::FromSnapshot(probe.Snapshot()), 10, rng, &stats);
+  const auto updated = [&](const proto::ExperimentConfig& config, const symmetry::Lambdas& lambdas, int* samples) {
+    learner::MappoLearner learner(config, collector.spec());
+    std::mt19937_64 update_rng(4);
+    *samples = learner.Update(batch, lambdas, update_rng).samples;
+    return FlatWeights(learner);
+  };
+  int hybrid_samples = 0, other_samples = 0;
+  // Only flip in C1: pse-d4's update, its copy joined (twice the rows) and its consistency term on.
+  const std::vector<float> flip_hybrid = updated(hybrid, FlipOnly(0.5), &hybrid_samples);
+  EXPECT_EQ(flip_hybrid, updated(joined, FlipOnly(0.5), &other_samples));
+  EXPECT_EQ(hybrid_samples, other_samples);
+  EXPECT_EQ(hybrid_samples, 2 * batch.samples());
+  EXPECT_NE(flip_hybrid, updated(in_place, FlipOnly(0.5), &other_samples));
+  EXPECT_EQ(other_samples, batch.samples());
+  // Two elements in C1: in place, at the scaled rates.
+  symmetry::Lambdas two = FlipOnly(0.5);
+  two.element_augment[0] = 1;
+  two.augment = 2.0 / 7;
+  EXPECT_EQ(updated(hybrid, two, &hybrid_samples), updated(in_place, two, &other_samples));
+  EXPECT_EQ(hybrid_samples, batch.samples());
+}
+
 // A finite batch can still overflow a loss: a behaviour log-probability of
 // −1e30 (a corrupt trajectory) makes PPO's ratio infinite and the actor's
 // gradient NaN. That step is skipped and counted, and the actor keeps its

@@ -43,6 +43,7 @@ void ApplyVariant(std::string name, proto::ExperimentConfig* c) {
   c->mutable_symmetry()->set_augment(in_place ? proto::SymmetryConfig::IN_PLACE : proto::SymmetryConfig::JOIN);
   c->mutable_symmetry()->set_copy_anchor(proto::SymmetryConfig::SAMPLE);
   c->mutable_symmetry()->set_in_place_lr_scale(1.0);
+  c->mutable_symmetry()->set_join_at_most(0);
 }
 
 int Train(const Args& args) {
@@ -61,7 +62,7 @@ int Train(const Args& args) {
               "an off-policy learner: estimated once from --d-samples random-policy states) unless\n"
               "--d is given.");
   flags.String("config", "", "experiment config (required)")
-      .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element, all elements in C1 per update) | pse-in-place (D4, λ per element, each sample replaced by a copy in place) | config (the config's own, as without --variant); the others override the config's variant and symmetry.group, per_element_lambda, element_draw, copies, augment, copy_anchor and in_place_lr_scale. Wildlife: mpn | eq-mpn | mpn-pse also set mappo.network")
+      .String("variant", "", "baseline | se | pse (the paper's: C4, one λ) | pse-d4 (D4, λ per element, all elements in C1 per update) | pse-in-place (D4, λ per element, each sample replaced by a copy in place) | config (the config's own, as without --variant); the others override the config's variant and symmetry.group, per_element_lambda, element_draw, copies, augment, copy_anchor, in_place_lr_scale and join_at_most. Wildlife: mpn | eq-mpn | mpn-pse also set mappo.network")
       .Double("level", -1, "symmetry-breaking level (overrides the config)")
       .Int("steps", 0, "environment-step budget (overrides total_env_steps)")
       .Int("seed", -1, "seed (overrides the config)")

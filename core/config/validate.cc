@@ -278,6 +278,10 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
     Fail(config, tree, filename, "symmetry.in_place_lr_scale",
          "scales an in-place update's learning rates with λ1: set symmetry.augment IN_PLACE");
   }
+  if (config.symmetry().join_at_most() > 0 && config.symmetry().augment() != proto::SymmetryConfig::IN_PLACE) {
+    Fail(config, tree, filename, "symmetry.join_at_most",
+         "switches an in-place update to joined copies when few elements are in C1: set symmetry.augment IN_PLACE");
+  }
   if (config.task() == proto::WILDLIFE && config.env().wind_strength() > 0) {
     Fail(config, tree, filename, "env.wind_strength",
          "has no effect on wildlife, a grid world: its symmetry breaking is the level's +x slip");

@@ -87,6 +87,7 @@ struct MappoLearner::Impl {
   bool in_place = false;                         // symmetry.augment: IN_PLACE.
   bool copy_anchor = false;                      // symmetry.copy_anchor: COPY.
   double in_place_lr_scale = 1.0;                // symmetry.in_place_lr_scale (1 unless IN_PLACE).
+  size_t join_at_most = 0;                       // symmetry.join_at_most (0 unless IN_PLACE).
 
   torch::Tensor LogProb(const torch::Tensor& out, const torch::Tensor& actions) {
     return discrete ? CategoricalLogProb(out, actions.view({-1})) : GaussianLogProb(out, actor->log_std(), actions);
@@ -116,9 +117,12 @@ struct MappoLearner::Impl {
     torch::Tensor old_logp;  // Augmenting with copy_anchor COPY: π_old(g·a | g·o); else undefined.
   };
   using BatchCopy = Copy<CopyTensors>;
-  // This update's copies: one per drawn element that transforms, in draw order.
+  // This update's copies: one per element `params` draws that transforms, in draw order.
   std::vector<BatchCopy> MakeCopies(const rollout::RolloutBatch& b, const symmetry::Lambdas& lambdas,
-                                    std::mt19937_64& rng, int forced_element);
+                                    const DrawParams& params, std::mt19937_64& rng, int forced_element);
+  // symmetry.join_at_most: this update joins its copies instead of replacing
+  // samples in place (at least one, at most join_at_most elements in C1).
+  bool JoinsInstead(const symmetry::Lambdas& lambdas) const;
 
   // What every minibatch's two passes read: the batch, its targets and its
   // copies, as tensors (read-only: both threads use them).
@@ -259,6 +263,7 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
   m.draw = DrawParamsFromConfig(config);
   m.in_place = config.symmetry().augment() == proto::SymmetryConfig::IN_PLACE;
   m.in_place_lr_scale = m.in_place ? config.symmetry().in_place_lr_scale() : 1.0;
+  m.join_at_most = m.in_place ? config.symmetry().join_at_most() : 0;
   m.copy_anchor = config.symmetry().copy_anchor() == proto::SymmetryConfig::COPY;
   torch::manual_seed(config.seed());  // Orthogonal initialisation.
   m.actor = nn::Actor(m.model);
@@ -428,9 +433,10 @@ class RateOverride {
 
 std::vector<MappoLearner::Impl::BatchCopy> MappoLearner::Impl::MakeCopies(const rollout::RolloutBatch& b,
                                                                           const symmetry::Lambdas& lambdas,
+                                                                          const DrawParams& params,
                                                                           std::mt19937_64& rng, int forced_element) {
   std::vector<BatchCopy> copies = learner::MakeCopies<CopyTensors>(
-      spec, elements, DrawSymmetries(elements, lambdas, draw, rng, forced_element),
+      spec, elements, DrawSymmetries(elements, lambdas, params, rng, forced_element),
       [&](const symmetry::GroupElement& g) {
         return CopyTensors{ToTensor(TransformObservations(spec, g, b.obs)), ToTensor(TransformStates(spec, g, b.states)),
                            ToTensor(TransformActions(spec, g, b.actions)), {}, {}};
@@ -442,6 +448,13 @@ std::vector<MappoLearner::Impl::BatchCopy> MappoLearner::Impl::MakeCopies(const 
     if (copy_anchor) c.batch.old_logp = LogProb(actor(c.batch.obs), c.batch.actions);
   }
   return copies;
+}
+
+bool MappoLearner::Impl::JoinsInstead(const symmetry::Lambdas& lambdas) const {
+  if (!in_place || join_at_most == 0) return false;
+  size_t in_c1 = 0;
+  for (size_t k = 0; k < elements.size(); ++k) in_c1 += lambdas.AugmentFor(k) > 0 ? 1 : 0;
+  return in_c1 > 0 && in_c1 <= join_at_most;
 }
 
 MappoLearner::Impl::UpdateInputs MappoLearner::Impl::MakeInputs(const rollout::RolloutBatch& b, const Targets& targets,
@@ -617,8 +630,15 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   // with its augmentation decision and consistency weight, and the batch under each.
   const Impl::Targets targets = m.ComputeTargets(b, group);
   const Eigen::VectorXf advantages = StandardisedAdvantages(targets.advantages, group);
-  const Impl::UpdateInputs in = m.in_place ? m.MakeInPlaceInputs(b, targets, advantages, lambdas)
-                                           : m.MakeInputs(b, targets, advantages, m.MakeCopies(b, lambdas, rng, forced_element_));
+  // symmetry.join_at_most: with few elements in C1, every one of them joins
+  // (by λ, as pse-d4's copies: copies 0), at mappo's rates.
+  const bool joins_instead = m.JoinsInstead(lambdas);
+  const DrawParams joined_draw{/*by_lambda=*/true, /*copies=*/0};
+  const Impl::UpdateInputs in =
+      m.in_place && !joins_instead
+          ? m.MakeInPlaceInputs(b, targets, advantages, lambdas)
+          : m.MakeInputs(b, targets, advantages,
+                         m.MakeCopies(b, lambdas, joins_instead ? joined_draw : m.draw, rng, forced_element_));
   const bool in_place = in.states_per_slot > 0 && in.states.size(0) > in.states_per_slot;
   int64_t replaced = 0;  // IN_PLACE: samples (states × epochs) a copy stood in for.
 
@@ -640,7 +660,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   // symmetry.in_place_lr_scale: larger steps the more of the orbit the copies
   // draw from (λ1's mean over the elements), mappo's rates without copies.
   RateOverride rates(*m.actor_opt, *m.critic_opt, m.cfg);
-  if (m.in_place_lr_scale != 1.0) rates.Scale(1.0 + (m.in_place_lr_scale - 1.0) * lambdas.augment);
+  if (m.in_place_lr_scale != 1.0 && !joins_instead) rates.Scale(1.0 + (m.in_place_lr_scale - 1.0) * lambdas.augment);
   for (uint32_t epoch = 0; epoch < m.cfg.ppo_epochs(); ++epoch) {
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), rng);
