@@ -20,3 +20,13 @@ grid "$OUT/in_place.pbtxt" baseline,config,pse-d4 "$OUT/in_place"
 mkdir -p "$OUT/join1"
 for r in "$OUT"/in_place/baseline-*; do [ -e "$OUT/join1/$(basename "$r")" ] || cp -r "$r" "$OUT/join1/"; done
 grid "$OUT/join1.pbtxt" baseline,config "$OUT/join1"
+# The shipped budget (3M steps), level 4, the same seeds: how the trade looks at equal wall time
+# over a whole run (~17 min).
+long() {  # config variants out
+  "$PSE" experiment --config "$1" --variants "$2" --levels 4 --seeds 3 --first-seed 1 --steps 3000000 --jobs 2 \
+    --tuned-on 1,2,3 --out "$3"
+}
+long configs/navigation.pbtxt baseline,config "$OUT/long_join1"
+mkdir -p "$OUT/long_in_place"
+for r in "$OUT"/long_join1/baseline-*; do [ -e "$OUT/long_in_place/$(basename "$r")" ] || cp -r "$r" "$OUT/long_in_place/"; done
+long "$OUT/in_place.pbtxt" baseline,config "$OUT/long_in_place"
