@@ -26,7 +26,8 @@ std::string LearnerBenchResult::Json() const {
         << ", \"pse_us_per_env_step\": " << 1e3 * pse_ms / env_steps
         << ", \"pse_d4_us_per_env_step\": " << 1e3 * pse_d4_ms / env_steps << ", \"pse_copies\": " << pse_copies
         << ", \"pse_d4_copies\": " << pse_d4_copies << ", \"pse_augment\": \"" << (pse_in_place ? "in_place" : "join")
-        << "\"";
+        << "\", \"pse_one_element_overhead\": " << pse_one_element_overhead
+        << ", \"pse_one_element_ms\": " << pse_one_element_ms << ", \"pse_one_element_copies\": " << pse_one_element_copies;
   }
   if (critic_thread_speedup > 0) out << ", \"critic_thread_speedup\": " << critic_thread_speedup;
   out << "}";
@@ -53,7 +54,7 @@ LearnerBenchResult RunLearnerBench(const MappoBenchConfigs& configs, int rounds,
   r.samples = batch.samples();
   r.env_steps = batch.steps * batch.envs;
   r.pse_in_place = configs.pse.symmetry().augment() == proto::SymmetryConfig::IN_PLACE;
-  double base_best = 1e30, pse_best = 1e30, d4_best = 1e30, serial_best = 1e30;
+  double base_best = 1e30, pse_best = 1e30, d4_best = 1e30, serial_best = 1e30, one_best = 1e30;
   // Copies trained per update: the samples beyond the batch's own.
   auto time_update = [&](learner::MappoLearner& learner, const symmetry::Lambdas& lambdas, double* best, double* copies) {
     std::mt19937_64 same = rng;
@@ -63,15 +64,23 @@ LearnerBenchResult RunLearnerBench(const MappoBenchConfigs& configs, int rounds,
     if (copies != nullptr) *copies = static_cast<double>(s.samples) / r.samples - 1;
   };
   const symmetry::Lambdas on = symmetry::Lambdas::Same(1, 1);
+  // One element of the config's group alone in C1 (λ per element; its first).
+  symmetry::Lambdas one = on;
+  one.element_augment.assign(pse.elements().size(), 0.0);
+  one.element_augment[0] = 1;
+  one.element_loss = one.element_augment;
+  one.augment = one.loss = 1.0 / static_cast<double>(one.element_augment.size());
   for (int round = 0; round < rounds; ++round) {  // Interleaved; the best of each counts.
     time_update(baseline, symmetry::Lambdas::Same(0, 0), &base_best, nullptr);
     time_update(pse, on, &pse_best, &r.pse_copies);
     time_update(pse_d4, on, &d4_best, &r.pse_d4_copies);
     time_update(pse_serial, on, &serial_best, nullptr);
+    time_update(pse, one, &one_best, &r.pse_one_element_copies);
     std::printf("  round %d: per update (%u epochs, %d env steps) baseline %.1f ms, the config's pse %.1f ms (%.0f copies%s), "
-                "pse-d4 %.1f ms (%.0f copies); the config's pse with the critic on the same thread %.1f ms\n",
+                "pse-d4 %.1f ms (%.0f copies); the config's pse with the critic on the same thread %.1f ms; "
+                "with one element alone in C1 %.1f ms (%.0f copies)\n",
                 round + 1, base_config.mappo().ppo_epochs(), r.env_steps, base_best * 1e3, pse_best * 1e3, r.pse_copies, r.pse_in_place ? ", in place" : "",
-                d4_best * 1e3, r.pse_d4_copies, serial_best * 1e3);
+                d4_best * 1e3, r.pse_d4_copies, serial_best * 1e3, one_best * 1e3, r.pse_one_element_copies);
     std::fflush(stdout);
   }
   r.baseline_samples_per_s = r.samples / base_best;
@@ -82,6 +91,8 @@ LearnerBenchResult RunLearnerBench(const MappoBenchConfigs& configs, int rounds,
   r.pse_ms = pse_best * 1e3;
   r.pse_d4_ms = d4_best * 1e3;
   r.critic_thread_speedup = serial_best / pse_best;
+  r.pse_one_element_overhead = one_best / base_best;
+  r.pse_one_element_ms = one_best * 1e3;
   return r;
 }
 

@@ -2,7 +2,9 @@
 // MAPPO a `baseline` update, the config's own PSE update and pse-d4's (every
 // element of D4 joining each update) on one batch of the config's shape,
 // λ = 1 (what D = 1 gives early in a run), timed interleaved in the same run,
-// per update and per env step of the batch; and what the critic's own thread
+// per update and per env step of the batch; the config's PSE update again with
+// one element alone in C1 (what navigation's levels 4 and 8 run, where
+// symmetry.join_at_most joins its copy); and what the critic's own thread
 // saves. For QMIX and MADDPG a baseline update against a pse one.
 #pragma once
 
@@ -21,6 +23,8 @@ struct LearnerBenchResult {
   double pse_d4_overhead = 0;        // pse-d4 update time / baseline update time.
   double baseline_ms = 0, pse_ms = 0, pse_d4_ms = 0;  // Per update (the best round).
   double pse_copies = 0, pse_d4_copies = 0;           // Transformed copies trained per update.
+  // The config's PSE with one element alone at λ = 1 (the others 0).
+  double pse_one_element_overhead = 0, pse_one_element_ms = 0, pse_one_element_copies = 0;
   bool pse_in_place = false;  // The config's pse replaces samples in place (symmetry.augment IN_PLACE): 0 copies.
   int env_steps = 0;                                  // Of the batch: the per-env-step costs divide by it.
   // The pse update with the critic on the caller's thread / with its own

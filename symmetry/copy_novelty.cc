@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,9 @@
 
 namespace pse::symmetry {
 namespace {
+
+// The spread's pairs: a fixed stream, so one batch always reads the same.
+constexpr uint64_t kSpreadSeed = 0x5eed5bead;
 
 // Distance from `x` to its nearest row of `rows`, and that row's index.
 double NearestDistance(const Eigen::MatrixXf& rows, const Eigen::Ref<const Eigen::RowVectorXf>& x,
@@ -52,12 +56,13 @@ CopyNovelty MeasureCopyNovelty(const Layout& row_layout, int agents, const Eigen
     }
   }
   std::vector<double> pair_d;
+  std::mt19937_64 rng(kSpreadSeed);
+  std::uniform_int_distribution<Eigen::Index> any_row(0, batch.rows() - 1);
   for (Eigen::Index s = 0; s < fresh.rows() / agents; s += stride) {
     for (int i = 0; i < agents; ++i) {
       const Eigen::Index r = s * agents + i;
       fresh_d.push_back(NearestDistance(batch, fresh.row(r)));
-      // A batch row far from r's index (a prime stride): another env and step.
-      pair_d.push_back(static_cast<double>((fresh.row(r) - batch.row((r * 7919 + 1) % batch.rows())).norm()));
+      pair_d.push_back(static_cast<double>((fresh.row(r) - batch.row(any_row(rng))).norm()));
     }
   }
   CopyNovelty out;

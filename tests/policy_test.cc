@@ -561,6 +561,15 @@ TEST(MappoLearnerTest, JoinAtMostJoinsTheCopiesWhenFewElementsAreInC1) {
   two.augment = 2.0 / 7;
   EXPECT_EQ(updated(hybrid, two, &hybrid_samples), updated(in_place, two, &other_samples));
   EXPECT_EQ(hybrid_samples, batch.samples());
+  // …unless join_at_most allows two: both copies join.
+  proto::ExperimentConfig join_two = hybrid;
+  join_two.mutable_symmetry()->set_join_at_most(2);
+  EXPECT_EQ(updated(join_two, two, &hybrid_samples), updated(joined, two, &other_samples));
+  EXPECT_EQ(hybrid_samples, 3 * batch.samples());
+  // None in C1 (regime C2): no copies either way.
+  const symmetry::Lambdas none = symmetry::Lambdas::Same(0, 0);
+  EXPECT_EQ(updated(hybrid, none, &hybrid_samples), updated(in_place, none, &other_samples));
+  EXPECT_EQ(hybrid_samples, batch.samples());
 }
 
 // A finite batch can still overflow a loss: a behaviour log-probability of

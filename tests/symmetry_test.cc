@@ -246,6 +246,8 @@ TEST(CopyNoveltyTest, AnInvariantObservationCopiesToItself) {
   EXPECT_EQ(n.copy_distance, 0);
   EXPECT_EQ(n.copies, 30);  // Every second of 20 states, 3 agents each.
   EXPECT_EQ(n.fresh, 15);
+  // Fresh rows the batch holds give no scale: the ratio is not a number, not "nothing new".
+  EXPECT_TRUE(std::isnan(MeasureCopyNovelty(scalars, 3, batch, batch, GroupElement::Rotation(1, 3)).ratio()));
 }
 
 TEST(CopyNoveltyTest, RejectsShapesThatDoNotMatch) {

@@ -31,9 +31,11 @@ int BenchLearner(const Args& args) {
               "Times MAPPO updates on one batch of --config's shape (navigation: 128 envs × 25 steps\n"
               "× 3 agents, 10 epochs): a baseline update, the config's own PSE update and pse-d4's\n"
               "(every element of D4 joins each update), λ = 1, interleaved in the same run; per update\n"
-              "and per env step. With --algorithm qmix|maddpg, updates on 32 sampled navigation\n"
+              "and per env step; and the config's PSE with one element alone in C1 (navigation's levels\n"
+              "4 and 8, where symmetry.join_at_most joins its copy). With --algorithm qmix|maddpg, updates on 32 sampled navigation\n"
               "episodes, baseline against pse. The last line is JSON with samples_per_s,\n"
               "pse_overhead = the config's pse time / baseline time (target <= 2.0), pse_d4_overhead,\n"
+              "pse_one_element_overhead,\n"
               "the per-update and per-env-step times and copies, and critic_thread_speedup: the pse\n"
               "update with the critic's passes on the actor's thread over the default, its own thread.");
   flags.Bool("json", "end with one JSON line (always printed)")
@@ -62,8 +64,9 @@ int BenchLearner(const Args& args) {
   }
   std::printf("learner: %.0f samples/s baseline, pse overhead %.2f (target <= 2.0)", r.baseline_samples_per_s, r.pse_overhead);
   if (r.env_steps > 0) {
-    std::printf(", pse-d4 overhead %.2f; per env step %.1f / %.1f / %.1f us (baseline / pse / pse-d4)", r.pse_d4_overhead,
-                1e3 * r.baseline_ms / r.env_steps, 1e3 * r.pse_ms / r.env_steps, 1e3 * r.pse_d4_ms / r.env_steps);
+    std::printf(", pse-d4 overhead %.2f; per env step %.1f / %.1f / %.1f us (baseline / pse / pse-d4); "
+                "one element alone in C1 %.2f", r.pse_d4_overhead, 1e3 * r.baseline_ms / r.env_steps,
+                1e3 * r.pse_ms / r.env_steps, 1e3 * r.pse_d4_ms / r.env_steps, r.pse_one_element_overhead);
   }
   if (r.critic_thread_speedup > 0) std::printf(", critic thread %.2fx", r.critic_thread_speedup);
   std::printf("\n%s\n", r.Json().c_str());

@@ -6,6 +6,7 @@
 #include "core/config/config.h"
 #include "core/error.h"
 #include "core/flags.h"
+#include "rollout/policy_fit.h"
 #include "rollout/rollout.h"
 #include "rollout/symmetry_estimator.h"
 #include "symmetry/copy_novelty.h"
@@ -30,12 +31,13 @@ void PrintCopyNovelty(const rollout::QuantifyOptions& options, const proto::Expe
   const int envs = static_cast<int>(config.env().num_envs()), steps = static_cast<int>(config.mappo().rollout_steps());
   rollout::RolloutCollector batch_envs(options.task, options.env, envs, options.seed * 1000003u);
   rollout::RolloutCollector fresh_envs(options.task, options.env, envs, options.seed * 1000003u + 7777777u);
+  rollout::CheckPolicyFitsTask(policy.spec(), batch_envs.spec());
   std::mt19937_64 rng(options.seed);
   rollout::EpisodeStats unused;
   const rollout::RolloutBatch batch = batch_envs.Collect(policy, steps, rng, &unused);
   const rollout::RolloutBatch fresh = fresh_envs.Collect(policy, steps, rng, &unused);
   const sim::TaskSpec& spec = batch_envs.spec();
-  const int states = batch.steps * batch.envs, stride = std::max(1, states / kNoveltyStates);
+  const int states = batch.steps * batch.envs, stride = (states + kNoveltyStates - 1) / kNoveltyStates;
   std::printf("copy novelty over one batch (%d envs × %d steps × %d agents; copies of every %d-th state):\n", envs, steps,
               batch.agents, stride);
   std::string rows;
@@ -85,7 +87,8 @@ int Quantify(const Args& args) {
       .String("twin-noise", "shared", "the twin's noise: shared (side A's draws carried through g) | independent")
       .String("policy", "", "weights file or checkpoint whose sampled actions make the states and actions (default: random)")
       .Bool("copy-novelty", "instead of D: how new each element's copies are to one update's batch of the policy's\n"
-            "observations (copy / fresh distance to the batch: ~1 new data, ~0 the batch holds them; needs --policy)")
+            "observations: copy / fresh distance to the batch (~1 as new as more data, ~0 the batch holds them) and\n"
+            "fresh distance / the spread between rows (how much more data of either kind can add); needs --policy")
       .Bool("json", "end with one JSON line");
   if (!flags.Parse(args)) return 0;
   rollout::QuantifyOptions options;

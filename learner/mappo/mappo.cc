@@ -710,7 +710,7 @@ UpdateStats MappoLearner::Update(const rollout::RolloutBatch& b, const symmetry:
   }
   stats.skipped_steps = m.TakeSkippedSteps();
   stats.augmented = in.augmenting > 0 || replaced > 0;
-  stats.augment_element = FirstAugmentElement(in.copies);  // 0 with IN_PLACE: every sample has its own.
+  stats.augment_element = FirstAugmentElement(in.copies);  // 0 in place: every sample has its own.
   stats.samples = S * N * (1 + in.augmenting);
   ++m.iteration;
   return stats;

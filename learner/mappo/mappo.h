@@ -90,8 +90,9 @@ class MappoLearner {
 
   // Test hooks: force the augmentation decision and its group element
   // (1-based, NonIdentityElements order: for C4 the number of quarter turns).
-  // symmetry.augment JOIN only: IN_PLACE draws per state from λ1 (give one
-  // element λ1 = 1 to force it).
+  // symmetry.augment JOIN (or an IN_PLACE update join_at_most switches to
+  // JOIN) only: IN_PLACE draws per state from λ1 (give one element λ1 = 1 to
+  // force it).
   void set_forced_augmentation(int element) { forced_element_ = element; }
 
  private:

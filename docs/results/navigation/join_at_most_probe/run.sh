@@ -1,7 +1,8 @@
 #!/bin/sh
 # symmetry.join_at_most on the tuning seeds (1-3), navigation levels 4 and 8, 500k steps: the
 # shipped config (in place, scaled rates) with join_at_most 1 against the config as it was,
-# pse-d4 and the baseline, all in one session, two runs at a time, nothing else running (~8 min).
+# pse-d4 and the baseline, all in one session, two runs at a time, nothing else running (~8 min;
+# the 3M-step runs at the end ~20 min more).
 # docs/learning_experiments.md §15.
 set -eu
 OUT=${1:-runs/join_at_most_probe}
@@ -26,7 +27,7 @@ long() {  # config variants out
   "$PSE" experiment --config "$1" --variants "$2" --levels 4 --seeds 3 --first-seed 1 --steps 3000000 --jobs 2 \
     --tuned-on 1,2,3 --out "$3"
 }
-long configs/navigation.pbtxt baseline,config "$OUT/long_join1"
+long "$OUT/join1.pbtxt" baseline,config "$OUT/long_join1"
 mkdir -p "$OUT/long_in_place"
 for r in "$OUT"/long_join1/baseline-*; do [ -e "$OUT/long_in_place/$(basename "$r")" ] || cp -r "$r" "$OUT/long_in_place/"; done
 long "$OUT/in_place.pbtxt" baseline,config "$OUT/long_in_place"
