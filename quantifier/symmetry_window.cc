@@ -45,6 +45,7 @@ SampleRejection SampleOfChunk(const proto::TrajectoryChunk& c, int horizon, Symm
     for (int64_t i = 0; i < n; ++i)
       for (int64_t k = 0; k < d; ++k) a(i, k) = c.actions(static_cast<int>((t * n + i) * d + k));
     out->actions.push_back(std::move(a));
+    if (t < c.dones_size() && c.dones(static_cast<int>(t))) break;  // The next actions are the next episode's.
   }
   return SampleRejection::kNone;
 }
@@ -61,6 +62,7 @@ SymmetrySample SampleOfBatch(const rollout::RolloutBatch& b, int env, int horizo
   s.state = recorded.state;
   for (int t = recorded.step; t < recorded.step + horizon; ++t) {
     s.actions.push_back(b.actions.middleRows((t * b.envs + env) * b.agents, b.agents));
+    if (b.dones(t * b.envs + env) > 0.5f) break;  // The next actions are the next episode's.
   }
   return s;
 }

@@ -44,11 +44,13 @@ const char* RejectionName(SampleRejection r);  // "bad_state", …
 
 // The sample a chunk carries: its saved state (before step `step`, drawn by
 // the actor; rollout/sim_state_draw.h) and the `horizon` joint actions from
-// that step on.
+// that step on, cut after a step that ends the episode (the rollout goes on
+// in the next one; the paired rollout replays the actions of one episode).
 SampleRejection SampleOfChunk(const proto::TrajectoryChunk& chunk, int horizon, SymmetrySample* out);
 
 // Environment `env` of a batch collected with simulator states recorded
-// (RolloutCollector::set_record_sim_states), the same sample. Throws
+// (RolloutCollector::set_record_sim_states), the same sample, cut at the
+// episode's end alike. Throws
 // pse::Error if the batch has no states or fewer than `horizon` actions from
 // the state's step on.
 SymmetrySample SampleOfBatch(const rollout::RolloutBatch& batch, int env, int horizon);

@@ -70,6 +70,28 @@ TEST(SymmetrySampleTest, AChunkAndItsBatchGiveTheSameSample) {
   }
 }
 
+// With H > 1 the window may reach past the episode's end, where the rollout
+// goes on from a reset: the sample keeps the actions up to that end only.
+TEST(SymmetrySampleTest, AWindowStopsAtTheEpisodesEnd) {
+  const proto::ExperimentConfig c = NavigationConfig();
+  rollout::RolloutBatch b = Rollout(c, 2, 6, 3, /*horizon=*/3);
+  const int step = b.sim_states[0].step;
+  ASSERT_LE(step, 3);
+  ASSERT_EQ(SampleOfBatch(b, 0, 3).actions.size(), 3u);  // No episode of 25 steps ends in 6.
+  b.dones(step * b.envs + 0) = 1;  // As if env 0's episode ended after the state's own step.
+  EXPECT_EQ(SampleOfBatch(b, 0, 3).actions.size(), 1u);
+  EXPECT_EQ(SampleOfBatch(b, 1, 3).actions.size(), 3u);
+  b.dones(step * b.envs + 0) = 0;
+  b.dones((step + 1) * b.envs + 0) = 1;
+  const SymmetrySample cut = SampleOfBatch(b, 0, 3);
+  ASSERT_EQ(cut.actions.size(), 2u);
+  const auto chunks = Chunks(b);
+  SymmetrySample from_chunk;
+  ASSERT_EQ(SampleOfChunk(chunks[0], 3, &from_chunk), SampleRejection::kNone);
+  ASSERT_EQ(from_chunk.actions.size(), 2u);
+  for (size_t t = 0; t < 2; ++t) EXPECT_TRUE(from_chunk.actions[t].isApprox(cut.actions[t])) << t;
+}
+
 TEST(SymmetrySampleTest, ChunksWithoutAUsableStateAreNamed) {
   const auto chunks = Chunks(Rollout(NavigationConfig(), 1, 2, 1));
   SymmetrySample s;
