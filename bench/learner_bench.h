@@ -3,9 +3,11 @@
 // element of D4 joining each update) on one batch of the config's shape,
 // λ = 1 (what D = 1 gives early in a run), timed interleaved in the same run,
 // per update and per env step of the batch; the config's PSE update again with
-// one element alone in C1 (what navigation's levels 4 and 8 run, where
-// symmetry.join_at_most joins its copy); and what the critic's own thread
-// saves. For QMIX and MADDPG a baseline update against a pse one.
+// one element alone in C1 (the group's first; navigation's levels 4 and 8 keep
+// the flip alone, where symmetry.join_at_most joins its copy: the same cost;
+// a config that draws uniformly draws the lone element in 1/|G| of its
+// updates, as it would train, and this one draw may read 0 copies); and what
+// the critic's own thread saves. For QMIX and MADDPG a baseline update against a pse one.
 #pragma once
 
 #include <string>

@@ -37,6 +37,7 @@ SampleRejection SampleOfChunk(const proto::TrajectoryChunk& c, int horizon, Symm
   // In 64 bits: every size here is the sender's, and a foreign chunk's may be huge.
   const int64_t n = c.num_agents(), d = c.action_dim(), steps = c.num_steps(), from = c.sim_states(0).step();
   if (n < 1 || d < 1 || c.actions_size() != steps * n * d) return SampleRejection::kBadState;
+  if (c.dones_size() != 0 && c.dones_size() != steps) return SampleRejection::kBadState;
   if (horizon < 1 || from + horizon > steps) return SampleRejection::kTooShort;
   if (!out->state.ParseFromString(c.sim_states(0).data())) return SampleRejection::kBadState;
   out->actions.clear();

@@ -45,7 +45,9 @@ const char* RejectionName(SampleRejection r);  // "bad_state", …
 // The sample a chunk carries: its saved state (before step `step`, drawn by
 // the actor; rollout/sim_state_draw.h) and the `horizon` joint actions from
 // that step on, cut after a step that ends the episode (the rollout goes on
-// in the next one; the paired rollout replays the actions of one episode).
+// in the next one; the paired rollout replays the actions of one episode, and
+// a cut sample's D spans fewer than H steps: only with H > 1, where episodes
+// end inside a rollout).
 SampleRejection SampleOfChunk(const proto::TrajectoryChunk& chunk, int horizon, SymmetrySample* out);
 
 // Environment `env` of a batch collected with simulator states recorded

@@ -110,6 +110,9 @@ TEST(SymmetrySampleTest, ChunksWithoutAUsableStateAreNamed) {
   proto::TrajectoryChunk no_agents = chunks[0];
   no_agents.set_num_agents(0);
   EXPECT_EQ(SampleOfChunk(no_agents, 1, &s), SampleRejection::kBadState);
+  proto::TrajectoryChunk short_dones = chunks[0];  // An end flag for some steps only.
+  short_dones.mutable_dones()->RemoveLast();
+  EXPECT_EQ(SampleOfChunk(short_dones, 1, &s), SampleRejection::kBadState);
   proto::TrajectoryChunk bad = chunks[0];
   bad.mutable_sim_states(0)->set_data("\xff\xff not a state");
   EXPECT_EQ(SampleOfChunk(bad, 1, &s), SampleRejection::kBadState);

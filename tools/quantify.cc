@@ -1,4 +1,6 @@
 // pse quantify: the symmetry degree D of a task at a level (paper Eq. 3).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -37,7 +39,7 @@ void PrintCopyNovelty(const rollout::QuantifyOptions& options, const proto::Expe
   const rollout::RolloutBatch batch = batch_envs.Collect(policy, steps, rng, &unused);
   const rollout::RolloutBatch fresh = fresh_envs.Collect(policy, steps, rng, &unused);
   const sim::TaskSpec& spec = batch_envs.spec();
-  const int states = batch.steps * batch.envs, stride = (states + kNoveltyStates - 1) / kNoveltyStates;
+  const int states = batch.steps * batch.envs, stride = std::max(1, (states + kNoveltyStates - 1) / kNoveltyStates);
   std::printf("copy novelty over one batch (%d envs × %d steps × %d agents; copies of every %d-th state):\n", envs, steps,
               batch.agents, stride);
   std::string rows;
@@ -46,11 +48,13 @@ void PrintCopyNovelty(const rollout::QuantifyOptions& options, const proto::Expe
     std::printf("  %-11s copy/fresh %.3f (to the nearest batch row: copy %.4g, fresh %.4g; between rows %.4g); "
                 "nearest in the copied state %.1f %%\n",
                 g.Label().c_str(), n.ratio(), n.copy_distance, n.fresh_distance, n.spread, 100 * n.same_state_share);
+    char ratio[32] = "null";  // JSON has no NaN: no scale to compare with.
+    if (std::isfinite(n.ratio())) std::snprintf(ratio, sizeof(ratio), "%.6g", n.ratio());
     char row[256];
     std::snprintf(row, sizeof(row),
-                  "%s{\"element\": \"%s\", \"ratio\": %.6g, \"copy_distance\": %.6g, \"fresh_distance\": %.6g, "
+                  "%s{\"element\": \"%s\", \"ratio\": %s, \"copy_distance\": %.6g, \"fresh_distance\": %.6g, "
                   "\"spread\": %.6g, \"same_state_share\": %.6g}",
-                  rows.empty() ? "" : ", ", g.Label().c_str(), n.ratio(), n.copy_distance, n.fresh_distance, n.spread,
+                  rows.empty() ? "" : ", ", g.Label().c_str(), ratio, n.copy_distance, n.fresh_distance, n.spread,
                   n.same_state_share);
     rows += row;
   }

@@ -290,6 +290,9 @@ TEST(PseCliTest, BenchInferenceAndLearnerPrintTheirRatios) {
   EXPECT_NE(b.find("\"pse_augment\": \"in_place\""), std::string::npos) << b;
   EXPECT_EQ(JsonNumber(b, "pse_d4_copies"), 7.0);
   EXPECT_GT(JsonNumber(b, "pse_d4_overhead"), JsonNumber(b, "pse_overhead"));
+  // With one element alone in C1 the shipped config joins its copy (symmetry.join_at_most).
+  EXPECT_EQ(JsonNumber(b, "pse_one_element_copies"), 1.0);
+  EXPECT_GT(JsonNumber(b, "pse_one_element_overhead"), JsonNumber(b, "pse_overhead"));
   EXPECT_EQ(JsonNumber(b, "env_steps"), 3200.0);
 }
 
