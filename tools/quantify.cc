@@ -95,11 +95,14 @@ int Quantify(const Args& args) {
             "fresh distance / the spread between rows (how much more data of either kind can add); needs --policy")
       .Bool("json", "end with one JSON line");
   if (!flags.Parse(args)) return 0;
+  // Without --config, the defaults' (num_envs and rollout_steps for --copy-novelty).
+  const proto::ExperimentConfig experiment =
+      flags.GetString("config").empty() ? proto::ExperimentConfig() : config::LoadConfig(flags.GetString("config"));
   rollout::QuantifyOptions options;
   options.samples = static_cast<int>(flags.GetInt("samples"));
   if (!flags.GetString("config").empty()) {
     const int samples = options.samples;
-    options = rollout::QuantifyOptionsFromConfig(config::LoadConfig(flags.GetString("config")));
+    options = rollout::QuantifyOptionsFromConfig(experiment);
     options.samples = samples;
   } else {
     options.task = sim::ParseTaskName(flags.GetString("task"));
@@ -148,9 +151,7 @@ int Quantify(const Args& args) {
   }
   if (flags.GetBool("copy-novelty")) {
     if (policy == nullptr) throw Error("--copy-novelty needs --policy: the batch is the policy's own rollouts");
-    const proto::ExperimentConfig config =
-        flags.GetString("config").empty() ? proto::ExperimentConfig() : config::LoadConfig(flags.GetString("config"));
-    PrintCopyNovelty(options, config, *policy, flags.GetBool("json"));
+    PrintCopyNovelty(options, experiment, *policy, flags.GetBool("json"));
     return 0;
   }
   const rollout::QuantifyResult r = rollout::Quantify(options);
