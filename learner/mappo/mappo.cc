@@ -451,7 +451,7 @@ std::vector<MappoLearner::Impl::BatchCopy> MappoLearner::Impl::MakeCopies(const 
 }
 
 bool MappoLearner::Impl::JoinsInstead(const symmetry::Lambdas& lambdas) const {
-  if (!in_place || join_at_most == 0) return false;
+  if (join_at_most == 0) return false;  // Always 0 unless IN_PLACE (the constructor).
   size_t in_c1 = 0;
   for (size_t k = 0; k < elements.size(); ++k) in_c1 += lambdas.AugmentFor(k) > 0 ? 1 : 0;
   return in_c1 > 0 && in_c1 <= join_at_most;
