@@ -9,7 +9,6 @@
 #include "learner/offpolicy/episode_batch.h"
 #include "learner/learner_group.h"
 #include "learner/mappo/warm_start.h"
-#include "replay/prefetch.h"
 #include "rollout/chunks.h"
 #include "sim/make_env.h"
 
@@ -48,8 +47,7 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
       weights_(weights),
       symmetry_(symmetry),
       rng_(config.seed() * 104729u + 3),
-      group_(group != nullptr && group->distributed() ? group : nullptr),
-      asks_ahead_(replay::SplitPrefetch(config).learner_asks_ahead) {
+      group_(group != nullptr && group->distributed() ? group : nullptr) {
   const auto task = sim::MakeTask(config.task(), sim::EnvOptionsFromConfig(config));
   spec_ = task->spec();
   if (config.algorithm() == proto::MAPPO) {
@@ -217,19 +215,14 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
     const auto got = std::chrono::steady_clock::now();
     stats_.wait_seconds += std::chrono::duration<double>(got - asked).count();
     if (chunks) {
-      uint64_t steps = 0;
-      for (const auto& c : *chunks) steps += c.num_steps();
-      // Every rank counts the group's steps: its share times the ranks.
-      if (asks_ahead_ && (env_step_budget_ == 0 || env_steps_ + steps * ranks < env_step_budget_)) {
-        batches_->AskAhead(min_steps, version());
-      }
       try {
         // Checked here, before the ranks agree that each holds a batch: a
         // rank whose batch is refused skips with the others, and theirs keep.
         rollout::RolloutBatch batch = rollout::BatchFromChunks(*chunks);
         mappo_->CheckBatch(batch);
         held_batch_ = std::move(batch);
-        held_steps_ = steps;
+        held_steps_ = 0;
+        for (const auto& c : *chunks) held_steps_ += c.num_steps();
         stats_.prepare_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - got).count();
       } catch (const Error& e) {
         if (stats_.batches_rejected++ == 0) spdlog::warn("learner: dropping a batch: {}", e.what());

@@ -32,12 +32,6 @@ class BatchSource {
   virtual std::optional<std::vector<proto::TrajectoryChunk>> Next(uint32_t min_steps, uint64_t learner_version,
                                                                   std::chrono::milliseconds timeout) = 0;
 
-  // Asks now, as a learner at `learner_version` starts its update, for the
-  // chunks the next Next(min_steps, learner_version + 1, …) returns, so that
-  // they travel while it trains (replay/prefetch.h). A source that has them
-  // at hand anyway ignores it.
-  virtual void AskAhead(uint32_t /*min_steps*/, uint64_t /*learner_version*/) {}
-
   // Off-policy: `episodes` whole episodes sampled from the replay table, and
   // the env steps the table has taken so far (the exploration schedule's
   // clock), or nullopt after `timeout`. Throws pse::Error if the replay
@@ -100,13 +94,8 @@ class LearnerLoop {
               const WarmStartProgress& warm_start_progress = nullptr);
   ~LearnerLoop();
 
-  // One iteration; false if no batch came within `timeout`. With FIXED
-  // batches and services.prefetch_batches ≥ 1 it asks for the next batch
-  // before it trains on this one (replay/prefetch.h), unless this one reaches
-  // the env-step budget (set_env_step_budget).
+  // One iteration; false if no batch came within `timeout`.
   bool RunIteration(std::chrono::milliseconds timeout);
-  // Where training ends (0: never): no batch is asked ahead past it.
-  void set_env_step_budget(uint64_t steps) { env_step_budget_ = steps; }
 
   uint64_t version() const { return mappo_ ? mappo_->iteration() : offpolicy_->updates(); }
   // Env steps trained on since the run began: MAPPO, the group's batches and
@@ -148,8 +137,6 @@ class LearnerLoop {
   std::optional<rollout::RolloutBatch> held_batch_;  // A rank's batch waiting for the others'.
   uint64_t held_steps_ = 0;                           // Its env steps.
   uint64_t env_steps_ = 0;                            // MAPPO: env_steps().
-  uint64_t env_step_budget_ = 0;
-  bool asks_ahead_ = false;                           // replay/prefetch.h.
   std::optional<uint64_t> checkpointed_version_;
   bool resumed_ = false;
   LearnerLoopStats stats_;

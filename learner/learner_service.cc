@@ -8,8 +8,6 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
-#include <iterator>
-#include <optional>
 #include <random>
 
 #include "core/bus/publisher.h"
@@ -40,26 +38,18 @@ class BusBatches : public BatchSource {
 
   std::optional<std::vector<proto::TrajectoryChunk>> Next(uint32_t min_steps, uint64_t version,
                                                           milliseconds timeout) override {
-    if (!outstanding_) Send(OnPolicyRequest(min_steps, version, false));  // Else the one asked ahead.
-    auto batch = Await(timeout);
+    proto::SampleRequest request;
+    request.set_min_steps(min_steps);
+    if (all_fresh_) request.set_all_fresh(true);
+    auto batch = Ask(request, version, timeout);
     if (!batch) return std::nullopt;
-    auto& chunks = *batch->mutable_chunks();
-    return std::vector<proto::TrajectoryChunk>(std::make_move_iterator(chunks.begin()),
-                                               std::make_move_iterator(chunks.end()));
-  }
-
-  void AskAhead(uint32_t min_steps, uint64_t version) override {
-    if (!outstanding_) Send(OnPolicyRequest(min_steps, version, true));
+    return std::vector<proto::TrajectoryChunk>(batch->chunks().begin(), batch->chunks().end());
   }
 
   std::optional<Episodes> SampleEpisodes(uint32_t episodes, uint64_t version, milliseconds timeout) override {
-    if (!outstanding_) {
-      proto::SampleRequest request;
-      request.set_episodes(episodes);
-      request.set_learner_version(version);
-      Send(std::move(request));
-    }
-    auto batch = Await(timeout);
+    proto::SampleRequest request;
+    request.set_episodes(episodes);
+    auto batch = Ask(request, version, timeout);
     if (!batch) return std::nullopt;
     if (batch->has_error()) throw Error("replay refused the sample request: " + batch->error());
     Episodes out;
@@ -69,49 +59,30 @@ class BusBatches : public BatchSource {
   }
 
  private:
-  proto::SampleRequest OnPolicyRequest(uint32_t min_steps, uint64_t version, bool ahead) const {
-    proto::SampleRequest request;
-    request.set_min_steps(min_steps);
-    request.set_learner_version(version);
-    if (all_fresh_) request.set_all_fresh(true);
-    if (ahead) request.set_ahead(true);
-    return request;
-  }
-
-  // Publishes `request` as this learner's one outstanding request.
-  void Send(proto::SampleRequest request) {
+  // Sends `request` (re-sent every second: a replay may have restarted) and
+  // waits for the matching batch.
+  std::optional<proto::SampleBatch> Ask(proto::SampleRequest request, uint64_t version, milliseconds timeout) {
     request.set_learner_id(id_);
     request.set_request_id(++request_id_);
-    outstanding_ = std::move(request);
-    Publish();
-  }
-
-  void Publish() {
-    if (!requests_.Publish(*outstanding_)) spdlog::warn("learner: sample request timed out on the bus");
-    next_send_ = std::chrono::steady_clock::now() + milliseconds(1000);
-  }
-
-  // Waits up to `timeout` for the outstanding request's batch, re-sending the
-  // request every second (a replay may have restarted); it stays outstanding
-  // if none came.
-  std::optional<proto::SampleBatch> Await(milliseconds timeout) {
+    request.set_learner_version(version);
     const auto deadline = std::chrono::steady_clock::now() + timeout;
-    do {
+    auto next_send = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (std::chrono::steady_clock::now() >= next_send) {
+        if (!requests_.Publish(request)) spdlog::warn("learner: sample request timed out on the bus");
+        next_send = std::chrono::steady_clock::now() + milliseconds(1000);
+      }
       for (auto& b : batches_.Take(milliseconds(20))) {
         if (b.learner_id() != id_ || b.request_id() != request_id_) continue;  // Another learner's, or stale.
-        outstanding_.reset();
         return std::move(b);
       }
-      if (std::chrono::steady_clock::now() >= next_send_) Publish();
-    } while (std::chrono::steady_clock::now() < deadline);
+    }
     return std::nullopt;
   }
 
   std::string id_;
   bool all_fresh_;
   uint64_t request_id_ = 0;
-  std::optional<proto::SampleRequest> outstanding_;  // Sent, its batch not yet taken.
-  std::chrono::steady_clock::time_point next_send_;
   bus::Publisher<proto::SampleRequest> requests_;
   bus::Subscriber<proto::SampleBatch> batches_;
 };
@@ -321,7 +292,6 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
                      imitating.Set(so_far.iterations < config.mappo().warm_start().iterations() ? 1 : 0);
                      env_steps.Set(static_cast<double>(so_far.env_steps));
                    });
-  loop.set_env_step_budget(env_step_budget);
   if (group->distributed()) checksum.Set(loop.WeightsChecksum());
   iteration.Set(static_cast<double>(loop.version()));  // A resumed learner shows its version before the first update.
   int refusals = 0;

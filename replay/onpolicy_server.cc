@@ -6,7 +6,6 @@
 #include <utility>
 
 #include "core/error.h"
-#include "replay/prefetch.h"
 
 namespace pse::replay {
 
@@ -24,7 +23,6 @@ OnPolicyServer::OnPolicyServer(const proto::ExperimentConfig& config, const sim:
                             milliseconds(static_cast<int64_t>(1000 * config.services().actor_credit_timeout_s()))}),
       fresh_batches_(config.mappo().batch() == proto::MappoConfig::FRESH),
       batch_steps_(uint64_t{config.mappo().rollout_steps()} * config.env().num_envs()),
-      prefetch_batches_(SplitPrefetch(config).replay_batches),
       next_credit_publish_(now_()) {
   if (inbox_ == nullptr || outbox_ == nullptr) throw Error("on-policy replay: null endpoint");
 }
@@ -76,9 +74,7 @@ void OnPolicyServer::Reject(const proto::TrajectoryChunk& c, const std::string& 
 void OnPolicyServer::Serve() {
   while (!pending_.empty()) {
     const proto::SampleRequest& request = pending_.front();
-    // A request sent ahead is trained on by the version after the one that sent it.
-    const uint64_t training_version = learner_version_.value_or(0) + (request.ahead() ? 1 : 0);
-    auto taken = buffer_.TakeBatch(request.min_steps(), training_version, milliseconds(0), request.all_fresh());
+    auto taken = buffer_.TakeBatch(request.min_steps(), learner_version_.value_or(0), milliseconds(0), request.all_fresh());
     if (!taken) return;
     proto::SampleBatch batch;
     batch.set_run_id(config_.run_id());
@@ -98,8 +94,8 @@ void OnPolicyServer::Serve() {
 }
 
 void OnPolicyServer::PaceActors(Clock::time_point now) {
-  // What waiting learners asked for, and the replay's prefetch more (FRESH: a round of every actor each).
-  uint64_t wanted = prefetch_batches_ * (fresh_batches_ ? credit_.FleetRoundSteps(now) : batch_steps_);
+  // What waiting learners asked for, and prefetch_batches more (FRESH: a round of every actor each).
+  uint64_t wanted = config_.services().prefetch_batches() * (fresh_batches_ ? credit_.FleetRoundSteps(now) : batch_steps_);
   for (size_t i = 0; i < pending_.size(); ++i) wanted += pending_.at(i).min_steps();
   if (!credit_.Plan(buffer_.stats().size_steps, wanted, now) && now < next_credit_publish_) return;
   proto::ActorCredit grants = credit_.Grants();

@@ -3,9 +3,7 @@
 // learners' sample requests in the order they first asked, each batch from
 // fresh chunks no other learner gets; and pace the actors with credit
 // (actor_credit.h) so that what is queued and being stepped covers the
-// waiting requests and the replay's share of services.prefetch_batches
-// (prefetch.h: with FIXED batches the learner's request sent ahead is the
-// first; its lag is judged at the version that will train it). Every chunk is
+// waiting requests and services.prefetch_batches more. Every chunk is
 // accounted for in the Ledger. The DDS service (replay_service.cc) plugs bus
 // endpoints into the inbox and outbox and maps the stats to Prometheus; tests
 // plug fakes and move the clock by hand. Not thread-safe: one thread runs it.
@@ -72,7 +70,6 @@ class OnPolicyServer {
   PendingRequests pending_;  // One per learner rank.
   bool fresh_batches_;
   uint64_t batch_steps_;
-  uint32_t prefetch_batches_;  // The replay's share (prefetch.h).
   Clock::time_point next_credit_publish_;
   std::optional<uint64_t> learner_version_;  // Newest in the learners' requests.
   OnPolicyServerStats stats_;

@@ -34,7 +34,6 @@ class Pipe : public BatchSource, public WeightsSink, public SymmetryFeed, public
     if (steps < min_steps) return std::nullopt;
     return out;
   }
-  void AskAhead(uint32_t, uint64_t learner_version) override { asked_ahead.push_back(learner_version); }
   bool Publish(const proto::WeightsSnapshot& w) override {
     published.push_back(w.version());
     latest = w;
@@ -51,7 +50,6 @@ class Pipe : public BatchSource, public WeightsSink, public SymmetryFeed, public
   }
   std::deque<proto::TrajectoryChunk> chunks;
   std::vector<uint64_t> published;
-  std::vector<uint64_t> asked_ahead;  // The version of each AskAhead.
   std::optional<proto::WeightsSnapshot> latest;
   std::optional<proto::SymmetryEstimate> estimate;
 };
@@ -125,39 +123,6 @@ TEST(LearnerLoopTest, PublishesAVersionPerUpdateCheckpointsAndResumes) {
     EXPECT_NE(std::string(e.what()).find("belongs to run 'tiny'"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("'someone-else'"), std::string::npos) << e.what();
   }
-}
-
-// services.prefetch_batches 1 with FIXED batches (replay/prefetch.h): the
-// loop asks for its next batch as it starts each update, for the version it
-// trains — but not for a batch past the budget, and never with FRESH batches
-// or prefetch 0 (the replay keeps those, or nothing is prefetched).
-TEST(LearnerLoopTest, AsksForItsNextBatchBeforeEachUpdateUntilTheBudget) {
-  proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
-  ASSERT_EQ(config.services().prefetch_batches(), 1u);
-  ASSERT_EQ(config.mappo().batch(), proto::MappoConfig::FIXED);
-  const uint64_t round = config.env().num_envs() * config.mappo().rollout_steps();
-  const auto asked_in_three_updates = [&](const proto::ExperimentConfig& c) {
-    const std::string dir = ::testing::TempDir() + "/learner-loop-ahead";
-    std::filesystem::remove_all(dir);
-    Pipe pipe;
-    ActorWeights actor_weights(&pipe);
-    actor::ActorLoop actor(actor::ActorOptionsFromConfig(c), &pipe, &actor_weights);
-    LearnerLoop loop(c, dir, &pipe, &pipe, &pipe);
-    loop.set_env_step_budget(3 * round);
-    for (int i = 0; i < 3; ++i) {
-      EXPECT_TRUE(actor.RunRound());
-      EXPECT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
-    }
-    EXPECT_EQ(loop.env_steps(), 3 * round);
-    return pipe.asked_ahead;
-  };
-  EXPECT_EQ(asked_in_three_updates(config), (std::vector<uint64_t>{0, 1}));  // The third batch ends the run.
-  proto::ExperimentConfig none = config;
-  none.mutable_services()->set_prefetch_batches(0);
-  EXPECT_TRUE(asked_in_three_updates(none).empty());
-  proto::ExperimentConfig fresh = config;
-  fresh.mutable_mappo()->set_batch(proto::MappoConfig::FRESH);
-  EXPECT_TRUE(asked_in_three_updates(fresh).empty());
 }
 
 // A learner killed while writing leaves ckpt-N.pb.tmp; a damaged disk, a

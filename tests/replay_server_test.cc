@@ -197,47 +197,23 @@ TEST(OnPolicyServerTest, LearnersAreServedInTheOrderTheyFirstAsked) {
   EXPECT_NE(f.outbox.batches[0].chunks(0).chunk_seq(), f.outbox.batches[1].chunks(0).chunk_seq());  // No chunk twice.
 }
 
-proto::CreditRequest ActorReport(const std::string& actor, uint32_t round_steps) {
+TEST(OnPolicyServerTest, ActorsGetCreditForTheWaitingRequestAndOneBatchAhead) {
+  OnPolicyFixture f;
   proto::CreditRequest a;
   a.set_run_id("r1");
-  a.set_actor_id(actor);
+  a.set_actor_id("actor-1");
   a.set_incarnation(42);
-  a.set_round_steps(round_steps);
-  return a;
-}
-
-// Rounds granted to one actor of 10-step rounds for one waiting request of
-// 10 steps, under `config`.
-uint64_t RoundsGrantedForOneRequest(const proto::ExperimentConfig& config) {
-  OnPolicyFixture f(config);
-  f.inbox.credit.push_back(ActorReport("actor-1", 10));  // 2 envs × 5 steps.
-  f.inbox.requests.push_back(Request("learner-0", 1, 10, 0));
-  f.server.RunOnce();
-  if (f.outbox.credit.empty() || f.outbox.credit.back().grants_size() != 1) return 0;
-  return f.outbox.credit.back().grants(0).rounds_allowed();
-}
-
-// replay/prefetch.h: with FIXED batches the learner's request sent ahead is
-// the first batch of services.prefetch_batches, so the replay adds only the
-// rest; FRESH keeps all of them (a round of every live actor each).
-TEST(OnPolicyServerTest, ActorsGetCreditForTheWaitingRequestsAndTheReplaysShareOfThePrefetch) {
-  proto::ExperimentConfig fixed = OnPolicyConfig();
-  EXPECT_EQ(RoundsGrantedForOneRequest(fixed), 1u);  // prefetch 1: the request is it.
-  fixed.mutable_services()->set_prefetch_batches(3);
-  EXPECT_EQ(RoundsGrantedForOneRequest(fixed), 3u);  // The request and 2 × 10 more.
-  fixed.mutable_services()->set_prefetch_batches(0);
-  EXPECT_EQ(RoundsGrantedForOneRequest(fixed), 1u);
-  proto::ExperimentConfig fresh = OnPolicyConfig();
-  fresh.mutable_mappo()->set_batch(proto::MappoConfig::FRESH);
-  EXPECT_EQ(RoundsGrantedForOneRequest(fresh), 2u);  // The request's 10 steps and one fleet round.
-
-  OnPolicyFixture f;
-  f.inbox.credit.push_back(ActorReport("actor-1", 10));
+  a.set_round_steps(10);  // 2 envs × 5 steps.
+  f.inbox.credit.push_back(a);
   f.inbox.requests.push_back(Request("learner-0", 1, 10, 0));
   f.server.RunOnce();
   ASSERT_FALSE(f.outbox.credit.empty());
+  const proto::ActorCredit& grant = f.outbox.credit.back();
+  ASSERT_EQ(grant.grants_size(), 1);
+  EXPECT_EQ(grant.grants(0).actor_id(), "actor-1");
+  EXPECT_EQ(grant.grants(0).rounds_allowed(), 2u);  // The request's 10 steps and prefetch_batches (1) × 10.
   EXPECT_EQ(f.server.stats().credit.actors_live, 1u);
-  EXPECT_EQ(f.server.stats().credit.outstanding_steps, 10u);
+  EXPECT_EQ(f.server.stats().credit.outstanding_steps, 20u);
   // Unchanged plans are re-sent once a second, not on every pass.
   const size_t sent = f.outbox.credit.size();
   f.server.RunOnce();
@@ -245,33 +221,6 @@ TEST(OnPolicyServerTest, ActorsGetCreditForTheWaitingRequestsAndTheReplaysShareO
   f.now += std::chrono::milliseconds(1001);
   f.server.RunOnce();
   EXPECT_EQ(f.outbox.credit.size(), sent + 1);
-}
-
-// A request sent ahead by a learner at version 3 is trained on at version 4:
-// with max_policy_lag 1, chunks of version 2 are too old for it (they would
-// do for a request of version 3), and the ones of version 3 are served.
-TEST(OnPolicyServerTest, ARequestSentAheadIsJudgedAtTheVersionThatTrainsIt) {
-  {
-    OnPolicyFixture now_request;
-    now_request.inbox.requests.push_back(Request("learner-0", 1, 5, 3));
-    now_request.Arrive(Chunks(1, 5, 2, 1));
-    now_request.server.RunOnce();
-    ASSERT_EQ(now_request.outbox.batches.size(), 1u);  // Lag 1 at version 3.
-  }
-  OnPolicyFixture f;
-  proto::SampleRequest ahead = Request("learner-0", 1, 5, 3);
-  ahead.set_ahead(true);
-  f.inbox.requests.push_back(ahead);
-  f.Arrive(Chunks(1, 5, 2, 1));
-  f.server.RunOnce();
-  EXPECT_TRUE(f.outbox.batches.empty());
-  EXPECT_EQ(f.server.stats().ledger.dropped_stale, 1u);
-  EXPECT_EQ(f.server.learner_version(), 3u);  // Actors are still told 3: the weights they act with.
-  f.Arrive(Chunks(1, 5, 3, 2));
-  f.server.RunOnce();
-  ASSERT_EQ(f.outbox.batches.size(), 1u);
-  EXPECT_EQ(f.outbox.batches[0].chunks(0).policy_version(), 3u);
-  EXPECT_TRUE(f.server.stats().ledger.Balances());
 }
 
 // ---- Off-policy ----
