@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <iterator>
 #include <random>
 
 #include "core/bus/publisher.h"
@@ -43,7 +44,9 @@ class BusBatches : public BatchSource {
     if (all_fresh_) request.set_all_fresh(true);
     auto batch = Ask(request, version, timeout);
     if (!batch) return std::nullopt;
-    return std::vector<proto::TrajectoryChunk>(batch->chunks().begin(), batch->chunks().end());
+    auto& chunks = *batch->mutable_chunks();  // Moved, not copied: a batch is megabytes.
+    return std::vector<proto::TrajectoryChunk>(std::make_move_iterator(chunks.begin()),
+                                               std::make_move_iterator(chunks.end()));
   }
 
   std::optional<Episodes> SampleEpisodes(uint32_t episodes, uint64_t version, milliseconds timeout) override {
