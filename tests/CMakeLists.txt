@@ -7,7 +7,7 @@ target_compile_definitions(pse_test_util PRIVATE PSE_DEFAULT_SOURCE_DIR="${PROJE
 add_library(pse_test_main STATIC util/test_main.cc)
 target_link_libraries(pse_test_main PUBLIC pse_test_util)
 
-pse_test(config_test SRCS config_test.cc DEPS pse_config)
+pse_test(config_test SRCS config_test.cc DEPS pse_config pse_variants)
 pse_test(config_defaults_test SRCS config_defaults_test.cc DEPS pse_actor pse_exploitation pse_config pse_core)
 pse_test(flags_test SRCS flags_test.cc DEPS pse_core)
 pse_test(crash_loop_test SRCS crash_loop_test.cc DEPS pse_core)

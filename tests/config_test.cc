@@ -5,6 +5,8 @@
 #include <fstream>
 
 #include "core/config/validate.h"
+#include "core/error.h"
+#include "tools/variants.h"
 #include "tests/util/test_util.h"
 
 namespace pse::config {
@@ -139,6 +141,54 @@ TEST(ConfigTest, MissingFileIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/pse.pbtxt"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
   }
+}
+
+// A --variant means the same on any config: navigation ships in-place PSE at
+// scaled rates that joins a lone element's copy; every variant resets those.
+TEST(VariantTest, EveryVariantSetsAllTheSymmetryFieldsAndConfigKeepsThem) {
+  const proto::ExperimentConfig shipped = LoadConfig(testing::SourcePath("configs/navigation.pbtxt"));
+  ASSERT_EQ(shipped.symmetry().augment(), proto::SymmetryConfig::IN_PLACE);
+  ASSERT_GT(shipped.symmetry().in_place_lr_scale(), 1.0);
+  ASSERT_EQ(shipped.symmetry().join_at_most(), 1u);
+  for (const char* name : {"baseline", "se", "pse", "pse-d4", "pse-in-place"}) {
+    proto::ExperimentConfig c = shipped;
+    tools::ApplyVariant(name, &c);
+    EXPECT_EQ(c.symmetry().join_at_most(), 0u) << name;
+    EXPECT_EQ(c.symmetry().in_place_lr_scale(), 1.0) << name;
+    EXPECT_EQ(c.symmetry().copy_anchor(), proto::SymmetryConfig::SAMPLE) << name;
+    const bool in_place = std::string(name) == "pse-in-place";
+    EXPECT_EQ(c.symmetry().augment(), in_place ? proto::SymmetryConfig::IN_PLACE : proto::SymmetryConfig::JOIN) << name;
+    EXPECT_NO_THROW(ParseConfig(EffectiveConfigText(c), name)) << name;  // A config the validator takes.
+  }
+  proto::ExperimentConfig d4 = shipped;
+  tools::ApplyVariant("pse-d4", &d4);
+  EXPECT_EQ(d4.variant(), proto::PSE);
+  EXPECT_EQ(d4.symmetry().group(), proto::SymmetryConfig::D4);
+  EXPECT_EQ(d4.symmetry().copies(), 0u);  // Every element in C1.
+  EXPECT_EQ(d4.symmetry().element_draw(), proto::SymmetryConfig::BY_LAMBDA);
+  proto::ExperimentConfig paper = shipped;
+  tools::ApplyVariant("pse", &paper);
+  EXPECT_EQ(paper.symmetry().group(), proto::SymmetryConfig::C4);
+  EXPECT_FALSE(paper.symmetry().per_element_lambda());
+  EXPECT_EQ(paper.symmetry().copies(), 1u);
+  proto::ExperimentConfig own = shipped;
+  tools::ApplyVariant("config", &own);
+  EXPECT_EQ(own.SerializeAsString(), shipped.SerializeAsString());
+  proto::ExperimentConfig wildlife = shipped;
+  tools::ApplyVariant("eq-mpn", &wildlife);
+  EXPECT_EQ(wildlife.mappo().network(), proto::EQ_MPN);
+  EXPECT_EQ(wildlife.variant(), proto::BASELINE);
+
+  proto::ExperimentConfig unknown = shipped;
+  try {
+    tools::ApplyVariant("pse-everything", &unknown);
+    FAIL() << "took an unknown variant";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown variant 'pse-everything'"), std::string::npos) << e.what();
+  }
+  proto::ExperimentConfig qmix = shipped;
+  qmix.set_algorithm(proto::QMIX);
+  EXPECT_THROW(tools::ApplyVariant("pse-in-place", &qmix), Error);
 }
 
 }  // namespace

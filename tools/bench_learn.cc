@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/flags.h"
 #include "tools/commands.h"
+#include "tools/variants.h"
 
 namespace pse::tools {
 

@@ -10,6 +10,7 @@
 #include "core/flags.h"
 #include "train/trainer.h"
 #include "tools/commands.h"
+#include "tools/variants.h"
 
 namespace pse::tools {
 

@@ -38,8 +38,4 @@ int Soak(const Args& args);          // pse soak --config C --minutes M --actors
 int SecurityInit(const Args& args);  // pse security init --out DIR [--roles …] [--days N]
 int Eval(const Args& args);         // pse eval --weights FILE --task T --level L --episodes N   // pse experiment --config FILE --variants … --levels … --seeds N
 
-// Sets a --variant's config fields (baseline, se, pse, pse-d4, pse-in-place; wildlife: mpn,
-// eq-mpn, mpn-pse, which also set the network); throws pse::Error for another name.
-void ApplyVariant(std::string name, proto::ExperimentConfig* config);
-
 }  // namespace pse::tools

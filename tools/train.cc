@@ -7,44 +7,9 @@
 #include "core/flags.h"
 #include "train/trainer.h"
 #include "tools/commands.h"
+#include "tools/variants.h"
 
 namespace pse::tools {
-
-// baseline | se | pse (the paper's: C4, one λ from the mean D, one element
-// per update) | pse-d4 (the dihedral group, λ per element, every element in C1
-// joins each update: docs/learning_experiments.md §11) | pse-in-place (the
-// dihedral group, λ per element, each sample replaced by a copy drawn by λ1:
-// the baseline's rows per update, §13), whatever the
-// config's symmetry settings. Wildlife's three methods (the paper's Fig. 6)
-// also set the network: mpn (baseline MPN), eq-mpn (baseline EQ-MPN, the
-// symmetry built in) and mpn-pse (pse on MPN). config: the config as it is
-// (its own variant, as `pse train` without --variant), so that a grid can
-// pair a config's shipped PSE with the others.
-void ApplyVariant(std::string name, proto::ExperimentConfig* c) {
-  if (name == "config") return;  // The config's own variant and symmetry settings, as without --variant.
-  if (name == "mpn" || name == "eq-mpn" || name == "mpn-pse") {
-    c->mutable_mappo()->set_network(name == "eq-mpn" ? proto::EQ_MPN : proto::MPN);
-    name = name == "mpn-pse" ? "pse" : "baseline";
-  }
-  const bool in_place = name == "pse-in-place", d4 = name == "pse-d4" || in_place;
-  if (in_place && c->algorithm() != proto::MAPPO) {
-    throw Error("--variant pse-in-place replaces samples in MAPPO's update; QMIX and MADDPG join their copies (use pse)");
-  }
-  proto::Variant v = proto::PSE;
-  if (!d4 && (!proto::Variant_Parse(EnumFlagName(name), &v) || v == proto::VARIANT_UNSPECIFIED)) {
-    throw Error("unknown variant '" + name +
-                "' (choose baseline, se, pse, pse-d4, pse-in-place, config, or for wildlife mpn, eq-mpn, mpn-pse)");
-  }
-  c->set_variant(v);
-  c->mutable_symmetry()->set_group(d4 ? proto::SymmetryConfig::D4 : proto::SymmetryConfig::C4);
-  c->mutable_symmetry()->set_per_element_lambda(d4);
-  c->mutable_symmetry()->set_element_draw(d4 ? proto::SymmetryConfig::BY_LAMBDA : proto::SymmetryConfig::UNIFORM);
-  c->mutable_symmetry()->set_copies(d4 && !in_place ? 0 : 1);
-  c->mutable_symmetry()->set_augment(in_place ? proto::SymmetryConfig::IN_PLACE : proto::SymmetryConfig::JOIN);
-  c->mutable_symmetry()->set_copy_anchor(proto::SymmetryConfig::SAMPLE);
-  c->mutable_symmetry()->set_in_place_lr_scale(1.0);
-  c->mutable_symmetry()->set_join_at_most(0);
-}
 
 int Train(const Args& args) {
   Flags flags("pse train",
