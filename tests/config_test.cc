@@ -150,17 +150,37 @@ TEST(VariantTest, EveryVariantSetsAllTheSymmetryFieldsAndConfigKeepsThem) {
   ASSERT_EQ(shipped.symmetry().augment(), proto::SymmetryConfig::IN_PLACE);
   ASSERT_GT(shipped.symmetry().in_place_lr_scale(), 1.0);
   ASSERT_EQ(shipped.symmetry().join_at_most(), 1u);
+  // A second start that differs in every field a variant sets.
+  proto::ExperimentConfig scrambled = shipped;
+  scrambled.set_variant(proto::SE);
+  proto::SymmetryConfig& sym = *scrambled.mutable_symmetry();
+  sym.set_group(proto::SymmetryConfig::C4);
+  sym.set_per_element_lambda(false);
+  sym.set_element_draw(proto::SymmetryConfig::UNIFORM);
+  sym.set_copies(3);
+  sym.set_augment(proto::SymmetryConfig::JOIN);
+  sym.set_copy_anchor(proto::SymmetryConfig::COPY);
+  sym.set_in_place_lr_scale(1.0);
+  sym.set_join_at_most(0);
   for (const char* name : {"baseline", "se", "pse", "pse-d4", "pse-in-place"}) {
-    proto::ExperimentConfig c = shipped;
+    proto::ExperimentConfig c = shipped, other = scrambled;
     tools::ApplyVariant(name, &c);
+    tools::ApplyVariant(name, &other);
+    EXPECT_EQ(c.variant(), other.variant()) << name;
+    EXPECT_EQ(c.symmetry().SerializeAsString(), other.symmetry().SerializeAsString()) << name;
     EXPECT_EQ(c.symmetry().join_at_most(), 0u) << name;
     EXPECT_EQ(c.symmetry().in_place_lr_scale(), 1.0) << name;
-    EXPECT_EQ(c.symmetry().copy_anchor(), proto::SymmetryConfig::SAMPLE) << name;
+    EXPECT_EQ(other.symmetry().copy_anchor(), proto::SymmetryConfig::SAMPLE) << name;
     const bool in_place = std::string(name) == "pse-in-place";
-    EXPECT_EQ(c.symmetry().augment(), in_place ? proto::SymmetryConfig::IN_PLACE : proto::SymmetryConfig::JOIN) << name;
+    EXPECT_EQ(other.symmetry().augment(), in_place ? proto::SymmetryConfig::IN_PLACE : proto::SymmetryConfig::JOIN) << name;
     EXPECT_NO_THROW(ParseConfig(EffectiveConfigText(c), name)) << name;  // A config the validator takes.
   }
-  proto::ExperimentConfig d4 = shipped;
+  proto::ExperimentConfig baseline = shipped, se = shipped;
+  tools::ApplyVariant("baseline", &baseline);
+  tools::ApplyVariant("se", &se);
+  EXPECT_EQ(baseline.variant(), proto::BASELINE);
+  EXPECT_EQ(se.variant(), proto::SE);
+  proto::ExperimentConfig d4 = scrambled;  // Its variant SE and group C4: both must change.
   tools::ApplyVariant("pse-d4", &d4);
   EXPECT_EQ(d4.variant(), proto::PSE);
   EXPECT_EQ(d4.symmetry().group(), proto::SymmetryConfig::D4);
@@ -178,6 +198,11 @@ TEST(VariantTest, EveryVariantSetsAllTheSymmetryFieldsAndConfigKeepsThem) {
   tools::ApplyVariant("eq-mpn", &wildlife);
   EXPECT_EQ(wildlife.mappo().network(), proto::EQ_MPN);
   EXPECT_EQ(wildlife.variant(), proto::BASELINE);
+  proto::ExperimentConfig mpn_pse = shipped;
+  tools::ApplyVariant("mpn-pse", &mpn_pse);
+  EXPECT_EQ(mpn_pse.mappo().network(), proto::MPN);
+  EXPECT_EQ(mpn_pse.variant(), proto::PSE);
+  EXPECT_EQ(mpn_pse.symmetry().group(), proto::SymmetryConfig::C4);
 
   proto::ExperimentConfig unknown = shipped;
   try {
@@ -188,7 +213,12 @@ TEST(VariantTest, EveryVariantSetsAllTheSymmetryFieldsAndConfigKeepsThem) {
   }
   proto::ExperimentConfig qmix = shipped;
   qmix.set_algorithm(proto::QMIX);
-  EXPECT_THROW(tools::ApplyVariant("pse-in-place", &qmix), Error);
+  try {
+    tools::ApplyVariant("pse-in-place", &qmix);
+    FAIL() << "replaced samples in place for QMIX";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("replaces samples in MAPPO's update"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -126,9 +126,12 @@ TEST(LearnerLoopTest, PublishesAVersionPerUpdateCheckpointsAndResumes) {
 }
 
 // A finite batch whose behaviour log-probabilities overflow PPO's ratio
-// (−1e30: a corrupt trajectory) passes the batch check; its non-finite
-// optimiser steps are skipped, and the loop's count (what the service exports
-// as pse_learner_skipped_steps_total) adds them up across updates.
+// (−1e30: a corrupt trajectory) passes the batch check; its non-finite actor
+// steps are skipped, and the loop's count (what the service exports as
+// pse_learner_skipped_steps_total) adds them up across updates. The batches
+// here are acted with the learner's own version (lag 0): a lagged one would
+// be re-anchored on the learner's policy and its weights truncated, and
+// nothing would overflow.
 TEST(LearnerLoopTest, SkippedOptimiserStepsAreCountedAcrossUpdates) {
   proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
   const std::string dir = ::testing::TempDir() + "/learner-loop-skipped";
@@ -139,23 +142,25 @@ TEST(LearnerLoopTest, SkippedOptimiserStepsAreCountedAcrossUpdates) {
   LearnerLoop loop(config, dir, &pipe, &pipe, &pipe);
   const auto corrupt_round = [&] {
     ASSERT_TRUE(actor.RunRound());
+    ASSERT_EQ(pipe.chunks.front().policy_version(), loop.version());  // Lag 0.
     for (auto& c : pipe.chunks) {
       for (int i = 0; i < c.log_probs_size(); ++i) c.set_log_probs(i, -1e30f);
     }
   };
-  corrupt_round();
+  ASSERT_NO_FATAL_FAILURE(corrupt_round());
   ASSERT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
   const uint64_t first = loop.stats().skipped_steps;
-  EXPECT_GT(first, 0u);
+  // Every actor step (each epoch's minibatches) overflowed; the critic's did not.
+  EXPECT_EQ(first, uint64_t{config.mappo().ppo_epochs()} * config.mappo().num_minibatches());
   EXPECT_EQ(static_cast<uint64_t>(loop.stats().last_update.skipped_steps), first);
   EXPECT_EQ(loop.stats().batches_rejected, 0u);  // Trained on, not refused.
   ASSERT_TRUE(actor.RunRound());  // A clean one adds nothing.
   ASSERT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
   EXPECT_EQ(loop.stats().skipped_steps, first);
-  corrupt_round();
+  ASSERT_NO_FATAL_FAILURE(corrupt_round());
   ASSERT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
   EXPECT_EQ(loop.stats().skipped_steps, 2 * first);
-  EXPECT_EQ(loop.version(), 3u);  // Every update counts as a version: the critic stepped.
+  EXPECT_EQ(loop.version(), 3u);  // Every update is a version, whatever it skipped.
 }
 
 // A learner killed while writing leaves ckpt-N.pb.tmp; a damaged disk, a

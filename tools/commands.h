@@ -6,10 +6,6 @@
 #include <string>
 #include <vector>
 
-namespace pse::proto {
-class ExperimentConfig;
-}  // namespace pse::proto
-
 namespace pse::tools {
 
 using Args = std::vector<std::string>;

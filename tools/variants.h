@@ -14,7 +14,8 @@
 //
 // Every name but `config` sets variant and symmetry.group, per_element_lambda,
 // element_draw, copies, augment, copy_anchor, in_place_lr_scale and
-// join_at_most, so a variant means the same whatever config it is applied to.
+// join_at_most, so a variant's symmetry settings do not depend on the config's
+// (its network, d_threshold, β and the rest stay the config's).
 #pragma once
 
 #include <string>

@@ -1,5 +1,8 @@
 #!/bin/sh
 # Interleaved A/B of pse up on navigation (2 actors): learner ms/update, wait ms/update over a 40-s window.
+# /tmp/bin_old and /tmp/bin_new hold the two builds' build/bin. The awk takes the metrics by position
+# (update, prepare, wait, iteration: prometheus-cpp's order in this build); check it before trusting a rerun.
+# Runs the old binary first in every pair: alternate the order if you rerun it.
 cd /work/main
 for i in $(seq 1 ${N:-4}); do for v in old new; do
   OUT=runs/ab_$v; rm -rf $OUT
