@@ -63,13 +63,29 @@ class ActorWeights : public actor::WeightsSource {
   Pipe* pipe_;
 };
 
-TEST(LearnerLoopTest, PublishesAVersionPerUpdateCheckpointsAndResumes) {
-  proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
-  const std::string dir = ::testing::TempDir() + "/learner-loop";
-  std::filesystem::remove_all(dir);
+// The tiny config, an empty checkpoint folder `name` and an actor that acts
+// on what the learner publishes, its chunks in the pipe.
+struct TinyLoopRig {
+  explicit TinyLoopRig(const std::string& name)
+      : config(config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"))),
+        dir(::testing::TempDir() + "/" + name),
+        actor_weights(&pipe),
+        actor(actor::ActorOptionsFromConfig(config), &pipe, &actor_weights) {
+    std::filesystem::remove_all(dir);
+  }
+  proto::ExperimentConfig config;
+  std::string dir;
   Pipe pipe;
-  ActorWeights actor_weights(&pipe);
-  actor::ActorLoop actor(actor::ActorOptionsFromConfig(config), &pipe, &actor_weights);
+  ActorWeights actor_weights;
+  actor::ActorLoop actor;
+};
+
+TEST(LearnerLoopTest, PublishesAVersionPerUpdateCheckpointsAndResumes) {
+  TinyLoopRig rig("learner-loop");
+  const proto::ExperimentConfig& config = rig.config;
+  const std::string& dir = rig.dir;
+  Pipe& pipe = rig.pipe;
+  actor::ActorLoop& actor = rig.actor;
   {
     LearnerLoop loop(config, dir, &pipe, &pipe, &pipe);
     EXPECT_FALSE(loop.resumed());
@@ -133,17 +149,12 @@ TEST(LearnerLoopTest, PublishesAVersionPerUpdateCheckpointsAndResumes) {
 // be re-anchored on the learner's policy and its weights truncated, and
 // nothing would overflow.
 TEST(LearnerLoopTest, SkippedOptimiserStepsAreCountedAcrossUpdates) {
-  proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
-  const std::string dir = ::testing::TempDir() + "/learner-loop-skipped";
-  std::filesystem::remove_all(dir);
-  Pipe pipe;
-  ActorWeights actor_weights(&pipe);
-  actor::ActorLoop actor(actor::ActorOptionsFromConfig(config), &pipe, &actor_weights);
-  LearnerLoop loop(config, dir, &pipe, &pipe, &pipe);
+  TinyLoopRig rig("learner-loop-skipped");
+  LearnerLoop loop(rig.config, rig.dir, &rig.pipe, &rig.pipe, &rig.pipe);
   const auto corrupt_round = [&] {
-    ASSERT_TRUE(actor.RunRound());
-    ASSERT_EQ(pipe.chunks.front().policy_version(), loop.version());  // Lag 0.
-    for (auto& c : pipe.chunks) {
+    ASSERT_TRUE(rig.actor.RunRound());
+    ASSERT_EQ(rig.pipe.chunks.front().policy_version(), loop.version());  // Lag 0.
+    for (auto& c : rig.pipe.chunks) {
       for (int i = 0; i < c.log_probs_size(); ++i) c.set_log_probs(i, -1e30f);
     }
   };
@@ -151,10 +162,10 @@ TEST(LearnerLoopTest, SkippedOptimiserStepsAreCountedAcrossUpdates) {
   ASSERT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
   const uint64_t first = loop.stats().skipped_steps;
   // Every actor step (each epoch's minibatches) overflowed; the critic's did not.
-  EXPECT_EQ(first, uint64_t{config.mappo().ppo_epochs()} * config.mappo().num_minibatches());
+  EXPECT_EQ(first, uint64_t{rig.config.mappo().ppo_epochs()} * rig.config.mappo().num_minibatches());
   EXPECT_EQ(static_cast<uint64_t>(loop.stats().last_update.skipped_steps), first);
   EXPECT_EQ(loop.stats().batches_rejected, 0u);  // Trained on, not refused.
-  ASSERT_TRUE(actor.RunRound());  // A clean one adds nothing.
+  ASSERT_TRUE(rig.actor.RunRound());  // A clean one adds nothing.
   ASSERT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
   EXPECT_EQ(loop.stats().skipped_steps, first);
   ASSERT_NO_FATAL_FAILURE(corrupt_round());
@@ -210,14 +221,11 @@ TEST(CheckpointFilesTest, ResumeSkipsUnfinishedAndUnreadableCheckpoints) {
 }
 
 TEST(LearnerLoopTest, AMalformedBatchIsDroppedAndTheLearnerGoesOn) {
-  proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
-  const std::string dir = ::testing::TempDir() + "/learner-loop-bad";
-  std::filesystem::remove_all(dir);
-  Pipe pipe;
-  LearnerLoop loop(config, dir, &pipe, &pipe, &pipe);
+  TinyLoopRig rig("learner-loop-bad");
+  LearnerLoop loop(rig.config, rig.dir, &rig.pipe, &rig.pipe, &rig.pipe);
   proto::TrajectoryChunk bad;
   bad.set_num_steps(100);  // Claims steps, carries nothing.
-  pipe.chunks.push_back(bad);
+  rig.pipe.chunks.push_back(bad);
   EXPECT_FALSE(loop.RunIteration(std::chrono::milliseconds(10)));
   EXPECT_EQ(loop.stats().batches_rejected, 1u);
   EXPECT_EQ(loop.version(), 0u);
