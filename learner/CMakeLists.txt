@@ -18,6 +18,9 @@ add_subdirectory(mappo)
 add_subdirectory(offpolicy)
 add_subdirectory(checkpoint)
 
-pse_library(pse_learner_loop SRCS learner_loop.cc DEPS pse_mappo pse_warm_start pse_offpolicy pse_checkpoint_files pse_rollout spdlog::spdlog)
-pse_library(pse_learner_service SRCS learner_service.cc DEPS pse_learner_loop pse_core pse_worker_thread)
+# The loop's endpoints, and the bus's batch source: LibTorch-free.
+pse_library(pse_learner_endpoints SRCS learner_endpoints.cc DEPS pse_proto)
+pse_library(pse_bus_batches SRCS bus_batches.cc DEPS pse_learner_endpoints pse_bus spdlog::spdlog)
+pse_library(pse_learner_loop SRCS learner_loop.cc DEPS pse_learner_endpoints pse_mappo pse_warm_start pse_offpolicy pse_checkpoint_files pse_rollout spdlog::spdlog)
+pse_library(pse_learner_service SRCS learner_service.cc DEPS pse_learner_loop pse_bus_batches pse_core pse_worker_thread)
 pse_executable(pse-learner SRCS main.cc DEPS pse_learner_service)

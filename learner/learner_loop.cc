@@ -34,10 +34,6 @@ std::vector<double> ElementDegreesOf(const proto::SymmetryEstimate& e, const std
 
 }  // namespace
 
-std::optional<BatchSource::Episodes> BatchSource::SampleEpisodes(uint32_t, uint64_t, std::chrono::milliseconds) {
-  throw Error("learner: this batch source serves no whole episodes");
-}
-
 LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::string& checkpoint_dir, BatchSource* batches,
                          WeightsSink* weights, SymmetryFeed* symmetry, LearnerGroup* group,
                          const WarmStartProgress& warm_start_progress)

@@ -2,8 +2,9 @@
 // apply the MAPPO+PSE update (QMIX, MADDPG: sampled whole episodes) with the
 // newest λ, publish the new versioned weights, checkpoint every K iterations,
 // and resume from the newest checkpoint (networks, targets, optimisers; the
-// replay keeps its own table) when started again. The DDS service (later) plugs bus endpoints
-// into the three interfaces; tests plug fakes. Not thread-safe.
+// replay keeps its own table) when started again. The DDS service (learner_service.cc)
+// plugs bus endpoints into the three interfaces of learner_endpoints.h; tests
+// plug fakes. Not thread-safe.
 #pragma once
 
 #include <chrono>
@@ -13,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "learner/learner_endpoints.h"
 #include "learner/mappo/mappo.h"
 #include "learner/offpolicy/offpolicy_learner.h"
 #include "learner/mappo/warm_start.h"
@@ -23,39 +25,6 @@
 #include "proto/weights.pb.h"
 
 namespace pse::learner {
-
-class BatchSource {
- public:
-  virtual ~BatchSource() = default;
-  // Chunks adding up to at least `min_steps` env steps for a learner at
-  // `learner_version`, or nullopt after `timeout`.
-  virtual std::optional<std::vector<proto::TrajectoryChunk>> Next(uint32_t min_steps, uint64_t learner_version,
-                                                                  std::chrono::milliseconds timeout) = 0;
-
-  // Off-policy: `episodes` whole episodes sampled from the replay table, and
-  // the env steps the table has taken so far (the exploration schedule's
-  // clock), or nullopt after `timeout`. Throws pse::Error if the replay
-  // refuses the request.
-  struct Episodes {
-    std::vector<proto::TrajectoryChunk> chunks;
-    uint64_t inserted_steps = 0;
-  };
-  virtual std::optional<Episodes> SampleEpisodes(uint32_t episodes, uint64_t learner_version,
-                                                 std::chrono::milliseconds timeout);
-};
-
-class WeightsSink {
- public:
-  virtual ~WeightsSink() = default;
-  virtual bool Publish(const proto::WeightsSnapshot& weights) = 0;
-};
-
-class SymmetryFeed {
- public:
-  virtual ~SymmetryFeed() = default;
-  // The newest estimate that arrived since the last call, if any; never blocks.
-  virtual std::optional<proto::SymmetryEstimate> Poll() = 0;
-};
 
 struct LearnerLoopStats {
   uint64_t iterations = 0;        // Done by this process.

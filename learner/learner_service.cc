@@ -8,7 +8,6 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
-#include <iterator>
 #include <random>
 
 #include "core/bus/publisher.h"
@@ -18,6 +17,7 @@
 #include "learner/learner_loop.h"
 #include "core/error.h"
 #include "core/worker_thread.h"
+#include "learner/bus_batches.h"
 #include "learner/learner_group.h"
 #include "learner/mappo/mappo.h"
 #include "nn/torch_policy.h"
@@ -27,68 +27,6 @@ namespace pse::learner {
 namespace {
 
 using std::chrono::milliseconds;
-
-class BusBatches : public BatchSource {
- public:
-  // all_fresh: mappo.batch FRESH, every fresh chunk the replay holds.
-  BusBatches(bus::Participant& p, std::string learner_id, bool all_fresh)
-      : id_(std::move(learner_id)),
-        all_fresh_(all_fresh),
-        requests_(p, bus::topics::kSampleRequests),
-        batches_(p, bus::topics::kSampleBatches) {}
-
-  std::optional<std::vector<proto::TrajectoryChunk>> Next(uint32_t min_steps, uint64_t version,
-                                                          milliseconds timeout) override {
-    proto::SampleRequest request;
-    request.set_min_steps(min_steps);
-    if (all_fresh_) request.set_all_fresh(true);
-    auto batch = Ask(request, version, timeout);
-    if (!batch) return std::nullopt;
-    auto& chunks = *batch->mutable_chunks();  // Moved, not copied: a batch is megabytes.
-    return std::vector<proto::TrajectoryChunk>(std::make_move_iterator(chunks.begin()),
-                                               std::make_move_iterator(chunks.end()));
-  }
-
-  std::optional<Episodes> SampleEpisodes(uint32_t episodes, uint64_t version, milliseconds timeout) override {
-    proto::SampleRequest request;
-    request.set_episodes(episodes);
-    auto batch = Ask(request, version, timeout);
-    if (!batch) return std::nullopt;
-    if (batch->has_error()) throw Error("replay refused the sample request: " + batch->error());
-    Episodes out;
-    out.chunks.assign(batch->chunks().begin(), batch->chunks().end());
-    out.inserted_steps = batch->inserted_steps();
-    return out;
-  }
-
- private:
-  // Sends `request` (re-sent every second: a replay may have restarted) and
-  // waits for the matching batch.
-  std::optional<proto::SampleBatch> Ask(proto::SampleRequest request, uint64_t version, milliseconds timeout) {
-    request.set_learner_id(id_);
-    request.set_request_id(++request_id_);
-    request.set_learner_version(version);
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    auto next_send = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (std::chrono::steady_clock::now() >= next_send) {
-        if (!requests_.Publish(request)) spdlog::warn("learner: sample request timed out on the bus");
-        next_send = std::chrono::steady_clock::now() + milliseconds(1000);
-      }
-      for (auto& b : batches_.Take(milliseconds(20))) {
-        if (b.learner_id() != id_ || b.request_id() != request_id_) continue;  // Another learner's, or stale.
-        return std::move(b);
-      }
-    }
-    return std::nullopt;
-  }
-
-  std::string id_;
-  bool all_fresh_;
-  uint64_t request_id_ = 0;
-  bus::Publisher<proto::SampleRequest> requests_;
-  bus::Subscriber<proto::SampleBatch> batches_;
-};
 
 class BusWeights : public WeightsSink {
  public:

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "replay/request_check.h"
 #include "rollout/episode_check.h"
 
 namespace pse::replay {
@@ -69,6 +70,11 @@ void OffPolicyServer::RunOnce() {
   inbox_->PollChunks(256, [this](const proto::TrajectoryChunk& c) { OnChunk(c); });
   InsertWaiting();
   for (auto& r : inbox_->PollRequests()) {
+    // Refused before its version counts: a learner of the other kind counts another clock.
+    if (const std::string why = RequestRefusal(r, /*whole_episodes=*/true); !why.empty()) {
+      Refuse(r, why);
+      continue;
+    }
     learner_version_ = std::max(learner_version_.value_or(0), r.learner_version());
     pending_.Add(std::move(r));
   }
@@ -138,6 +144,15 @@ void OffPolicyServer::InsertWaiting() {
   }
 }
 
+void OffPolicyServer::Refuse(const proto::SampleRequest& r, const std::string& why) {
+  ++stats_.requests_refused;
+  spdlog::warn("replay: refused a request from '{}': {}", r.learner_id(), why);
+  // Unsent, the learner's next copy of the request (every second) is refused again.
+  if (!outbox_->SendBatch(RefusedBatch(config_.run_id(), r, why))) {
+    spdlog::warn("replay: the refusal for '{}' timed out on the bus", r.learner_id());
+  }
+}
+
 void OffPolicyServer::Serve() {
   while (!pending_.empty()) {
     const proto::SampleRequest& request = pending_.front();
@@ -147,8 +162,8 @@ void OffPolicyServer::Serve() {
     batch.set_request_id(request.request_id());
     const size_t n = request.episodes();
     std::optional<std::vector<proto::TrajectoryChunk>> sampled;
-    if (n == 0 || n > table_.capacity()) {
-      batch.set_error("asked for " + std::to_string(n) + " episodes; this table serves 1 to " +
+    if (n > table_.capacity()) {  // RequestRefusal turned away the rest at intake.
+      batch.set_error("asks for " + std::to_string(n) + " episodes; this table serves 1 to " +
                       std::to_string(table_.capacity()) + " (off_policy.buffer_episodes)");
       ++stats_.requests_refused;
       spdlog::warn("replay: refused a request from '{}': {}", request.learner_id(), batch.error());

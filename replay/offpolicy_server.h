@@ -39,7 +39,7 @@ struct OffPolicyServerStats {
   uint64_t limiter_overflow = 0;   // Waiting episodes dropped: the learner is far behind.
   uint64_t insert_waits = 0;       // Passes the limiter held inserts back.
   uint64_t sample_waits = 0;       // Requests the limiter held back (each counted once).
-  uint64_t requests_refused = 0;   // Asked for 0 or more episodes than the table holds.
+  uint64_t requests_refused = 0;   // For env steps, 0 episodes or more than the table holds.
   uint64_t served = 0;             // Episodes sent.
   uint64_t batches = 0;            // Sent, without an error.
   uint64_t evicted = 0;            // Pushed out of the table by either bound.
@@ -71,6 +71,7 @@ class OffPolicyServer {
   std::string Refusal(const proto::TrajectoryChunk& c, std::string* detail) const;
   void InsertWaiting();
   void Serve();
+  void Refuse(const proto::SampleRequest& r, const std::string& why);
   void Reject(const std::string& reason, const std::string& from, const std::string& detail);
   // Remembers `c` as taken; false if an identical episode was taken already.
   bool Remember(const proto::TrajectoryChunk& c);

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "replay/request_check.h"
 
 namespace pse::replay {
 
@@ -35,6 +36,11 @@ void OnPolicyServer::RunOnce() {
   const Clock::time_point now = now_();
   for (const auto& r : inbox_->PollCreditRequests()) credit_.OnRequest(r, now);
   for (auto& r : inbox_->PollRequests()) {
+    // Refused before its version counts: a learner of the other kind counts another clock.
+    if (const std::string why = RequestRefusal(r, /*whole_episodes=*/false); !why.empty()) {
+      Refuse(r, why);
+      continue;
+    }
     learner_version_ = std::max(learner_version_.value_or(0), r.learner_version());
     pending_.Add(std::move(r));
   }
@@ -68,6 +74,15 @@ void OnPolicyServer::Reject(const proto::TrajectoryChunk& c, const std::string& 
   stats_.rejected_steps += c.num_steps();
   if (stats_.rejected[reason]++ == 0) {
     spdlog::warn("replay: rejected a chunk from '{}' ({}): {}; further ones are only counted", c.actor_id(), reason, detail);
+  }
+}
+
+void OnPolicyServer::Refuse(const proto::SampleRequest& r, const std::string& why) {
+  ++stats_.requests_refused;
+  spdlog::warn("replay: refused a request from '{}': {}", r.learner_id(), why);
+  // Unsent, the learner's next copy of the request (every second) is refused again.
+  if (!outbox_->SendBatch(RefusedBatch(config_.run_id(), r, why))) {
+    spdlog::warn("replay: the refusal for '{}' timed out on the bus", r.learner_id());
   }
 }
 

@@ -35,6 +35,7 @@ struct OnPolicyServerStats {
   uint64_t received_steps = 0;
   uint64_t rejected_steps = 0;
   uint64_t batches = 0;  // Sent.
+  uint64_t requests_refused = 0;  // From a learner of another kind (request_check.h), or for nothing.
   uint64_t credit_publish_failed = 0;
 };
 
@@ -57,6 +58,7 @@ class OnPolicyServer {
  private:
   void OnChunk(const proto::TrajectoryChunk& c);
   void Serve();
+  void Refuse(const proto::SampleRequest& r, const std::string& why);
   void PaceActors(Clock::time_point now);
   void Reject(const proto::TrajectoryChunk& c, const std::string& reason, const std::string& detail);
 

@@ -24,6 +24,8 @@ ReplayMetrics::ReplayMetrics(prometheus::Registry& registry, Kind kind)
       inserts_(Counters(registry, "pse_replay_inserts_total", "Chunks stored.").Add({})),
       served_(Counters(registry, "pse_replay_samples_total", "Chunks served to learners.").Add({})),
       batches_(Counters(registry, "pse_replay_batches_total", "Batches served.").Add({})),
+      requests_refused_(
+          Counters(registry, "pse_replay_requests_refused_total", "Sample requests that cannot be served.").Add({})),
       size_(Gauges(registry, "pse_replay_size", "Stored data.")),
       ledger_(kind == Kind::kOnPolicy
                   ? std::make_shared<LedgerExport>("pse_replay_ledger_chunks",
@@ -38,7 +40,6 @@ ReplayMetrics::ReplayMetrics(prometheus::Registry& registry, Kind kind)
         &Gauges(registry, "pse_replay_credit_outstanding_steps", "Env steps granted to actors and not yet arrived.").Add({});
     credit_rounds_ = &Counters(registry, "pse_replay_credit_rounds_total", "Rounds granted to actors.").Add({});
   } else {
-    requests_refused_ = &Counters(registry, "pse_replay_requests_refused_total", "Sample requests that cannot be served.").Add({});
     limiter_waits_ = &Counters(registry, "pse_replay_limiter_waits_total", "Inserts and samples the rate limiter held back.");
     table_saves_ = &Counters(registry, "pse_replay_table_saves_total", "Saves of the table to disk, by result.");
     table_save_seconds_ = &Gauges(registry, "pse_replay_table_save_seconds", "Time the last save of the table took.").Add({});
@@ -60,6 +61,7 @@ void ReplayMetrics::Export(const OnPolicyServerStats& s) {
   Advance(dropped_.Add({{"reason", "full"}}), b.dropped_full, &was.dropped_full);
   Advance(served_, s.ledger.served, &exported_.served);
   Advance(batches_, s.batches, &exported_.batches);
+  Advance(requests_refused_, s.requests_refused, &exported_.refused);
   // The actors' work in env steps, where it went (the stale share is what flow control keeps small).
   if (steps_ != nullptr) {
     Advance(steps_->Add({{"entry", "received"}}), s.received_steps, &exported_.received_steps);
@@ -84,8 +86,8 @@ void ReplayMetrics::Export(const OffPolicyServerStats& s) {
   Advance(dropped_.Add({{"reason", "evicted"}}), s.evicted, &exported_.evicted);
   Advance(served_, s.served, &exported_.served);
   Advance(batches_, s.batches, &exported_.batches);
-  if (requests_refused_ != nullptr) {
-    Advance(*requests_refused_, s.requests_refused, &exported_.refused);
+  Advance(requests_refused_, s.requests_refused, &exported_.refused);
+  if (limiter_waits_ != nullptr) {
     Advance(limiter_waits_->Add({{"op", "insert"}}), s.insert_waits, &exported_.insert_waits);
     Advance(limiter_waits_->Add({{"op", "sample"}}), s.sample_waits, &exported_.sample_waits);
     Advance(table_saves_->Add({{"result", "saved"}}), s.saves.saves, &exported_.saves);

@@ -46,13 +46,13 @@ class ReplayMetrics {
   prometheus::Counter& inserts_;
   prometheus::Counter& served_;
   prometheus::Counter& batches_;
+  prometheus::Counter& requests_refused_;
   prometheus::Family<prometheus::Gauge>& size_;  // By unit.
   // Registered for one kind only (null for the other).
   prometheus::Family<prometheus::Counter>* steps_ = nullptr;   // On-policy: env steps, by entry.
   prometheus::Gauge* credit_actors_ = nullptr;
   prometheus::Gauge* credit_outstanding_ = nullptr;
   prometheus::Counter* credit_rounds_ = nullptr;
-  prometheus::Counter* requests_refused_ = nullptr;            // Off-policy.
   prometheus::Family<prometheus::Counter>* limiter_waits_ = nullptr;
   prometheus::Family<prometheus::Counter>* table_saves_ = nullptr;  // By result.
   prometheus::Gauge* table_save_seconds_ = nullptr;

@@ -1,4 +1,5 @@
-// The bus within one process over real Cyclone DDS (loopback configuration).
+// The bus within one process over real Cyclone DDS (loopback configuration);
+// bus_batches_test.cc beside it: the learner's batch source on it.
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 

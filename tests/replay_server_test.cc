@@ -168,6 +168,31 @@ TEST(OnPolicyServerTest, BadStaleAndAheadChunksAreCountedByReasonAndTheLedgerBal
   EXPECT_TRUE(s.ledger.Balances()) << s.ledger.received << " vs " << s.ledger.Accounted();
 }
 
+TEST(OnPolicyServerTest, AnOffPolicyLearnersRequestIsRefusedByNameAndItsVersionNotCounted) {
+  OnPolicyFixture f;
+  f.Arrive(Chunks(1, 5, 1, 1));
+  proto::SampleRequest episodes = Request("qmix-learner", 7, 0, 900);  // A QMIX learner counts updates.
+  episodes.set_episodes(32);
+  f.inbox.requests = {episodes, Request("learner-0", 1, 0, 1)};
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 2u);  // Both answered, with their reasons, no data.
+  for (const proto::SampleBatch& b : f.outbox.batches) EXPECT_EQ(b.chunks_size(), 0);
+  EXPECT_EQ(f.outbox.batches[0].learner_id(), "qmix-learner");
+  EXPECT_EQ(f.outbox.batches[0].request_id(), 7u);
+  EXPECT_NE(f.outbox.batches[0].error().find("asks for 32 whole episodes, as an off-policy learner"), std::string::npos)
+      << f.outbox.batches[0].error();
+  EXPECT_EQ(f.outbox.batches[1].error(), "asks for 0 env steps");
+  EXPECT_EQ(f.server.stats().requests_refused, 2u);
+  EXPECT_EQ(f.server.stats().batches, 0u);
+  EXPECT_FALSE(f.server.learner_version().has_value()) << "a refused request's version moves no lag window";
+  f.inbox.requests.push_back(Request("learner-0", 2, 5, 1));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 3u);
+  EXPECT_FALSE(f.outbox.batches[2].has_error());
+  EXPECT_EQ(f.outbox.batches[2].chunks_size(), 1) << "the chunk that arrived first was kept, not dropped stale";
+  EXPECT_TRUE(f.server.stats().ledger.Balances());
+}
+
 TEST(OnPolicyServerTest, ABatchTheBusCouldNotTakeIsLostCountedAndTheRequestStays) {
   OnPolicyFixture f;
   f.inbox.requests.push_back(Request("learner-0", 1, 5, 1));
@@ -320,8 +345,22 @@ TEST(OffPolicyServerTest, PiecesOfEpisodesAndImpossibleRequestsAreRefusedByName)
   EXPECT_EQ(f.server->stats().rejected.count(reject::kBadShape), 1u);  // Its arrays no longer fit its length.
   EXPECT_EQ(f.server->stats().inserted, 0u);
   ASSERT_EQ(f.outbox.batches.size(), 1u);  // Answered, with the reason.
-  EXPECT_NE(f.outbox.batches[0].error().find("asked for 0 episodes"), std::string::npos) << f.outbox.batches[0].error();
+  EXPECT_EQ(f.outbox.batches[0].error(), "asks for 0 episodes");
   EXPECT_EQ(f.server->stats().requests_refused, 1u);
+  EXPECT_EQ(f.server->stats().batches, 0u);
+  // A MAPPO learner's request (env steps) and one for more episodes than the table holds.
+  f.inbox.requests = {Request("mappo-learner", 2, 3200, 4)};
+  proto::SampleRequest many = Request("learner-0", 3, 0, 0);
+  many.set_episodes(1000000);
+  f.inbox.requests.push_back(many);
+  f.server->RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 3u);
+  EXPECT_NE(f.outbox.batches[1].error().find("asks for 3200 env steps, as a MAPPO learner does"), std::string::npos)
+      << f.outbox.batches[1].error();
+  EXPECT_EQ(f.outbox.batches[1].learner_id(), "mappo-learner");
+  EXPECT_NE(f.outbox.batches[2].error().find("asks for 1000000 episodes; this table serves 1 to"), std::string::npos)
+      << f.outbox.batches[2].error();
+  EXPECT_EQ(f.server->stats().requests_refused, 3u);
   EXPECT_EQ(f.server->stats().batches, 0u);
 }
 

@@ -221,6 +221,12 @@ TEST(UpTest, MalformedAndForeignMessagesOnEveryTopicAreCountedAndTheRunGoesOn) {
                                  std::to_string(config.bus().dds_domain())},
         SpawnOptions::CapturingStdout()));
   }
+  // And an off-policy learner's request (10⁶ whole episodes), beside bad episodes: this on-policy replay
+  // refuses the request by name, counted.
+  injectors.push_back(std::make_unique<ChildProcess>(
+      std::vector<std::string>{testing::BinaryPath("bus_peer"), "bad-episodes", "10", "--run", c.run, "--domain",
+                               std::to_string(config.bus().dds_domain())},
+      SpawnOptions::CapturingStdout()));
   for (auto& i : injectors) EXPECT_EQ(i->Wait(milliseconds(30000)).value_or(-1), 0);
   // The replay service saw the junk on the topics it reads, counted by reason.
   const std::string replay_log = c.out + "/logs/replay.log";
@@ -230,6 +236,9 @@ TEST(UpTest, MalformedAndForeignMessagesOnEveryTopicAreCountedAndTheRunGoesOn) {
   EXPECT_GT(PrometheusValue(body, "pse_bus_dropped_total{topic=\"pse_trajectories\",reason=\"parse_error\"}").value_or(0), 0) << body;
   EXPECT_GT(PrometheusValue(body, "pse_bus_dropped_total{topic=\"pse_trajectories\",reason=\"wrong_type\"}").value_or(0), 0);
   EXPECT_GT(PrometheusValue(body, "pse_bus_dropped_total{topic=\"pse_sample_requests\",reason=\"parse_error\"}").value_or(0), 0);
+  EXPECT_GT(PrometheusValue(body, "pse_replay_requests_refused_total").value_or(0), 0) << body;
+  EXPECT_NE(ReadWholeFile(replay_log).value_or("").find("asks for 1000000 whole episodes, as an off-policy learner"),
+            std::string::npos);
   ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(90000))) << c.Output();
   EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0) << c.Output();
   const auto rows = ReadStatusCsv(c.out + "/status.csv");

@@ -1,0 +1,67 @@
+#include "learner/bus_batches.h"
+
+#include <spdlog/spdlog.h>
+
+#include <iterator>
+#include <utility>
+
+#include "core/bus/topics.h"
+#include "core/error.h"
+
+namespace pse::learner {
+
+using std::chrono::milliseconds;
+
+BusBatches::BusBatches(bus::Participant& participant, std::string learner_id, bool all_fresh)
+    : id_(std::move(learner_id)),
+      all_fresh_(all_fresh),
+      requests_(participant, bus::topics::kSampleRequests),
+      batches_(participant, bus::topics::kSampleBatches) {}
+
+std::optional<std::vector<proto::TrajectoryChunk>> BusBatches::Next(uint32_t min_steps, uint64_t learner_version,
+                                                                    milliseconds timeout) {
+  proto::SampleRequest request;
+  request.set_min_steps(min_steps);
+  if (all_fresh_) request.set_all_fresh(true);
+  auto batch = Ask(request, learner_version, timeout);
+  if (!batch) return std::nullopt;
+  auto& chunks = *batch->mutable_chunks();  // Moved, not copied: a batch is megabytes.
+  return std::vector<proto::TrajectoryChunk>(std::make_move_iterator(chunks.begin()),
+                                             std::make_move_iterator(chunks.end()));
+}
+
+std::optional<BatchSource::Episodes> BusBatches::SampleEpisodes(uint32_t episodes, uint64_t learner_version,
+                                                                milliseconds timeout) {
+  proto::SampleRequest request;
+  request.set_episodes(episodes);
+  auto batch = Ask(request, learner_version, timeout);
+  if (!batch) return std::nullopt;
+  Episodes out;
+  auto& chunks = *batch->mutable_chunks();
+  out.chunks.assign(std::make_move_iterator(chunks.begin()), std::make_move_iterator(chunks.end()));
+  out.inserted_steps = batch->inserted_steps();
+  return out;
+}
+
+std::optional<proto::SampleBatch> BusBatches::Ask(proto::SampleRequest request, uint64_t learner_version,
+                                                  milliseconds timeout) {
+  request.set_learner_id(id_);
+  request.set_request_id(++request_id_);
+  request.set_learner_version(learner_version);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  auto next_send = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (std::chrono::steady_clock::now() >= next_send) {
+      if (!requests_.Publish(request)) spdlog::warn("learner: sample request timed out on the bus");
+      next_send = std::chrono::steady_clock::now() + milliseconds(1000);
+    }
+    for (auto& b : batches_.Take(milliseconds(20))) {
+      if (b.learner_id() != id_ || b.request_id() != request_id_) continue;  // Another learner's, or stale.
+      if (b.has_error()) throw Error("the replay refused the sample request: " + b.error());
+      return std::move(b);
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace pse::learner

@@ -1,0 +1,45 @@
+// The learner's BatchSource on the bus: each call sends a SampleRequest
+// (learner id, a new request id, the learner's version) and waits for the
+// replay's SampleBatch with the same ids, ignoring other learners' and stale
+// ones. The request is re-sent every second while it waits: a replay may have
+// restarted and lost it. A refusal (SampleBatch.error: a replay started with
+// another algorithm's config, replay/request_check.h) throws pse::Error with
+// the replay's reason. Not thread-safe.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/bus/participant.h"
+#include "core/bus/publisher.h"
+#include "core/bus/subscriber.h"
+#include "learner/learner_endpoints.h"
+#include "proto/replay.pb.h"
+
+namespace pse::learner {
+
+class BusBatches : public BatchSource {
+ public:
+  // all_fresh: mappo.batch FRESH, every fresh chunk the replay holds.
+  BusBatches(bus::Participant& participant, std::string learner_id, bool all_fresh);
+
+  std::optional<std::vector<proto::TrajectoryChunk>> Next(uint32_t min_steps, uint64_t learner_version,
+                                                          std::chrono::milliseconds timeout) override;
+  std::optional<Episodes> SampleEpisodes(uint32_t episodes, uint64_t learner_version,
+                                         std::chrono::milliseconds timeout) override;
+
+ private:
+  std::optional<proto::SampleBatch> Ask(proto::SampleRequest request, uint64_t learner_version,
+                                        std::chrono::milliseconds timeout);
+
+  std::string id_;
+  bool all_fresh_;
+  uint64_t request_id_ = 0;
+  bus::Publisher<proto::SampleRequest> requests_;
+  bus::Subscriber<proto::SampleBatch> batches_;
+};
+
+}  // namespace pse::learner
