@@ -10,17 +10,19 @@
 #   bench/heldout_grids.sh maddpg OUT           # seeds 3-7, as qmix (~6 h: two runs of 1M take ~25 min)
 # Budgets are the earlier grids' (docs/results/README.md, "Budgets"), so the tuned and held-out seeds
 # compare; the off-policy ones are the configs' own. Two jobs at a time and nothing else running, so wall
-# times compare within a grid. A grid that stops part-way continues where it stopped when run again,
-# except that an off-policy run resumed from its checkpoint starts with an empty replay: delete such a
-# run's folder first (its train.csv ends short of the budget). Reproduce one run with
+# times compare within a grid (JOBS=1 runs one at a time instead, e.g. pinned to one core with
+# `taskset -c 1` while the other core does other work; keep one JOBS for a whole grid). A grid that
+# stops part-way continues where it stopped when run again; an off-policy run cut short starts again
+# from nothing (a resumed one would start with an empty replay). Reproduce one run with
 # pse train --config configs/<task>.pbtxt --variant <v> --level <l> --seed <s> --steps <budget>.
 set -eu
 GRID=$1
 OUT=${2:-runs/heldout}
 PSE=${PSE:-build/bin/pse}
+JOBS=${JOBS:-2}
 grid() {  # config variants levels first_seed tuned_on steps
   "$PSE" experiment --config "configs/$1.pbtxt" --variants "$2" --levels "$3" --seeds 5 --first-seed "$4" \
-    --tuned-on "$5" ${6:+--steps "$6"} --jobs 2 --out "$OUT/$GRID"
+    --tuned-on "$5" ${6:+--steps "$6"} --jobs "$JOBS" --out "$OUT/$GRID"
 }
 case "$GRID" in
   navigation) grid navigation baseline,se,pse,pse-d4 0,2,4,8 4 1,2,3 500000 ;;
