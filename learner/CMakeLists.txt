@@ -13,6 +13,10 @@ target_compile_options(pse_tensors PRIVATE -Wno-unused-parameter)
 pse_library(pse_learner_group SRCS learner_group.cc DEPS pse_proto ${TORCH_LIBRARIES})
 target_compile_options(pse_learner_group PRIVATE -Wno-unused-parameter)
 
+# Adam fused over a network's tensors: the same steps, a fifth of the bookkeeping.
+pse_library(pse_flat_adam SRCS flat_adam.cc DEPS ${TORCH_LIBRARIES})
+target_compile_options(pse_flat_adam PRIVATE -Wno-unused-parameter)
+
 add_subdirectory(pse)
 add_subdirectory(mappo)
 add_subdirectory(offpolicy)

@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/worker_thread.h"
+#include "learner/flat_adam.h"
 #include "learner/mappo/gae.h"
 #include "learner/learner_group.h"
 #include "learner/mappo/ppo_terms.h"
@@ -273,10 +274,10 @@ MappoLearner::MappoLearner(const proto::ExperimentConfig& config, const sim::Tas
     m.actor->log_std().fill_(std::log(m.cfg.action_std()));
     m.actor->log_std().set_requires_grad(false);
   }
-  m.actor_opt = std::make_unique<torch::optim::Adam>(
-      m.actor->parameters(), torch::optim::AdamOptions(m.cfg.actor_lr()).eps(m.cfg.adam_eps()));
-  m.critic_opt = std::make_unique<torch::optim::Adam>(
-      m.critic->parameters(), torch::optim::AdamOptions(m.cfg.critic_lr()).eps(m.cfg.adam_eps()));
+  m.actor_opt = std::make_unique<FlatAdam>(m.actor->parameters(),
+                                           torch::optim::AdamOptions(m.cfg.actor_lr()).eps(m.cfg.adam_eps()));
+  m.critic_opt = std::make_unique<FlatAdam>(m.critic->parameters(),
+                                            torch::optim::AdamOptions(m.cfg.critic_lr()).eps(m.cfg.adam_eps()));
   // LibTorch's intra-op thread count (SetLearnerThreads, before this) is per
   // thread under OpenMP; ATen sets each new thread's on its first operation.
   if (m.cfg.critic_thread()) m.critic_lane = std::make_unique<WorkerThread>();

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "learner/flat_adam.h"
 #include "learner/offpolicy/offpolicy_terms.h"
 #include "learner/pse/consistency.h"
 #include "learner/pse/copies.h"
@@ -45,8 +46,8 @@ class MaddpgLearner : public OffPolicyLearner {
     for (const auto& p : actor_->named_parameters()) {
       if (p.key() != "log_std") actor_params.push_back(p.value());
     }
-    actor_opt_ = std::make_unique<torch::optim::Adam>(actor_params, torch::optim::AdamOptions(cfg_.lr()));
-    critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(cfg_.lr()));
+    actor_opt_ = std::make_unique<FlatAdam>(actor_params, torch::optim::AdamOptions(cfg_.lr()));
+    critic_opt_ = std::make_unique<FlatAdam>(critic_->parameters(), torch::optim::AdamOptions(cfg_.lr()));
   }
 
   OffPolicyStats Update(const EpisodeBatch& batch, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) override {

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "learner/flat_adam.h"
 #include "learner/pse/consistency.h"
 #include "learner/pse/copies.h"
 #include "learner/pse/element_draw.h"
@@ -35,7 +36,7 @@ class QmixLearner : public OffPolicyLearner {
     HardUpdate(*mixer_, *target_mixer_);
     std::vector<torch::Tensor> params = agent_->parameters();
     for (const auto& p : mixer_->parameters()) params.push_back(p);
-    optimizer_ = std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(cfg_.lr()));
+    optimizer_ = std::make_unique<FlatAdam>(params, torch::optim::AdamOptions(cfg_.lr()));
   }
 
   OffPolicyStats Update(const EpisodeBatch& batch, const symmetry::Lambdas& lambdas, std::mt19937_64& rng) override {
