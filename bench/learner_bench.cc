@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "learner/flat_adam.h"
 #include "learner/offpolicy/episode_batch.h"
 #include "learner/mappo/mappo.h"
 #include "learner/offpolicy/offpolicy_learner.h"
@@ -30,9 +31,56 @@ std::string LearnerBenchResult::Json() const {
         << ", \"pse_one_element_ms\": " << pse_one_element_ms << ", \"pse_one_element_copies\": " << pse_one_element_copies;
   }
   if (critic_thread_speedup > 0) out << ", \"critic_thread_speedup\": " << critic_thread_speedup;
+  if (flat_adam_speedup > 0) {
+    out << ", \"flat_adam_speedup\": " << flat_adam_speedup << ", \"adam_step_us\": " << adam_step_us
+        << ", \"flat_adam_step_us\": " << flat_adam_step_us;
+  }
   out << "}";
   return out.str();
 }
+
+namespace {
+
+// Tensors of the snapshot's shapes whose name starts with `prefix`, each with a random gradient.
+std::vector<torch::Tensor> TensorsLike(const proto::WeightsSnapshot& w, const std::string& prefix) {
+  std::vector<torch::Tensor> out;
+  for (const proto::NamedTensor& t : w.tensors()) {
+    if (t.name().rfind(prefix, 0) != 0) continue;
+    out.push_back(torch::randn(std::vector<int64_t>(t.shape().begin(), t.shape().end())).requires_grad_());
+    out.back().mutable_grad() = torch::randn_like(out.back());
+  }
+  return out;
+}
+
+// Seconds per step of the actor's and the critic's optimisers of each kind, the best of `rounds` of 200 steps.
+void TimeOptimisers(const proto::WeightsSnapshot& w, double lr, double eps, int rounds, LearnerBenchResult* r) {
+  using Clock = std::chrono::steady_clock;
+  const auto options = torch::optim::AdamOptions(lr).eps(eps);
+  std::vector<std::unique_ptr<torch::optim::Adam>> adam, flat;
+  for (const char* net : {"actor.", "critic."}) {
+    adam.push_back(std::make_unique<torch::optim::Adam>(TensorsLike(w, net), options));
+    flat.push_back(std::make_unique<learner::FlatAdam>(TensorsLike(w, net), options));
+  }
+  auto time = [&](std::vector<std::unique_ptr<torch::optim::Adam>>& optimisers) {
+    constexpr int kSteps = 200;
+    const auto start = Clock::now();
+    for (int i = 0; i < kSteps; ++i)
+      for (auto& o : optimisers) o->step();
+    return std::chrono::duration<double>(Clock::now() - start).count() / kSteps;
+  };
+  time(adam);  // Each optimiser's state made.
+  time(flat);
+  double adam_best = 1e30, flat_best = 1e30;
+  for (int round = 0; round < rounds; ++round) {
+    adam_best = std::min(adam_best, time(adam));
+    flat_best = std::min(flat_best, time(flat));
+  }
+  r->adam_step_us = adam_best * 1e6;
+  r->flat_adam_step_us = flat_best * 1e6;
+  r->flat_adam_speedup = adam_best / flat_best;
+}
+
+}  // namespace
 
 LearnerBenchResult RunLearnerBench(const MappoBenchConfigs& configs, int rounds, int threads) {
   using Clock = std::chrono::steady_clock;
@@ -93,6 +141,9 @@ LearnerBenchResult RunLearnerBench(const MappoBenchConfigs& configs, int rounds,
   r.critic_thread_speedup = serial_best / pse_best;
   r.pse_one_element_overhead = one_best / base_best;
   r.pse_one_element_ms = one_best * 1e3;
+  TimeOptimisers(baseline.Snapshot(), base_config.mappo().actor_lr(), base_config.mappo().adam_eps(), rounds, &r);
+  std::printf("  optimiser step of the actor and the critic: Adam %.1f us, FlatAdam %.1f us\n", r.adam_step_us,
+              r.flat_adam_step_us);
   return r;
 }
 

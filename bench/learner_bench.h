@@ -7,7 +7,9 @@
 // the flip alone, where symmetry.join_at_most joins its copy: the same cost;
 // a config that draws uniformly draws the lone element in 1/|G| of its
 // updates, as it would train, and this one draw may read 0 copies); and what
-// the critic's own thread saves. For QMIX and MADDPG a baseline update against a pse one.
+// the critic's own thread saves; and an optimiser step of the config's actor
+// and critic tensors, LibTorch's Adam against learner/flat_adam.h's. For QMIX
+// and MADDPG a baseline update against a pse one.
 #pragma once
 
 #include <string>
@@ -32,6 +34,9 @@ struct LearnerBenchResult {
   // The pse update with the critic on the caller's thread / with its own
   // (mappo.critic_thread, the default).
   double critic_thread_speedup = 0;
+  // One Adam step of the actor's and the critic's tensors (random gradients):
+  // torch::optim::Adam's time over FlatAdam's, interleaved, the best round's.
+  double flat_adam_speedup = 0, adam_step_us = 0, flat_adam_step_us = 0;
   int samples = 0;
   std::string Json() const;
 };

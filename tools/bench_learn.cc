@@ -37,8 +37,10 @@ int BenchLearner(const Args& args) {
               "episodes, baseline against pse. The last line is JSON with samples_per_s,\n"
               "pse_overhead = the config's pse time / baseline time (target <= 2.0), pse_d4_overhead,\n"
               "pse_one_element_overhead,\n"
-              "the per-update and per-env-step times and copies, and critic_thread_speedup: the pse\n"
-              "update with the critic's passes on the actor's thread over the default, its own thread.");
+              "the per-update and per-env-step times and copies, critic_thread_speedup: the pse\n"
+              "update with the critic's passes on the actor's thread over the default, its own thread,\n"
+              "and flat_adam_speedup: an Adam step of the actor's and critic's tensors, LibTorch's over\n"
+              "the learners' FlatAdam (the same steps).");
   flags.Bool("json", "end with one JSON line (always printed)")
       .String("algorithm", "mappo", "mappo | qmix | maddpg")
       .String("config", "configs/navigation.pbtxt", "MAPPO: the config whose shape and PSE settings are timed")
@@ -70,6 +72,7 @@ int BenchLearner(const Args& args) {
                 1e3 * r.pse_ms / r.env_steps, 1e3 * r.pse_d4_ms / r.env_steps, r.pse_one_element_overhead);
   }
   if (r.critic_thread_speedup > 0) std::printf(", critic thread %.2fx", r.critic_thread_speedup);
+  if (r.flat_adam_speedup > 0) std::printf(", FlatAdam %.2fx Adam's step", r.flat_adam_speedup);
   std::printf("\n%s\n", r.Json().c_str());
   return 0;
 }

@@ -294,6 +294,8 @@ TEST(PseCliTest, BenchInferenceAndLearnerPrintTheirRatios) {
   EXPECT_EQ(JsonNumber(b, "pse_one_element_copies"), 1.0);
   EXPECT_GT(JsonNumber(b, "pse_one_element_overhead"), JsonNumber(b, "pse_overhead"));
   EXPECT_EQ(JsonNumber(b, "env_steps"), 3200.0);
+  EXPECT_GT(JsonNumber(b, "adam_step_us"), 0.0) << b;  // Both optimisers timed (the ratio is the bench's to judge).
+  EXPECT_GT(JsonNumber(b, "flat_adam_step_us"), 0.0) << b;
 }
 
 TEST(PseCliTest, EvalMeasuresARandomPolicy) {
