@@ -8,6 +8,7 @@
 #   bench/heldout_grids.sh predator_prey OUT    # seeds 4-8, 4 variants x 2 levels, 1M steps (~60 min: pse-d4 ~7 min a run)
 #   bench/heldout_grids.sh qmix OUT             # seeds 3-7, baseline/se/pse x levels 0, 4, 1M steps (~70 min)
 #   bench/heldout_grids.sh maddpg OUT           # seeds 3-7, as qmix (~6 h: two runs of 1M take ~25 min)
+# (The times are with JOBS=2; JOBS=1 takes about twice as long.)
 # Budgets are the earlier grids' (docs/results/README.md, "Budgets"), so the tuned and held-out seeds
 # compare; the off-policy ones are the configs' own. Two jobs at a time and nothing else running, so wall
 # times compare within a grid (JOBS=1 runs one at a time instead, e.g. pinned to one core with

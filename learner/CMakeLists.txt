@@ -13,7 +13,7 @@ target_compile_options(pse_tensors PRIVATE -Wno-unused-parameter)
 pse_library(pse_learner_group SRCS learner_group.cc DEPS pse_proto ${TORCH_LIBRARIES})
 target_compile_options(pse_learner_group PRIVATE -Wno-unused-parameter)
 
-# Adam fused over a network's tensors: the same steps, a fifth of the bookkeeping.
+# Adam fused over a network's tensors: the same steps, a quarter of the time (pse bench learner).
 pse_library(pse_flat_adam SRCS flat_adam.cc DEPS ${TORCH_LIBRARIES})
 target_compile_options(pse_flat_adam PRIVATE -Wno-unused-parameter)
 

@@ -3,8 +3,8 @@
 // replay's SampleBatch with the same ids, ignoring other learners' and stale
 // ones. The request is re-sent every second while it waits: a replay may have
 // restarted and lost it. A refusal (SampleBatch.error: a replay started with
-// another algorithm's config, replay/request_check.h) throws pse::Error with
-// the replay's reason. Not thread-safe.
+// another algorithm's config, replay/request_check.h) throws RequestRefused
+// with the replay's reason. Not thread-safe.
 #pragma once
 
 #include <chrono>

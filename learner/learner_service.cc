@@ -235,7 +235,7 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
                    });
   if (group->distributed()) checksum.Set(loop.WeightsChecksum());
   iteration.Set(static_cast<double>(loop.version()));  // A resumed learner shows its version before the first update.
-  int refusals = 0;
+  std::string last_error;
   spdlog::info("learner: {} at version {}, checkpoints in {}", loop.resumed() ? "resumed" : "starting", loop.version(),
                checkpoint_dir);
   if (env_step_budget > 0) {
@@ -260,8 +260,11 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
       updated = loop.RunIteration(milliseconds(500));
     } catch (const GroupError&) {
       throw;  // The group lost a rank: exit, and re-form from the newest checkpoint.
-    } catch (const Error& e) {  // A refused request: a config the replay cannot serve.
-      if (refusals++ == 0) spdlog::error("learner: {}", e.what());
+    } catch (const RequestRefused& e) {  // No retry mends a config the replay cannot serve: exit, saying why.
+      throw Error(std::string(e.what()) + " (is this learner's config the replay's?)");
+    } catch (const Error& e) {  // Anything else that failed this iteration: logged when it changes, tried again.
+      if (e.what() != last_error) spdlog::error("learner: {} (trying again every second)", e.what());
+      last_error = e.what();
       ctx.SleepFor(1000);
     }
     const LearnerLoopStats& s = loop.stats();

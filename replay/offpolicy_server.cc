@@ -146,7 +146,9 @@ void OffPolicyServer::InsertWaiting() {
 
 void OffPolicyServer::Refuse(const proto::SampleRequest& r, const std::string& why) {
   ++stats_.requests_refused;
-  spdlog::warn("replay: refused a request from '{}': {}", r.learner_id(), why);
+  if (refused_.First(r.learner_id())) {
+    spdlog::warn("replay: refused a request from '{}': {}; its further refusals are only counted", r.learner_id(), why);
+  }
   // Unsent, the learner's next copy of the request (every second) is refused again.
   if (!outbox_->SendBatch(RefusedBatch(config_.run_id(), r, why))) {
     spdlog::warn("replay: the refusal for '{}' timed out on the bus", r.learner_id());
@@ -166,7 +168,10 @@ void OffPolicyServer::Serve() {
       batch.set_error("asks for " + std::to_string(n) + " episodes; this table serves 1 to " +
                       std::to_string(table_.capacity()) + " (off_policy.buffer_episodes)");
       ++stats_.requests_refused;
-      spdlog::warn("replay: refused a request from '{}': {}", request.learner_id(), batch.error());
+      if (refused_.First(request.learner_id())) {
+        spdlog::warn("replay: refused a request from '{}': {}; its further refusals are only counted",
+                     request.learner_id(), batch.error());
+      }
     } else if ((sampled = table_.Sample(n, milliseconds(0)))) {
       for (auto& c : *sampled) *batch.add_chunks() = std::move(c);
     } else {

@@ -26,6 +26,7 @@
 #include "replay/ledger.h"
 #include "replay/offpolicy_table.h"
 #include "replay/pending_requests.h"
+#include "replay/request_check.h"
 #include "replay/replay_endpoints.h"
 #include "replay/table_checkpoint.h"
 #include "sim/task_spec.h"
@@ -96,6 +97,7 @@ class OffPolicyServer {
   std::unordered_set<uint64_t> taken_;
   uint64_t evicted_before_ = 0;  // The table's evictions while it was restored (not this run's).
   OffPolicyServerStats stats_;
+  RefusedLearners refused_;  // Each logged once.
 };
 
 }  // namespace pse::replay

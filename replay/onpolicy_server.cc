@@ -79,7 +79,9 @@ void OnPolicyServer::Reject(const proto::TrajectoryChunk& c, const std::string& 
 
 void OnPolicyServer::Refuse(const proto::SampleRequest& r, const std::string& why) {
   ++stats_.requests_refused;
-  spdlog::warn("replay: refused a request from '{}': {}", r.learner_id(), why);
+  if (refused_.First(r.learner_id())) {
+    spdlog::warn("replay: refused a request from '{}': {}; its further refusals are only counted", r.learner_id(), why);
+  }
   // Unsent, the learner's next copy of the request (every second) is refused again.
   if (!outbox_->SendBatch(RefusedBatch(config_.run_id(), r, why))) {
     spdlog::warn("replay: the refusal for '{}' timed out on the bus", r.learner_id());

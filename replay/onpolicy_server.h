@@ -22,6 +22,7 @@
 #include "replay/ledger.h"
 #include "replay/onpolicy_buffer.h"
 #include "replay/pending_requests.h"
+#include "replay/request_check.h"
 #include "replay/replay_endpoints.h"
 #include "sim/task_spec.h"
 
@@ -75,6 +76,7 @@ class OnPolicyServer {
   Clock::time_point next_credit_publish_;
   std::optional<uint64_t> learner_version_;  // Newest in the learners' requests.
   OnPolicyServerStats stats_;
+  RefusedLearners refused_;  // Each logged once.
 };
 
 }  // namespace pse::replay

@@ -6,6 +6,7 @@
 // functions; thread-safe.
 #pragma once
 
+#include <set>
 #include <string>
 
 #include "proto/replay.pb.h"
@@ -19,5 +20,17 @@ std::string RequestRefusal(const proto::SampleRequest& request, bool whole_episo
 
 // The answer to a refused request: its ids, the reason, no chunks.
 proto::SampleBatch RefusedBatch(const std::string& run_id, const proto::SampleRequest& request, const std::string& why);
+
+// Learners whose requests were refused: a server logs the first refusal of
+// each and counts the rest (a waiting learner re-sends every second). Not
+// thread-safe.
+class RefusedLearners {
+ public:
+  // True the first time `learner_id` is refused.
+  bool First(const std::string& learner_id) { return learners_.insert(learner_id).second; }
+
+ private:
+  std::set<std::string> learners_;
+};
 
 }  // namespace pse::replay

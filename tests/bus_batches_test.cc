@@ -122,7 +122,7 @@ TEST(BusBatchesTest, ARefusalThrowsTheReplaysReasonForStepsAndForEpisodes) {
         batches.Next(3200, 0, milliseconds(10000));
       }
       ADD_FAILURE() << "a refused request must throw";
-    } catch (const Error& e) {
+    } catch (const RequestRefused& e) {  // Its own type: the learner service stops on it.
       EXPECT_EQ(std::string(e.what()),
                 std::string("the replay refused the sample request: asks for ") + (episodes ? "episodes" : "env steps"));
     }

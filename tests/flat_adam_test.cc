@@ -3,17 +3,21 @@
 #include "learner/flat_adam.h"
 
 #include <gtest/gtest.h>
+#include <torch/torch.h>
 
 #include <sstream>
 
 namespace pse::learner {
 namespace {
 
-// A network's worth of tensors: matrices, vectors, a scalar-like one.
+// A network's worth of tensors; odd sizes first, so that in the flat buffers a
+// tensor's elements fall at other places of the vectorised loops than alone,
+// and one of more than 32k numbers (LibTorch's grain for splitting a loop).
 std::vector<torch::Tensor> Parameters(uint64_t seed) {
   torch::manual_seed(seed);
   std::vector<torch::Tensor> ps;
-  for (auto shape : std::vector<std::vector<int64_t>>{{64, 18}, {64}, {64}, {64}, {64, 64}, {64}, {5, 64}, {5}, {1}}) {
+  for (auto shape : std::vector<std::vector<int64_t>>{
+           {3}, {7, 5}, {33}, {64, 18}, {64}, {64}, {64}, {64, 64}, {190, 190}, {5, 64}, {5}, {1}}) {
     ps.push_back(torch::randn(shape).requires_grad_());
   }
   return ps;
@@ -25,73 +29,116 @@ std::vector<torch::Tensor> Copies(const std::vector<torch::Tensor>& ps) {
   return out;
 }
 
-// Gradients for step `k` (the same for both sets); tensor 3 gets none on every third step.
-void SetGradients(std::vector<torch::Tensor>& ps, int k, bool skip_one) {
+// Gradients for step `k` (the same for every set): none for the tensors `skipped` says.
+void SetGradients(std::vector<torch::Tensor>& ps, int k, const std::function<bool(size_t, int)>& skipped = {}) {
   torch::manual_seed(1000 + k);
   for (size_t i = 0; i < ps.size(); ++i) {
     torch::Tensor g = torch::randn(ps[i].sizes()) * (1 + 0.1 * k);
-    ps[i].mutable_grad() = (skip_one && i == 3 && k % 3 == 0) ? torch::Tensor() : g;
+    ps[i].mutable_grad() = skipped && skipped(i, k) ? torch::Tensor() : g;
   }
 }
 
+// Bit for bit: the float32 patterns compared as integers (−0 is not +0).
 void ExpectBitIdentical(const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>& b, int step) {
-  for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << "tensor " << i << " at step " << step;
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(torch::equal(a[i].detach().view(torch::kInt32), b[i].detach().view(torch::kInt32)))
+        << "tensor " << i << " at step " << step;
+  }
 }
 
 void SetLr(torch::optim::Optimizer& o, double lr) {
   for (auto& group : o.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
 }
 
-TEST(FlatAdamTest, StepsAsAdamDoesBitForBitAsRatesChange) {
-  std::vector<torch::Tensor> plain = Parameters(1), flat = Copies(plain);
-  const auto options = torch::optim::AdamOptions(7e-4).eps(1e-5);
-  torch::optim::Adam adam(plain, options);
-  FlatAdam fused(flat, options);
-  for (int k = 1; k <= 60; ++k) {
-    if (k == 20) {  // As mappo's RateOverride scales the rates for one update.
-      SetLr(adam, 2.1e-3);
-      SetLr(fused, 2.1e-3);
-    }
-    SetGradients(plain, k, false);
-    SetGradients(flat, k, false);
-    adam.step();
-    fused.step();
-    ExpectBitIdentical(plain, flat, k);
-  }
-  EXPECT_FALSE(torch::equal(plain[0], Parameters(1)[0])) << "the steps moved the parameters";
-  EXPECT_EQ(fused.fused_steps(), 60u) << "every step ran on the flat buffers";
+void StepBoth(torch::optim::Adam& adam, FlatAdam& fused, std::vector<torch::Tensor>& plain,
+              std::vector<torch::Tensor>& flat, int k, const std::function<bool(size_t, int)>& skipped = {}) {
+  SetGradients(plain, k, skipped);
+  SetGradients(flat, k, skipped);
+  adam.step();
+  fused.step();
+  ExpectBitIdentical(plain, flat, k);
 }
 
-TEST(FlatAdamTest, ATensorWithoutAGradientIsLeftAloneAsAdamLeavesIt) {
+TEST(FlatAdamTest, StepsAsAdamDoesBitForBitAsRatesChangeOnOneThreadAndTwo) {
+  for (const int threads : {1, 2}) {
+    const int before = torch::get_num_threads();
+    torch::set_num_threads(threads);
+    std::vector<torch::Tensor> plain = Parameters(1), flat = Copies(plain);
+    const auto options = torch::optim::AdamOptions(7e-4).eps(1e-5);
+    torch::optim::Adam adam(plain, options);
+    FlatAdam fused(flat, options);
+    for (int k = 1; k <= 60; ++k) {
+      if (k == 20) {  // As mappo's RateOverride scales the rates for one update.
+        SetLr(adam, 2.1e-3);
+        SetLr(fused, 2.1e-3);
+      }
+      StepBoth(adam, fused, plain, flat, k);
+    }
+    torch::set_num_threads(before);
+    EXPECT_FALSE(torch::equal(plain[0], Parameters(1)[0])) << "the steps moved the parameters";
+    EXPECT_EQ(fused.fused_steps(), 60u) << "every step ran on the flat buffers (" << threads << " threads)";
+  }
+}
+
+TEST(FlatAdamTest, TensorsThatMissedStepsKeepTheirOwnCountsAndTheOthersTheirs) {
   std::vector<torch::Tensor> plain = Parameters(2), flat = Copies(plain);
   torch::optim::Adam adam(plain, torch::optim::AdamOptions(1e-3));
   FlatAdam fused(flat, torch::optim::AdamOptions(1e-3));
-  for (int k = 1; k <= 30; ++k) {  // Its step count falls behind the others': those steps go to Adam.
-    SetGradients(plain, k, true);
-    SetGradients(flat, k, true);
-    const torch::Tensor before = flat[3].detach().clone();
-    adam.step();
-    fused.step();
-    ExpectBitIdentical(plain, flat, k);
+  // Tensor 4 has no gradient on every third step (Adam leaves it alone then);
+  // tensor 6 gets its first at step 5 (as a learned σ after a warm start).
+  const auto skipped = [](size_t i, int k) { return (i == 4 && k % 3 == 0) || (i == 6 && k < 5); };
+  for (int k = 1; k <= 30; ++k) {
+    const torch::Tensor before = flat[4].detach().clone();
+    StepBoth(adam, fused, plain, flat, k, skipped);
     if (k % 3 == 0) {
-      EXPECT_TRUE(torch::equal(flat[3], before)) << "step " << k;
+      EXPECT_TRUE(torch::equal(flat[4], before)) << "step " << k;
     }
   }
-  // Fused: steps 1 and 2, and every third (the others, without it, are at one count); the rest go to Adam.
-  EXPECT_EQ(fused.fused_steps(), 12u);
+  EXPECT_EQ(fused.fused_steps(), 30u) << "each step count its own buffers: nothing left to Adam";
 }
 
-TEST(FlatAdamTest, ItsStateLoadsIntoAdamAndAdamsIntoIt) {
-  std::vector<torch::Tensor> a = Parameters(3), b = Copies(a);
+// The tensors with gradients change between steps while one tensor falls
+// behind: a, b fused; a, c (c fresh); then a, b again, where b is a step
+// behind a and must keep its own bias correction.
+TEST(FlatAdamTest, ASetOfTensorsThatComesBackAfterOthersSteppedKeepsEachCount) {
+  std::vector<torch::Tensor> plain = Parameters(3), flat = Copies(plain);
+  torch::optim::Adam adam(plain, torch::optim::AdamOptions(1e-3));
+  FlatAdam fused(flat, torch::optim::AdamOptions(1e-3));
+  const auto pattern = [](size_t i, int k) {
+    if (i == 1) return k % 2 == 0;  // b: odd steps.
+    if (i == 2) return k % 2 == 1;  // c: even steps.
+    return false;
+  };
+  for (int k = 1; k <= 12; ++k) StepBoth(adam, fused, plain, flat, k, pattern);
+}
+
+// A step FlatAdam leaves to Adam (a closure) moves only the tensors that have
+// a gradient then; the next fused step over the full set sees the counts differ.
+TEST(FlatAdamTest, AStepLeftToAdamThatSkippedATensorIsSeenByTheNextFusedStep) {
+  std::vector<torch::Tensor> plain = Parameters(5), flat = Copies(plain);
+  torch::optim::Adam adam(plain, torch::optim::AdamOptions(1e-3));
+  FlatAdam fused(flat, torch::optim::AdamOptions(1e-3));
+  const auto without_5 = [](size_t i, int) { return i == 5; };
+  for (int k = 1; k <= 9; ++k) {
+    if (k % 4 == 2) {  // By closure, without tensor 5's gradient.
+      SetGradients(plain, k, without_5);
+      SetGradients(flat, k, without_5);
+      const auto closure = [] { return torch::zeros({}); };
+      adam.step(closure);
+      fused.step(closure);
+      ExpectBitIdentical(plain, flat, k);
+    } else {
+      StepBoth(adam, fused, plain, flat, k);
+    }
+  }
+  EXPECT_EQ(fused.fused_steps(), 7u);
+}
+
+TEST(FlatAdamTest, ItsStateLoadsIntoAdamAndAdamsIntoItEvenAfterItStepped) {
+  std::vector<torch::Tensor> a = Parameters(4), b = Copies(a);
   torch::optim::Adam adam(a, torch::optim::AdamOptions(1e-3));
   FlatAdam fused(b, torch::optim::AdamOptions(1e-3));
-  for (int k = 1; k <= 10; ++k) {
-    SetGradients(a, k, false);
-    SetGradients(b, k, false);
-    adam.step();
-    fused.step();
-  }
-  // Swap states: each optimiser goes on from the other's save.
+  for (int k = 1; k <= 10; ++k) StepBoth(adam, fused, a, b, k);
   std::stringstream fused_saved, adam_saved;
   {
     torch::serialize::OutputArchive out;
@@ -101,9 +148,16 @@ TEST(FlatAdamTest, ItsStateLoadsIntoAdamAndAdamsIntoIt) {
     adam.save(out2);
     out2.save_to(adam_saved);
   }
+  // Each optimiser goes on from the other's save; the FlatAdam one has stepped
+  // before, on other values, so its buffers are stale until it binds the loaded state.
   std::vector<torch::Tensor> c = Copies(b), d = Copies(a);
   torch::optim::Adam adam_from_fused(c, torch::optim::AdamOptions(1e-3));
   FlatAdam fused_from_adam(d, torch::optim::AdamOptions(1e-3));
+  for (int k = 1; k <= 3; ++k) {
+    SetGradients(d, 500 + k);
+    fused_from_adam.step();
+  }
+  for (size_t i = 0; i < d.size(); ++i) d[i].detach().copy_(a[i].detach());  // Back to the saved parameters.
   {
     torch::serialize::InputArchive in;
     in.load_from(fused_saved);
@@ -113,7 +167,7 @@ TEST(FlatAdamTest, ItsStateLoadsIntoAdamAndAdamsIntoIt) {
     fused_from_adam.load(in2);
   }
   for (int k = 11; k <= 20; ++k) {
-    for (auto* ps : {&a, &b, &c, &d}) SetGradients(*ps, k, false);
+    for (auto* ps : {&a, &b, &c, &d}) SetGradients(*ps, k);
     adam.step();
     fused.step();
     adam_from_fused.step();
@@ -122,7 +176,7 @@ TEST(FlatAdamTest, ItsStateLoadsIntoAdamAndAdamsIntoIt) {
     ExpectBitIdentical(a, c, k);
     ExpectBitIdentical(a, d, k);
   }
-  EXPECT_EQ(fused_from_adam.fused_steps(), 10u) << "Adam's loaded state became the flat buffers";
+  EXPECT_EQ(fused_from_adam.fused_steps(), 13u) << "Adam's loaded state became the flat buffers";
 }
 
 }  // namespace
