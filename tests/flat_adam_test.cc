@@ -134,20 +134,27 @@ TEST(FlatAdamTest, AStepLeftToAdamThatSkippedATensorIsSeenByTheNextFusedStep) {
   EXPECT_EQ(fused.fused_steps(), 7u);
 }
 
+std::string Saved(const torch::optim::Optimizer& o) {
+  torch::serialize::OutputArchive archive;
+  o.save(archive);
+  std::ostringstream out;
+  archive.save_to(out);
+  return out.str();
+}
+
+void Load(torch::optim::Optimizer& o, const std::string& saved) {
+  std::istringstream in(saved);
+  torch::serialize::InputArchive archive;
+  archive.load_from(in);
+  o.load(archive);
+}
+
 TEST(FlatAdamTest, ItsStateLoadsIntoAdamAndAdamsIntoItEvenAfterItStepped) {
   std::vector<torch::Tensor> a = Parameters(4), b = Copies(a);
   torch::optim::Adam adam(a, torch::optim::AdamOptions(1e-3));
   FlatAdam fused(b, torch::optim::AdamOptions(1e-3));
   for (int k = 1; k <= 10; ++k) StepBoth(adam, fused, a, b, k);
-  std::stringstream fused_saved, adam_saved;
-  {
-    torch::serialize::OutputArchive out;
-    fused.save(out);
-    out.save_to(fused_saved);
-    torch::serialize::OutputArchive out2;
-    adam.save(out2);
-    out2.save_to(adam_saved);
-  }
+  const std::string fused_saved = Saved(fused), adam_saved = Saved(adam);
   // Each optimiser goes on from the other's save; the FlatAdam one has stepped
   // before, on other values, so its buffers are stale until it binds the loaded state.
   std::vector<torch::Tensor> c = Copies(b), d = Copies(a);
@@ -158,14 +165,8 @@ TEST(FlatAdamTest, ItsStateLoadsIntoAdamAndAdamsIntoItEvenAfterItStepped) {
     fused_from_adam.step();
   }
   for (size_t i = 0; i < d.size(); ++i) d[i].detach().copy_(a[i].detach());  // Back to the saved parameters.
-  {
-    torch::serialize::InputArchive in;
-    in.load_from(fused_saved);
-    adam_from_fused.load(in);
-    torch::serialize::InputArchive in2;
-    in2.load_from(adam_saved);
-    fused_from_adam.load(in2);
-  }
+  Load(adam_from_fused, fused_saved);
+  Load(fused_from_adam, adam_saved);
   for (int k = 11; k <= 20; ++k) {
     for (auto* ps : {&a, &b, &c, &d}) SetGradients(*ps, k);
     adam.step();
