@@ -46,8 +46,13 @@ std::optional<BatchSource::Episodes> BusBatches::SampleEpisodes(uint32_t episode
 std::optional<proto::SampleBatch> BusBatches::Ask(proto::SampleRequest request, uint64_t learner_version,
                                                   milliseconds timeout) {
   request.set_learner_id(id_);
-  request.set_request_id(++request_id_);
   request.set_learner_version(learner_version);
+  const bool same_as_unanswered = unanswered_ && unanswered_->min_steps() == request.min_steps() &&
+                                  unanswered_->episodes() == request.episodes() &&
+                                  unanswered_->all_fresh() == request.all_fresh() &&
+                                  unanswered_->learner_version() == request.learner_version();
+  request.set_request_id(same_as_unanswered ? unanswered_->request_id() : ++request_id_);
+  unanswered_.reset();
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   auto next_send = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() < deadline) {
@@ -61,6 +66,7 @@ std::optional<proto::SampleBatch> BusBatches::Ask(proto::SampleRequest request, 
       return std::move(b);
     }
   }
+  unanswered_ = request;
   return std::nullopt;
 }
 

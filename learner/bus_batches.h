@@ -2,7 +2,9 @@
 // (learner id, a new request id, the learner's version) and waits for the
 // replay's SampleBatch with the same ids, ignoring other learners' and stale
 // ones. The request is re-sent every second while it waits: a replay may have
-// restarted and lost it. A refusal (SampleBatch.error: a replay started with
+// restarted and lost it. A call that timed out leaves its request standing:
+// the next call asking for the same keeps its id, so a batch the replay sent
+// just after the timeout is taken, not dropped as another request's. A refusal (SampleBatch.error: a replay started with
 // another algorithm's config, replay/request_check.h) throws RequestRefused
 // with the replay's reason. Not thread-safe.
 #pragma once
@@ -38,6 +40,7 @@ class BusBatches : public BatchSource {
   std::string id_;
   bool all_fresh_;
   uint64_t request_id_ = 0;
+  std::optional<proto::SampleRequest> unanswered_;  // Sent, timed out, no batch yet.
   bus::Publisher<proto::SampleRequest> requests_;
   bus::Subscriber<proto::SampleBatch> batches_;
 };

@@ -41,7 +41,8 @@ void OnPolicyServer::RunOnce() {
       Refuse(r, why);
       continue;
     }
-    learner_version_ = std::max(learner_version_.value_or(0), r.learner_version());
+    learner_versions_.Heard(r.learner_id(), r.learner_version(), now);
+    learner_version_ = learner_versions_.current();
     pending_.Add(std::move(r));
   }
   Serve();

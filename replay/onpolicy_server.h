@@ -19,6 +19,7 @@
 #include "proto/config.pb.h"
 #include "replay/actor_credit.h"
 #include "replay/chunk_check.h"
+#include "replay/learner_versions.h"
 #include "replay/ledger.h"
 #include "replay/onpolicy_buffer.h"
 #include "replay/pending_requests.h"
@@ -43,6 +44,11 @@ struct OnPolicyServerStats {
 class OnPolicyServer {
  public:
   using Clock = std::chrono::steady_clock;
+  // A learner silent this much longer than the newest request no longer sets
+  // the lag window (learner_versions.h): far longer than any update between a
+  // live learner's requests, short enough that a learner resumed from an older
+  // checkpoint gets batches soon.
+  static constexpr std::chrono::seconds kLearnerSilence{10};
   // Not owned; neither may be null. `now`: the server's clock (credit timing).
   OnPolicyServer(const proto::ExperimentConfig& config, const sim::TaskSpec& task, ReplayInbox* inbox,
                  ReplayOutbox* outbox, std::function<Clock::time_point()> now = [] { return Clock::now(); });
@@ -74,7 +80,8 @@ class OnPolicyServer {
   bool fresh_batches_;
   uint64_t batch_steps_;
   Clock::time_point next_credit_publish_;
-  std::optional<uint64_t> learner_version_;  // Newest in the learners' requests.
+  LearnerVersions learner_versions_{kLearnerSilence};
+  std::optional<uint64_t> learner_version_;  // learner_versions_.current(), what staleness is judged by.
   OnPolicyServerStats stats_;
   RefusedLearners refused_;  // Each logged once.
 };

@@ -129,6 +129,30 @@ TEST(BusBatchesTest, ARefusalThrowsTheReplaysReasonForStepsAndForEpisodes) {
   }
 }
 
+// The replay answers just after the learner stopped waiting: the learner's next
+// call for the same keeps the request's id and takes that batch.
+TEST(BusBatchesTest, ABatchThatArrivesAfterATimeoutIsTakenByTheNextCallForTheSame) {
+  bus::Participant participant(testing::HermeticBusOptions("bus-batches-late"));
+  std::atomic<int> answered{0};
+  FakeReplay replay(participant, [&](const proto::SampleRequest& r) {
+    if (answered++ > 0) return std::vector<proto::SampleBatch>{};  // Its re-sent copies: once is enough.
+    std::this_thread::sleep_for(milliseconds(1500));               // Past the learner's 1-s wait.
+    proto::SampleBatch late = Answer(r, r.learner_id(), r.request_id());
+    late.add_chunks()->set_chunk_seq(41);
+    return std::vector<proto::SampleBatch>{late};
+  });
+  BusBatches batches(participant, "learner-a", /*all_fresh=*/false);
+  EXPECT_FALSE(batches.Next(3200, 5, milliseconds(1000)).has_value());
+  const auto got = batches.Next(3200, 5, milliseconds(10000));
+  ASSERT_TRUE(got.has_value());
+  ASSERT_EQ(got->size(), 1u);
+  EXPECT_EQ((*got)[0].chunk_seq(), 41u);
+  for (const auto& r : replay.seen()) EXPECT_EQ(r.request_id(), 1u) << "one request, sent again";
+  // Answered, the next call is a new request.
+  EXPECT_FALSE(batches.Next(3200, 5, milliseconds(1200)).has_value());
+  EXPECT_EQ(replay.seen().back().request_id(), 2u);
+}
+
 TEST(BusBatchesTest, AnUnansweredRequestIsResentEverySecondUntilTheTimeout) {
   bus::Participant participant(testing::HermeticBusOptions("bus-batches-resent"));
   FakeReplay replay(participant, [](const proto::SampleRequest&) { return std::vector<proto::SampleBatch>{}; });

@@ -193,6 +193,49 @@ TEST(OnPolicyServerTest, AnOffPolicyLearnersRequestIsRefusedByNameAndItsVersionN
   EXPECT_TRUE(f.server.stats().ledger.Balances());
 }
 
+// A learner killed at version 57 comes back from its checkpoint at 40, under a
+// new id; the dead one's version sets the lag window (lag 1) only until it has
+// been silent OnPolicyServer::kLearnerSilence longer than the newest request.
+TEST(OnPolicyServerTest, ALearnerResumedFromAnOlderCheckpointGetsBatchesOnceTheDeadOnesVersionLapses) {
+  OnPolicyFixture f;
+  f.inbox.requests.push_back(Request("learner-0-100", 1, 5, 57));
+  f.Arrive(Chunks(1, 5, 57, 1));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 1u);
+  f.now += std::chrono::seconds(3);  // Dies; its successor resumes at 40 and asks.
+  f.inbox.requests.push_back(Request("learner-0-200", 1, 5, 40));
+  f.Arrive(Chunks(1, 5, 40, 2));
+  f.server.RunOnce();
+  EXPECT_EQ(f.outbox.batches.size(), 1u) << "version 40 is stale beside 57 while 57 still counts";
+  EXPECT_EQ(f.server.learner_version(), 57u);
+  EXPECT_EQ(f.server.stats().ledger.dropped_stale, 1u);
+  f.now += OnPolicyServer::kLearnerSilence;  // The successor re-sends its request every second.
+  f.inbox.requests.push_back(Request("learner-0-200", 1, 5, 40));
+  f.server.RunOnce();
+  EXPECT_EQ(f.server.learner_version(), 40u) << "the dead learner no longer counts";
+  f.Arrive(Chunks(1, 5, 40, 3));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 2u);
+  EXPECT_EQ(f.outbox.batches[1].learner_id(), "learner-0-200");
+  EXPECT_EQ(f.outbox.batches[1].chunks(0).policy_version(), 40u);
+  EXPECT_TRUE(f.server.stats().ledger.Balances());
+}
+
+TEST(LearnerVersionsTest, LearnersOfOneGroupAllCountAndALiveOnesVersionNeverLapses) {
+  LearnerVersions versions(std::chrono::seconds(10));
+  const auto t0 = LearnerVersions::Clock::time_point() + std::chrono::hours(1);
+  versions.Heard("learner-0-1", 5, t0);
+  versions.Heard("learner-1-2", 6, t0 + std::chrono::seconds(1));  // Ranks of one group, a version apart.
+  EXPECT_EQ(versions.current(), 6u);
+  versions.Heard("learner-0-1", 7, t0 + std::chrono::seconds(2));
+  EXPECT_EQ(versions.current(), 7u);
+  // One learner alone, its updates far apart: its own requests keep it counted.
+  versions.Heard("learner-0-1", 8, t0 + std::chrono::seconds(60));
+  EXPECT_EQ(versions.current(), 8u) << "learner-1-2 lapsed, learner-0-1 is the newest request";
+  versions.Heard("learner-0-1", 9, t0 + std::chrono::seconds(120));
+  EXPECT_EQ(versions.current(), 9u);
+}
+
 TEST(OnPolicyServerTest, ABatchTheBusCouldNotTakeIsLostCountedAndTheRequestStays) {
   OnPolicyFixture f;
   f.inbox.requests.push_back(Request("learner-0", 1, 5, 1));
