@@ -38,7 +38,8 @@ OffPolicyServer::OffPolicyServer(const proto::ExperimentConfig& config, const si
       limiter_(LimiterFor(batch_size_)),
       table_(std::max<size_t>(config.off_policy().buffer_episodes(), batch_size_), limiter_, config.seed() * 6151u + 5,
              static_cast<size_t>(config.off_policy().buffer_bytes())),
-      queue_bound_(4 * batch_size_ + 256) {
+      queue_bound_(4 * batch_size_ + 256),
+      refusals_(config.run_id(), outbox) {
   if (inbox_ == nullptr || outbox_ == nullptr) throw Error("off-policy replay: null endpoint");
   if (checkpoints_ == nullptr) return;
   const TableCheckpoints::Restored restored = checkpoints_->Restore(&table_, [this](const proto::TrajectoryChunk& c) {
@@ -71,8 +72,8 @@ void OffPolicyServer::RunOnce() {
   InsertWaiting();
   for (auto& r : inbox_->PollRequests()) {
     // Refused before its version counts: a learner of the other kind counts another clock.
-    if (const std::string why = RequestRefusal(r, /*whole_episodes=*/true); !why.empty()) {
-      Refuse(r, why);
+    if (const std::string why = RequestRefusal(r, table_.capacity()); !why.empty()) {
+      refusals_.Refuse(r, why);
       continue;
     }
     learner_version_ = std::max(learner_version_.value_or(0), r.learner_version());
@@ -85,6 +86,7 @@ void OffPolicyServer::RunOnce() {
   }
   stats_.evicted = table_.evicted() - evicted_before_;
   stats_.size = table_.size();
+  stats_.requests_refused = refusals_.count();
   stats_.ledger.evicted = stats_.evicted;
   stats_.ledger.stored = stats_.size;
   stats_.ledger.waiting = waiting_.size();
@@ -144,17 +146,6 @@ void OffPolicyServer::InsertWaiting() {
   }
 }
 
-void OffPolicyServer::Refuse(const proto::SampleRequest& r, const std::string& why) {
-  ++stats_.requests_refused;
-  if (refused_.First(r.learner_id())) {
-    spdlog::warn("replay: refused a request from '{}': {}; its further refusals are only counted", r.learner_id(), why);
-  }
-  // Unsent, the learner's next copy of the request (every second) is refused again.
-  if (!outbox_->SendBatch(RefusedBatch(config_.run_id(), r, why))) {
-    spdlog::warn("replay: the refusal for '{}' timed out on the bus", r.learner_id());
-  }
-}
-
 void OffPolicyServer::Serve() {
   while (!pending_.empty()) {
     const proto::SampleRequest& request = pending_.front();
@@ -164,15 +155,7 @@ void OffPolicyServer::Serve() {
     batch.set_request_id(request.request_id());
     const size_t n = request.episodes();
     std::optional<std::vector<proto::TrajectoryChunk>> sampled;
-    if (n > table_.capacity()) {  // RequestRefusal turned away the rest at intake.
-      batch.set_error("asks for " + std::to_string(n) + " episodes; this table serves 1 to " +
-                      std::to_string(table_.capacity()) + " (off_policy.buffer_episodes)");
-      ++stats_.requests_refused;
-      if (refused_.First(request.learner_id())) {
-        spdlog::warn("replay: refused a request from '{}': {}; its further refusals are only counted",
-                     request.learner_id(), batch.error());
-      }
-    } else if ((sampled = table_.Sample(n, milliseconds(0)))) {
+    if ((sampled = table_.Sample(n, milliseconds(0)))) {  // RequestRefusal turned away what cannot be served.
       for (auto& c : *sampled) *batch.add_chunks() = std::move(c);
     } else {
       const std::string key = request.learner_id() + "/" + std::to_string(request.request_id());
@@ -186,7 +169,7 @@ void OffPolicyServer::Serve() {
       return;
     }
     stats_.served += static_cast<uint64_t>(batch.chunks_size());
-    if (!batch.has_error()) ++stats_.batches;
+    ++stats_.batches;
     pending_.PopFront();
   }
 }

@@ -40,9 +40,9 @@ struct OffPolicyServerStats {
   uint64_t limiter_overflow = 0;   // Waiting episodes dropped: the learner is far behind.
   uint64_t insert_waits = 0;       // Passes the limiter held inserts back.
   uint64_t sample_waits = 0;       // Requests the limiter held back (each counted once).
-  uint64_t requests_refused = 0;   // For env steps, 0 episodes or more than the table holds.
+  uint64_t requests_refused = 0;   // For env steps, 0 episodes or more than the table holds (request_check.h).
   uint64_t served = 0;             // Episodes sent.
-  uint64_t batches = 0;            // Sent, without an error.
+  uint64_t batches = 0;            // Sent (refusals are not batches).
   uint64_t evicted = 0;            // Pushed out of the table by either bound.
   uint64_t size = 0, bytes = 0;    // Stored now.
   double size_steps = 0;           // Stored now, from the mean episode length.
@@ -72,7 +72,6 @@ class OffPolicyServer {
   std::string Refusal(const proto::TrajectoryChunk& c, std::string* detail) const;
   void InsertWaiting();
   void Serve();
-  void Refuse(const proto::SampleRequest& r, const std::string& why);
   void Reject(const std::string& reason, const std::string& from, const std::string& detail);
   // Remembers `c` as taken; false if an identical episode was taken already.
   bool Remember(const proto::TrajectoryChunk& c);
@@ -97,7 +96,7 @@ class OffPolicyServer {
   std::unordered_set<uint64_t> taken_;
   uint64_t evicted_before_ = 0;  // The table's evictions while it was restored (not this run's).
   OffPolicyServerStats stats_;
-  RefusedLearners refused_;  // Each logged once.
+  RequestRefusals refusals_;
 };
 
 }  // namespace pse::replay

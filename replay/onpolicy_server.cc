@@ -24,7 +24,8 @@ OnPolicyServer::OnPolicyServer(const proto::ExperimentConfig& config, const sim:
                             milliseconds(static_cast<int64_t>(1000 * config.services().actor_credit_timeout_s()))}),
       fresh_batches_(config.mappo().batch() == proto::MappoConfig::FRESH),
       batch_steps_(uint64_t{config.mappo().rollout_steps()} * config.env().num_envs()),
-      next_credit_publish_(now_()) {
+      next_credit_publish_(now_()),
+      refusals_(config.run_id(), outbox) {
   if (inbox_ == nullptr || outbox_ == nullptr) throw Error("on-policy replay: null endpoint");
 }
 
@@ -37,12 +38,11 @@ void OnPolicyServer::RunOnce() {
   for (const auto& r : inbox_->PollCreditRequests()) credit_.OnRequest(r, now);
   for (auto& r : inbox_->PollRequests()) {
     // Refused before its version counts: a learner of the other kind counts another clock.
-    if (const std::string why = RequestRefusal(r, /*whole_episodes=*/false); !why.empty()) {
-      Refuse(r, why);
+    if (const std::string why = RequestRefusal(r, /*table_capacity=*/std::nullopt); !why.empty()) {
+      refusals_.Refuse(r, why);
       continue;
     }
     learner_versions_.Heard(r.learner_id(), r.learner_version(), now);
-    learner_version_ = learner_versions_.current();
     pending_.Add(std::move(r));
   }
   Serve();
@@ -54,6 +54,7 @@ void OnPolicyServer::RunOnce() {
                  "(pse_replay_dropped_total{{reason=\"full\"}})", config_.services().replay_max_bytes());
   }
   stats_.credit = credit_.stats(now);
+  stats_.requests_refused = refusals_.count();
   stats_.ledger.dropped_stale = stats_.buffer.dropped_stale;
   stats_.ledger.dropped_full = stats_.buffer.dropped_full;
   stats_.ledger.queued = stats_.buffer.size_chunks;
@@ -65,9 +66,9 @@ void OnPolicyServer::OnChunk(const proto::TrajectoryChunk& c) {
   credit_.OnChunk(c.actor_id(), c.num_steps(), now_());
   std::string detail;
   std::string reason = CheckChunk(c, spec_, &detail);
-  if (reason.empty() && VersionAhead(c.policy_version(), learner_version_, &detail)) reason = reject::kVersionAhead;
+  if (reason.empty() && VersionAhead(c.policy_version(), learner_version(), &detail)) reason = reject::kVersionAhead;
   if (!reason.empty()) return Reject(c, reason, detail);
-  buffer_.Insert(c, learner_version_.value_or(0));  // Stale or oversized ones are counted by the buffer.
+  buffer_.Insert(c, learner_version().value_or(0));  // Stale or oversized ones are counted by the buffer.
 }
 
 void OnPolicyServer::Reject(const proto::TrajectoryChunk& c, const std::string& reason, const std::string& detail) {
@@ -78,21 +79,10 @@ void OnPolicyServer::Reject(const proto::TrajectoryChunk& c, const std::string& 
   }
 }
 
-void OnPolicyServer::Refuse(const proto::SampleRequest& r, const std::string& why) {
-  ++stats_.requests_refused;
-  if (refused_.First(r.learner_id())) {
-    spdlog::warn("replay: refused a request from '{}': {}; its further refusals are only counted", r.learner_id(), why);
-  }
-  // Unsent, the learner's next copy of the request (every second) is refused again.
-  if (!outbox_->SendBatch(RefusedBatch(config_.run_id(), r, why))) {
-    spdlog::warn("replay: the refusal for '{}' timed out on the bus", r.learner_id());
-  }
-}
-
 void OnPolicyServer::Serve() {
   while (!pending_.empty()) {
     const proto::SampleRequest& request = pending_.front();
-    auto taken = buffer_.TakeBatch(request.min_steps(), learner_version_.value_or(0), milliseconds(0), request.all_fresh());
+    auto taken = buffer_.TakeBatch(request.min_steps(), learner_version().value_or(0), milliseconds(0), request.all_fresh());
     if (!taken) return;
     proto::SampleBatch batch;
     batch.set_run_id(config_.run_id());
@@ -117,7 +107,7 @@ void OnPolicyServer::PaceActors(Clock::time_point now) {
   for (size_t i = 0; i < pending_.size(); ++i) wanted += pending_.at(i).min_steps();
   if (!credit_.Plan(buffer_.stats().size_steps, wanted, now) && now < next_credit_publish_) return;
   proto::ActorCredit grants = credit_.Grants();
-  grants.set_learner_version(learner_version_.value_or(0));
+  grants.set_learner_version(learner_version().value_or(0));
   if (!outbox_->SendCredit(grants)) {
     ++stats_.credit_publish_failed;
     spdlog::warn("replay: publishing actor credit timed out; the next one makes it good");

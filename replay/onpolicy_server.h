@@ -37,7 +37,7 @@ struct OnPolicyServerStats {
   uint64_t received_steps = 0;
   uint64_t rejected_steps = 0;
   uint64_t batches = 0;  // Sent.
-  uint64_t requests_refused = 0;  // From a learner of another kind (request_check.h), or for nothing.
+  uint64_t requests_refused = 0;  // From a learner of another kind, or for nothing (request_check.h).
   uint64_t credit_publish_failed = 0;
 };
 
@@ -60,12 +60,12 @@ class OnPolicyServer {
   void Close() { buffer_.Close(); }
 
   const OnPolicyServerStats& stats() const { return stats_; }
-  std::optional<uint64_t> learner_version() const { return learner_version_; }
+  // What staleness is judged by: the newest version of the learners heard from lately.
+  std::optional<uint64_t> learner_version() const { return learner_versions_.current(); }
 
  private:
   void OnChunk(const proto::TrajectoryChunk& c);
   void Serve();
-  void Refuse(const proto::SampleRequest& r, const std::string& why);
   void PaceActors(Clock::time_point now);
   void Reject(const proto::TrajectoryChunk& c, const std::string& reason, const std::string& detail);
 
@@ -81,9 +81,8 @@ class OnPolicyServer {
   uint64_t batch_steps_;
   Clock::time_point next_credit_publish_;
   LearnerVersions learner_versions_{kLearnerSilence};
-  std::optional<uint64_t> learner_version_;  // learner_versions_.current(), what staleness is judged by.
   OnPolicyServerStats stats_;
-  RefusedLearners refused_;  // Each logged once.
+  RequestRefusals refusals_;
 };
 
 }  // namespace pse::replay

@@ -1,10 +1,16 @@
 #include "replay/request_check.h"
 
+#include <spdlog/spdlog.h>
+
 namespace pse::replay {
 
-std::string RequestRefusal(const proto::SampleRequest& r, bool whole_episodes) {
+std::string RequestRefusal(const proto::SampleRequest& r, std::optional<size_t> table_capacity) {
   const std::string fix = ": start the learner with the replay's config";
-  if (whole_episodes) {
+  if (table_capacity) {
+    if (r.episodes() > *table_capacity) {
+      return "asks for " + std::to_string(r.episodes()) + " episodes; this table serves 1 to " +
+             std::to_string(*table_capacity) + " (off_policy.buffer_episodes)";
+    }
     if (r.episodes() > 0) return "";
     if (r.min_steps() == 0) return "asks for 0 episodes";
     return "asks for " + std::to_string(r.min_steps()) +
@@ -20,13 +26,19 @@ std::string RequestRefusal(const proto::SampleRequest& r, bool whole_episodes) {
   return "";
 }
 
-proto::SampleBatch RefusedBatch(const std::string& run_id, const proto::SampleRequest& request, const std::string& why) {
+void RequestRefusals::Refuse(const proto::SampleRequest& request, const std::string& why) {
+  ++count_;
+  if (learners_.insert(request.learner_id()).second) {
+    spdlog::warn("replay: refused a request from '{}': {}; its further refusals are only counted",
+                 request.learner_id(), why);
+  }
   proto::SampleBatch batch;
-  batch.set_run_id(run_id);
+  batch.set_run_id(run_id_);
   batch.set_learner_id(request.learner_id());
   batch.set_request_id(request.request_id());
   batch.set_error(why);
-  return batch;
+  // Unsent, the learner's next copy of the request (every second) is refused again.
+  if (!outbox_->SendBatch(batch)) spdlog::warn("replay: the refusal for '{}' timed out on the bus", request.learner_id());
 }
 
 }  // namespace pse::replay

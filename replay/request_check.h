@@ -2,35 +2,43 @@
 // MAPPO learner asks for env steps, QMIX and MADDPG for whole episodes; a
 // request of the other kind comes from a learner started with another
 // config's algorithm under this run id, and is answered with the reason
-// (SampleBatch.error) instead of data that learner cannot train on. Pure
-// functions; thread-safe.
+// (SampleBatch.error) instead of data that learner cannot train on.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <set>
 #include <string>
+#include <utility>
 
 #include "proto/replay.pb.h"
+#include "replay/replay_endpoints.h"
 
 namespace pse::replay {
 
-// Why a replay serving whole episodes (off-policy) or env steps (on-policy)
-// cannot serve `request`, in words for the learner's error and the replay's
-// log; "" if it can.
-std::string RequestRefusal(const proto::SampleRequest& request, bool whole_episodes);
+// Why a replay cannot serve `request`, in words for the learner's error and
+// the replay's log; "" if it can. `table_capacity`: an off-policy replay's
+// (whole episodes, at most that many); nullopt: an on-policy one (env steps).
+// Thread-safe.
+std::string RequestRefusal(const proto::SampleRequest& request, std::optional<size_t> table_capacity);
 
-// The answer to a refused request: its ids, the reason, no chunks.
-proto::SampleBatch RefusedBatch(const std::string& run_id, const proto::SampleRequest& request, const std::string& why);
-
-// Learners whose requests were refused: a server logs the first refusal of
-// each and counts the rest (a waiting learner re-sends every second). Not
-// thread-safe.
-class RefusedLearners {
+// A server's answers to the requests it refuses: each counted, the first from
+// each learner logged (a waiting learner re-sends every second), the reason
+// sent back with no chunks. Not thread-safe.
+class RequestRefusals {
  public:
-  // True the first time `learner_id` is refused.
-  bool First(const std::string& learner_id) { return learners_.insert(learner_id).second; }
+  // `outbox` is not owned and may not be null.
+  RequestRefusals(std::string run_id, ReplayOutbox* outbox) : run_id_(std::move(run_id)), outbox_(outbox) {}
+
+  void Refuse(const proto::SampleRequest& request, const std::string& why);
+  uint64_t count() const { return count_; }
 
  private:
+  std::string run_id_;
+  ReplayOutbox* outbox_;
   std::set<std::string> learners_;
+  uint64_t count_ = 0;
 };
 
 }  // namespace pse::replay
