@@ -61,7 +61,7 @@ std::optional<proto::SampleBatch> BusBatches::Ask(proto::SampleRequest request, 
       next_send = std::chrono::steady_clock::now() + milliseconds(1000);
     }
     for (auto& b : batches_.Take(milliseconds(20))) {
-      if (b.learner_id() != id_ || b.request_id() != request_id_) continue;  // Another learner's, or stale.
+      if (b.learner_id() != id_ || b.request_id() != request.request_id()) continue;  // Another learner's, or stale.
       if (b.has_error()) throw RequestRefused("the replay refused the sample request: " + b.error());
       return std::move(b);
     }

@@ -4,9 +4,10 @@
 // ones. The request is re-sent every second while it waits: a replay may have
 // restarted and lost it. A call that timed out leaves its request standing:
 // the next call asking for the same keeps its id, so a batch the replay sent
-// just after the timeout is taken, not dropped as another request's. A refusal (SampleBatch.error: a replay started with
-// another algorithm's config, replay/request_check.h) throws RequestRefused
-// with the replay's reason. Not thread-safe.
+// just after the timeout is taken, not dropped as another request's. A
+// refusal (SampleBatch.error: a replay started with another algorithm's
+// config, replay/request_check.h) throws RequestRefused with the replay's
+// reason. Not thread-safe.
 #pragma once
 
 #include <chrono>

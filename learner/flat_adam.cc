@@ -50,7 +50,6 @@ bool FlatAdam::BindBuffers(const std::vector<torch::Tensor>& live) {
     by_step[step].params.push_back(p);
   }
   groups_.clear();
-  bound_.clear();
   for (auto& [step, group] : by_step) {
     int64_t total = 0;
     for (const torch::Tensor& p : group.params) total += p.numel();
