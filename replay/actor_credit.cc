@@ -15,10 +15,26 @@ void CreditPlanner::OnRequest(const proto::CreditRequest& request, Clock::time_p
     a.round_steps = request.round_steps();
     a.rounds_allowed = request.rounds_done();
     a.steps_arrived = request.rounds_done() * request.round_steps();
+    a.rounds_reported = request.rounds_done();
+    a.reported_since = now;
   }
   a.round_steps = request.round_steps();
-  a.rounds_reported = request.rounds_done();
+  TakeReport(a, request.rounds_done(), now);
   a.last_seen = now;
+}
+
+void CreditPlanner::TakeReport(Actor& a, uint64_t rounds_done, Clock::time_point now) {
+  if (rounds_done != a.rounds_reported) {
+    a.rounds_reported = rounds_done;
+    a.reported_since = now;
+    return;
+  }
+  // An actor waiting for credit re-reports every 250 ms: what it lost is written off soon.
+  const uint64_t reported = a.rounds_reported * a.round_steps;
+  if (now - a.reported_since >= options_.settle_after && reported > Settled(a)) {
+    written_off_steps_ += reported - Settled(a);
+    a.steps_settled = reported;
+  }
 }
 
 void CreditPlanner::OnChunk(const std::string& actor_id, uint64_t steps, Clock::time_point now) {
@@ -83,6 +99,7 @@ uint64_t CreditPlanner::FleetRoundSteps(Clock::time_point now) const {
 CreditStats CreditPlanner::stats(Clock::time_point now) const {
   CreditStats s;
   s.rounds_granted = grants_made_;
+  s.written_off_steps = written_off_steps_;
   for (const auto& [id, a] : actors_) {
     if (!Live(a, now)) continue;
     ++s.actors_live;

@@ -8,14 +8,22 @@
 // Grants are cumulative counts per actor incarnation, so a lost, repeated or
 // late message changes nothing. What an actor still owes is measured by the
 // steps of its chunks that arrived, not by its own report, so a report that
-// overtakes its chunks cannot cause a second grant. An actor silent for
-// `actor_timeout` is taken for gone, and what it owed is granted to others.
+// overtakes its chunks cannot cause a second grant. Once an actor's count of
+// rounds done has stood still for `settle_after`, every chunk it sent has had
+// time to arrive, and steps still missing are written off as lost (a send that
+// failed, a chunk the bus dropped): without that, each loss would stay owed for
+// good, and enough of them would stop every grant, the learner waiting on
+// actors that wait on credit. (While an actor keeps stepping, a loss only makes
+// it look more indebted; it is settled when its credit runs out and it waits.)
+// An actor silent for `actor_timeout` is taken for gone, and what it owed is
+// granted to others.
 //
 // Rounds go one at a time to the live actor that owes the fewest steps (ties:
 // the one granted longest ago), so a fleet shares the work in turn.
 // Transport-free and not thread-safe: the replay's one loop owns it.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -28,12 +36,17 @@ namespace pse::replay {
 struct CreditOptions {
   std::string run_id;
   std::chrono::milliseconds actor_timeout{5000};
+  // Far longer than a chunk takes to arrive on a busy replay (its loop takes
+  // every chunk before it reads the reports), short enough that a loss costs
+  // the learner a moment, not the run.
+  std::chrono::milliseconds settle_after{2000};
 };
 
 struct CreditStats {
   uint64_t actors_live = 0;        // Now.
   uint64_t rounds_granted = 0;     // Ever, over all actors.
   uint64_t outstanding_steps = 0;  // Granted and not yet arrived, live actors only (now).
+  uint64_t written_off_steps = 0;  // Ever: reported done, not arrived settle_after later.
 };
 
 class CreditPlanner {
@@ -66,20 +79,27 @@ class CreditPlanner {
     uint64_t incarnation = 0;
     uint64_t round_steps = 0;
     uint64_t rounds_allowed = 0;
-    uint64_t rounds_reported = 0;  // Its own rounds_done, newest report.
     uint64_t steps_arrived = 0;    // Of its chunks, this incarnation.
+    uint64_t steps_settled = 0;    // Of rounds reported done, arrived or written off.
+    uint64_t rounds_reported = 0;  // Its own rounds_done, newest report…
+    Clock::time_point reported_since{};  // …first reported then.
     uint64_t grant_order = 0;      // When it was last granted (a counter).
     Clock::time_point last_seen{};
   };
   bool Live(const Actor& a, Clock::time_point now) const { return now - a.last_seen <= options_.actor_timeout; }
+  static uint64_t Settled(const Actor& a) { return std::max(a.steps_arrived, a.steps_settled); }
   static uint64_t Outstanding(const Actor& a) {
     const uint64_t granted = a.rounds_allowed * a.round_steps;
-    return granted > a.steps_arrived ? granted - a.steps_arrived : 0;
+    return granted > Settled(a) ? granted - Settled(a) : 0;
   }
+  // Takes the actor's report; writes off what it sent and never arrived once
+  // its count has stood still for settle_after.
+  void TakeReport(Actor& a, uint64_t rounds_done, Clock::time_point now);
 
   CreditOptions options_;
   std::map<std::string, Actor> actors_;  // By actor id.
   uint64_t grants_made_ = 0;
+  uint64_t written_off_steps_ = 0;
 };
 
 }  // namespace pse::replay

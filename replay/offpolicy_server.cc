@@ -70,6 +70,7 @@ bool OffPolicyServer::Remember(const proto::TrajectoryChunk& c) {
 void OffPolicyServer::RunOnce() {
   inbox_->PollChunks(256, [this](const proto::TrajectoryChunk& c) { OnChunk(c); });
   InsertWaiting();
+  const auto now = PendingRequests::Clock::now();
   for (auto& r : inbox_->PollRequests()) {
     // Refused before its version counts: a learner of the other kind counts another clock.
     if (const std::string why = RequestRefusal(r, table_.capacity()); !why.empty()) {
@@ -77,8 +78,9 @@ void OffPolicyServer::RunOnce() {
       continue;
     }
     learner_version_ = std::max(learner_version_.value_or(0), r.learner_version());
-    pending_.Add(std::move(r));
+    pending_.Add(std::move(r), now);
   }
+  stats_.requests_expired += pending_.DropSilent(now);
   Serve();
   if (checkpoints_ != nullptr) {
     checkpoints_->MaybeSave(table_);

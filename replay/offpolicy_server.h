@@ -41,6 +41,7 @@ struct OffPolicyServerStats {
   uint64_t insert_waits = 0;       // Passes the limiter held inserts back.
   uint64_t sample_waits = 0;       // Requests the limiter held back (each counted once).
   uint64_t requests_refused = 0;   // For env steps, 0 episodes or more than the table holds (request_check.h).
+  uint64_t requests_expired = 0;   // Not re-sent for PendingRequests::kSilence: the learner died or restarted.
   uint64_t served = 0;             // Episodes sent.
   uint64_t batches = 0;            // Sent (refusals are not batches).
   uint64_t evicted = 0;            // Pushed out of the table by either bound.

@@ -43,8 +43,9 @@ void OnPolicyServer::RunOnce() {
       continue;
     }
     learner_versions_.Heard(r.learner_id(), r.learner_version(), now);
-    pending_.Add(std::move(r));
+    pending_.Add(std::move(r), now);
   }
+  stats_.requests_expired += pending_.DropSilent(now);
   Serve();
   PaceActors(now);
   const uint64_t full_before = stats_.buffer.dropped_full;

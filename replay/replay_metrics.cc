@@ -26,6 +26,10 @@ ReplayMetrics::ReplayMetrics(prometheus::Registry& registry, Kind kind)
       batches_(Counters(registry, "pse_replay_batches_total", "Batches served.").Add({})),
       requests_refused_(
           Counters(registry, "pse_replay_requests_refused_total", "Sample requests that cannot be served.").Add({})),
+      requests_expired_(Counters(registry, "pse_replay_requests_expired_total",
+                                 "Sample requests dropped unserved: their learner stopped re-sending them (it died or "
+                                 "restarted).")
+                            .Add({})),
       size_(Gauges(registry, "pse_replay_size", "Stored data.")),
       ledger_(kind == Kind::kOnPolicy
                   ? std::make_shared<LedgerExport>("pse_replay_ledger_chunks",
@@ -39,6 +43,10 @@ ReplayMetrics::ReplayMetrics(prometheus::Registry& registry, Kind kind)
     credit_outstanding_ =
         &Gauges(registry, "pse_replay_credit_outstanding_steps", "Env steps granted to actors and not yet arrived.").Add({});
     credit_rounds_ = &Counters(registry, "pse_replay_credit_rounds_total", "Rounds granted to actors.").Add({});
+    credit_written_off_ = &Counters(registry, "pse_replay_credit_written_off_steps_total",
+                                    "Env steps actors reported sent that had not arrived 2 s later (a failed send, a "
+                                    "chunk lost): no longer counted as owed, so credit keeps flowing.")
+                               .Add({});
   } else {
     limiter_waits_ = &Counters(registry, "pse_replay_limiter_waits_total", "Inserts and samples the rate limiter held back.");
     table_saves_ = &Counters(registry, "pse_replay_table_saves_total", "Saves of the table to disk, by result.");
@@ -62,6 +70,7 @@ void ReplayMetrics::Export(const OnPolicyServerStats& s) {
   Advance(served_, s.ledger.served, &exported_.served);
   Advance(batches_, s.batches, &exported_.batches);
   Advance(requests_refused_, s.requests_refused, &exported_.refused);
+  Advance(requests_expired_, s.requests_expired, &exported_.expired);
   // The actors' work in env steps, where it went (the stale share is what flow control keeps small).
   if (steps_ != nullptr) {
     Advance(steps_->Add({{"entry", "received"}}), s.received_steps, &exported_.received_steps);
@@ -72,6 +81,7 @@ void ReplayMetrics::Export(const OnPolicyServerStats& s) {
     credit_actors_->Set(static_cast<double>(s.credit.actors_live));
     credit_outstanding_->Set(static_cast<double>(s.credit.outstanding_steps));
     Advance(*credit_rounds_, s.credit.rounds_granted, &exported_.rounds);
+    Advance(*credit_written_off_, s.credit.written_off_steps, &exported_.written_off);
   }
   size_.Add({{"unit", "chunks"}}).Set(static_cast<double>(b.size_chunks));
   size_.Add({{"unit", "steps"}}).Set(static_cast<double>(b.size_steps));
@@ -87,6 +97,7 @@ void ReplayMetrics::Export(const OffPolicyServerStats& s) {
   Advance(served_, s.served, &exported_.served);
   Advance(batches_, s.batches, &exported_.batches);
   Advance(requests_refused_, s.requests_refused, &exported_.refused);
+  Advance(requests_expired_, s.requests_expired, &exported_.expired);
   if (limiter_waits_ != nullptr) {
     Advance(limiter_waits_->Add({{"op", "insert"}}), s.insert_waits, &exported_.insert_waits);
     Advance(limiter_waits_->Add({{"op", "sample"}}), s.sample_waits, &exported_.sample_waits);

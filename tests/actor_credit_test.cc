@@ -70,6 +70,56 @@ TEST(CreditPlannerTest, AReportThatOvertakesItsChunksCausesNoSecondGrant) {
   EXPECT_EQ(Allowed(credit, "a"), 1u);
 }
 
+TEST(CreditPlannerTest, StepsReportedDoneButNeverArrivedAreWrittenOffOnceTheReportIsOld) {
+  CreditOptions o;
+  o.run_id = "r";
+  o.actor_timeout = milliseconds(5000);
+  o.settle_after = milliseconds(2000);
+  CreditPlanner credit(o);
+  auto t = Clock::now();
+  credit.OnRequest(Request("a", 1, 0), t);
+  ASSERT_TRUE(credit.Plan(0, 200, t));
+  credit.OnChunk("a", 100, t);  // Round 1 arrived (and was taken); round 2's chunks were lost.
+  // It reports both rounds done and waits, re-reporting every 250 ms.
+  for (int i = 0; i < 8; ++i) {
+    credit.OnRequest(Request("a", 1, 2), t);
+    EXPECT_FALSE(credit.Plan(0, 100, t)) << "owed while the loss may still be a chunk on its way, at " << 250 * i << " ms";
+    t += milliseconds(250);
+  }
+  credit.OnRequest(Request("a", 1, 2), t);  // 2 s after the report that said 2.
+  EXPECT_EQ(credit.stats(t).written_off_steps, 100u);
+  EXPECT_EQ(credit.stats(t).outstanding_steps, 0u);
+  EXPECT_TRUE(credit.Plan(0, 100, t));
+  EXPECT_EQ(Allowed(credit, "a"), 3u);
+  // The lost chunk turns up after all: already settled, so no grant rides on it twice.
+  credit.OnChunk("a", 100, t);
+  EXPECT_EQ(credit.stats(t).outstanding_steps, 100u);
+  EXPECT_FALSE(credit.Plan(0, 100, t));
+  EXPECT_EQ(credit.stats(t).written_off_steps, 100u);
+}
+
+TEST(CreditPlannerTest, AnActorStillSteppingIsSettledOnlyOnceItWaits) {
+  CreditOptions o;
+  o.run_id = "r";
+  o.settle_after = milliseconds(2000);
+  CreditPlanner credit(o);
+  auto t = Clock::now();
+  credit.OnRequest(Request("a", 1, 0), t);
+  ASSERT_TRUE(credit.Plan(0, 800, t));
+  // A round every 500 ms, each report ahead of its chunks; the first round's chunks were lost.
+  for (uint64_t done = 1; done <= 8; ++done) {
+    t += milliseconds(500);
+    credit.OnRequest(Request("a", 1, done), t);
+    if (done > 1) credit.OnChunk("a", 100, t + milliseconds(20));
+  }
+  EXPECT_EQ(credit.stats(t).written_off_steps, 0u) << "nothing written off while its count moves";
+  EXPECT_EQ(credit.stats(t).outstanding_steps, 100u) << "the loss makes it look indebted meanwhile";
+  t += milliseconds(2000);  // Out of credit, it re-reports 8.
+  credit.OnRequest(Request("a", 1, 8), t);
+  EXPECT_EQ(credit.stats(t).written_off_steps, 100u);
+  EXPECT_EQ(credit.stats(t).outstanding_steps, 0u);
+}
+
 TEST(CreditPlannerTest, RestartsOnEitherSideStartAfresh) {
   CreditPlanner credit = Planner();
   const auto t = Clock::now();

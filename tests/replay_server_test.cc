@@ -221,6 +221,22 @@ TEST(OnPolicyServerTest, ALearnerResumedFromAnOlderCheckpointGetsBatchesOnceTheD
   EXPECT_TRUE(f.server.stats().ledger.Balances());
 }
 
+// A learner killed while it waited leaves its request behind; its successor
+// (a new id) must get the next batch, not the dead one, which nobody reads.
+TEST(OnPolicyServerTest, ADeadLearnersWaitingRequestExpiresInsteadOfTakingTheNextBatch) {
+  OnPolicyFixture f;
+  f.inbox.requests.push_back(Request("learner-0-100", 1, 5, 7));
+  f.server.RunOnce();
+  f.now += PendingRequests::kSilence + std::chrono::seconds(1);  // Dies; its successor resumes and asks.
+  f.inbox.requests.push_back(Request("learner-0-200", 1, 5, 7));
+  f.Arrive(Chunks(1, 5, 7, 1));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 1u);
+  EXPECT_EQ(f.outbox.batches[0].learner_id(), "learner-0-200");
+  EXPECT_EQ(f.server.stats().requests_expired, 1u);
+  EXPECT_TRUE(f.server.stats().ledger.Balances());
+}
+
 TEST(LearnerVersionsTest, LearnersOfOneGroupAllCountAndALiveOnesVersionNeverLapses) {
   LearnerVersions versions(std::chrono::seconds(10));
   const auto t0 = LearnerVersions::Clock::time_point() + std::chrono::hours(1);
@@ -289,6 +305,35 @@ TEST(OnPolicyServerTest, ActorsGetCreditForTheWaitingRequestAndOneBatchAhead) {
   f.now += std::chrono::milliseconds(1001);
   f.server.RunOnce();
   EXPECT_EQ(f.outbox.credit.size(), sent + 1);
+}
+
+// An actor stepped its two rounds but one chunk never arrived (its send
+// failed): once its reports have said so for a while, the lost steps are
+// written off and counted, and it is granted again instead of waiting for good.
+TEST(OnPolicyServerTest, StepsAnActorReportedButThatNeverArrivedAreWrittenOffAndCreditFlowsAgain) {
+  OnPolicyFixture f;
+  proto::CreditRequest a;
+  a.set_run_id("r1");
+  a.set_actor_id("actor-1");
+  a.set_incarnation(42);
+  a.set_round_steps(10);
+  f.inbox.credit.push_back(a);
+  f.inbox.requests.push_back(Request("learner-0", 1, 10, 0));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.credit.back().grants(0).rounds_allowed(), 2u);
+  std::vector<proto::TrajectoryChunk> chunks = Chunks(2, 5, 0, 1);
+  chunks.pop_back();  // Lost: 5 of the 20 steps never arrive.
+  f.Arrive(chunks);
+  f.Arrive(Chunks(2, 5, 0, 2));
+  a.set_rounds_done(2);  // It waits for credit now, reporting every 250 ms.
+  for (int i = 0; i < 12; ++i) {
+    f.inbox.credit.push_back(a);
+    f.server.RunOnce();
+    f.now += std::chrono::milliseconds(250);
+  }
+  EXPECT_EQ(f.server.stats().credit.written_off_steps, 5u);
+  EXPECT_EQ(f.server.stats().credit.outstanding_steps, 10u) << "the learner took 10; one round owed for the prefetch";
+  EXPECT_EQ(f.outbox.credit.back().grants(0).rounds_allowed(), 3u);
 }
 
 // ---- Off-policy ----

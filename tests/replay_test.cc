@@ -235,15 +235,38 @@ TEST(PendingRequestsTest, OneRequestPerLearnerServedInTheOrderTheyFirstAsked) {
     return r;
   };
   PendingRequests pending;
-  pending.Add(request("rank-1", 1));
-  pending.Add(request("rank-0", 1));
-  pending.Add(request("rank-1", 2));  // A newer request replaces the older, in its place.
+  const auto t = PendingRequests::Clock::now();
+  pending.Add(request("rank-1", 1), t);
+  pending.Add(request("rank-0", 1), t);
+  pending.Add(request("rank-1", 2), t);  // A newer request replaces the older, in its place.
   ASSERT_EQ(pending.size(), 2u);
   EXPECT_EQ(pending.front().learner_id(), "rank-1");
   EXPECT_EQ(pending.front().request_id(), 2u);
   pending.PopFront();
   EXPECT_EQ(pending.front().learner_id(), "rank-0");
   pending.PopFront();
+  EXPECT_TRUE(pending.empty());
+}
+
+TEST(PendingRequestsTest, ARequestNotReSentForTheSilenceIsDroppedAndAReSentOneKept) {
+  auto request = [](const std::string& learner) {
+    proto::SampleRequest r;
+    r.set_learner_id(learner);
+    return r;
+  };
+  PendingRequests pending(std::chrono::seconds(3));
+  const auto t = PendingRequests::Clock::now();
+  pending.Add(request("dead"), t);
+  pending.Add(request("alive"), t);
+  pending.Add(request("late"), t + std::chrono::seconds(2));
+  EXPECT_EQ(pending.DropSilent(t + std::chrono::seconds(3)), 0u) << "silent for exactly the limit: kept";
+  pending.Add(request("alive"), t + std::chrono::seconds(3));  // Re-sent: its place stays, its clock restarts.
+  EXPECT_EQ(pending.DropSilent(t + std::chrono::seconds(4)), 1u);
+  ASSERT_EQ(pending.size(), 2u);
+  EXPECT_EQ(pending.front().learner_id(), "alive");
+  EXPECT_EQ(pending.at(1).learner_id(), "late");
+  pending.PopFront();
+  EXPECT_EQ(pending.DropSilent(t + std::chrono::seconds(6)), 1u) << "the clocks followed their requests through PopFront";
   EXPECT_TRUE(pending.empty());
 }
 
