@@ -53,6 +53,20 @@ std::optional<proto::SampleBatch> BusBatches::Ask(proto::SampleRequest request, 
                                   unanswered_->learner_version() == request.learner_version();
   request.set_request_id(same_as_unanswered ? unanswered_->request_id() : ++request_id_);
   unanswered_.reset();
+  auto answer = [&](milliseconds wait) -> std::optional<proto::SampleBatch> {
+    for (auto& b : batches_.Take(wait)) {
+      if (b.learner_id() != id_ || b.request_id() != request.request_id()) continue;  // Another learner's, or stale.
+      if (b.has_error()) throw RequestRefused("the replay refused the sample request: " + b.error());
+      return std::move(b);
+    }
+    return std::nullopt;
+  };
+  // The answer to a carried-over request may have come while this learner was
+  // busy elsewhere (a group barrier, a checkpoint): asking again first would
+  // have the replay, 2 s after its serve, take it for a lost batch and serve twice.
+  if (same_as_unanswered) {
+    if (auto batch = answer(milliseconds(0))) return batch;
+  }
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   auto next_send = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() < deadline) {
@@ -60,11 +74,7 @@ std::optional<proto::SampleBatch> BusBatches::Ask(proto::SampleRequest request, 
       if (!requests_.Publish(request)) spdlog::warn("learner: sample request timed out on the bus");
       next_send = std::chrono::steady_clock::now() + milliseconds(1000);
     }
-    for (auto& b : batches_.Take(milliseconds(20))) {
-      if (b.learner_id() != id_ || b.request_id() != request.request_id()) continue;  // Another learner's, or stale.
-      if (b.has_error()) throw RequestRefused("the replay refused the sample request: " + b.error());
-      return std::move(b);
-    }
+    if (auto batch = answer(milliseconds(20))) return batch;
   }
   unanswered_ = request;
   return std::nullopt;

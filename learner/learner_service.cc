@@ -219,7 +219,11 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
     spdlog::info("learner: rank {} of {} joining the learner group at {}:{}", rank, learners, options.host, options.port);
     group = LearnerGroup::Join(options);
   }
-  BusBatches batches(ctx.bus(), "learner-" + std::to_string(rank) + "-" + std::to_string(::getpid()),
+  // Unique per process, also in a container where every learner is PID 1: the
+  // replay tells a restarted learner from its predecessor by this id.
+  const std::string learner_id = "learner-" + std::to_string(rank) + "-" + std::to_string(::getpid()) + "-" +
+                                 std::to_string(std::random_device{}() % 1000000);
+  BusBatches batches(ctx.bus(), learner_id,
                      config.mappo().batch() == proto::MappoConfig::FRESH);
   BusWeights weights(ctx.bus(), config.run_id());
   BusSymmetry symmetry(ctx.bus());

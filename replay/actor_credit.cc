@@ -17,23 +17,29 @@ void CreditPlanner::OnRequest(const proto::CreditRequest& request, Clock::time_p
     a.steps_arrived = request.rounds_done() * request.round_steps();
     a.rounds_reported = request.rounds_done();
     a.reported_since = now;
+    a.last_report = now;
   }
-  a.round_steps = request.round_steps();
   TakeReport(a, request.rounds_done(), now);
   a.last_seen = now;
 }
 
 void CreditPlanner::TakeReport(Actor& a, uint64_t rounds_done, Clock::time_point now) {
-  if (rounds_done != a.rounds_reported) {
+  // An actor waiting for credit re-reports every 250 ms. A gap of half the
+  // settle time means this loop (or the actor) stalled, and chunks sent before
+  // the report may still be queued behind it: the wait starts again.
+  const bool heard_all_along = now - a.last_report <= options_.settle_after / 2;
+  a.last_report = now;
+  if (!heard_all_along && rounds_done == a.rounds_reported) ++settle_restarts_;
+  if (rounds_done != a.rounds_reported || !heard_all_along) {
     a.rounds_reported = rounds_done;
     a.reported_since = now;
     return;
   }
-  // An actor waiting for credit re-reports every 250 ms: what it lost is written off soon.
   const uint64_t reported = a.rounds_reported * a.round_steps;
   if (now - a.reported_since >= options_.settle_after && reported > Settled(a)) {
-    written_off_steps_ += reported - Settled(a);
-    a.steps_settled = reported;
+    const uint64_t lost = reported - Settled(a);
+    a.steps_written_off += lost;
+    written_off_steps_ += lost;
   }
 }
 
@@ -100,6 +106,7 @@ CreditStats CreditPlanner::stats(Clock::time_point now) const {
   CreditStats s;
   s.rounds_granted = grants_made_;
   s.written_off_steps = written_off_steps_;
+  s.settle_restarts = settle_restarts_;
   for (const auto& [id, a] : actors_) {
     if (!Live(a, now)) continue;
     ++s.actors_live;

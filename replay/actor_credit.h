@@ -9,12 +9,13 @@
 // late message changes nothing. What an actor still owes is measured by the
 // steps of its chunks that arrived, not by its own report, so a report that
 // overtakes its chunks cannot cause a second grant. Once an actor's count of
-// rounds done has stood still for `settle_after`, every chunk it sent has had
-// time to arrive, and steps still missing are written off as lost (a send that
-// failed, a chunk the bus dropped): without that, each loss would stay owed for
-// good, and enough of them would stop every grant, the learner waiting on
-// actors that wait on credit. (While an actor keeps stepping, a loss only makes
-// it look more indebted; it is settled when its credit runs out and it waits.)
+// rounds done has stood still for `settle_after`, heard all along (a replay
+// whose loop stalled restarts the wait), every chunk it sent has had time to
+// arrive, and steps still missing are written off as lost (a send that failed,
+// a chunk the bus dropped): without that, each loss would stay owed for good,
+// and enough of them would stop every grant, the learner waiting on actors
+// that wait on credit. (While an actor keeps stepping, a loss only makes it
+// look more indebted; it is settled when its credit runs out and it waits.)
 // An actor silent for `actor_timeout` is taken for gone, and what it owed is
 // granted to others.
 //
@@ -46,7 +47,10 @@ struct CreditStats {
   uint64_t actors_live = 0;        // Now.
   uint64_t rounds_granted = 0;     // Ever, over all actors.
   uint64_t outstanding_steps = 0;  // Granted and not yet arrived, live actors only (now).
-  uint64_t written_off_steps = 0;  // Ever: reported done, not arrived settle_after later.
+  uint64_t written_off_steps = 0;  // Ever: reported stepped, never arrived (a lost chunk that turns up later still counts).
+  // Ever: waits to write off restarted because an actor's reports had a gap
+  // (the replay loop stalled). Always climbing: nothing is written off.
+  uint64_t settle_restarts = 0;
 };
 
 class CreditPlanner {
@@ -77,17 +81,25 @@ class CreditPlanner {
  private:
   struct Actor {
     uint64_t incarnation = 0;
-    uint64_t round_steps = 0;
+    uint64_t round_steps = 0;      // Fixed for an incarnation (its config's).
     uint64_t rounds_allowed = 0;
     uint64_t steps_arrived = 0;    // Of its chunks, this incarnation.
-    uint64_t steps_settled = 0;    // Of rounds reported done, arrived or written off.
+    uint64_t steps_written_off = 0;
     uint64_t rounds_reported = 0;  // Its own rounds_done, newest report…
-    Clock::time_point reported_since{};  // …first reported then.
+    Clock::time_point reported_since{};  // …first reported then…
+    Clock::time_point last_report{};     // …last heard then.
     uint64_t grant_order = 0;      // When it was last granted (a counter).
     Clock::time_point last_seen{};
   };
   bool Live(const Actor& a, Clock::time_point now) const { return now - a.last_seen <= options_.actor_timeout; }
-  static uint64_t Settled(const Actor& a) { return std::max(a.steps_arrived, a.steps_settled); }
+  // Steps owed no more: arrived or written off, but never more than it
+  // reported (a lost chunk that turns up after all is not counted twice) or
+  // than arrived (a report ahead of its chunks settles nothing — except that a
+  // lost chunk that turned up stands in for the chunks of one report ahead of
+  // them, until they come: chunks carry no round to tell them apart).
+  static uint64_t Settled(const Actor& a) {
+    return std::min(a.steps_arrived + a.steps_written_off, std::max(a.steps_arrived, a.rounds_reported * a.round_steps));
+  }
   static uint64_t Outstanding(const Actor& a) {
     const uint64_t granted = a.rounds_allowed * a.round_steps;
     return granted > Settled(a) ? granted - Settled(a) : 0;
@@ -100,6 +112,7 @@ class CreditPlanner {
   std::map<std::string, Actor> actors_;  // By actor id.
   uint64_t grants_made_ = 0;
   uint64_t written_off_steps_ = 0;
+  uint64_t settle_restarts_ = 0;
 };
 
 }  // namespace pse::replay

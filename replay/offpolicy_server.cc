@@ -27,13 +27,15 @@ RateLimiterOptions LimiterFor(size_t batch_size) {
 }  // namespace
 
 OffPolicyServer::OffPolicyServer(const proto::ExperimentConfig& config, const sim::TaskSpec& task, ReplayInbox* inbox,
-                                 ReplayOutbox* outbox, TableCheckpoints* checkpoints)
+                                 ReplayOutbox* outbox, TableCheckpoints* checkpoints,
+                                 std::function<Clock::time_point()> now)
     : config_(config),
       task_(task),
       spec_(ChunkSpecFor(config.run_id(), task, /*whole_episodes=*/true)),
       inbox_(inbox),
       outbox_(outbox),
       checkpoints_(checkpoints),
+      now_(std::move(now)),
       batch_size_(std::max(1u, config.off_policy().batch_episodes())),
       limiter_(LimiterFor(batch_size_)),
       table_(std::max<size_t>(config.off_policy().buffer_episodes(), batch_size_), limiter_, config.seed() * 6151u + 5,
@@ -70,7 +72,7 @@ bool OffPolicyServer::Remember(const proto::TrajectoryChunk& c) {
 void OffPolicyServer::RunOnce() {
   inbox_->PollChunks(256, [this](const proto::TrajectoryChunk& c) { OnChunk(c); });
   InsertWaiting();
-  const auto now = PendingRequests::Clock::now();
+  const auto now = now_();
   for (auto& r : inbox_->PollRequests()) {
     // Refused before its version counts: a learner of the other kind counts another clock.
     if (const std::string why = RequestRefusal(r, table_.capacity()); !why.empty()) {
@@ -80,7 +82,7 @@ void OffPolicyServer::RunOnce() {
     learner_version_ = std::max(learner_version_.value_or(0), r.learner_version());
     pending_.Add(std::move(r), now);
   }
-  stats_.requests_expired += pending_.DropSilent(now);
+  pending_.DropSilent(now);
   Serve();
   if (checkpoints_ != nullptr) {
     checkpoints_->MaybeSave(table_);
@@ -88,7 +90,7 @@ void OffPolicyServer::RunOnce() {
   }
   stats_.evicted = table_.evicted() - evicted_before_;
   stats_.size = table_.size();
-  stats_.requests_refused = refusals_.count();
+  stats_.requests = {refusals_.count(), pending_.dropped_silent(), pending_.dropped_repeats()};
   stats_.ledger.evicted = stats_.evicted;
   stats_.ledger.stored = stats_.size;
   stats_.ledger.waiting = waiting_.size();
@@ -172,7 +174,7 @@ void OffPolicyServer::Serve() {
     }
     stats_.served += static_cast<uint64_t>(batch.chunks_size());
     ++stats_.batches;
-    pending_.PopFront();
+    pending_.PopFront(now_());  // Stamped once sent: a send can block.
   }
 }
 

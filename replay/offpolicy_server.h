@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -40,8 +41,7 @@ struct OffPolicyServerStats {
   uint64_t limiter_overflow = 0;   // Waiting episodes dropped: the learner is far behind.
   uint64_t insert_waits = 0;       // Passes the limiter held inserts back.
   uint64_t sample_waits = 0;       // Requests the limiter held back (each counted once).
-  uint64_t requests_refused = 0;   // For env steps, 0 episodes or more than the table holds (request_check.h).
-  uint64_t requests_expired = 0;   // Not re-sent for PendingRequests::kSilence: the learner died or restarted.
+  UnservedRequests requests;       // Refused: for env steps, 0 episodes or more than the table holds.
   uint64_t served = 0;             // Episodes sent.
   uint64_t batches = 0;            // Sent (refusals are not batches).
   uint64_t evicted = 0;            // Pushed out of the table by either bound.
@@ -54,11 +54,14 @@ struct OffPolicyServerStats {
 
 class OffPolicyServer {
  public:
+  using Clock = PendingRequests::Clock;
   // Not owned; inbox and outbox may not be null, checkpoints may (nothing
   // saved or restored). Restores the table from `checkpoints` (see
-  // TableCheckpoints::Restore for what it throws).
+  // TableCheckpoints::Restore for what it throws). `now`: the server's clock
+  // (a waiting request's silence).
   OffPolicyServer(const proto::ExperimentConfig& config, const sim::TaskSpec& task, ReplayInbox* inbox,
-                  ReplayOutbox* outbox, TableCheckpoints* checkpoints = nullptr);
+                  ReplayOutbox* outbox, TableCheckpoints* checkpoints = nullptr,
+                  std::function<Clock::time_point()> now = [] { return Clock::now(); });
 
   void RunOnce();  // Waits only as long as the inbox's polls do (see OnPolicyServer::RunOnce).
   void Close() { table_.Close(); }
@@ -83,6 +86,7 @@ class OffPolicyServer {
   ReplayInbox* inbox_;
   ReplayOutbox* outbox_;
   TableCheckpoints* checkpoints_;
+  std::function<Clock::time_point()> now_;
   size_t batch_size_;
   RateLimiterOptions limiter_;
   OffPolicyTable table_;

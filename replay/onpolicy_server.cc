@@ -45,7 +45,7 @@ void OnPolicyServer::RunOnce() {
     learner_versions_.Heard(r.learner_id(), r.learner_version(), now);
     pending_.Add(std::move(r), now);
   }
-  stats_.requests_expired += pending_.DropSilent(now);
+  pending_.DropSilent(now);
   Serve();
   PaceActors(now);
   const uint64_t full_before = stats_.buffer.dropped_full;
@@ -55,7 +55,7 @@ void OnPolicyServer::RunOnce() {
                  "(pse_replay_dropped_total{{reason=\"full\"}})", config_.services().replay_max_bytes());
   }
   stats_.credit = credit_.stats(now);
-  stats_.requests_refused = refusals_.count();
+  stats_.requests = {refusals_.count(), pending_.dropped_silent(), pending_.dropped_repeats()};
   stats_.ledger.dropped_stale = stats_.buffer.dropped_stale;
   stats_.ledger.dropped_full = stats_.buffer.dropped_full;
   stats_.ledger.queued = stats_.buffer.size_chunks;
@@ -98,7 +98,7 @@ void OnPolicyServer::Serve() {
     }
     stats_.ledger.served += static_cast<uint64_t>(batch.chunks_size());
     ++stats_.batches;
-    pending_.PopFront();
+    pending_.PopFront(now_());  // Stamped once sent: a send can block.
   }
 }
 

@@ -37,8 +37,7 @@ struct OnPolicyServerStats {
   uint64_t received_steps = 0;
   uint64_t rejected_steps = 0;
   uint64_t batches = 0;  // Sent.
-  uint64_t requests_refused = 0;  // From a learner of another kind, or for nothing (request_check.h).
-  uint64_t requests_expired = 0;  // Not re-sent for PendingRequests::kSilence: the learner died or restarted.
+  UnservedRequests requests;  // Refused: from a learner of another kind, or for nothing.
   uint64_t credit_publish_failed = 0;
 };
 

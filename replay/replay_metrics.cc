@@ -26,10 +26,9 @@ ReplayMetrics::ReplayMetrics(prometheus::Registry& registry, Kind kind)
       batches_(Counters(registry, "pse_replay_batches_total", "Batches served.").Add({})),
       requests_refused_(
           Counters(registry, "pse_replay_requests_refused_total", "Sample requests that cannot be served.").Add({})),
-      requests_expired_(Counters(registry, "pse_replay_requests_expired_total",
-                                 "Sample requests dropped unserved: their learner stopped re-sending them (it died or "
-                                 "restarted).")
-                            .Add({})),
+      requests_dropped_(Counters(registry, "pse_replay_requests_dropped_total",
+                                 "Sample requests dropped unserved, by reason: silent (not re-sent for 2 s: the learner "
+                                 "died or restarted), repeat (re-sent after it was served).")),
       size_(Gauges(registry, "pse_replay_size", "Stored data.")),
       ledger_(kind == Kind::kOnPolicy
                   ? std::make_shared<LedgerExport>("pse_replay_ledger_chunks",
@@ -44,9 +43,15 @@ ReplayMetrics::ReplayMetrics(prometheus::Registry& registry, Kind kind)
         &Gauges(registry, "pse_replay_credit_outstanding_steps", "Env steps granted to actors and not yet arrived.").Add({});
     credit_rounds_ = &Counters(registry, "pse_replay_credit_rounds_total", "Rounds granted to actors.").Add({});
     credit_written_off_ = &Counters(registry, "pse_replay_credit_written_off_steps_total",
-                                    "Env steps actors reported sent that had not arrived 2 s later (a failed send, a "
-                                    "chunk lost): no longer counted as owed, so credit keeps flowing.")
+                                    "Env steps actors reported stepping whose chunks never arrived (a failed send, a "
+                                    "lost chunk), written off once the actor's count stood still for 2 s so that "
+                                    "credit keeps flowing.")
                                .Add({});
+    credit_settle_restarts_ = &Counters(registry, "pse_replay_credit_settle_restarts_total",
+                                        "Waits to write off an actor's lost steps started again because its reports "
+                                        "had a gap of over 1 s (the replay's loop stalled); climbing steadily, nothing "
+                                        "is written off and lost steps stay owed.")
+                                   .Add({});
   } else {
     limiter_waits_ = &Counters(registry, "pse_replay_limiter_waits_total", "Inserts and samples the rate limiter held back.");
     table_saves_ = &Counters(registry, "pse_replay_table_saves_total", "Saves of the table to disk, by result.");
@@ -60,6 +65,12 @@ void ReplayMetrics::Rejected(const std::map<std::string, uint64_t>& by_reason) {
   for (const auto& [reason, n] : by_reason) Advance(dropped_.Add({{"reason", reason}}), n, &exported_.rejected[reason]);
 }
 
+void ReplayMetrics::Requests(const UnservedRequests& r) {
+  Advance(requests_refused_, r.refused, &exported_.requests.refused);
+  Advance(requests_dropped_.Add({{"reason", "silent"}}), r.dropped_silent, &exported_.requests.dropped_silent);
+  Advance(requests_dropped_.Add({{"reason", "repeat"}}), r.dropped_repeat, &exported_.requests.dropped_repeat);
+}
+
 void ReplayMetrics::Export(const OnPolicyServerStats& s) {
   Rejected(s.rejected);
   OnPolicyStats& was = exported_.buffer;
@@ -69,8 +80,7 @@ void ReplayMetrics::Export(const OnPolicyServerStats& s) {
   Advance(dropped_.Add({{"reason", "full"}}), b.dropped_full, &was.dropped_full);
   Advance(served_, s.ledger.served, &exported_.served);
   Advance(batches_, s.batches, &exported_.batches);
-  Advance(requests_refused_, s.requests_refused, &exported_.refused);
-  Advance(requests_expired_, s.requests_expired, &exported_.expired);
+  Requests(s.requests);
   // The actors' work in env steps, where it went (the stale share is what flow control keeps small).
   if (steps_ != nullptr) {
     Advance(steps_->Add({{"entry", "received"}}), s.received_steps, &exported_.received_steps);
@@ -82,6 +92,7 @@ void ReplayMetrics::Export(const OnPolicyServerStats& s) {
     credit_outstanding_->Set(static_cast<double>(s.credit.outstanding_steps));
     Advance(*credit_rounds_, s.credit.rounds_granted, &exported_.rounds);
     Advance(*credit_written_off_, s.credit.written_off_steps, &exported_.written_off);
+    Advance(*credit_settle_restarts_, s.credit.settle_restarts, &exported_.settle_restarts);
   }
   size_.Add({{"unit", "chunks"}}).Set(static_cast<double>(b.size_chunks));
   size_.Add({{"unit", "steps"}}).Set(static_cast<double>(b.size_steps));
@@ -96,8 +107,7 @@ void ReplayMetrics::Export(const OffPolicyServerStats& s) {
   Advance(dropped_.Add({{"reason", "evicted"}}), s.evicted, &exported_.evicted);
   Advance(served_, s.served, &exported_.served);
   Advance(batches_, s.batches, &exported_.batches);
-  Advance(requests_refused_, s.requests_refused, &exported_.refused);
-  Advance(requests_expired_, s.requests_expired, &exported_.expired);
+  Requests(s.requests);
   if (limiter_waits_ != nullptr) {
     Advance(limiter_waits_->Add({{"op", "insert"}}), s.insert_waits, &exported_.insert_waits);
     Advance(limiter_waits_->Add({{"op", "sample"}}), s.sample_waits, &exported_.sample_waits);

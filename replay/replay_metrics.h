@@ -37,17 +37,20 @@ class ReplayMetrics {
     std::map<std::string, uint64_t> rejected;
     OnPolicyStats buffer;
     uint64_t received_steps = 0, rejected_steps = 0, batches = 0, served = 0, rounds = 0, written_off = 0;
-    uint64_t inserted = 0, overflow = 0, insert_waits = 0, sample_waits = 0, refused = 0, expired = 0, evicted = 0;
+    uint64_t settle_restarts = 0;
+    uint64_t inserted = 0, overflow = 0, insert_waits = 0, sample_waits = 0, evicted = 0;
+    UnservedRequests requests;
     uint64_t saves = 0, save_failures = 0;
   };
   void Rejected(const std::map<std::string, uint64_t>& by_reason);
+  void Requests(const UnservedRequests& r);
 
   prometheus::Family<prometheus::Counter>& dropped_;  // By reason.
   prometheus::Counter& inserts_;
   prometheus::Counter& served_;
   prometheus::Counter& batches_;
   prometheus::Counter& requests_refused_;
-  prometheus::Counter& requests_expired_;
+  prometheus::Family<prometheus::Counter>& requests_dropped_;  // By reason.
   prometheus::Family<prometheus::Gauge>& size_;  // By unit.
   // Registered for one kind only (null for the other).
   prometheus::Family<prometheus::Counter>* steps_ = nullptr;   // On-policy: env steps, by entry.
@@ -55,6 +58,7 @@ class ReplayMetrics {
   prometheus::Gauge* credit_outstanding_ = nullptr;
   prometheus::Counter* credit_rounds_ = nullptr;
   prometheus::Counter* credit_written_off_ = nullptr;
+  prometheus::Counter* credit_settle_restarts_ = nullptr;
   prometheus::Family<prometheus::Counter>* limiter_waits_ = nullptr;
   prometheus::Family<prometheus::Counter>* table_saves_ = nullptr;  // By result.
   prometheus::Gauge* table_save_seconds_ = nullptr;

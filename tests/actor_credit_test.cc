@@ -36,6 +36,14 @@ CreditPlanner Planner() {
   return CreditPlanner(o);
 }
 
+// The defaults' timeout, and losses written off after 2 s of standstill.
+CreditPlanner SettlingPlanner() {
+  CreditOptions o;
+  o.run_id = "r";
+  o.settle_after = milliseconds(2000);
+  return CreditPlanner(o);
+}
+
 TEST(CreditPlannerTest, GrantsWhatIsWantedAndNoMoreInTurn) {
   CreditPlanner credit = Planner();
   const auto t = Clock::now();
@@ -71,11 +79,7 @@ TEST(CreditPlannerTest, AReportThatOvertakesItsChunksCausesNoSecondGrant) {
 }
 
 TEST(CreditPlannerTest, StepsReportedDoneButNeverArrivedAreWrittenOffOnceTheReportIsOld) {
-  CreditOptions o;
-  o.run_id = "r";
-  o.actor_timeout = milliseconds(5000);
-  o.settle_after = milliseconds(2000);
-  CreditPlanner credit(o);
+  CreditPlanner credit = SettlingPlanner();
   auto t = Clock::now();
   credit.OnRequest(Request("a", 1, 0), t);
   ASSERT_TRUE(credit.Plan(0, 200, t));
@@ -95,14 +99,55 @@ TEST(CreditPlannerTest, StepsReportedDoneButNeverArrivedAreWrittenOffOnceTheRepo
   credit.OnChunk("a", 100, t);
   EXPECT_EQ(credit.stats(t).outstanding_steps, 100u);
   EXPECT_FALSE(credit.Plan(0, 100, t));
+  // Its third round. (Had its report overtaken its chunk, the late one would
+  // have stood in for that chunk until it came: a round's over-grant, once.)
+  credit.OnChunk("a", 100, t);
+  credit.OnRequest(Request("a", 1, 3), t);
+  EXPECT_EQ(credit.stats(t).outstanding_steps, 0u);
   EXPECT_EQ(credit.stats(t).written_off_steps, 100u);
 }
 
+TEST(CreditPlannerTest, AWrittenOffLossIsNotOwedAgainInLaterRounds) {
+  CreditPlanner credit = SettlingPlanner();
+  auto t = Clock::now();
+  credit.OnRequest(Request("a", 1, 0), t);
+  ASSERT_TRUE(credit.Plan(0, 100, t));
+  credit.OnRequest(Request("a", 1, 1), t);  // Its one round's chunks were all lost.
+  for (int i = 0; i < 8; ++i) credit.OnRequest(Request("a", 1, 1), t += milliseconds(250));
+  ASSERT_EQ(credit.stats(t).written_off_steps, 100u);
+  // Five more rounds, each granted, stepped, reported and delivered.
+  for (uint64_t round = 2; round <= 6; ++round) {
+    ASSERT_TRUE(credit.Plan(0, 100, t)) << "round " << round;
+    credit.OnRequest(Request("a", 1, round), t += milliseconds(100));
+    EXPECT_EQ(credit.stats(t).outstanding_steps, 100u) << "its chunks are on the way";
+    credit.OnChunk("a", 100, t += milliseconds(10));
+    EXPECT_EQ(credit.stats(t).outstanding_steps, 0u) << "round " << round << ": the old loss is not owed again";
+    EXPECT_FALSE(credit.Plan(100, 100, t));
+  }
+  EXPECT_EQ(credit.stats(t).written_off_steps, 100u);
+  EXPECT_EQ(Allowed(credit, "a"), 6u);
+}
+
+TEST(CreditPlannerTest, AReplayLoopThatStalledStartsTheWaitAgain) {
+  CreditPlanner credit = SettlingPlanner();
+  auto t = Clock::now();
+  credit.OnRequest(Request("a", 1, 0), t);
+  ASSERT_TRUE(credit.Plan(0, 100, t));
+  credit.OnRequest(Request("a", 1, 1), t);
+  // The loop was stuck for 5 s (a batch the bus would not take): the reports queued meanwhile
+  // are read at once, the chunks sent before them may still be queued behind them.
+  t += milliseconds(5000);
+  for (int i = 0; i < 20; ++i) credit.OnRequest(Request("a", 1, 1), t);
+  EXPECT_EQ(credit.stats(t).written_off_steps, 0u);
+  EXPECT_EQ(credit.stats(t).settle_restarts, 1u) << "counted, where an operator sees it";
+  credit.OnChunk("a", 100, t + milliseconds(5));
+  for (int i = 0; i < 10; ++i) credit.OnRequest(Request("a", 1, 1), t += milliseconds(250));
+  EXPECT_EQ(credit.stats(t).written_off_steps, 0u) << "nothing was lost";
+  EXPECT_EQ(credit.stats(t).outstanding_steps, 0u);
+}
+
 TEST(CreditPlannerTest, AnActorStillSteppingIsSettledOnlyOnceItWaits) {
-  CreditOptions o;
-  o.run_id = "r";
-  o.settle_after = milliseconds(2000);
-  CreditPlanner credit(o);
+  CreditPlanner credit = SettlingPlanner();
   auto t = Clock::now();
   credit.OnRequest(Request("a", 1, 0), t);
   ASSERT_TRUE(credit.Plan(0, 800, t));
@@ -114,8 +159,7 @@ TEST(CreditPlannerTest, AnActorStillSteppingIsSettledOnlyOnceItWaits) {
   }
   EXPECT_EQ(credit.stats(t).written_off_steps, 0u) << "nothing written off while its count moves";
   EXPECT_EQ(credit.stats(t).outstanding_steps, 100u) << "the loss makes it look indebted meanwhile";
-  t += milliseconds(2000);  // Out of credit, it re-reports 8.
-  credit.OnRequest(Request("a", 1, 8), t);
+  for (int i = 0; i < 8; ++i) credit.OnRequest(Request("a", 1, 8), t += milliseconds(250));  // Out of credit, it waits.
   EXPECT_EQ(credit.stats(t).written_off_steps, 100u);
   EXPECT_EQ(credit.stats(t).outstanding_steps, 0u);
 }

@@ -153,6 +153,30 @@ TEST(BusBatchesTest, ABatchThatArrivesAfterATimeoutIsTakenByTheNextCallForTheSam
   EXPECT_EQ(replay.seen().back().request_id(), 2u);
 }
 
+// A learner rank held elsewhere (a group barrier) after its wait timed out:
+// the batch that came meanwhile is taken without asking again, which the
+// replay, long after its serve, would take for a lost batch and serve twice.
+TEST(BusBatchesTest, ABatchThatCameWhileTheLearnerWasBusyIsTakenWithoutAskingAgain) {
+  bus::Participant participant(testing::HermeticBusOptions("bus-batches-busy"));
+  std::atomic<int> answered{0};
+  FakeReplay replay(participant, [&](const proto::SampleRequest& r) {
+    if (answered++ > 0) return std::vector<proto::SampleBatch>{};
+    std::this_thread::sleep_for(milliseconds(1200));  // Past the learner's 1-s wait.
+    proto::SampleBatch late = Answer(r, r.learner_id(), r.request_id());
+    late.add_chunks()->set_chunk_seq(51);
+    return std::vector<proto::SampleBatch>{late};
+  });
+  BusBatches batches(participant, "learner-a", /*all_fresh=*/false);
+  EXPECT_FALSE(batches.Next(3200, 5, milliseconds(1000)).has_value());
+  std::this_thread::sleep_for(milliseconds(2000));  // Busy: the batch arrives, re-sends already sent are taken.
+  const size_t asked = replay.seen().size();
+  const auto got = batches.Next(3200, 5, milliseconds(10000));
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ((*got)[0].chunk_seq(), 51u);
+  std::this_thread::sleep_for(milliseconds(300));
+  EXPECT_EQ(replay.seen().size(), asked) << "taken without asking again";
+}
+
 TEST(BusBatchesTest, AnUnansweredRequestIsResentEverySecondUntilTheTimeout) {
   bus::Participant participant(testing::HermeticBusOptions("bus-batches-resent"));
   FakeReplay replay(participant, [](const proto::SampleRequest&) { return std::vector<proto::SampleBatch>{}; });

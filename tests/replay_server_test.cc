@@ -10,6 +10,7 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <thread>
 #include <utility>
@@ -51,6 +52,7 @@ class FakeInbox : public ReplayInbox {
 class FakeOutbox : public ReplayOutbox {
  public:
   bool SendBatch(const proto::SampleBatch& b) override {
+    if (while_sending) while_sending();
     if (accept) batches.push_back(b);
     return accept;
   }
@@ -61,6 +63,7 @@ class FakeOutbox : public ReplayOutbox {
   std::vector<proto::SampleBatch> batches;
   std::vector<proto::ActorCredit> credit;
   bool accept = true;
+  std::function<void()> while_sending;  // E.g. the clock running on while a send blocks.
 };
 
 // Navigation, 2 envs × 5 steps per learner batch, lag 1.
@@ -182,7 +185,7 @@ TEST(OnPolicyServerTest, AnOffPolicyLearnersRequestIsRefusedByNameAndItsVersionN
   EXPECT_NE(f.outbox.batches[0].error().find("asks for 32 whole episodes, as an off-policy learner"), std::string::npos)
       << f.outbox.batches[0].error();
   EXPECT_EQ(f.outbox.batches[1].error(), "asks for 0 env steps");
-  EXPECT_EQ(f.server.stats().requests_refused, 2u);
+  EXPECT_EQ(f.server.stats().requests.refused, 2u);
   EXPECT_EQ(f.server.stats().batches, 0u);
   EXPECT_FALSE(f.server.learner_version().has_value()) << "a refused request's version moves no lag window";
   f.inbox.requests.push_back(Request("learner-0", 2, 5, 1));
@@ -233,7 +236,66 @@ TEST(OnPolicyServerTest, ADeadLearnersWaitingRequestExpiresInsteadOfTakingTheNex
   f.server.RunOnce();
   ASSERT_EQ(f.outbox.batches.size(), 1u);
   EXPECT_EQ(f.outbox.batches[0].learner_id(), "learner-0-200");
-  EXPECT_EQ(f.server.stats().requests_expired, 1u);
+  EXPECT_EQ(f.server.stats().requests.dropped_silent, 1u);
+  EXPECT_TRUE(f.server.stats().ledger.Balances());
+}
+
+// A learner timed out and asked again under the same id just as its batch left:
+// it takes that batch; the re-sent request must not take another, which it
+// would skip as stale once it has moved on to its next request.
+TEST(OnPolicyServerTest, ARequestReSentAfterItWasServedTakesNoSecondBatch) {
+  OnPolicyFixture f;
+  f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
+  f.Arrive(Chunks(1, 5, 7, 1));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 1u);
+  f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
+  f.Arrive(Chunks(1, 5, 7, 2));
+  f.server.RunOnce();
+  EXPECT_EQ(f.outbox.batches.size(), 1u);
+  EXPECT_EQ(f.server.stats().requests.dropped_repeat, 1u);
+  EXPECT_EQ(f.server.stats().ledger.queued, 1u) << "the chunk waits for the learner's next request";
+  f.inbox.requests.push_back(Request("learner-0", 2, 5, 8));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 2u);
+  EXPECT_EQ(f.outbox.batches[1].request_id(), 2u);
+  EXPECT_TRUE(f.server.stats().ledger.Balances());
+}
+
+// A send that blocked (a congested stream) is when re-sends cross their batch:
+// the silence a repeat is judged by runs from when the batch left, not from
+// when the server picked the request.
+TEST(OnPolicyServerTest, ARequestReSentWhileItsBatchWasBlockedInTheSendTakesNoSecondBatch) {
+  OnPolicyFixture f;
+  f.outbox.while_sending = [&f] { f.now += PendingRequests::kSilence + std::chrono::seconds(3); };
+  f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
+  f.Arrive(Chunks(1, 5, 7, 1));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 1u);
+  f.outbox.while_sending = nullptr;
+  f.now += std::chrono::seconds(1);
+  f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
+  f.Arrive(Chunks(1, 5, 7, 2));
+  f.server.RunOnce();
+  EXPECT_EQ(f.outbox.batches.size(), 1u);
+  EXPECT_EQ(f.server.stats().requests.dropped_repeat, 1u);
+}
+
+// The bus lost a batch (DDS reliability has limits): its learner, still
+// asking under the same id once the silence has passed, is served again.
+TEST(OnPolicyServerTest, ALearnerStillAskingForABatchTheBusLostIsServedAgain) {
+  OnPolicyFixture f;
+  f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
+  f.Arrive(Chunks(1, 5, 7, 1));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 1u);
+  f.now += PendingRequests::kSilence + std::chrono::seconds(1);
+  f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
+  f.Arrive(Chunks(1, 5, 7, 2));
+  f.server.RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 2u);
+  EXPECT_EQ(f.outbox.batches[1].request_id(), 1u);
+  EXPECT_EQ(f.server.stats().requests.dropped_repeat, 0u);
   EXPECT_TRUE(f.server.stats().ledger.Balances());
 }
 
@@ -364,8 +426,10 @@ struct OffPolicyFixture {
   explicit OffPolicyFixture(TableCheckpoints* saves = nullptr, const proto::ExperimentConfig& c = OffPolicyConfig()) {
     sim::EnvOptions options = sim::EnvOptionsFromConfig(c);
     options.episode_length = 10;
-    server = std::make_unique<OffPolicyServer>(c, sim::MakeTaskSpec(c.task(), options), &inbox, &outbox, saves);
+    server = std::make_unique<OffPolicyServer>(c, sim::MakeTaskSpec(c.task(), options), &inbox, &outbox, saves,
+                                               [this] { return now; });
   }
+  Clock::time_point now = Clock::time_point() + std::chrono::hours(1);
   FakeInbox inbox;
   FakeOutbox outbox;
   std::unique_ptr<OffPolicyServer> server;
@@ -393,6 +457,24 @@ TEST(OffPolicyServerTest, SamplesWholeEpisodesOnceTheTableHoldsABatch) {
   EXPECT_EQ(s.ledger.received, 2u);
   EXPECT_EQ(s.ledger.stored, 2u);
   EXPECT_TRUE(s.ledger.Balances());
+}
+
+TEST(OffPolicyServerTest, ADeadLearnersWaitingRequestExpiresInsteadOfTakingTheNextBatch) {
+  OffPolicyFixture f;
+  proto::SampleRequest dead = Request("learner-0-100", 1, 0, 0);
+  dead.set_episodes(2);
+  f.inbox.requests.push_back(dead);
+  for (const auto& e : Episodes(1, 1)) f.inbox.chunks.push_back(e);
+  f.server->RunOnce();
+  f.now += PendingRequests::kSilence + std::chrono::seconds(1);
+  proto::SampleRequest successor = Request("learner-0-200", 1, 0, 0);
+  successor.set_episodes(2);
+  f.inbox.requests.push_back(successor);
+  for (const auto& e : Episodes(1, 2)) f.inbox.chunks.push_back(e);
+  f.server->RunOnce();
+  ASSERT_EQ(f.outbox.batches.size(), 1u);
+  EXPECT_EQ(f.outbox.batches[0].learner_id(), "learner-0-200");
+  EXPECT_EQ(f.server->stats().requests.dropped_silent, 1u);
 }
 
 TEST(OffPolicyServerTest, AnEpisodeTakenAlreadyIsRefusedAsADuplicateAndTheLedgerBalances) {
@@ -434,7 +516,7 @@ TEST(OffPolicyServerTest, PiecesOfEpisodesAndImpossibleRequestsAreRefusedByName)
   EXPECT_EQ(f.server->stats().inserted, 0u);
   ASSERT_EQ(f.outbox.batches.size(), 1u);  // Answered, with the reason.
   EXPECT_EQ(f.outbox.batches[0].error(), "asks for 0 episodes");
-  EXPECT_EQ(f.server->stats().requests_refused, 1u);
+  EXPECT_EQ(f.server->stats().requests.refused, 1u);
   EXPECT_EQ(f.server->stats().batches, 0u);
   // A MAPPO learner's request (env steps) and one for more episodes than the table holds.
   f.inbox.requests = {Request("mappo-learner", 2, 3200, 4)};
@@ -448,7 +530,7 @@ TEST(OffPolicyServerTest, PiecesOfEpisodesAndImpossibleRequestsAreRefusedByName)
   EXPECT_EQ(f.outbox.batches[1].learner_id(), "mappo-learner");
   EXPECT_NE(f.outbox.batches[2].error().find("asks for 1000000 episodes; this table serves 1 to"), std::string::npos)
       << f.outbox.batches[2].error();
-  EXPECT_EQ(f.server->stats().requests_refused, 3u);
+  EXPECT_EQ(f.server->stats().requests.refused, 3u);
   EXPECT_EQ(f.server->stats().batches, 0u);
 }
 

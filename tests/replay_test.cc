@@ -227,47 +227,81 @@ TEST(ChunkCheckTest, AChunkAheadOfTheLearnersVersionIsAnomalous) {
   EXPECT_NE(detail.find("999999"), std::string::npos) << detail;
 }
 
+proto::SampleRequest WaitingRequest(const std::string& learner, uint64_t id = 0) {
+  proto::SampleRequest r;
+  r.set_learner_id(learner);
+  r.set_request_id(id);
+  return r;
+}
+
 TEST(PendingRequestsTest, OneRequestPerLearnerServedInTheOrderTheyFirstAsked) {
-  auto request = [](const std::string& learner, uint64_t id) {
-    proto::SampleRequest r;
-    r.set_learner_id(learner);
-    r.set_request_id(id);
-    return r;
-  };
   PendingRequests pending;
   const auto t = PendingRequests::Clock::now();
-  pending.Add(request("rank-1", 1), t);
-  pending.Add(request("rank-0", 1), t);
-  pending.Add(request("rank-1", 2), t);  // A newer request replaces the older, in its place.
+  pending.Add(WaitingRequest("rank-1", 1), t);
+  pending.Add(WaitingRequest("rank-0", 1), t);
+  pending.Add(WaitingRequest("rank-1", 2), t);  // A newer request replaces the older, in its place.
   ASSERT_EQ(pending.size(), 2u);
   EXPECT_EQ(pending.front().learner_id(), "rank-1");
   EXPECT_EQ(pending.front().request_id(), 2u);
-  pending.PopFront();
+  pending.PopFront(t);
   EXPECT_EQ(pending.front().learner_id(), "rank-0");
-  pending.PopFront();
+  pending.PopFront(t);
   EXPECT_TRUE(pending.empty());
 }
 
 TEST(PendingRequestsTest, ARequestNotReSentForTheSilenceIsDroppedAndAReSentOneKept) {
-  auto request = [](const std::string& learner) {
-    proto::SampleRequest r;
-    r.set_learner_id(learner);
-    return r;
-  };
   PendingRequests pending(std::chrono::seconds(3));
   const auto t = PendingRequests::Clock::now();
-  pending.Add(request("dead"), t);
-  pending.Add(request("alive"), t);
-  pending.Add(request("late"), t + std::chrono::seconds(2));
-  EXPECT_EQ(pending.DropSilent(t + std::chrono::seconds(3)), 0u) << "silent for exactly the limit: kept";
-  pending.Add(request("alive"), t + std::chrono::seconds(3));  // Re-sent: its place stays, its clock restarts.
-  EXPECT_EQ(pending.DropSilent(t + std::chrono::seconds(4)), 1u);
+  pending.Add(WaitingRequest("dead"), t);
+  pending.Add(WaitingRequest("alive"), t);
+  pending.Add(WaitingRequest("late"), t + std::chrono::seconds(2));
+  pending.DropSilent(t + std::chrono::seconds(3));
+  EXPECT_EQ(pending.size(), 3u) << "silent for exactly the limit: kept";
+  pending.Add(WaitingRequest("alive"), t + std::chrono::seconds(3));  // Re-sent: its place stays, its clock restarts.
+  pending.DropSilent(t + std::chrono::seconds(4));
+  EXPECT_EQ(pending.dropped_silent(), 1u);
   ASSERT_EQ(pending.size(), 2u);
   EXPECT_EQ(pending.front().learner_id(), "alive");
   EXPECT_EQ(pending.at(1).learner_id(), "late");
-  pending.PopFront();
-  EXPECT_EQ(pending.DropSilent(t + std::chrono::seconds(6)), 1u) << "the clocks followed their requests through PopFront";
+  pending.PopFront(t);
+  pending.DropSilent(t + std::chrono::seconds(6));
+  EXPECT_EQ(pending.dropped_silent(), 2u) << "the clocks followed their requests through PopFront";
   EXPECT_TRUE(pending.empty());
+}
+
+TEST(PendingRequestsTest, ARequestReSentAfterItWasServedIsNotQueuedAgain) {
+  PendingRequests pending;
+  const auto t = PendingRequests::Clock::now();
+  ASSERT_TRUE(pending.Add(WaitingRequest("rank-0", 4), t));
+  pending.PopFront(t);  // Served; the learner timed out meanwhile and asks again under the same id.
+  EXPECT_FALSE(pending.Add(WaitingRequest("rank-0", 4), t));
+  EXPECT_FALSE(pending.Add(WaitingRequest("rank-0", 3), t)) << "older still";
+  EXPECT_TRUE(pending.empty());
+  EXPECT_EQ(pending.dropped_repeats(), 2u);
+  EXPECT_TRUE(pending.Add(WaitingRequest("rank-0", 5), t)) << "its next request";
+  EXPECT_TRUE(pending.Add(WaitingRequest("rank-1", 4), t)) << "another learner's ids are its own";
+  EXPECT_TRUE(pending.Add(WaitingRequest("peer", 0), t));
+  while (!pending.empty()) pending.PopFront(t);
+  EXPECT_TRUE(pending.Add(WaitingRequest("peer", 0), t)) << "a request without an id is never a repeat";
+}
+
+// A batch lost on the bus: its learner keeps asking under the same id, and must
+// be served again rather than wait for good; so must a learner restarted
+// under the same id, whose ids count from 1 again.
+TEST(PendingRequestsTest, AServedRequestStillAskedForAfterTheSilenceIsQueuedAgain) {
+  PendingRequests pending(std::chrono::seconds(2));
+  const auto t = PendingRequests::Clock::now();
+  ASSERT_TRUE(pending.Add(WaitingRequest("rank-0", 4), t));
+  pending.PopFront(t);
+  EXPECT_FALSE(pending.Add(WaitingRequest("rank-0", 4), t + std::chrono::seconds(2))) << "within the silence: crossed";
+  EXPECT_FALSE(pending.Add(WaitingRequest("rank-0", 3), t + std::chrono::seconds(2))) << "older, within the silence";
+  ASSERT_TRUE(pending.Add(WaitingRequest("rank-0", 4), t + std::chrono::seconds(3))) << "still asking: lost";
+  pending.PopFront(t + std::chrono::seconds(3));
+  EXPECT_FALSE(pending.Add(WaitingRequest("rank-0", 4), t + std::chrono::seconds(4))) << "served again, then";
+  pending.DropSilent(t + std::chrono::seconds(6));
+  EXPECT_TRUE(pending.Add(WaitingRequest("rank-0", 1), t + std::chrono::seconds(6))) << "restarted under the same id";
+  EXPECT_EQ(pending.dropped_repeats(), 3u);
+  EXPECT_EQ(pending.dropped_silent(), 0u);
 }
 
 TEST(OffPolicyTableTest, EvictsOldestAndSamplesUniformly) {
