@@ -153,12 +153,17 @@ int ActorLoop::CollectRound(rollout::EpisodeStats* stats) {
     origin.env_seed = options_.seed;
     chunks = rollout::ChunksFromBatch(batch, origin);
   }
+  // A refused send has blocked for the bus's max_blocking (10 s): the round's
+  // other chunks would block as long each, with no credit reports and no stop
+  // heard meanwhile, so they are counted as failed without trying.
   int steps = 0;
+  bool refused = false;
   for (const auto& chunk : chunks) {
     steps += static_cast<int>(chunk.num_steps());
-    if (sink_->Send(chunk)) {
+    if (!refused && sink_->Send(chunk)) {
       ++stats_.chunks_sent;
     } else {
+      refused = true;
       ++stats_.chunks_failed;
     }
   }

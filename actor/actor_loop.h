@@ -79,7 +79,7 @@ ActorOptions ActorOptionsFromConfig(const proto::ExperimentConfig& config);
 struct ActorStats {
   uint64_t env_steps = 0;
   uint64_t chunks_sent = 0;
-  uint64_t chunks_failed = 0;
+  uint64_t chunks_failed = 0;  // Refused by the stream, or not tried after a refusal in the same round.
   uint64_t episodes = 0;
   double last_mean_return = 0;  // Over the episodes that ended in the last round.
   double return_sum = 0;        // Of every episode that ended: a reader windows the fleet's returns by

@@ -113,7 +113,7 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   auto& return_sum = prometheus::BuildGauge().Name("pse_episode_return_sum").Help("Sum of the team returns of every episode that ended.").Register(registry).Add(labels);
   auto& version = prometheus::BuildGauge().Name("pse_policy_version").Help("Weights version in use.").Register(registry).Add(labels);
   auto& lag = prometheus::BuildGauge().Name("pse_policy_lag").Help("Newest version seen minus version in use.").Register(registry).Add(labels);
-  auto& failed = prometheus::BuildCounter().Name("pse_actor_chunks_failed_total").Help("Chunks the bus did not take.").Register(registry).Add(labels);
+  auto& failed = prometheus::BuildCounter().Name("pse_actor_chunks_failed_total").Help("Chunks the bus did not take (after a refusal, the rest of that round is counted untried).").Register(registry).Add(labels);
   auto& wait = prometheus::BuildCounter()
                    .Name("pse_actor_wait_seconds_total")
                    .Help("Seconds idle, by cause: credit (the replay's flow control), weights (none or none newer yet).")

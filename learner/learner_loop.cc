@@ -153,7 +153,8 @@ const std::vector<symmetry::GroupElement>& LearnerLoop::elements() const {
 void LearnerLoop::Publish() {
   proto::WeightsSnapshot w = mappo_ ? mappo_->Snapshot() : offpolicy_->Snapshot();
   if (offpolicy_) w.set_exploration_epsilon(offpolicy_->ExplorationAt(stats_.inserted_steps).epsilon);
-  if (!weights_->Publish(w)) spdlog::warn("learner: publishing weights version {} timed out", version());
+  weights_unsent_ = !weights_->Publish(w);
+  if (weights_unsent_) spdlog::warn("learner: publishing weights version {} timed out; trying again", version());
 }
 
 void LearnerLoop::Checkpoint() {
@@ -197,6 +198,7 @@ symmetry::Lambdas LearnerLoop::CurrentLambdas() {
 }
 
 bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
+  if (weights_unsent_ && leader()) Publish();
   if (auto e = symmetry_->Poll()) {
     if (!estimate_) spdlog::info("learner: first symmetry estimate: D = {:.4f}", e->d_mean());
     estimate_ = std::move(e);

@@ -63,7 +63,9 @@ class LearnerLoop {
               const WarmStartProgress& warm_start_progress = nullptr);
   ~LearnerLoop();
 
-  // One iteration; false if no batch came within `timeout`.
+  // One iteration; false if no batch came within `timeout`. Weights whose
+  // publication failed are sent again first: actors would otherwise wait
+  // for them (or act on a dead learner's) until an update, which needs their data.
   bool RunIteration(std::chrono::milliseconds timeout);
 
   uint64_t version() const { return mappo_ ? mappo_->iteration() : offpolicy_->updates(); }
@@ -108,6 +110,7 @@ class LearnerLoop {
   uint64_t env_steps_ = 0;                            // MAPPO: env_steps().
   std::optional<uint64_t> checkpointed_version_;
   bool resumed_ = false;
+  bool weights_unsent_ = false;  // The newest Publish failed.
   LearnerLoopStats stats_;
 };
 

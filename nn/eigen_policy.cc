@@ -18,6 +18,10 @@ const proto::NamedTensor& Find(const std::map<std::string, const proto::NamedTen
   if (std::vector<int64_t>(t.shape().begin(), t.shape().end()) != shape || t.data_size() != n) {
     throw Error("weights: tensor '" + name + "' has the wrong shape or size");
   }
+  // A policy with NaN in it acts NaN, which every environment refuses.
+  for (const float v : t.data()) {
+    if (!std::isfinite(v)) throw Error("weights: tensor '" + name + "' holds NaN or infinite values");
+  }
   return t;
 }
 
@@ -78,7 +82,14 @@ EigenPolicy EigenPolicy::FromSnapshot(const proto::WeightsSnapshot& snapshot) {
   const auto& w = Find(tensors, "actor.head.weight", {out, in});
   p.head_.weight_t = Eigen::Map<const RowMatrix>(w.data().data(), out, in).transpose();
   p.head_.bias = Vector(Find(tensors, "actor.head.bias", {out}));
-  if (!p.spec_.discrete_actions()) p.log_std_ = Vector(Find(tensors, "actor.log_std", {out}));
+  if (!p.spec_.discrete_actions()) {
+    p.log_std_ = Vector(Find(tensors, "actor.log_std", {out}));
+    // σ = exp(log σ) overflows a float above 88; far below that it is no policy.
+    if (p.log_std_.maxCoeff() > kMaxLogStd) {
+      throw Error("weights: actor.log_std reaches " + std::to_string(p.log_std_.maxCoeff()) + ", above " +
+                  std::to_string(kMaxLogStd) + " (σ ≈ 5e8): a diverged learner's");
+    }
+  }
   return p;
 }
 

@@ -28,8 +28,10 @@ using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::Ro
 class EigenPolicy final : public Policy {
  public:
   // Loads the "actor.*" tensors of a snapshot. Throws pse::Error for a
-  // network other than the MLP (MPN / EQ-MPN: LibTorch only, torch_policy.h).
+  // network other than the MLP (MPN / EQ-MPN: LibTorch only, torch_policy.h),
+  // a tensor missing, misshapen or not finite, or a log σ above kMaxLogStd.
   static EigenPolicy FromSnapshot(const proto::WeightsSnapshot& snapshot);
+  static constexpr float kMaxLogStd = 20.f;
 
   Eigen::MatrixXf Forward(const Eigen::Ref<const Eigen::MatrixXf>& obs) const override;
   const proto::ModelSpec& spec() const override { return spec_; }

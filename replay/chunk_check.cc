@@ -68,6 +68,10 @@ std::string CheckChunk(const proto::TrajectoryChunk& c, const ChunkSpec& s, std:
   return "";
 }
 
+bool StepsChecked(const std::string& reason) {
+  return reason == reject::kNonFinite || reason == reject::kBadAction;  // Found after the shape check.
+}
+
 bool VersionAhead(uint64_t chunk_version, std::optional<uint64_t> learner_version, std::string* detail) {
   if (!learner_version || chunk_version <= *learner_version + 1) return false;
   *detail = "policy version " + std::to_string(chunk_version) + " is ahead of the learner's newest, " +

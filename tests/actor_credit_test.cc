@@ -205,7 +205,9 @@ TEST(CreditPlannerTest, ASilentActorsRoundsGoToOthersAndLongGoneOnesAreForgotten
   EXPECT_EQ(credit.Grants().grants_size(), 1) << "a is forgotten";
   // Chunks of an actor credit does not know (not paced) are harmless.
   credit.OnChunk("stranger", 1000, much_later);
-  EXPECT_EQ(credit.stats(much_later).outstanding_steps, 0u);
+  credit.Plan(100, 100, much_later);
+  EXPECT_EQ(credit.Grants().grants_size(), 1) << "no actor made of its chunks";
+  EXPECT_EQ(Allowed(credit, "b"), 1u) << "b's plan as before";
 }
 
 TEST(CreditPlannerTest, AnActorWithoutARoundSizeIsNeverGranted) {

@@ -1,6 +1,7 @@
 // The actor loop with in-memory fakes for the weights topic and the chunk stream.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <deque>
 #include <thread>
 
@@ -167,8 +168,20 @@ TEST(ActorLoopTest, BadWeightsAreIgnoredAndTheOldPolicyKeepsRunning) {
   ASSERT_TRUE(loop.RunRound());
   EXPECT_EQ(loop.stats().policy_version, 1u);
   EXPECT_EQ(loop.stats().weights_rejected, 1u);
-  sink.accept = false;  // The stream refuses: counted, the actor goes on.
+  proto::WeightsSnapshot nan = Weights(3, 14);
+  nan.mutable_tensors(0)->set_data(0, std::nanf(""));  // Would act NaN, which the environment refuses.
+  weights.queue.push_back(nan);
   ASSERT_TRUE(loop.RunRound());
+  EXPECT_EQ(loop.stats().policy_version, 1u);
+  EXPECT_EQ(loop.stats().weights_rejected, 2u);
+  sink.accept = false;  // The stream refuses: counted, the actor goes on.
+  const size_t tried = sink.chunks.size();
+  ASSERT_TRUE(loop.RunRound());
+  EXPECT_EQ(loop.stats().chunks_failed, 2u);
+  EXPECT_EQ(sink.chunks.size(), tried + 1) << "the round's other chunk is not tried: each refusal blocked 10 s";
+  sink.accept = true;
+  ASSERT_TRUE(loop.RunRound());
+  EXPECT_EQ(sink.chunks.size(), tried + 3) << "the next round tries again";
   EXPECT_EQ(loop.stats().chunks_failed, 2u);
 }
 

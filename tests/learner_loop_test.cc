@@ -36,6 +36,7 @@ class Pipe : public BatchSource, public WeightsSink, public SymmetryFeed, public
   }
   bool Publish(const proto::WeightsSnapshot& w) override {
     published.push_back(w.version());
+    if (!accept_weights) return false;
     latest = w;
     return true;
   }
@@ -52,6 +53,7 @@ class Pipe : public BatchSource, public WeightsSink, public SymmetryFeed, public
   std::vector<uint64_t> published;
   std::optional<proto::WeightsSnapshot> latest;
   std::optional<proto::SymmetryEstimate> estimate;
+  bool accept_weights = true;  // False: the bus refuses (a publish timed out).
 };
 
 class ActorWeights : public actor::WeightsSource {
@@ -218,6 +220,23 @@ TEST(CheckpointFilesTest, ResumeSkipsUnfinishedAndUnreadableCheckpoints) {
   PruneCheckpoints(dir, 1);
   EXPECT_FALSE(std::filesystem::exists(dir + "/ckpt-00000004.pb")) << "only the newest is kept";
   EXPECT_TRUE(std::filesystem::exists(good));
+}
+
+// The start-up weights timed out on the bus: without them the actors make no
+// data, and without data no update would publish again.
+TEST(LearnerLoopTest, WeightsThatDidNotGoOutAreSentAgainWhileTheLearnerWaits) {
+  TinyLoopRig rig("learner-loop-unsent");
+  rig.pipe.accept_weights = false;
+  LearnerLoop loop(rig.config, rig.dir, &rig.pipe, &rig.pipe, &rig.pipe);
+  EXPECT_FALSE(loop.RunIteration(std::chrono::milliseconds(10)));
+  EXPECT_FALSE(rig.actor.RunRound()) << "no policy yet";
+  rig.pipe.accept_weights = true;
+  EXPECT_FALSE(loop.RunIteration(std::chrono::milliseconds(10)));
+  EXPECT_EQ(rig.pipe.published, (std::vector<uint64_t>{0, 0, 0}));
+  EXPECT_FALSE(loop.RunIteration(std::chrono::milliseconds(10)));
+  EXPECT_EQ(rig.pipe.published.size(), 3u) << "once out, not sent again";
+  EXPECT_TRUE(rig.actor.RunRound());
+  EXPECT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
 }
 
 TEST(LearnerLoopTest, AMalformedBatchIsDroppedAndTheLearnerGoesOn) {

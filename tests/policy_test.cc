@@ -178,6 +178,40 @@ TEST(EigenPolicyTest, MissingOrMisshapenTensorsAreClearErrors) {
   EXPECT_THROW(ok.Forward(Eigen::MatrixXf::Zero(2, 13)), Error);  // Wrong observation width.
 }
 
+// Weights that would act NaN (every environment refuses such an action and
+// the actor would stop): refused at loading, naming the tensor.
+TEST(EigenPolicyTest, NonFiniteTensorsAndADivergedLogStdAreClearErrors) {
+  const proto::ModelSpec spec = Spec(/*discrete=*/false, false);
+  nn::Actor actor(spec);
+  nn::Critic critic(spec);
+  const proto::WeightsSnapshot s = nn::ToSnapshot(actor, critic, spec);
+  auto tensor = [](proto::WeightsSnapshot& w, const std::string& name) -> proto::NamedTensor& {
+    for (auto& t : *w.mutable_tensors()) {
+      if (t.name() == name) return t;
+    }
+    throw std::runtime_error("no tensor " + name);
+  };
+  auto error = [](const proto::WeightsSnapshot& w) -> std::string {
+    try {
+      nn::EigenPolicy::FromSnapshot(w);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  proto::WeightsSnapshot nan = s;
+  tensor(nan, "actor.fc0.weight").set_data(3, std::nanf(""));
+  EXPECT_EQ(error(nan), "weights: tensor 'actor.fc0.weight' holds NaN or infinite values");
+  proto::WeightsSnapshot inf = s;
+  tensor(inf, "actor.head.bias").set_data(0, INFINITY);
+  EXPECT_EQ(error(inf), "weights: tensor 'actor.head.bias' holds NaN or infinite values");
+  proto::WeightsSnapshot diverged = s;
+  tensor(diverged, "actor.log_std").set_data(0, 21.f);
+  EXPECT_NE(error(diverged).find("actor.log_std reaches 21"), std::string::npos) << error(diverged);
+  tensor(diverged, "actor.log_std").set_data(0, nn::EigenPolicy::kMaxLogStd);
+  EXPECT_EQ(error(diverged), "") << "at the bound: a policy still";
+}
+
 // The exported module is the Eigen path, loaded by plain LibTorch.
 TEST(TorchScriptExportTest, LoadedModuleMatchesTheEigenPolicyAndCarriesTheSpec) {
   torch::manual_seed(5);

@@ -369,6 +369,34 @@ TEST(OnPolicyServerTest, ActorsGetCreditForTheWaitingRequestAndOneBatchAhead) {
   EXPECT_EQ(f.outbox.credit.size(), sent + 1);
 }
 
+// A chunk whose num_steps its arrays do not bear out (forged, or another
+// run's) pays off none of its actor's debt, or the actor would go unpaced; a
+// well-formed one rejected for what it holds (NaN) still arrived.
+TEST(OnPolicyServerTest, OnlyChunksOfTheRunWhoseSizeIsTheirOwnSettleCredit) {
+  OnPolicyFixture f;
+  proto::CreditRequest a;
+  a.set_run_id("r1");
+  a.set_actor_id("actor-1");
+  a.set_incarnation(42);
+  a.set_round_steps(10);
+  f.inbox.credit.push_back(a);
+  f.inbox.requests.push_back(Request("learner-0", 1, 10, 0));
+  f.server.RunOnce();
+  ASSERT_EQ(f.server.stats().credit.outstanding_steps, 20u);
+  proto::TrajectoryChunk forged = Chunks(1, 5, 0, 1)[0];
+  forged.set_num_steps(4000000000u);
+  proto::TrajectoryChunk foreign = Chunks(1, 5, 0, 2)[0];
+  foreign.set_run_id("another-run");
+  proto::TrajectoryChunk nan = Chunks(1, 5, 0, 3)[0];
+  nan.set_rewards(0, std::nanf(""));
+  f.Arrive({forged, foreign, nan});
+  f.server.RunOnce();
+  EXPECT_EQ(f.server.stats().ledger.rejected, 3u);
+  // Nothing stored, the learner still waits: a third round granted, 30 steps, of which the NaN chunk's 5 arrived.
+  EXPECT_EQ(f.outbox.credit.back().grants(0).rounds_allowed(), 3u);
+  EXPECT_EQ(f.server.stats().credit.outstanding_steps, 25u);
+}
+
 // An actor stepped its two rounds but one chunk never arrived (its send
 // failed): once its reports have said so for a while, the lost steps are
 // written off and counted, and it is granted again instead of waiting for good.
