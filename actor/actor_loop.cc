@@ -21,6 +21,7 @@ ActorOptions ActorOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.whole_episodes = config.algorithm() != proto::MAPPO;
   o.seed = config.seed();
   o.sim_state_horizon = static_cast<int>(config.symmetry().horizon());
+  o.max_policy_lag = config.services().max_policy_lag();
   o.max_rounds_per_version = static_cast<int>(config.services().actor_rounds_per_version());
   o.weights_gate = rollout::WeightsGateOptionsFromConfig(config);
   return o;
@@ -73,7 +74,11 @@ void ActorLoop::PollWeights() {
     gate_.Adopt(*snapshot);
     rounds_on_version_ = 0;
   } catch (const Error& e) {
-    if (stats_.weights_rejected++ == 0) spdlog::warn("actor: ignoring weights version {}: {}", snapshot->version(), e.what());
+    ++stats_.weights_rejected;
+    if (e.what() != last_rejection_) {  // Each new cause once: a learner re-sends its weights every version.
+      spdlog::warn("actor: ignoring weights version {}: {}", snapshot->version(), e.what());
+      last_rejection_ = e.what();
+    }
   }
 }
 
@@ -94,9 +99,13 @@ bool ActorLoop::MayStep(std::chrono::steady_clock::time_point now, Wait* cause) 
   if (!policy_) return false;
   if (credit_ != nullptr) {
     const std::optional<uint64_t> allowed = credit_->RoundsAllowed();
-    if (allowed && stats_.rounds < *allowed) return true;
+    const std::optional<uint64_t> learner = credit_->LearnerVersion();
+    // Its newer weights refused or lost (a clock behind, a learner resumed
+    // elsewhere): what it would step now is dropped as stale on arrival.
+    const bool too_old = learner && stats_.policy_version + options_.max_policy_lag < *learner;
+    if (!too_old && allowed && stats_.rounds < *allowed) return true;
     if (now >= next_report_) ReportProgress(now);  // Heard again soon: a replay that restarted learns of this actor.
-    *cause = Wait::kCredit;
+    *cause = too_old ? Wait::kWeights : Wait::kCredit;
     return false;
   }
   return options_.max_rounds_per_version <= 0 || rounds_on_version_ < options_.max_rounds_per_version ||

@@ -44,6 +44,9 @@ class CreditLink {
   // Rounds this actor may have stepped in all, from the newest grant that
   // names it; nullopt before one does. Never blocks.
   virtual std::optional<uint64_t> RoundsAllowed() = 0;
+  // The learners' newest version as the replay judges staleness by, from
+  // the newest grant; nullopt before one. Never blocks.
+  virtual std::optional<uint64_t> LearnerVersion() = 0;
   // Tells the replay this actor exists, how far it is and what a round is.
   virtual void Report(uint64_t rounds_done, uint32_t round_steps) = 0;
 };
@@ -62,6 +65,9 @@ struct ActorOptions {
   // (the quantifier's paired rollouts; rollout/sim_state_draw.h).
   bool record_sim_states = true;
   int sim_state_horizon = 1;
+  // Under credit: weights more than this many versions behind the learner's
+  // make steps the replay drops as stale; the actor waits for newer ones.
+  uint32_t max_policy_lag = 4;
   int max_rounds_per_version = 2;  // Then wait for newer weights (0 = never wait)…
   double stalled_round_period_s = 0.5;  // …but while none come (a learner restarting), still step one round this often.
   rollout::WeightsGateOptions weights_gate;  // Which snapshots it adopts (rollout/weights_gate.h).
@@ -127,6 +133,7 @@ class ActorLoop {
   std::mt19937_64 rng_;
   uint64_t next_seq_ = 0;
   int rounds_on_version_ = 0;
+  std::string last_rejection_;  // The cause of the weights last ignored, as logged.
   std::chrono::steady_clock::time_point last_round_{};
   std::chrono::steady_clock::time_point next_report_{};  // To the replay, while waiting for credit.
   Wait waiting_ = Wait::kNone;                           // Why the last call stepped nothing…

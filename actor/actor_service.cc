@@ -49,6 +49,7 @@ class BusCreditLink : public CreditLink {
     Absorb(grants_.TakeLatest(std::chrono::milliseconds(0)));
     return allowed_;
   }
+  std::optional<uint64_t> LearnerVersion() override { return learner_version_; }
 
   // Blocks until the replay's next grant (or `timeout`): a waiting actor
   // sleeps on the topic instead of polling it.
@@ -67,6 +68,7 @@ class BusCreditLink : public CreditLink {
  private:
   void Absorb(const std::optional<proto::ActorCredit>& credit) {
     if (!credit) return;
+    if (credit->has_learner_version()) learner_version_ = credit->learner_version();
     for (const auto& g : credit->grants()) {
       if (g.actor_id() == actor_id_ && g.incarnation() == incarnation_) allowed_ = g.rounds_allowed();
     }
@@ -77,6 +79,7 @@ class BusCreditLink : public CreditLink {
   bus::Subscriber<proto::ActorCredit> grants_;
   bus::Publisher<proto::CreditRequest> requests_;
   std::optional<uint64_t> allowed_;
+  std::optional<uint64_t> learner_version_;
 };
 
 // Stable across builds and machines (std::hash is not), so a replica's seed
@@ -113,6 +116,12 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   auto& return_sum = prometheus::BuildGauge().Name("pse_episode_return_sum").Help("Sum of the team returns of every episode that ended.").Register(registry).Add(labels);
   auto& version = prometheus::BuildGauge().Name("pse_policy_version").Help("Weights version in use.").Register(registry).Add(labels);
   auto& lag = prometheus::BuildGauge().Name("pse_policy_lag").Help("Newest version seen minus version in use.").Register(registry).Add(labels);
+  auto& rejected = prometheus::BuildCounter()
+                       .Name("pse_actor_weights_rejected_total")
+                       .Help("Weights snapshots the gate adopted that would not load (another task's sizes, NaN, a "
+                             "network actors do not run): the policy in use kept; the first cause logged.")
+                       .Register(registry)
+                       .Add(labels);
   auto& failed = prometheus::BuildCounter().Name("pse_actor_chunks_failed_total").Help("Chunks the bus did not take (after a refusal, the rest of that round is counted untried).").Register(registry).Add(labels);
   auto& wait = prometheus::BuildCounter()
                    .Name("pse_actor_wait_seconds_total")
@@ -134,7 +143,7 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   spdlog::info("actor {}: {} envs of {}, seed {}, waiting for weights", actor_id, options.num_envs,
                sim::TaskName(options.task), options.seed);
 
-  uint64_t last_steps = 0, last_failed = 0, last_episodes = 0;
+  uint64_t last_steps = 0, last_failed = 0, last_episodes = 0, last_rejected = 0;
   double last_wait_credit = 0, last_wait_weights = 0;
   auto last_time = std::chrono::steady_clock::now();
   while (!ctx.stopping()) {
@@ -144,6 +153,11 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
     wait_weights.Increment(s.wait_weights_seconds - last_wait_weights);
     last_wait_credit = s.wait_credit_seconds;
     last_wait_weights = s.wait_weights_seconds;
+    rejected.Increment(static_cast<double>(s.weights_rejected - last_rejected));
+    last_rejected = s.weights_rejected;
+    // On every pass: an actor waiting for credit has adopted newer weights all the same.
+    version.Set(static_cast<double>(s.policy_version));
+    lag.Set(static_cast<double>(std::max(s.newest_version_seen, s.policy_version) - s.policy_version));
     if (!stepped) {
       // No policy yet, or no credit: sleep on the credit topic (a grant wakes the actor at once), not in a
       // polling loop that four idle actors would turn into a core's worth of wake-ups.
@@ -168,8 +182,6 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
     episodes.Increment(static_cast<double>(s.episodes - last_episodes));
     last_episodes = s.episodes;
     return_sum.Set(s.return_sum);
-    version.Set(static_cast<double>(s.policy_version));
-    lag.Set(static_cast<double>(std::max(s.newest_version_seen, s.policy_version) - s.policy_version));
   }
   spdlog::info("actor {}: stopping after {} env steps", actor_id, loop.stats().env_steps);
 }

@@ -112,8 +112,10 @@ TEST(ActorLoopTest, KeepsSteppingSlowlyWhileNoNewerWeightsCome) {
 class FakeCredit : public CreditLink {
  public:
   std::optional<uint64_t> RoundsAllowed() override { return allowed; }
+  std::optional<uint64_t> LearnerVersion() override { return learner_version; }
   void Report(uint64_t rounds_done, uint32_t round_steps) override { reports.push_back({rounds_done, round_steps}); }
   std::optional<uint64_t> allowed;
+  std::optional<uint64_t> learner_version;
   std::vector<std::pair<uint64_t, uint32_t>> reports;
 };
 
@@ -144,6 +146,41 @@ TEST(ActorLoopTest, StepsOnlyTheRoundsTheReplaysCreditAllowsAndReportsWhereItIs)
   EXPECT_TRUE(loop.RunRound());
   EXPECT_DOUBLE_EQ(loop.stats().wait_credit_seconds, 0.03) << "the idle time counts as waiting for credit";
   EXPECT_EQ(loop.stats().env_steps, 60u);
+  // Still waiting, it re-reports every 250 ms (a restarted replay learns of it; write-offs need it).
+  const size_t reported = credit.reports.size();
+  EXPECT_FALSE(loop.RunRound());
+  clock.Advance(std::chrono::milliseconds(100));
+  EXPECT_FALSE(loop.RunRound());
+  EXPECT_EQ(credit.reports.size(), reported) << "not before 250 ms";
+  clock.Advance(std::chrono::milliseconds(160));
+  EXPECT_FALSE(loop.RunRound());
+  ASSERT_EQ(credit.reports.size(), reported + 1);
+  EXPECT_EQ(credit.reports.back().first, 3u);
+}
+
+// Its newer weights never came (refused, lost): stepping on, it would make
+// steps the replay drops as stale, so it waits for weights though granted.
+TEST(ActorLoopTest, AnActorWhoseWeightsAreTooOldForTheLearnerWaitsForNewerOnes) {
+  FakeSink sink;
+  FakeWeights weights;
+  FakeCredit credit;
+  ManualClock clock;
+  ActorOptions options = Options();
+  options.max_policy_lag = 4;
+  options.now = clock.Now();
+  ActorLoop loop(options, &sink, &weights, &credit);
+  weights.queue.push_back(Weights(1, 14));
+  credit.allowed = 10;
+  credit.learner_version = 5;
+  EXPECT_TRUE(loop.RunRound()) << "version 1 is 4 behind: still trained on";
+  credit.learner_version = 6;
+  EXPECT_FALSE(loop.RunRound());
+  clock.Advance(std::chrono::milliseconds(40));
+  weights.queue.push_back(Weights(6, 14));
+  EXPECT_TRUE(loop.RunRound());
+  EXPECT_DOUBLE_EQ(loop.stats().wait_weights_seconds, 0.04) << "counted as waiting for weights, not credit";
+  EXPECT_DOUBLE_EQ(loop.stats().wait_credit_seconds, 0.0);
+  EXPECT_EQ(loop.stats().rounds, 2u);
 }
 
 TEST(ActorLoopTest, OffPolicyActorsAreNotPacedByCredit) {
