@@ -145,6 +145,7 @@ int ActorLoop::CollectRound(rollout::EpisodeStats* stats) {
       proto::TrajectoryChunk& c = chunks[e];
       c.set_run_id(options_.run_id);
       c.set_actor_id(options_.actor_id);
+      c.set_actor_incarnation(options_.incarnation);
       c.set_chunk_seq(next_seq_ + e);
       c.set_policy_version(stats_.policy_version);
       c.set_level(options_.env.level);
@@ -155,6 +156,7 @@ int ActorLoop::CollectRound(rollout::EpisodeStats* stats) {
     rollout::ChunkOrigin origin;
     origin.run_id = options_.run_id;
     origin.actor_id = options_.actor_id;
+    origin.actor_incarnation = options_.incarnation;
     origin.first_chunk_seq = next_seq_;
     origin.policy_version = stats_.policy_version;
     origin.task = options_.task;

@@ -54,6 +54,7 @@ class CreditLink {
 struct ActorOptions {
   std::string run_id = "local";
   std::string actor_id = "actor-0";
+  uint64_t incarnation = 0;  // Random per process start (the service draws it); stamped on every chunk.
   proto::Task task = proto::FORMATION_CHANGE;
   sim::EnvOptions env;  // Its level is the one each chunk is stamped with.
   int num_envs = 8;

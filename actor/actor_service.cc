@@ -38,10 +38,10 @@ class BusWeightsSource : public WeightsSource {
 
 class BusCreditLink : public CreditLink {
  public:
-  BusCreditLink(bus::Participant& p, std::string run_id, std::string actor_id)
+  BusCreditLink(bus::Participant& p, std::string run_id, std::string actor_id, uint64_t incarnation)
       : run_id_(std::move(run_id)),
         actor_id_(std::move(actor_id)),
-        incarnation_(std::random_device{}() * uint64_t{4294967296} + std::random_device{}() + 1),
+        incarnation_(incarnation),
         grants_(p, bus::topics::kActorCredit),
         requests_(p, bus::topics::kCreditRequests) {}
 
@@ -132,13 +132,14 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
 
   ActorOptions options = ActorOptionsFromConfig(config);
   options.actor_id = actor_id;
+  options.incarnation = std::random_device{}() * uint64_t{4294967296} + std::random_device{}() + 1;
   options.seed = config.seed() + (replica ? Fnv1a64(actor_id) : 1000003u * static_cast<uint64_t>(index + 1));
   options.on_weights_refused = [&ctx](const std::string& reason, const std::string& detail) {
     ctx.bus().stats().RecordDrop(bus::topics::kWeights.name, reason, detail);  // Logged once per reason, then counted.
   };
   BusChunkSink sink(ctx.bus());
   BusWeightsSource bus_weights(ctx.bus());
-  BusCreditLink credit(ctx.bus(), config.run_id(), actor_id);
+  BusCreditLink credit(ctx.bus(), config.run_id(), actor_id, options.incarnation);
   ActorLoop loop(options, &sink, &bus_weights, config.services().actor_credit() ? &credit : nullptr);
   spdlog::info("actor {}: {} envs of {}, seed {}, waiting for weights", actor_id, options.num_envs,
                sim::TaskName(options.task), options.seed);

@@ -43,9 +43,11 @@ void CreditPlanner::TakeReport(Actor& a, uint64_t rounds_done, Clock::time_point
   }
 }
 
-void CreditPlanner::OnChunk(const std::string& actor_id, uint64_t steps, Clock::time_point now) {
+void CreditPlanner::OnChunk(const std::string& actor_id, uint64_t incarnation, uint64_t steps, Clock::time_point now) {
   auto it = actors_.find(actor_id);
   if (it == actors_.end()) return;  // Not paced by credit (or not yet known): nothing owed.
+  // Sent before a restart, arriving after: the new incarnation owes its own. (0: an actor that does not stamp.)
+  if (incarnation != 0 && incarnation != it->second.incarnation) return;
   it->second.steps_arrived += steps;
   it->second.last_seen = now;
 }

@@ -64,7 +64,9 @@ class CreditPlanner {
   void OnRequest(const proto::CreditRequest& request, Clock::time_point now);
 
   // `steps` env steps of one of `actor_id`'s chunks arrived (accepted or not).
-  void OnChunk(const std::string& actor_id, uint64_t steps, Clock::time_point now);
+  // A chunk of another incarnation (sent before a restart) counts for none;
+  // incarnation 0, an unstamped chunk, counts for the actor's current one.
+  void OnChunk(const std::string& actor_id, uint64_t incarnation, uint64_t steps, Clock::time_point now);
 
   // Grants rounds until queued + outstanding ≥ wanted. True if any grant
   // changed (publish Grants() then). Forgets actors silent past the timeout.

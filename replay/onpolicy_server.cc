@@ -68,7 +68,7 @@ void OnPolicyServer::OnChunk(const proto::TrajectoryChunk& c) {
   std::string reason = CheckChunk(c, spec_, &detail);
   // The actor's work arrived, trained on or not — unless the chunk is another
   // run's or its size is not its own (a forged num_steps would pay off its debt).
-  if (reason.empty() || StepsChecked(reason)) credit_.OnChunk(c.actor_id(), c.num_steps(), now_());
+  if (reason.empty() || StepsChecked(reason)) credit_.OnChunk(c.actor_id(), c.actor_incarnation(), c.num_steps(), now_());
   if (reason.empty() && VersionAhead(c.policy_version(), learner_version(), &detail)) reason = reject::kVersionAhead;
   if (!reason.empty()) return Reject(c, reason, detail);
   buffer_.Insert(c, learner_version().value_or(0));  // Stale or oversized ones are counted by the buffer.

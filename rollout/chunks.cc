@@ -22,6 +22,7 @@ std::vector<proto::TrajectoryChunk> ChunksFromBatch(const RolloutBatch& b, const
     proto::TrajectoryChunk& c = chunks[static_cast<size_t>(e)];
     c.set_run_id(origin.run_id);
     c.set_actor_id(origin.actor_id);
+    c.set_actor_incarnation(origin.actor_incarnation);
     c.set_chunk_seq(origin.first_chunk_seq + static_cast<uint64_t>(e));
     c.set_policy_version(origin.policy_version);
     c.set_task(origin.task);

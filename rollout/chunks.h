@@ -16,6 +16,7 @@ namespace pse::rollout {
 struct ChunkOrigin {
   std::string run_id;
   std::string actor_id;
+  uint64_t actor_incarnation = 0;
   uint64_t first_chunk_seq = 0;  // Chunk e gets first_chunk_seq + e.
   uint64_t policy_version = 0;
   proto::Task task = proto::TASK_UNSPECIFIED;

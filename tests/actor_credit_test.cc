@@ -57,8 +57,8 @@ TEST(CreditPlannerTest, GrantsWhatIsWantedAndNoMoreInTurn) {
   EXPECT_EQ(credit.stats(t).outstanding_steps, 300u);
   EXPECT_FALSE(credit.Plan(0, 300, t)) << "what is owed already covers it";
   // a's first round arrives and is queued: still covered.
-  credit.OnChunk("a", 50, t);
-  credit.OnChunk("a", 50, t);
+  credit.OnChunk("a", 1, 50, t);
+  credit.OnChunk("a", 1, 50, t);
   EXPECT_FALSE(credit.Plan(100, 300, t));
   // The learner took it: one round is missing again, and b (owing 100, as a does) was granted longer ago.
   EXPECT_TRUE(credit.Plan(0, 300, t));
@@ -73,7 +73,7 @@ TEST(CreditPlannerTest, AReportThatOvertakesItsChunksCausesNoSecondGrant) {
   ASSERT_TRUE(credit.Plan(0, 100, t));
   credit.OnRequest(Request("a", 1, 1), t);  // "Done", but its chunks are still on the way.
   EXPECT_FALSE(credit.Plan(0, 100, t)) << "owed until its steps arrive";
-  credit.OnChunk("a", 100, t);
+  credit.OnChunk("a", 1, 100, t);
   EXPECT_FALSE(credit.Plan(100, 100, t));
   EXPECT_EQ(Allowed(credit, "a"), 1u);
 }
@@ -83,7 +83,7 @@ TEST(CreditPlannerTest, StepsReportedDoneButNeverArrivedAreWrittenOffOnceTheRepo
   auto t = Clock::now();
   credit.OnRequest(Request("a", 1, 0), t);
   ASSERT_TRUE(credit.Plan(0, 200, t));
-  credit.OnChunk("a", 100, t);  // Round 1 arrived (and was taken); round 2's chunks were lost.
+  credit.OnChunk("a", 1, 100, t);  // Round 1 arrived (and was taken); round 2's chunks were lost.
   // It reports both rounds done and waits, re-reporting every 250 ms.
   for (int i = 0; i < 8; ++i) {
     credit.OnRequest(Request("a", 1, 2), t);
@@ -96,12 +96,12 @@ TEST(CreditPlannerTest, StepsReportedDoneButNeverArrivedAreWrittenOffOnceTheRepo
   EXPECT_TRUE(credit.Plan(0, 100, t));
   EXPECT_EQ(Allowed(credit, "a"), 3u);
   // The lost chunk turns up after all: already settled, so no grant rides on it twice.
-  credit.OnChunk("a", 100, t);
+  credit.OnChunk("a", 1, 100, t);
   EXPECT_EQ(credit.stats(t).outstanding_steps, 100u);
   EXPECT_FALSE(credit.Plan(0, 100, t));
   // Its third round. (Had its report overtaken its chunk, the late one would
   // have stood in for that chunk until it came: a round's over-grant, once.)
-  credit.OnChunk("a", 100, t);
+  credit.OnChunk("a", 1, 100, t);
   credit.OnRequest(Request("a", 1, 3), t);
   EXPECT_EQ(credit.stats(t).outstanding_steps, 0u);
   EXPECT_EQ(credit.stats(t).written_off_steps, 100u);
@@ -120,7 +120,7 @@ TEST(CreditPlannerTest, AWrittenOffLossIsNotOwedAgainInLaterRounds) {
     ASSERT_TRUE(credit.Plan(0, 100, t)) << "round " << round;
     credit.OnRequest(Request("a", 1, round), t += milliseconds(100));
     EXPECT_EQ(credit.stats(t).outstanding_steps, 100u) << "its chunks are on the way";
-    credit.OnChunk("a", 100, t += milliseconds(10));
+    credit.OnChunk("a", 1, 100, t += milliseconds(10));
     EXPECT_EQ(credit.stats(t).outstanding_steps, 0u) << "round " << round << ": the old loss is not owed again";
     EXPECT_FALSE(credit.Plan(100, 100, t));
   }
@@ -140,7 +140,7 @@ TEST(CreditPlannerTest, AReplayLoopThatStalledStartsTheWaitAgain) {
   for (int i = 0; i < 20; ++i) credit.OnRequest(Request("a", 1, 1), t);
   EXPECT_EQ(credit.stats(t).written_off_steps, 0u);
   EXPECT_EQ(credit.stats(t).settle_restarts, 1u) << "counted, where an operator sees it";
-  credit.OnChunk("a", 100, t + milliseconds(5));
+  credit.OnChunk("a", 1, 100, t + milliseconds(5));
   for (int i = 0; i < 10; ++i) credit.OnRequest(Request("a", 1, 1), t += milliseconds(250));
   EXPECT_EQ(credit.stats(t).written_off_steps, 0u) << "nothing was lost";
   EXPECT_EQ(credit.stats(t).outstanding_steps, 0u);
@@ -155,7 +155,7 @@ TEST(CreditPlannerTest, AnActorStillSteppingIsSettledOnlyOnceItWaits) {
   for (uint64_t done = 1; done <= 8; ++done) {
     t += milliseconds(500);
     credit.OnRequest(Request("a", 1, done), t);
-    if (done > 1) credit.OnChunk("a", 100, t + milliseconds(20));
+    if (done > 1) credit.OnChunk("a", 1, 100, t + milliseconds(20));
   }
   EXPECT_EQ(credit.stats(t).written_off_steps, 0u) << "nothing written off while its count moves";
   EXPECT_EQ(credit.stats(t).outstanding_steps, 100u) << "the loss makes it look indebted meanwhile";
@@ -176,6 +176,13 @@ TEST(CreditPlannerTest, RestartsOnEitherSideStartAfresh) {
   EXPECT_TRUE(credit.Plan(0, 200, t));
   EXPECT_EQ(Allowed(credit, "a"), 2u);
   EXPECT_EQ(credit.Grants().grants(0).incarnation(), 7u);
+  // Chunks its predecessor sent before it died arrive now: they pay none of the new one's debt.
+  credit.OnChunk("a", 1, 100, t);
+  EXPECT_EQ(credit.stats(t).outstanding_steps, 200u);
+  credit.OnChunk("a", 7, 100, t);
+  EXPECT_EQ(credit.stats(t).outstanding_steps, 100u);
+  credit.OnChunk("a", 0, 100, t);
+  EXPECT_EQ(credit.stats(t).outstanding_steps, 0u) << "an unstamped chunk counts for the current incarnation";
   // A replay that restarted learns from the report what the actor already did.
   CreditPlanner fresh = Planner();
   fresh.OnRequest(Request("a", 7, 12), t);
@@ -200,11 +207,11 @@ TEST(CreditPlannerTest, ASilentActorsRoundsGoToOthersAndLongGoneOnesAreForgotten
   EXPECT_EQ(credit.FleetRoundSteps(later), 100u);
   const auto much_later = t + milliseconds(5000);
   credit.OnRequest(Request("b", 2, 1), much_later);
-  credit.OnChunk("b", 100, much_later);
+  credit.OnChunk("b", 2, 100, much_later);
   credit.Plan(100, 100, much_later);
   EXPECT_EQ(credit.Grants().grants_size(), 1) << "a is forgotten";
   // Chunks of an actor credit does not know (not paced) are harmless.
-  credit.OnChunk("stranger", 1000, much_later);
+  credit.OnChunk("stranger", 9, 1000, much_later);
   credit.Plan(100, 100, much_later);
   EXPECT_EQ(credit.Grants().grants_size(), 1) << "no actor made of its chunks";
   EXPECT_EQ(Allowed(credit, "b"), 1u) << "b's plan as before";

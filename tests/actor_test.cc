@@ -126,6 +126,7 @@ TEST(ActorLoopTest, StepsOnlyTheRoundsTheReplaysCreditAllowsAndReportsWhereItIs)
   ManualClock clock;
   ActorOptions options = Options();
   options.max_rounds_per_version = 1;  // Ignored under credit: the replay paces.
+  options.incarnation = 77;
   options.now = clock.Now();
   ActorLoop loop(options, &sink, &weights, &credit);
   weights.queue.push_back(Weights(1, 14));
@@ -138,6 +139,7 @@ TEST(ActorLoopTest, StepsOnlyTheRoundsTheReplaysCreditAllowsAndReportsWhereItIs)
   EXPECT_TRUE(loop.RunRound()) << "a second round on the same version: the credit allows it";
   EXPECT_FALSE(loop.RunRound()) << "credit used up";
   EXPECT_EQ(sink.chunks.size(), 4u);
+  for (const auto& c : sink.chunks) EXPECT_EQ(c.actor_incarnation(), 77u) << "the credit's incarnation, on every chunk";
   EXPECT_EQ(loop.stats().rounds, 2u);
   EXPECT_EQ(credit.reports[1].first, 1u);  // After each round, at once.
   EXPECT_EQ(credit.reports[2].first, 2u);
@@ -189,10 +191,13 @@ TEST(ActorLoopTest, OffPolicyActorsAreNotPacedByCredit) {
   FakeCredit credit;
   ActorOptions options = Options();
   options.whole_episodes = true;
+  options.incarnation = 78;
   ActorLoop loop(options, &sink, &weights, &credit);
   weights.queue.push_back(Weights(1, 14));
   EXPECT_TRUE(loop.RunRound()) << "the off-policy table's rate limiter paces these";
   EXPECT_TRUE(credit.reports.empty());
+  ASSERT_FALSE(sink.chunks.empty());
+  EXPECT_EQ(sink.chunks[0].actor_incarnation(), 78u);
 }
 
 TEST(ActorLoopTest, BadWeightsAreIgnoredAndTheOldPolicyKeepsRunning) {
