@@ -24,17 +24,27 @@ inline std::optional<std::string> ReadWholeFile(const std::string& path) {
 }
 
 // Writes `bytes` to path.tmp, then renames it to `path`: a reader sees the old
-// file or the whole new one, never half of it. Throws pse::Error naming the file.
+// file or the whole new one, never half of it. Throws pse::Error naming the
+// file; a failed write leaves no path.tmp behind (on a full disk each would
+// hold on to the space the next try needs).
 inline void WriteFileAtomically(const std::string& path, std::string_view bytes) {
   const std::string tmp = path + ".tmp";
+  std::error_code ec;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out.flush()) throw Error("cannot write " + tmp);
+    if (!out.flush()) {
+      out.close();
+      std::filesystem::remove(tmp, ec);
+      throw Error("cannot write " + tmp);
+    }
   }
-  std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  if (ec) {
+    const std::string why = ec.message();
+    std::filesystem::remove(tmp, ec);
+    throw Error("cannot rename " + tmp + " to " + path + ": " + why);
+  }
 }
 
 }  // namespace pse

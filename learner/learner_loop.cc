@@ -264,7 +264,9 @@ bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
 
 bool LearnerLoop::RunOffPolicyIteration(std::chrono::milliseconds timeout) {
   const proto::OffPolicyConfig& op = config_.off_policy();
+  const auto asked = std::chrono::steady_clock::now();
   auto sampled = batches_->SampleEpisodes(std::max(1u, op.batch_episodes()), version(), timeout);
+  stats_.wait_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - asked).count();
   if (!sampled) return false;
   stats_.inserted_steps = std::max(stats_.inserted_steps, sampled->inserted_steps);
   const symmetry::Lambdas lambdas = CurrentLambdas();

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "core/bus/publisher.h"
+#include "core/config/config.h"
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
 #include "symmetry/estimate_check.h"
@@ -79,6 +80,9 @@ class BusSymmetry : public SymmetryFeed {
 LearnerPlace PlaceFromFlags(const proto::ExperimentConfig& config, int64_t rank, int64_t learners,
                             const std::string& rendezvous_host, int64_t rendezvous_port) {
   if (learners <= 0) learners = config.services().learners();
+  if (const std::string why = config::LearnerGroupRefusal(config, learners); !why.empty()) {
+    throw Error("learner: " + std::to_string(learners) + " learners: " + why);
+  }
   std::string from = "--rank";
   if (rank < 0 && learners > 1) {
     if (const char* env = std::getenv("PSE_LEARNER_RANK"); env != nullptr && *env != '\0') {
@@ -248,7 +252,22 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
   env_steps.Set(static_cast<double>(loop.env_steps()));
   while (!ctx.stopping()) {
     if (env_step_budget > 0 && loop.env_steps() >= env_step_budget) {
-      loop.Finish();
+      // The final checkpoint, tried until it is written: a learner that exited on a full disk would be
+      // restarted from an older one, retrain to the budget and fail again, for as long as the run lasts.
+      std::string finish_error;
+      while (!ctx.stopping()) {
+        try {
+          loop.Finish();
+          break;
+        } catch (const GroupError&) {
+          throw;
+        } catch (const Error& e) {
+          if (e.what() != finish_error) spdlog::error("learner: the final checkpoint failed: {} (trying again every 10 s)", e.what());
+          finish_error = e.what();
+          ctx.SleepFor(10000);
+        }
+      }
+      if (ctx.stopping()) break;
       if (eval_every > 0) {  // The run ends with what a robot would run measured.
         evaluator.Wait();
         if (evaluated_version != static_cast<int64_t>(loop.version())) evaluate(loop.Snapshot());
@@ -276,6 +295,11 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
     rejected_reported = s.batches_rejected;
     skipped.Increment(static_cast<double>(s.skipped_steps - skipped_reported));
     skipped_reported = s.skipped_steps;
+    // Before the update's gauges: a learner starved for batches shows it waits.
+    wait_s.Increment(s.wait_seconds - wait_reported);
+    prepare_s.Increment(s.prepare_seconds - prepare_reported);
+    wait_reported = s.wait_seconds;
+    prepare_reported = s.prepare_seconds;
     if (!updated) continue;
     // The checksum first and set next to the version, so a scrape sees the pair of one update.
     if (group->distributed()) checksum.Set(loop.WeightsChecksum());
@@ -298,11 +322,7 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
     env_steps.Set(static_cast<double>(loop.env_steps()));
     trained.Increment(static_cast<double>(s.trained_env_steps - trained_reported));
     trained_reported = s.trained_env_steps;
-    wait_s.Increment(s.wait_seconds - wait_reported);
-    prepare_s.Increment(s.prepare_seconds - prepare_reported);
     updating_s.Increment(s.last_update_seconds);
-    wait_reported = s.wait_seconds;
-    prepare_reported = s.prepare_seconds;
     if (group->distributed()) collective_s.Set(group->collective_seconds());
     lambda.Add({{"schedule", "augment"}}).Set(s.lambda_augment);
     lambda.Add({{"schedule", "loss"}}).Set(s.lambda_loss);

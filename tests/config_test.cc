@@ -76,6 +76,20 @@ TEST(ConfigTest, SecurityWithoutItsFilesNamesTheBlock) {
   EXPECT_NE(std::string(e.what()).find("pse security init"), std::string::npos) << e.what();
 }
 
+TEST(ConfigTest, ALearnerGroupThatCannotTrainTheConfigIsRefusedNamingWhy) {
+  const ConfigError fresh = ErrorOf("mappo { batch: FRESH }\nservices {\n  learners: 2\n}\n");
+  EXPECT_EQ(fresh.field(), "services.learners");
+  EXPECT_NE(std::string(fresh.what()).find("needs mappo.batch: FIXED"), std::string::npos) << fresh.what();
+  const ConfigError qmix = ErrorOf("algorithm: QMIX\nservices { learners: 2 }\n");
+  EXPECT_NE(std::string(qmix.what()).find("trains MAPPO only"), std::string::npos) << qmix.what();
+  EXPECT_NO_THROW(ParseConfig("mappo { batch: FRESH }\nservices { learners: 1 }\n", "one.pbtxt"));
+  // The same words where a flag sets the count (pse up --learners, pse-learner --learners).
+  const std::string why = LearnerGroupRefusal(ParseConfig("mappo { batch: FRESH }\n", "f.pbtxt"), 2);
+  ASSERT_FALSE(why.empty());
+  EXPECT_NE(std::string(fresh.what()).find(why), std::string::npos) << fresh.what();
+  EXPECT_EQ(LearnerGroupRefusal(ParseConfig("mappo { batch: FRESH }\n", "f.pbtxt"), 1), "");
+}
+
 TEST(ConfigTest, WrongTypeNamesTheField) {
   const ConfigError e = ErrorOf("task: NAVIGATION\nlevel: \"high\"\n");
   EXPECT_EQ(e.line(), 2);

@@ -239,6 +239,19 @@ TEST(LearnerLoopTest, WeightsThatDidNotGoOutAreSentAgainWhileTheLearnerWaits) {
   EXPECT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
 }
 
+// A write that fails (here the rename: a folder holds the name) leaves no
+// .tmp behind: on a full disk each would keep the space the next try needs.
+TEST(CheckpointFilesTest, AWriteThatFailsLeavesNoTemporaryFileBehind) {
+  const std::string dir = ::testing::TempDir() + "/atomic-write";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir + "/ckpt-00000001.pb");
+  WriteFileAtomically(dir + "/ckpt-00000001.pb/held", "x");
+  EXPECT_THROW(WriteFileAtomically(dir + "/ckpt-00000001.pb", "bytes"), Error);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/ckpt-00000001.pb.tmp"));
+  EXPECT_THROW(WriteFileAtomically(dir + "/no-such-folder/ckpt.pb", "bytes"), Error);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(LearnerLoopTest, AMalformedBatchIsDroppedAndTheLearnerGoesOn) {
   TinyLoopRig rig("learner-loop-bad");
   LearnerLoop loop(rig.config, rig.dir, &rig.pipe, &rig.pipe, &rig.pipe);

@@ -141,8 +141,8 @@ int Up(const Args& args) {
   const int actors = flags.GetInt("actors") >= 0 ? static_cast<int>(flags.GetInt("actors")) : static_cast<int>(config.services().actors());
   const int learners = flags.GetInt("learners") >= 1 ? static_cast<int>(flags.GetInt("learners"))
                                                      : static_cast<int>(config.services().learners());
-  if (learners > 1 && config.algorithm() != proto::MAPPO) {
-    throw Error("pse up: --learners " + std::to_string(learners) + ": more than one learner trains MAPPO only");
+  if (const std::string why = config::LearnerGroupRefusal(config, learners); !why.empty()) {
+    throw Error("pse up: --learners " + std::to_string(learners) + ": " + why);
   }
   const std::string out = flags.GetString("out").empty() ? "runs/up-" + run : flags.GetString("out");
   fs::create_directories(out + "/logs");
@@ -251,21 +251,6 @@ int Up(const Args& args) {
         stop = true;
         break;
       }
-      if (is_learner(c) && learners > 1) {
-        // The group lost a rank: the others cannot go on; all re-form from rank 0's newest checkpoint.
-        std::printf("[up] learner group lost %s: restarting all %d ranks from the newest checkpoint\n", c.name.c_str(),
-                    learners);
-        for (auto& other : children) {
-          if (is_learner(other) && &other != &c) other.process->Signal(SIGTERM);
-        }
-        for (auto& other : children) {
-          if (!is_learner(other)) continue;
-          if (&other != &c) other.process->Stop(milliseconds(8000));
-          ++other.restarts;
-          start(other);
-        }
-        break;
-      }
       // A child that cannot start is not restarted every second forever.
       // A child killed by a signal (status 128 + n) did not fail: chaos, the OOM killer, a user.
       const std::string error = *code >= 128 ? "" : LastErrorLine(c.log, c.binary);
@@ -282,6 +267,28 @@ int Up(const Args& args) {
           break;
         }
         continue;
+      }
+      if (is_learner(c) && learners > 1) {
+        // The group lost a rank: the others cannot go on; all re-form from rank 0's newest checkpoint
+        // (after the exiting rank's back-off: a failure that repeats is not restarted every second).
+        const std::string when = *delay > 0 ? " in " + std::to_string(static_cast<int>(*delay + 0.5)) + " s" : "";
+        std::printf("[up] learner group lost %s: restarting all %d ranks from the newest checkpoint%s\n",
+                    c.name.c_str(), learners, when.c_str());
+        for (auto& other : children) {
+          if (is_learner(other) && &other != &c) other.process->Signal(SIGTERM);
+        }
+        for (auto& other : children) {
+          if (!is_learner(other)) continue;
+          if (&other != &c) other.process->Stop(milliseconds(8000));
+          if (*delay > 0) {
+            other.backing_off = true;
+            other.restart_at = Clock::now() + milliseconds(static_cast<int>(1000 * *delay));
+          } else {
+            ++other.restarts;
+            start(other);
+          }
+        }
+        break;
       }
       if (*delay > 0) {
         std::printf("[up] restarting %s in %.1f s (%d quick failures in a row, each: %s)\n", c.name.c_str(), *delay,

@@ -179,4 +179,14 @@ void CheckServicesCanRun(const proto::ExperimentConfig& config) {
   }
 }
 
+std::string LearnerGroupRefusal(const proto::ExperimentConfig& config, int64_t learners) {
+  if (learners <= 1) return "";
+  if (config.algorithm() != proto::MAPPO) return "more than one learner trains MAPPO only (QMIX and MADDPG run one learner)";
+  if (config.mappo().batch() == proto::MappoConfig::FRESH) {
+    return "more than one learner needs mappo.batch: FIXED (with FRESH each rank takes whatever chunks are queued, "
+           "and the ranks' batches must match in size)";
+  }
+  return "";
+}
+
 }  // namespace pse::config

@@ -41,6 +41,11 @@ proto::ExperimentConfig ParseConfig(std::string_view text, std::string_view file
 // MLP path, which has no convolutions or messages between drones).
 void CheckServicesCanRun(const proto::ExperimentConfig& config);
 
+// Why `learners` data-parallel learner processes cannot train `config`, or ""
+// if they can: more than one trains MAPPO only, and with mappo.batch FIXED
+// (FRESH takes whatever is queued, and the ranks' batches must match in size).
+std::string LearnerGroupRefusal(const proto::ExperimentConfig& config, int64_t learners);
+
 // The built-in configuration: every field at its default.
 proto::ExperimentConfig DefaultConfig();
 

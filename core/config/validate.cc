@@ -259,9 +259,8 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
          "must not exceed off_policy.buffer_episodes (" +
              std::to_string(config.off_policy().buffer_episodes()) + ")");
   }
-  if (config.services().learners() > 1 && config.algorithm() != proto::MAPPO) {
-    Fail(config, tree, filename, "services.learners",
-         "more than one learner trains MAPPO only (QMIX and MADDPG run one learner)");
+  if (const std::string why = LearnerGroupRefusal(config, config.services().learners()); !why.empty()) {
+    Fail(config, tree, filename, "services.learners", why);
   }
   if (config.mappo().warm_start().iterations() > 0 && config.algorithm() != proto::MAPPO) {
     Fail(config, tree, filename, "mappo.warm_start.iterations",

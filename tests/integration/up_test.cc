@@ -114,6 +114,16 @@ TEST(UpTest, TheRunEndsWhenTheLearnerHasTrainedOnItsBudget) {
   EXPECT_NE(said.find("pse up --run"), std::string::npos) << "what to do: " << said;
   EXPECT_NE(said.find("restarting learner in 2.0 s"), std::string::npos) << "backed off: " << said;
   for (pid_t p : foreign.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
+
+  // The same with a learner group, which re-forms whole when a rank dies: backed off and given up on too.
+  Cluster group = RestartCluster(first, 150, "configs/tiny.pbtxt", {"--run", "someone-else", "--learners", "2"});
+  ASSERT_TRUE(group.WaitFor("[up] stopping the run", milliseconds(120000))) << group.Output();
+  EXPECT_EQ(group.up->Wait(milliseconds(30000)).value_or(-1), 1) << group.Output();
+  const std::string group_said = group.Output();
+  EXPECT_NE(group_said.find("failed 5 times in a row the same way"), std::string::npos) << group_said;
+  EXPECT_NE(group_said.find("restarting all 2 ranks from the newest checkpoint in 2 s"), std::string::npos)
+      << "backed off: " << group_said;
+  for (pid_t p : group.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
 
 TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {
