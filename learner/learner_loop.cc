@@ -77,7 +77,13 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
     resumed_ = true;
     spdlog::info("learner: resumed from {} at version {}", newest, version());
   }
-  if (mappo_ && leader() && !resumed_ && config.mappo().warm_start().iterations() > 0) {
+  // Whether to imitate is rank 0's call (it alone read the checkpoints); then
+  // every rank imitates, alike, before it takes rank 0's state: a rank waiting
+  // for that in one collective would give up after learner_group_timeout_s
+  // (30 s), and formation change's warm start takes minutes.
+  bool imitate = mappo_ && !resumed_ && config.mappo().warm_start().iterations() > 0;
+  if (group_ != nullptr) imitate = group_->BroadcastBytes(leader() ? std::string(imitate ? "1" : "0") : "") == "1";
+  if (imitate) {
     spdlog::info("learner: imitating the task's demonstrator for {} iterations before the first weights",
                  config.mappo().warm_start().iterations());
     const WarmStartSummary warm = WarmStart(config, *mappo_, rng_, warm_start_progress);

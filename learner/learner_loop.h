@@ -56,7 +56,7 @@ class LearnerLoop {
   // uses rank 0's λ, and only rank 0 publishes and checkpoints. A failed
   // collective throws pse::Error: the ranks restart together.
   //
-  // A fresh MAPPO learner first runs mappo.warm_start (rank 0), reporting to
+  // A fresh MAPPO learner first runs mappo.warm_start (every rank), reporting to
   // `warm_start_progress` after every iteration.
   LearnerLoop(const proto::ExperimentConfig& config, const std::string& checkpoint_dir, BatchSource* batches,
               WeightsSink* weights, SymmetryFeed* symmetry, LearnerGroup* group = nullptr,

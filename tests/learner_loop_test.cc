@@ -12,6 +12,7 @@
 #include "learner/checkpoint/checkpoint_files.h"
 #include "learner/learner_loop.h"
 #include "learner/learner_group.h"
+#include "learner/mappo/warm_start.h"
 #include "symmetry/schedule.h"
 #include "tests/util/learner_ranks.h"
 #include "tests/util/test_util.h"
@@ -311,6 +312,37 @@ TEST(LearnerLoopTest, ANaNBatchOnOneRankIsSkippedByEveryRankAndTheGroupGoesOn) {
   // Rank 0 trained on its first two chunks (the one it kept, then the next): its third waits, none lost.
   EXPECT_EQ(pipes[0].chunks.size(), 1u);
   EXPECT_TRUE(pipes[1].chunks.empty());
+}
+
+// A fresh group warm-starts on every rank, not on rank 0 alone while the others
+// wait in one collective (they gave up after learner_group_timeout_s, 30 s; the
+// shipped formation change imitates for minutes); a resumed one on none.
+TEST(LearnerLoopTest, EveryRankOfAFreshGroupWarmStartsAndNoneOfAResumedOne) {
+  proto::ExperimentConfig config = config::LoadConfig(testing::SourcePath("configs/tiny.pbtxt"));
+  config.mutable_mappo()->mutable_warm_start()->set_iterations(2);
+  config.mutable_mappo()->mutable_warm_start()->set_epochs(1);
+  const std::string dir = ::testing::TempDir() + "/learner-loop-warm-" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  for (const bool resume : {false, true}) {
+    std::vector<Pipe> pipes(2);
+    std::vector<int> imitated(2, 0);
+    std::vector<double> checksums(2);
+    std::vector<uint64_t> steps(2);
+    testing::OnRanks(2, [&](int rank, LearnerGroup& group) {
+      Pipe& pipe = pipes[static_cast<size_t>(rank)];
+      LearnerLoop loop(config, dir + "/rank-" + std::to_string(rank), &pipe, &pipe, &pipe, &group,
+                       [&](const WarmStartSummary&) { ++imitated[static_cast<size_t>(rank)]; });
+      if (!resume && rank == 0) loop.Finish();  // A checkpoint for the second pass to resume from.
+      checksums[static_cast<size_t>(rank)] = loop.WeightsChecksum();
+      steps[static_cast<size_t>(rank)] = loop.env_steps();
+    });
+    EXPECT_EQ(imitated[0], resume ? 0 : 2) << "resume " << resume;
+    EXPECT_EQ(imitated[1], resume ? 0 : 2) << "rank 1 imitates too; resume " << resume;
+    EXPECT_EQ(checksums[0], checksums[1]) << "both hold rank 0's state";
+    EXPECT_EQ(steps[0], 100u) << "2 iterations × 2 envs × 25 steps";
+    EXPECT_EQ(steps[1], steps[0]);
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
