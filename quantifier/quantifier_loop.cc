@@ -50,7 +50,12 @@ void QuantifierLoop::TakeChunks() {
   const int horizon = window_.options().horizon;
   chunks_->Poll(256, [&](const proto::TrajectoryChunk& c) {
     SymmetrySample s;
-    switch (SampleOfChunk(c, horizon, &s)) {
+    SampleRejection rejection = SampleRejection::kBadState;
+    try {
+      rejection = SampleOfChunk(c, horizon, &s);
+    } catch (const std::exception&) {  // One chunk, whatever it holds, must not stop the service (bad_alloc, say).
+    }
+    switch (rejection) {
       case SampleRejection::kNone:
         pending_.push_back(std::move(s));
         if (pending_.size() > kPending) {  // Keep the newest: never fall behind the stream.

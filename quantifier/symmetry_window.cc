@@ -1,6 +1,7 @@
 #include "quantifier/symmetry_window.h"
 
 #include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 #include <string>
@@ -34,9 +35,15 @@ const char* RejectionName(SampleRejection r) {
 
 SampleRejection SampleOfChunk(const proto::TrajectoryChunk& c, int horizon, SymmetrySample* out) {
   if (c.sim_states_size() == 0) return SampleRejection::kNoState;
-  // In 64 bits: every size here is the sender's, and a foreign chunk's may be huge.
+  // Every size here is the sender's, and a forged chunk's may be huge: their
+  // product is checked for overflow (three 32-bit sizes exceed 64 bits), so
+  // what is allocated below is never more than the chunk holds.
   const int64_t n = c.num_agents(), d = c.action_dim(), steps = c.num_steps(), from = c.sim_states(0).step();
-  if (n < 1 || d < 1 || c.actions_size() != steps * n * d) return SampleRejection::kBadState;
+  int64_t total = 0;
+  if (n < 1 || d < 1 || __builtin_mul_overflow(steps, n, &total) || __builtin_mul_overflow(total, d, &total) ||
+      c.actions_size() != total) {
+    return SampleRejection::kBadState;
+  }
   if (c.dones_size() != 0 && c.dones_size() != steps) return SampleRejection::kBadState;
   if (horizon < 1 || from + horizon > steps) return SampleRejection::kTooShort;
   if (!out->state.ParseFromString(c.sim_states(0).data())) return SampleRejection::kBadState;
@@ -90,6 +97,13 @@ void SymmetryWindow::Measure(const SymmetrySample& s) {
   for (const symmetry::GroupElement& g : elements_) {
     degrees.push_back(pair_.Measure(s.state, s.actions, g, options_.degree, rng_));
     if (measure_delta_) deltas.push_back(rollout::TransitionMmd(pair_, s.state, s.actions, g, kDeltaDraws, rng_));
+    const rollout::PairedRollout::Degrees& last = degrees.back();
+    // A saved state the simulator cannot hold (forged: velocities near the float limit) steps to inf, and
+    // one NaN in the window would make every estimate one the learner refuses until it aged out.
+    if (!std::isfinite(last.d) || !std::isfinite(last.d_eq3) || !std::isfinite(last.reward_gap) ||
+        (!deltas.empty() && !std::isfinite(deltas.back()))) {
+      throw Error("the paired rollout gave a non-finite degree (a saved state outside what the simulator can step?)");
+    }
   }
   for (size_t r = 0; r < elements_.size(); ++r) {
     Push(d_[r], degrees[r].d);

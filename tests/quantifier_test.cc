@@ -42,7 +42,10 @@ proto::ExperimentConfig NavigationConfig() {
 rollout::RolloutBatch Rollout(const proto::ExperimentConfig& c, int envs, int steps, uint64_t seed, int horizon = 1) {
   rollout::RolloutCollector collector(c.task(), sim::EnvOptionsFromConfig(c), envs, seed);
   collector.set_record_sim_states(true, horizon);
-  const auto policy = nn::EigenPolicy::FromSnapshot(testing::ConstantPolicyWeights(1, collector.spec().obs_dim));
+  const sim::TaskSpec& spec = collector.spec();
+  const bool discrete = spec.action.num_actions > 0;
+  const auto policy = nn::EigenPolicy::FromSnapshot(
+      testing::ConstantPolicyWeights(1, spec.obs_dim, discrete ? spec.action.num_actions : spec.action.dim, discrete));
   std::mt19937_64 rng(seed);
   rollout::EpisodeStats stats;
   return collector.Collect(policy, steps, rng, &stats);
@@ -107,6 +110,14 @@ TEST(SymmetrySampleTest, ChunksWithoutAUsableStateAreNamed) {
   huge.mutable_sim_states(0)->set_step((1u << 30) - 1);
   huge.set_action_dim(1u << 20);
   EXPECT_EQ(SampleOfChunk(huge, 1, &s), SampleRejection::kBadState);
+  proto::TrajectoryChunk wraps = chunks[0];  // 2^16 · 2^24 · 2^24 = 2^64: 0 in 64 bits, no actions needed.
+  wraps.set_num_steps(1u << 16);
+  wraps.set_num_agents(1u << 24);
+  wraps.set_action_dim(1u << 24);
+  wraps.mutable_sim_states(0)->set_step(0);
+  wraps.clear_actions();
+  wraps.clear_dones();
+  EXPECT_EQ(SampleOfChunk(wraps, 1, &s), SampleRejection::kBadState) << "else a 2^48-float matrix is asked for";
   proto::TrajectoryChunk no_agents = chunks[0];
   no_agents.set_num_agents(0);
   EXPECT_EQ(SampleOfChunk(no_agents, 1, &s), SampleRejection::kBadState);
@@ -295,6 +306,21 @@ TEST(SymmetryWindowTest, AStateOfAnotherTaskIsRefusedAndPushesNothing) {
   EXPECT_THROW(w.Measure(SampleOfBatch(b, 0, 1)), std::exception);
   EXPECT_TRUE(w.empty());
   EXPECT_EQ(w.Estimate(0).sample_count(), 0u);
+}
+
+// A forged saved state whose numbers overflow when squared (a position near
+// the float limit): refused, so that no NaN sits in the window for the learner to refuse
+// every estimate until it ages out.
+TEST(SymmetryWindowTest, AStateThatStepsToANonFiniteDegreeIsRefusedAndPushesNothing) {
+  proto::ExperimentConfig c = NavigationConfig();
+  c.set_task(proto::FORMATION_CHANGE);  // Bullet's rigid bodies.
+  SymmetryWindow w(c, false);
+  const rollout::RolloutBatch b = Rollout(c, 1, 4, 1, /*horizon=*/1);
+  SymmetrySample s = SampleOfBatch(b, 0, 1);
+  ASSERT_GE(s.state.bodies_size(), 18);
+  for (int i = 12; i < 15; ++i) s.state.set_bodies(i, 3e38f);  // Robot 0's linear velocity: one step, inf.
+  EXPECT_THROW(w.Measure(s), std::exception);
+  EXPECT_TRUE(w.empty());
 }
 
 TEST(SymmetryWindowTest, ASavedWindowRestoresExactlyAndGarbageIsRefused) {
