@@ -104,7 +104,9 @@ bool ActorLoop::MayStep(std::chrono::steady_clock::time_point now, Wait* cause) 
     // elsewhere): what it would step now is dropped as stale on arrival.
     const bool too_old = learner && stats_.policy_version + options_.max_policy_lag < *learner;
     if (!too_old && allowed && stats_.rounds < *allowed) return true;
-    if (now >= next_report_) ReportProgress(now);  // Heard again soon: a replay that restarted learns of this actor.
+    // Too old, it goes quiet: its granted rounds would count as coming, and the
+    // replay gives them to others once it has not heard it for actor_credit_timeout_s.
+    if (!too_old && now >= next_report_) ReportProgress(now);  // Heard again soon: a replay that restarted learns of this actor.
     *cause = too_old ? Wait::kWeights : Wait::kCredit;
     return false;
   }

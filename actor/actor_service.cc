@@ -119,7 +119,7 @@ void RunActorService(ServiceContext& ctx, std::string actor_id, int index) {
   auto& rejected = prometheus::BuildCounter()
                        .Name("pse_actor_weights_rejected_total")
                        .Help("Weights snapshots the gate adopted that would not load (another task's sizes, NaN, a "
-                             "network actors do not run): the policy in use kept; the first cause logged.")
+                             "network actors do not run): the policy in use kept; each new cause logged.")
                        .Register(registry)
                        .Add(labels);
   auto& failed = prometheus::BuildCounter().Name("pse_actor_chunks_failed_total").Help("Chunks the bus did not take (after a refusal, the rest of that round is counted untried).").Register(registry).Add(labels);

@@ -86,7 +86,12 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
   if (imitate) {
     spdlog::info("learner: imitating the task's demonstrator for {} iterations before the first weights",
                  config.mappo().warm_start().iterations());
-    const WarmStartSummary warm = WarmStart(config, *mappo_, rng_, warm_start_progress);
+    // With a barrier per iteration: ranks sharing cores drift apart over minutes
+    // of imitation, and the first to finish would time out in the collective after it.
+    const WarmStartSummary warm = WarmStart(config, *mappo_, rng_, [&](const WarmStartSummary& so_far) {
+      if (group_ != nullptr) group_->AllAgree(true);
+      if (warm_start_progress) warm_start_progress(so_far);
+    });
     env_steps_ += warm.env_steps;  // Steps taken, though not by the learner's policy: they are in the budget (as in pse train).
     spdlog::info("learner: {}", DescribeWarmStart(warm));
   }
@@ -204,7 +209,7 @@ symmetry::Lambdas LearnerLoop::CurrentLambdas() {
 }
 
 bool LearnerLoop::RunIteration(std::chrono::milliseconds timeout) {
-  if (weights_unsent_ && leader()) Publish();
+  RepublishIfUnsent();
   if (auto e = symmetry_->Poll()) {
     if (!estimate_) spdlog::info("learner: first symmetry estimate: D = {:.4f}", e->d_mean());
     estimate_ = std::move(e);

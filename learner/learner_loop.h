@@ -67,6 +67,11 @@ class LearnerLoop {
   // publication failed are sent again first: actors would otherwise wait
   // for them (or act on a dead learner's) until an update, which needs their data.
   bool RunIteration(std::chrono::milliseconds timeout);
+  // Sends the current weights again if their publication failed (RunIteration
+  // does it first; a learner done with its budget calls this instead).
+  void RepublishIfUnsent() {
+    if (weights_unsent_ && leader()) Publish();
+  }
 
   uint64_t version() const { return mappo_ ? mappo_->iteration() : offpolicy_->updates(); }
   // Env steps trained on since the run began: MAPPO, the group's batches and

@@ -275,7 +275,10 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
       done.Set(1);
       spdlog::info("learner: done at version {} after {} env steps; serving the final weights until stopped",
                    loop.version(), loop.env_steps());
-      while (!ctx.stopping()) ctx.SleepFor(200);
+      while (!ctx.stopping()) {
+        loop.RepublishIfUnsent();  // The final weights are what actors and robots pull from now on.
+        ctx.SleepFor(200);
+      }
       break;
     }
     bool updated = false;

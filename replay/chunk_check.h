@@ -48,8 +48,8 @@ bool VersionAhead(uint64_t chunk_version, std::optional<uint64_t> learner_versio
 // human-readable explanation in *detail.
 std::string CheckChunk(const proto::TrajectoryChunk& chunk, const ChunkSpec& spec, std::string* detail);
 
-// True if a chunk CheckChunk rejected for `reason` is of this run and its
-// arrays match its num_steps (the checks run in that order).
+// True if a chunk CheckChunk rejected for `reason` is of this run and task
+// and its arrays match its num_steps (the checks run in that order).
 bool StepsChecked(const std::string& reason);
 
 }  // namespace pse::replay

@@ -176,11 +176,15 @@ TEST(ActorLoopTest, AnActorWhoseWeightsAreTooOldForTheLearnerWaitsForNewerOnes) 
   credit.learner_version = 5;
   EXPECT_TRUE(loop.RunRound()) << "version 1 is 4 behind: still trained on";
   credit.learner_version = 6;
+  const size_t reported = credit.reports.size();
   EXPECT_FALSE(loop.RunRound());
+  clock.Advance(std::chrono::milliseconds(300));
+  EXPECT_FALSE(loop.RunRound());
+  EXPECT_EQ(credit.reports.size(), reported) << "quiet: the replay gives its rounds to actors that can use them";
   clock.Advance(std::chrono::milliseconds(40));
   weights.queue.push_back(Weights(6, 14));
   EXPECT_TRUE(loop.RunRound());
-  EXPECT_DOUBLE_EQ(loop.stats().wait_weights_seconds, 0.04) << "counted as waiting for weights, not credit";
+  EXPECT_DOUBLE_EQ(loop.stats().wait_weights_seconds, 0.34) << "counted as waiting for weights, not credit";
   EXPECT_DOUBLE_EQ(loop.stats().wait_credit_seconds, 0.0);
   EXPECT_EQ(loop.stats().rounds, 2u);
 }

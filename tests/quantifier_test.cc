@@ -308,8 +308,8 @@ TEST(SymmetryWindowTest, AStateOfAnotherTaskIsRefusedAndPushesNothing) {
   EXPECT_EQ(w.Estimate(0).sample_count(), 0u);
 }
 
-// A forged saved state whose numbers overflow when squared (a position near
-// the float limit): refused, so that no NaN sits in the window for the learner to refuse
+// A forged saved state Bullet steps to inf (a velocity near the float
+// limit): refused, so that no NaN sits in the window for the learner to refuse
 // every estimate until it ages out.
 TEST(SymmetryWindowTest, AStateThatStepsToANonFiniteDegreeIsRefusedAndPushesNothing) {
   proto::ExperimentConfig c = NavigationConfig();
@@ -319,7 +319,12 @@ TEST(SymmetryWindowTest, AStateThatStepsToANonFiniteDegreeIsRefusedAndPushesNoth
   SymmetrySample s = SampleOfBatch(b, 0, 1);
   ASSERT_GE(s.state.bodies_size(), 18);
   for (int i = 12; i < 15; ++i) s.state.set_bodies(i, 3e38f);  // Robot 0's linear velocity: one step, inf.
-  EXPECT_THROW(w.Measure(s), std::exception);
+  try {
+    w.Measure(s);
+    ADD_FAILURE() << "measured";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("non-finite degree"), std::string::npos) << e.what();
+  }
   EXPECT_TRUE(w.empty());
 }
 

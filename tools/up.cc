@@ -271,9 +271,13 @@ int Up(const Args& args) {
       if (is_learner(c) && learners > 1) {
         // The group lost a rank: the others cannot go on; all re-form from rank 0's newest checkpoint
         // (after the exiting rank's back-off: a failure that repeats is not restarted every second).
-        const std::string when = *delay > 0 ? " in " + std::to_string(static_cast<int>(*delay + 0.5)) + " s" : "";
-        std::printf("[up] learner group lost %s: restarting all %d ranks from the newest checkpoint%s\n",
-                    c.name.c_str(), learners, when.c_str());
+        std::printf("[up] learner group lost %s: restarting all %d ranks from the newest checkpoint", c.name.c_str(),
+                    learners);
+        if (*delay > 0) {
+          std::printf(" in %.1f s (%d quick failures in a row, each: %s)", *delay, c.crash_loop.failures_in_a_row(),
+                      error.c_str());
+        }
+        std::printf("\n");
         for (auto& other : children) {
           if (is_learner(other) && &other != &c) other.process->Signal(SIGTERM);
         }

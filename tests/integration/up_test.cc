@@ -121,7 +121,7 @@ TEST(UpTest, TheRunEndsWhenTheLearnerHasTrainedOnItsBudget) {
   EXPECT_EQ(group.up->Wait(milliseconds(30000)).value_or(-1), 1) << group.Output();
   const std::string group_said = group.Output();
   EXPECT_NE(group_said.find("failed 5 times in a row the same way"), std::string::npos) << group_said;
-  EXPECT_NE(group_said.find("restarting all 2 ranks from the newest checkpoint in 2 s"), std::string::npos)
+  EXPECT_NE(group_said.find("restarting all 2 ranks from the newest checkpoint in 2.0 s"), std::string::npos)
       << "backed off: " << group_said;
   for (pid_t p : group.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
