@@ -67,7 +67,10 @@ void QuantifierLoop::TakeChunks() {
         ++stats_.chunks_bad_state;
         break;
       case SampleRejection::kNoState:  // Actors that record none.
+        ++stats_.chunks_no_state;
+        break;
       case SampleRejection::kTooShort:
+        ++stats_.chunks_too_short;
         break;
     }
   });

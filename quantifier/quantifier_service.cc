@@ -64,13 +64,27 @@ class QuantifierMetrics {
         bound_(prometheus::BuildGauge().Name("pse_symmetry_bound").Help("Proposition-1 bound.").Register(registry).Add({})),
         regime_(prometheus::BuildGauge().Name("pse_symmetry_regime").Help("1 = partial symmetry (C1), 2 = none (C2).").Register(registry).Add({})),
         samples_(prometheus::BuildCounter().Name("pse_quantifier_samples_total").Help("(s, a) samples evaluated.").Register(registry).Add({})),
-        rejected_(prometheus::BuildCounter().Name("pse_quantifier_rejected_total").Help("Samples that could not be replayed.").Register(registry)) {}
+        rejected_(prometheus::BuildCounter()
+                      .Name("pse_quantifier_rejected_total")
+                      .Help("Chunks or samples not measured, by reason: bad_state, no_state, too_short (chunks); "
+                            "replay_failed, skipped (samples: the simulator failed, newer ones pushed them out). "
+                            "Only these climbing and pse_quantifier_samples_total flat: D no longer moves.")
+                      .Register(registry)),
+        publishes_(prometheus::BuildCounter()
+                       .Name("pse_quantifier_publishes_total")
+                       .Help("Estimates published, by result (failed: the bus timed out).")
+                       .Register(registry)) {}
 
   void Export(const QuantifierStats& s, const proto::SymmetryEstimate& e,
               const std::vector<symmetry::GroupElement>& elements) {
     Advance(samples_, s.samples, &exported_.samples);
     Advance(rejected_.Add({{"reason", "bad_state"}}), s.chunks_bad_state, &exported_.chunks_bad_state);
     Advance(rejected_.Add({{"reason", "replay_failed"}}), s.replay_failed, &exported_.replay_failed);
+    Advance(rejected_.Add({{"reason", "no_state"}}), s.chunks_no_state, &exported_.chunks_no_state);
+    Advance(rejected_.Add({{"reason", "too_short"}}), s.chunks_too_short, &exported_.chunks_too_short);
+    Advance(rejected_.Add({{"reason", "skipped"}}), s.samples_skipped, &exported_.samples_skipped);
+    Advance(publishes_.Add({{"result", "published"}}), s.published, &exported_.published);
+    Advance(publishes_.Add({{"result", "failed"}}), s.publish_failed, &exported_.publish_failed);
     if (e.per_element_size() == 0) return;  // No estimate yet.
     for (int r = 0; r < e.per_element_size() && r < static_cast<int>(elements.size()); ++r) {
       const std::string element = elements[static_cast<size_t>(r)].Label();
@@ -102,6 +116,7 @@ class QuantifierMetrics {
   prometheus::Gauge& regime_;
   prometheus::Counter& samples_;
   prometheus::Family<prometheus::Counter>& rejected_;
+  prometheus::Family<prometheus::Counter>& publishes_;
   QuantifierStats exported_;
 };
 

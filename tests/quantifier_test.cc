@@ -453,10 +453,19 @@ TEST(QuantifierLoopTest, BadMessagesAndFailedPublishesAreCountedAndTheLoopGoesOn
   LoopFixture f;
   auto chunks = Chunks(Rollout(NavigationConfig(), 2, 1, 5));
   chunks[0].mutable_sim_states(0)->set_data("\xff\xff not a state");
-  for (const auto& c : chunks) f.chunks.queue.push_back(c);
+  proto::TrajectoryChunk no_state = chunks[1];
+  no_state.clear_sim_states();
+  proto::TrajectoryChunk wraps = chunks[1];  // What used to stop the service (bad_alloc).
+  wraps.set_num_steps(1u << 16);
+  wraps.set_num_agents(1u << 24);
+  wraps.set_action_dim(1u << 24);
+  wraps.clear_actions();
+  wraps.clear_dones();
+  for (const auto& c : {chunks[0], no_state, wraps, chunks[1]}) f.chunks.queue.push_back(c);
   f.sink.accept = false;
   f.loop->RunOnce();
-  EXPECT_EQ(f.loop->stats().chunks_bad_state, 1u);
+  EXPECT_EQ(f.loop->stats().chunks_bad_state, 2u);
+  EXPECT_EQ(f.loop->stats().chunks_no_state, 1u);
   EXPECT_EQ(f.loop->stats().samples, 1u);  // The good chunk's.
   EXPECT_EQ(f.loop->stats().publish_failed, 1u);
   f.sink.accept = true;

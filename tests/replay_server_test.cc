@@ -240,15 +240,21 @@ TEST(OnPolicyServerTest, ADeadLearnersWaitingRequestExpiresInsteadOfTakingTheNex
   EXPECT_TRUE(f.server.stats().ledger.Balances());
 }
 
+// learner-0's request 1 for 5 steps at version 7, and a chunk for it: true if
+// that one batch went out.
+bool ServeLearnersFirstRequest(OnPolicyFixture& f) {
+  f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
+  f.Arrive(Chunks(1, 5, 7, 1));
+  f.server.RunOnce();
+  return f.outbox.batches.size() == 1u;
+}
+
 // A learner timed out and asked again under the same id just as its batch left:
 // it takes that batch; the re-sent request must not take another, which it
 // would skip as stale once it has moved on to its next request.
 TEST(OnPolicyServerTest, ARequestReSentAfterItWasServedTakesNoSecondBatch) {
   OnPolicyFixture f;
-  f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
-  f.Arrive(Chunks(1, 5, 7, 1));
-  f.server.RunOnce();
-  ASSERT_EQ(f.outbox.batches.size(), 1u);
+  ASSERT_TRUE(ServeLearnersFirstRequest(f));
   f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
   f.Arrive(Chunks(1, 5, 7, 2));
   f.server.RunOnce();
@@ -268,10 +274,7 @@ TEST(OnPolicyServerTest, ARequestReSentAfterItWasServedTakesNoSecondBatch) {
 TEST(OnPolicyServerTest, ARequestReSentWhileItsBatchWasBlockedInTheSendTakesNoSecondBatch) {
   OnPolicyFixture f;
   f.outbox.while_sending = [&f] { f.now += PendingRequests::kSilence + std::chrono::seconds(3); };
-  f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
-  f.Arrive(Chunks(1, 5, 7, 1));
-  f.server.RunOnce();
-  ASSERT_EQ(f.outbox.batches.size(), 1u);
+  ASSERT_TRUE(ServeLearnersFirstRequest(f));
   f.outbox.while_sending = nullptr;
   f.now += std::chrono::seconds(1);
   f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
@@ -285,10 +288,7 @@ TEST(OnPolicyServerTest, ARequestReSentWhileItsBatchWasBlockedInTheSendTakesNoSe
 // asking under the same id once the silence has passed, is served again.
 TEST(OnPolicyServerTest, ALearnerStillAskingForABatchTheBusLostIsServedAgain) {
   OnPolicyFixture f;
-  f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
-  f.Arrive(Chunks(1, 5, 7, 1));
-  f.server.RunOnce();
-  ASSERT_EQ(f.outbox.batches.size(), 1u);
+  ASSERT_TRUE(ServeLearnersFirstRequest(f));
   f.now += PendingRequests::kSilence + std::chrono::seconds(1);
   f.inbox.requests.push_back(Request("learner-0", 1, 5, 7));
   f.Arrive(Chunks(1, 5, 7, 2));
@@ -343,16 +343,23 @@ TEST(OnPolicyServerTest, LearnersAreServedInTheOrderTheyFirstAsked) {
   EXPECT_NE(f.outbox.batches[0].chunks(0).chunk_seq(), f.outbox.batches[1].chunks(0).chunk_seq());  // No chunk twice.
 }
 
-TEST(OnPolicyServerTest, ActorsGetCreditForTheWaitingRequestAndOneBatchAhead) {
-  OnPolicyFixture f;
+// Actor "actor-1" (2 envs × 5 steps a round) reports it has done nothing yet,
+// learner-0 asks for 10 steps, one pass; returns the report, to send again.
+proto::CreditRequest ActorReportsAndALearnerAsks(OnPolicyFixture& f) {
   proto::CreditRequest a;
   a.set_run_id("r1");
   a.set_actor_id("actor-1");
   a.set_incarnation(42);
-  a.set_round_steps(10);  // 2 envs × 5 steps.
+  a.set_round_steps(10);
   f.inbox.credit.push_back(a);
   f.inbox.requests.push_back(Request("learner-0", 1, 10, 0));
   f.server.RunOnce();
+  return a;
+}
+
+TEST(OnPolicyServerTest, ActorsGetCreditForTheWaitingRequestAndOneBatchAhead) {
+  OnPolicyFixture f;
+  ActorReportsAndALearnerAsks(f);
   ASSERT_FALSE(f.outbox.credit.empty());
   const proto::ActorCredit& grant = f.outbox.credit.back();
   ASSERT_EQ(grant.grants_size(), 1);
@@ -374,14 +381,7 @@ TEST(OnPolicyServerTest, ActorsGetCreditForTheWaitingRequestAndOneBatchAhead) {
 // well-formed one rejected for what it holds (NaN) still arrived.
 TEST(OnPolicyServerTest, OnlyChunksOfTheRunWhoseSizeIsTheirOwnSettleCredit) {
   OnPolicyFixture f;
-  proto::CreditRequest a;
-  a.set_run_id("r1");
-  a.set_actor_id("actor-1");
-  a.set_incarnation(42);
-  a.set_round_steps(10);
-  f.inbox.credit.push_back(a);
-  f.inbox.requests.push_back(Request("learner-0", 1, 10, 0));
-  f.server.RunOnce();
+  ActorReportsAndALearnerAsks(f);
   ASSERT_EQ(f.server.stats().credit.outstanding_steps, 20u);
   proto::TrajectoryChunk forged = Chunks(1, 5, 0, 1)[0];
   forged.set_num_steps(4000000000u);
@@ -402,14 +402,7 @@ TEST(OnPolicyServerTest, OnlyChunksOfTheRunWhoseSizeIsTheirOwnSettleCredit) {
 // written off and counted, and it is granted again instead of waiting for good.
 TEST(OnPolicyServerTest, StepsAnActorReportedButThatNeverArrivedAreWrittenOffAndCreditFlowsAgain) {
   OnPolicyFixture f;
-  proto::CreditRequest a;
-  a.set_run_id("r1");
-  a.set_actor_id("actor-1");
-  a.set_incarnation(42);
-  a.set_round_steps(10);
-  f.inbox.credit.push_back(a);
-  f.inbox.requests.push_back(Request("learner-0", 1, 10, 0));
-  f.server.RunOnce();
+  proto::CreditRequest a = ActorReportsAndALearnerAsks(f);
   ASSERT_EQ(f.outbox.credit.back().grants(0).rounds_allowed(), 2u);
   std::vector<proto::TrajectoryChunk> chunks = Chunks(2, 5, 0, 1);
   chunks.pop_back();  // Lost: 5 of the 20 steps never arrive.
