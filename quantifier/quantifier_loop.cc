@@ -48,7 +48,13 @@ bool QuantifierLoop::RunOnce() {
 
 void QuantifierLoop::TakeChunks() {
   const int horizon = window_.options().horizon;
+  const rollout::QuantifyOptions& mine = window_.options();
   chunks_->Poll(256, [&](const proto::TrajectoryChunk& c) {
+    // Replayed under this config's noise, another task's or level's state gives a plausible, wrong D.
+    if (c.task() != mine.task || c.level() != mine.env.level) {
+      ++stats_.chunks_other_config;
+      return;
+    }
     SymmetrySample s;
     SampleRejection rejection = SampleRejection::kBadState;
     try {

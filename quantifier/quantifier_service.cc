@@ -66,7 +66,8 @@ class QuantifierMetrics {
         samples_(prometheus::BuildCounter().Name("pse_quantifier_samples_total").Help("(s, a) samples evaluated.").Register(registry).Add({})),
         rejected_(prometheus::BuildCounter()
                       .Name("pse_quantifier_rejected_total")
-                      .Help("Chunks or samples not measured, by reason: bad_state, no_state, too_short (chunks); "
+                      .Help("Chunks or samples not measured, by reason: bad_state, no_state, too_short, other_config (another "
+                            "task or level: its D would be wrong; chunks); "
                             "replay_failed, skipped (samples: the simulator failed, newer ones pushed them out). "
                             "Only these climbing and pse_quantifier_samples_total flat: D no longer moves.")
                       .Register(registry)),
@@ -82,6 +83,7 @@ class QuantifierMetrics {
     Advance(rejected_.Add({{"reason", "replay_failed"}}), s.replay_failed, &exported_.replay_failed);
     Advance(rejected_.Add({{"reason", "no_state"}}), s.chunks_no_state, &exported_.chunks_no_state);
     Advance(rejected_.Add({{"reason", "too_short"}}), s.chunks_too_short, &exported_.chunks_too_short);
+    Advance(rejected_.Add({{"reason", "other_config"}}), s.chunks_other_config, &exported_.chunks_other_config);
     Advance(rejected_.Add({{"reason", "skipped"}}), s.samples_skipped, &exported_.samples_skipped);
     Advance(publishes_.Add({{"result", "published"}}), s.published, &exported_.published);
     Advance(publishes_.Add({{"result", "failed"}}), s.publish_failed, &exported_.publish_failed);

@@ -461,11 +461,14 @@ TEST(QuantifierLoopTest, BadMessagesAndFailedPublishesAreCountedAndTheLoopGoesOn
   wraps.set_action_dim(1u << 24);
   wraps.clear_actions();
   wraps.clear_dones();
-  for (const auto& c : {chunks[0], no_state, wraps, chunks[1]}) f.chunks.queue.push_back(c);
+  proto::TrajectoryChunk other_level = chunks[1];
+  other_level.set_level(4);
+  for (const auto& c : {chunks[0], no_state, wraps, other_level, chunks[1]}) f.chunks.queue.push_back(c);
   f.sink.accept = false;
   f.loop->RunOnce();
   EXPECT_EQ(f.loop->stats().chunks_bad_state, 2u);
   EXPECT_EQ(f.loop->stats().chunks_no_state, 1u);
+  EXPECT_EQ(f.loop->stats().chunks_other_config, 1u);
   EXPECT_EQ(f.loop->stats().samples, 1u);  // The good chunk's.
   EXPECT_EQ(f.loop->stats().publish_failed, 1u);
   f.sink.accept = true;
