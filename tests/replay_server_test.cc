@@ -104,6 +104,13 @@ proto::SampleRequest Request(const std::string& learner, uint64_t id, uint32_t m
   return r;
 }
 
+// An off-policy learner's request: `episodes` whole episodes.
+proto::SampleRequest EpisodesRequest(const std::string& learner, uint64_t id, uint32_t episodes, uint64_t version) {
+  proto::SampleRequest r = Request(learner, id, 0, version);
+  r.set_episodes(episodes);
+  return r;
+}
+
 struct OnPolicyFixture {
   explicit OnPolicyFixture(const proto::ExperimentConfig& c = OnPolicyConfig())
       : server(c, sim::MakeTaskSpec(c.task(), sim::EnvOptionsFromConfig(c)), &inbox, &outbox, [this] { return now; }) {}
@@ -174,8 +181,7 @@ TEST(OnPolicyServerTest, BadStaleAndAheadChunksAreCountedByReasonAndTheLedgerBal
 TEST(OnPolicyServerTest, AnOffPolicyLearnersRequestIsRefusedByNameAndItsVersionNotCounted) {
   OnPolicyFixture f;
   f.Arrive(Chunks(1, 5, 1, 1));
-  proto::SampleRequest episodes = Request("qmix-learner", 7, 0, 900);  // A QMIX learner counts updates.
-  episodes.set_episodes(32);
+  const proto::SampleRequest episodes = EpisodesRequest("qmix-learner", 7, 32, 900);  // A QMIX learner counts updates.
   f.inbox.requests = {episodes, Request("learner-0", 1, 0, 1)};
   f.server.RunOnce();
   ASSERT_EQ(f.outbox.batches.size(), 2u);  // Both answered, with their reasons, no data.
@@ -458,8 +464,7 @@ struct OffPolicyFixture {
 
 TEST(OffPolicyServerTest, SamplesWholeEpisodesOnceTheTableHoldsABatch) {
   OffPolicyFixture f;
-  proto::SampleRequest r = Request("learner-0", 1, 0, 0);
-  r.set_episodes(2);
+  const proto::SampleRequest r = EpisodesRequest("learner-0", 1, 2, 0);
   f.inbox.requests.push_back(r);
   for (const auto& e : Episodes(1, 1)) f.inbox.chunks.push_back(e);
   f.server->RunOnce();
@@ -482,14 +487,12 @@ TEST(OffPolicyServerTest, SamplesWholeEpisodesOnceTheTableHoldsABatch) {
 
 TEST(OffPolicyServerTest, ADeadLearnersWaitingRequestExpiresInsteadOfTakingTheNextBatch) {
   OffPolicyFixture f;
-  proto::SampleRequest dead = Request("learner-0-100", 1, 0, 0);
-  dead.set_episodes(2);
+  const proto::SampleRequest dead = EpisodesRequest("learner-0-100", 1, 2, 0);
   f.inbox.requests.push_back(dead);
   for (const auto& e : Episodes(1, 1)) f.inbox.chunks.push_back(e);
   f.server->RunOnce();
   f.now += PendingRequests::kSilence + std::chrono::seconds(1);
-  proto::SampleRequest successor = Request("learner-0-200", 1, 0, 0);
-  successor.set_episodes(2);
+  const proto::SampleRequest successor = EpisodesRequest("learner-0-200", 1, 2, 0);
   f.inbox.requests.push_back(successor);
   for (const auto& e : Episodes(1, 2)) f.inbox.chunks.push_back(e);
   f.server->RunOnce();
@@ -528,8 +531,7 @@ TEST(OffPolicyServerTest, PiecesOfEpisodesAndImpossibleRequestsAreRefusedByName)
   auto cut = Episodes(1, 3);
   cut[0].set_num_steps(cut[0].num_steps() - 1);  // No longer a whole episode of the task's shape.
   f.inbox.chunks.push_back(cut[0]);
-  proto::SampleRequest none = Request("learner-0", 1, 0, 0);
-  none.set_episodes(0);
+  const proto::SampleRequest none = EpisodesRequest("learner-0", 1, 0, 0);
   f.inbox.requests.push_back(none);
   f.server->RunOnce();
   ASSERT_EQ(f.server->stats().rejected.size(), 1u);
@@ -541,8 +543,7 @@ TEST(OffPolicyServerTest, PiecesOfEpisodesAndImpossibleRequestsAreRefusedByName)
   EXPECT_EQ(f.server->stats().batches, 0u);
   // A MAPPO learner's request (env steps) and one for more episodes than the table holds.
   f.inbox.requests = {Request("mappo-learner", 2, 3200, 4)};
-  proto::SampleRequest many = Request("learner-0", 3, 0, 0);
-  many.set_episodes(1000000);
+  const proto::SampleRequest many = EpisodesRequest("learner-0", 3, 1000000, 0);
   f.inbox.requests.push_back(many);
   f.server->RunOnce();
   ASSERT_EQ(f.outbox.batches.size(), 3u);
@@ -603,8 +604,7 @@ TEST(TableCheckpointsTest, ARestartedReplayResumesItsTableAndServesFromIt) {
   EXPECT_EQ(restarted.server->stats().restored, 5u);
   // An episode of the save arriving again is not inserted twice.
   restarted.inbox.chunks.push_back(Episodes(5, 7)[2]);
-  proto::SampleRequest r = Request("learner-0", 1, 0, 0);
-  r.set_episodes(2);
+  const proto::SampleRequest r = EpisodesRequest("learner-0", 1, 2, 0);
   restarted.inbox.requests.push_back(r);
   restarted.server->RunOnce();
   ASSERT_EQ(restarted.outbox.batches.size(), 1u);
