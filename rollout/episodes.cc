@@ -98,7 +98,7 @@ std::vector<proto::TrajectoryChunk> EpisodeCollector::Collect(const nn::Policy* 
       if (record_sim_states_ && KeepSimStateAt(seed_, e, episode, t)) {
         proto::SavedSimState* saved = c.sim_states_size() == 0 ? c.add_sim_states() : c.mutable_sim_states(0);
         saved->set_step(static_cast<uint32_t>(t));
-        saved->set_data(env.Save().SerializeAsString());
+        saved->set_data(env.Save(sim::Env::RandomStream::kOmit).SerializeAsString());
       }
       env.Observe(&obs);
       env.State(&state);

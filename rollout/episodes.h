@@ -53,7 +53,8 @@ class EpisodeCollector {
 
   // Also save each environment's exact state before one step of its episode,
   // every step equally likely (rollout/sim_state_draw.h): the quantifier
-  // replays (s, a) pairs from the trajectory stream there.
+  // replays (s, a) pairs from the trajectory stream there. The states leave
+  // the random stream out (sim::Env::RandomStream::kOmit): a pair reseeds it.
   void set_record_sim_states(bool on) { record_sim_states_ = on; }
 
   const sim::TaskSpec& spec() const { return envs_.front()->spec(); }

@@ -99,7 +99,7 @@ RolloutBatch RolloutCollector::CollectWith(int steps, EpisodeStats* stats, const
     ForEachEnv([&](int e) {
       sim::Env& env = *envs_[static_cast<size_t>(e)];
       if (!record_at.empty() && record_at[static_cast<size_t>(e)] == t) {
-        b.sim_states[static_cast<size_t>(e)] = {t, env.Save()};
+        b.sim_states[static_cast<size_t>(e)] = {t, env.Save(sim::Env::RandomStream::kOmit)};
       }
       thread_local Eigen::MatrixXf obs;  // Each lane's own, kept between steps.
       thread_local Eigen::VectorXf env_state;

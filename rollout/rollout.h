@@ -23,7 +23,8 @@
 
 namespace pse::rollout {
 
-// One environment's exact simulator state before step `step` of a rollout.
+// One environment's simulator state before step `step` of a rollout, without
+// its random stream (a paired rollout reseeds it).
 struct RecordedSimState {
   int step = 0;
   proto::SimStateData state;
@@ -86,6 +87,7 @@ class RolloutCollector {
   // Also save each environment's exact state once per rollout, before a step
   // drawn among those whose `horizon` actions lie in the rollout
   // (rollout/sim_state_draw.h): the quantifier replays (s, a) pairs from there.
+  // The states leave the random stream out (sim::Env::RandomStream::kOmit).
   void set_record_sim_states(bool on, int horizon = 1) {
     record_sim_states_ = on;
     sim_state_horizon_ = horizon < 1 ? 1 : horizon;  // A state needs at least the action taken from it.

@@ -30,10 +30,8 @@ PairOutcome PairedRollout::Evaluate(const proto::SimStateData& state, const std:
   if (actions.empty()) throw Error("quantifier: a paired rollout needs at least one action");
   const sim::TaskSpec& spec = side_a_.spec();
   const bool shared = noise == proto::SymmetryConfig::SHARED;
-  side_a_.Restore(state);
-  side_b_.Restore(sim::TransformSimState(spec, g, state));
-  side_a_.ReseedNoise(noise_seed_a);
-  side_b_.ReseedNoise(shared ? noise_seed_a : noise_seed_b);
+  side_a_.RestoreReseeded(state, noise_seed_a);
+  side_b_.RestoreReseeded(sim::TransformSimState(spec, g, state), shared ? noise_seed_a : noise_seed_b);
   // Side B borrows g only for this call, whatever Step throws.
   struct Carry {
     sim::Env& env;
@@ -132,7 +130,7 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
     roller.Reset(options.seed * 100003u + static_cast<uint64_t>(s));
     const int prefix = std::uniform_int_distribution<int>(0, last_start)(rng);
     for (int t = 0; t < prefix; ++t) roller.Step(act(roller));
-    const proto::SimStateData state = roller.Save();
+    const proto::SimStateData state = roller.Save(sim::Env::RandomStream::kOmit);  // The pair reseeds it.
     std::vector<Eigen::MatrixXf> actions;
     for (int h = 0; h < options.horizon; ++h) {
       actions.push_back(act(roller));

@@ -168,7 +168,7 @@ Eigen::VectorXf Env::DynamicState() const {
   return s;
 }
 
-proto::SimStateData Env::Save() const {
+proto::SimStateData Env::Save(RandomStream stream) const {
   proto::SimStateData out;
   out.set_episode_step(static_cast<uint32_t>(step_));
   out.set_num_bodies(static_cast<uint32_t>(world_->num_bodies()));
@@ -178,11 +178,27 @@ proto::SimStateData Env::Save() const {
     for (float v : st.values) out.add_bodies(v);
   }
   for (int k = 0; k < points_.size(); ++k) out.add_points(points_(k));
-  out.set_rng_state(RandomStateText(rng_));
+  if (stream == RandomStream::kKeep) out.set_rng_state(RandomStateText(rng_));
   return out;
 }
 
 void Env::Restore(const proto::SimStateData& state) {
+  if (!state.has_rng_state()) {
+    throw Error("sim: saved state of " + spec().name +
+                " has no random stream (recorded for a paired rollout, which reseeds it)");
+  }
+  std::mt19937_64 rng;
+  RestoreRandomState(state.rng_state(), "sim: saved state of " + spec().name, &rng);
+  RestoreAllButStream(state);
+  rng_ = rng;
+}
+
+void Env::RestoreReseeded(const proto::SimStateData& state, uint64_t noise_seed) {
+  RestoreAllButStream(state);
+  rng_.seed(noise_seed);
+}
+
+void Env::RestoreAllButStream(const proto::SimStateData& state) {
   const int bodies = world_->num_bodies();
   if (static_cast<int>(state.num_bodies()) != bodies || state.bodies_size() != bodies * kBodyScalars ||
       state.points_size() != spec().points_layout.size()) {
@@ -201,7 +217,6 @@ void Env::Restore(const proto::SimStateData& state) {
     for (int k = 0; k < state.points_size(); ++k) points(k) = state.points(k);
     task_->CheckPoints(points);
   }
-  RestoreRandomState(state.rng_state(), "sim: saved state of " + spec().name, &rng_);
   for (int b = 0; b < bodies; ++b) {
     BodyState st;
     for (int k = 0; k < kBodyScalars; ++k) st.values[k] = state.bodies(b * kBodyScalars + k);

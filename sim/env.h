@@ -58,9 +58,18 @@ class Env {
   Eigen::VectorXf DynamicState() const;
   const symmetry::Layout& dynamic_layout() const { return dynamic_layout_; }
 
-  proto::SimStateData Save() const;
-  // Throws pse::Error if the state does not fit this task.
+  // A saved state continues bit-identically, random stream and all. A paired
+  // rollout reseeds both of its sides, so the states recorded for it leave the
+  // stream out (kOmit): its text form is 2.5 KB of mt19937_64 words, ≈ 90 %
+  // of a state's bytes and of the time to save or restore one.
+  enum class RandomStream { kKeep, kOmit };
+  proto::SimStateData Save(RandomStream stream = RandomStream::kKeep) const;
+  // Throws pse::Error if the state does not fit this task or was saved
+  // without its random stream.
   void Restore(const proto::SimStateData& state);
+  // Restore, but with the random stream seeded afresh (the saved one, if any,
+  // is not read): what a paired rollout's sides need.
+  void RestoreReseeded(const proto::SimStateData& state, uint64_t noise_seed);
   // Gives the random stream a new seed, keeping everything else (paired
   // rollouts use independent noise on their two sides).
   void ReseedNoise(uint64_t seed) { rng_.seed(seed); }
@@ -89,6 +98,7 @@ class Env {
 
  private:
   void ApplyFields();
+  void RestoreAllButStream(const proto::SimStateData& state);
   Eigen::Vector2d NoiseDraw(int robot) const;  // This step's standard-normal draw for `robot`.
 
   std::shared_ptr<const Task> task_;

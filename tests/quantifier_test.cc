@@ -139,7 +139,7 @@ TEST(SymmetrySampleTest, ChunksWithoutAUsableStateAreNamed) {
 void ExpectStateIsTheBatchsAtItsStep(const proto::ExperimentConfig& c, const rollout::RolloutBatch& b, int e) {
   const rollout::RecordedSimState& r = b.sim_states[static_cast<size_t>(e)];
   sim::Env env(sim::MakeTask(c.task(), sim::EnvOptionsFromConfig(c)), sim::EnvOptionsFromConfig(c));
-  env.Restore(r.state);
+  env.RestoreReseeded(r.state, 0);  // Recorded without the random stream: a pair reseeds it.
   Eigen::VectorXf state;
   env.State(&state);
   EXPECT_TRUE(state.transpose().isApprox(b.states.row(r.step * b.envs + e))) << "env " << e << " step " << r.step;
@@ -218,8 +218,9 @@ TEST(RecordedSimStateTest, WholeEpisodesKeepOneStateAtAnyOfTheirSteps) {
       kept.push_back(t);
       proto::SimStateData data;
       ASSERT_TRUE(data.ParseFromString(chunk.sim_states(0).data()));
+      EXPECT_FALSE(data.has_rng_state());  // ≈ 6 KB a chunk would carry for nothing: a pair reseeds it.
       sim::Env env(sim::MakeTask(c.task(), sim::EnvOptionsFromConfig(c)), sim::EnvOptionsFromConfig(c));
-      env.Restore(data);
+      env.RestoreReseeded(data, 0);
       Eigen::VectorXf state;
       env.State(&state);
       const int dim = static_cast<int>(chunk.state_dim());

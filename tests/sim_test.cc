@@ -39,11 +39,9 @@ double EquivarianceError(proto::Task task, EnvOptions options, const GroupElemen
   for (int s = 0; s < samples; ++s) {
     const proto::SimStateData state = ReachableState(roller, rng, seed * 1000 + s);
     const Eigen::MatrixXf act = roller.RandomActions(rng);
-    a.Restore(state);
-    b.Restore(TransformSimState(spec, g, state));
     const uint64_t noise = rng();
-    a.ReseedNoise(noise);
-    b.ReseedNoise(noise);
+    a.RestoreReseeded(state, noise);
+    b.RestoreReseeded(TransformSimState(spec, g, state), noise);
     b.CarryNoiseThrough(&g);
     const StepResult ra = a.Step(act);
     const StepResult rb = b.Step(g.ApplyActions(spec.action, act));
@@ -182,6 +180,40 @@ TEST(SimTest, SaveRestoreStepIsBitIdentical) {
         if (r1.done) break;
       }
       EXPECT_EQ(original->Save().SerializeAsString(), restored->Save().SerializeAsString());
+    }
+  }
+}
+
+// The states recorded for paired rollouts leave the random stream out: a
+// fraction of the bytes, and restored with a noise seed they step as the
+// full state restored and then reseeded does. Restore() refuses them.
+TEST(SimTest, AStateSavedWithoutItsStreamRestoresReseeded) {
+  for (proto::Task task : kTasks) {
+    EnvOptions options;
+    options.level = 2.0;
+    auto original = MakeEnv(task, options);
+    std::mt19937_64 rng(5);
+    ReachableState(*original, rng, 17);
+    const proto::SimStateData full = original->Save();
+    const proto::SimStateData lean = original->Save(Env::RandomStream::kOmit);
+    EXPECT_FALSE(lean.has_rng_state());
+    EXPECT_LT(lean.ByteSizeLong() * 3, full.ByteSizeLong()) << Name(task);
+    auto reseeded = MakeEnv(task, options), lean_reseeded = MakeEnv(task, options);
+    reseeded->Restore(full);
+    reseeded->ReseedNoise(77);
+    lean_reseeded->RestoreReseeded(lean, 77);
+    for (int t = 0; t < 5; ++t) {
+      const Eigen::MatrixXf act = original->RandomActions(rng);
+      const StepResult r1 = reseeded->Step(act), r2 = lean_reseeded->Step(act);
+      ASSERT_EQ(reseeded->State(), lean_reseeded->State()) << Name(task);  // Bitwise.
+      ASSERT_EQ(r1.rewards, r2.rewards);
+      if (r1.done) break;
+    }
+    try {
+      MakeEnv(task, options)->Restore(lean);
+      ADD_FAILURE() << Name(task) << ": a state without its stream was restored as a full one";
+    } catch (const pse::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("no random stream"), std::string::npos) << e.what();
     }
   }
 }
