@@ -3,6 +3,11 @@
 // library (below pse_core) can use them too.
 #pragma once
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -23,27 +28,45 @@ inline std::optional<std::string> ReadWholeFile(const std::string& path) {
   return bytes.str();
 }
 
-// Writes `bytes` to path.tmp, then renames it to `path`: a reader sees the old
-// file or the whole new one, never half of it. Throws pse::Error naming the
-// file; a failed write leaves no path.tmp behind (on a full disk each would
-// hold on to the space the next try needs).
+// Writes `bytes` to path.tmp, flushes it to the disk, renames it to `path`
+// and flushes the folder: a reader sees the old file or the whole new one,
+// never half of it, and after a power loss too (without the flushes a
+// renamed file can come back empty). Throws pse::Error naming the file; a
+// failed write leaves no path.tmp behind (on a full disk each would hold on
+// to the space the next try needs).
 inline void WriteFileAtomically(const std::string& path, std::string_view bytes) {
   const std::string tmp = path + ".tmp";
-  std::error_code ec;
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out.flush()) {
-      out.close();
-      std::filesystem::remove(tmp, ec);
-      throw Error("cannot write " + tmp);
-    }
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    const std::string why = ec.message();
+  const auto fail = [&tmp](const std::string& what) {
+    const std::string why = std::strerror(errno);
+    std::error_code ec;
     std::filesystem::remove(tmp, ec);
-    throw Error("cannot rename " + tmp + " to " + path + ": " + why);
+    throw Error(what + ": " + why);
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error("cannot write " + tmp + ": " + std::strerror(errno));
+  for (size_t done = 0; done < bytes.size();) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ::close(fd);
+      fail("cannot write " + tmp);
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    ::close(fd);
+    fail("cannot flush " + tmp + " to the disk");
+  }
+  if (::close(fd) != 0) fail("cannot write " + tmp);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename " + tmp + " to " + path);
+  // The rename is durable once the folder is; a folder that cannot be opened
+  // (no read permission) leaves it to the file system's own schedule.
+  std::string folder = std::filesystem::path(path).parent_path().string();
+  if (folder.empty()) folder = ".";
+  const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
   }
 }
 

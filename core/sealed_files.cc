@@ -63,6 +63,9 @@ std::string SealMessage(const google::protobuf::Message& m, int digest_field) {
 
 std::string OpenSealedMessage(const std::string& bytes, int digest_field, google::protobuf::Message* out) {
   const google::protobuf::FieldDescriptor& field = DigestField(*out, digest_field);
+  // Every sealed file holds at least its digest; an empty one is a write that
+  // never reached the disk (a power loss after the rename), not a legacy file.
+  if (bytes.empty()) return "is empty (a write cut short, e.g. by a power loss)";
   if (!out->ParseFromString(bytes)) return "does not parse (corrupt or not a " + out->GetTypeName() + ")";
   const google::protobuf::Reflection& reflection = *out->GetReflection();
   if (!reflection.HasField(*out, &field)) return "";  // Legacy: no digest to check.

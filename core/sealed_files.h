@@ -6,7 +6,7 @@
 // `payload || tag || 0x20 || SHA-256(payload)`, so every protobuf reader
 // still parses them, and a file cut short or damaged is refused before
 // anything reads what it holds. Messages without the digest (written before
-// it existed) are read as they are.
+// it existed) are read as they are; empty bytes are refused.
 //
 // Sealed files live in one folder as <prefix><seq, 8 digits>.pb, written
 // atomically (temporary file + rename) and ordered by name.

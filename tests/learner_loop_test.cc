@@ -1,6 +1,8 @@
 // The learner loop with fakes: batches in, versioned weights out, checkpoints, resume.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
+#include <csignal>
 #include <deque>
 #include <filesystem>
 #include <limits>
@@ -194,9 +196,19 @@ TEST(CheckpointFilesTest, ResumeSkipsUnfinishedAndUnreadableCheckpoints) {
   WriteFileAtomically(corrupt, std::string(300, '\xff'));
   const std::string unfinished = dir + "/ckpt-00000016.pb.tmp";
   WriteFileAtomically(unfinished, c.SerializeAsString().substr(0, 5));
+  // What a power loss after an unflushed rename leaves: the name, no bytes.
+  // Empty bytes parse as a message without a digest; they are not a legacy file.
+  const std::string empty = dir + "/ckpt-00000020.pb";
+  WriteFileAtomically(empty, "");
+  try {
+    ReadCheckpoint(empty);
+    ADD_FAILURE() << "an empty checkpoint was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is empty"), std::string::npos) << e.what();
+  }
   std::vector<std::string> skipped;
   EXPECT_EQ(NewestReadableCheckpoint(dir, &skipped), good);
-  EXPECT_EQ(skipped, (std::vector<std::string>{unfinished, corrupt}));
+  EXPECT_EQ(skipped, (std::vector<std::string>{unfinished, empty, corrupt}));
   EXPECT_FALSE(std::filesystem::exists(unfinished)) << "the unfinished write is cleared away";
   EXPECT_TRUE(std::filesystem::exists(corrupt + ".unreadable")) << "set aside, not deleted";
   EXPECT_EQ(ReadCheckpoint(good).env_steps(), 8u);
@@ -250,6 +262,27 @@ TEST(CheckpointFilesTest, AWriteThatFailsLeavesNoTemporaryFileBehind) {
   EXPECT_THROW(WriteFileAtomically(dir + "/ckpt-00000001.pb", "bytes"), Error);
   EXPECT_FALSE(std::filesystem::exists(dir + "/ckpt-00000001.pb.tmp"));
   EXPECT_THROW(WriteFileAtomically(dir + "/no-such-folder/ckpt.pb", "bytes"), Error);
+  // A write the disk cuts short (here the file-size limit: write() fails with
+  // EFBIG once SIGXFSZ is ignored) throws, leaves no .tmp and the old file.
+  const std::string kept = dir + "/ckpt-00000002.pb";
+  WriteFileAtomically(kept, "old");
+  rlimit before{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &before), 0);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  rlimit small = before;
+  small.rlim_cur = 4096;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  bool threw = false;
+  try {
+    WriteFileAtomically(kept, std::string(64 * 1024, 'n'));
+  } catch (const Error& e) {
+    threw = std::string(e.what()).find("cannot write " + kept + ".tmp") != std::string::npos;
+  }
+  ::setrlimit(RLIMIT_FSIZE, &before);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_TRUE(threw) << "a short write must throw, naming the file";
+  EXPECT_FALSE(std::filesystem::exists(kept + ".tmp"));
+  EXPECT_EQ(ReadWholeFile(kept).value_or(""), "old");
   std::filesystem::remove_all(dir);
 }
 
