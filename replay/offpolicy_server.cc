@@ -41,7 +41,7 @@ OffPolicyServer::OffPolicyServer(const proto::ExperimentConfig& config, const si
       table_(std::max<size_t>(config.off_policy().buffer_episodes(), batch_size_), limiter_, config.seed() * 6151u + 5,
              static_cast<size_t>(config.off_policy().buffer_bytes())),
       queue_bound_(4 * batch_size_ + 256),
-      refusals_(config.run_id(), outbox) {
+      intake_(config.run_id(), outbox, table_.capacity()) {
   if (inbox_ == nullptr || outbox_ == nullptr) throw Error("off-policy replay: null endpoint");
   if (checkpoints_ == nullptr) return;
   const TableCheckpoints::Restored restored = checkpoints_->Restore(&table_, [this](const proto::TrajectoryChunk& c) {
@@ -73,16 +73,9 @@ void OffPolicyServer::RunOnce() {
   inbox_->PollChunks(256, [this](const proto::TrajectoryChunk& c) { OnChunk(c); });
   InsertWaiting();
   const auto now = now_();
-  for (auto& r : inbox_->PollRequests()) {
-    // Refused before its version counts: a learner of the other kind counts another clock.
-    if (const std::string why = RequestRefusal(r, table_.capacity()); !why.empty()) {
-      refusals_.Refuse(r, why);
-      continue;
-    }
+  intake_.Take(inbox_->PollRequests(), now, [this](const proto::SampleRequest& r) {
     learner_version_ = std::max(learner_version_.value_or(0), r.learner_version());
-    pending_.Add(std::move(r), now);
-  }
-  pending_.DropSilent(now);
+  });
   Serve();
   if (checkpoints_ != nullptr) {
     checkpoints_->MaybeSave(table_);
@@ -90,7 +83,7 @@ void OffPolicyServer::RunOnce() {
   }
   stats_.evicted = table_.evicted() - evicted_before_;
   stats_.size = table_.size();
-  stats_.requests = {refusals_.count(), pending_.dropped_silent(), pending_.dropped_repeats()};
+  stats_.requests = intake_.unserved();
   stats_.ledger.evicted = stats_.evicted;
   stats_.ledger.stored = stats_.size;
   stats_.ledger.waiting = waiting_.size();
@@ -151,8 +144,9 @@ void OffPolicyServer::InsertWaiting() {
 }
 
 void OffPolicyServer::Serve() {
-  while (!pending_.empty()) {
-    const proto::SampleRequest& request = pending_.front();
+  PendingRequests& pending = intake_.queue();
+  while (!pending.empty()) {
+    const proto::SampleRequest& request = pending.front();
     proto::SampleBatch batch;
     batch.set_run_id(config_.run_id());
     batch.set_learner_id(request.learner_id());
@@ -174,7 +168,7 @@ void OffPolicyServer::Serve() {
     }
     stats_.served += static_cast<uint64_t>(batch.chunks_size());
     ++stats_.batches;
-    pending_.PopFront(now_());  // Stamped once sent: a send can block.
+    pending.PopFront(now_());  // Stamped once sent: a send can block.
   }
 }
 

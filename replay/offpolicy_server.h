@@ -92,7 +92,6 @@ class OffPolicyServer {
   OffPolicyTable table_;
   size_t queue_bound_;
   std::deque<proto::TrajectoryChunk> waiting_;
-  PendingRequests pending_;  // One per learner rank.
   std::string waits_counted_for_;  // The request whose wait is already counted.
   std::optional<uint64_t> learner_version_;  // Newest in the learners' requests.
   // Hashes of the serialised episodes taken, newest last, at most twice
@@ -101,7 +100,7 @@ class OffPolicyServer {
   std::unordered_set<uint64_t> taken_;
   uint64_t evicted_before_ = 0;  // The table's evictions while it was restored (not this run's).
   OffPolicyServerStats stats_;
-  RequestRefusals refusals_;
+  RequestIntake intake_;  // After table_: it takes the capacity.
 };
 
 }  // namespace pse::replay

@@ -25,7 +25,7 @@ OnPolicyServer::OnPolicyServer(const proto::ExperimentConfig& config, const sim:
       fresh_batches_(config.mappo().batch() == proto::MappoConfig::FRESH),
       batch_steps_(uint64_t{config.mappo().rollout_steps()} * config.env().num_envs()),
       next_credit_publish_(now_()),
-      refusals_(config.run_id(), outbox) {
+      intake_(config.run_id(), outbox, /*table_capacity=*/std::nullopt) {
   if (inbox_ == nullptr || outbox_ == nullptr) throw Error("on-policy replay: null endpoint");
 }
 
@@ -36,16 +36,9 @@ void OnPolicyServer::RunOnce() {
   inbox_->PollChunks(256, [this](const proto::TrajectoryChunk& c) { OnChunk(c); });
   const Clock::time_point now = now_();
   for (const auto& r : inbox_->PollCreditRequests()) credit_.OnRequest(r, now);
-  for (auto& r : inbox_->PollRequests()) {
-    // Refused before its version counts: a learner of the other kind counts another clock.
-    if (const std::string why = RequestRefusal(r, /*table_capacity=*/std::nullopt); !why.empty()) {
-      refusals_.Refuse(r, why);
-      continue;
-    }
+  intake_.Take(inbox_->PollRequests(), now, [this, now](const proto::SampleRequest& r) {
     learner_versions_.Heard(r.learner_id(), r.learner_version(), now);
-    pending_.Add(std::move(r), now);
-  }
-  pending_.DropSilent(now);
+  });
   Serve();
   PaceActors(now);
   const uint64_t full_before = stats_.buffer.dropped_full;
@@ -55,7 +48,7 @@ void OnPolicyServer::RunOnce() {
                  "(pse_replay_dropped_total{{reason=\"full\"}})", config_.services().replay_max_bytes());
   }
   stats_.credit = credit_.stats(now);
-  stats_.requests = {refusals_.count(), pending_.dropped_silent(), pending_.dropped_repeats()};
+  stats_.requests = intake_.unserved();
   stats_.ledger.dropped_stale = stats_.buffer.dropped_stale;
   stats_.ledger.dropped_full = stats_.buffer.dropped_full;
   stats_.ledger.queued = stats_.buffer.size_chunks;
@@ -83,8 +76,9 @@ void OnPolicyServer::Reject(const proto::TrajectoryChunk& c, const std::string& 
 }
 
 void OnPolicyServer::Serve() {
-  while (!pending_.empty()) {
-    const proto::SampleRequest& request = pending_.front();
+  PendingRequests& pending = intake_.queue();
+  while (!pending.empty()) {
+    const proto::SampleRequest& request = pending.front();
     auto taken = buffer_.TakeBatch(request.min_steps(), learner_version().value_or(0), milliseconds(0), request.all_fresh());
     if (!taken) return;
     proto::SampleBatch batch;
@@ -100,14 +94,15 @@ void OnPolicyServer::Serve() {
     }
     stats_.ledger.served += static_cast<uint64_t>(batch.chunks_size());
     ++stats_.batches;
-    pending_.PopFront(now_());  // Stamped once sent: a send can block.
+    pending.PopFront(now_());  // Stamped once sent: a send can block.
   }
 }
 
 void OnPolicyServer::PaceActors(Clock::time_point now) {
   // What waiting learners asked for, and prefetch_batches more (FRESH: a round of every actor each).
   uint64_t wanted = config_.services().prefetch_batches() * (fresh_batches_ ? credit_.FleetRoundSteps(now) : batch_steps_);
-  for (size_t i = 0; i < pending_.size(); ++i) wanted += pending_.at(i).min_steps();
+  const PendingRequests& pending = intake_.queue();
+  for (size_t i = 0; i < pending.size(); ++i) wanted += pending.at(i).min_steps();
   if (!credit_.Plan(buffer_.stats().size_steps, wanted, now) && now < next_credit_publish_) return;
   proto::ActorCredit grants = credit_.Grants();
   grants.set_learner_version(learner_version().value_or(0));

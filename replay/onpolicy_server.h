@@ -76,13 +76,12 @@ class OnPolicyServer {
   std::function<Clock::time_point()> now_;
   OnPolicyBuffer buffer_;
   CreditPlanner credit_;
-  PendingRequests pending_;  // One per learner rank.
   bool fresh_batches_;
   uint64_t batch_steps_;
   Clock::time_point next_credit_publish_;
   LearnerVersions learner_versions_{kLearnerSilence};
   OnPolicyServerStats stats_;
-  RequestRefusals refusals_;
+  RequestIntake intake_;
 };
 
 }  // namespace pse::replay

@@ -41,4 +41,17 @@ void RequestRefusals::Refuse(const proto::SampleRequest& request, const std::str
   if (!outbox_->SendBatch(batch)) spdlog::warn("replay: the refusal for '{}' timed out on the bus", request.learner_id());
 }
 
+void RequestIntake::Take(std::vector<proto::SampleRequest> requests, Clock::time_point now,
+                         const std::function<void(const proto::SampleRequest&)>& accepted) {
+  for (auto& r : requests) {
+    if (const std::string why = RequestRefusal(r, table_capacity_); !why.empty()) {
+      refusals_.Refuse(r, why);
+      continue;
+    }
+    accepted(r);
+    pending_.Add(std::move(r), now);
+  }
+  pending_.DropSilent(now);
+}
+
 }  // namespace pse::replay
