@@ -17,6 +17,7 @@ ActorOptions ActorOptionsFromConfig(const proto::ExperimentConfig& config) {
   o.task = config.task();
   o.env = sim::EnvOptionsFromConfig(config);
   o.num_envs = static_cast<int>(config.env().num_envs());
+  o.two_lanes = config.services().actor_lanes() >= 2;
   o.chunk_steps = static_cast<int>(config.mappo().rollout_steps());
   o.whole_episodes = config.algorithm() != proto::MAPPO;
   o.seed = config.seed();
@@ -40,6 +41,7 @@ ActorLoop::ActorLoop(const ActorOptions& options, ChunkSink* sink, WeightsSource
   } else {
     collector_ = std::make_unique<rollout::RolloutCollector>(options.task, options.env, options.num_envs, options.seed);
     collector_->set_record_sim_states(options.record_sim_states, options.sim_state_horizon);
+    collector_->set_two_lanes(options.two_lanes);
   }
 }
 

@@ -58,6 +58,7 @@ struct ActorOptions {
   proto::Task task = proto::FORMATION_CHANGE;
   sim::EnvOptions env;  // Its level is the one each chunk is stamped with.
   int num_envs = 8;
+  bool two_lanes = false;  // On-policy: step the environments on two threads (services.actor_lanes).
   int chunk_steps = 25;  // Steps per chunk (the learner's rollout length).
   bool whole_episodes = false;  // Off-policy learners: each chunk is one whole episode (chunk_steps unused).
   uint64_t seed = 1;     // Environments get seed + index; actions their own stream.

@@ -65,6 +65,35 @@ TEST(ActorLoopTest, WaitsForAPolicyThenStreamsValidChunksWithTheVersionInUse) {
   EXPECT_EQ(loop.stats().policy_version, 5u);
 }
 
+// services.actor_lanes: 2 halves a round's wall time on two cores; the
+// chunks are the ones one lane makes.
+TEST(ActorLoopTest, TwoLanesStreamTheChunksOneLaneStreams) {
+  proto::ExperimentConfig config;
+  config.set_run_id("r1");
+  config.set_task(proto::NAVIGATION);
+  EXPECT_FALSE(ActorOptionsFromConfig(config).two_lanes);
+  config.mutable_services()->set_actor_lanes(2);
+  EXPECT_TRUE(ActorOptionsFromConfig(config).two_lanes);
+  std::vector<std::vector<proto::TrajectoryChunk>> streams;
+  for (bool two : {false, true}) {
+    FakeSink sink;
+    FakeWeights weights;
+    ActorOptions options = Options();
+    options.num_envs = 4;
+    options.two_lanes = two;
+    ActorLoop loop(options, &sink, &weights);
+    weights.queue.push_back(Weights(1, 14));
+    ASSERT_TRUE(loop.RunRound());
+    ASSERT_TRUE(loop.RunRound());
+    streams.push_back(sink.chunks);
+  }
+  ASSERT_EQ(streams[0].size(), 8u);
+  ASSERT_EQ(streams[1].size(), streams[0].size());
+  for (size_t i = 0; i < streams[0].size(); ++i) {
+    EXPECT_EQ(streams[0][i].SerializeAsString(), streams[1][i].SerializeAsString()) << "chunk " << i;
+  }
+}
+
 TEST(ActorLoopTest, WaitsForNewerWeightsAfterItsRoundsPerVersion) {
   FakeSink sink;
   FakeWeights weights;

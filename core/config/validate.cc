@@ -129,6 +129,7 @@ const Rule kRules[] = {
     {"services.replay_max_bytes", AtLeastOne()},
     {"services.keep_checkpoints", AtLeastOne()},
     {"services.prefetch_batches", {0, 8, false, false}},
+    {"services.actor_lanes", {1, 2, false, false}},
     {"mappo.max_behaviour_weight", NonNegative()},  // More only ages data past the lag window.
     {"services.actor_credit_timeout_s", Positive()},
     {"services.replay_checkpoint_every", NonNegative()},
