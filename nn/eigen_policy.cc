@@ -40,13 +40,19 @@ void Activate(const std::string& activation, Eigen::MatrixXf* x) {
 }  // namespace
 
 void LayerNormRows(Eigen::MatrixXf* x, const Eigen::RowVectorXf& gain, const Eigen::RowVectorXf& bias) {
+  // Column by column, the storage order, so that each step vectorises over
+  // the rows (a row is strided: 3× slower at an actor's 384 × 64). Each row's
+  // sums still add its columns left to right, and the square root is the
+  // scalar one (Eigen's packet sqrt is not correctly rounded): the same bits
+  // as the row-by-row definition (policy_test).
   const float n = static_cast<float>(x->cols());
-  for (Eigen::Index r = 0; r < x->rows(); ++r) {
-    auto row = x->row(r);
-    const float mean = row.sum() / n;
-    const float var = (row.array() - mean).square().sum() / n;
-    row = ((row.array() - mean) / std::sqrt(var + 1e-5f)).matrix().cwiseProduct(gain) + bias;
-  }
+  Eigen::ArrayXf sum = x->col(0).array();
+  for (Eigen::Index c = 1; c < x->cols(); ++c) sum += x->col(c).array();
+  x->array().colwise() -= sum / n;
+  sum = x->col(0).array().square();
+  for (Eigen::Index c = 1; c < x->cols(); ++c) sum += x->col(c).array().square();
+  for (Eigen::Index r = 0; r < sum.size(); ++r) sum(r) = std::sqrt(sum(r) / n + 1e-5f);
+  for (Eigen::Index c = 0; c < x->cols(); ++c) x->col(c) = (x->col(c).array() / sum * gain(c) + bias(c)).matrix();
 }
 
 EigenPolicy EigenPolicy::FromSnapshot(const proto::WeightsSnapshot& snapshot) {

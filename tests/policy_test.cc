@@ -70,6 +70,28 @@ proto::WeightsSnapshot RandomSnapshot(bool discrete, bool feature_norm) {
 
 // The trunks' tanh (nn/eigen_tanh.h): LibTorch's values within Eigen's
 // approximation error, saturating at ±1, and tanh's own gradient.
+// Vectorised over the rows, LayerNormRows still computes each row's
+// definition bit for bit: the actors' and pse train's actions do not move.
+TEST(LayerNormRowsTest, IsEachRowsLayerNormBitForBit) {
+  for (const auto& [rows, cols] : {std::pair{1, 14}, std::pair{7, 18}, std::pair{384, 64}, std::pair{33, 128}}) {
+    const Eigen::MatrixXf input = Eigen::MatrixXf::Random(rows, cols) * 3.0f;
+    const Eigen::RowVectorXf gain = Eigen::RowVectorXf::Random(cols), bias = Eigen::RowVectorXf::Random(cols);
+    Eigen::MatrixXf fast = input;
+    nn::LayerNormRows(&fast, gain, bias);
+    for (int r = 0; r < rows; ++r) {
+      const Eigen::RowVectorXf row = input.row(r);
+      float mean = row(0), var = 0;
+      for (int c = 1; c < cols; ++c) mean += row(c);
+      mean /= static_cast<float>(cols);
+      for (int c = 0; c < cols; ++c) var += (row(c) - mean) * (row(c) - mean);
+      const float sd = std::sqrt(var / static_cast<float>(cols) + 1e-5f);
+      for (int c = 0; c < cols; ++c) {
+        ASSERT_EQ(fast(r, c), (row(c) - mean) / sd * gain(c) + bias(c)) << rows << "x" << cols << " at " << r << "," << c;
+      }
+    }
+  }
+}
+
 TEST(EigenTanhTest, MatchesTorchTanhAndItsGradient) {
   torch::Tensor x = torch::cat({torch::linspace(-20, 20, 4001), torch::randn({997}) * 3}).set_requires_grad(true);
   const torch::Tensor y = nn::EigenTanh(x);
