@@ -28,37 +28,50 @@ inline std::optional<std::string> ReadWholeFile(const std::string& path) {
   return bytes.str();
 }
 
-// Writes `bytes` to path.tmp, flushes it to the disk, renames it to `path`
-// and flushes the folder: a reader sees the old file or the whole new one,
-// never half of it, and after a power loss too (without the flushes a
-// renamed file can come back empty). Throws pse::Error naming the file; a
-// failed write leaves no path.tmp behind (on a full disk each would hold on
-// to the space the next try needs).
-inline void WriteFileAtomically(const std::string& path, std::string_view bytes) {
+// How far WriteFileAtomically takes the bytes before it returns.
+enum class Durability {
+  kDisk,       // Flushed to the disk, then renamed, then the folder flushed.
+  kPageCache,  // Renamed once in the page cache: a power loss may leave the file
+               // empty or cut, so only for files whose reader refuses those and
+               // has an older copy (the off-policy replay's sealed table, large
+               // and written from the serving loop, where a flush would stall it).
+};
+
+// Writes `bytes` to path.tmp, then renames it to `path`: a reader sees the old
+// file or the whole new one, never half of it — and with kDisk after a power
+// loss too (without the flushes a renamed file can come back empty). Throws
+// pse::Error naming the file and the cause; a failed write leaves no path.tmp
+// behind (on a full disk each would hold on to the space the next try needs).
+inline void WriteFileAtomically(const std::string& path, std::string_view bytes,
+                                Durability durability = Durability::kDisk) {
   const std::string tmp = path + ".tmp";
-  const auto fail = [&tmp](const std::string& what) {
-    const std::string why = std::strerror(errno);
+  // `err` is the failed call's errno, taken before close() or the message's
+  // allocation can change it.
+  const auto fail = [&tmp](const std::string& what, int err) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);
-    throw Error(what + ": " + why);
+    throw Error(what + ": " + std::strerror(err));
   };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);  // Less the umask.
   if (fd < 0) throw Error("cannot write " + tmp + ": " + std::strerror(errno));
   for (size_t done = 0; done < bytes.size();) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
+      const int err = n < 0 ? errno : ENOSPC;  // 0 bytes written: the disk took no more.
       ::close(fd);
-      fail("cannot write " + tmp);
+      fail("cannot write " + tmp, err);
     }
     done += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0) {
+  if (durability == Durability::kDisk && ::fsync(fd) != 0) {
+    const int err = errno;
     ::close(fd);
-    fail("cannot flush " + tmp + " to the disk");
+    fail("cannot flush " + tmp + " to the disk", err);
   }
-  if (::close(fd) != 0) fail("cannot write " + tmp);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename " + tmp + " to " + path);
+  if (::close(fd) != 0) fail("cannot write " + tmp, errno);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename " + tmp + " to " + path, errno);
+  if (durability != Durability::kDisk) return;
   // The rename is durable once the folder is; a folder that cannot be opened
   // (no read permission) leaves it to the file system's own schedule.
   std::string folder = std::filesystem::path(path).parent_path().string();

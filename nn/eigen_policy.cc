@@ -45,6 +45,7 @@ void LayerNormRows(Eigen::MatrixXf* x, const Eigen::RowVectorXf& gain, const Eig
   // sums still add its columns left to right, and the square root is the
   // scalar one (Eigen's packet sqrt is not correctly rounded): the same bits
   // as the row-by-row definition (policy_test).
+  if (x->cols() == 0) return;  // Nothing to normalise (and no first column to start the sums).
   const float n = static_cast<float>(x->cols());
   Eigen::ArrayXf sum = x->col(0).array();
   for (Eigen::Index c = 1; c < x->cols(); ++c) sum += x->col(c).array();
@@ -75,6 +76,7 @@ EigenPolicy EigenPolicy::FromSnapshot(const proto::WeightsSnapshot& snapshot) {
   int in = obs;
   for (int i = 0; i < p.spec_.hidden_sizes_size(); ++i) {
     const int h = static_cast<int>(p.spec_.hidden_sizes(i));
+    if (h <= 0) throw Error("weights: hidden layer " + std::to_string(i) + " has no units");
     const std::string prefix = "actor.fc" + std::to_string(i);
     Layer layer;
     const auto& w = Find(tensors, prefix + ".weight", {h, in});

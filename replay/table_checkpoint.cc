@@ -74,7 +74,12 @@ bool TableCheckpoints::MaybeSave(const OffPolicyTable& table) {
   table.SaveTo(&saved);
   try {
     const std::string bytes = SealMessage(saved, kDigestField);
-    const std::string path = WriteSealedFile(dir_, kPrefix, next_seq_, bytes);
+    // Not flushed to the disk: up to off_policy.buffer_bytes, from the serving
+    // loop. A file a power loss cut or emptied is refused by its digest, and
+    // the older of the two kept is read instead.
+    const std::string path = WriteSealedFile(dir_, kPrefix, next_seq_, bytes, [](const std::string& p, const std::string& b) {
+      WriteFileAtomically(p, b, Durability::kPageCache);
+    });
     PruneSealedFiles(dir_, kPrefix, kKeep);
     ++next_seq_;
     ++stats_.saves;

@@ -141,6 +141,8 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"algorithm: MADDPG\nmappo {\n  warm_start { iterations: 4 }\n}\n", 3, "mappo.warm_start.iterations"},
         RangeCase{"algorithm: QMIX\nsymmetry {\n  augment: IN_PLACE\n}\n", 3, "symmetry.augment"},
         RangeCase{"algorithm: MADDPG\nsymmetry { copy_anchor: COPY }\n", 2, "symmetry.copy_anchor"},
+        RangeCase{"algorithm: QMIX\nservices {\n  actor_lanes: 2\n}\n", 3, "services.actor_lanes"},
+        RangeCase{"services { actor_lanes: 3 }\n", 1, "services.actor_lanes"},
         RangeCase{"symmetry {\n  in_place_lr_scale: 2\n}\n", 2, "symmetry.in_place_lr_scale"},  // JOIN.
         RangeCase{"symmetry { augment: IN_PLACE in_place_lr_scale: 0 }\n", 1, "symmetry.in_place_lr_scale"},
         RangeCase{"symmetry {\n  join_at_most: 1\n}\n", 2, "symmetry.join_at_most"}));  // JOIN.

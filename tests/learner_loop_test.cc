@@ -252,8 +252,9 @@ TEST(LearnerLoopTest, WeightsThatDidNotGoOutAreSentAgainWhileTheLearnerWaits) {
   EXPECT_TRUE(loop.RunIteration(std::chrono::milliseconds(10)));
 }
 
-// A write that fails (here the rename: a folder holds the name) leaves no
-// .tmp behind: on a full disk each would keep the space the next try needs.
+// A write that fails (the rename: a folder holds the name; the write: the
+// file-size limit) leaves no .tmp behind: on a full disk each would keep the
+// space the next try needs.
 TEST(CheckpointFilesTest, AWriteThatFailsLeavesNoTemporaryFileBehind) {
   const std::string dir = ::testing::TempDir() + "/atomic-write";
   std::filesystem::remove_all(dir);
@@ -266,21 +267,34 @@ TEST(CheckpointFilesTest, AWriteThatFailsLeavesNoTemporaryFileBehind) {
   // EFBIG once SIGXFSZ is ignored) throws, leaves no .tmp and the old file.
   const std::string kept = dir + "/ckpt-00000002.pb";
   WriteFileAtomically(kept, "old");
-  rlimit before{};
-  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &before), 0);
-  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
-  rlimit small = before;
-  small.rlim_cur = 4096;
-  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
-  bool threw = false;
-  try {
-    WriteFileAtomically(kept, std::string(64 * 1024, 'n'));
-  } catch (const Error& e) {
-    threw = std::string(e.what()).find("cannot write " + kept + ".tmp") != std::string::npos;
+  std::string what;
+  {
+    // The limit and the signal are the whole test binary's: put back on every way out.
+    struct FileSizeLimit {
+      rlimit before{};
+      void (*handler)(int) = SIG_DFL;
+      bool set = false;
+      explicit FileSizeLimit(rlim_t bytes) {
+        if (::getrlimit(RLIMIT_FSIZE, &before) != 0) return;
+        handler = std::signal(SIGXFSZ, SIG_IGN);
+        rlimit small = before;
+        small.rlim_cur = bytes;
+        set = ::setrlimit(RLIMIT_FSIZE, &small) == 0;
+      }
+      ~FileSizeLimit() {
+        ::setrlimit(RLIMIT_FSIZE, &before);
+        std::signal(SIGXFSZ, handler);
+      }
+    } limit(4096);
+    ASSERT_TRUE(limit.set);
+    try {
+      WriteFileAtomically(kept, std::string(64 * 1024, 'n'));
+    } catch (const Error& e) {
+      what = e.what();
+    }
   }
-  ::setrlimit(RLIMIT_FSIZE, &before);
-  std::signal(SIGXFSZ, old_handler);
-  EXPECT_TRUE(threw) << "a short write must throw, naming the file";
+  EXPECT_NE(what.find("cannot write " + kept + ".tmp: File too large"), std::string::npos)
+      << "a short write must throw, naming the file and the cause: " << what;
   EXPECT_FALSE(std::filesystem::exists(kept + ".tmp"));
   EXPECT_EQ(ReadWholeFile(kept).value_or(""), "old");
   std::filesystem::remove_all(dir);

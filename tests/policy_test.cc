@@ -90,6 +90,9 @@ TEST(LayerNormRowsTest, IsEachRowsLayerNormBitForBit) {
       }
     }
   }
+  Eigen::MatrixXf no_columns(3, 0);
+  nn::LayerNormRows(&no_columns, Eigen::RowVectorXf(0), Eigen::RowVectorXf(0));  // Nothing to do, nothing read.
+  EXPECT_EQ(no_columns.rows(), 3);
 }
 
 TEST(EigenTanhTest, MatchesTorchTanhAndItsGradient) {
@@ -198,6 +201,16 @@ TEST(EigenPolicyTest, MissingOrMisshapenTensorsAreClearErrors) {
   EXPECT_THROW(nn::LoadSnapshot(wrong, actor, critic), Error);
   const nn::EigenPolicy ok = nn::EigenPolicy::FromSnapshot(s);
   EXPECT_THROW(ok.Forward(Eigen::MatrixXf::Zero(2, 13)), Error);  // Wrong observation width.
+  // A layer of no units (its empty tensors would fit their shapes) is refused
+  // by name before anything is read.
+  proto::WeightsSnapshot hollow = s;
+  hollow.mutable_spec()->set_hidden_sizes(0, 0);
+  try {
+    nn::EigenPolicy::FromSnapshot(hollow);
+    ADD_FAILURE() << "a hidden layer of 0 units was loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("hidden layer 0 has no units"), std::string::npos) << e.what();
+  }
 }
 
 // Weights that would act NaN (every environment refuses such an action and

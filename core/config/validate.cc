@@ -271,6 +271,10 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
     Fail(config, tree, filename, "symmetry.augment",
          "IN_PLACE is MAPPO's: QMIX and MADDPG join each drawn copy to their sampled batch (JOIN)");
   }
+  if (config.services().actor_lanes() > 1 && config.algorithm() != proto::MAPPO) {
+    Fail(config, tree, filename, "services.actor_lanes",
+         "is MAPPO's: QMIX's and MADDPG's actors step whole episodes on one lane");
+  }
   if (config.symmetry().copy_anchor() == proto::SymmetryConfig::COPY && config.algorithm() != proto::MAPPO) {
     Fail(config, tree, filename, "symmetry.copy_anchor", "COPY anchors PPO's ratio: MAPPO's only");
   }
