@@ -26,7 +26,9 @@ using std::chrono::milliseconds;
 
 constexpr int kActors = 16;
 constexpr int kSeconds = 120;
-constexpr uint64_t kReplayBytes = 8u << 20;
+// Below what 16 unpaced actors queue (5.4 MiB on one core once the chunks'
+// simulator states lost their random stream's text), so the bound is tested.
+constexpr uint64_t kReplayBytes = 2u << 20;
 constexpr double kMiB = 1024.0 * 1024.0;
 // The replay's resident memory beyond its store: code, the DDS reader queues
 // (bus.stream_max_samples chunks per topic) and the allocator's slack.
