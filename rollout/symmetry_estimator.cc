@@ -99,7 +99,8 @@ QuantifyOptions QuantifyOptionsFromConfig(const proto::ExperimentConfig& config)
   o.degree = DegreeDefinition::FromConfig(config.symmetry());
   o.dihedral = config.symmetry().group() == proto::SymmetryConfig::D4;
   o.seed = config.seed();
-  o.gamma = config.mappo().gamma();
+  // The discount the learner trains with: Proposition 1 bounds its value gap.
+  o.gamma = config.algorithm() == proto::MAPPO ? config.mappo().gamma() : config.off_policy().gamma();
   return o;
 }
 

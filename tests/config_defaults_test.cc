@@ -95,6 +95,14 @@ TEST(ConfigDefaultsTest, EvaluationAndQuantifyOptionsDefaultToTheConfigs) {
   EXPECT_EQ(q.dihedral, q_from.dihedral);
   EXPECT_EQ(q.seed, q_from.seed);
   EXPECT_EQ(q.gamma, q_from.gamma);
+  // Proposition 1's bound takes the discount the learner trains with.
+  proto::ExperimentConfig offpolicy = config::DefaultConfig();
+  offpolicy.set_algorithm(proto::QMIX);
+  offpolicy.mutable_mappo()->set_gamma(0.9);
+  offpolicy.mutable_off_policy()->set_gamma(0.95);
+  EXPECT_EQ(rollout::QuantifyOptionsFromConfig(offpolicy).gamma, 0.95);
+  offpolicy.set_algorithm(proto::MAPPO);
+  EXPECT_EQ(rollout::QuantifyOptionsFromConfig(offpolicy).gamma, 0.9);
 }
 
 TEST(ConfigDefaultsTest, BusOptionsDefaultToTheConfigs) {
