@@ -20,6 +20,12 @@ WeightsGateOptions WeightsGateOptionsFromConfig(const proto::ExperimentConfig& c
 }
 
 WeightsGate::Verdict WeightsGate::Check(const proto::WeightsSnapshot& w, std::string* reason, std::string* detail) {
+  if (w.learner_iteration() > w.version()) {
+    *reason = weights_refusal::kIterationAhead;
+    *detail = "version " + std::to_string(w.version()) + " claims learner_iteration " +
+              std::to_string(w.learner_iteration()) + " (λ's k counts updates at most)";
+    return Verdict::kRefuse;
+  }
   const int64_t now = options_.now_unix_ms();
   const bool same_epoch = adopted_ && w.learner_epoch() == epoch_;
   if (!same_epoch && w.epoch_started_unix_ms() > now + options_.max_clock_skew_ms) {

@@ -10,7 +10,9 @@
 // in the future, or if the epoch followed has gone silent for
 // `epoch_silence_ms` (a forged epoch that captured the actor yields to the
 // learner that is still publishing, and is not followed again). The first
-// snapshot is taken unless its epoch begins in the future.
+// snapshot is taken unless its epoch begins in the future. A snapshot whose
+// learner_iteration (λ's k) is past its version is refused: a learner's k
+// counts updates at most, and a forged k would switch the published λ off.
 // Without DDS Security these are sanity checks against strays and simple
 // forgeries, not security. Not thread-safe.
 #pragma once
@@ -31,6 +33,7 @@ inline constexpr char kOldEpoch[] = "old_epoch";        // Another learner epoch
 inline constexpr char kVersionJump[] = "version_jump";  // Too far ahead of the version in use.
 inline constexpr char kFutureEpoch[] = "future_epoch";  // An epoch that begins beyond the clock-skew bound.
 inline constexpr char kSilentEpoch[] = "silent_epoch";  // An epoch left after it went silent.
+inline constexpr char kIterationAhead[] = "iteration_ahead";  // learner_iteration past the version.
 }  // namespace weights_refusal
 
 // Milliseconds since the Unix epoch, the wall clock snapshots are stamped with.

@@ -427,7 +427,7 @@ TEST(QuantifierLoopTest, KeepsOnlyTheNewestPendingSamples) {
 
 TEST(QuantifierLoopTest, LambdaFollowsTheLearnersIterationThroughTheGate) {
   LoopFixture f;
-  proto::WeightsSnapshot w = testing::ExampleWeights(5);
+  proto::WeightsSnapshot w = testing::ExampleWeights(400);
   w.set_learner_iteration(400);
   f.weights.queue.push_back(w);
   f.Offer(1, 3);
@@ -439,7 +439,7 @@ TEST(QuantifierLoopTest, LambdaFollowsTheLearnersIterationThroughTheGate) {
   // A snapshot of the same epoch far ahead (a forged version) is refused: k stays.
   proto::WeightsSnapshot forged = w;
   forged.set_version(w.version() + NavigationConfig().services().max_version_jump() + 1);
-  forged.set_learner_iteration(1u << 30);
+  forged.set_learner_iteration(forged.version());
   f.weights.queue.push_back(forged);
   f.now += std::chrono::seconds(1);
   f.Offer(1, 4);
@@ -448,6 +448,19 @@ TEST(QuantifierLoopTest, LambdaFollowsTheLearnersIterationThroughTheGate) {
   EXPECT_EQ(f.refused[0], rollout::weights_refusal::kVersionJump);
   EXPECT_EQ(f.loop->stats().learner_iteration, 400u);
   EXPECT_EQ(f.sink.published.back().learner_iteration(), 400u);
+  // So is the next version claiming a k past itself (within the jump bound,
+  // it would have zeroed the published λ).
+  proto::WeightsSnapshot inflated = w;
+  inflated.set_version(w.version() + 1);
+  inflated.set_learner_iteration(1u << 30);
+  f.weights.queue.push_back(inflated);
+  f.now += std::chrono::seconds(1);
+  f.Offer(1, 5);
+  f.loop->RunOnce();
+  ASSERT_EQ(f.refused.size(), 2u);
+  EXPECT_EQ(f.refused[1], rollout::weights_refusal::kIterationAhead);
+  EXPECT_EQ(f.sink.published.back().learner_iteration(), 400u);
+  EXPECT_GT(f.sink.published.back().lambda_augment(), 0.5);
 }
 
 TEST(QuantifierLoopTest, BadMessagesAndFailedPublishesAreCountedAndTheLoopGoesOn) {
