@@ -23,6 +23,7 @@
 #include "learner/mappo/mappo.h"
 #include "nn/torch_policy.h"
 #include "rollout/policy_eval.h"
+#include "rollout/symmetry_estimator.h"
 
 namespace pse::learner {
 namespace {
@@ -55,16 +56,20 @@ class BusWeights : public WeightsSink {
   bus::Publisher<proto::WeightsSnapshot> publisher_;
 };
 
-// Estimates whose D or λ are not finite values in [0, 1] are dropped, logged
-// once per reason and counted (pse_bus_dropped_total{topic="pse_symmetry"}).
+// Estimates whose D or λ are not finite values in [0, 1], or that were
+// measured another way than this config says (horizon, definition, group
+// elements: a quantifier of another config under this run id), are dropped,
+// logged once per reason and counted (pse_bus_dropped_total{topic="pse_symmetry"}).
 class BusSymmetry : public SymmetryFeed {
  public:
-  explicit BusSymmetry(bus::Participant& p) : participant_(p), subscriber_(p, bus::topics::kSymmetry) {}
+  BusSymmetry(bus::Participant& p, const proto::ExperimentConfig& config)
+      : participant_(p), subscriber_(p, bus::topics::kSymmetry), expected_(rollout::ExpectedEstimateFromConfig(config)) {}
   std::optional<proto::SymmetryEstimate> Poll() override {
     std::optional<proto::SymmetryEstimate> e = subscriber_.TakeLatest(milliseconds(0));
     if (!e) return e;
     std::string detail;
-    const std::string reason = symmetry::CheckEstimate(*e, &detail);
+    std::string reason = symmetry::CheckEstimate(*e, &detail);
+    if (reason.empty()) reason = symmetry::CheckEstimateFits(*e, expected_, &detail);
     if (reason.empty()) return e;
     participant_.stats().RecordDrop(bus::topics::kSymmetry.name, reason, detail);
     return std::nullopt;
@@ -73,6 +78,7 @@ class BusSymmetry : public SymmetryFeed {
  private:
   bus::Participant& participant_;
   bus::Subscriber<proto::SymmetryEstimate> subscriber_;
+  symmetry::ExpectedEstimate expected_;
 };
 
 }  // namespace
@@ -230,7 +236,7 @@ void RunLearnerService(ServiceContext& ctx, const std::string& checkpoint_dir, c
   BusBatches batches(ctx.bus(), learner_id,
                      config.mappo().batch() == proto::MappoConfig::FRESH);
   BusWeights weights(ctx.bus(), config.run_id());
-  BusSymmetry symmetry(ctx.bus());
+  BusSymmetry symmetry(ctx.bus(), config);
   auto& imitating = prometheus::BuildGauge()
                         .Name("pse_learner_imitating")
                         .Help("1 while the learner imitates the task's demonstrator (mappo.warm_start), before version 0.")

@@ -91,6 +91,12 @@ double TransitionMmd(PairedRollout& pair, const proto::SimStateData& state, cons
   return std::sqrt(symmetry::GaussianMmd2(x, y, sigma > 0 ? sigma : 1.0));
 }
 
+symmetry::ExpectedEstimate ExpectedEstimateFromConfig(const proto::ExperimentConfig& config) {
+  const QuantifyOptions o = QuantifyOptionsFromConfig(config);
+  const int agents = sim::MakeTask(o.task, o.env)->spec().num_agents;
+  return {static_cast<uint32_t>(o.horizon), o.degree.Name(), symmetry::NonIdentityElements(o.dihedral, agents)};
+}
+
 QuantifyOptions QuantifyOptionsFromConfig(const proto::ExperimentConfig& config) {
   QuantifyOptions o;
   o.task = config.task();

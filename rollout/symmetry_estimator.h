@@ -28,6 +28,7 @@
 #include "proto/sim_state.pb.h"
 #include "sim/env.h"
 #include "symmetry/degree.h"
+#include "symmetry/estimate_check.h"
 #include "symmetry/group.h"
 
 namespace pse::rollout {
@@ -106,6 +107,9 @@ struct QuantifyOptions {
 };
 
 // Task, environment, horizon, seed, degree definition and γ of a config.
+// What the config's quantifier stamps on its estimates: horizon, definition, elements.
+symmetry::ExpectedEstimate ExpectedEstimateFromConfig(const proto::ExperimentConfig& config);
+
 QuantifyOptions QuantifyOptionsFromConfig(const proto::ExperimentConfig& config);
 
 struct QuantifyResult {

@@ -32,4 +32,32 @@ std::string CheckEstimate(const proto::SymmetryEstimate& e, std::string* detail)
   return "";
 }
 
+std::string CheckEstimateFits(const proto::SymmetryEstimate& e, const ExpectedEstimate& expected, std::string* detail) {
+  const auto differs = [detail](const std::string& what) {
+    if (detail != nullptr) *detail = what;
+    return std::string("other_config");
+  };
+  if (e.has_horizon() && e.horizon() != expected.horizon) {
+    return differs("horizon " + std::to_string(e.horizon()) + ", this config's symmetry.horizon is " +
+                   std::to_string(expected.horizon));
+  }
+  if (e.has_definition() && e.definition() != expected.definition) {
+    return differs("D defined as " + e.definition() + ", this config's as " + expected.definition);
+  }
+  if (e.per_element_size() == 0) return "";
+  std::string missing;
+  for (const GroupElement& g : expected.elements) {
+    bool found = false;
+    for (const proto::GroupElementEstimate& el : e.per_element()) {
+      found = found || (static_cast<int>(el.quarter_turns()) == g.quarter_turns() && el.reflected() == g.reflected());
+    }
+    if (!found) missing += (missing.empty() ? "" : ", ") + std::to_string(g.quarter_turns()) + (g.reflected() ? "r" : "");
+  }
+  if (!missing.empty() || e.per_element_size() != static_cast<int>(expected.elements.size())) {
+    return differs(std::to_string(e.per_element_size()) + " group elements where this config's group has " +
+                   std::to_string(expected.elements.size()) + (missing.empty() ? "" : " (lacking " + missing + ")"));
+  }
+  return "";
+}
+
 }  // namespace pse::symmetry

@@ -18,6 +18,8 @@
 #include "rollout/episodes.h"
 #include "rollout/rollout.h"
 #include "rollout/sim_state_draw.h"
+#include "rollout/symmetry_estimator.h"
+#include "symmetry/estimate_check.h"
 #include "sim/make_env.h"
 #include "tests/util/fake_weights.h"
 #include "tests/util/messages.h"
@@ -461,6 +463,32 @@ TEST(QuantifierLoopTest, LambdaFollowsTheLearnersIterationThroughTheGate) {
   EXPECT_EQ(f.refused[1], rollout::weights_refusal::kIterationAhead);
   EXPECT_EQ(f.sink.published.back().learner_iteration(), 400u);
   EXPECT_GT(f.sink.published.back().lambda_augment(), 0.5);
+}
+
+// A learner follows only estimates its own config would have made: a
+// quantifier of another config under the run id answers another question.
+TEST(QuantifierLoopTest, AnEstimateFitsOnlyTheConfigItWasMeasuredUnder) {
+  LoopFixture f;
+  f.Offer(1, 3);
+  f.loop->RunOnce();
+  ASSERT_EQ(f.sink.published.size(), 1u);
+  const proto::SymmetryEstimate& e = f.sink.published[0];
+  std::string detail;
+  EXPECT_EQ(symmetry::CheckEstimateFits(e, rollout::ExpectedEstimateFromConfig(NavigationConfig()), &detail), "")
+      << detail;
+  proto::ExperimentConfig other = NavigationConfig();
+  other.mutable_symmetry()->set_horizon(2);
+  EXPECT_EQ(symmetry::CheckEstimateFits(e, rollout::ExpectedEstimateFromConfig(other), &detail), "other_config");
+  EXPECT_NE(detail.find("horizon 1"), std::string::npos) << detail;
+  other = NavigationConfig();
+  other.mutable_symmetry()->set_twin_noise(proto::SymmetryConfig::INDEPENDENT);
+  EXPECT_EQ(symmetry::CheckEstimateFits(e, rollout::ExpectedEstimateFromConfig(other), &detail), "other_config");
+  EXPECT_NE(detail.find("state_change/independent"), std::string::npos) << detail;
+  other = NavigationConfig();
+  other.mutable_symmetry()->set_group(other.symmetry().group() == proto::SymmetryConfig::D4 ? proto::SymmetryConfig::C4
+                                                                                           : proto::SymmetryConfig::D4);
+  EXPECT_EQ(symmetry::CheckEstimateFits(e, rollout::ExpectedEstimateFromConfig(other), &detail), "other_config");
+  EXPECT_NE(detail.find("group elements"), std::string::npos) << detail;
 }
 
 TEST(QuantifierLoopTest, BadMessagesAndFailedPublishesAreCountedAndTheLoopGoesOn) {

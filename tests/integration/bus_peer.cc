@@ -177,6 +177,8 @@ int RunForgeWeights(bus::Participant& p, uint64_t version, int copies, bool new_
   while (!real && std::chrono::steady_clock::now() < deadline) real = weights.TakeLatest(milliseconds(100));
   if (!real) return 3;
   real->set_version(version);
+  // A coherent forgery: λ's k never past the version (that alone is refused, iteration_ahead).
+  real->set_learner_iteration(std::min<uint64_t>(real->learner_iteration(), version));
   if (new_epoch) {
     real->set_learner_epoch(real->learner_epoch() ^ 0x5bd1e995u);
     real->set_epoch_started_unix_ms(real->epoch_started_unix_ms() + 3'600'000);
