@@ -15,29 +15,44 @@ SECONDS_EACH=${4:-80}
 PSE=${PSE:-build/bin/pse}
 mkdir -p "$OUT"
 
-# The config with services.actor_lanes set (the field is appended to its services block).
+[ "$PAIRS" -ge 1 ] || { echo "PAIRS must be at least 1" >&2; exit 1; }
+[ "$SECONDS_EACH" -gt 30 ] || { echo "SECONDS must be above 30 (the rate is read after 20 s)" >&2; exit 1; }
+
+# The config with services.actor_lanes set: any setting of its own dropped, the
+# field added on the line after "services {" (a block written over several lines).
 lanes_config() {
-  awk -v lanes="$1" '{ print } /^services \{/ { print "  actor_lanes: " lanes }' "$CONFIG" > "$OUT/lanes$1.pbtxt"
-  grep -q "actor_lanes: $1" "$OUT/lanes$1.pbtxt" || { echo "$CONFIG has no 'services {' block to add actor_lanes to" >&2; exit 1; }
+  grep -v '^[[:space:]]*actor_lanes:' "$CONFIG" |
+    awk -v lanes="$1" '{ print } /^services \{[[:space:]]*$/ { print "  actor_lanes: " lanes }' > "$OUT/lanes$1.pbtxt"
+  grep -q "actor_lanes: $1" "$OUT/lanes$1.pbtxt" ||
+    { echo "$CONFIG has no 'services {' line to add actor_lanes to (a block over several lines)" >&2; exit 1; }
 }
 lanes_config 1
 lanes_config 2
 
-# Trained env steps/s between the first status row at or after 20 s and the last row.
+# Trained env steps/s between the first status row at or after 20 s and the row
+# with the most trained steps (a row whose scrape failed reads 0; a restarted
+# learner counts again from its checkpoint: neither moves the maximum back).
 rate() {
   awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "trained_steps") c = i; next }
-           $1 >= 20 && t0 == "" { t0 = $1; s0 = $c } { t = $1; s = $c }
-           END { if (t0 == "" || t <= t0) print "nan"; else printf "%.1f\n", (s - s0) / (t - t0) }' "$1"
+           $1 >= 20 && t0 == "" && $c > 0 { t0 = $1; s0 = $c; t = $1; s = $c; next }
+           t0 != "" && $c > s { t = $1; s = $c }
+           END { if (c == "" || t0 == "" || t <= t0) print "none"; else printf "%.1f\n", (s - s0) / (t - t0) }' "$1"
 }
 
 : > "$OUT/ratios.txt"
-for pair in $(seq 1 "$PAIRS"); do
+pair=0
+while [ "$pair" -lt "$PAIRS" ]; do
+  pair=$((pair + 1))
   if [ $((pair % 2)) -eq 1 ]; then order="1 2"; else order="2 1"; fi
   for lanes in $order; do
     run="$OUT/pair$pair-lanes$lanes"
     rm -rf "$run"
-    "$PSE" up --config "$OUT/lanes$lanes.pbtxt" --duration "$SECONDS_EACH" --out "$run" > "$run.log" 2>&1
-    eval "rate$lanes=$(rate "$run/status.csv")"
+    # --steps 0: no budget, the run lasts its seconds.
+    "$PSE" up --config "$OUT/lanes$lanes.pbtxt" --steps 0 --duration "$SECONDS_EACH" --out "$run" > "$run.log" 2>&1 ||
+      { echo "pse up failed (pair $pair, lanes $lanes): see $run.log" >&2; exit 1; }
+    r=$(rate "$run/status.csv")
+    [ "$r" != none ] || { echo "no trained steps after 20 s in $run/status.csv" >&2; exit 1; }
+    eval "rate$lanes=$r"
     echo "pair $pair lanes $lanes: $(eval echo \$rate$lanes) trained env steps/s"
   done
   ratio=$(awk "BEGIN { printf \"%.4f\", $rate2 / $rate1 }")
