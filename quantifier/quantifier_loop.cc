@@ -47,7 +47,6 @@ bool QuantifierLoop::RunOnce() {
 }
 
 void QuantifierLoop::TakeChunks() {
-  const int horizon = window_.options().horizon;
   const rollout::QuantifyOptions& mine = window_.options();
   chunks_->Poll(256, [&](const proto::TrajectoryChunk& c) {
     // Replayed under this config's noise, another task's or level's state gives a plausible, wrong D.
@@ -58,7 +57,7 @@ void QuantifierLoop::TakeChunks() {
     SymmetrySample s;
     SampleRejection rejection = SampleRejection::kBadState;
     try {
-      rejection = SampleOfChunk(c, horizon, &s);
+      rejection = SampleOfChunk(c, mine.horizon, &s);
     } catch (const std::exception&) {  // One chunk, whatever it holds, must not stop the service (bad_alloc, say).
     }
     switch (rejection) {

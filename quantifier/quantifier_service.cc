@@ -10,6 +10,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/bus/publisher.h"
@@ -74,19 +75,24 @@ class QuantifierMetrics {
         publishes_(prometheus::BuildCounter()
                        .Name("pse_quantifier_publishes_total")
                        .Help("Estimates published, by result (failed: the bus timed out).")
-                       .Register(registry)) {}
+                       .Register(registry)) {
+    // Each labelled counter found once: Export runs on every pass of the loop.
+    const std::pair<const char*, uint64_t QuantifierStats::*> rejections[] = {
+        {"bad_state", &QuantifierStats::chunks_bad_state}, {"replay_failed", &QuantifierStats::replay_failed},
+        {"no_state", &QuantifierStats::chunks_no_state},   {"too_short", &QuantifierStats::chunks_too_short},
+        {"other_config", &QuantifierStats::chunks_other_config}, {"skipped", &QuantifierStats::samples_skipped}};
+    for (const auto& [reason, total] : rejections) tallies_.push_back({&rejected_.Add({{"reason", reason}}), total});
+    tallies_.push_back({&publishes_.Add({{"result", "published"}}), &QuantifierStats::published});
+    tallies_.push_back({&publishes_.Add({{"result", "failed"}}), &QuantifierStats::publish_failed});
+    tallies_.push_back({&samples_, &QuantifierStats::samples});
+  }
 
   void Export(const QuantifierStats& s, const proto::SymmetryEstimate& e,
               const std::vector<symmetry::GroupElement>& elements) {
-    Advance(samples_, s.samples, &exported_.samples);
-    Advance(rejected_.Add({{"reason", "bad_state"}}), s.chunks_bad_state, &exported_.chunks_bad_state);
-    Advance(rejected_.Add({{"reason", "replay_failed"}}), s.replay_failed, &exported_.replay_failed);
-    Advance(rejected_.Add({{"reason", "no_state"}}), s.chunks_no_state, &exported_.chunks_no_state);
-    Advance(rejected_.Add({{"reason", "too_short"}}), s.chunks_too_short, &exported_.chunks_too_short);
-    Advance(rejected_.Add({{"reason", "other_config"}}), s.chunks_other_config, &exported_.chunks_other_config);
-    Advance(rejected_.Add({{"reason", "skipped"}}), s.samples_skipped, &exported_.samples_skipped);
-    Advance(publishes_.Add({{"result", "published"}}), s.published, &exported_.published);
-    Advance(publishes_.Add({{"result", "failed"}}), s.publish_failed, &exported_.publish_failed);
+    for (const Tally& t : tallies_) {
+      if (s.*t.total > exported_.*t.total) t.counter->Increment(static_cast<double>(s.*t.total - exported_.*t.total));
+      exported_.*t.total = s.*t.total;
+    }
     if (e.per_element_size() == 0) return;  // No estimate yet.
     for (int r = 0; r < e.per_element_size() && r < static_cast<int>(elements.size()); ++r) {
       const std::string element = elements[static_cast<size_t>(r)].Label();
@@ -104,10 +110,11 @@ class QuantifierMetrics {
   }
 
  private:
-  static void Advance(prometheus::Counter& counter, uint64_t total, uint64_t* exported) {
-    if (total > *exported) counter.Increment(static_cast<double>(total - *exported));
-    *exported = total;
-  }
+  // A counter and the stats total it follows.
+  struct Tally {
+    prometheus::Counter* counter;
+    uint64_t QuantifierStats::*total;
+  };
 
   prometheus::Family<prometheus::Gauge>& degree_;
   prometheus::Gauge& degree_eq3_;
@@ -119,7 +126,8 @@ class QuantifierMetrics {
   prometheus::Counter& samples_;
   prometheus::Family<prometheus::Counter>& rejected_;
   prometheus::Family<prometheus::Counter>& publishes_;
-  QuantifierStats exported_;
+  std::vector<Tally> tallies_;
+  QuantifierStats exported_;  // The totals the counters hold.
 };
 
 }  // namespace

@@ -438,27 +438,26 @@ TEST(QuantifierLoopTest, LambdaFollowsTheLearnersIterationThroughTheGate) {
   const proto::SymmetryEstimate& e = f.sink.published[0];
   EXPECT_EQ(e.learner_iteration(), 400u);
   EXPECT_NEAR(e.lambda_augment(), e.d_mean() * std::exp(-0.001 * 400), 1e-12);
-  // A snapshot of the same epoch far ahead (a forged version) is refused: k stays.
-  proto::WeightsSnapshot forged = w;
-  forged.set_version(w.version() + NavigationConfig().services().max_version_jump() + 1);
-  forged.set_learner_iteration(forged.version());
-  f.weights.queue.push_back(forged);
-  f.now += std::chrono::seconds(1);
-  f.Offer(1, 4);
-  f.loop->RunOnce();
+  // A forged snapshot of the learner's epoch, offered a second later with fresh chunks.
+  const auto offer_forged = [&](uint64_t version, uint64_t iteration, uint64_t seed) {
+    proto::WeightsSnapshot forged = w;
+    forged.set_version(version);
+    forged.set_learner_iteration(iteration);
+    f.weights.queue.push_back(forged);
+    f.now += std::chrono::seconds(1);
+    f.Offer(1, seed);
+    f.loop->RunOnce();
+  };
+  // One far ahead (a forged version) is refused: k stays.
+  const uint64_t far = w.version() + NavigationConfig().services().max_version_jump() + 1;
+  offer_forged(far, far, 4);
   ASSERT_EQ(f.refused.size(), 1u);
   EXPECT_EQ(f.refused[0], rollout::weights_refusal::kVersionJump);
   EXPECT_EQ(f.loop->stats().learner_iteration, 400u);
   EXPECT_EQ(f.sink.published.back().learner_iteration(), 400u);
   // So is the next version claiming a k past itself (within the jump bound,
   // it would have zeroed the published λ).
-  proto::WeightsSnapshot inflated = w;
-  inflated.set_version(w.version() + 1);
-  inflated.set_learner_iteration(1u << 30);
-  f.weights.queue.push_back(inflated);
-  f.now += std::chrono::seconds(1);
-  f.Offer(1, 5);
-  f.loop->RunOnce();
+  offer_forged(w.version() + 1, 1u << 30, 5);
   ASSERT_EQ(f.refused.size(), 2u);
   EXPECT_EQ(f.refused[1], rollout::weights_refusal::kIterationAhead);
   EXPECT_EQ(f.sink.published.back().learner_iteration(), 400u);
