@@ -1,7 +1,7 @@
 // What a replay server reads and writes, without the transport: the DDS
 // service plugs the bus's topics in (replay_service.cc), tests plug fakes.
-// No call waits for data for long (the bus's chunk reader pauses up to 5 ms:
-// the service loop's one sleep).
+// No call waits for data for long (the bus's PollChunks pauses up to 5 ms
+// until a chunk or a request arrives: the service loop's one sleep).
 #pragma once
 
 #include <cstddef>

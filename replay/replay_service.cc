@@ -8,6 +8,7 @@
 #include "core/bus/publisher.h"
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
+#include "core/bus/wait_set.h"
 #include "replay/offpolicy_server.h"
 #include "replay/onpolicy_server.h"
 #include "replay/replay_metrics.h"
@@ -22,10 +23,20 @@ using std::chrono::milliseconds;
 class BusInbox : public ReplayInbox {
  public:
   explicit BusInbox(bus::Participant& p)
-      : chunks_(p, bus::topics::kTrajectories), requests_(p, bus::topics::kSampleRequests), credit_(p, bus::topics::kCreditRequests) {}
-  // The chunk reader waits up to 5 ms: the loop's one pause, so that an idle replay sleeps.
+      : chunks_(p, bus::topics::kTrajectories),
+        requests_(p, bus::topics::kSampleRequests),
+        credit_(p, bus::topics::kCreditRequests),
+        any_(p) {
+    any_.Add(chunks_);
+    any_.Add(requests_);
+    any_.Add(credit_);
+  }
+  // The loop's one pause, so that an idle replay sleeps: up to 5 ms, until a
+  // chunk or a request arrives (a learner's request used to wait out the
+  // chunk reader's pause: ≈ 2.5 ms of every update).
   void PollChunks(size_t max, const std::function<void(const proto::TrajectoryChunk&)>& each) override {
-    chunks_.TakeEach(milliseconds(5), max, each);
+    any_.Wait(milliseconds(5));
+    chunks_.TakeEach(milliseconds(0), max, each);
   }
   std::vector<proto::SampleRequest> PollRequests() override { return requests_.Take(milliseconds(0)); }
   std::vector<proto::CreditRequest> PollCreditRequests() override { return credit_.Take(milliseconds(0)); }
@@ -34,6 +45,7 @@ class BusInbox : public ReplayInbox {
   bus::Subscriber<proto::TrajectoryChunk> chunks_;
   bus::Subscriber<proto::SampleRequest> requests_;
   bus::Subscriber<proto::CreditRequest> credit_;
+  bus::WaitSet any_;  // Last: the subscribers it waits on outlive it.
 };
 
 class BusOutbox : public ReplayOutbox {

@@ -8,6 +8,7 @@
 #include "core/bus/publisher.h"
 #include "core/bus/subscriber.h"
 #include "core/bus/topics.h"
+#include "core/bus/wait_set.h"
 #include "core/error.h"
 #include "tests/util/messages.h"
 #include "tests/util/test_util.h"
@@ -97,6 +98,30 @@ TEST(BusTest, LatestTopicGivesALateJoinerOnlyTheNewest) {
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(got[0].version(), 3u);
   EXPECT_TRUE(late.Take(milliseconds(200)).empty());
+}
+
+TEST(BusTest, WaitSetWakesOnAnyOfItsSubscribers) {
+  Participant participant(testing::HermeticBusOptions("waitset"));
+  Subscriber<proto::TrajectoryChunk> chunks(participant, topics::kTrajectories);
+  Subscriber<proto::SampleRequest> requests(participant, topics::kSampleRequests);
+  WaitSet any(participant);
+  any.Add(chunks);
+  any.Add(requests);
+  Publisher<proto::SampleRequest> pub(participant, topics::kSampleRequests);
+  ASSERT_TRUE(pub.WaitForSubscribers(1, milliseconds(5000)));
+  EXPECT_FALSE(any.Wait(milliseconds(50)));  // Nothing on either.
+
+  // A request wakes a wait that a chunk reader alone would have slept out.
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_TRUE(pub.Publish(testing::ExampleSampleRequest(7)));
+  EXPECT_TRUE(any.Wait(milliseconds(10000)));
+  EXPECT_LT(std::chrono::steady_clock::now() - start, milliseconds(5000));
+  EXPECT_TRUE(chunks.Take(milliseconds(0)).empty());
+  // The subscriber's own wait still works beside the set's.
+  const auto got = requests.Take(milliseconds(5000));
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].request_id(), 7u);
+  EXPECT_FALSE(any.Wait(milliseconds(50)));  // Taken: nothing left to wake on.
 }
 
 TEST(BusTest, BadDomainIsAClearError) {

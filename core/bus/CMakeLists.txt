@@ -10,6 +10,6 @@ find_path(PSE_DDS_SECURITY_DIR NAMES libdds_security_auth.so
   NO_DEFAULT_PATH REQUIRED)
 
 pse_library(pse_bus
-  SRCS bus_stats.cc participant.cc participant_security.cc qos.cc raw_endpoint.cc
+  SRCS bus_stats.cc participant.cc participant_security.cc qos.cc raw_endpoint.cc wait_set.cc
   DEPS pse_proto pse_envelope pse_security CycloneDDS::ddsc spdlog::spdlog)
 target_compile_definitions(pse_bus PRIVATE PSE_DDS_SECURITY_DIR="${PSE_DDS_SECURITY_DIR}")

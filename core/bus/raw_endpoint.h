@@ -49,6 +49,8 @@ class RawPublisher {
   int32_t writer_ = 0;
 };
 
+class WaitSet;
+
 class RawSubscriber {
  public:
   // Receives samples whose envelope names `type_name` and the participant's run.
@@ -74,6 +76,7 @@ class RawSubscriber {
   const std::string& topic() const { return topic_; }
 
  private:
+  friend class WaitSet;  // Attaches read_condition_ to a set waiting on several topics (wait_set.h).
   bool Wait(std::chrono::milliseconds timeout);
 
   Participant& participant_;

@@ -57,6 +57,7 @@ class Subscriber {
   }
 
   int publisher_count() const { return raw_.publisher_count(); }
+  RawSubscriber& raw() { return raw_; }  // For a WaitSet (wait_set.h).
 
  private:
   RawSubscriber raw_;
