@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 
@@ -46,7 +47,10 @@ double MedianPairwiseDistance(const Eigen::Ref<const Eigen::MatrixXd>& x, const 
 }
 
 double Proposition1Bound(double epsilon, double delta, double gamma) {
-  return epsilon / (1.0 - gamma) + gamma * delta / (1.0 - gamma);
+  const double numerator = epsilon + gamma * delta;
+  if (gamma < 1.0) return numerator / (1.0 - gamma);
+  // γ = 1 (validate allows it): no discounting, so any gap grows without bound; 0/0 would be NaN.
+  return numerator > 0 ? std::numeric_limits<double>::infinity() : 0.0;
 }
 
 MeanStd Summarize(const std::vector<double>& values) {

@@ -22,7 +22,7 @@ double GaussianMmd2(const Eigen::Ref<const Eigen::MatrixXd>& x, const Eigen::Ref
 // bandwidth heuristic); 1 if all rows coincide.
 double MedianPairwiseDistance(const Eigen::Ref<const Eigen::MatrixXd>& x, const Eigen::Ref<const Eigen::MatrixXd>& y);
 
-// Proposition 1: ε/(1−γ) + γ·δ/(1−γ).
+// Proposition 1: ε/(1−γ) + γ·δ/(1−γ); with γ = 1 +∞, or 0 where ε = δ = 0.
 double Proposition1Bound(double epsilon, double delta, double gamma);
 
 struct MeanStd {

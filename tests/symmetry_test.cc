@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 
@@ -281,6 +282,9 @@ TEST(DegreeTest, MmdIsZeroForOneSampleAndPositiveForShiftedOnes) {
   EXPECT_GT(GaussianMmd2(x, y, 1.0), 0.5);
   EXPECT_LT(GaussianMmd2(x, x, 1.0), 1e-12);
   EXPECT_DOUBLE_EQ(Proposition1Bound(0.1, 0.2, 0.9), 0.1 / 0.1 + 0.9 * 0.2 / 0.1);
+  // γ = 1 (a valid config): no NaN on the gauge.
+  EXPECT_EQ(Proposition1Bound(0.1, 0.2, 1.0), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(Proposition1Bound(0.0, 0.0, 1.0), 0.0);
 }
 
 }  // namespace
