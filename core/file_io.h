@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -42,8 +43,11 @@ enum class Durability {
 // loss too (without the flushes a renamed file can come back empty). Throws
 // pse::Error naming the file and the cause; a failed write leaves no path.tmp
 // behind (on a full disk each would hold on to the space the next try needs).
+// `halfway`, if given, runs once half the bytes are in path.tmp (a test hook:
+// a learner killed mid-write).
 inline void WriteFileAtomically(const std::string& path, std::string_view bytes,
-                                Durability durability = Durability::kDisk) {
+                                Durability durability = Durability::kDisk,
+                                const std::function<void()>& halfway = {}) {
   const std::string tmp = path + ".tmp";
   // `err` is the failed call's errno, taken before close() or the message's
   // allocation can change it.
@@ -54,16 +58,24 @@ inline void WriteFileAtomically(const std::string& path, std::string_view bytes,
   };
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);  // Less the umask.
   if (fd < 0) throw Error("cannot write " + tmp + ": " + std::strerror(errno));
-  for (size_t done = 0; done < bytes.size();) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int err = n < 0 ? errno : ENOSPC;  // 0 bytes written: the disk took no more.
-      ::close(fd);
-      fail("cannot write " + tmp, err);
+  const auto write_until = [&](size_t& done, size_t end) {
+    while (done < end) {
+      const ssize_t n = ::write(fd, bytes.data() + done, end - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const int err = n < 0 ? errno : ENOSPC;  // 0 bytes written: the disk took no more.
+        ::close(fd);
+        fail("cannot write " + tmp, err);
+      }
+      done += static_cast<size_t>(n);
     }
-    done += static_cast<size_t>(n);
+  };
+  size_t done = 0;
+  if (halfway) {
+    write_until(done, bytes.size() / 2);
+    halfway();
   }
+  write_until(done, bytes.size());
   if (durability == Durability::kDisk && ::fsync(fd) != 0) {
     const int err = errno;
     ::close(fd);

@@ -99,52 +99,44 @@ std::string WriteSealedFile(const std::string& dir, const std::string& prefix, u
   return path;
 }
 
-std::string NewestSealedFile(const std::string& dir, const std::string& prefix) {
-  std::string newest;
+std::vector<std::string> SealedFiles(const std::string& dir, const std::string& prefix) {
+  std::vector<std::string> files;
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return newest;
+  if (!fs::is_directory(dir, ec)) return files;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (HasPrefix(name, prefix) && entry.path().extension() == ".pb" &&
-        (newest.empty() || name > fs::path(newest).filename().string())) {
-      newest = entry.path().string();
+    if (HasPrefix(entry.path().filename().string(), prefix) && entry.path().extension() == ".pb") {
+      files.push_back(entry.path().string());
     }
   }
-  return newest;
+  std::sort(files.rbegin(), files.rend());  // Zero-padded sequence numbers: newest first.
+  return files;
+}
+
+std::string NewestSealedFile(const std::string& dir, const std::string& prefix) {
+  const std::vector<std::string> files = SealedFiles(dir, prefix);
+  return files.empty() ? "" : files.front();
 }
 
 void PruneSealedFiles(const std::string& dir, const std::string& prefix, uint32_t keep) {
-  std::vector<fs::path> files;
+  const std::vector<std::string> files = SealedFiles(dir, prefix);
   std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    if (HasPrefix(entry.path().filename().string(), prefix) && entry.path().extension() == ".pb") {
-      files.push_back(entry.path());
-    }
-  }
-  if (files.size() <= keep) return;
-  std::sort(files.begin(), files.end());  // Zero-padded sequence numbers: oldest first.
-  for (size_t i = 0; i + keep < files.size(); ++i) fs::remove(files[i], ec);
+  for (size_t i = keep; i < files.size(); ++i) fs::remove(files[i], ec);
 }
 
 std::string NewestReadableSealedFile(const std::string& dir, const std::string& prefix, const std::string& what,
                                      const std::function<std::string(const std::string& path)>& read,
                                      std::vector<std::string>* skipped) {
-  std::vector<std::string> candidates;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return "";
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (!HasPrefix(name, prefix)) continue;
-    if (entry.path().extension() == ".pb") {
-      candidates.push_back(entry.path().string());
-    } else if (name.size() > 7 && name.compare(name.size() - 7, 7, ".pb.tmp") == 0) {
+    if (HasPrefix(name, prefix) && name.size() > 7 && name.compare(name.size() - 7, 7, ".pb.tmp") == 0) {
       spdlog::warn("{}: skipped {}: a write that did not finish (removed)", what, entry.path().string());
       if (skipped != nullptr) skipped->push_back(entry.path().string());
       fs::remove(entry.path(), ec);
     }
   }
-  std::sort(candidates.rbegin(), candidates.rend());  // Newest first.
-  for (const std::string& path : candidates) {
+  for (const std::string& path : SealedFiles(dir, prefix)) {
     const std::string problem = read(path);
     if (problem.empty()) return path;
     fs::rename(path, path + ".unreadable", ec);

@@ -41,6 +41,9 @@ using AtomicWrite = std::function<void(const std::string& path, const std::strin
 std::string WriteSealedFile(const std::string& dir, const std::string& prefix, uint64_t seq, const std::string& bytes,
                             const AtomicWrite& write = nullptr);
 
+// Every <prefix>*.pb in `dir`, newest first (none if `dir` is missing).
+std::vector<std::string> SealedFiles(const std::string& dir, const std::string& prefix);
+
 // The newest <prefix>*.pb in `dir`, or "" if there is none.
 std::string NewestSealedFile(const std::string& dir, const std::string& prefix);
 

@@ -206,6 +206,9 @@ TEST(CheckpointFilesTest, ResumeSkipsUnfinishedAndUnreadableCheckpoints) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("is empty"), std::string::npos) << e.what();
   }
+  EXPECT_TRUE(HasReadableCheckpoint(dir));
+  EXPECT_TRUE(std::filesystem::exists(unfinished)) << "asking moves nothing";
+  EXPECT_TRUE(std::filesystem::exists(corrupt));
   std::vector<std::string> skipped;
   EXPECT_EQ(NewestReadableCheckpoint(dir, &skipped), good);
   EXPECT_EQ(skipped, (std::vector<std::string>{unfinished, empty, corrupt}));
@@ -233,6 +236,10 @@ TEST(CheckpointFilesTest, ResumeSkipsUnfinishedAndUnreadableCheckpoints) {
   PruneCheckpoints(dir, 1);
   EXPECT_FALSE(std::filesystem::exists(dir + "/ckpt-00000004.pb")) << "only the newest is kept";
   EXPECT_TRUE(std::filesystem::exists(good));
+  // Only files that do not read: none counts.
+  WriteFileAtomically(good, "");
+  EXPECT_FALSE(HasReadableCheckpoint(dir));
+  EXPECT_FALSE(HasReadableCheckpoint(dir + "/missing"));
 }
 
 // The start-up weights timed out on the bus: without them the actors make no

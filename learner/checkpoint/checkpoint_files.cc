@@ -4,8 +4,6 @@
 
 #include <chrono>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <thread>
 #include <utility>
 
@@ -15,26 +13,7 @@
 #include "learner/checkpoint/checkpoint_digest.h"
 
 namespace pse::learner {
-namespace fs = std::filesystem;
 namespace {
-
-// WriteFileAtomically with the test hook's pause after half the bytes.
-void WriteWithPause(const std::string& path, const std::string& bytes, int pause_ms) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    const std::streamsize half = static_cast<std::streamsize>(bytes.size() / 2);
-    out.write(bytes.data(), half);
-    out.flush();
-    spdlog::warn("checkpoint: paused mid-write of {} for {} ms (PSE_TEST_CHECKPOINT_PAUSE_MS)", path, pause_ms);
-    std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms));
-    out.write(bytes.data() + half, static_cast<std::streamsize>(bytes.size()) - half);
-    if (!out.flush()) throw Error("cannot write " + tmp);
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw Error("cannot rename " + tmp + " to " + path + ": " + ec.message());
-}
 
 constexpr char kPrefix[] = "ckpt-";
 
@@ -46,7 +25,12 @@ std::string WriteCheckpoint(const std::string& dir, uint64_t iteration, const pr
   if (from != nullptr && iteration < std::strtoull(from, nullptr, 10)) pause = nullptr;
   AtomicWrite write;
   if (pause != nullptr) {
-    write = [ms = std::atoi(pause)](const std::string& path, const std::string& bytes) { WriteWithPause(path, bytes, ms); };
+    write = [ms = std::atoi(pause)](const std::string& path, const std::string& bytes) {
+      WriteFileAtomically(path, bytes, Durability::kDisk, [&] {
+        spdlog::warn("checkpoint: paused mid-write of {} for {} ms (PSE_TEST_CHECKPOINT_PAUSE_MS)", path, ms);
+        std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+      });
+    };
   }
   try {
     return WriteSealedFile(dir, kPrefix, iteration, SealCheckpoint(checkpoint), write);
@@ -73,6 +57,17 @@ std::string NewestReadableCheckpoint(const std::string& dir, std::vector<std::st
         }
       },
       skipped);
+}
+
+bool HasReadableCheckpoint(const std::string& dir) {
+  for (const std::string& path : SealedFiles(dir, kPrefix)) {
+    try {
+      ReadCheckpoint(path);
+      return true;
+    } catch (const Error&) {
+    }
+  }
+  return false;
 }
 
 proto::Checkpoint ReadCheckpoint(const std::string& path) {
