@@ -94,6 +94,11 @@ class QuantifierMetrics {
       exported_.*t.total = s.*t.total;
     }
     if (e.per_element_size() == 0) return;  // No estimate yet.
+    // A new estimate is made once per publish period, published or not: the
+    // gauges (a label lookup each) are set then, not on every pass.
+    const uint64_t made = s.published + s.publish_failed;
+    if (made == estimates_exported_) return;
+    estimates_exported_ = made;
     for (int r = 0; r < e.per_element_size() && r < static_cast<int>(elements.size()); ++r) {
       const std::string element = elements[static_cast<size_t>(r)].Label();
       degree_.Add({{"element", element}}).Set(e.per_element(r).d_mean());
@@ -128,6 +133,7 @@ class QuantifierMetrics {
   prometheus::Family<prometheus::Counter>& publishes_;
   std::vector<Tally> tallies_;
   QuantifierStats exported_;  // The totals the counters hold.
+  uint64_t estimates_exported_ = 0;  // Estimates made (published + failed) when the gauges were last set.
 };
 
 }  // namespace
