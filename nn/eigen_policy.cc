@@ -47,13 +47,17 @@ void LayerNormRows(Eigen::MatrixXf* x, const Eigen::RowVectorXf& gain, const Eig
   // as the row-by-row definition (policy_test).
   if (x->cols() == 0) return;  // Nothing to normalise (and no first column to start the sums).
   const float n = static_cast<float>(x->cols());
-  Eigen::ArrayXf sum = x->col(0).array();
-  for (Eigen::Index c = 1; c < x->cols(); ++c) sum += x->col(c).array();
-  x->array().colwise() -= sum / n;
-  sum = x->col(0).array().square();
-  for (Eigen::Index c = 1; c < x->cols(); ++c) sum += x->col(c).array().square();
-  for (Eigen::Index r = 0; r < sum.size(); ++r) sum(r) = std::sqrt(sum(r) / n + 1e-5f);
-  for (Eigen::Index c = 0; c < x->cols(); ++c) x->col(c) = (x->col(c).array() / sum * gain(c) + bias(c)).matrix();
+  // Each row's sum of term(column) over its columns, left to right.
+  const auto row_sums = [x](const auto& term) {
+    Eigen::ArrayXf sums = term(x->col(0).array());
+    for (Eigen::Index c = 1; c < x->cols(); ++c) sums += term(x->col(c).array());
+    return sums;
+  };
+  const Eigen::ArrayXf mean = row_sums([](const auto& col) { return col; }) / n;
+  x->array().colwise() -= mean;
+  Eigen::ArrayXf stddev = row_sums([](const auto& col) { return col.square(); });
+  for (Eigen::Index r = 0; r < stddev.size(); ++r) stddev(r) = std::sqrt(stddev(r) / n + 1e-5f);
+  for (Eigen::Index c = 0; c < x->cols(); ++c) x->col(c) = (x->col(c).array() / stddev * gain(c) + bias(c)).matrix();
 }
 
 EigenPolicy EigenPolicy::FromSnapshot(const proto::WeightsSnapshot& snapshot) {
