@@ -5,6 +5,7 @@
 # lanes 2 / lanes 1).
 #   bench/actor_lanes_ab.sh PAIRS CONFIG OUT [SECONDS]
 #   bench/actor_lanes_ab.sh 4 configs/navigation.pbtxt runs/lanes 80    # about 11 minutes
+# BIN=DIR runs another build's binaries (default build/bin).
 # Nothing else should run beside it.
 set -eu
 PAIRS=$1

@@ -47,6 +47,7 @@ while [ "$pair" -lt "$PAIRS" ]; do
     set -- "$bin/pse" up --config "$config" --steps 0 --duration "$SECONDS_EACH" --out "$run"
     if [ -n "$CPUS" ]; then set -- taskset -c "$CPUS" "$@"; fi
     "$@" > "$run.log" 2>&1 || { echo "pse up failed (pair $pair, $side): see $run.log" >&2; exit 1; }
+    [ -f "$run/status.csv" ] || { echo "no status.csv in $run (pair $pair, $side): see $run.log" >&2; exit 1; }
     r=$(rate "$run/status.csv")
     [ "$r" != none ] || { echo "no trained steps after 20 s in $run/status.csv" >&2; exit 1; }
     eval "rate$side=$r"

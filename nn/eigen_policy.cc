@@ -53,9 +53,10 @@ void LayerNormRows(Eigen::MatrixXf* x, const Eigen::RowVectorXf& gain, const Eig
     for (Eigen::Index c = 1; c < x->cols(); ++c) sums += term(x->col(c).array());
     return sums;
   };
-  const Eigen::ArrayXf mean = row_sums([](const auto& col) { return col; }) / n;
+  Eigen::ArrayXf mean = row_sums([](const auto& col) { return col; });
+  mean /= n;
   x->array().colwise() -= mean;
-  Eigen::ArrayXf stddev = row_sums([](const auto& col) { return col.square(); });
+  Eigen::ArrayXf stddev = row_sums([](const auto& col) { return col.square(); });  // Sums of squares, then:
   for (Eigen::Index r = 0; r < stddev.size(); ++r) stddev(r) = std::sqrt(stddev(r) / n + 1e-5f);
   for (Eigen::Index c = 0; c < x->cols(); ++c) x->col(c) = (x->col(c).array() / stddev * gain(c) + bias(c)).matrix();
 }

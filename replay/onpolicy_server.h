@@ -55,7 +55,8 @@ class OnPolicyServer {
 
   // Takes what arrived, serves what can be served, plans and (when changed,
   // or once a second) sends credit. Waits only as long as the inbox's polls
-  // do (the bus's chunk reader: up to 5 ms, the service loop's one pause).
+  // do (the bus's: up to 5 ms until a chunk or a request arrives, the service
+  // loop's one pause).
   void RunOnce();
   void Close() { buffer_.Close(); }
 

@@ -22,14 +22,16 @@ using std::chrono::milliseconds;
 
 class BusInbox : public ReplayInbox {
  public:
-  explicit BusInbox(bus::Participant& p)
+  // `credit`: the server takes credit requests (on-policy). A reader nobody
+  // takes from would keep the wait set triggered and the loop spinning.
+  BusInbox(bus::Participant& p, bool credit)
       : chunks_(p, bus::topics::kTrajectories),
         requests_(p, bus::topics::kSampleRequests),
         credit_(p, bus::topics::kCreditRequests),
         any_(p) {
     any_.Add(chunks_);
     any_.Add(requests_);
-    any_.Add(credit_);
+    if (credit) any_.Add(credit_);
   }
   // The loop's one pause, so that an idle replay sleeps: up to 5 ms, until a
   // chunk or a request arrives (a learner's request used to wait out the
@@ -75,7 +77,7 @@ void RunReplayService(ServiceContext& ctx, const std::string& table_dir) {
   const proto::ExperimentConfig& config = ctx.config();
   const sim::TaskSpec task = sim::MakeTaskSpec(config.task(), sim::EnvOptionsFromConfig(config));
   ctx.StartMetrics(static_cast<uint16_t>(config.services().replay_metrics_port()));
-  BusInbox inbox(ctx.bus());
+  BusInbox inbox(ctx.bus(), /*credit=*/config.algorithm() == proto::MAPPO);
   BusOutbox outbox(ctx.bus());
   if (config.algorithm() != proto::MAPPO) {
     ReplayMetrics metrics(ctx.metrics().registry(), ReplayMetrics::Kind::kOffPolicy);

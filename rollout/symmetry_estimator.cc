@@ -193,7 +193,13 @@ std::string QuantifyResult::Json(const std::string& task, double level) const {
       sep = ", ";
     }
   }
-  out << "}, \"epsilon\": " << epsilon << ", \"delta\": " << delta << ", \"bound\": " << bound << "}";
+  out << "}, \"epsilon\": " << epsilon << ", \"delta\": " << delta << ", \"bound\": ";
+  if (std::isfinite(bound)) {
+    out << bound;
+  } else {
+    out << "null";  // γ = 1: JSON has no infinity.
+  }
+  out << "}";
   return out.str();
 }
 

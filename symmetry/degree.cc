@@ -47,10 +47,10 @@ double MedianPairwiseDistance(const Eigen::Ref<const Eigen::MatrixXd>& x, const 
 }
 
 double Proposition1Bound(double epsilon, double delta, double gamma) {
-  const double numerator = epsilon + gamma * delta;
-  if (gamma < 1.0) return numerator / (1.0 - gamma);
+  if (gamma < 1.0) return epsilon / (1.0 - gamma) + gamma * delta / (1.0 - gamma);
   // γ = 1 (validate allows it): no discounting, so any gap grows without bound; 0/0 would be NaN.
-  return numerator > 0 ? std::numeric_limits<double>::infinity() : 0.0;
+  const double gaps = epsilon + gamma * delta;
+  return gaps == 0 ? 0.0 : gaps > 0 ? std::numeric_limits<double>::infinity() : gaps;
 }
 
 MeanStd Summarize(const std::vector<double>& values) {

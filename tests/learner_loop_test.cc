@@ -206,7 +206,7 @@ TEST(CheckpointFilesTest, ResumeSkipsUnfinishedAndUnreadableCheckpoints) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("is empty"), std::string::npos) << e.what();
   }
-  EXPECT_TRUE(HasReadableCheckpoint(dir));
+  EXPECT_EQ(FindReadableCheckpoint(dir), good);
   EXPECT_TRUE(std::filesystem::exists(unfinished)) << "asking moves nothing";
   EXPECT_TRUE(std::filesystem::exists(corrupt));
   std::vector<std::string> skipped;
@@ -238,8 +238,8 @@ TEST(CheckpointFilesTest, ResumeSkipsUnfinishedAndUnreadableCheckpoints) {
   EXPECT_TRUE(std::filesystem::exists(good));
   // Only files that do not read: none counts.
   WriteFileAtomically(good, "");
-  EXPECT_FALSE(HasReadableCheckpoint(dir));
-  EXPECT_FALSE(HasReadableCheckpoint(dir + "/missing"));
+  EXPECT_EQ(FindReadableCheckpoint(dir), "");
+  EXPECT_EQ(FindReadableCheckpoint(dir + "/missing"), "");
 }
 
 // The start-up weights timed out on the bus: without them the actors make no

@@ -243,10 +243,9 @@ int Up(const Args& args) {
       }
       const auto code = c.process->Wait(milliseconds(0));
       if (!code) continue;
-      // One that reads, not merely a file: an empty one is what a power loss after its rename leaves.
-      const bool has_checkpoint = learner::HasReadableCheckpoint(out + "/checkpoints");
       std::printf("[up] %s (pid %d) exited with status %d\n", c.name.c_str(), c.process->pid(), *code);
-      if (!c.restart && !has_checkpoint) {
+      // One that reads, not merely a file: an empty one is what a power loss after its rename leaves.
+      if (!c.restart && learner::FindReadableCheckpoint(out + "/checkpoints").empty()) {
         std::printf("[up] stopping the run: the learner died before writing a checkpoint (see %s)\n", c.log.c_str());
         exit_code = 1;
         stop = true;
@@ -414,7 +413,7 @@ int Up(const Args& args) {
         << eval_risky << ',' << learner_steps << ',' << mean_return / agents << '\n';
     csv.flush();
     if (training_done) {
-      const std::string newest = learner::NewestCheckpoint(out + "/checkpoints");
+      const std::string newest = learner::FindReadableCheckpoint(out + "/checkpoints");
       std::printf("[up] training done: the learner trained on %.0f env steps (budget %.0f) and stopped at v%.0f; "
                   "newest checkpoint %s\n[up] its mode on unseen episodes: %s/pse eval --weights %s --config %s "
                   "--episodes 100 --seed 1000\n",

@@ -59,15 +59,15 @@ std::string NewestReadableCheckpoint(const std::string& dir, std::vector<std::st
       skipped);
 }
 
-bool HasReadableCheckpoint(const std::string& dir) {
+std::string FindReadableCheckpoint(const std::string& dir) {
   for (const std::string& path : SealedFiles(dir, kPrefix)) {
     try {
       ReadCheckpoint(path);
-      return true;
+      return path;
     } catch (const Error&) {
     }
   }
-  return false;
+  return "";
 }
 
 proto::Checkpoint ReadCheckpoint(const std::string& path) {

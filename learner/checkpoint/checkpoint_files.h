@@ -33,9 +33,10 @@ std::string NewestCheckpoint(const std::string& dir);
 std::string NewestReadableCheckpoint(const std::string& dir, std::vector<std::string>* skipped = nullptr,
                                      proto::Checkpoint* read = nullptr);
 
-// True if some checkpoint in `dir` reads back. Touches nothing, so a
-// supervisor may ask while a learner writes the next one.
-bool HasReadableCheckpoint(const std::string& dir);
+// The newest checkpoint in `dir` that reads back, or "" if none does. Unlike
+// NewestReadableCheckpoint it touches nothing, so a supervisor may ask while
+// a learner writes the next one.
+std::string FindReadableCheckpoint(const std::string& dir);
 
 proto::Checkpoint ReadCheckpoint(const std::string& path);
 
