@@ -35,7 +35,7 @@ class BusInbox : public ReplayInbox {
   }
   // The loop's one pause, so that an idle replay sleeps: up to 5 ms, until a
   // chunk or a request arrives (a learner's request used to wait out the
-  // chunk reader's pause: ≈ 2.5 ms of every update).
+  // chunk reader's pause: ≈ 3 ms of every update).
   void PollChunks(size_t max, const std::function<void(const proto::TrajectoryChunk&)>& each) override {
     any_.Wait(milliseconds(5));
     chunks_.TakeEach(milliseconds(0), max, each);
