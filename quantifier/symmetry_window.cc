@@ -85,9 +85,9 @@ SymmetryWindow::SymmetryWindow(const proto::ExperimentConfig& config, bool measu
       d_(elements_.size()),
       rng_(config.seed() * 31337u + 7) {}
 
-void SymmetryWindow::Push(std::deque<double>& window, double value) const {
+void SymmetryWindow::Push(std::deque<double>& window, double value, size_t capacity) {
   window.push_back(value);
-  if (window.size() > window_) window.pop_front();
+  if (window.size() > capacity) window.pop_front();
 }
 
 void SymmetryWindow::Measure(const SymmetrySample& s) {
@@ -105,12 +105,14 @@ void SymmetryWindow::Measure(const SymmetrySample& s) {
       throw Error("the paired rollout gave a non-finite degree (a saved state outside what the simulator can step?)");
     }
   }
+  // D_eq3, ε and δ pool every element's values: `window` samples of them, as D's per-element windows hold.
+  const size_t pooled = window_ * elements_.size();
   for (size_t r = 0; r < elements_.size(); ++r) {
-    Push(d_[r], degrees[r].d);
-    Push(d_eq3_, degrees[r].d_eq3);
-    Push(gaps_, degrees[r].reward_gap);
+    Push(d_[r], degrees[r].d, window_);
+    Push(d_eq3_, degrees[r].d_eq3, pooled);
+    Push(gaps_, degrees[r].reward_gap, pooled);
   }
-  for (double delta : deltas) Push(deltas_, delta);
+  for (double delta : deltas) Push(deltas_, delta, pooled);
   ++measured_;
 }
 

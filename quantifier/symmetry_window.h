@@ -1,8 +1,8 @@
 // D where the policy goes: measures (s, a) samples taken from rollouts against
 // their transformed twins (rollout/symmetry_estimator.h) for every
 // non-identity element of the config's group, keeps the newest
-// `symmetry.window` values per element (with D_eq3, the reward gap ε and,
-// if asked, δ), and summarizes them as a SymmetryEstimate with λ at a learner
+// `symmetry.window` samples' values per element (with D_eq3, the reward gap ε
+// and, if asked, δ, pooled over the elements), and summarizes them as a SymmetryEstimate with λ at a learner
 // iteration. The quantifier service feeds it from the trajectory stream
 // (quantifier_loop.h), `pse train` from its own rollouts
 // (train/symmetry_source.h): both follow the same D. Thread-compatible.
@@ -89,7 +89,7 @@ class SymmetryWindow {
   const std::string& task_name() const { return pair_.spec().name; }
 
  private:
-  void Push(std::deque<double>& window, double value) const;
+  static void Push(std::deque<double>& window, double value, size_t capacity);
 
   proto::ExperimentConfig config_;
   rollout::QuantifyOptions options_;
@@ -98,7 +98,7 @@ class SymmetryWindow {
   bool measure_delta_;
   size_t window_;
   std::vector<std::deque<double>> d_;  // Per element.
-  std::deque<double> d_eq3_, gaps_, deltas_;
+  std::deque<double> d_eq3_, gaps_, deltas_;  // Every element's, pooled: window_ samples' worth.
   std::mt19937_64 rng_;
   uint64_t measured_ = 0;
 };

@@ -295,6 +295,29 @@ TEST(SymmetryWindowTest, TerrainBreaksTheSymmetryAndDeltaIsMeasured) {
   EXPECT_GT(w.Estimate(0).delta(), 0.0);
 }
 
+// A window as long as the samples measured drops nothing: its ε, δ and D_eq3
+// (pooled over the elements) are those of a window that keeps everything, as D is.
+TEST(SymmetryWindowTest, EpsilonDeltaAndDEq3SpanTheWindowsSamplesLikeD) {
+  proto::ExperimentConfig c = NavigationConfig();
+  c.set_level(4);
+  c.mutable_symmetry()->set_window(3);
+  proto::ExperimentConfig long_window = c;
+  long_window.mutable_symmetry()->set_window(100);
+  SymmetryWindow w(c, true), all(long_window, true);
+  const rollout::RolloutBatch b = Rollout(c, 3, 1, 11);
+  for (int e = 0; e < 3; ++e) {
+    w.Measure(SampleOfBatch(b, e, 1));  // Same seed, same calls: the same random draws.
+    all.Measure(SampleOfBatch(b, e, 1));
+  }
+  const proto::SymmetryEstimate short_e = w.Estimate(0), long_e = all.Estimate(0);
+  EXPECT_EQ(short_e.d_mean(), long_e.d_mean());
+  ASSERT_GT(long_e.epsilon(), 0.0);
+  ASSERT_GT(long_e.delta(), 0.0);
+  EXPECT_EQ(short_e.epsilon(), long_e.epsilon());
+  EXPECT_EQ(short_e.delta(), long_e.delta());
+  EXPECT_EQ(short_e.d_eq3_mean(), long_e.d_eq3_mean());
+}
+
 TEST(SymmetryWindowTest, AStateOfAnotherTaskIsRefusedAndPushesNothing) {
   const proto::ExperimentConfig c = NavigationConfig();
   SymmetryWindow w(c, false);
