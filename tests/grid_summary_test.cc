@@ -103,8 +103,9 @@ TEST(GridSummary, JsonPairsVariantsWithTheBaselineBySeed) {
 
 TEST(GridSummary, AFasterBetterVariantIsAheadAtEqualWallTime) {
   // pse: better per step and twice as fast. Compared from 4 s (20 % of the baseline's 20 s) to 10 s, where
-  // pse's runs end: at t it reads 12·(t − 1)/9 against the baseline's 11.5·(t/2 − 1)/9, ahead by
-  // (6.25·t − 0.5)/9, least at 4 s (2.72).
+  // pse's runs end, both averaged over 2 s (10 % of the baseline's run: two of pse's points, one of the
+  // baseline's): at t pse reads 12·(t − 1.5)/9 against the baseline's 11.5·(t/2 − 1)/9, ahead by
+  // (6.25·t − 6.5)/9, least at 4 s (2.06).
   std::vector<GridRun> runs;
   for (int seed : {3, 4}) {
     std::vector<double> slow, fast;
@@ -117,7 +118,30 @@ TEST(GridSummary, AFasterBetterVariantIsAheadAtEqualWallTime) {
   }
   const std::string json = GridSummaryJson(runs, "NAVIGATION");
   EXPECT_NE(json.find("\"ahead_at_equal_wall\": {\"from_s\": 4, \"to_s\": 10, \"points\": 4, \"share_ahead\": 1, "
-                      "\"min_margin\": 2.7222222}"),
+                      "\"min_margin\": 2.0555556}"),
+            std::string::npos) << json;
+}
+
+// Two curves with the same return at the same wall second, one of them from
+// half as many steps a second: at equal wall time they are level. Averaged
+// over 10 % of each curve's points the slower one would lag twice as many
+// seconds and read 4.5 behind; over the same 10 s it reads level, up to the
+// half spacing of its coarser points (+0.5).
+TEST(GridSummary, AtEqualWallTimeBothCurvesAreAveragedOverTheSameSeconds) {
+  Curve base_curve, slow_curve;
+  std::vector<double> base_wall, slow_wall;
+  for (int i = 1; i <= 100; ++i) {
+    base_curve.emplace_back(1000.0 * i, i);  // Return t at wall second t = i.
+    base_wall.push_back(i);
+    slow_curve.emplace_back(1000.0 * i, 2.0 * i);  // The same return at wall second 2i.
+    slow_wall.push_back(2.0 * i);
+  }
+  const std::vector<GridRun> runs = {{"baseline", 0, 1, base_curve, base_wall}, {"se", 0, 1, slow_curve, slow_wall}};
+  const std::string json = GridSummaryJson(runs, "NAVIGATION");
+  // From 20 s (20 % of the baseline's 100) to 100 s: the baseline's 81 points, each mean t − 4.5 (10
+  // points), the slower curve's t − 4 (5 points).
+  EXPECT_NE(json.find("\"ahead_at_equal_wall\": {\"from_s\": 20, \"to_s\": 100, \"points\": 81, \"share_ahead\": 1, "
+                      "\"min_margin\": 0.5}"),
             std::string::npos) << json;
 }
 

@@ -78,9 +78,12 @@ SeedStats PairedFinalDifference(const std::vector<const GridRun*>& a, const std:
 }
 
 // A cell against the baseline at equal wall time. Both seed-mean curves are
-// trailing-averaged as for the crossings (full windows only), and the cell's
-// is read, linearly between its points, at each baseline point from 20 % of
-// the baseline's run (its last mean wall time) to the earlier of the two ends.
+// trailing-averaged over the same wall seconds, 10 % of the baseline's run (a
+// window of 10 % of each curve's points, as for the crossings, would span
+// twice the seconds on a variant half as fast and make it lag twice as far
+// behind its own progress), and the cell's is read, linearly between its
+// points, at each baseline point from 20 % of the baseline's run (its last
+// mean wall time) to the earlier of the two ends.
 struct EqualWall {
   double from_s = 0, to_s = 0;
   int points = 0, ahead = 0;
@@ -89,16 +92,23 @@ struct EqualWall {
 std::optional<EqualWall> CompareAtEqualWall(const std::vector<const GridRun*>& cell,
                                             const std::vector<const GridRun*>& base) {
   if (!AllTimed(cell) || !AllTimed(base)) return std::nullopt;
-  // (mean wall seconds, trailing mean of the seed-mean return) at every full window.
-  auto smoothed = [](const std::vector<const GridRun*>& runs) {
-    const std::vector<SeedPoint> points = SeedSummary(runs);
+  const std::vector<SeedPoint> base_points = SeedSummary(base);
+  if (base_points.empty() || !(base_points.back().wall_s > 0)) return std::nullopt;
+  const double window_s = 0.1 * base_points.back().wall_s;
+  // (mean wall seconds, mean of the seed-mean return over the points in the
+  // window (t − window_s, t]) at every point whose window starts at or after
+  // the run's start (wall 0): full windows only.
+  auto smoothed = [window_s](const std::vector<SeedPoint>& points) {
     const Curve mean = MeanCurve(points);
     std::vector<std::pair<double, double>> out;
-    const size_t w = Window(mean);
-    for (size_t i = w - 1; i < mean.size(); ++i) out.emplace_back(points[i].wall_s, MeanOf(mean, i + 1 - w, i + 1));
+    size_t first = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+      while (points[first].wall_s <= points[i].wall_s - window_s) ++first;
+      if (points[i].wall_s >= window_s) out.emplace_back(points[i].wall_s, MeanOf(mean, first, i + 1));
+    }
     return out;
   };
-  const auto c = smoothed(cell), b = smoothed(base);
+  const auto c = smoothed(SeedSummary(cell)), b = smoothed(base_points);
   if (c.empty() || b.empty()) return std::nullopt;
   EqualWall e;
   e.from_s = std::max(0.2 * b.back().first, c.front().first);  // The cell's first full window may come later.

@@ -25,12 +25,11 @@ namespace pse::tools {
 // at most its last step), "wall_to_baseline_final" and its ratio (the same
 // crossing read in the seeds' mean wall-clock seconds at that point: equal
 // wall time), "ahead_at_equal_wall" (the cell's seed-mean curve against the
-// baseline's at equal wall seconds, both trailing-averaged, at the baseline's
-// points from 20 % of its run (or the cell's first full window) to the
-// earlier end: {from_s, to_s, points, share_ahead (margin > 0), min_margin};
-// null for the baseline, without a baseline or wall times, or with no point
-// to compare; each curve's window is 10 % of its own points, as for the
-// crossings),
+// baseline's at equal wall seconds, both trailing-averaged over the same
+// seconds, 10 % of the baseline's run, at the baseline's points from 20 % of
+// its run (or the cell's first full window) to the earlier end: {from_s, to_s,
+// points, share_ahead (margin > 0), min_margin}; null for the baseline,
+// without a baseline or wall times, or with no point to compare),
 // "final_wall_s" (mean over seeds of a run's last wall time),
 // "auc" (mean return over the curve, per seed then averaged)}]}. sd is the
 // sample standard deviation (n − 1), ci95 the t-interval of the mean
