@@ -77,12 +77,18 @@ LearnerLoop::LearnerLoop(const proto::ExperimentConfig& config, const std::strin
     resumed_ = true;
     spdlog::info("learner: resumed from {} at version {}", newest, version());
   }
-  // Whether to imitate is rank 0's call (it alone read the checkpoints); then
-  // every rank imitates, alike, before it takes rank 0's state: a rank waiting
-  // for that in one collective would give up after learner_group_timeout_s
-  // (30 s), and formation change's warm start takes minutes.
+  // Whether the run resumed and whether to imitate are rank 0's calls (it
+  // alone read the checkpoints); then every rank imitates, alike, before it
+  // takes rank 0's state: a rank waiting for that in one collective would give
+  // up after learner_group_timeout_s (30 s), and formation change's warm start
+  // takes minutes.
   bool imitate = mappo_ && !resumed_ && config.mappo().warm_start().iterations() > 0;
-  if (group_ != nullptr) imitate = group_->BroadcastBytes(leader() ? std::string(imitate ? "1" : "0") : "") == "1";
+  if (group_ != nullptr) {
+    const std::string calls = group_->BroadcastBytes(leader() ? std::string{resumed_ ? 'r' : 'f', imitate ? 'i' : '-'} : "");
+    if (calls.size() != 2) throw Error("learner group: rank 0's start-up calls did not arrive whole");
+    resumed_ = calls[0] == 'r';
+    imitate = calls[1] == 'i';
+  }
   if (imitate) {
     spdlog::info("learner: imitating the task's demonstrator for {} iterations before the first weights",
                  config.mappo().warm_start().iterations());
@@ -118,7 +124,6 @@ void LearnerLoop::ShareRankZeroState() {
     mappo_->Load(shared);
     RestoreRandomState(shared.trainer_rng_state(), "learner group: rank 0's state", &rng_);
     env_steps_ = shared.env_steps();
-    resumed_ = shared.iteration() > 0;
   }
   spdlog::info("learner: rank {} of {} holds rank 0's state at version {}", group_->rank(), group_->size(), version());
 }

@@ -56,7 +56,7 @@ class BusWeights : public WeightsSink {
   bus::Publisher<proto::WeightsSnapshot> publisher_;
 };
 
-// Estimates whose D or λ are not finite values in [0, 1], or that were
+// Estimates without a D, whose D or λ are not finite values in [0, 1], or that were
 // measured another way than this config says (horizon, definition, group
 // elements: a quantifier of another config under this run id), are dropped,
 // logged once per reason and counted (pse_bus_dropped_total{topic="pse_symmetry"}).

@@ -49,7 +49,7 @@ struct QuantifierStats {
   uint64_t samples = 0;            // Measured.
   uint64_t chunks_bad_state = 0;   // Chunks whose saved state did not parse (or sizes did not add up).
   uint64_t chunks_no_state = 0;    // Chunks with no saved state (actors that record none).
-  uint64_t chunks_too_short = 0;   // Chunks with fewer than the horizon's actions after their state.
+  uint64_t chunks_too_short = 0;   // Fewer than the horizon's actions after their state, no episode end among them.
   uint64_t chunks_other_config = 0;  // Chunks of another task or level than this quantifier's config.
   uint64_t replay_failed = 0;      // Samples the simulator could not replay.
   uint64_t samples_skipped = 0;    // Pending samples pushed out by newer ones.

@@ -17,6 +17,10 @@ namespace {
 
 constexpr int kDeltaDraws = 4;  // Next-state draws per side for δ, as pse quantify takes.
 
+void Trim(std::deque<double>& window, size_t capacity) {
+  while (window.size() > capacity) window.pop_front();
+}
+
 double MeanOf(const std::deque<double>& values) {
   return symmetry::Summarize(std::vector<double>(values.begin(), values.end())).mean;
 }
@@ -45,7 +49,14 @@ SampleRejection SampleOfChunk(const proto::TrajectoryChunk& c, int horizon, Symm
     return SampleRejection::kBadState;
   }
   if (c.dones_size() != 0 && c.dones_size() != steps) return SampleRejection::kBadState;
-  if (horizon < 1 || from + horizon > steps) return SampleRejection::kTooShort;
+  if (horizon < 1 || from >= steps) return SampleRejection::kTooShort;
+  if (from + horizon > steps) {
+    // Fewer than H actions left (a state an off-policy actor kept near its episode's end): usable
+    // if the episode ends among them, where the sample is cut in any case.
+    bool ends = false;
+    for (int64_t t = from; t < steps && !ends; ++t) ends = t < c.dones_size() && c.dones(static_cast<int>(t));
+    if (!ends) return SampleRejection::kTooShort;
+  }
   if (!out->state.ParseFromString(c.sim_states(0).data())) return SampleRejection::kBadState;
   out->actions.clear();
   for (int64_t t = from; t < from + horizon; ++t) {
@@ -87,7 +98,7 @@ SymmetryWindow::SymmetryWindow(const proto::ExperimentConfig& config, bool measu
 
 void SymmetryWindow::Push(std::deque<double>& window, double value, size_t capacity) {
   window.push_back(value);
-  if (window.size() > capacity) window.pop_front();
+  Trim(window, capacity);
 }
 
 void SymmetryWindow::Measure(const SymmetrySample& s) {
@@ -106,7 +117,7 @@ void SymmetryWindow::Measure(const SymmetrySample& s) {
     }
   }
   // D_eq3, ε and δ pool every element's values: `window` samples of them, as D's per-element windows hold.
-  const size_t pooled = window_ * elements_.size();
+  const size_t pooled = pooled_capacity();
   for (size_t r = 0; r < elements_.size(); ++r) {
     Push(d_[r], degrees[r].d, window_);
     Push(d_eq3_, degrees[r].d_eq3, pooled);
@@ -172,6 +183,10 @@ void SymmetryWindow::RestoreState(const std::string& text) {
   get(&gaps);
   get(&deltas);
   if (!in) throw Error("symmetry window: the saved state is cut short");
+  // A window saved under a larger symmetry.window keeps the newest values this one holds.
+  const size_t pooled = pooled_capacity();
+  for (auto& w : d) Trim(w, window_);
+  for (auto* w : {&d_eq3, &gaps, &deltas}) Trim(*w, pooled);
   d_ = std::move(d);
   d_eq3_ = std::move(d_eq3);
   gaps_ = std::move(gaps);

@@ -38,7 +38,7 @@ enum class SampleRejection {
   kNone,
   kNoState,   // It carries no saved state (not an error: actors may not record one).
   kBadState,  // Its saved state does not parse, or its sizes do not add up.
-  kTooShort,  // Fewer than `horizon` actions from its saved state's step on.
+  kTooShort,  // Fewer than `horizon` actions from its saved state's step on, and no episode end among them.
 };
 const char* RejectionName(SampleRejection r);  // "bad_state", …
 
@@ -90,6 +90,7 @@ class SymmetryWindow {
 
  private:
   static void Push(std::deque<double>& window, double value, size_t capacity);
+  size_t pooled_capacity() const { return window_ * elements_.size(); }  // D_eq3's, ε's and δ's.
 
   proto::ExperimentConfig config_;
   rollout::QuantifyOptions options_;

@@ -12,15 +12,23 @@ std::string Bad(const char* reason, const std::string& what, double value, std::
   return reason;
 }
 
+std::string Missing(const std::string& what, std::string* detail) {
+  if (detail != nullptr) *detail = what + " is not set";
+  return "no_degree";
+}
+
 }  // namespace
 
 std::string CheckEstimate(const proto::SymmetryEstimate& e, std::string* detail) {
+  // An unset D reads 0, inside [0, 1]: an empty or stray message would switch PSE off.
+  if (!e.has_d_mean()) return Missing("d_mean", detail);
   if (!UnitInterval(e.d_mean())) return Bad("bad_degree", "d_mean", e.d_mean(), detail);
   if (!UnitInterval(e.lambda_augment())) return Bad("bad_lambda", "lambda_augment", e.lambda_augment(), detail);
   if (!UnitInterval(e.lambda_loss())) return Bad("bad_lambda", "lambda_loss", e.lambda_loss(), detail);
   for (const proto::GroupElementEstimate& g : e.per_element()) {
     const std::string name = "element " + std::to_string(g.quarter_turns()) + (g.reflected() ? "r" : "");
     if (g.quarter_turns() > 3) return Bad("bad_element", name + " quarter_turns", g.quarter_turns(), detail);
+    if (!g.has_d_mean()) return Missing(name + " d_mean", detail);
     if (!UnitInterval(g.d_mean())) return Bad("bad_element", name + " d_mean", g.d_mean(), detail);
     if (g.has_lambda_augment() && !UnitInterval(g.lambda_augment())) {
       return Bad("bad_element", name + " lambda_augment", g.lambda_augment(), detail);

@@ -12,8 +12,8 @@
 
 namespace pse::symmetry {
 
-// "" when usable; else the drop reason ("bad_lambda", "bad_degree",
-// "bad_element"), with what is wrong in *detail.
+// "" when usable; else the drop reason ("no_degree": D or an element's D_g
+// unset, "bad_lambda", "bad_degree", "bad_element"), with what is wrong in *detail.
 std::string CheckEstimate(const proto::SymmetryEstimate& estimate, std::string* detail);
 
 // How a learner's config says D is measured: what its quantifier stamps on

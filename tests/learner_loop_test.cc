@@ -382,16 +382,21 @@ TEST(LearnerLoopTest, EveryRankOfAFreshGroupWarmStartsAndNoneOfAResumedOne) {
     std::vector<int> imitated(2, 0);
     std::vector<double> checksums(2);
     std::vector<uint64_t> steps(2);
+    std::vector<int> resumed(2, -1);
     testing::OnRanks(2, [&](int rank, LearnerGroup& group) {
       Pipe& pipe = pipes[static_cast<size_t>(rank)];
       LearnerLoop loop(config, dir + "/rank-" + std::to_string(rank), &pipe, &pipe, &pipe, &group,
                        [&](const WarmStartSummary&) { ++imitated[static_cast<size_t>(rank)]; });
+      resumed[static_cast<size_t>(rank)] = loop.resumed() ? 1 : 0;
       if (!resume && rank == 0) loop.Finish();  // A checkpoint for the second pass to resume from.
       checksums[static_cast<size_t>(rank)] = loop.WeightsChecksum();
       steps[static_cast<size_t>(rank)] = loop.env_steps();
     });
     EXPECT_EQ(imitated[0], resume ? 0 : 2) << "resume " << resume;
     EXPECT_EQ(imitated[1], resume ? 0 : 2) << "rank 1 imitates too; resume " << resume;
+    // Rank 1 read no checkpoint but resumed rank 0's (at version 0: the warm start's) all the same.
+    EXPECT_EQ(resumed[0], resume ? 1 : 0);
+    EXPECT_EQ(resumed[1], resumed[0]);
     EXPECT_EQ(checksums[0], checksums[1]) << "both hold rank 0's state";
     EXPECT_EQ(steps[0], 100u) << "2 iterations × 2 envs × 25 steps";
     EXPECT_EQ(steps[1], steps[0]);

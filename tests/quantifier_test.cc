@@ -95,6 +95,17 @@ TEST(SymmetrySampleTest, AWindowStopsAtTheEpisodesEnd) {
   ASSERT_EQ(SampleOfChunk(chunks[0], 3, &from_chunk), SampleRejection::kNone);
   ASSERT_EQ(from_chunk.actions.size(), 2u);
   for (size_t t = 0; t < 2; ++t) EXPECT_TRUE(from_chunk.actions[t].isApprox(cut.actions[t])) << t;
+  // A state kept at the chunk's last step (off-policy actors keep one anywhere in an episode): one
+  // action left of H = 3, usable where the episode ends there.
+  proto::TrajectoryChunk last = chunks[0];
+  const int final_step = static_cast<int>(last.num_steps()) - 1;
+  ASSERT_EQ(last.dones_size(), final_step + 1);
+  last.mutable_sim_states(0)->set_step(static_cast<uint32_t>(final_step));
+  last.set_dones(final_step, false);
+  EXPECT_EQ(SampleOfChunk(last, 3, &from_chunk), SampleRejection::kTooShort);
+  last.set_dones(final_step, true);
+  ASSERT_EQ(SampleOfChunk(last, 3, &from_chunk), SampleRejection::kNone);
+  EXPECT_EQ(from_chunk.actions.size(), 1u);
 }
 
 TEST(SymmetrySampleTest, ChunksWithoutAUsableStateAreNamed) {
@@ -366,6 +377,12 @@ TEST(SymmetryWindowTest, ASavedWindowRestoresExactlyAndGarbageIsRefused) {
   w.Measure(SampleOfBatch(b, 5, 1));  // Both measure the same next sample with their random streams.
   restored.Measure(SampleOfBatch(b, 5, 1));
   EXPECT_EQ(w.Estimate(3).SerializeAsString(), restored.Estimate(3).SerializeAsString());
+  proto::ExperimentConfig shorter = c;  // Resumed with a smaller symmetry.window: the newest values it holds.
+  shorter.mutable_symmetry()->set_window(2);
+  SymmetryWindow trimmed(shorter, false);
+  trimmed.RestoreState(w.SaveState());
+  const proto::SymmetryEstimate trimmed_estimate = trimmed.Estimate(3);
+  for (const auto& el : trimmed_estimate.per_element()) EXPECT_EQ(el.samples(), 2u);
   EXPECT_THROW(restored.RestoreState("not a window"), Error);
   proto::ExperimentConfig d4 = c;
   d4.mutable_symmetry()->set_group(proto::SymmetryConfig::D4);

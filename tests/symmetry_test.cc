@@ -318,6 +318,13 @@ TEST(EstimateCheckTest, NanOrOutOfRangeCoefficientsAreRefusedWithTheField) {
   bad = e;
   bad.mutable_per_element(0)->set_quarter_turns(7);
   EXPECT_EQ(CheckEstimate(bad, &detail), "bad_element");
+  // Unset, D reads 0, which is in range: an empty message would switch PSE off.
+  EXPECT_EQ(CheckEstimate(proto::SymmetryEstimate(), &detail), "no_degree");
+  EXPECT_NE(detail.find("d_mean"), std::string::npos) << detail;
+  bad = e;
+  bad.mutable_per_element(0)->clear_d_mean();
+  EXPECT_EQ(CheckEstimate(bad, &detail), "no_degree");
+  EXPECT_NE(detail.find("element 2 d_mean"), std::string::npos) << detail;
 }
 
 }  // namespace
