@@ -12,6 +12,8 @@
 namespace pse::rollout {
 namespace {
 
+constexpr int kPrefixAttempts = 100;  // Episodes drawn for one sample before giving up (a task that always ends at once).
+
 Eigen::VectorXd ToDouble(const Eigen::VectorXf& v) { return v.cast<double>(); }
 
 }  // namespace
@@ -121,9 +123,11 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
   const DegreeDefinition& chosen = options.degree;
 
   std::vector<double> gaps, deltas;
+  std::vector<int> sample_steps;
   std::array<std::array<std::vector<double>, 2>, 2> by_definition;
   std::vector<std::vector<double>> per_element(elements.size());
-  const int last_start = std::max(0, roller.episode_length() - options.horizon - 1);
+  // A state at step t leaves the H actions t … t + H − 1 inside the episode's time limit.
+  const int last_start = std::max(0, roller.episode_length() - options.horizon);
   if (options.policy != nullptr) rollout::CheckPolicyFitsTask(options.policy->spec(), spec);
   Eigen::MatrixXf obs;
   const auto act = [&](const sim::Env& env) -> Eigen::MatrixXf {
@@ -134,14 +138,27 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
   for (int s = 0; s < options.samples; ++s) {
     // A reachable state: a prefix of a fresh episode, then the H actions the
     // same behaviour takes from there (side A replays them from the state).
-    roller.Reset(options.seed * 100003u + static_cast<uint64_t>(s));
-    const int prefix = std::uniform_int_distribution<int>(0, last_start)(rng);
-    for (int t = 0; t < prefix; ++t) roller.Step(act(roller));
+    // An episode that ends inside the prefix (a task end, as wildlife's traps)
+    // is drawn again, prefix and all: stepping on past its end would reach
+    // states no episode visits, and redrawing keeps every step of every
+    // episode equally likely.
+    bool reached = false;
+    for (int attempt = 0; attempt < kPrefixAttempts && !reached; ++attempt) {
+      roller.Reset(options.seed * 100003u + static_cast<uint64_t>(s) + static_cast<uint64_t>(attempt) * 1000003u);
+      const int prefix = std::uniform_int_distribution<int>(0, last_start)(rng);
+      reached = true;
+      for (int t = 0; t < prefix && reached; ++t) reached = !roller.Step(act(roller)).done;
+    }
+    if (!reached) {
+      throw Error("quantify: " + std::to_string(kPrefixAttempts) + " episodes in a row ended before the drawn step");
+    }
+    sample_steps.push_back(roller.episode_step());
     const proto::SimStateData state = roller.Save(sim::Env::RandomStream::kOmit);  // The pair reseeds it.
     std::vector<Eigen::MatrixXf> actions;
     for (int h = 0; h < options.horizon; ++h) {
       actions.push_back(act(roller));
-      if (options.policy != nullptr) roller.Step(actions.back());
+      // The policy's next action needs the state after this one; after an episode's end there is none.
+      if (options.policy != nullptr && roller.Step(actions.back()).done) break;
     }
 
     for (size_t r = 0; r < elements.size(); ++r) {
@@ -172,6 +189,7 @@ QuantifyResult Quantify(const QuantifyOptions& options) {
   result.epsilon = symmetry::Summarize(gaps).mean;
   result.delta = deltas.empty() ? 0.0 : symmetry::Summarize(deltas).mean;
   result.bound = symmetry::Proposition1Bound(result.epsilon, result.delta, options.gamma);
+  result.sample_steps = std::move(sample_steps);
   return result;
 }
 

@@ -125,11 +125,14 @@ struct QuantifyResult {
   double epsilon = 0;  // Mean reward asymmetry.
   double delta = 0;    // Mean MMD between g·s' and s̄' samples.
   double bound = 0;    // Proposition 1.
+  std::vector<int> sample_steps;  // The episode step each sample's state was taken at.
   std::string Json(const std::string& task, double level) const;
 };
 
-// Draws `samples` states from random-policy (or `policy`) episodes and evaluates every
-// non-identity element (rotations, and reflections if dihedral) on each.
+// Draws `samples` states from random-policy (or `policy`) episodes, each at a
+// step drawn uniformly among those that leave H actions before the time limit
+// (an episode that ends before its drawn step is drawn again), and evaluates
+// every non-identity element (rotations, and reflections if dihedral) on each.
 QuantifyResult Quantify(const QuantifyOptions& options);
 
 }  // namespace pse::rollout

@@ -146,6 +146,25 @@ TEST(QuantifyTest, MeasureGivesTheDefinitionsDegreeAndEq3Beside) {
   EXPECT_LT(chosen.d, chosen.d_eq3);   // The half turn reverses the bias: the change shows it.
 }
 
+// States come from every step that leaves H actions before the time limit,
+// the last one included (4-step episodes, H = 2: steps 0, 1 and 2).
+TEST(QuantifyTest, StatesAreDrawnFromEveryStepThatLeavesTheHorizonsActions) {
+  rollout::QuantifyOptions o;
+  o.task = proto::NAVIGATION;
+  o.env.episode_length = 4;
+  o.samples = 60;
+  o.horizon = 2;
+  const rollout::QuantifyResult r = Quantify(o);
+  ASSERT_EQ(r.sample_steps.size(), 60u);
+  std::vector<int> count(4, 0);
+  for (int step : r.sample_steps) {
+    ASSERT_GE(step, 0);
+    ASSERT_LE(step, 2) << "a state at step 3 leaves one action of two";
+    ++count[static_cast<size_t>(step)];
+  }
+  for (int step = 0; step <= 2; ++step) EXPECT_GT(count[static_cast<size_t>(step)], 5) << "step " << step;
+}
+
 TEST(QuantifyTest, LongerHorizonsAreAccepted) {
   rollout::QuantifyOptions o;
   o.task = proto::NAVIGATION;
