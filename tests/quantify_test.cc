@@ -19,6 +19,16 @@ rollout::QuantifyResult Estimate(proto::Task task, double level, int samples) {
   return Quantify(o);
 }
 
+// Navigation's options at `level` with `samples` states and paired rollouts of `horizon` steps.
+rollout::QuantifyOptions NavigationOptions(double level, int samples, int horizon) {
+  rollout::QuantifyOptions o;
+  o.task = proto::NAVIGATION;
+  o.env.level = level;
+  o.samples = samples;
+  o.horizon = horizon;
+  return o;
+}
+
 // A policy that always takes discrete action `action` (MPE: 0 stays, 1 pushes +x, …).
 nn::EigenPolicy AlwaysAction(int obs_dim, int action) {
   proto::WeightsSnapshot w = testing::ConstantPolicyWeights(1, obs_dim);
@@ -149,11 +159,8 @@ TEST(QuantifyTest, MeasureGivesTheDefinitionsDegreeAndEq3Beside) {
 // States come from every step that leaves H actions before the time limit,
 // the last one included (4-step episodes, H = 2: steps 0, 1 and 2).
 TEST(QuantifyTest, StatesAreDrawnFromEveryStepThatLeavesTheHorizonsActions) {
-  rollout::QuantifyOptions o;
-  o.task = proto::NAVIGATION;
+  rollout::QuantifyOptions o = NavigationOptions(0.0, 60, 2);
   o.env.episode_length = 4;
-  o.samples = 60;
-  o.horizon = 2;
   const rollout::QuantifyResult r = Quantify(o);
   ASSERT_EQ(r.sample_steps.size(), 60u);
   std::vector<int> count(4, 0);
@@ -166,12 +173,7 @@ TEST(QuantifyTest, StatesAreDrawnFromEveryStepThatLeavesTheHorizonsActions) {
 }
 
 TEST(QuantifyTest, LongerHorizonsAreAccepted) {
-  rollout::QuantifyOptions o;
-  o.task = proto::NAVIGATION;
-  o.env.level = 2.0;
-  o.samples = 20;
-  o.horizon = 3;
-  const rollout::QuantifyResult r = Quantify(o);
+  const rollout::QuantifyResult r = Quantify(NavigationOptions(2.0, 20, 3));
   EXPECT_GT(r.d.mean, 0.0);
   EXPECT_LT(r.d.mean, 1.0);
   EXPECT_NE(r.Json("navigation", 2.0).find("\"D_per_rotation\": ["), std::string::npos);
