@@ -21,6 +21,11 @@ void Trim(std::deque<double>& window, size_t capacity) {
   while (window.size() > capacity) window.pop_front();
 }
 
+void Push(std::deque<double>& window, double value, size_t capacity) {
+  window.push_back(value);
+  Trim(window, capacity);
+}
+
 double MeanOf(const std::deque<double>& values) {
   return symmetry::Summarize(std::vector<double>(values.begin(), values.end())).mean;
 }
@@ -95,11 +100,6 @@ SymmetryWindow::SymmetryWindow(const proto::ExperimentConfig& config, bool measu
       window_(std::max<size_t>(1, config.symmetry().window())),
       d_(elements_.size()),
       rng_(config.seed() * 31337u + 7) {}
-
-void SymmetryWindow::Push(std::deque<double>& window, double value, size_t capacity) {
-  window.push_back(value);
-  Trim(window, capacity);
-}
 
 void SymmetryWindow::Measure(const SymmetrySample& s) {
   // Everything first, then the windows: a replay that fails halfway pushes nothing.

@@ -89,7 +89,6 @@ class SymmetryWindow {
   const std::string& task_name() const { return pair_.spec().name; }
 
  private:
-  static void Push(std::deque<double>& window, double value, size_t capacity);
   size_t pooled_capacity() const { return window_ * elements_.size(); }  // D_eq3's, ε's and δ's.
 
   proto::ExperimentConfig config_;
