@@ -118,7 +118,8 @@ bool QuantifierLoop::MeasureDue(Clock::time_point now) {
 }
 
 void QuantifierLoop::PublishIfDue(Clock::time_point now) {
-  if (window_.empty() || now < next_publish_) return;
+  // Nothing before the window holds symmetry.min_samples (a restored window may already).
+  if (window_.measured() < options_.config.symmetry().min_samples() || window_.empty() || now < next_publish_) return;
   next_publish_ = now + publish_period_;
   last_ = window_.Estimate(stats_.learner_iteration);
   last_.set_created_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(

@@ -145,7 +145,8 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"services { actor_lanes: 3 }\n", 1, "services.actor_lanes"},
         RangeCase{"symmetry {\n  in_place_lr_scale: 2\n}\n", 2, "symmetry.in_place_lr_scale"},  // JOIN.
         RangeCase{"symmetry { augment: IN_PLACE in_place_lr_scale: 0 }\n", 1, "symmetry.in_place_lr_scale"},
-        RangeCase{"symmetry {\n  join_at_most: 1\n}\n", 2, "symmetry.join_at_most"}));  // JOIN.
+        RangeCase{"symmetry {\n  join_at_most: 1\n}\n", 2, "symmetry.join_at_most"},  // JOIN.
+        RangeCase{"symmetry {\n  window: 8\n  min_samples: 9\n}\n", 3, "symmetry.min_samples"}));
 
 TEST(ConfigTest, EveryRuleNamesANumericField) { EXPECT_TRUE(AllRulePathsExist()); }
 

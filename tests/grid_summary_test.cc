@@ -2,10 +2,12 @@
 // reach the baseline's final return, the seed statistics (sample sd, t
 // interval) and the summary JSON, on hand-made curves.
 #include "tools/grid_summary.h"
+#include "tools/plots.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 namespace pse::tools {
 namespace {
@@ -152,6 +154,60 @@ TEST(GridSummary, RunsWithoutWallTimesHaveNoWallCrossing) {
   EXPECT_NE(json.find("\"wall_to_baseline_final\": null, \"wall_to_baseline_final_ratio\": null, "
                       "\"ahead_at_equal_wall\": null"),
             std::string::npos) << json;
+}
+
+// A run's rows before any episode has ended have no return (ReadCurve skips
+// them), so seeds of a cell can start at different steps: points pair by
+// steps, not by index.
+TEST(GridSummary, SeedSummaryPairsPointsByTheirSteps) {
+  GridRun a{"baseline", 0, 1, Ramp(6, 0, 5), {1, 2, 3, 4, 5, 6}};
+  GridRun b{"baseline", 0, 2, Ramp(6, 10, 15), {1, 2, 3, 4, 5, 6}};
+  b.curve.erase(b.curve.begin(), b.curve.begin() + 2);  // Its first two rows had no return.
+  b.wall_s.erase(b.wall_s.begin(), b.wall_s.begin() + 2);
+  a.curve.pop_back();  // And a ends a point early.
+  a.wall_s.pop_back();
+  const std::vector<SeedPoint> points = SeedSummary({&a, &b});
+  ASSERT_EQ(points.size(), 3u);  // Steps 3000, 4000, 5000: the ones both have.
+  EXPECT_DOUBLE_EQ(points[0].steps, 3000);
+  EXPECT_DOUBLE_EQ(points[0].ret.mean, (2 + 12) / 2.0);
+  EXPECT_DOUBLE_EQ(points[0].wall_s, 3);
+  EXPECT_DOUBLE_EQ(points[2].steps, 5000);
+  EXPECT_DOUBLE_EQ(points[2].ret.mean, (4 + 14) / 2.0);
+}
+
+// ReadCurve's points are rows with a return: not the warm start's row, not
+// rows before any episode ended (files before 2026-12-25 wrote 0 there).
+TEST(GridSummary, ReadCurveSkipsRowsWithoutAReturn) {
+  const std::string path = ::testing::TempDir() + "/grid_summary_read_curve.csv";
+  std::ofstream(path) << "iteration,env_steps,episodes,mean_return,wall_s\n"
+                      << "0,400,0,,1.5\n"        // Warm start: no return.
+                      << "1,800,0,0,2\n"         // An older file: 0 before any episode.
+                      << "2,1200,0,,2.5\n"       // This build: empty.
+                      << "3,1600,4,-120.5,3\n"
+                      << "4,2000,9,-110,3.5\n";
+  std::vector<double> wall;
+  const Curve c = ReadCurve(path, &wall);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_DOUBLE_EQ(c[0].first, 1600);
+  EXPECT_DOUBLE_EQ(c[0].second, -120.5);
+  EXPECT_EQ(wall, (std::vector<double>{3, 3.5}));
+}
+
+// A reused run trained past the grid's budget is read up to where a run with
+// that budget stops: its first point at or past it.
+TEST(GridSummary, CutAtBudgetKeepsTheRunUpToItsFirstPointPastTheBudget) {
+  GridRun run{"baseline", 0, 1, Ramp(10, 0, 9), {1, 2, 3, 4, 5, 6, 7, 8, 9, 10}};
+  EXPECT_TRUE(CutAtBudget(4500, &run));  // Points at 1000, …, 4000, then 5000 (the first ≥ 4500).
+  ASSERT_EQ(run.curve.size(), 5u);
+  EXPECT_DOUBLE_EQ(run.curve.back().first, 5000);
+  EXPECT_EQ(run.wall_s.size(), 5u);
+  EXPECT_DOUBLE_EQ(FinalReturn(run.curve), 4);  // Not 8.5, the longer run's final.
+  EXPECT_TRUE(CutAtBudget(5000, &run));
+  EXPECT_EQ(run.curve.size(), 5u);
+  EXPECT_FALSE(CutAtBudget(6000, &run)) << "unfinished: short of the budget";
+  EXPECT_EQ(run.curve.size(), 5u) << "left as it was";
+  GridRun empty;
+  EXPECT_FALSE(CutAtBudget(1, &empty));
 }
 
 }  // namespace

@@ -36,6 +36,7 @@ proto::ExperimentConfig NavigationConfig() {
   c.set_seed(3);
   c.mutable_symmetry()->set_window(8);
   c.mutable_symmetry()->set_publish_period_s(1.0);
+  c.mutable_symmetry()->set_min_samples(1);  // The loop tests count from the first sample (one test sets more).
   return c;
 }
 
@@ -457,6 +458,24 @@ TEST(QuantifierLoopTest, IdleUntilChunksComeThenMeasuresAtItsRateAndPublishesEac
   EXPECT_EQ(f.sink.published[1].sample_count(), 6u);
   EXPECT_EQ(f.loop->stats().published, 2u);
   EXPECT_EQ(f.loop->last_estimate().sample_count(), 6u);
+}
+
+// One state's D can fall on either side of d_threshold: the first estimate
+// waits until the window holds symmetry.min_samples, then publishes at once.
+TEST(QuantifierLoopTest, TheFirstEstimateWaitsForMinSamples) {
+  proto::ExperimentConfig config = NavigationConfig();
+  config.mutable_symmetry()->set_min_samples(3);
+  LoopFixture f(config);
+  f.Offer(5, 4);
+  for (int second = 0; second < 2; ++second) {
+    EXPECT_TRUE(f.loop->RunOnce());  // A sample a second (window 8, period 1 s).
+    EXPECT_TRUE(f.sink.published.empty()) << "after " << f.loop->stats().samples << " samples";
+    f.now += std::chrono::milliseconds(1000);
+  }
+  EXPECT_TRUE(f.loop->RunOnce());
+  EXPECT_EQ(f.loop->stats().samples, 3u);
+  ASSERT_EQ(f.sink.published.size(), 1u);
+  EXPECT_EQ(f.sink.published[0].sample_count(), 9u);  // 3 samples × 3 rotations.
 }
 
 TEST(QuantifierLoopTest, KeepsOnlyTheNewestPendingSamples) {

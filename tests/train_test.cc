@@ -262,29 +262,41 @@ TEST(TrainTest, AResumedRunFollowingDOnlineEqualsAnUninterruptedOne) {
   EXPECT_EQ(a, b);
 }
 
+// train.csv's and status.csv's return cells: nothing before an episode has
+// ended (a 0 would read as navigation's best return), else the stream's %g.
+TEST(TrainLogTest, ReturnCellIsEmptyWithoutEpisodes) {
+  EXPECT_EQ(ReturnCell(std::nullopt), "");
+  EXPECT_EQ(ReturnCell(WindowMean({})), "");
+  EXPECT_EQ(ReturnCell(WindowMean({-12, -13})), "-12.5");
+  EXPECT_EQ(ReturnCell(10.0, 4), "2.5");
+  EXPECT_EQ(ReturnCell(-134.123456789), "-134.123");
+  EXPECT_EQ(ReturnText(std::nullopt), "-- (no episode has ended)");
+  EXPECT_EQ(ReturnText(-134.126), "-134.13");
+}
+
 // pse up's return column: the fleet's newest 100 episodes, however the
 // actors share them, and an actor that restarts counts from 0 again.
 TEST(FleetReturnWindowTest, AveragesTheNewestHundredEpisodesOfTheWholeFleet) {
   FleetReturnWindow w;
-  EXPECT_EQ(w.EndRow(), 0.0);  // No episode yet.
+  EXPECT_FALSE(w.EndRow().has_value());  // No episode yet: no return (not 0, which reads as one).
   w.Observe("a", 0, 10, -100);  // 10 episodes of −10.
   w.Observe("b", 0, 30, -600);  // 30 of −20.
-  EXPECT_DOUBLE_EQ(w.EndRow(), -700.0 / 40);
+  EXPECT_DOUBLE_EQ(*w.EndRow(), -700.0 / 40);
   w.Observe("a", 0, 70, -100 + 60 * -1.0);  // 60 more of −1.
   w.Observe("b", 0, 30, -600);               // None new.
-  EXPECT_DOUBLE_EQ(w.EndRow(), (-700.0 - 60) / 100);  // Exactly 100: both rows.
+  EXPECT_DOUBLE_EQ(*w.EndRow(), (-700.0 - 60) / 100);  // Exactly 100: both rows.
   w.Observe("a", 0, 170, -160 + 100 * -2.0);  // 100 of −2: they alone cover the window.
   w.Observe("b", 0, 30, -600);
-  EXPECT_DOUBLE_EQ(w.EndRow(), -2.0);
+  EXPECT_DOUBLE_EQ(*w.EndRow(), -2.0);
   w.Observe("a", 0, 170, -360);
   w.Observe("b", 1, 40, -40);  // b restarted and has 40 episodes of −1 already: they count, its old 30 do not.
-  EXPECT_DOUBLE_EQ(w.EndRow(), (-200.0 - 40) / 140);
-  EXPECT_DOUBLE_EQ(w.EndRow(), (-200.0 - 40) / 140);  // A row without episodes (or scrapes) keeps the window.
+  EXPECT_DOUBLE_EQ(*w.EndRow(), (-200.0 - 40) / 140);
+  EXPECT_DOUBLE_EQ(*w.EndRow(), (-200.0 - 40) / 140);  // A row without episodes (or scrapes) keeps the window.
   w.Observe("b", 1, 45, -45);  // a's scrape failed this row: b's 5 new episodes only.
-  EXPECT_DOUBLE_EQ(w.EndRow(), (-5.0 - 40 - 200) / 145);
+  EXPECT_DOUBLE_EQ(*w.EndRow(), (-5.0 - 40 - 200) / 145);
   w.Observe("a", 0, 180, -370);  // a answers again: its 10 new since its last answer, −1 each, not a restart.
   w.Observe("b", 1, 45, -45);
-  EXPECT_DOUBLE_EQ(w.EndRow(), (-10.0 - 5 - 40 - 200) / 155);
+  EXPECT_DOUBLE_EQ(*w.EndRow(), (-10.0 - 5 - 40 - 200) / 155);
 }
 
 TEST(TrainTest, ResumeWithoutACheckpointIsAClearError) {

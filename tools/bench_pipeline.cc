@@ -101,8 +101,10 @@ Curve RunTrain(const std::string& self, const std::string& config, uint64_t seed
   Curve c;
   for (const StatusRow& r : ReadStatusCsv(dir + "/train/train.csv")) {
     const double s = r.at("wall_s") + std::max(0.0, offset);
-    c.points.push_back({s, r.at("mean_return")});
-    c.by_steps.push_back({r.at("env_steps"), r.at("mean_return")});
+    if (r.count("mean_return") > 0) {  // None before an episode has ended.
+      c.points.push_back({s, r.at("mean_return")});
+      c.by_steps.push_back({r.at("env_steps"), r.at("mean_return")});
+    }
     c.trained_steps = r.at("env_steps");
     c.seconds = s;
   }
@@ -123,7 +125,7 @@ Curve RunService(const std::string& self, const std::string& config, uint64_t se
   if (!code || *code != 0) throw Error("pse up failed; see " + spawn.stdout_file);
   Curve c;
   for (const StatusRow& r : ReadStatusCsv(out + "/status.csv")) {
-    if (r.at("learner_version") > 0) {
+    if (r.at("learner_version") > 0 && r.count("mean_return") > 0) {
       c.points.push_back({r.at("seconds"), r.at("mean_return")});
       c.by_steps.push_back({r.at("trained_steps"), r.at("mean_return")});
     }

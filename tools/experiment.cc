@@ -44,8 +44,10 @@ int Experiment(const Args& args) {
               "A run whose train.csv already reaches the step budget is reused, and one with a\n"
               "checkpoint resumes from it (QMIX and MADDPG runs start again, also when --steps\n"
               "grows: their replay is not in the checkpoint): an interrupted grid continues, and adding seeds or\n"
-              "levels to a finished one trains only the new runs. \"Final\" is the mean return\n"
-              "over a run's last 10 % of iterations.");
+              "levels to a finished one trains only the new runs; one trained past the budget is read up to it.\n"
+              "--replot reads the runs up to --steps (default: the grid's longest run) and leaves out,\n"
+              "naming them, runs short of that. \"Final\" is the mean return over a run's last 10 % of\n"
+              "iterations (rows before any episode has ended have no return and are not points).");
   flags.String("config", "", "experiment config (required)")
       .String("variants", "baseline,se,pse", "comma-separated variants: baseline, se, pse, pse-d4, pse-in-place, config (the config's own variant and symmetry settings) (wildlife: mpn, eq-mpn, mpn-pse); the first is the one others are compared with unless 'baseline' is among them")
       .String("levels", "0,4,8", "comma-separated levels")
@@ -100,16 +102,38 @@ int Experiment(const Args& args) {
   int failures = 0;
   const bool replot = flags.GetBool("replot");
   for (auto it = pending.begin(); it != pending.end();) {
-    const bool has_curve = std::filesystem::exists(it->dir + "/train.csv");
-    if (has_curve) it->run.curve = ReadCurve(it->dir + "/train.csv", &it->run.wall_s);
-    if (has_curve && (replot || (!it->run.curve.empty() && it->run.curve.back().first >= budget))) {
+    if (std::filesystem::exists(it->dir + "/train.csv")) it->run.curve = ReadCurve(it->dir + "/train.csv", &it->run.wall_s);
+    if (!replot && CutAtBudget(static_cast<double>(budget), &it->run)) {
       finished.push_back(*it);
       it = pending.erase(it);
     } else {
       ++it;
     }
   }
-  if (replot) pending.clear();
+  if (replot) {
+    // The budget the grid ran to: --steps, or its longest run's (the config's
+    // may have changed since). Runs short of it are not summarised.
+    double replot_budget = static_cast<double>(flags.GetInt("steps"));
+    if (replot_budget <= 0) {
+      for (const Job& j : pending) replot_budget = std::max(replot_budget, j.run.curve.empty() ? 0.0 : j.run.curve.back().first);
+    }
+    std::vector<std::string> unfinished;
+    for (Job& j : pending) {
+      if (CutAtBudget(replot_budget, &j.run)) {
+        finished.push_back(j);
+      } else {
+        unfinished.push_back(j.dir + (j.run.curve.empty() ? " (no curve)" : " (" + std::to_string(static_cast<uint64_t>(j.run.curve.back().first)) + " steps)"));
+      }
+    }
+    pending.clear();
+    std::printf("[experiment] --replot: %zu runs at %.0f steps", finished.size(), replot_budget);
+    if (!unfinished.empty()) {
+      std::printf("; left out, short of it:");
+      for (const std::string& u : unfinished) std::printf(" %s", u.c_str());
+    }
+    std::printf("\n");
+    std::fflush(stdout);
+  }
   if (!finished.empty() && !replot) {
     std::printf("[experiment] %zu runs already finished in %s: reused\n", finished.size(), out.c_str());
     std::fflush(stdout);
@@ -158,6 +182,7 @@ int Experiment(const Args& args) {
         continue;
       }
       j.run.curve = ReadCurve(j.dir + "/train.csv", &j.run.wall_s);
+      CutAtBudget(static_cast<double>(budget), &j.run);  // A resumed run may have been trained past it.
       finished.push_back(j);
       std::printf("[experiment] %zu/%zu %s level %g seed %d: final return %.2f\n", finished.size(), total,
                   j.run.variant.c_str(), j.run.level, j.run.seed, FinalReturn(j.run.curve));

@@ -148,19 +148,36 @@ std::optional<double> Ratio(std::optional<double> a, std::optional<double> b) {
 std::vector<SeedPoint> SeedSummary(const std::vector<const GridRun*>& runs) {
   std::vector<SeedPoint> out;
   if (runs.empty()) return out;
-  size_t points = runs.front()->curve.size();
-  for (const GridRun* r : runs) points = std::min(points, r->curve.size());
+  // Each run's point index by its step count: runs share their iterations'
+  // steps, but not always their first point (a row before any episode ended
+  // has no return) nor their last.
+  std::vector<std::map<double, size_t>> at_steps(runs.size());
+  for (size_t k = 0; k < runs.size(); ++k) {
+    for (size_t i = 0; i < runs[k]->curve.size(); ++i) at_steps[k].emplace(runs[k]->curve[i].first, i);
+  }
   std::vector<double> ys;
-  for (size_t i = 0; i < points; ++i) {
+  for (const auto& [steps, unused] : at_steps.front()) {
     ys.clear();
     double wall = 0;
-    for (const GridRun* r : runs) {
-      ys.push_back(r->curve[i].second);
-      if (i < r->wall_s.size()) wall += r->wall_s[i] / static_cast<double>(runs.size());
+    for (size_t k = 0; k < runs.size(); ++k) {
+      const auto it = at_steps[k].find(steps);
+      if (it == at_steps[k].end()) break;
+      ys.push_back(runs[k]->curve[it->second].second);
+      if (it->second < runs[k]->wall_s.size()) wall += runs[k]->wall_s[it->second] / static_cast<double>(runs.size());
     }
-    out.push_back({runs.front()->curve[i].first, wall, SummariseSeeds(ys)});
+    if (ys.size() == runs.size()) out.push_back({steps, wall, SummariseSeeds(ys)});
   }
   return out;
+}
+
+bool CutAtBudget(double steps, GridRun* run) {
+  Curve& c = run->curve;
+  const auto end = std::find_if(c.begin(), c.end(), [steps](const auto& point) { return point.first >= steps; });
+  if (end == c.end()) return false;
+  const auto kept = static_cast<size_t>(end - c.begin()) + 1;
+  c.resize(kept);
+  if (run->wall_s.size() > kept) run->wall_s.resize(kept);
+  return true;
 }
 
 double FinalReturn(const Curve& c) { return MeanOf(c, c.size() - std::min(c.size(), Window(c)), c.size()); }

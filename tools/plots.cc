@@ -35,6 +35,9 @@ Curve ReadCurve(const std::string& path, std::vector<double>* wall_s) {
   for (const StatusRow& row : ReadStatusCsv(path)) {
     const auto steps = row.find("env_steps"), ret = row.find("mean_return"), wall = row.find("wall_s");
     if (steps == row.end() || ret == row.end()) continue;  // A row without a return (the warm start's) or cut short.
+    // Before any episode has ended there is no return; runs before
+    // 2026-12-25 wrote 0 there (formation change's first 2–3 rows).
+    if (const auto episodes = row.find("episodes"); episodes != row.end() && episodes->second == 0) continue;
     c.emplace_back(steps->second, ret->second);
     if (!timed) continue;
     if (wall == row.end()) {

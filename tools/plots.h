@@ -29,7 +29,8 @@ struct GridRun {
 // Returns false (after saying why on stderr) if gnuplot is not available.
 bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out_dir, const std::string& title);
 
-// Reads a train.csv: (env_steps, mean_return) per row that has both, and with
+// Reads a train.csv: (env_steps, mean_return) per row that has both (and
+// some episode ended before it: older files wrote a return of 0 before), and with
 // `wall_s` the rows' wall_s (left empty if a row has none; a resumed run's
 // clock, which restarts at 0, continues from the row before). Columns are
 // found by name in the header. Throws pse::Error if the file cannot be read.

@@ -345,7 +345,7 @@ int Up(const Args& args) {
       learners_ok = learners_ok && c.healthy;
       if (auto v = PrometheusValue(c.body, "pse_learner_weights_checksum")) checksums.insert(*v);
     }
-    const double mean_return = fleet_return.EndRow();  // The newest 100 episodes, as pse train's.
+    const std::optional<double> mean_return = fleet_return.EndRow();  // The newest 100 episodes, as pse train's.
     const double d = Value(quantifier.body, "pse_symmetry_degree{element=\"all\"}", -1);
     const double l1 = Value(quantifier.body, "pse_lambda{schedule=\"augment\"}", -1);
     const double l2 = Value(quantifier.body, "pse_lambda{schedule=\"loss\"}", -1);
@@ -398,19 +398,19 @@ int Up(const Args& args) {
       std::snprintf(mode, sizeof(mode), " | mode v%.0f: success %.2f", eval_version, eval_success);
       if (eval_risky >= 0) std::snprintf(mode + std::strlen(mode), sizeof(mode) - std::strlen(mode), " risky %.3f", eval_risky);
     }
-    std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s, %.0f trained/s, %.1f%% dropped | return %.2f%s | "
+    std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s, %.0f trained/s, %.1f%% dropped | return %s%s | "
                 "D %.4f λ1 %.3f λ2 %.3f | learner v%.0f%s | lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d%s%s\n",
-                elapsed, steps, rate, trained_rate, 100 * dropped_share, mean_return, mode, d, l1, l2,
+                elapsed, steps, rate, trained_rate, 100 * dropped_share, train::ReturnText(mean_return).c_str(), mode, d, l1, l2,
                 version, progress, max_lag,
                 replay.healthy ? "ok" : "--", quantifier.healthy ? "ok" : "--", learners_ok ? "ok" : "--", ranks.c_str(),
                 actors_ok, actors, anomaly.c_str(), gave_up.c_str());
     std::fflush(stdout);
-    csv << elapsed << ',' << steps << ',' << rate << ',' << mean_return << ',' << d << ',' << l1
+    csv << elapsed << ',' << steps << ',' << rate << ',' << train::ReturnCell(mean_return) << ',' << d << ',' << l1
         << ',' << l2 << ',' << version << ',' << min_version << ',' << max_lag << ',' << replay.healthy << ','
         << quantifier.healthy << ',' << learners_ok << ',' << actors_ok << ','
         << Value(replay.body, "pse_replay_size{unit=\"chunks\"}", 0) << ',' << trained << ',' << trained_rate << ','
         << stale_share << ',' << dropped_share << ',' << waited << ',' << eval_version << ',' << eval_success << ','
-        << eval_risky << ',' << learner_steps << ',' << mean_return / agents << '\n';
+        << eval_risky << ',' << learner_steps << ',' << train::ReturnCell(mean_return, agents) << '\n';
     csv.flush();
     if (training_done) {
       const std::string newest = learner::FindReadableCheckpoint(out + "/checkpoints");

@@ -123,13 +123,13 @@ TrainSummary TrainOffPolicy(const TrainOptions& options, SymmetrySource& symmetr
         *v /= std::max(1, updates);
       }
     }
-    const double mean_return = MeanOf(recent);
+    const std::optional<double> mean_return = WindowMean(recent);
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     const double rate = (env_steps - start_steps) / std::max(wall, 1e-9);
-    csv << rounds << ',' << env_steps << ',' << episodes << ',' << mean_return << ',' << d << ',' << lambdas.augment
+    csv << rounds << ',' << env_steps << ',' << episodes << ',' << ReturnCell(mean_return) << ',' << d << ',' << lambdas.augment
         << ',' << lambdas.loss << ',' << augmented << ',' << mean.actor_loss << ',' << mean.td_loss << ','
         << exploration.epsilon << ',' << mean.consistency_agent << ',' << mean.consistency_joint << ',' << mean.q_mean
-        << ',' << learner->updates() << ',' << rate << ',' << wall << ',' << mean_return / collector.spec().num_agents
+        << ',' << learner->updates() << ',' << rate << ',' << wall << ',' << ReturnCell(mean_return, collector.spec().num_agents)
         << '\n';
     csv.flush();
 
@@ -144,9 +144,9 @@ TrainSummary TrainOffPolicy(const TrainOptions& options, SymmetrySource& symmetr
     if (!options.quiet && (last || std::chrono::duration<double>(Clock::now() - last_print).count() >= options.progress_period_s)) {
       last_print = Clock::now();
       const double eta = (config.total_env_steps() - std::min(env_steps, config.total_env_steps())) / std::max(rate, 1e-9);
-      std::printf("[train] round %llu | %llu steps | %.0f steps/s | return %.2f | ε %.3f | D %.3f λ1 %.3f λ2 %.3f | "
+      std::printf("[train] round %llu | %llu steps | %.0f steps/s | return %s | ε %.3f | D %.3f λ1 %.3f λ2 %.3f | "
                   "td %.4f q %.2f S_agent %.4f S_joint %.4f | %llu updates | ETA %s\n",
-                  static_cast<unsigned long long>(rounds), static_cast<unsigned long long>(env_steps), rate, mean_return,
+                  static_cast<unsigned long long>(rounds), static_cast<unsigned long long>(env_steps), rate, ReturnText(mean_return).c_str(),
                   exploration.epsilon, d, lambdas.augment, lambdas.loss, mean.td_loss, mean.q_mean,
                   mean.consistency_agent, mean.consistency_joint, static_cast<unsigned long long>(learner->updates()),
                   FormatDuration(eta).c_str());

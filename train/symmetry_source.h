@@ -45,7 +45,8 @@ std::unique_ptr<SymmetrySource> EstimatedSymmetry(const proto::ExperimentConfig&
 // rollout's recorded states (one per environment, at a drawn step),
 // symmetry.train_samples_per_iteration of them (the environments in turn),
 // measured into a quantifier::SymmetryWindow; the
-// config's fallback_d until the first. δ is not measured (λ does not use it).
+// config's fallback_d until it holds symmetry.min_samples (as the quantifier
+// publishes nothing before). δ is not measured (λ does not use it).
 std::unique_ptr<SymmetrySource> OnlineSymmetry(const proto::ExperimentConfig& config);
 
 // What pse train uses for a config: `fixed_d` if set, else for PSE the online

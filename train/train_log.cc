@@ -89,6 +89,25 @@ double MeanOf(const std::deque<double>& w) {
   return w.empty() ? 0.0 : std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size());
 }
 
+std::optional<double> WindowMean(const std::deque<double>& w) {
+  if (w.empty()) return std::nullopt;
+  return MeanOf(w);
+}
+
+std::string ReturnCell(std::optional<double> mean, double divisor) {
+  if (!mean) return "";
+  std::ostringstream cell;
+  cell << *mean / divisor;
+  return cell.str();
+}
+
+std::string ReturnText(std::optional<double> mean) {
+  if (!mean) return "-- (no episode has ended)";
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.2f", *mean);
+  return text;
+}
+
 void PushReturn(double ret, std::deque<double>* w) {
   w->push_back(ret);
   if (w->size() > kReturnWindow) w->pop_front();
@@ -103,7 +122,7 @@ void FleetReturnWindow::Observe(const std::string& actor, int incarnation, doubl
   seen.totals = Totals{episodes, return_sum};
 }
 
-double FleetReturnWindow::EndRow() {
+std::optional<double> FleetReturnWindow::EndRow() {
   if (row_.episodes > 0) rows_.push_back(row_);
   row_ = Totals{};
   Totals covered;
@@ -113,7 +132,8 @@ double FleetReturnWindow::EndRow() {
     covered.return_sum += it->return_sum;
   }
   while (rows_.size() > keep) rows_.pop_front();
-  return covered.episodes > 0 ? covered.return_sum / covered.episodes : 0.0;
+  if (covered.episodes == 0) return std::nullopt;
+  return covered.return_sum / covered.episodes;
 }
 
 void FillTrainerState(const proto::ExperimentConfig& config, const std::string& rng_text, uint64_t env_steps,

@@ -8,6 +8,7 @@
 #include <deque>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -43,6 +44,15 @@ void PrintRunHeader(const proto::ExperimentConfig& config, const std::string& sh
 // Mean of the trainer's window of returns (0 when empty).
 double MeanOf(const std::deque<double>& window);
 
+// A CSV cell: `mean` / `divisor` as the stream prints doubles, or nothing
+// before any episode has ended (no mean: a 0 there would read as a return,
+// the best one on navigation). Readers skip empty cells (tools/status_csv.h).
+std::string ReturnCell(std::optional<double> mean, double divisor = 1);
+// For progress lines: "%.2f", or "-- (no episode has ended)".
+std::string ReturnText(std::optional<double> mean);
+// The window's mean, none while it is empty.
+std::optional<double> WindowMean(const std::deque<double>& window);
+
 // Adds a finished episode's return to the window of the last 100.
 void PushReturn(double ret, std::deque<double>* window);
 
@@ -56,8 +66,8 @@ class FleetReturnWindow {
  public:
   void Observe(const std::string& actor, int incarnation, double episodes, double return_sum);
   // Ends the row: the mean over the newest rows that cover 100 episodes
-  // (all rows before then); 0 before any episode ended.
-  double EndRow();
+  // (all rows before then); none before any episode ended.
+  std::optional<double> EndRow();
 
  private:
   struct Totals {

@@ -160,7 +160,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
     env_steps += per_iteration;
     episodes += ep.returns.size();
     for (double r : ep.returns) PushReturn(r, &recent);
-    const double mean_return = MeanOf(recent);
+    const std::optional<double> mean_return = WindowMean(recent);
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     const double rate = (env_steps - start_steps) / std::max(wall, 1e-9);
     const bool last = env_steps >= config.total_env_steps();
@@ -170,21 +170,21 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
       eval_fields = rollout::EvalCsvFields(e);
       last_eval = " | mode: " + ModeText(e);
     }
-    csv << learner.iteration() << ',' << env_steps << ',' << episodes << ',' << mean_return << ',' << d << ','
+    csv << learner.iteration() << ',' << env_steps << ',' << episodes << ',' << ReturnCell(mean_return) << ',' << d << ','
         << lambdas.augment << ',' << lambdas.loss << ',' << (u.augmented ? 1 : 0) << ',' << u.policy_loss << ','
         << u.value_loss << ',' << u.entropy << ',' << u.consistency_policy << ',' << u.consistency_value << ','
         << u.approx_kl << ',' << u.clip_fraction << ',' << eval_fields << ',' << rate << ',' << wall << ','
-        << mean_return / collector.spec().num_agents << '\n';
+        << ReturnCell(mean_return, collector.spec().num_agents) << '\n';
     csv.flush();
 
     if (learner.iteration() % std::max(1u, config.services().checkpoint_every()) == 0 || last) save_checkpoint();
     if (!options.quiet && (last || std::chrono::duration<double>(Clock::now() - last_print).count() >= options.progress_period_s)) {
       last_print = Clock::now();
       const double eta = (config.total_env_steps() - std::min(env_steps, config.total_env_steps())) / std::max(rate, 1e-9);
-      std::printf("[train] it %llu | %llu steps | %.0f steps/s | return %.2f | D %.3f λ1 %.3f λ2 %.3f%s | "
+      std::printf("[train] it %llu | %llu steps | %.0f steps/s | return %s | D %.3f λ1 %.3f λ2 %.3f%s | "
                   "pi %.4f v %.4f ent %.3f Sπ %.4f SV %.4f%s | ETA %s\n",
                   static_cast<unsigned long long>(learner.iteration()), static_cast<unsigned long long>(env_steps),
-                  rate, mean_return, d, lambdas.augment, lambdas.loss, u.augmented ? " (aug)" : "", u.policy_loss,
+                  rate, ReturnText(mean_return).c_str(), d, lambdas.augment, lambdas.loss, u.augmented ? " (aug)" : "", u.policy_loss,
                   u.value_loss, u.entropy, u.consistency_policy, u.consistency_value, last_eval.c_str(),
                   FormatDuration(eta).c_str());
       std::fflush(stdout);

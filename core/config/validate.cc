@@ -282,6 +282,11 @@ void ValidateConfig(const proto::ExperimentConfig& config, const TextFormat::Par
     Fail(config, tree, filename, "symmetry.in_place_lr_scale",
          "scales an in-place update's learning rates with λ1: set symmetry.augment IN_PLACE");
   }
+  if (config.symmetry().min_samples() > config.symmetry().window()) {
+    Fail(config, tree, filename, "symmetry.min_samples",
+         "must not exceed symmetry.window (" + std::to_string(config.symmetry().window()) +
+             "): the window would never hold that many samples, and D would stay at fallback_d");
+  }
   if (config.symmetry().join_at_most() > 0 && config.symmetry().augment() != proto::SymmetryConfig::IN_PLACE) {
     Fail(config, tree, filename, "symmetry.join_at_most",
          "switches an in-place update to joined copies when few elements are in C1: set symmetry.augment IN_PLACE");

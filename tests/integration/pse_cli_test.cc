@@ -428,7 +428,7 @@ TEST(PseCliTest, ExperimentSummaryComparesEachVariantWithTheBaseline) {
     int it = 0;
     for (const auto& [steps, ret] : rows) {
       ++it;
-      csv << it << ',' << steps << ",0," << ret << ",1," << seconds * it << "\n";
+      csv << it << ',' << steps << ',' << 10 * it << ',' << ret << ",1," << seconds * it << "\n";  // 10 episodes an iteration.
     }
   };
   for (const char* seed : {"4", "5"}) {
@@ -439,6 +439,7 @@ TEST(PseCliTest, ExperimentSummaryComparesEachVariantWithTheBaseline) {
       RunPse({"experiment", "--config", testing::SourcePath("configs/navigation.pbtxt"), "--variants", "baseline,pse",
               "--levels", "0", "--seeds", "2", "--first-seed", "4", "--tuned-on", "1,2", "--out", out, "--replot"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("--replot: 4 runs at 400 steps\n"), std::string::npos) << r.output;
   std::ifstream in(out + "/summary.json");
   std::stringstream json;
   json << in.rdbuf();
@@ -454,6 +455,25 @@ TEST(PseCliTest, ExperimentSummaryComparesEachVariantWithTheBaseline) {
   }
   EXPECT_NE(s.find("\"tuned_on_seeds\": [1, 2]"), std::string::npos) << s;
   EXPECT_NE(s.find("\"auc\": -153.75}", pse), std::string::npos) << s;
+
+  // A run that stopped short of the grid's budget is left out and named; one trained past --steps is cut there.
+  std::filesystem::remove_all(out + "/pse-l0-s5");
+  write("pse-l0-s5", {{100, -180}, {200, -150}, {300, -145}}, 3);
+  const testing::CommandOutcome cut =
+      RunPse({"experiment", "--config", testing::SourcePath("configs/navigation.pbtxt"), "--variants", "baseline,pse",
+              "--levels", "0", "--seeds", "2", "--first-seed", "4", "--steps", "300", "--out", out, "--replot"});
+  ASSERT_EQ(cut.exit_code, 0) << cut.output;
+  EXPECT_NE(cut.output.find("--replot: 4 runs at 300 steps\n"), std::string::npos) << cut.output;
+  std::ifstream summary_csv(out + "/summary.csv");
+  std::stringstream rows;
+  rows << summary_csv.rdbuf();
+  EXPECT_NE(rows.str().find("baseline,0,4,300,"), std::string::npos) << rows.str();  // Cut at 300.
+  const testing::CommandOutcome short_run =
+      RunPse({"experiment", "--config", testing::SourcePath("configs/navigation.pbtxt"), "--variants", "baseline,pse",
+              "--levels", "0", "--seeds", "2", "--first-seed", "4", "--out", out, "--replot"});
+  ASSERT_EQ(short_run.exit_code, 0) << short_run.output;
+  EXPECT_NE(short_run.output.find("--replot: 3 runs at 400 steps; left out, short of it: " + out + "/pse-l0-s5 (300 steps)"),
+            std::string::npos) << short_run.output;
 }
 
 }  // namespace
