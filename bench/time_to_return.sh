@@ -16,11 +16,11 @@ EARLY=${3:-0.25}
 for seed_dir in "$DIR"/0-*; do
   [ -f "$seed_dir/train/train.csv" ] && [ -f "$seed_dir/up2/status.csv" ] || continue
   # Both curves as "seconds return" lines, from the first row with an episode behind its return (before, the
-  # return reads 0): pse train's wall_s found by its name, episodes its 3rd column, mean_return its 4th; the
+  # return is empty; in files before 2026-12-25 it read 0): pse train's wall_s found by its name, episodes its 3rd column, mean_return its 4th; the
   # status's seconds its 1st, mean_return its 4th, trained_steps its 16th.
   awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "wall_s") w = i } NR > 1 && $3 > 0 { print $w, $4 }' \
     "$seed_dir/train/train.csv" > "$seed_dir/.train_curve"
-  awk -F, 'NR > 1 && $16 > 0 { print $1, $4 }' "$seed_dir/up2/status.csv" > "$seed_dir/.svc_curve"
+  awk -F, 'NR > 1 && $16 > 0 && $4 != "" { print $1, $4 }' "$seed_dir/up2/status.csv" > "$seed_dir/.svc_curve"
   awk -v window="$WINDOW" -v early="$EARLY" -v seed="${seed_dir##*/0-}" '
     function trailing(curve, n, t,    i, sum, k) {
       sum = 0; k = 0

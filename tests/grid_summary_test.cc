@@ -68,8 +68,8 @@ TEST(GridSummary, JsonPairsVariantsWithTheBaselineBySeed) {
     return w;
   };
   for (int seed : {3, 4}) {
-    runs.push_back({"baseline", 0, seed, Ramp(10, 0, 8 + seed), walls(10, 2)});
-    runs.push_back({"pse", 0, seed, Ramp(10, 0, 11 + seed), walls(10, 4)});  // Better per step, half as fast.
+    runs.push_back({"baseline", 0, seed, Ramp(10, 0, 8 + seed), walls(10, 2), {}});
+    runs.push_back({"pse", 0, seed, Ramp(10, 0, 11 + seed), walls(10, 4), {}});  // Better per step, half as fast.
   }
   const std::string json = GridSummaryJson(runs, "NAVIGATION", "baseline", {1, 2});
   EXPECT_NE(json.find("\"task\": \"NAVIGATION\""), std::string::npos) << json;
@@ -115,8 +115,8 @@ TEST(GridSummary, AFasterBetterVariantIsAheadAtEqualWallTime) {
       slow.push_back(2.0 * (i + 1));
       fast.push_back(1.0 * (i + 1));
     }
-    runs.push_back({"baseline", 0, seed, Ramp(10, 0, 8 + seed), slow});
-    runs.push_back({"pse", 0, seed, Ramp(10, 0, 12), fast});
+    runs.push_back({"baseline", 0, seed, Ramp(10, 0, 8 + seed), slow, {}});
+    runs.push_back({"pse", 0, seed, Ramp(10, 0, 12), fast, {}});
   }
   const std::string json = GridSummaryJson(runs, "NAVIGATION");
   EXPECT_NE(json.find("\"ahead_at_equal_wall\": {\"from_s\": 4, \"to_s\": 10, \"points\": 4, \"share_ahead\": 1, "
@@ -138,7 +138,7 @@ TEST(GridSummary, AtEqualWallTimeBothCurvesAreAveragedOverTheSameSeconds) {
     slow_curve.emplace_back(1000.0 * i, 2.0 * i);  // The same return at wall second 2i.
     slow_wall.push_back(2.0 * i);
   }
-  const std::vector<GridRun> runs = {{"baseline", 0, 1, base_curve, base_wall}, {"se", 0, 1, slow_curve, slow_wall}};
+  const std::vector<GridRun> runs = {{"baseline", 0, 1, base_curve, base_wall, {}}, {"se", 0, 1, slow_curve, slow_wall, {}}};
   const std::string json = GridSummaryJson(runs, "NAVIGATION");
   // From 20 s (20 % of the baseline's 100) to 100 s: the baseline's 81 points, each mean t − 4.5 (10
   // points), the slower curve's t − 4 (5 points).
@@ -148,7 +148,7 @@ TEST(GridSummary, AtEqualWallTimeBothCurvesAreAveragedOverTheSameSeconds) {
 }
 
 TEST(GridSummary, RunsWithoutWallTimesHaveNoWallCrossing) {
-  std::vector<GridRun> runs = {{"baseline", 0, 1, Ramp(10, 0, 10), {}}, {"pse", 0, 1, Ramp(10, 0, 12), {}}};
+  std::vector<GridRun> runs = {{"baseline", 0, 1, Ramp(10, 0, 10), {}, {}}, {"pse", 0, 1, Ramp(10, 0, 12), {}, {}}};
   const std::string json = GridSummaryJson(runs, "NAVIGATION");
   EXPECT_NE(json.find("\"tuned_on_seeds\": []"), std::string::npos) << json;
   EXPECT_NE(json.find("\"wall_to_baseline_final\": null, \"wall_to_baseline_final_ratio\": null, "
@@ -160,8 +160,8 @@ TEST(GridSummary, RunsWithoutWallTimesHaveNoWallCrossing) {
 // them), so seeds of a cell can start at different steps: points pair by
 // steps, not by index.
 TEST(GridSummary, SeedSummaryPairsPointsByTheirSteps) {
-  GridRun a{"baseline", 0, 1, Ramp(6, 0, 5), {1, 2, 3, 4, 5, 6}};
-  GridRun b{"baseline", 0, 2, Ramp(6, 10, 15), {1, 2, 3, 4, 5, 6}};
+  GridRun a{"baseline", 0, 1, Ramp(6, 0, 5), {1, 2, 3, 4, 5, 6}, {}};
+  GridRun b{"baseline", 0, 2, Ramp(6, 10, 15), {1, 2, 3, 4, 5, 6}, {}};
   b.curve.erase(b.curve.begin(), b.curve.begin() + 2);  // Its first two rows had no return.
   b.wall_s.erase(b.wall_s.begin(), b.wall_s.begin() + 2);
   a.curve.pop_back();  // And a ends a point early.
@@ -185,18 +185,46 @@ TEST(GridSummary, ReadCurveSkipsRowsWithoutAReturn) {
                       << "2,1200,0,,2.5\n"       // This build: empty.
                       << "3,1600,4,-120.5,3\n"
                       << "4,2000,9,-110,3.5\n";
-  std::vector<double> wall;
-  const Curve c = ReadCurve(path, &wall);
+  std::vector<double> wall, iteration;
+  const Curve c = ReadCurve(path, &wall, &iteration);
   ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(iteration, (std::vector<double>{3, 4}));
   EXPECT_DOUBLE_EQ(c[0].first, 1600);
   EXPECT_DOUBLE_EQ(c[0].second, -120.5);
   EXPECT_EQ(wall, (std::vector<double>{3, 3.5}));
 }
 
+// Off-policy rounds step whole episodes, and where episodes end early seeds'
+// rounds differ in steps: points pair by the row's iteration (round) then,
+// at the seeds' mean steps.
+TEST(GridSummary, SeedSummaryPairsPointsByIterationWhereTheRunsHaveThem) {
+  GridRun a{"baseline", 0, 1, {{90, 1}, {200, 2}, {310, 3}}, {}, {1, 2, 3}};
+  GridRun b{"baseline", 0, 2, {{210, 12}, {300, 13}}, {}, {2, 3}};  // Its first round ended no episode.
+  const std::vector<SeedPoint> points = SeedSummary({&a, &b});
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_DOUBLE_EQ(points[0].steps, 205);
+  EXPECT_DOUBLE_EQ(points[0].ret.mean, 7);
+  EXPECT_DOUBLE_EQ(points[1].steps, 305);
+  EXPECT_DOUBLE_EQ(points[1].ret.mean, 8);
+}
+
+// Replot without --steps: a run within one of its own rows of the longest
+// finished (rows of 6,400 steps end at 500,800 where rows of 3,200 end at
+// 502,400, both for a budget of 500,000); one a row short did not.
+TEST(GridSummary, ARunWithinOneOfItsRowsOfTheLongestFinished) {
+  GridRun longer{"baseline", 0, 1, {{499200, 1}, {502400, 1}}, {}, {}};
+  GridRun coarser{"pse", 0, 1, {{494400, 1}, {500800, 1}}, {}, {}};
+  GridRun short_run{"pse", 0, 2, {{489600, 1}, {496000, 1}}, {}, {}};
+  EXPECT_TRUE(ReachesLongest(longer, 502400));
+  EXPECT_TRUE(ReachesLongest(coarser, 502400));
+  EXPECT_FALSE(ReachesLongest(short_run, 502400));
+  EXPECT_FALSE(ReachesLongest(GridRun{}, 502400));
+}
+
 // A reused run trained past the grid's budget is read up to where a run with
 // that budget stops: its first point at or past it.
 TEST(GridSummary, CutAtBudgetKeepsTheRunUpToItsFirstPointPastTheBudget) {
-  GridRun run{"baseline", 0, 1, Ramp(10, 0, 9), {1, 2, 3, 4, 5, 6, 7, 8, 9, 10}};
+  GridRun run{"baseline", 0, 1, Ramp(10, 0, 9), {1, 2, 3, 4, 5, 6, 7, 8, 9, 10}, {}};
   EXPECT_TRUE(CutAtBudget(4500, &run));  // Points at 1000, …, 4000, then 5000 (the first ≥ 4500).
   ASSERT_EQ(run.curve.size(), 5u);
   EXPECT_DOUBLE_EQ(run.curve.back().first, 5000);

@@ -223,10 +223,15 @@ TEST(TrainTest, PseFollowsDOnlineFromItsOwnRollouts) {
     d.push_back(std::stod(field));
   }
   ASSERT_EQ(d.size(), 4u);
-  for (double v : d) {
-    EXPECT_GT(v, 0.0);
-    EXPECT_LE(v, 1.0);
-    EXPECT_NE(v, 0.5);  // Measured from the first iteration on, not the fallback.
+  // tiny has 2 environments: its first iteration measures 2 states, fewer than
+  // symmetry.min_samples (4), so it trains with the fallback; from the second on, the measured D.
+  ASSERT_EQ(c.env().num_envs(), 2u);
+  ASSERT_EQ(c.symmetry().min_samples(), 4u);
+  EXPECT_EQ(d.front(), 0.5);
+  for (size_t i = 1; i < d.size(); ++i) {
+    EXPECT_GT(d[i], 0.0);
+    EXPECT_LE(d[i], 1.0);
+    EXPECT_NE(d[i], 0.5) << "iteration " << i + 1;  // Measured, not the fallback.
   }
   EXPECT_NEAR(d.back(), online->D(), 1e-5);  // train.csv writes six digits.
 }

@@ -45,8 +45,8 @@ int Experiment(const Args& args) {
               "checkpoint resumes from it (QMIX and MADDPG runs start again, also when --steps\n"
               "grows: their replay is not in the checkpoint): an interrupted grid continues, and adding seeds or\n"
               "levels to a finished one trains only the new runs; one trained past the budget is read up to it.\n"
-              "--replot reads the runs up to --steps (default: the grid's longest run) and leaves out,\n"
-              "naming them, runs short of that. \"Final\" is the mean return over a run's last 10 % of\n"
+              "--replot reads the runs up to --steps (default: as far as the grid's longest run) and leaves\n"
+              "out, naming them, runs short of that. \"Final\" is the mean return over a run's last 10 % of\n"
               "iterations (rows before any episode has ended have no return and are not points).");
   flags.String("config", "", "experiment config (required)")
       .String("variants", "baseline,se,pse", "comma-separated variants: baseline, se, pse, pse-d4, pse-in-place, config (the config's own variant and symmetry settings) (wildlife: mpn, eq-mpn, mpn-pse); the first is the one others are compared with unless 'baseline' is among them")
@@ -102,7 +102,7 @@ int Experiment(const Args& args) {
   int failures = 0;
   const bool replot = flags.GetBool("replot");
   for (auto it = pending.begin(); it != pending.end();) {
-    if (std::filesystem::exists(it->dir + "/train.csv")) it->run.curve = ReadCurve(it->dir + "/train.csv", &it->run.wall_s);
+    if (std::filesystem::exists(it->dir + "/train.csv")) it->run.curve = ReadCurve(it->dir + "/train.csv", &it->run.wall_s, &it->run.iteration);
     if (!replot && CutAtBudget(static_cast<double>(budget), &it->run)) {
       finished.push_back(*it);
       it = pending.erase(it);
@@ -111,28 +111,29 @@ int Experiment(const Args& args) {
     }
   }
   if (replot) {
-    // The budget the grid ran to: --steps, or its longest run's (the config's
-    // may have changed since). Runs short of it are not summarised.
-    double replot_budget = static_cast<double>(flags.GetInt("steps"));
-    if (replot_budget <= 0) {
-      for (const Job& j : pending) replot_budget = std::max(replot_budget, j.run.curve.empty() ? 0.0 : j.run.curve.back().first);
-    }
+    // The budget the grid ran to: --steps, else its longest run's (the
+    // config's may have changed since; a run within one of its own rows of
+    // the longest finished too). Runs short of it are not summarised.
+    const double steps = static_cast<double>(flags.GetInt("steps"));
+    double longest = 0;
+    for (const Job& j : pending) longest = std::max(longest, j.run.curve.empty() ? 0.0 : j.run.curve.back().first);
     std::vector<std::string> unfinished;
     for (Job& j : pending) {
-      if (CutAtBudget(replot_budget, &j.run)) {
+      if (steps > 0 ? CutAtBudget(steps, &j.run) : ReachesLongest(j.run, longest)) {
         finished.push_back(j);
       } else {
         unfinished.push_back(j.dir + (j.run.curve.empty() ? " (no curve)" : " (" + std::to_string(static_cast<uint64_t>(j.run.curve.back().first)) + " steps)"));
       }
     }
     pending.clear();
-    std::printf("[experiment] --replot: %zu runs at %.0f steps", finished.size(), replot_budget);
+    std::printf("[experiment] --replot: %zu runs at %.0f steps", finished.size(), steps > 0 ? steps : longest);
     if (!unfinished.empty()) {
       std::printf("; left out, short of it:");
       for (const std::string& u : unfinished) std::printf(" %s", u.c_str());
     }
     std::printf("\n");
     std::fflush(stdout);
+    if (finished.empty()) throw Error("experiment --replot: no finished run in " + out + " to summarise");
   }
   if (!finished.empty() && !replot) {
     std::printf("[experiment] %zu runs already finished in %s: reused\n", finished.size(), out.c_str());
@@ -181,7 +182,7 @@ int Experiment(const Args& args) {
                     j.run.variant.c_str(), j.run.level, j.run.seed, j.dir.c_str());
         continue;
       }
-      j.run.curve = ReadCurve(j.dir + "/train.csv", &j.run.wall_s);
+      j.run.curve = ReadCurve(j.dir + "/train.csv", &j.run.wall_s, &j.run.iteration);
       CutAtBudget(static_cast<double>(budget), &j.run);  // A resumed run may have been trained past it.
       finished.push_back(j);
       std::printf("[experiment] %zu/%zu %s level %g seed %d: final return %.2f\n", finished.size(), total,

@@ -148,22 +148,31 @@ std::optional<double> Ratio(std::optional<double> a, std::optional<double> b) {
 std::vector<SeedPoint> SeedSummary(const std::vector<const GridRun*>& runs) {
   std::vector<SeedPoint> out;
   if (runs.empty()) return out;
-  // Each run's point index by its step count: runs share their iterations'
-  // steps, but not always their first point (a row before any episode ended
-  // has no return) nor their last.
-  std::vector<std::map<double, size_t>> at_steps(runs.size());
+  // Seeds' points pair by their row's iteration where every run has one, else
+  // by their steps: runs share their iterations, but not always their first
+  // point (a row before any episode ended has no return) nor their last, and
+  // an off-policy round's steps differ between seeds where episodes end early.
+  const bool by_iteration = std::all_of(runs.begin(), runs.end(), [](const GridRun* r) {
+    return r->iteration.size() == r->curve.size() &&
+           std::none_of(r->iteration.begin(), r->iteration.end(), [](double i) { return i < 0; });
+  });
+  std::vector<std::map<double, size_t>> at(runs.size());  // Per run: point index by its key.
   for (size_t k = 0; k < runs.size(); ++k) {
-    for (size_t i = 0; i < runs[k]->curve.size(); ++i) at_steps[k].emplace(runs[k]->curve[i].first, i);
+    for (size_t i = 0; i < runs[k]->curve.size(); ++i) {
+      at[k].emplace(by_iteration ? runs[k]->iteration[i] : runs[k]->curve[i].first, i);
+    }
   }
   std::vector<double> ys;
-  for (const auto& [steps, unused] : at_steps.front()) {
+  for (const auto& [key, unused] : at.front()) {
     ys.clear();
-    double wall = 0;
+    double steps = 0, wall = 0;
+    const auto n = static_cast<double>(runs.size());
     for (size_t k = 0; k < runs.size(); ++k) {
-      const auto it = at_steps[k].find(steps);
-      if (it == at_steps[k].end()) break;
+      const auto it = at[k].find(key);
+      if (it == at[k].end()) break;
       ys.push_back(runs[k]->curve[it->second].second);
-      if (it->second < runs[k]->wall_s.size()) wall += runs[k]->wall_s[it->second] / static_cast<double>(runs.size());
+      steps += runs[k]->curve[it->second].first / n;
+      if (it->second < runs[k]->wall_s.size()) wall += runs[k]->wall_s[it->second] / n;
     }
     if (ys.size() == runs.size()) out.push_back({steps, wall, SummariseSeeds(ys)});
   }
@@ -177,7 +186,15 @@ bool CutAtBudget(double steps, GridRun* run) {
   const auto kept = static_cast<size_t>(end - c.begin()) + 1;
   c.resize(kept);
   if (run->wall_s.size() > kept) run->wall_s.resize(kept);
+  if (run->iteration.size() > kept) run->iteration.resize(kept);
   return true;
+}
+
+bool ReachesLongest(const GridRun& run, double longest_steps) {
+  const Curve& c = run.curve;
+  if (c.empty()) return false;
+  const double row = c.size() > 1 ? c.back().first - c[c.size() - 2].first : c.back().first;
+  return c.back().first + row > longest_steps;
 }
 
 double FinalReturn(const Curve& c) { return MeanOf(c, c.size() - std::min(c.size(), Window(c)), c.size()); }

@@ -39,11 +39,11 @@ namespace pse::tools {
 // noisy iteration decides neither. Differences pair runs by seed; seeds in
 // only one cell are left out of them (their "n" says how many pairs). Levels without a `baseline` run get nulls
 // for the baseline-relative fields.
-// A cell's runs summarised point by point over seeds, at the step counts
-// every run has a point at (a cell's runs share their iterations' steps; a
-// run's rows before any episode ended have no return, and a shorter run ends
-// the summary): steps, the mean wall-clock seconds (0 if a run has none) and
-// the return's mean ± sample sd.
+// A cell's runs summarised point by point over seeds, at the iterations (or,
+// for runs without them, the step counts) every run has a point at (a run's
+// rows before any episode ended have no return, and a shorter run ends the
+// summary): the mean steps, the mean wall-clock seconds (0 if a run has none)
+// and the return's mean ± sample sd.
 struct SeedPoint {
   double steps = 0;
   double wall_s = 0;
@@ -56,6 +56,11 @@ std::vector<SeedPoint> SeedSummary(const std::vector<const GridRun*>& runs);
 // change a grid's "final"). Returns whether it got that far (false: an
 // unfinished run, left as it was).
 bool CutAtBudget(double steps, GridRun* run);
+
+// Whether a run of a grid whose longest run ends at `longest_steps` finished:
+// one more of its own last rows would take it past them (runs overshoot a
+// budget by different amounts when their rows' steps differ).
+bool ReachesLongest(const GridRun& run, double longest_steps);
 
 // The mean of the curve's last 10 % of points (at least one; 0 if empty).
 double FinalReturn(const Curve& curve);

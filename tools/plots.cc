@@ -26,10 +26,11 @@ double Finite(double x) { return std::isfinite(x) ? x : 0.0; }
 
 }  // namespace
 
-Curve ReadCurve(const std::string& path, std::vector<double>* wall_s) {
+Curve ReadCurve(const std::string& path, std::vector<double>* wall_s, std::vector<double>* iteration) {
   if (!std::ifstream(path)) throw Error("cannot read " + path);
   Curve c;
   if (wall_s != nullptr) wall_s->clear();
+  if (iteration != nullptr) iteration->clear();
   bool timed = wall_s != nullptr;
   double offset = 0, last_wall = 0;
   for (const StatusRow& row : ReadStatusCsv(path)) {
@@ -39,6 +40,10 @@ Curve ReadCurve(const std::string& path, std::vector<double>* wall_s) {
     // 2026-12-25 wrote 0 there (formation change's first 2–3 rows).
     if (const auto episodes = row.find("episodes"); episodes != row.end() && episodes->second == 0) continue;
     c.emplace_back(steps->second, ret->second);
+    if (iteration != nullptr) {
+      const auto it = row.find("iteration");
+      iteration->push_back(it != row.end() ? it->second : -1.0);
+    }
     if (!timed) continue;
     if (wall == row.end()) {
       timed = false;
@@ -58,13 +63,17 @@ bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out, const st
     std::fprintf(stderr, "experiment: gnuplot not found (Debian package gnuplot-nox); skipping the plots\n");
     return false;
   }
+  if (runs.empty()) {
+    std::fprintf(stderr, "experiment: no runs to plot\n");
+    return false;
+  }
   std::set<std::string> variants;
   std::set<double> levels;
   for (const auto& r : runs) {
     variants.insert(r.variant);
     levels.insert(r.level);
   }
-  // Curves: mean ± sample sd over seeds, row by row (every run of a cell has the same iterations).
+  // Curves: mean ± sample sd over seeds, point by point (SeedSummary pairs them).
   std::ofstream finals(out + "/final_vs_level.dat");
   finals << "# variant level mean sd\n";
   for (const auto& v : variants) {

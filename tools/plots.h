@@ -18,6 +18,10 @@ struct GridRun {
   int seed = 0;
   Curve curve;
   std::vector<double> wall_s;  // Wall-clock seconds at each curve point (empty if unknown).
+  // The train.csv row's iteration (MAPPO) or round (off-policy) at each point
+  // (empty if unknown): what pairs seeds' points, whose steps per row differ
+  // where episodes end early.
+  std::vector<double> iteration;
   bool timed() const { return !curve.empty() && wall_s.size() == curve.size(); }
 };
 
@@ -32,8 +36,10 @@ bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out_dir, cons
 // Reads a train.csv: (env_steps, mean_return) per row that has both (and
 // some episode ended before it: older files wrote a return of 0 before), and with
 // `wall_s` the rows' wall_s (left empty if a row has none; a resumed run's
-// clock, which restarts at 0, continues from the row before). Columns are
-// found by name in the header. Throws pse::Error if the file cannot be read.
-Curve ReadCurve(const std::string& csv_path, std::vector<double>* wall_s = nullptr);
+// clock, which restarts at 0, continues from the row before), with
+// `iteration` their first column (`iteration`). Columns are found by name in
+// the header. Throws pse::Error if the file cannot be read.
+Curve ReadCurve(const std::string& csv_path, std::vector<double>* wall_s = nullptr,
+                std::vector<double>* iteration = nullptr);
 
 }  // namespace pse::tools

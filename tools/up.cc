@@ -132,6 +132,8 @@ int Up(const Args& args) {
       .String("learner-cpus", "", "pin the learner (and replay, quantifier) to these CPUs, e.g. 0 (taskset -c)")
       .String("actor-cpus", "", "pin the actors to these CPUs, e.g. 1: stands in for actors on other machines")
       .Int("background-nice", 5, "nice level of the actors and the quantifier: the learner, the bottleneck, goes first")
+      .Bool("background-idle", "run the actors and the quantifier as SCHED_IDLE (chrt --idle) instead of at "
+                                "--background-nice: they get a core only when the learner leaves one idle")
       .Bool("secure", "DDS Security for the run: material in OUT/security, every child authenticated and encrypted");
   if (!flags.Parse(args)) return 0;
   std::string config_path = flags.GetString("config");
@@ -186,8 +188,10 @@ int Up(const Args& args) {
     std::vector<std::string> argv;
     // Actors are paced by credit and have a whole update of slack; the quantifier's D can wait too.
     const bool background = c.binary == "pse-actor" || c.binary == "pse-quantifier";
-    if (background && flags.GetInt("background-nice") != 0) {
-      argv = {"/usr/bin/nice", "-n", std::to_string(flags.GetInt("background-nice"))};  // Both exec in place: same pid.
+    if (background && flags.GetBool("background-idle")) {
+      argv = {"/usr/bin/chrt", "--idle", "0"};  // Each of these execs in place: the child keeps its pid.
+    } else if (background && flags.GetInt("background-nice") != 0) {
+      argv = {"/usr/bin/nice", "-n", std::to_string(flags.GetInt("background-nice"))};
     }
     if (!cpus.empty()) argv.insert(argv.end(), {"/usr/bin/taskset", "-c", cpus});
     argv.push_back(bin + "/" + c.binary);
