@@ -7,6 +7,7 @@
 #   bench/service_ab.sh PAIRS OUT SECONDS BIN_A CONFIG_A BIN_B CONFIG_B
 #   bench/service_ab.sh 4 runs/ab 70 /tmp/old/bin configs/navigation.pbtxt build/bin configs/navigation.pbtxt
 # CPUS=0 runs every process on core 0 (`taskset -c`): CPU per trained step, nothing overlapping.
+# UP_ARGS_A / UP_ARGS_B: more `pse up` flags for one side (e.g. UP_ARGS_B=--background-idle with one build).
 # Nothing else should run on the cores it uses.
 set -eu
 [ $# -eq 7 ] || { sed -n '2,10p' "$0" >&2; exit 2; }
@@ -40,11 +41,12 @@ while [ "$pair" -lt "$PAIRS" ]; do
   pair=$((pair + 1))
   if [ $((pair % 2)) -eq 1 ]; then order="A B"; else order="B A"; fi
   for side in $order; do
-    if [ "$side" = A ]; then bin=$BIN_A; config=$CONFIG_A; else bin=$BIN_B; config=$CONFIG_B; fi
+    if [ "$side" = A ]; then bin=$BIN_A; config=$CONFIG_A; extra=${UP_ARGS_A:-}; else bin=$BIN_B; config=$CONFIG_B; extra=${UP_ARGS_B:-}; fi
     run="$OUT/pair$pair-$side"
     rm -rf "$run"
     # --steps 0: no budget, the run lasts its seconds.
-    set -- "$bin/pse" up --config "$config" --steps 0 --duration "$SECONDS_EACH" --out "$run"
+    # shellcheck disable=SC2086 # $extra: flags, split on spaces.
+    set -- "$bin/pse" up --config "$config" --steps 0 --duration "$SECONDS_EACH" --out "$run" $extra
     if [ -n "$CPUS" ]; then set -- taskset -c "$CPUS" "$@"; fi
     "$@" > "$run.log" 2>&1 || { echo "pse up failed (pair $pair, $side): see $run.log" >&2; exit 1; }
     [ -f "$run/status.csv" ] || { echo "no status.csv in $run (pair $pair, $side): see $run.log" >&2; exit 1; }

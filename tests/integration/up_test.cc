@@ -1,5 +1,6 @@
 // `pse up` end to end: a real cluster of child processes on the loopback bus.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -95,8 +96,23 @@ TEST(UpTest, TheRunEndsWhenTheLearnerHasTrainedOnItsBudget) {
   ASSERT_TRUE(second.WaitFor("[up] training done", milliseconds(60000))) << second.Output();
   EXPECT_EQ(second.up->Wait(milliseconds(30000)).value_or(-1), 0) << second.Output();
   EXPECT_EQ(ReadStatusCsv(second.out + "/status.csv").back().at("learner_version"), 9) << second.Output();
-  // A larger budget: it trains on from there.
-  Cluster third = RestartCluster(first, 150, "configs/tiny.pbtxt", {"--steps", std::to_string(13 * round)});
+  // A larger budget: it trains on from there (the actors and quantifier as SCHED_IDLE, the learner not).
+  Cluster third = RestartCluster(first, 150, "configs/tiny.pbtxt",
+                                 {"--steps", std::to_string(13 * round), "--background-idle"});
+  ASSERT_TRUE(third.WaitFor("[up] started actor-1", milliseconds(30000))) << third.Output();
+  for (const auto& [name, want] : std::map<std::string, int>{{"actor-0", SCHED_IDLE}, {"actor-1", SCHED_IDLE},
+                                                              {"quantifier", SCHED_IDLE}, {"learner", SCHED_OTHER}}) {
+    ASSERT_EQ(third.pids.count(name), 1u) << name << ": " << third.Output();
+    int policy = -1;
+    // chrt sets the policy, then execs the service in place: look until the service runs (bounded).
+    for (int i = 0; i < 100; ++i) {
+      policy = ::sched_getscheduler(third.pids.at(name));
+      const std::string comm = ReadWholeFile("/proc/" + std::to_string(third.pids.at(name)) + "/comm").value_or("");
+      if (comm.rfind("pse-", 0) == 0) break;
+      std::this_thread::sleep_for(milliseconds(50));
+    }
+    EXPECT_EQ(policy, want) << name;
+  }
   ASSERT_TRUE(third.WaitFor("[up] training done", milliseconds(120000))) << third.Output();
   EXPECT_EQ(third.up->Wait(milliseconds(30000)).value_or(-1), 0) << third.Output();
   const auto resumed = ReadStatusCsv(third.out + "/status.csv");
