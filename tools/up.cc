@@ -314,7 +314,9 @@ int Up(const Args& args) {
     // The learner's end is looked for more often than the status is printed: the run stops soon after it.
     Child& rank0 = children[2];
     if (Clock::now() >= next_done_check && rank0.metrics_port != 0) {
-      next_done_check = Clock::now() + milliseconds(500);
+      // Every pass of the loop (100 ms): on formation change the whole run is ≈ 20 s, and a 500-ms check
+      // left ≈ 0.25 s of it to waiting; one scrape of the learner costs well under a millisecond.
+      next_done_check = Clock::now() + milliseconds(100);
       if (Value(HttpGet("127.0.0.1", rank0.metrics_port, "/metrics"), "pse_learner_done", 0) >= 1) next_status = Clock::now();
     }
     if (Clock::now() < next_status) continue;
@@ -422,10 +424,12 @@ int Up(const Args& args) {
                   "newest checkpoint %s\n[up] its mode on unseen episodes: %s/pse eval --weights %s --config %s "
                   "--episodes 100 --seed 1000\n",
                   learner_steps, budget, version, newest.c_str(), bin.c_str(), newest.c_str(), config_path.c_str());
+      std::fflush(stdout);
       break;
     }
   }
   std::printf("[up] stopping %zu processes\n", children.size());
+  std::fflush(stdout);
   for (auto& c : children) c.process->Signal(SIGTERM);
   for (auto& c : children) {
     const int code = c.process->Stop(milliseconds(8000));
