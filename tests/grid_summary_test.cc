@@ -219,6 +219,12 @@ TEST(GridSummary, ARunWithinOneOfItsRowsOfTheLongestFinished) {
   EXPECT_TRUE(ReachesLongest(coarser, 502400));
   EXPECT_FALSE(ReachesLongest(short_run, 502400));
   EXPECT_FALSE(ReachesLongest(GridRun{}, 502400));
+  // Off-policy rounds vary: a run whose last round was short still finished.
+  GridRun short_last_round{"se", 0, 1, {{95000, 1}, {100400, 1}, {100999, 1}}, {}, {}};
+  EXPECT_TRUE(ReachesLongest(short_last_round, 105400));
+  GridRun one_point{"se", 0, 2, {{60000, 1}}, {}, {}};
+  EXPECT_FALSE(ReachesLongest(one_point, 105400)) << "one point: finished only where the longest ends";
+  EXPECT_TRUE(ReachesLongest(one_point, 60000));
 }
 
 // A reused run trained past the grid's budget is read up to where a run with

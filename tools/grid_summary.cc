@@ -193,8 +193,9 @@ bool CutAtBudget(double steps, GridRun* run) {
 bool ReachesLongest(const GridRun& run, double longest_steps) {
   const Curve& c = run.curve;
   if (c.empty()) return false;
-  const double row = c.size() > 1 ? c.back().first - c[c.size() - 2].first : c.back().first;
-  return c.back().first + row > longest_steps;
+  double row = 0;  // Its longest row: off-policy rounds vary where episodes end early.
+  for (size_t i = 1; i < c.size(); ++i) row = std::max(row, c[i].first - c[i - 1].first);
+  return c.back().first >= longest_steps || c.back().first + row > longest_steps;
 }
 
 double FinalReturn(const Curve& c) { return MeanOf(c, c.size() - std::min(c.size(), Window(c)), c.size()); }

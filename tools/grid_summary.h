@@ -58,8 +58,8 @@ std::vector<SeedPoint> SeedSummary(const std::vector<const GridRun*>& runs);
 bool CutAtBudget(double steps, GridRun* run);
 
 // Whether a run of a grid whose longest run ends at `longest_steps` finished:
-// one more of its own last rows would take it past them (runs overshoot a
-// budget by different amounts when their rows' steps differ).
+// it ends there, or one more of its longest rows would take it past them
+// (runs overshoot a budget by different amounts when their rows' steps differ).
 bool ReachesLongest(const GridRun& run, double longest_steps);
 
 // The mean of the curve's last 10 % of points (at least one; 0 if empty).

@@ -3,6 +3,7 @@
 // line and a status CSV. pse status: the newest weights and symmetry estimate
 // of a run, from any terminal.
 #include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -107,6 +108,15 @@ std::string SecureConfig(proto::ExperimentConfig config, const std::string& out,
   return path;
 }
 
+// The wrappers pse up starts children through (nice, chrt, taskset): a
+// missing one would make a child exit at once with no error line of its own,
+// which the crash loop cannot tell from a quick success, over and over.
+void RequireWrapper(const char* path, const char* flag) {
+  if (::access(path, X_OK) != 0) {
+    throw Error(std::string(path) + " is not there to run (" + flag + "; Debian: util-linux, coreutils)");
+  }
+}
+
 }  // namespace
 
 int Up(const Args& args) {
@@ -158,6 +168,14 @@ int Up(const Args& args) {
   if (flags.GetBool("secure")) config_path = SecureConfig(config, out, run);
   const std::string bin = fs::path(SelfExecutable()).parent_path().string();
   const std::vector<std::string> common = {"--config", config_path, "--run", run};
+  if (flags.GetBool("background-idle")) {
+    RequireWrapper("/usr/bin/chrt", "--background-idle");
+  } else if (flags.GetInt("background-nice") != 0) {
+    RequireWrapper("/usr/bin/nice", "--background-nice");
+  }
+  if (!flags.GetString("learner-cpus").empty() || !flags.GetString("actor-cpus").empty()) {
+    RequireWrapper("/usr/bin/taskset", "--learner-cpus / --actor-cpus");
+  }
 
   std::vector<Child> children;
   // The off-policy replay's table is saved beside the learner's checkpoints (as the services' defaults).

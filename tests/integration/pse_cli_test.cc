@@ -435,9 +435,15 @@ TEST(PseCliTest, ExperimentSummaryComparesEachVariantWithTheBaseline) {
     write(std::string("baseline-l0-s") + seed, {{100, -200}, {200, -180}, {300, -160}, {400, -150}}, 1);
     write(std::string("pse-l0-s") + seed, {{100, -180}, {200, -150}, {300, -145}, {400, -140}}, 3);
   }
-  const testing::CommandOutcome r =
-      RunPse({"experiment", "--config", testing::SourcePath("configs/navigation.pbtxt"), "--variants", "baseline,pse",
-              "--levels", "0", "--seeds", "2", "--first-seed", "4", "--tuned-on", "1,2", "--out", out, "--replot"});
+  // pse experiment --replot of this grid, with `more` flags.
+  auto replot = [&](std::vector<std::string> more) {
+    std::vector<std::string> args = {"experiment", "--config", testing::SourcePath("configs/navigation.pbtxt"),
+                                     "--variants", "baseline,pse", "--levels", "0", "--seeds", "2", "--first-seed", "4",
+                                     "--out", out, "--replot"};
+    args.insert(args.end(), more.begin(), more.end());
+    return RunPse(args);
+  };
+  const testing::CommandOutcome r = replot({"--tuned-on", "1,2"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("--replot: 4 runs at 400 steps\n"), std::string::npos) << r.output;
   std::ifstream in(out + "/summary.json");
@@ -459,18 +465,14 @@ TEST(PseCliTest, ExperimentSummaryComparesEachVariantWithTheBaseline) {
   // A run that stopped short of the grid's budget is left out and named; one trained past --steps is cut there.
   std::filesystem::remove_all(out + "/pse-l0-s5");
   write("pse-l0-s5", {{100, -180}, {200, -150}, {300, -145}}, 3);
-  const testing::CommandOutcome cut =
-      RunPse({"experiment", "--config", testing::SourcePath("configs/navigation.pbtxt"), "--variants", "baseline,pse",
-              "--levels", "0", "--seeds", "2", "--first-seed", "4", "--steps", "300", "--out", out, "--replot"});
+  const testing::CommandOutcome cut = replot({"--steps", "300"});
   ASSERT_EQ(cut.exit_code, 0) << cut.output;
   EXPECT_NE(cut.output.find("--replot: 4 runs at 300 steps\n"), std::string::npos) << cut.output;
   std::ifstream summary_csv(out + "/summary.csv");
   std::stringstream rows;
   rows << summary_csv.rdbuf();
   EXPECT_NE(rows.str().find("baseline,0,4,300,"), std::string::npos) << rows.str();  // Cut at 300.
-  const testing::CommandOutcome short_run =
-      RunPse({"experiment", "--config", testing::SourcePath("configs/navigation.pbtxt"), "--variants", "baseline,pse",
-              "--levels", "0", "--seeds", "2", "--first-seed", "4", "--out", out, "--replot"});
+  const testing::CommandOutcome short_run = replot({});
   ASSERT_EQ(short_run.exit_code, 0) << short_run.output;
   EXPECT_NE(short_run.output.find("--replot: 3 runs at 400 steps; left out, short of it: " + out + "/pse-l0-s5 (300 steps)"),
             std::string::npos) << short_run.output;

@@ -73,6 +73,33 @@ TEST(UpTest, ClusterTrainsPublishesSymmetryAndStopsEverything) {
   for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
 
+// --background-idle: the actors and the quantifier run as SCHED_IDLE, the
+// learner and the replay as usual. Only the policies are checked: under a
+// parallel test suite SCHED_IDLE actors may get no CPU to train with.
+TEST(UpTest, BackgroundIdleRunsActorsAndQuantifierAsSchedIdle) {
+  Cluster c = StartCluster("idle", 8, "configs/tiny.pbtxt", {"--background-idle"});
+  ASSERT_TRUE(c.WaitFor("[up] started actor-1", milliseconds(30000))) << c.Output();
+  for (const auto& [name, want] : std::map<std::string, int>{{"actor-0", SCHED_IDLE}, {"actor-1", SCHED_IDLE},
+                                                              {"quantifier", SCHED_IDLE}, {"learner", SCHED_OTHER},
+                                                              {"replay", SCHED_OTHER}}) {
+    ASSERT_EQ(c.pids.count(name), 1u) << name << ": " << c.Output();
+    const pid_t pid = c.pids.at(name);
+    int policy = -1;
+    // chrt sets the policy, then execs the service in place: once the
+    // service's name shows, its policy is final (read after the name). Bounded.
+    for (int i = 0; i < 100; ++i) {
+      const std::string comm = ReadWholeFile("/proc/" + std::to_string(pid) + "/comm").value_or("");
+      policy = ::sched_getscheduler(pid);
+      if (comm.rfind("pse-", 0) == 0) break;
+      std::this_thread::sleep_for(milliseconds(50));
+    }
+    EXPECT_EQ(policy, want) << name;
+  }
+  ASSERT_TRUE(c.WaitFor("[up] done", milliseconds(60000))) << c.Output();
+  EXPECT_EQ(c.up->Wait(milliseconds(10000)).value_or(-1), 0) << c.Output();
+  for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
+}
+
 // The run ends by itself once the learner has trained on its budget: the
 // final weights checkpointed, every child stopped, exit 0; run again, it
 // resumes past the budget and ends at once; a larger budget trains on.
@@ -96,23 +123,8 @@ TEST(UpTest, TheRunEndsWhenTheLearnerHasTrainedOnItsBudget) {
   ASSERT_TRUE(second.WaitFor("[up] training done", milliseconds(60000))) << second.Output();
   EXPECT_EQ(second.up->Wait(milliseconds(30000)).value_or(-1), 0) << second.Output();
   EXPECT_EQ(ReadStatusCsv(second.out + "/status.csv").back().at("learner_version"), 9) << second.Output();
-  // A larger budget: it trains on from there (the actors and quantifier as SCHED_IDLE, the learner not).
-  Cluster third = RestartCluster(first, 150, "configs/tiny.pbtxt",
-                                 {"--steps", std::to_string(13 * round), "--background-idle"});
-  ASSERT_TRUE(third.WaitFor("[up] started actor-1", milliseconds(30000))) << third.Output();
-  for (const auto& [name, want] : std::map<std::string, int>{{"actor-0", SCHED_IDLE}, {"actor-1", SCHED_IDLE},
-                                                              {"quantifier", SCHED_IDLE}, {"learner", SCHED_OTHER}}) {
-    ASSERT_EQ(third.pids.count(name), 1u) << name << ": " << third.Output();
-    int policy = -1;
-    // chrt sets the policy, then execs the service in place: look until the service runs (bounded).
-    for (int i = 0; i < 100; ++i) {
-      policy = ::sched_getscheduler(third.pids.at(name));
-      const std::string comm = ReadWholeFile("/proc/" + std::to_string(third.pids.at(name)) + "/comm").value_or("");
-      if (comm.rfind("pse-", 0) == 0) break;
-      std::this_thread::sleep_for(milliseconds(50));
-    }
-    EXPECT_EQ(policy, want) << name;
-  }
+  // A larger budget: it trains on from there.
+  Cluster third = RestartCluster(first, 150, "configs/tiny.pbtxt", {"--steps", std::to_string(13 * round)});
   ASSERT_TRUE(third.WaitFor("[up] training done", milliseconds(120000))) << third.Output();
   EXPECT_EQ(third.up->Wait(milliseconds(30000)).value_or(-1), 0) << third.Output();
   const auto resumed = ReadStatusCsv(third.out + "/status.csv");
