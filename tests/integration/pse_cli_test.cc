@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/file_io.h"
 #include "core/process.h"
 #include "tests/util/test_util.h"
 #include "tools/status_csv.h"
@@ -446,10 +447,7 @@ TEST(PseCliTest, ExperimentSummaryComparesEachVariantWithTheBaseline) {
   const testing::CommandOutcome r = replot({"--tuned-on", "1,2"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("--replot: 4 runs at 400 steps\n"), std::string::npos) << r.output;
-  std::ifstream in(out + "/summary.json");
-  std::stringstream json;
-  json << in.rdbuf();
-  const std::string s = json.str();
+  const std::string s = ReadWholeFile(out + "/summary.json").value_or("");
   const size_t pse = s.find("\"variant\": \"pse\"");
   ASSERT_NE(pse, std::string::npos) << s;
   const std::string cell = s.substr(pse, s.find("\"auc\"", pse) - pse);
@@ -468,10 +466,8 @@ TEST(PseCliTest, ExperimentSummaryComparesEachVariantWithTheBaseline) {
   const testing::CommandOutcome cut = replot({"--steps", "300"});
   ASSERT_EQ(cut.exit_code, 0) << cut.output;
   EXPECT_NE(cut.output.find("--replot: 4 runs at 300 steps\n"), std::string::npos) << cut.output;
-  std::ifstream summary_csv(out + "/summary.csv");
-  std::stringstream rows;
-  rows << summary_csv.rdbuf();
-  EXPECT_NE(rows.str().find("baseline,0,4,300,"), std::string::npos) << rows.str();  // Cut at 300.
+  const std::string rows = ReadWholeFile(out + "/summary.csv").value_or("");
+  EXPECT_NE(rows.find("baseline,0,4,300,"), std::string::npos) << rows;  // Cut at 300.
   const testing::CommandOutcome short_run = replot({});
   ASSERT_EQ(short_run.exit_code, 0) << short_run.output;
   EXPECT_NE(short_run.output.find("--replot: 3 runs at 400 steps; left out, short of it: " + out + "/pse-l0-s5 (300 steps)"),
