@@ -17,6 +17,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <thread>
 
 #include "core/config/config.h"
@@ -113,14 +114,16 @@ Curve RunTrain(const std::string& self, const std::string& config, uint64_t seed
 }
 
 Curve RunService(const std::string& self, const std::string& config, uint64_t seed, int actors, int learners,
-                 double seconds, const std::string& dir) {
+                 double seconds, const std::string& dir, const std::vector<std::string>& up_flags) {
   const std::string out = dir + "/up" + std::to_string(actors);
   SpawnOptions spawn;
   spawn.stdout_file = out + ".log";
-  ChildProcess up({self, "up", "--config", config, "--actors", std::to_string(actors), "--duration",
-                   std::to_string(seconds), "--steps", "0", "--out", out, "--seed", std::to_string(seed), "--run",
-                   "bench-" + std::to_string(::getpid()) + "-" + std::to_string(actors), "--status-period", "1", "--learners", std::to_string(learners)},
-                  spawn);
+  std::vector<std::string> argv = {self, "up", "--config", config, "--actors", std::to_string(actors), "--duration",
+                                   std::to_string(seconds), "--steps", "0", "--out", out, "--seed", std::to_string(seed), "--run",
+                                   "bench-" + std::to_string(::getpid()) + "-" + std::to_string(actors), "--status-period", "1",
+                                   "--learners", std::to_string(learners)};
+  argv.insert(argv.end(), up_flags.begin(), up_flags.end());
+  ChildProcess up(argv, spawn);
   const auto code = up.Wait(std::chrono::milliseconds(static_cast<int>(1000 * (seconds + 60))));
   if (!code || *code != 0) throw Error("pse up failed; see " + spawn.stdout_file);
   Curve c;
@@ -160,9 +163,15 @@ int BenchPipeline(const Args& args) {
       .Double("seconds", 120, "seconds of pse train per config and seed")
       .String("actors", "1,2", "actor counts of the service runs, comma-separated")
       .Int("learners", 0, "learner processes of the service runs (0: each config's services.learners)")
+      .String("up-flags", "", "more pse up flags for the service runs, space-separated (e.g. --background-idle)")
       .String("keep", "", "keep every run's files (train.csv, status.csv, logs) in this folder");
   if (!flags.Parse(args)) return 0;
   const double seconds = flags.GetDouble("seconds");
+  std::vector<std::string> up_flags;
+  {
+    std::istringstream words(flags.GetString("up-flags"));
+    for (std::string w; words >> w;) up_flags.push_back(w);
+  }
   if (seconds < 20) throw Error("--seconds must be at least 20");
   // At least 5 s: the service writes a status row a second, and a trailing
   // mean needs 3 of them (3 s windows caught 2 rows and read −∞).
@@ -208,7 +217,7 @@ int BenchPipeline(const Args& args) {
         const int actors = std::stoi(actors_text);
         std::printf("  pse up, %d actor%s, for %.0f s …\n", actors, actors > 1 ? "s" : "", 1.25 * seconds);
         std::fflush(stdout);
-        const Curve svc = RunService(self, config_path, seed, actors, learners, 1.25 * seconds, dir);
+        const Curve svc = RunService(self, config_path, seed, actors, learners, 1.25 * seconds, dir, up_flags);
         const std::optional<double> to_early = SecondsToReach(svc, early, window), to_late = SecondsToReach(svc, late, window);
         // Not reached: the ratio is at least the run's length over pse train's time.
         const double late_ratio = to_late ? *to_late / *train_late : svc.seconds / *train_late;
