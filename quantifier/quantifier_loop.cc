@@ -118,8 +118,7 @@ bool QuantifierLoop::MeasureDue(Clock::time_point now) {
 }
 
 void QuantifierLoop::PublishIfDue(Clock::time_point now) {
-  // Nothing before the window holds symmetry.min_samples (a restored window may already).
-  if (window_.measured() < options_.config.symmetry().min_samples() || window_.empty() || now < next_publish_) return;
+  if (!window_.ready() || now < next_publish_) return;  // A restored window may be ready at once.
   next_publish_ = now + publish_period_;
   last_ = window_.Estimate(stats_.learner_iteration);
   last_.set_created_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(

@@ -98,6 +98,7 @@ SymmetryWindow::SymmetryWindow(const proto::ExperimentConfig& config, bool measu
       elements_(symmetry::NonIdentityElements(options_.dihedral, pair_.spec().num_agents)),
       measure_delta_(measure_delta && config.level() > 0),
       window_(std::max<size_t>(1, config.symmetry().window())),
+      min_samples_(std::max<uint64_t>(1, config.symmetry().min_samples())),
       d_(elements_.size()),
       rng_(config.seed() * 31337u + 7) {}
 

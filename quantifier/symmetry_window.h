@@ -71,6 +71,10 @@ class SymmetryWindow {
 
   bool empty() const { return measured_ == 0; }
   uint64_t measured() const { return measured_; }  // Samples, in all.
+  // Whether its D may be used: it holds symmetry.min_samples (at least one).
+  // pse up's quantifier publishes nothing before, pse train keeps fallback_d.
+  bool ready() const { return measured_ >= min_samples_; }
+  uint64_t min_samples() const { return min_samples_; }
   double D() const;                       // Over the window and every element.
   std::vector<double> DPerElement() const;  // NonIdentityElements order.
   // Everything the quantifier publishes, λ at learner iteration k (run id,
@@ -97,6 +101,7 @@ class SymmetryWindow {
   std::vector<symmetry::GroupElement> elements_;
   bool measure_delta_;
   size_t window_;
+  uint64_t min_samples_;
   std::vector<std::deque<double>> d_;  // Per element.
   std::deque<double> d_eq3_, gaps_, deltas_;  // Every element's, pooled: window_ samples' worth.
   std::mt19937_64 rng_;

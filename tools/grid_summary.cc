@@ -152,10 +152,8 @@ std::vector<SeedPoint> SeedSummary(const std::vector<const GridRun*>& runs) {
   // by their steps: runs share their iterations, but not always their first
   // point (a row before any episode ended has no return) nor their last, and
   // an off-policy round's steps differ between seeds where episodes end early.
-  const bool by_iteration = std::all_of(runs.begin(), runs.end(), [](const GridRun* r) {
-    return r->iteration.size() == r->curve.size() &&
-           std::none_of(r->iteration.begin(), r->iteration.end(), [](double i) { return i < 0; });
-  });
+  const bool by_iteration = std::all_of(runs.begin(), runs.end(),
+                                        [](const GridRun* r) { return r->iteration.size() == r->curve.size(); });
   std::vector<std::map<double, size_t>> at(runs.size());  // Per run: point index by its key.
   for (size_t k = 0; k < runs.size(); ++k) {
     for (size_t i = 0; i < runs[k]->curve.size(); ++i) {

@@ -31,7 +31,7 @@ Curve ReadCurve(const std::string& path, std::vector<double>* wall_s, std::vecto
   Curve c;
   if (wall_s != nullptr) wall_s->clear();
   if (iteration != nullptr) iteration->clear();
-  bool timed = wall_s != nullptr;
+  bool timed = wall_s != nullptr, numbered = true;
   double offset = 0, last_wall = 0;
   for (const StatusRow& row : ReadStatusCsv(path)) {
     const auto steps = row.find("env_steps"), ret = row.find("mean_return"), wall = row.find("wall_s");
@@ -40,9 +40,10 @@ Curve ReadCurve(const std::string& path, std::vector<double>* wall_s, std::vecto
     // 2026-12-25 wrote 0 there (formation change's first 2–3 rows).
     if (const auto episodes = row.find("episodes"); episodes != row.end() && episodes->second == 0) continue;
     c.emplace_back(steps->second, ret->second);
-    if (iteration != nullptr) {
+    if (iteration != nullptr && numbered) {
       const auto it = row.find("iteration");
-      iteration->push_back(it != row.end() ? it->second : -1.0);
+      numbered = it != row.end();
+      if (numbered) iteration->push_back(it->second);
     }
     if (!timed) continue;
     if (wall == row.end()) {
@@ -55,6 +56,7 @@ Curve ReadCurve(const std::string& path, std::vector<double>* wall_s, std::vecto
     last_wall = wall->second + offset;
     wall_s->push_back(last_wall);
   }
+  if (iteration != nullptr && !numbered) iteration->clear();
   return c;
 }
 

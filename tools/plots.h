@@ -37,7 +37,7 @@ bool PlotGrid(const std::vector<GridRun>& runs, const std::string& out_dir, cons
 // some episode ended before it: older files wrote a return of 0 before), and with
 // `wall_s` the rows' wall_s (left empty if a row has none; a resumed run's
 // clock, which restarts at 0, continues from the row before), with
-// `iteration` their first column (`iteration`). Columns are found by name in
+// `iteration` their `iteration` column (left empty if a row has none). Columns are found by name in
 // the header. Throws pse::Error if the file cannot be read.
 Curve ReadCurve(const std::string& csv_path, std::vector<double>* wall_s = nullptr,
                 std::vector<double>* iteration = nullptr);

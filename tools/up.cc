@@ -168,10 +168,15 @@ int Up(const Args& args) {
   if (flags.GetBool("secure")) config_path = SecureConfig(config, out, run);
   const std::string bin = fs::path(SelfExecutable()).parent_path().string();
   const std::vector<std::string> common = {"--config", config_path, "--run", run};
+  // Actors are paced by credit and have a whole update of slack; the quantifier's D can wait too.
+  // Each wrapper execs in place: the child keeps its pid.
+  std::vector<std::string> background_wrapper;
   if (flags.GetBool("background-idle")) {
     RequireWrapper("/usr/bin/chrt", "--background-idle");
+    background_wrapper = {"/usr/bin/chrt", "--idle", "0"};
   } else if (flags.GetInt("background-nice") != 0) {
     RequireWrapper("/usr/bin/nice", "--background-nice");
+    background_wrapper = {"/usr/bin/nice", "-n", std::to_string(flags.GetInt("background-nice"))};
   }
   if (!flags.GetString("learner-cpus").empty() || !flags.GetString("actor-cpus").empty()) {
     RequireWrapper("/usr/bin/taskset", "--learner-cpus / --actor-cpus");
@@ -203,14 +208,8 @@ int Up(const Args& args) {
   }
   auto start = [&](Child& c) {
     const std::string& cpus = c.binary == "pse-actor" ? flags.GetString("actor-cpus") : flags.GetString("learner-cpus");
-    std::vector<std::string> argv;
-    // Actors are paced by credit and have a whole update of slack; the quantifier's D can wait too.
     const bool background = c.binary == "pse-actor" || c.binary == "pse-quantifier";
-    if (background && flags.GetBool("background-idle")) {
-      argv = {"/usr/bin/chrt", "--idle", "0"};  // Each of these execs in place: the child keeps its pid.
-    } else if (background && flags.GetInt("background-nice") != 0) {
-      argv = {"/usr/bin/nice", "-n", std::to_string(flags.GetInt("background-nice"))};
-    }
+    std::vector<std::string> argv = background ? background_wrapper : std::vector<std::string>{};
     if (!cpus.empty()) argv.insert(argv.end(), {"/usr/bin/taskset", "-c", cpus});
     argv.push_back(bin + "/" + c.binary);
     argv.insert(argv.end(), common.begin(), common.end());

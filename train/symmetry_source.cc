@@ -54,13 +54,12 @@ std::unique_ptr<SymmetrySource> OnlineSymmetry(const proto::ExperimentConfig& co
         : window_(config, /*measure_delta=*/false),
           per_iteration_(static_cast<int>(config.symmetry().train_samples_per_iteration())),
           horizon_(static_cast<int>(config.symmetry().horizon())),
-          min_samples_(std::max<uint64_t>(1, config.symmetry().min_samples())),
           fallback_(config.symmetry().fallback_d()) {}
-    double D() override { return ready() ? window_.D() : fallback_; }
-    std::vector<double> DPerElement() override { return ready() ? window_.DPerElement() : std::vector<double>{}; }
+    double D() override { return window_.ready() ? window_.D() : fallback_; }
+    std::vector<double> DPerElement() override { return window_.ready() ? window_.DPerElement() : std::vector<double>{}; }
     std::string Describe() const override {
       return "D followed online: " + std::to_string(per_iteration_) + " states per iteration (one per env, at a drawn step) into a window of " +
-             std::to_string(window_.window_size()) + "; fallback D until it holds " + std::to_string(min_samples_) + " samples";
+             std::to_string(window_.window_size()) + "; fallback D until it holds " + std::to_string(window_.min_samples()) + " samples";
     }
     bool wants_rollouts() const override { return true; }
     void Observe(const rollout::RolloutBatch& batch) override {
@@ -96,12 +95,8 @@ std::unique_ptr<SymmetrySource> OnlineSymmetry(const proto::ExperimentConfig& co
     }
 
    private:
-    // As pse up's quantifier publishes: once the window holds symmetry.min_samples.
-    bool ready() const { return window_.measured() >= min_samples_; }
-
     quantifier::SymmetryWindow window_;
     int per_iteration_, horizon_;
-    uint64_t min_samples_;
     double fallback_;
     uint64_t next_env_ = 0;
     uint64_t failed_ = 0;
