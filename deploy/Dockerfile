@@ -17,14 +17,14 @@ COPY Makefile ./
 RUN make deps-build && rm -rf /var/lib/apt/lists/*
 COPY . .
 RUN rm -rf build && cmake -S . -B build -DCMAKE_BUILD_TYPE=Release \
- && cmake --build build -j "$(nproc)" --target pse pse-replay pse-quantifier pse-learner pse-actor pse-robot
+ && cmake --build build -j "$(nproc)" --target pse pse-torch pse-replay pse-quantifier pse-learner pse-actor pse-robot
 
 FROM debian:bookworm-slim AS runtime
 RUN apt-get update && apt-get install -y --no-install-recommends \
       libtorch1.13 libopenblas0-pthread libddsc0debian cyclonedds-tools kubernetes-client \
       libprometheus-cpp-core1.0 libprotobuf32 libspdlog1.10 libfmt9 libbullet3.24 libcpp-httplib0.11 libssl3 libonnx1 \
  && rm -rf /var/lib/apt/lists/*
-COPY --from=build /src/build/bin/pse /src/build/bin/pse-replay /src/build/bin/pse-quantifier \
+COPY --from=build /src/build/bin/pse /src/build/bin/pse-torch /src/build/bin/pse-replay /src/build/bin/pse-quantifier \
                   /src/build/bin/pse-learner /src/build/bin/pse-actor /src/build/bin/pse-robot /opt/pse/bin/
 COPY configs /etc/pse/configs
 COPY deploy/cyclonedds /etc/pse/cyclonedds

@@ -250,7 +250,7 @@ TEST(DockerfileTest, RuntimeStageInstallsThePackageOfEveryLibraryTheBinariesLink
   std::istringstream words(std::regex_replace(m[1].str(), std::regex(R"(\\)"), " "));
   for (std::string w; words >> w;) installed.insert(w);
   EXPECT_NE(dockerfile.find("make deps-build"), std::string::npos) << "the build stage installs the Makefile's packages";
-  for (const char* binary : {"pse", "pse-replay", "pse-quantifier", "pse-learner", "pse-actor", "pse-robot"}) {
+  for (const char* binary : {"pse", "pse-torch", "pse-replay", "pse-quantifier", "pse-learner", "pse-actor", "pse-robot"}) {
     const std::string path = testing::BinaryPath(binary);
     EXPECT_NE(dockerfile.find("/src/build/bin/" + std::string(binary) + " "), std::string::npos) << binary << " is not copied";
     const testing::CommandOutcome needed = testing::RunCommand({"readelf", "-d", path});

@@ -35,8 +35,12 @@ TEST(PseCliTest, HelpListsCommandsAndEverySubcommandHasHelp) {
   const testing::CommandOutcome top = RunPse({"--help"});
   EXPECT_EQ(top.exit_code, 0);
   EXPECT_NE(top.output.find("config check"), std::string::npos) << top.output;
-  for (const std::string sub : {"config check", "bench bus", "bench sim", "bench inference", "bench learner", "quantify",
-                                "render", "train", "experiment", "up", "status", "bench pipeline", "bench train", "pull-weights", "eval", "chaos", "soak"}) {
+  // Every command, the light ones and those pse hands to pse-torch alike.
+  for (const std::string sub : {"config check", "bench bus", "bench sim", "bench inference", "bench learner", "bench learners",
+                                "bench replay", "bench train", "bench pipeline", "quantify", "render", "train", "experiment",
+                                "up", "status", "pull-weights", "export", "mocap", "robots", "chaos", "soak", "security init",
+                                "eval"}) {
+    EXPECT_NE(top.output.find("  " + sub + " "), std::string::npos) << sub << " is not listed: " << top.output;
     std::vector<std::string> args;
     std::istringstream words(sub);
     for (std::string w; words >> w;) args.push_back(w);
@@ -46,6 +50,29 @@ TEST(PseCliTest, HelpListsCommandsAndEverySubcommandHasHelp) {
     EXPECT_NE(help.output.find("usage: pse " + sub), std::string::npos) << help.output;
   }
   EXPECT_NE(RunPse({"frobnicate"}).exit_code, 0);
+}
+
+// `pse` links no LibTorch, so the service's commands start without its half
+// second; the LibTorch commands run in pse-torch beside it, and without it
+// they say so instead of failing obscurely.
+TEST(PseCliTest, PseLinksNoLibTorchAndHandsTheTorchCommandsToPseTorch) {
+  const testing::CommandOutcome needed = testing::RunCommand({"readelf", "-d", testing::BinaryPath("pse")});
+  ASSERT_EQ(needed.exit_code, 0) << needed.output;
+  EXPECT_NE(needed.output.find("(NEEDED)"), std::string::npos) << needed.output;
+  for (const char* lib : {"libtorch", "libc10"}) EXPECT_EQ(needed.output.find(lib), std::string::npos) << needed.output;
+  const testing::CommandOutcome torch_half = testing::RunCommand({"readelf", "-d", testing::BinaryPath("pse-torch")});
+  EXPECT_NE(torch_half.output.find("libtorch"), std::string::npos) << "the LibTorch half links no LibTorch?";
+
+  const std::string alone = ::testing::TempDir() + "/pse-alone";
+  std::filesystem::create_directories(alone);
+  std::filesystem::copy_file(testing::BinaryPath("pse"), alone + "/pse", std::filesystem::copy_options::overwrite_existing);
+  const testing::CommandOutcome train = testing::RunCommand({alone + "/pse", "train", "--help"});
+  EXPECT_EQ(train.exit_code, 1);
+  EXPECT_NE(train.output.find("pse train: cannot start "), std::string::npos) << train.output;
+  EXPECT_NE(train.output.find("pse-alone/pse-torch (No such file or directory)"), std::string::npos) << train.output;
+  const testing::CommandOutcome up = testing::RunCommand({alone + "/pse", "up", "--help"});
+  EXPECT_EQ(up.exit_code, 0) << up.output;  // The light half needs nothing beside it.
+  std::filesystem::remove_all(alone);
 }
 
 TEST(PseCliTest, ConfigCheckAcceptsTheShippedConfig) {
