@@ -1,5 +1,5 @@
 // pse bench pipeline: what a user waits for. For each config and seed it runs
-// single-process pse train for --seconds, then the service (pse up) with 1 and
+// single-process pse train for --seconds and the service (pse up) with 1 and
 // 2 actors for a little longer, one after the other in this run, and reports
 // against pse train: env steps trained per second, the share of the actors'
 // steps dropped as stale, and the seconds to reach the returns pse train had
@@ -152,17 +152,20 @@ std::string Seconds(const std::optional<double>& s) {
 int BenchPipeline(const Args& args) {
   Flags flags("pse bench pipeline",
               "Time to a return through the whole service against single-process pse train, measured\n"
-              "in this run, one after the other: pse train for --seconds, then pse up with 1 and 2\n"
-              "actors for 1.25 × --seconds, per config and seed. Reports trained env steps/s, the stale-\n"
-              "dropped share of the actors' steps, and the seconds to reach the return pse train had at\n"
-              "a quarter of its run and at its end. The last line is JSON; ratio = the 2-actor service's\n"
-              "time to pse train's final return / pse train's, first config, mean over seeds (target <= 1).");
+              "in this run, one after the other: pse train for --seconds and pse up with 1 and 2 actors\n"
+              "for 1.25 × --seconds, per config and seed; every second seed runs the service first (a\n"
+              "machine whose speed drifts would otherwise always give the second command the slower\n"
+              "machine). Reports trained env steps/s, the stale-dropped share of the actors' steps, and\n"
+              "the seconds to reach the return pse train had at a quarter of its run and at its end.\n"
+              "The last line is JSON; ratio = the 2-actor service's time to pse train's final return /\n"
+              "pse train's, first config, mean over seeds (target <= 1).");
   flags.Bool("json", "end with one JSON line (always printed)")
       .String("configs", "configs/navigation.pbtxt,configs/formation_change.pbtxt", "experiment configs, comma-separated")
       .String("seeds", "1", "seeds, comma-separated")
       .Double("seconds", 120, "seconds of pse train per config and seed")
       .String("actors", "1,2", "actor counts of the service runs, comma-separated")
       .Int("learners", 0, "learner processes of the service runs (0: each config's services.learners)")
+      .String("order", "alternate", "alternate (every second seed runs the service first) or train-first")
       .String("up-flags", "", "more pse up flags for the service runs, space-separated (e.g. --background-idle)")
       .String("keep", "", "keep every run's files (train.csv, status.csv, logs) in this folder");
   if (!flags.Parse(args)) return 0;
@@ -173,6 +176,8 @@ int BenchPipeline(const Args& args) {
     for (std::string w; words >> w;) up_flags.push_back(w);
   }
   if (seconds < 20) throw Error("--seconds must be at least 20");
+  const std::string order = flags.GetString("order");
+  if (order != "alternate" && order != "train-first") throw Error("--order must be alternate or train-first, not '" + order + "'");
   // At least 5 s: the service writes a status row a second, and a trailing
   // mean needs 3 of them (3 s windows caught 2 rows and read −∞).
   const double window = std::max(5.0, 0.05 * seconds);
@@ -196,28 +201,43 @@ int BenchPipeline(const Args& args) {
     const proto::ExperimentConfig config = config::LoadConfig(config_path);  // A clear error before anything runs.
     const int learners = flags.GetInt("learners") > 0 ? static_cast<int>(flags.GetInt("learners"))
                                                        : static_cast<int>(config.services().learners());
-    for (const std::string& seed_text : ListFlagItems(flags.GetString("seeds"))) {
+    const std::vector<std::string> seeds = ListFlagItems(flags.GetString("seeds"));
+    for (size_t si = 0; si < seeds.size(); ++si) {
+      const std::string& seed_text = seeds[si];
       const uint64_t seed = std::stoull(seed_text);
       const std::string dir = tmp + "/" + std::to_string(ci) + "-" + seed_text;
       fs::create_directories(dir);
-      std::printf("%s, seed %llu: pse train for %.0f s …\n", config_path.c_str(), static_cast<unsigned long long>(seed), seconds);
+      const std::vector<std::string> actor_counts = ListFlagItems(flags.GetString("actors"));
+      std::map<int, Curve> services;
+      auto run_services = [&] {
+        for (const std::string& actors_text : actor_counts) {
+          const int actors = std::stoi(actors_text);
+          std::printf("%s, seed %s: pse up, %d actor%s, for %.0f s …\n", config_path.c_str(), seed_text.c_str(), actors,
+                      actors > 1 ? "s" : "", 1.25 * seconds);
+          std::fflush(stdout);
+          services[actors] = RunService(self, config_path, seed, actors, learners, 1.25 * seconds, dir, up_flags);
+        }
+      };
+      const bool service_first = order == "alternate" && si % 2 == 1;
+      if (service_first) run_services();
+      std::printf("%s, seed %s: pse train for %.0f s …\n", config_path.c_str(), seed_text.c_str(), seconds);
       std::fflush(stdout);
       const Curve train = RunTrain(self, config_path, seed, seconds, dir);
+      if (!service_first) run_services();
       const double early = TrailingMean(train, 0.25 * seconds, window), late = TrailingMean(train, train.seconds, window);
       const std::optional<double> train_early = SecondsToReach(train, early, window), train_late = SecondsToReach(train, late, window);
       std::printf("  pse train: %.0f trained steps/s; return %.2f at %s, %.2f at %s\n", train.trained_steps / train.seconds,
                   early, Seconds(train_early).c_str(), late, Seconds(train_late).c_str());
       std::fflush(stdout);
       json += std::string(runs++ > 0 ? ", " : "") + "{\"config\": \"" +
-              config_path + "\", \"seed\": " + seed_text + ", \"train_steps_per_s\": " +
+              config_path + "\", \"seed\": " + seed_text + ", \"service_first\": " + (service_first ? "true" : "false") +
+              ", \"train_steps_per_s\": " +
               std::to_string(train.trained_steps / train.seconds) + ", \"targets\": [" + std::to_string(early) + ", " +
               std::to_string(late) + "], \"train_seconds\": [" + std::to_string(train_early.value_or(-1)) + ", " +
               std::to_string(train_late.value_or(-1)) + "]";
-      for (const std::string& actors_text : ListFlagItems(flags.GetString("actors"))) {
+      for (const std::string& actors_text : actor_counts) {
         const int actors = std::stoi(actors_text);
-        std::printf("  pse up, %d actor%s, for %.0f s …\n", actors, actors > 1 ? "s" : "", 1.25 * seconds);
-        std::fflush(stdout);
-        const Curve svc = RunService(self, config_path, seed, actors, learners, 1.25 * seconds, dir, up_flags);
+        const Curve& svc = services.at(actors);
         const std::optional<double> to_early = SecondsToReach(svc, early, window), to_late = SecondsToReach(svc, late, window);
         // Not reached: the ratio is at least the run's length over pse train's time.
         const double late_ratio = to_late ? *to_late / *train_late : svc.seconds / *train_late;
