@@ -4,6 +4,8 @@
 # wall time of each, from the command's start to its end, and each final checkpoint's mode over
 # 100 episodes training never used (seeds 1000-1099). Summary: per measure, mean ± sample sd
 # (n - 1) and the 95 % t-interval over the seeds, and the service / pse train time ratio.
+# Every second seed runs pse up first (ORDER=train-first: pse train first every time): on a
+# machine whose speed drifts, the command that always ran second would get the slower machine.
 #   bench/service_budget.sh CONFIG SEEDS OUT
 #   bench/service_budget.sh configs/formation_change.pbtxt "2 3 4" runs/budget   # about 2 minutes a seed
 # Nothing else should run beside it: the times are the point.
@@ -12,25 +14,32 @@ CONFIG=$1
 SEEDS=$2
 OUT=$3
 PSE=${PSE:-build/bin/pse}
+ORDER=${ORDER:-alternate}
 mkdir -p "$OUT"
 now() { date +%s.%N; }
 
 : > "$OUT/runs.jsonl"
+index=0
 for seed in $SEEDS; do
   rm -rf "$OUT/train-$seed" "$OUT/up-$seed"
-  t0=$(now)
-  "$PSE" train --config "$CONFIG" --seed "$seed" --out "$OUT/train-$seed" > "$OUT/train-$seed.log" 2>&1
-  t1=$(now)
-  "$PSE" up --config "$CONFIG" --seed "$seed" --out "$OUT/up-$seed" > "$OUT/up-$seed.log" 2>&1
-  t2=$(now)
+  run_train() { "$PSE" train --config "$CONFIG" --seed "$seed" --out "$OUT/train-$seed" > "$OUT/train-$seed.log" 2>&1; }
+  run_up() { "$PSE" up --config "$CONFIG" --seed "$seed" --out "$OUT/up-$seed" > "$OUT/up-$seed.log" 2>&1; }
+  if [ "$ORDER" = alternate ] && [ $((index % 2)) -eq 1 ]; then
+    a=$(now); run_up; b=$(now); run_train; c=$(now)
+    up_s=$(awk "BEGIN { print $b - $a }"); train_s=$(awk "BEGIN { print $c - $b }")
+  else
+    a=$(now); run_train; b=$(now); run_up; c=$(now)
+    train_s=$(awk "BEGIN { print $b - $a }"); up_s=$(awk "BEGIN { print $c - $b }")
+  fi
+  index=$((index + 1))
   grep -q "training done" "$OUT/up-$seed.log" || { echo "pse up seed $seed did not reach its budget: $OUT/up-$seed.log" >&2; exit 1; }
   for run in train up; do
     weights=$(ls "$OUT/$run-$seed/checkpoints/"ckpt-*.pb | tail -1)
-    if [ "$run" = train ]; then seconds=$(awk "BEGIN { print $t1 - $t0 }"); else seconds=$(awk "BEGIN { print $t2 - $t1 }"); fi
+    if [ "$run" = train ]; then seconds=$train_s; else seconds=$up_s; fi
     line=$("$PSE" eval --weights "$weights" --config "$CONFIG" --episodes 100 --seed 1000 --json)
     echo "{\"seed\": $seed, \"run\": \"$run\", \"seconds\": $seconds, \"eval\": $line}" >> "$OUT/runs.jsonl"
   done
-  echo "seed $seed: pse train $(awk "BEGIN { print $t1 - $t0 }") s, pse up $(awk "BEGIN { print $t2 - $t1 }") s"
+  echo "seed $seed: pse train $train_s s, pse up $up_s s"
 done
 
 awk '

@@ -17,6 +17,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -176,6 +177,10 @@ int BenchPipeline(const Args& args) {
     for (std::string w; words >> w;) up_flags.push_back(w);
   }
   if (seconds < 20) throw Error("--seconds must be at least 20");
+  const std::vector<std::string> actor_counts = ListFlagItems(flags.GetString("actors"));
+  if (std::set<std::string>(actor_counts.begin(), actor_counts.end()).size() != actor_counts.size()) {
+    throw Error("--actors lists a count twice: " + flags.GetString("actors"));
+  }
   const std::string order = flags.GetString("order");
   if (order != "alternate" && order != "train-first") throw Error("--order must be alternate or train-first, not '" + order + "'");
   // At least 5 s: the service writes a status row a second, and a trailing
@@ -207,7 +212,6 @@ int BenchPipeline(const Args& args) {
       const uint64_t seed = std::stoull(seed_text);
       const std::string dir = tmp + "/" + std::to_string(ci) + "-" + seed_text;
       fs::create_directories(dir);
-      const std::vector<std::string> actor_counts = ListFlagItems(flags.GetString("actors"));
       std::map<int, Curve> services;
       auto run_services = [&] {
         for (const std::string& actors_text : actor_counts) {

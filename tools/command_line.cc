@@ -31,7 +31,13 @@ void PrintHelp(const std::vector<Command>& commands) {
 // Replaces this process with pse-torch (same pid, so whoever started `pse`
 // still waits on and signals the command); returns only on failure.
 int ExecTorchHalf(const std::string& display, int argc, char** argv) {
-  const std::string path = (std::filesystem::path(SelfExecutable()).parent_path() / kTorchHalf).string();
+  std::string path;
+  try {
+    path = (std::filesystem::path(SelfExecutable()).parent_path() / kTorchHalf).string();
+  } catch (const Error& e) {
+    std::fprintf(stderr, "%s: cannot find %s: %s\n", display.c_str(), kTorchHalf, e.what());
+    return 1;
+  }
   std::vector<char*> args = {const_cast<char*>(path.c_str())};
   for (int i = 1; i < argc; ++i) args.push_back(argv[i]);
   args.push_back(nullptr);

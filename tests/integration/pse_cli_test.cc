@@ -35,12 +35,22 @@ TEST(PseCliTest, HelpListsCommandsAndEverySubcommandHasHelp) {
   const testing::CommandOutcome top = RunPse({"--help"});
   EXPECT_EQ(top.exit_code, 0);
   EXPECT_NE(top.output.find("config check"), std::string::npos) << top.output;
-  // Every command, the light ones and those pse hands to pse-torch alike.
-  for (const std::string sub : {"config check", "bench bus", "bench sim", "bench inference", "bench learner", "bench learners",
-                                "bench replay", "bench train", "bench pipeline", "quantify", "render", "train", "experiment",
-                                "up", "status", "pull-weights", "export", "mocap", "robots", "chaos", "soak", "security init",
-                                "eval"}) {
-    EXPECT_NE(top.output.find("  " + sub + " "), std::string::npos) << sub << " is not listed: " << top.output;
+  // Every command the help lists, the light ones and those pse hands to
+  // pse-torch alike (a command missing from pse-torch's table fails here).
+  std::vector<std::string> listed;
+  {
+    std::istringstream lines(top.output.substr(top.output.find("commands:")));
+    std::string line;
+    std::getline(lines, line);
+    while (std::getline(lines, line)) {
+      if (line.size() > 20 && line.rfind("  ", 0) == 0) listed.push_back(line.substr(2, line.find_last_not_of(' ', 19) - 1));
+    }
+  }
+  EXPECT_GE(listed.size(), 23u) << top.output;
+  for (const char* must : {"config check", "train", "up", "bench pipeline", "security init", "eval"}) {
+    EXPECT_NE(std::find(listed.begin(), listed.end(), must), listed.end()) << must << " is not listed: " << top.output;
+  }
+  for (const std::string& sub : listed) {
     std::vector<std::string> args;
     std::istringstream words(sub);
     for (std::string w; words >> w;) args.push_back(w);
@@ -63,13 +73,14 @@ TEST(PseCliTest, PseLinksNoLibTorchAndHandsTheTorchCommandsToPseTorch) {
   const testing::CommandOutcome torch_half = testing::RunCommand({"readelf", "-d", testing::BinaryPath("pse-torch")});
   EXPECT_NE(torch_half.output.find("libtorch"), std::string::npos) << "the LibTorch half links no LibTorch?";
 
-  const std::string alone = ::testing::TempDir() + "/pse-alone";
+  const std::string alone = ::testing::TempDir() + "/pse-alone-" + std::to_string(::getpid());
   std::filesystem::create_directories(alone);
   std::filesystem::copy_file(testing::BinaryPath("pse"), alone + "/pse", std::filesystem::copy_options::overwrite_existing);
   const testing::CommandOutcome train = testing::RunCommand({alone + "/pse", "train", "--help"});
   EXPECT_EQ(train.exit_code, 1);
   EXPECT_NE(train.output.find("pse train: cannot start "), std::string::npos) << train.output;
-  EXPECT_NE(train.output.find("pse-alone/pse-torch (No such file or directory)"), std::string::npos) << train.output;
+  EXPECT_NE(train.output.find(std::to_string(::getpid()) + "/pse-torch (No such file or directory)"), std::string::npos)
+      << train.output;
   const testing::CommandOutcome up = testing::RunCommand({alone + "/pse", "up", "--help"});
   EXPECT_EQ(up.exit_code, 0) << up.output;  // The light half needs nothing beside it.
   std::filesystem::remove_all(alone);
