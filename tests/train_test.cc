@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -357,8 +359,8 @@ double MarginOverRandom(const std::string& config, uint64_t steps, const std::st
   const TrainSummary s = Train(o, *d);
   const double random = RandomPolicyReturn(o.config, 200);
   std::printf("%s: random policy %.1f, trained %.1f after %llu steps (%.0f s)\n", config.c_str(), random,
-              s.mean_return, static_cast<unsigned long long>(s.env_steps), s.seconds);
-  return s.mean_return - random;
+              s.mean_return.value_or(std::nan("")), static_cast<unsigned long long>(s.env_steps), s.seconds);
+  return s.mean_return.value_or(-std::numeric_limits<double>::infinity()) - random;
 }
 
 // A small budget on navigation at level 0, fixed seed: the trained policy's

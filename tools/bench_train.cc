@@ -2,12 +2,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
+#include <string>
 
 #include <unistd.h>
 
 #include "core/config/config.h"
 #include "core/error.h"
 #include "core/flags.h"
+#include "train/train_log.h"
 #include "train/trainer.h"
 #include "tools/commands.h"
 #include "tools/variants.h"
@@ -46,10 +48,10 @@ int BenchTrain(const Args& args) {
   const double wall = s.seconds;
   const double other = wall - s.env_seconds - s.inference_seconds - s.update_seconds;
   std::printf("train: %.0f env steps/s over %llu steps in %.1f s; env %.0f%%, inference %.0f%%, update %.0f%%, other %.0f%%; "
-              "update %.0f agent-samples/s; return %.1f\n",
+              "update %.0f agent-samples/s; return %s\n",
               s.env_steps / wall, static_cast<unsigned long long>(s.env_steps), wall, 100 * s.env_seconds / wall,
               100 * s.inference_seconds / wall, 100 * s.update_seconds / wall, 100 * other / wall,
-              s.update_samples / s.update_seconds, s.mean_return);
+              s.update_samples / s.update_seconds, train::ReturnText(s.mean_return).c_str());
   std::ostringstream json;
   json.precision(5);
   json << "{\"bench\": \"train\", \"task\": \"" << proto::Task_Name(options.config.task()) << "\", \"variant\": \""
@@ -57,7 +59,7 @@ int BenchTrain(const Args& args) {
        << s.env_steps << ", \"wall_s\": " << wall << ", \"env_steps_per_s\": " << s.env_steps / wall
        << ", \"env_share\": " << s.env_seconds / wall << ", \"inference_share\": " << s.inference_seconds / wall
        << ", \"update_share\": " << s.update_seconds / wall << ", \"other_share\": " << other / wall
-       << ", \"update_samples_per_s\": " << s.update_samples / s.update_seconds << ", \"mean_return\": " << s.mean_return
+       << ", \"update_samples_per_s\": " << s.update_samples / s.update_seconds << ", \"mean_return\": " << (s.mean_return ? std::to_string(*s.mean_return) : "null")
        << ", \"threads\": " << options.threads << "}";
   std::printf("%s\n", json.str().c_str());
   return 0;

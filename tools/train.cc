@@ -73,7 +73,7 @@ int Train(const Args& args) {
   const std::unique_ptr<train::SymmetrySource> d = train::SymmetryFor(c, fixed_d, static_cast<int>(flags.GetInt("d-samples")));
   const train::TrainSummary s = train::Train(options, *d);
   char mean[64] = "no episodes of its own";  // A budget the warm start used up.
-  if (s.episodes > 0) std::snprintf(mean, sizeof(mean), "mean return (last 100 episodes) %.2f", s.mean_return);
+  if (s.mean_return) std::snprintf(mean, sizeof(mean), "mean return (last 100 episodes) %.2f", *s.mean_return);
   std::printf("[train] done: %llu env steps, %llu iterations, %llu episodes in %.1f s; %s; %s\n",
               static_cast<unsigned long long>(s.env_steps), static_cast<unsigned long long>(s.iterations),
               static_cast<unsigned long long>(s.episodes), s.seconds, mean, s.csv_path.c_str());

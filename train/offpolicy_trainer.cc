@@ -157,7 +157,7 @@ TrainSummary TrainOffPolicy(const TrainOptions& options, SymmetrySource& symmetr
   summary.env_steps = env_steps;
   summary.iterations = rounds;
   summary.episodes = episodes;
-  summary.mean_return = MeanOf(recent);
+  summary.mean_return = WindowMean(recent);
   summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   summary.env_seconds = env_seconds;
   summary.update_seconds = update_seconds;

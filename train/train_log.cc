@@ -85,13 +85,9 @@ void PrintRunHeader(const proto::ExperimentConfig& config, const std::string& sh
   std::fflush(stdout);
 }
 
-double MeanOf(const std::deque<double>& w) {
-  return w.empty() ? 0.0 : std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size());
-}
-
 std::optional<double> WindowMean(const std::deque<double>& w) {
   if (w.empty()) return std::nullopt;
-  return MeanOf(w);
+  return std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(w.size());
 }
 
 std::string ReturnCell(std::optional<double> mean, double divisor) {

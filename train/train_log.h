@@ -41,9 +41,6 @@ void PrintRunHeader(const proto::ExperimentConfig& config, const std::string& sh
                     double d, const std::vector<double>& d_per_element,
                     const std::vector<symmetry::GroupElement>& elements, bool per_element);
 
-// Mean of the trainer's window of returns (0 when empty).
-double MeanOf(const std::deque<double>& window);
-
 // A CSV cell: `mean` / `divisor` as the stream prints doubles, or nothing
 // before any episode has ended (no mean: a 0 there would read as a return,
 // the best one on navigation). Readers skip empty cells (tools/status_csv.h).

@@ -211,7 +211,7 @@ TrainSummary Train(const TrainOptions& options, SymmetrySource& symmetry) {
   summary.env_steps = env_steps;
   summary.iterations = learner.iteration();
   summary.episodes = episodes;
-  summary.mean_return = MeanOf(recent);
+  summary.mean_return = WindowMean(recent);
   summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   summary.env_seconds = collector.timing().env_seconds;
   summary.inference_seconds = collector.timing().inference_seconds;

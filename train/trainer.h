@@ -6,6 +6,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "train/symmetry_source.h"
@@ -26,7 +27,9 @@ struct TrainSummary {
   uint64_t env_steps = 0;
   uint64_t iterations = 0;
   uint64_t episodes = 0;
-  double mean_return = 0;   // Over the last 100 finished episodes (team return, task's scale).
+  // Over the last 100 finished episodes (team return, task's scale); none
+  // when no episode ended (a budget the warm start used up, a short bench).
+  std::optional<double> mean_return;
   double seconds = 0;
   // Where the time went (this run's part, without checkpoint writes).
   double env_seconds = 0;        // Stepping, observing, resetting.
