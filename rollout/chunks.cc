@@ -34,6 +34,13 @@ std::vector<proto::TrajectoryChunk> ChunksFromBatch(const RolloutBatch& b, const
     c.set_state_dim(static_cast<uint32_t>(state));
     c.set_obs_dim(static_cast<uint32_t>(obs));
     c.set_action_dim(static_cast<uint32_t>(act));
+    // Each field's size up front: growing them step by step took a third of the time.
+    c.mutable_states()->Reserve(static_cast<int>(T * state));
+    c.mutable_observations()->Reserve(static_cast<int>(T * N * obs));
+    c.mutable_actions()->Reserve(static_cast<int>(T * N * act));
+    c.mutable_log_probs()->Reserve(T * N);
+    c.mutable_rewards()->Reserve(T * N);
+    c.mutable_dones()->Reserve(T);
     for (int t = 0; t < T; ++t) {
       const int row = t * E + e;
       Append(c.mutable_states(), s.row(row).data(), state);
