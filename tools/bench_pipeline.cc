@@ -121,7 +121,7 @@ Curve RunService(const std::string& self, const std::string& config, uint64_t se
   spawn.stdout_file = out + ".log";
   std::vector<std::string> argv = {self, "up", "--config", config, "--actors", std::to_string(actors), "--duration",
                                    std::to_string(seconds), "--steps", "0", "--out", out, "--seed", std::to_string(seed), "--run",
-                                   "bench-" + std::to_string(::getpid()) + "-" + std::to_string(actors), "--status-period", "1",
+                                   "bench-" + std::to_string(::getpid()) + "-" + std::to_string(actors),
                                    "--learners", std::to_string(learners)};
   argv.insert(argv.end(), up_flags.begin(), up_flags.end());
   ChildProcess up(argv, spawn);
@@ -183,9 +183,10 @@ int BenchPipeline(const Args& args) {
   }
   const std::string order = flags.GetString("order");
   if (order != "alternate" && order != "train-first") throw Error("--order must be alternate or train-first, not '" + order + "'");
-  // At least 5 s: the service writes a status row a second, and a trailing
-  // mean needs 3 of them (3 s windows caught 2 rows and read −∞).
-  const double window = std::max(5.0, 0.05 * seconds);
+  // At least 6 s: the service writes a status row every 2 s, its default
+  // (the run a user starts; rows every second fell into a slower mode more
+  // often, results/service), and a trailing mean needs 3 rows.
+  const double window = std::max(6.0, 0.05 * seconds);
   const std::string self = SelfExecutable();
   const std::string tmp = (fs::temp_directory_path() / ("pse-bench-pipeline-" + std::to_string(::getpid()))).string();
   fs::remove_all(tmp);
