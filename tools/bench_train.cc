@@ -59,8 +59,13 @@ int BenchTrain(const Args& args) {
        << s.env_steps << ", \"wall_s\": " << wall << ", \"env_steps_per_s\": " << s.env_steps / wall
        << ", \"env_share\": " << s.env_seconds / wall << ", \"inference_share\": " << s.inference_seconds / wall
        << ", \"update_share\": " << s.update_seconds / wall << ", \"other_share\": " << other / wall
-       << ", \"update_samples_per_s\": " << s.update_samples / s.update_seconds << ", \"mean_return\": " << (s.mean_return ? std::to_string(*s.mean_return) : "null")
-       << ", \"threads\": " << options.threads << "}";
+       << ", \"update_samples_per_s\": " << s.update_samples / s.update_seconds << ", \"mean_return\": ";
+  if (s.mean_return) {
+    json << *s.mean_return;  // At the stream's precision, as every other number here.
+  } else {
+    json << "null";
+  }
+  json << ", \"threads\": " << options.threads << "}";
   std::printf("%s\n", json.str().c_str());
   return 0;
 }

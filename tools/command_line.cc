@@ -49,10 +49,14 @@ int ExecTorchHalf(const std::string& display, int argc, char** argv) {
 
 }  // namespace
 
-int CommandMain(const std::vector<Command>& commands, const char* program, int argc, char** argv) {
+int CommandMain(const std::vector<Command>& commands, const char* program, int argc, char** argv, const char* help) {
   const Args args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
-    PrintHelp(commands);
+    if (help != nullptr) {
+      std::printf("%s\n", help);
+    } else {
+      PrintHelp(commands);
+    }
     return args.empty() ? 2 : 0;
   }
   for (const Command& c : commands) {

@@ -22,7 +22,9 @@ struct Command {
 
 // The whole of main() for a command table: help, dispatch, and errors turned
 // into "pse GROUP NAME: message" with exit code 1 (2 for an unknown command).
-// `program` names the binary in its own messages ("pse", "pse-torch").
-int CommandMain(const std::vector<Command>& commands, const char* program, int argc, char** argv);
+// `program` names the binary in its own messages ("pse", "pse-torch");
+// `help`, where set, is printed for --help instead of the table's listing.
+int CommandMain(const std::vector<Command>& commands, const char* program, int argc, char** argv,
+                const char* help = nullptr);
 
 }  // namespace pse::tools

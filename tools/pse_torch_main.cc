@@ -1,9 +1,6 @@
 // `pse-torch`: the commands of `pse` that train, load or export a network
 // and so need LibTorch (about half a second to load). `pse` execs this binary
 // for them; users run them as `pse COMMAND`.
-#include <cstdio>
-#include <string>
-
 #include <vector>
 
 #include "tools/command_line.h"
@@ -31,10 +28,6 @@ const std::vector<Command> kCommands = {
 }  // namespace pse::tools
 
 int main(int argc, char** argv) {
-  const std::string first = argc > 1 ? argv[1] : "";
-  if (first.empty() || first == "--help" || first == "-h" || first == "help") {
-    std::printf("pse-torch runs the LibTorch commands of pse; run them as `pse COMMAND` (see pse --help)\n");
-    return first.empty() ? 2 : 0;
-  }
-  return pse::tools::CommandMain(pse::tools::kCommands, "pse-torch", argc, argv);
+  return pse::tools::CommandMain(pse::tools::kCommands, "pse-torch", argc, argv,
+                                 "pse-torch runs the LibTorch commands of pse; run them as `pse COMMAND` (see pse --help)");
 }
