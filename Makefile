@@ -17,7 +17,7 @@ BUILD_PACKAGES := \
   prometheus-cpp-dev libspdlog-dev \
   libgtest-dev libgmock-dev libyaml-cpp-dev \
   libeigen3-dev libbullet-dev \
-  libtorch-dev libgloo-dev libopenblas0-pthread \
+  libtorch-dev libgloo-dev libopenblas0-pthread libtcmalloc-minimal4 \
   libcpp-httplib-dev libssl-dev libonnx-dev
 # … and the programs the tools and tests run: gnuplot (pse experiment's
 # plots), docker-compose (validates deploy/docker-compose.yml; no Docker

@@ -36,3 +36,23 @@ function(pse_test name)
 endfunction()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# pse_use_tcmalloc(target): the target's malloc is tcmalloc's (Debian's
+# libtcmalloc-minimal4), not glibc's. The learner's two update threads
+# allocate and free tensors at every minibatch; under glibc they contended on
+# its arena locks, and in the slowest runs malloc and the futex waits of its
+# locks took a quarter of the learner's CPU (docs/results/service, "malloc";
+# pse train and the service 7.6 % and 6.0 % faster with tcmalloc, in
+# interleaved pairs). Linked by its soname, so only the runtime
+# package is needed; --no-as-needed keeps it although no symbol is named.
+# Sanitized trees keep glibc's: ASan replaces malloc itself.
+function(pse_use_tcmalloc target)
+  if(PSE_SANITIZE OR PSE_FUZZ)
+    return()
+  endif()
+  find_library(PSE_TCMALLOC NAMES libtcmalloc_minimal.so.4 tcmalloc_minimal)
+  if(NOT PSE_TCMALLOC)
+    message(FATAL_ERROR "libtcmalloc_minimal.so.4 not found: install Debian's libtcmalloc-minimal4 (make deps-build)")
+  endif()
+  target_link_libraries(${target} PRIVATE "-Wl,--push-state,--no-as-needed" ${PSE_TCMALLOC} "-Wl,--pop-state")
+endfunction()

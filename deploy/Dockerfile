@@ -21,7 +21,7 @@ RUN rm -rf build && cmake -S . -B build -DCMAKE_BUILD_TYPE=Release \
 
 FROM debian:bookworm-slim AS runtime
 RUN apt-get update && apt-get install -y --no-install-recommends \
-      libtorch1.13 libopenblas0-pthread libddsc0debian cyclonedds-tools kubernetes-client \
+      libtorch1.13 libopenblas0-pthread libtcmalloc-minimal4 libddsc0debian cyclonedds-tools kubernetes-client \
       libprometheus-cpp-core1.0 libprotobuf32 libspdlog1.10 libfmt9 libbullet3.24 libcpp-httplib0.11 libssl3 libonnx1 \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/bin/pse /src/build/bin/pse-torch /src/build/bin/pse-replay /src/build/bin/pse-quantifier \

@@ -28,3 +28,4 @@ pse_library(pse_bus_batches SRCS bus_batches.cc DEPS pse_learner_endpoints pse_b
 pse_library(pse_learner_loop SRCS learner_loop.cc DEPS pse_learner_endpoints pse_mappo pse_warm_start pse_offpolicy pse_checkpoint_files pse_rollout spdlog::spdlog)
 pse_library(pse_learner_service SRCS learner_service.cc DEPS pse_learner_loop pse_bus_batches pse_core pse_worker_thread)
 pse_executable(pse-learner SRCS main.cc DEPS pse_learner_service)
+pse_use_tcmalloc(pse-learner)  # Its update threads allocate at every minibatch.

@@ -13,5 +13,6 @@ pse_executable(pse
 pse_executable(pse-torch
   SRCS pse_torch_main.cc quantify.cc render.cc canvas.cc train.cc bench_learn.cc bench_train.cc weights.cc weights_file.cc export_actor.cc robots.cc
   DEPS pse_command_line pse_core pse_torchscript_export pse_onnx_export pse_gated_weights pse_mocap pse_rollout pse_trainer pse_torch_bench pse_variants)
+pse_use_tcmalloc(pse-torch)  # pse train and the benches train as the learner does.
 add_dependencies(pse pse-torch pse-replay pse-quantifier pse-learner pse-actor)  # pse execs or starts them.
 add_dependencies(pse-torch pse-robot)  # pse robots starts them.

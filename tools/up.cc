@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -40,6 +41,12 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
+
+// Rank 0's pse_learner_seconds_total, by phase (a restarted learner counts from 0 again: its first
+// row's shares clamp to 0).
+struct LearnerPhases {
+  double wait = 0, update = 0;
+};
 
 struct Child {
   Child(std::string n, std::string b, std::vector<std::string> e, bool r)
@@ -242,11 +249,12 @@ int Up(const Args& args) {
   csv << "seconds,env_steps,steps_per_s,mean_return,D,lambda_augment,lambda_loss,learner_version,min_actor_version,"
          "max_policy_lag,replay_ok,quantifier_ok,learner_ok,actors_ok,replay_chunks,trained_steps,trained_per_s,"
          "stale_share,dropped_share,actor_wait_s,eval_version,eval_success,eval_risky,learner_env_steps,"
-         "mean_return_per_agent\n";
+         "mean_return_per_agent,learner_wait_share,learner_update_share\n";
   const auto begin = Clock::now();
   auto next_status = begin + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
   auto next_done_check = begin;
   double last_steps = 0, last_time = 0, last_trained = 0;
+  LearnerPhases last_phases;
   train::FleetReturnWindow fleet_return;
   int exit_code = 0;
   bool stop = false;
@@ -394,6 +402,13 @@ int Up(const Args& args) {
                                  Value(replay.body, "pse_replay_steps_total{entry=\"rejected\"}");
     const double stale_share = received > 0 ? stale_steps / received : 0;
     const double dropped_share = received > 0 ? dropped_steps / received : 0;
+    // Where rank 0's time went since the last row: waiting for a batch (the actors are behind) or updating.
+    const LearnerPhases phases{Value(learner.body, "pse_learner_seconds_total{phase=\"wait\"}"),
+                               Value(learner.body, "pse_learner_seconds_total{phase=\"update\"}")};
+    const double window = elapsed - last_time;
+    const double wait_share = window > 0 ? std::clamp((phases.wait - last_phases.wait) / window, 0.0, 1.0) : 0;
+    const double update_share = window > 0 ? std::clamp((phases.update - last_phases.update) / window, 0.0, 1.0) : 0;
+    last_phases = phases;
     last_steps = steps;
     last_trained = trained;
     last_time = elapsed;
@@ -421,9 +436,9 @@ int Up(const Args& args) {
       std::snprintf(mode, sizeof(mode), " | mode v%.0f: success %.2f", eval_version, eval_success);
       if (eval_risky >= 0) std::snprintf(mode + std::strlen(mode), sizeof(mode) - std::strlen(mode), " risky %.3f", eval_risky);
     }
-    std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s, %.0f trained/s, %.1f%% dropped | return %s%s | "
+    std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s, %.0f trained/s (learner waits %.0f%%), %.1f%% dropped | return %s%s | "
                 "D %.4f λ1 %.3f λ2 %.3f | learner v%.0f%s | lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d%s%s\n",
-                elapsed, steps, rate, trained_rate, 100 * dropped_share, train::ReturnText(mean_return).c_str(), mode, d, l1, l2,
+                elapsed, steps, rate, trained_rate, 100 * wait_share, 100 * dropped_share, train::ReturnText(mean_return).c_str(), mode, d, l1, l2,
                 version, progress, max_lag,
                 replay.healthy ? "ok" : "--", quantifier.healthy ? "ok" : "--", learners_ok ? "ok" : "--", ranks.c_str(),
                 actors_ok, actors, anomaly.c_str(), gave_up.c_str());
@@ -433,7 +448,8 @@ int Up(const Args& args) {
         << quantifier.healthy << ',' << learners_ok << ',' << actors_ok << ','
         << Value(replay.body, "pse_replay_size{unit=\"chunks\"}", 0) << ',' << trained << ',' << trained_rate << ','
         << stale_share << ',' << dropped_share << ',' << waited << ',' << eval_version << ',' << eval_success << ','
-        << eval_risky << ',' << learner_steps << ',' << train::ReturnCell(mean_return, agents) << '\n';
+        << eval_risky << ',' << learner_steps << ',' << train::ReturnCell(mean_return, agents) << ',' << wait_share << ','
+        << update_share << '\n';
     csv.flush();
     if (training_done) {
       const std::string newest = learner::FindReadableCheckpoint(out + "/checkpoints");

@@ -62,6 +62,17 @@ TEST(PseCliTest, HelpListsCommandsAndEverySubcommandHasHelp) {
   EXPECT_NE(RunPse({"frobnicate"}).exit_code, 0);
 }
 
+// The processes that train (the learner service; pse-torch: pse train and the
+// benches) allocate with tcmalloc: under glibc's malloc their two update
+// threads contended on its arena locks (cmake/pse_helpers.cmake).
+TEST(PseCliTest, TheTrainingProcessesLinkTcmalloc) {
+  for (const char* binary : {"pse-learner", "pse-torch"}) {
+    const testing::CommandOutcome needed = testing::RunCommand({"readelf", "-d", testing::BinaryPath(binary)});
+    ASSERT_EQ(needed.exit_code, 0) << needed.output;
+    EXPECT_NE(needed.output.find("[libtcmalloc_minimal.so.4]"), std::string::npos) << binary << ":\n" << needed.output;
+  }
+}
+
 // `pse` links no LibTorch, so the service's commands start without its half
 // second; the LibTorch commands run in pse-torch beside it, and without it
 // they say so instead of failing obscurely.

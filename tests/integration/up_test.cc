@@ -183,6 +183,15 @@ TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {
   EXPECT_GT(rows.back().at("trained_steps"), rows[rows.size() - 4].at("trained_steps")) << "and the learner trains";
   EXPECT_LE(rows.back().at("stale_share"), 0.1);
   EXPECT_GT(rows.back().at("actor_wait_s"), 0) << "the wait is visible";
+  // Where the learner's time went: shares of each row's window, one while it trains.
+  double updating = 0;
+  for (const auto& row : rows) {
+    EXPECT_GE(row.at("learner_wait_share"), 0);
+    // A phase is counted when it ends: one that began in the row before may push a row a little past 1.
+    EXPECT_LE(row.at("learner_wait_share") + row.at("learner_update_share"), 1.25);
+    updating = std::max(updating, row.at("learner_update_share"));
+  }
+  EXPECT_GT(updating, 0.05) << "the learner's updates show in the rows";
   for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
 
