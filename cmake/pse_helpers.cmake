@@ -40,8 +40,9 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # pse_use_tcmalloc(target): the target's malloc is tcmalloc's (Debian's
 # libtcmalloc-minimal4), not glibc's. The learner's two update threads
 # allocate and free tensors at every minibatch; under glibc they contended on
-# its arena locks, and in the slowest runs malloc and the futex waits of its
-# locks took a quarter of the learner's CPU (docs/results/service, "malloc";
+# its arena locks: in the slowest runs libc and the kernel (futex waits on
+# glibc's locks) took 26 % of the learner's CPU, against 12 % in the fastest
+# (docs/results/service, "malloc";
 # pse train and the service 7.6 % and 6.0 % faster with tcmalloc, in
 # interleaved pairs). Linked by its soname, so only the runtime
 # package is needed; --no-as-needed keeps it although no symbol is named.

@@ -14,6 +14,7 @@
 #include <map>
 #include <set>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -33,6 +34,7 @@
 #include "train/train_log.h"
 #include "sim/task_specs.h"
 #include "tools/commands.h"
+#include "tools/learner_phases.h"
 #include "rollout/gated_weights.h"
 
 namespace pse::tools {
@@ -41,12 +43,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
-
-// Rank 0's pse_learner_seconds_total, by phase (a restarted learner counts from 0 again: its first
-// row's shares clamp to 0).
-struct LearnerPhases {
-  double wait = 0, update = 0;
-};
 
 struct Child {
   Child(std::string n, std::string b, std::vector<std::string> e, bool r)
@@ -132,8 +128,9 @@ int Up(const Args& args) {
               "processes on the loopback DDS bus, and supervises them: an actor, the replay or the\n"
               "quantifier that dies is reported and restarted; a learner that dies is restarted from\n"
               "its newest checkpoint, or the run stops if it has none. Prints a status line every few\n"
-              "seconds (env steps, steps/s, mean return, D, λ1, λ2, learner version, policy lag,\n"
-              "health) and writes it to OUT/status.csv; logs go to OUT/logs/. The run ends when the\n"
+              "seconds (env steps, steps/s, trained steps/s and the share the learner waited for\n"
+              "batches, mean return, D, λ1, λ2, learner version, policy lag, health) and writes it to\n"
+              "OUT/status.csv; logs go to OUT/logs/. The run ends when the\n"
               "learner has trained on its budget of env steps (--steps, default total_env_steps), at the\n"
               "end of --duration or on Ctrl-C: every child is stopped and pse up exits 0.");
   flags.String("config", "configs/formation_change.pbtxt", "experiment config")
@@ -254,7 +251,7 @@ int Up(const Args& args) {
   auto next_status = begin + milliseconds(static_cast<int>(1000 * flags.GetDouble("status-period")));
   auto next_done_check = begin;
   double last_steps = 0, last_time = 0, last_trained = 0;
-  LearnerPhases last_phases;
+  std::optional<LearnerPhases> last_phases;  // Rank 0's newest reading.
   train::FleetReturnWindow fleet_return;
   int exit_code = 0;
   bool stop = false;
@@ -402,13 +399,17 @@ int Up(const Args& args) {
                                  Value(replay.body, "pse_replay_steps_total{entry=\"rejected\"}");
     const double stale_share = received > 0 ? stale_steps / received : 0;
     const double dropped_share = received > 0 ? dropped_steps / received : 0;
-    // Where rank 0's time went since the last row: waiting for a batch (the actors are behind) or updating.
-    const LearnerPhases phases{Value(learner.body, "pse_learner_seconds_total{phase=\"wait\"}"),
-                               Value(learner.body, "pse_learner_seconds_total{phase=\"update\"}")};
-    const double window = elapsed - last_time;
-    const double wait_share = window > 0 ? std::clamp((phases.wait - last_phases.wait) / window, 0.0, 1.0) : 0;
-    const double update_share = window > 0 ? std::clamp((phases.update - last_phases.update) / window, 0.0, 1.0) : 0;
-    last_phases = phases;
+    // Where rank 0's time went since its last reading: waiting for a batch (the actors are behind) or
+    // updating. None across a failed scrape or a restart.
+    const std::optional<LearnerPhases> phases = ReadLearnerPhases(learner.body, elapsed, learner.restarts);
+    const std::optional<PhaseShares> shares =
+        phases && last_phases ? SharesBetween(*last_phases, *phases) : std::nullopt;
+    if (phases) last_phases = phases;
+    char waits[48] = "", share_cells[64] = ",";  // Empty cells: not known for this row.
+    if (shares) {
+      std::snprintf(waits, sizeof(waits), " (learner waits %.0f%%)", 100 * shares->wait);
+      std::snprintf(share_cells, sizeof(share_cells), "%g,%g", shares->wait, shares->update);
+    }
     last_steps = steps;
     last_trained = trained;
     last_time = elapsed;
@@ -436,9 +437,9 @@ int Up(const Args& args) {
       std::snprintf(mode, sizeof(mode), " | mode v%.0f: success %.2f", eval_version, eval_success);
       if (eval_risky >= 0) std::snprintf(mode + std::strlen(mode), sizeof(mode) - std::strlen(mode), " risky %.3f", eval_risky);
     }
-    std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s, %.0f trained/s (learner waits %.0f%%), %.1f%% dropped | return %s%s | "
+    std::printf("[up] %5.0fs | %.0f env steps | %.0f steps/s, %.0f trained/s%s, %.1f%% dropped | return %s%s | "
                 "D %.4f λ1 %.3f λ2 %.3f | learner v%.0f%s | lag %.0f | replay %s quantifier %s learner %s%s actors %d/%d%s%s\n",
-                elapsed, steps, rate, trained_rate, 100 * wait_share, 100 * dropped_share, train::ReturnText(mean_return).c_str(), mode, d, l1, l2,
+                elapsed, steps, rate, trained_rate, waits, 100 * dropped_share, train::ReturnText(mean_return).c_str(), mode, d, l1, l2,
                 version, progress, max_lag,
                 replay.healthy ? "ok" : "--", quantifier.healthy ? "ok" : "--", learners_ok ? "ok" : "--", ranks.c_str(),
                 actors_ok, actors, anomaly.c_str(), gave_up.c_str());
@@ -448,8 +449,8 @@ int Up(const Args& args) {
         << quantifier.healthy << ',' << learners_ok << ',' << actors_ok << ','
         << Value(replay.body, "pse_replay_size{unit=\"chunks\"}", 0) << ',' << trained << ',' << trained_rate << ','
         << stale_share << ',' << dropped_share << ',' << waited << ',' << eval_version << ',' << eval_success << ','
-        << eval_risky << ',' << learner_steps << ',' << train::ReturnCell(mean_return, agents) << ',' << wait_share << ','
-        << update_share << '\n';
+        << eval_risky << ',' << learner_steps << ',' << train::ReturnCell(mean_return, agents) << ',' << share_cells
+        << '\n';
     csv.flush();
     if (training_done) {
       const std::string newest = learner::FindReadableCheckpoint(out + "/checkpoints");

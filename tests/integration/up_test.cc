@@ -183,14 +183,16 @@ TEST(UpTest, KilledLearnerResumesFromItsCheckpointAndKilledActorsAreRestarted) {
   EXPECT_GT(rows.back().at("trained_steps"), rows[rows.size() - 4].at("trained_steps")) << "and the learner trains";
   EXPECT_LE(rows.back().at("stale_share"), 0.1);
   EXPECT_GT(rows.back().at("actor_wait_s"), 0) << "the wait is visible";
-  // Where the learner's time went: shares of each row's window, one while it trains.
+  // Where the learner's time went: shares of the time between readings, none across the restart.
   double updating = 0;
+  size_t with_shares = 0;
   for (const auto& row : rows) {
-    EXPECT_GE(row.at("learner_wait_share"), 0);
-    // A phase is counted when it ends: one that began in the row before may push a row a little past 1.
-    EXPECT_LE(row.at("learner_wait_share") + row.at("learner_update_share"), 1.25);
+    if (!row.count("learner_wait_share")) continue;
+    ++with_shares;
+    EXPECT_LE(row.at("learner_wait_share") + row.at("learner_update_share"), 1 + 1e-9);
     updating = std::max(updating, row.at("learner_update_share"));
   }
+  EXPECT_GE(2 * with_shares, rows.size()) << "only rows while no learner answered lack them";
   EXPECT_GT(updating, 0.05) << "the learner's updates show in the rows";
   for (pid_t p : c.all_pids) EXPECT_FALSE(Alive(p)) << "pid " << p << " left behind";
 }
