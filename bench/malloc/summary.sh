@@ -1,7 +1,7 @@
 #!/bin/sh
-# Paired ratios B / A of an ab.sh output, per kind (train, up): mean, sample
+# Paired ratios B / A of ab.sh's train.txt (or its first version's output, kinds train and up): mean, sample
 # standard deviation (n - 1) and a 95 % t interval of the mean.
-# usage: bench/malloc/summary.sh OUT
+# usage: bench/malloc/summary.sh FILE
 awk '
   /^#/ || NF < 4 { next }
   { v[$2, $1, $3] = $4; kinds[$2] = 1; if ($1 + 1 > n[$2]) n[$2] = $1 + 1 }
